@@ -1,0 +1,90 @@
+#define _POSIX_C_SOURCE 200809L
+/* Benchmark of the step pipeline: vertex-steps per second.
+ *
+ * usage: vmr_bench [--reps R] [--steps S] [--T T] [--rate G] [N ...]
+ * For each N: build a tissue (p0 = 3.9), let it relax 2000 steps under the
+ * run's conditions, then time S steps R times and print the median. One
+ * thread; T1s on. Not a test: numbers go to docs/performance.md.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "vmrheo/sim.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv)
+{
+    int reps = 5;
+    long steps = 0;
+    double T = 2e-4, rate = 1e-3;
+    int Ns[16], nN = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--reps") && i + 1 < argc)
+            reps = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--steps") && i + 1 < argc)
+            steps = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--T") && i + 1 < argc)
+            T = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--rate") && i + 1 < argc)
+            rate = atof(argv[++i]);
+        else if (nN < 16)
+            Ns[nN++] = atoi(argv[i]);
+    }
+    if (nN == 0) {
+        int d[] = {100, 400, 1600, 6400};
+        memcpy(Ns, d, sizeof d);
+        nN = 4;
+    }
+    printf("# N vertices steps reps median_vertex_steps_per_s min max t1_per_step\n");
+    for (int k = 0; k < nN; k++) {
+        vmr_params p;
+        vmr_params_default(&p);
+        p.N = Ns[k];
+        p.p0 = 3.9;
+        p.T = T;
+        p.rate = rate;
+        p.seed = 7;
+        vmr_sim *s;
+        int st = vmr_sim_create(&p, &s);
+        if (st) {
+            fprintf(stderr, "create: %s\n", vmr_error_detail());
+            return 1;
+        }
+        vmr_sim_run(s, 2000);
+        int nv = vmr_sim_nverts(s);
+        long S = steps > 0 ? steps : (long)(4e7 / nv);
+        double *r = malloc(reps * sizeof *r);
+        long t1a = vmr_sim_t1_count(s);
+        for (int i = 0; i < reps; i++) {
+            double t0 = now();
+            st = vmr_sim_run(s, S);
+            double t1 = now();
+            if (st) {
+                fprintf(stderr, "run: %s\n", vmr_error_detail());
+                return 1;
+            }
+            r[i] = (double)nv * S / (t1 - t0);
+        }
+        double t1rate = (double)(vmr_sim_t1_count(s) - t1a) / (double)(S * reps);
+        qsort(r, reps, sizeof *r, cmp);
+        printf("%d %d %ld %d %.4g %.4g %.4g %.3g\n", p.N, nv, S, reps, r[reps / 2], r[0], r[reps - 1], t1rate);
+        fflush(stdout);
+        free(r);
+        vmr_sim_free(&s);
+    }
+    return 0;
+}

@@ -1,0 +1,22 @@
+/* Shared pieces of the command-line program. */
+#ifndef VMR_CLI_H
+#define VMR_CLI_H
+#include <stdio.h>
+
+/* Exit statuses of every command. */
+enum { VMR_EXIT_OK = 0, VMR_EXIT_FAIL = 1, VMR_EXIT_USAGE = 2, VMR_EXIT_INTERRUPTED = 130 };
+
+int vmr_cli_run(int argc, char **argv);
+int vmr_cli_prepare(int argc, char **argv);
+int vmr_cli_demo(int argc, char **argv);
+int vmr_cli_config_cmd(int argc, char **argv);
+
+/* Print "vmrheo: error: ..." on stderr. */
+void vmr_cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* Print the library's status and detail as an error. */
+void vmr_cli_lib_error(const char *what, int status);
+/* mkdir -p; returns 0 or -1 with errno set. */
+int vmr_cli_mkdirs(const char *path);
+/* Wall clock in seconds. */
+double vmr_cli_now(void);
+#endif

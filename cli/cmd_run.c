@@ -1,0 +1,552 @@
+/* vmrheo run / prepare / config: preparation protocol, sheared run, outputs. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cjson/cJSON.h>
+#include "cli.h"
+#include "config.h"
+#include "internal.h"
+#include "vmrheo/sim.h"
+
+typedef struct {
+    vmr_cli_config cfg;
+    const char *config_path;
+    const char *out;
+    const char *from;
+    int quiet;
+} run_opts;
+
+static void run_help(FILE *f, const char *cmd)
+{
+    fprintf(f,
+            "usage: vmrheo %s [CONFIG] [options]\n"
+            "\n"
+            "%s\n"
+            "\n"
+            "options:\n"
+            "  --set SECTION.KEY=VALUE  override one configuration key (repeatable)\n"
+            "  --out DIR                output directory (default: vmrheo_out)\n"
+            "%s"
+            "  --quiet                  no progress line\n"
+            "  --help                   this text\n"
+            "\n"
+            "Without CONFIG the embedded defaults apply ('vmrheo config --defaults' prints them).\n",
+            cmd,
+            strcmp(cmd, "run") == 0
+                ? "Prepare a disordered tissue (or load one with --from) and shear it. Writes\n"
+                  "timeseries.csv, prepared.state, final.state and run.json into DIR."
+                : "Prepare a disordered tissue: periodic Voronoi tessellation, hot run at\n"
+                  "prepare.T_hot, quench to T = 0 and FIRE minimisation. Writes prepared.state and\n"
+                  "prepare.json into DIR.",
+            strcmp(cmd, "run") == 0 ? "  --from STATE             start from a saved state (skips the preparation)\n" : "");
+}
+
+/* Parse [CONFIG] and options; returns -1 on success, else an exit status. */
+static int parse_opts(int argc, char **argv, run_opts *o, int allow_from)
+{
+    memset(o, 0, sizeof *o);
+    vmr_cli_config_default(&o->cfg);
+    o->out = "vmrheo_out";
+    char err[1024];
+    /* the config file is applied first, overrides after, whatever their order */
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            run_help(stdout, argv[0]);
+            return VMR_EXIT_OK;
+        } else if (strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--from") == 0) {
+            if (i + 1 >= argc) {
+                vmr_cli_error("%s needs a value", a);
+                return VMR_EXIT_USAGE;
+            }
+            if (strcmp(a, "--from") == 0) {
+                if (!allow_from) {
+                    vmr_cli_error("unknown option '%s' for '%s'", a, argv[0]);
+                    return VMR_EXIT_USAGE;
+                }
+                o->from = argv[i + 1];
+            }
+            if (strcmp(a, "--out") == 0)
+                o->out = argv[i + 1];
+            i++;
+        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+            o->quiet = 1;
+        } else if (a[0] == '-') {
+            vmr_cli_error("unknown option '%s' for '%s' (try 'vmrheo %s --help')", a, argv[0], argv[0]);
+            return VMR_EXIT_USAGE;
+        } else if (!o->config_path) {
+            o->config_path = a;
+        } else {
+            vmr_cli_error("more than one config file given ('%s' and '%s')", o->config_path, a);
+            return VMR_EXIT_USAGE;
+        }
+    }
+    if (o->config_path && vmr_cli_config_load(&o->cfg, o->config_path, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        return VMR_EXIT_USAGE;
+    }
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--set") == 0) {
+            if (vmr_cli_config_override(&o->cfg, argv[i + 1], err, sizeof err) != 0) {
+                vmr_cli_error("%s", err);
+                return VMR_EXIT_USAGE;
+            }
+            i++;
+        } else if (strcmp(argv[i], "--out") == 0 || strcmp(argv[i], "--from") == 0)
+            i++;
+    if (vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        return VMR_EXIT_USAGE;
+    }
+    return -1;
+}
+
+static char *path_in(const char *dir, const char *name)
+{
+    size_t n = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s/%s", dir, name);
+    return p;
+}
+
+static int write_json(const char *path, cJSON *root)
+{
+    char *txt = cJSON_Print(root);
+    if (!txt)
+        return VMR_ERR_NOMEM;
+    size_t n = strlen(txt);
+    char *buf = malloc(n + 2);
+    if (!buf) {
+        free(txt);
+        return VMR_ERR_NOMEM;
+    }
+    memcpy(buf, txt, n);
+    buf[n] = '\n';
+    int st = vmr_write_file_atomic(path, buf, n + 1);
+    free(buf);
+    free(txt);
+    return st;
+}
+
+static void json_key(const char *sec, const char *key, const char *val, void *u)
+{
+    cJSON *root = u;
+    cJSON *s = cJSON_GetObjectItemCaseSensitive(root, sec);
+    if (!s)
+        s = cJSON_AddObjectToObject(root, sec);
+    char *end;
+    double d = strtod(val, &end);
+    if (strchr(val, ',')) {
+        cJSON *arr = cJSON_AddArrayToObject(s, key);
+        const char *p = val;
+        while (*p) {
+            double x = strtod(p, &end);
+            if (end == p)
+                break;
+            cJSON_AddItemToArray(arr, cJSON_CreateNumber(x));
+            p = end;
+            while (*p == ',' || *p == ' ')
+                p++;
+        }
+    } else if (end != val && *end == '\0' && strcmp(key, "seed") != 0) {
+        cJSON_AddNumberToObject(s, key, d);
+    } else {
+        cJSON_AddStringToObject(s, key, val);
+    }
+}
+
+static cJSON *json_header(const run_opts *o, const char *command)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "program", "vmrheo");
+    cJSON_AddStringToObject(root, "version", vmr_version());
+    cJSON_AddStringToObject(root, "command", command);
+    cJSON_AddStringToObject(root, "config_file", o->config_path ? o->config_path : "(embedded defaults)");
+    cJSON *cfg = cJSON_AddObjectToObject(root, "config");
+    vmr_cli_config_foreach(&o->cfg, json_key, cfg);
+    char seed[32];
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)o->cfg.p.seed);
+    cJSON_AddStringToObject(root, "seed", seed);
+    cJSON_AddStringToObject(root, "stress_convention",
+                            o->cfg.p.stress_convention == VMR_STRESS_VIRIAL ? "virial" : "paper");
+    return root;
+}
+
+typedef struct {
+    long hot_steps, fire_iterations;
+    int converged;
+    double max_force, energy, wall;
+    long t1_events;
+} prep_info;
+
+/* The paper's protocol: hot run at T_hot, instantaneous quench, FIRE. */
+static int prepare(const run_opts *o, vmr_sim **out, prep_info *pi)
+{
+    double t0 = vmr_cli_now();
+    memset(pi, 0, sizeof *pi);
+    vmr_params hot = o->cfg.p;
+    hot.T = o->cfg.T_hot;
+    hot.rate = 0.0;
+    hot.shear_mode = VMR_SHEAR_RATE;
+    vmr_sim *s = NULL;
+    int st = vmr_sim_create(&hot, &s);
+    if (st) {
+        vmr_cli_lib_error("building the initial tessellation", st);
+        return st;
+    }
+    pi->hot_steps = (long)llround(o->cfg.time_hot / hot.dt);
+    if (!o->quiet && isatty(2))
+        fprintf(stderr, "preparing: %d cells, hot run of %ld steps at T = %g, then FIRE\n", hot.N,
+                pi->hot_steps, hot.T);
+    st = vmr_sim_run(s, pi->hot_steps);
+    if (st) {
+        vmr_cli_lib_error("hot run", st);
+        vmr_sim_free(&s);
+        return st;
+    }
+    st = vmr_sim_minimize(s, o->cfg.force_tol, o->cfg.max_iter, &pi->fire_iterations);
+    pi->converged = st == VMR_OK;
+    if (st && st != VMR_ERR_NOCONV) {
+        vmr_cli_lib_error("minimisation", st);
+        vmr_sim_free(&s);
+        return st;
+    }
+    if (st == VMR_ERR_NOCONV)
+        fprintf(stderr, "vmrheo: warning: %s; continuing from the last state\n", vmr_error_detail());
+    pi->max_force = vmr_sim_max_force(s);
+    pi->energy = vmr_sim_energy(s);
+    pi->t1_events = vmr_sim_t1_count(s);
+    st = vmr_sim_set_params(s, &o->cfg.p);
+    if (st) {
+        vmr_cli_lib_error("parameters", st);
+        vmr_sim_free(&s);
+        return st;
+    }
+    vmr_sim_reset_clock(s);
+    pi->wall = vmr_cli_now() - t0;
+    *out = s;
+    return VMR_OK;
+}
+
+static void add_prep_json(cJSON *root, const prep_info *pi)
+{
+    cJSON *p = cJSON_AddObjectToObject(root, "prepare");
+    cJSON_AddNumberToObject(p, "hot_steps", (double)pi->hot_steps);
+    cJSON_AddNumberToObject(p, "fire_iterations", (double)pi->fire_iterations);
+    cJSON_AddBoolToObject(p, "converged", pi->converged);
+    cJSON_AddNumberToObject(p, "max_force", pi->max_force);
+    cJSON_AddNumberToObject(p, "energy", pi->energy);
+    cJSON_AddNumberToObject(p, "t1_events", (double)pi->t1_events);
+    cJSON_AddNumberToObject(p, "wall_seconds", pi->wall);
+}
+
+static int open_out(const run_opts *o)
+{
+    if (vmr_cli_mkdirs(o->out) != 0) {
+        vmr_cli_error("cannot create output directory %s: %s", o->out, strerror(errno));
+        return VMR_EXIT_FAIL;
+    }
+    if (access(o->out, W_OK) != 0) {
+        vmr_cli_error("output directory %s is not writable: %s", o->out, strerror(errno));
+        return VMR_EXIT_FAIL;
+    }
+    return 0;
+}
+
+int vmr_cli_prepare(int argc, char **argv)
+{
+    run_opts o;
+    int r = parse_opts(argc, argv, &o, 0);
+    if (r >= 0)
+        return r;
+    if ((r = open_out(&o)) != 0)
+        return r;
+    vmr_sim *s = NULL;
+    prep_info pi;
+    if (prepare(&o, &s, &pi) != 0)
+        return VMR_EXIT_FAIL;
+    char *sp = path_in(o.out, "prepared.state"), *jp = path_in(o.out, "prepare.json");
+    int st = vmr_sim_save(s, sp);
+    if (st)
+        vmr_cli_lib_error("saving the prepared state", st);
+    cJSON *root = json_header(&o, "prepare");
+    add_prep_json(root, &pi);
+    if (!st && (st = write_json(jp, root)) != 0)
+        vmr_cli_lib_error("writing prepare.json", st);
+    cJSON_Delete(root);
+    if (!st && !o.quiet)
+        fprintf(stderr, "prepared state written to %s\n", sp);
+    free(sp);
+    free(jp);
+    vmr_sim_free(&s);
+    return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+}
+
+static void fmt_eta(double s, char *buf, size_t n)
+{
+    if (!isfinite(s) || s < 0) {
+        snprintf(buf, n, "--:--:--");
+        return;
+    }
+    long t = (long)(s + 0.5);
+    snprintf(buf, n, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+}
+
+int vmr_cli_run(int argc, char **argv)
+{
+    run_opts o;
+    int r = parse_opts(argc, argv, &o, 1);
+    if (r >= 0)
+        return r;
+    double wall0 = vmr_cli_now();
+    vmr_sim *s = NULL;
+    prep_info pi;
+    int have_prep = 0;
+    if (o.from) {
+        int st = vmr_sim_load(o.from, &s);
+        if (st) {
+            vmr_cli_lib_error("cannot use --from", st);
+            return VMR_EXIT_USAGE;
+        }
+        if (vmr_sim_ncells(s) != o.cfg.p.N) {
+            vmr_cli_error("tissue.N = %d does not match the %d cells of %s; set tissue.N = %d", o.cfg.p.N,
+                          vmr_sim_ncells(s), o.from, vmr_sim_ncells(s));
+            vmr_sim_free(&s);
+            return VMR_EXIT_USAGE;
+        }
+        if ((r = open_out(&o)) != 0) {
+            vmr_sim_free(&s);
+            return r;
+        }
+        st = vmr_sim_set_params(s, &o.cfg.p);
+        if (st) {
+            vmr_cli_lib_error("parameters", st);
+            vmr_sim_free(&s);
+            return VMR_EXIT_USAGE;
+        }
+        vmr_sim_reset_clock(s);
+    } else {
+        if ((r = open_out(&o)) != 0)
+            return r;
+        if (prepare(&o, &s, &pi) != 0)
+            return VMR_EXIT_FAIL;
+        have_prep = 1;
+        char *sp = path_in(o.out, "prepared.state");
+        int st = vmr_sim_save(s, sp);
+        free(sp);
+        if (st) {
+            vmr_cli_lib_error("saving the prepared state", st);
+            vmr_sim_free(&s);
+            return VMR_EXIT_FAIL;
+        }
+    }
+
+    char *tsp = path_in(o.out, "timeseries.csv"), *tsq = path_in(o.out, "timeseries.csv.partial");
+    FILE *ts = fopen(tsq, "w");
+    if (!ts) {
+        vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+        free(tsp);
+        free(tsq);
+        vmr_sim_free(&s);
+        return VMR_EXIT_FAIL;
+    }
+    fprintf(ts, "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,t1_events\n");
+    vmr_observables ob;
+    const vmr_cli_config *c = &o.cfg;
+    int nv = vmr_sim_nverts(s);
+    int show = !o.quiet && isatty(2);
+    double tdyn = 0.0, last_prog = vmr_cli_now();
+    long nsteps = 0;
+    int st = VMR_OK;
+    for (;;) {
+        vmr_sim_observe(s, &ob);
+        fprintf(ts, "%ld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld\n", vmr_sim_step_count(s),
+                vmr_sim_time(s), vmr_sim_strain(s), vmr_sim_shear_rate(s), ob.sigma_xy, ob.sigma_xx,
+                ob.sigma_yy, ob.energy, ob.mean_shape_index, vmr_sim_t1_count(s));
+        long step = vmr_sim_step_count(s);
+        int done_steps = c->steps > 0 && step >= c->steps;
+        int done_strain = c->strain > 0 && fabs(vmr_sim_strain(s)) >= c->strain * (1 - 1e-9);
+        if (done_steps || done_strain)
+            break;
+        long chunk = c->output_every;
+        if (c->steps > 0 && step + chunk > c->steps)
+            chunk = c->steps - step;
+        double t0 = vmr_cli_now();
+        for (long k = 0; k < chunk && st == VMR_OK; k++) {
+            st = vmr_sim_step(s);
+            nsteps++;
+            if (c->strain > 0 && fabs(vmr_sim_strain(s)) >= c->strain * (1 - 1e-9))
+                break;
+        }
+        double t1 = vmr_cli_now();
+        tdyn += t1 - t0;
+        if (st) {
+            vmr_cli_lib_error("during the run", st);
+            break;
+        }
+        if (show && t1 - last_prog >= c->progress_every) {
+            last_prog = t1;
+            double rate = nsteps / (tdyn > 0 ? tdyn : 1e-9);
+            double frac = 0.0;
+            char eta[32], target[64];
+            if (c->strain > 0 && vmr_sim_shear_rate(s) != 0.0) {
+                frac = fabs(vmr_sim_strain(s)) / c->strain;
+                snprintf(target, sizeof target, "strain %.4g/%.4g", fabs(vmr_sim_strain(s)), c->strain);
+            } else {
+                frac = (double)vmr_sim_step_count(s) / (double)c->steps;
+                snprintf(target, sizeof target, "step %ld/%ld", vmr_sim_step_count(s), c->steps);
+            }
+            if (c->steps > 0 && c->strain > 0) {
+                double fs = (double)vmr_sim_step_count(s) / (double)c->steps;
+                frac = fs > frac ? fs : frac;
+            }
+            fmt_eta(frac > 0 ? tdyn * (1 - frac) / frac : -1, eta, sizeof eta);
+            fprintf(stderr, "\r%s | %.3g steps/s | T1 %ld | ETA %s   ", target, rate, vmr_sim_t1_count(s), eta);
+        }
+    }
+    if (show)
+        fputc('\n', stderr);
+    int io_ok = fflush(ts) == 0 && fsync(fileno(ts)) == 0;
+    io_ok = (fclose(ts) == 0) && io_ok;
+    if (!io_ok && !st) {
+        vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+        st = VMR_ERR_IO;
+    }
+    if (!st && rename(tsq, tsp) != 0) {
+        vmr_cli_error("cannot rename %s: %s", tsq, strerror(errno));
+        st = VMR_ERR_IO;
+    }
+    char *fsp = path_in(o.out, "final.state");
+    if (!st) {
+        int sst = vmr_sim_save(s, fsp);
+        if (sst) {
+            vmr_cli_lib_error("saving the final state", sst);
+            st = sst;
+        }
+    }
+    cJSON *root = json_header(&o, "run");
+    if (o.from)
+        cJSON_AddStringToObject(root, "from", o.from);
+    else
+        cJSON_AddNullToObject(root, "from");
+    if (have_prep)
+        add_prep_json(root, &pi);
+    cJSON_AddStringToObject(root, "status", st ? "failed" : "completed");
+    cJSON_AddNumberToObject(root, "wall_seconds", vmr_cli_now() - wall0);
+    cJSON_AddNumberToObject(root, "dynamics_wall_seconds", tdyn);
+    cJSON_AddNumberToObject(root, "steps", (double)nsteps);
+    cJSON_AddNumberToObject(root, "steps_per_second", tdyn > 0 ? nsteps / tdyn : 0.0);
+    cJSON_AddNumberToObject(root, "vertex_steps_per_second", tdyn > 0 ? (double)nv * nsteps / tdyn : 0.0);
+    cJSON *fin = cJSON_AddObjectToObject(root, "final");
+    cJSON_AddNumberToObject(fin, "step", (double)vmr_sim_step_count(s));
+    cJSON_AddNumberToObject(fin, "time", vmr_sim_time(s));
+    cJSON_AddNumberToObject(fin, "strain", vmr_sim_strain(s));
+    cJSON_AddNumberToObject(fin, "shear_rate", vmr_sim_shear_rate(s));
+    cJSON_AddNumberToObject(fin, "t1_events", (double)vmr_sim_t1_count(s));
+    cJSON_AddNumberToObject(fin, "sigma_xy", ob.sigma_xy);
+    cJSON *outs = cJSON_AddObjectToObject(root, "outputs");
+    cJSON_AddStringToObject(outs, "timeseries", "timeseries.csv");
+    cJSON_AddStringToObject(outs, "final_state", "final.state");
+    if (have_prep)
+        cJSON_AddStringToObject(outs, "prepared_state", "prepared.state");
+    char *jp = path_in(o.out, "run.json");
+    int jst = write_json(jp, root);
+    if (jst) {
+        vmr_cli_lib_error("writing run.json", jst);
+        st = st ? st : jst;
+    }
+    cJSON_Delete(root);
+    if (!st && !o.quiet)
+        fprintf(stderr, "run finished: %ld steps, strain %.4g, %.3g steps/s; outputs in %s/\n", nsteps,
+                vmr_sim_strain(s), tdyn > 0 ? nsteps / tdyn : 0.0, o.out);
+    free(jp);
+    free(fsp);
+    free(tsp);
+    free(tsq);
+    vmr_sim_free(&s);
+    return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+}
+
+int vmr_cli_config_cmd(int argc, char **argv)
+{
+    int defaults = 0;
+    const char *path = NULL;
+    vmr_cli_config c;
+    vmr_cli_config_default(&c);
+    char err[1024];
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--defaults") == 0)
+            defaults = 1;
+        else if (strcmp(argv[i], "--help") == 0) {
+            printf("usage: vmrheo config --defaults | vmrheo config CONFIG [--set SECTION.KEY=VALUE]...\n"
+                   "\n"
+                   "Print a complete configuration: the embedded defaults (--defaults), or CONFIG\n"
+                   "with overrides applied, every key resolved.\n"
+                   "\n"
+                   "options:\n"
+                   "  --defaults               every key with its default and a comment\n"
+                   "  --set SECTION.KEY=VALUE  override one key (repeatable)\n"
+                   "  --help                   this text\n");
+            return VMR_EXIT_OK;
+        } else if (strcmp(argv[i], "--set") == 0) {
+            if (i + 1 >= argc) {
+                vmr_cli_error("--set needs a value");
+                return VMR_EXIT_USAGE;
+            }
+            i++;
+        } else if (argv[i][0] == '-') {
+            vmr_cli_error("unknown option '%s' for 'config'", argv[i]);
+            return VMR_EXIT_USAGE;
+        } else
+            path = argv[i];
+    }
+    if (!defaults && !path) {
+        vmr_cli_error("config: give --defaults or a CONFIG file");
+        return VMR_EXIT_USAGE;
+    }
+    if (path && vmr_cli_config_load(&c, path, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        return VMR_EXIT_USAGE;
+    }
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--set") == 0) {
+            if (vmr_cli_config_override(&c, argv[++i], err, sizeof err) != 0) {
+                vmr_cli_error("%s", err);
+                return VMR_EXIT_USAGE;
+            }
+        }
+    vmr_cli_config_print(&c, stdout, 1);
+    return VMR_EXIT_OK;
+}
+
+/* The embedded default job: prepare a tissue with the paper's defaults and
+ * shear it to strain 1 at gdot = 1e-3, T = 2e-4. */
+int vmr_cli_demo(int argc, char **argv)
+{
+    const char *out = "demo_out";
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
+            out = argv[++i];
+        else if (strcmp(argv[i], "--help") == 0) {
+            printf("usage: vmrheo demo [--out DIR]\n"
+                   "\n"
+                   "Run the embedded default job: prepare a tissue of 100 cells (p0 = 3.9) and\n"
+                   "shear it to strain 1 at gdot = 1e-3, T = 2e-4.\n"
+                   "\n"
+                   "options:\n"
+                   "  --out DIR   output directory (default: demo_out)\n"
+                   "  --help      this text\n");
+            return VMR_EXIT_OK;
+        } else {
+            vmr_cli_error("unknown option '%s' for 'demo'", argv[i]);
+            return VMR_EXIT_USAGE;
+        }
+    }
+    char *args[] = {"run", "--out", (char *)out, NULL};
+    return vmr_cli_run(3, args);
+}

@@ -1,0 +1,344 @@
+/* The CLI's configuration: one table describes every key (type, default,
+ * range, documentation); parsing (inih), overrides, printing and run.json
+ * are all driven by it. */
+#define _POSIX_C_SOURCE 200809L
+#include "config.h"
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+typedef enum { K_INT, K_LONG, K_DBL, K_U64, K_A0, K_MODE, K_CONV } ktype;
+
+typedef struct {
+    const char *section, *key;
+    ktype type;
+    size_t off;
+    double lo, hi; /* inclusive range for numbers */
+    const char *doc;
+} cfg_key;
+
+#define P(f) offsetof(vmr_cli_config, p.f)
+#define C(f) offsetof(vmr_cli_config, f)
+static const cfg_key keys[] = {
+    {"tissue", "N", K_INT, P(N), 4, 5e7, "number of cells"},
+    {"tissue", "p0", K_DBL, P(p0), 1e-6, 100, "target shape index P0 / sqrt(A0)"},
+    {"tissue", "KA", K_DBL, P(KA), 0, 1e6, "area modulus (H = KA (A - A0)^2 + KP (P - P0)^2)"},
+    {"tissue", "KP", K_DBL, P(KP), 0, 1e6, "perimeter modulus"},
+    {"tissue", "A0", K_A0, P(A0), 1e-9, 1e9, "preferred areas of the species, equal shares (comma list)"},
+    {"tissue", "seed", K_U64, P(seed), 0, 0, "seed of the tessellation and of the noise"},
+    {"prepare", "T_hot", K_DBL, C(T_hot), 0, 1e3, "temperature of the hot run before the quench"},
+    {"prepare", "time_hot", K_DBL, C(time_hot), 0, 1e9, "duration of the hot run (time units)"},
+    {"prepare", "force_tol", K_DBL, C(force_tol), 1e-14, 1e3, "FIRE stops when max |F| is below this"},
+    {"prepare", "max_iter", K_LONG, C(max_iter), 1, 1e12, "FIRE iteration limit"},
+    {"dynamics", "T", K_DBL, P(T), 0, 1e3, "temperature: <f f> = 2 xi T delta"},
+    {"dynamics", "dt", K_DBL, P(dt), 1e-12, 10, "time step"},
+    {"dynamics", "xi", K_DBL, P(xi), 1e-12, 1e12, "friction coefficient"},
+    {"t1", "threshold", K_DBL, P(t1_threshold), 0, 10, "edges shorter than this undergo a T1"},
+    {"t1", "new_length", K_DBL, P(t1_new_length), 1.0000001, 20,
+     "length of the new edge after a T1, in thresholds"},
+    {"shear", "mode", K_MODE, P(shear_mode), 0, 0, "rate (constant gdot) or stress (feedback on gdot)"},
+    {"shear", "rate", K_DBL, P(rate), -1e6, 1e6, "shear rate gdot (initial rate under stress control)"},
+    {"shear", "stress", K_DBL, P(stress), -1e6, 1e6, "target shear stress sigma0 (stress control)"},
+    {"shear", "B", K_DBL, P(B), 0, 1e9, "feedback gain: d gdot/dt = B (sigma0 - sigma)"},
+    {"stress", "convention", K_CONV, P(stress_convention), 0, 0,
+     "paper (own-cell tension, half the virial shear) or virial"},
+    {"run", "steps", K_LONG, C(steps), 0, 1e15, "stop after this many steps (0: not set)"},
+    {"run", "strain", K_DBL, C(strain), 0, 1e9, "stop when |strain| reaches this (0: not set)"},
+    {"run", "output_every", K_LONG, C(output_every), 1, 1e15, "steps between rows of timeseries.csv"},
+    {"run", "progress_every", K_DBL, C(progress_every), 0.05, 1e6, "seconds between progress lines"},
+};
+#define NKEYS (sizeof keys / sizeof keys[0])
+
+void vmr_cli_config_default(vmr_cli_config *c)
+{
+    memset(c, 0, sizeof *c);
+    vmr_params_default(&c->p);
+    c->T_hot = 0.1;
+    c->time_hot = 100.0;
+    c->force_tol = 1e-8;
+    c->max_iter = 1000000;
+    c->steps = 0;
+    c->strain = 1.0;
+    c->output_every = 100;
+    c->progress_every = 1.0;
+}
+
+static int parse_double(const char *v, double *out)
+{
+    char *end;
+    errno = 0;
+    double d = strtod(v, &end);
+    while (*end == ' ' || *end == '\t')
+        end++;
+    if (end == v || *end != '\0' || errno == ERANGE)
+        return -1;
+    *out = d;
+    return 0;
+}
+
+int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, const char *value,
+                       char *err, size_t errlen)
+{
+    const cfg_key *k = NULL;
+    for (size_t i = 0; i < NKEYS; i++)
+        if (strcmp(keys[i].section, section) == 0 && strcmp(keys[i].key, key) == 0)
+            k = keys + i;
+    if (!k) {
+        snprintf(err, errlen, "unknown key '%s.%s' (see 'vmrheo config --defaults')", section, key);
+        return -1;
+    }
+    char *base = (char *)c + k->off;
+    double d;
+    switch (k->type) {
+    case K_INT:
+    case K_LONG:
+    case K_DBL:
+        if (parse_double(value, &d) != 0) {
+            snprintf(err, errlen, "%s.%s: '%s' is not a number", section, key, value);
+            return -1;
+        }
+        if (!isfinite(d)) {
+            snprintf(err, errlen, "%s.%s: '%s' is not a finite number", section, key, value);
+            return -1;
+        }
+        if (d < k->lo || d > k->hi) {
+            snprintf(err, errlen, "%s.%s = %s is out of range [%g, %g]", section, key, value, k->lo, k->hi);
+            return -1;
+        }
+        if (k->type != K_DBL && d != floor(d)) {
+            snprintf(err, errlen, "%s.%s: '%s' is not an integer", section, key, value);
+            return -1;
+        }
+        if (k->type == K_INT)
+            *(int *)base = (int)d;
+        else if (k->type == K_LONG)
+            *(long *)base = (long)d;
+        else
+            *(double *)base = d;
+        return 0;
+    case K_U64: {
+        char *end;
+        errno = 0;
+        if (value[0] == '-') {
+            snprintf(err, errlen, "%s.%s: '%s' must be a non-negative integer", section, key, value);
+            return -1;
+        }
+        unsigned long long u = strtoull(value, &end, 0);
+        if (end == value || *end != '\0' || errno == ERANGE) {
+            snprintf(err, errlen, "%s.%s: '%s' is not a non-negative integer", section, key, value);
+            return -1;
+        }
+        *(uint64_t *)base = (uint64_t)u;
+        return 0;
+    }
+    case K_A0: {
+        double vals[VMR_MAX_SPECIES];
+        int n = 0;
+        char *copy = strdup(value), *save = NULL;
+        if (!copy) {
+            snprintf(err, errlen, "out of memory");
+            return -1;
+        }
+        for (char *t = strtok_r(copy, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+            while (*t == ' ' || *t == '\t')
+                t++;
+            if (n == VMR_MAX_SPECIES || parse_double(t, &vals[n]) != 0 || !isfinite(vals[n]) ||
+                vals[n] < k->lo || vals[n] > k->hi) {
+                snprintf(err, errlen, "%s.%s: '%s' must be a list of 1 to %d positive numbers", section, key,
+                         value, VMR_MAX_SPECIES);
+                free(copy);
+                return -1;
+            }
+            n++;
+        }
+        free(copy);
+        if (n == 0) {
+            snprintf(err, errlen, "%s.%s: empty list", section, key);
+            return -1;
+        }
+        c->p.n_species = n;
+        for (int i = 0; i < VMR_MAX_SPECIES; i++)
+            c->p.A0[i] = i < n ? vals[i] : 0.0;
+        return 0;
+    }
+    case K_MODE:
+        if (strcasecmp(value, "rate") == 0)
+            c->p.shear_mode = VMR_SHEAR_RATE;
+        else if (strcasecmp(value, "stress") == 0)
+            c->p.shear_mode = VMR_SHEAR_STRESS;
+        else {
+            snprintf(err, errlen, "%s.%s: '%s' must be 'rate' or 'stress'", section, key, value);
+            return -1;
+        }
+        return 0;
+    case K_CONV:
+        if (strcasecmp(value, "paper") == 0)
+            c->p.stress_convention = VMR_STRESS_PAPER;
+        else if (strcasecmp(value, "virial") == 0)
+            c->p.stress_convention = VMR_STRESS_VIRIAL;
+        else {
+            snprintf(err, errlen, "%s.%s: '%s' must be 'paper' or 'virial'", section, key, value);
+            return -1;
+        }
+        return 0;
+    }
+    return -1;
+}
+
+typedef struct {
+    vmr_cli_config *c;
+    char *err;
+    size_t errlen;
+    int failed;
+} load_ctx;
+
+static int cfg_ini_handler(void *user, const char *section, const char *name, const char *value)
+{
+    load_ctx *lc = user;
+    if (lc->failed)
+        return 0;
+    if (vmr_cli_config_set(lc->c, section, name, value, lc->err, lc->errlen) != 0) {
+        lc->failed = 1;
+        return 0;
+    }
+    return 1;
+}
+
+int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
+{
+    char msg[512] = "";
+    load_ctx lc = {c, msg, sizeof msg, 0};
+    int r = ini_parse(path, cfg_ini_handler, &lc);
+    if (r == -1) {
+        snprintf(err, errlen, "cannot open config file %s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (r == -2) {
+        snprintf(err, errlen, "out of memory reading %s", path);
+        return -1;
+    }
+    if (r > 0) {
+        if (msg[0])
+            snprintf(err, errlen, "%s:%d: %s", path, r, msg);
+        else
+            snprintf(err, errlen, "%s:%d: syntax error (expected [section] or key = value)", path, r);
+        return -1;
+    }
+    return 0;
+}
+
+int vmr_cli_config_override(vmr_cli_config *c, const char *a, char *err, size_t errlen)
+{
+    const char *eq = strchr(a, '=');
+    const char *dot = strchr(a, '.');
+    if (!eq || !dot || dot > eq) {
+        snprintf(err, errlen, "--set '%s': expected section.key=value", a);
+        return -1;
+    }
+    char sec[64], key[64];
+    size_t ls = (size_t)(dot - a), lk = (size_t)(eq - dot - 1);
+    if (ls == 0 || lk == 0 || ls >= sizeof sec || lk >= sizeof key) {
+        snprintf(err, errlen, "--set '%s': expected section.key=value", a);
+        return -1;
+    }
+    memcpy(sec, a, ls);
+    sec[ls] = 0;
+    memcpy(key, dot + 1, lk);
+    key[lk] = 0;
+    return vmr_cli_config_set(c, sec, key, eq + 1, err, errlen);
+}
+
+int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
+{
+    if (vmr_params_check(&c->p) != 0) {
+        snprintf(err, errlen, "%s", vmr_error_detail());
+        return -1;
+    }
+    if (c->steps <= 0 && c->strain <= 0) {
+        snprintf(err, errlen, "run.steps and run.strain are both 0: set one of them");
+        return -1;
+    }
+    if (c->strain > 0 && c->steps <= 0 && c->p.shear_mode == VMR_SHEAR_RATE && c->p.rate == 0.0) {
+        snprintf(err, errlen, "run.strain = %g can never be reached with shear.rate = 0; set run.steps",
+                 c->strain);
+        return -1;
+    }
+    return 0;
+}
+
+static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, size_t n)
+{
+    const char *base = (const char *)c + k->off;
+    switch (k->type) {
+    case K_INT:
+        snprintf(buf, n, "%d", *(const int *)base);
+        break;
+    case K_LONG:
+        snprintf(buf, n, "%ld", *(const long *)base);
+        break;
+    case K_DBL:
+        snprintf(buf, n, "%.17g", *(const double *)base);
+        break;
+    case K_U64:
+        snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)base);
+        break;
+    case K_A0: {
+        size_t used = 0;
+        buf[0] = 0;
+        for (int i = 0; i < c->p.n_species; i++)
+            used += (size_t)snprintf(buf + used, n - used, "%s%.17g", i ? ", " : "", c->p.A0[i]);
+        break;
+    }
+    case K_MODE:
+        snprintf(buf, n, "%s", c->p.shear_mode == VMR_SHEAR_STRESS ? "stress" : "rate");
+        break;
+    case K_CONV:
+        snprintf(buf, n, "%s", c->p.stress_convention == VMR_STRESS_VIRIAL ? "virial" : "paper");
+        break;
+    }
+    /* shortest round-trip representation for doubles */
+    if (k->type == K_DBL) {
+        double d = *(const double *)base;
+        for (int prec = 1; prec <= 17; prec++) {
+            char t[64];
+            snprintf(t, sizeof t, "%.*g", prec, d);
+            if (strtod(t, NULL) == d) {
+                snprintf(buf, n, "%s", t);
+                break;
+            }
+        }
+    }
+}
+
+void vmr_cli_config_foreach(const vmr_cli_config *c,
+                            void (*fn)(const char *sec, const char *key, const char *val, void *u), void *user)
+{
+    char buf[512];
+    for (size_t i = 0; i < NKEYS; i++) {
+        value_text(c, keys + i, buf, sizeof buf);
+        fn(keys[i].section, keys[i].key, buf, user);
+    }
+}
+
+void vmr_cli_config_print(const vmr_cli_config *c, FILE *f, int with_docs)
+{
+    const char *sec = "";
+    char buf[512];
+    if (with_docs)
+        fprintf(f, "# vmrheo configuration: every key with its default.\n"
+                   "# Override any key on the command line with --set section.key=value.\n");
+    for (size_t i = 0; i < NKEYS; i++) {
+        if (strcmp(sec, keys[i].section) != 0) {
+            sec = keys[i].section;
+            fprintf(f, "\n[%s]\n", sec);
+        }
+        value_text(c, keys + i, buf, sizeof buf);
+        if (with_docs)
+            fprintf(f, "# %s\n", keys[i].doc);
+        fprintf(f, "%s = %s\n", keys[i].key, buf);
+    }
+}

@@ -1,0 +1,45 @@
+/* Run configuration of the CLI: every key of the INI file, with defaults. */
+#ifndef VMR_CLI_CONFIG_H
+#define VMR_CLI_CONFIG_H
+
+#include <stdio.h>
+#include "vmrheo/sim.h"
+
+typedef struct vmr_cli_config {
+    vmr_params p;
+    /* [prepare] */
+    double T_hot, time_hot, force_tol;
+    long max_iter;
+    /* [run] */
+    long steps;
+    double strain;
+    long output_every;
+    double progress_every; /* seconds between progress lines */
+} vmr_cli_config;
+
+/* Fill with the embedded defaults. */
+void vmr_cli_config_default(vmr_cli_config *c);
+
+/* Apply one key (section.key = value); on failure writes a message to err
+ * naming the key and returns non-zero. */
+int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, const char *value,
+                       char *err, size_t errlen);
+
+/* Parse an INI file over c. Returns 0, or non-zero with err naming the file,
+ * line and key. */
+int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen);
+
+/* Apply an override "section.key=value". */
+int vmr_cli_config_override(vmr_cli_config *c, const char *assignment, char *err, size_t errlen);
+
+/* Cross-key checks after all sources were applied (library checks included). */
+int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen);
+
+/* Print a complete, commented INI file of c (with_docs: comments). */
+void vmr_cli_config_print(const vmr_cli_config *c, FILE *f, int with_docs);
+
+/* Visit every key: fn(section, key, value_as_text, user). */
+void vmr_cli_config_foreach(const vmr_cli_config *c,
+                            void (*fn)(const char *sec, const char *key, const char *val, void *u),
+                            void *user);
+#endif

@@ -1,0 +1,156 @@
+/* vmrheo: the sheared thermal vertex model.
+ *
+ * A vmr_sim holds one periodic tissue (vertices, edges, cells), its
+ * Lees-Edwards box and the parameters of the dynamics. One call to
+ * vmr_sim_step() advances it by dt through the fixed pipeline
+ * forces -> integrate -> Lees-Edwards wrap -> T1 -> observables.
+ */
+#ifndef VMRHEO_SIM_H
+#define VMRHEO_SIM_H
+
+#include <stdint.h>
+#include "vmrheo/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define VMR_MAX_SPECIES 8
+#define VMR_MAX_SIDES 24
+
+enum vmr_shear_mode { VMR_SHEAR_RATE = 0, VMR_SHEAR_STRESS = 1 };
+/* PAPER: cell's own tension (shear part is half the virial); VIRIAL: both cells. */
+enum vmr_stress_convention { VMR_STRESS_PAPER = 0, VMR_STRESS_VIRIAL = 1 };
+
+/* All physical and numerical parameters of a simulation. */
+typedef struct vmr_params {
+    int N;                       /* number of cells */
+    double p0;                   /* target shape index P0/sqrt(A0) */
+    double KA, KP;               /* area and perimeter moduli (no factor 1/2) */
+    int n_species;               /* species are assigned in equal shares */
+    double A0[VMR_MAX_SPECIES];  /* preferred area of each species */
+    uint64_t seed;               /* keys the tessellation and the noise */
+    double T;                    /* temperature of the dynamics */
+    double dt;                   /* time step */
+    double xi;                   /* friction coefficient */
+    double t1_threshold;         /* edges shorter than this undergo a T1 */
+    double t1_new_length;        /* length of the new edge, in units of t1_threshold */
+    int shear_mode;              /* enum vmr_shear_mode */
+    double rate;                 /* imposed shear rate (rate control), initial rate (stress control) */
+    double stress;               /* target shear stress sigma0 (stress control) */
+    double B;                    /* feedback gain: d gdot/dt = B (sigma0 - sigma) */
+    int stress_convention;       /* enum vmr_stress_convention */
+} vmr_params;
+
+/* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...). */
+VMR_API void vmr_params_default(vmr_params *p);
+
+/* Check p for values that make no sense; on failure the detail names the key. */
+VMR_API int vmr_params_check(const vmr_params *p);
+
+typedef struct vmr_sim vmr_sim;
+
+/* Disordered tissue: periodic Voronoi tessellation (qhull) of N random points
+ * drawn from p->seed in a square box of area sum(A0). */
+VMR_API int vmr_sim_create(const vmr_params *p, vmr_sim **out);
+
+/* Periodic Voronoi tessellation of given points in an Lx x Ly box; point i
+ * becomes cell i. Used for lattices (a triangular lattice gives hexagons). */
+VMR_API int vmr_sim_create_from_points(const vmr_params *p, int n, const double *x,
+                                       const double *y, double Lx, double Ly,
+                                       vmr_sim **out);
+
+/* Free s and set *s to NULL. */
+VMR_API void vmr_sim_free(vmr_sim **s);
+
+/* Deep copy. */
+VMR_API int vmr_sim_copy(const vmr_sim *s, vmr_sim **out);
+
+/* Replace the parameters of s (keeps the geometry; cell species are kept). */
+VMR_API int vmr_sim_set_params(vmr_sim *s, const vmr_params *p);
+VMR_API const vmr_params *vmr_sim_params(const vmr_sim *s);
+
+/* Advance by one step of dt. */
+VMR_API int vmr_sim_step(vmr_sim *s);
+
+/* Advance by n steps (stops early and returns the status on failure). */
+VMR_API int vmr_sim_run(vmr_sim *s, long n);
+
+/* FIRE minimisation at T = 0 with T1s enabled, until max |F| < ftol or
+ * maxit iterations (VMR_ERR_NOCONV then). *iters receives the iterations. */
+VMR_API int vmr_sim_minimize(vmr_sim *s, double ftol, long maxit, long *iters);
+
+/* Geometry and forces of the current state. */
+VMR_API double vmr_sim_energy(vmr_sim *s);
+/* Forces -dH/dr on all vertices (arrays of length vmr_sim_nverts). */
+VMR_API void vmr_sim_forces(vmr_sim *s, double *fx, double *fy);
+VMR_API double vmr_sim_max_force(vmr_sim *s);
+
+/* Area-weighted tissue stress {xx, xy, yy} in the given convention. */
+VMR_API void vmr_sim_stress(vmr_sim *s, int convention, double sigma[3]);
+/* Per-cell stress tensors, 3 numbers {xx, xy, yy} per cell. */
+VMR_API void vmr_sim_cell_stress(vmr_sim *s, int convention, double *sigma);
+
+/* Affine deformations of the whole configuration, box included: simple shear
+ * x += dgamma * y (Lees-Edwards offset grows by dgamma * Ly) and stretches
+ * x *= (1 + ex), y *= (1 + ey). For tests of the stress. */
+VMR_API void vmr_sim_affine_shear(vmr_sim *s, double dgamma);
+VMR_API void vmr_sim_affine_stretch(vmr_sim *s, double ex, double ey);
+
+/* Topology invariants: 3 neighbours and 3 cells per vertex, V = 2N, E = 3N,
+ * edges consistent from both sides, positive areas summing to the box area.
+ * Returns VMR_ERR_TOPOLOGY with a detail on failure. */
+VMR_API int vmr_sim_check(vmr_sim *s);
+
+/* Read-only views and counters. */
+VMR_API int vmr_sim_ncells(const vmr_sim *s);
+VMR_API int vmr_sim_nverts(const vmr_sim *s);
+VMR_API int vmr_sim_nedges(const vmr_sim *s);
+VMR_API const double *vmr_sim_x(const vmr_sim *s);
+VMR_API const double *vmr_sim_y(const vmr_sim *s);
+/* Move vertex v to (x, y) given in the frame of its current position (may be
+ * outside the box: it is wrapped with the Lees-Edwards rule). */
+VMR_API void vmr_sim_move_vertex(vmr_sim *s, int v, double x, double y);
+VMR_API void vmr_sim_box(const vmr_sim *s, double *Lx, double *Ly, double *offset);
+VMR_API long vmr_sim_step_count(const vmr_sim *s);
+VMR_API double vmr_sim_time(const vmr_sim *s);
+VMR_API double vmr_sim_strain(const vmr_sim *s);
+VMR_API double vmr_sim_shear_rate(const vmr_sim *s);
+VMR_API long vmr_sim_t1_count(const vmr_sim *s);
+VMR_API int vmr_sim_cell_species(const vmr_sim *s, int c);
+/* Vertices of cell c in counter-clockwise order, unwrapped around the first
+ * one: writes up to max points, returns the number of sides. */
+VMR_API int vmr_sim_cell_polygon(vmr_sim *s, int c, double *px, double *py, int max);
+VMR_API double vmr_sim_cell_area(vmr_sim *s, int c);
+VMR_API double vmr_sim_cell_perimeter(vmr_sim *s, int c);
+VMR_API double vmr_sim_cell_A0(const vmr_sim *s, int c);
+
+/* Set the clock (step, time, strain, rate) e.g. after preparation. */
+VMR_API void vmr_sim_reset_clock(vmr_sim *s);
+
+/* Save the state (geometry, topology, parameters, clock) atomically to path:
+ * written to a temporary name, fsync'd and renamed; CRC32-checksummed. */
+VMR_API int vmr_sim_save(const vmr_sim *s, const char *path);
+/* Load a saved state; bad magic, version, size or checksum are refused. */
+VMR_API int vmr_sim_load(const char *path, vmr_sim **out);
+/* Serialise to / from memory (same format as the file). */
+VMR_API int vmr_sim_serialize(const vmr_sim *s, unsigned char **buf, size_t *len);
+VMR_API int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out);
+
+/* Scalar observables of the current state. */
+typedef struct vmr_observables {
+    double sigma_xx, sigma_xy, sigma_yy; /* tissue stress, the sim's convention */
+    double energy;
+    double mean_shape_index;             /* mean of P_i / sqrt(A0_i) */
+    double mean_area, total_area;
+} vmr_observables;
+
+VMR_API void vmr_sim_observe(vmr_sim *s, vmr_observables *o);
+
+/* Names of the registered integrators and force terms. */
+VMR_API const char *vmr_sim_integrator_name(const vmr_sim *s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,7 @@
+/* vmrheo: umbrella header of the public API. */
+#ifndef VMRHEO_VMRHEO_H
+#define VMRHEO_VMRHEO_H
+#include "vmrheo/status.h"
+#include "vmrheo/sim.h"
+#include "vmrheo/model.h"
+#endif

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the Debian packages vmrheo needs, only those that are missing.
+# Usage: scripts/install-deps.sh [--check]   (--check: report, install nothing)
+set -euo pipefail
+PKGS=(build-essential cmake pkg-config zlib1g-dev
+      librandom123-dev libinih-dev libcjson-dev libqhull-dev libgsl-dev
+      libcairo2-dev libhdf5-dev libplplot-dev plplot-driver-cairo
+      libcmocka-dev openmpi-bin libopenmpi-dev)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+if [ "${1:-}" = "--check" ]; then
+  echo "missing: ${missing[*]}"; exit 1
+fi
+echo "vmrheo: installing missing Debian packages: ${missing[*]}" >&2
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,138 @@
+/* The simulation object and the hot-path data layout (internal).
+ *
+ * Topology is stored as edges plus per-cell half-edge lists. An edge e joins
+ * vertices ea[e] -> eb[e]; its true vector is
+ *   (x[eb]-x[ea] + esx*Lx + esy*off,  y[eb]-y[ea] + esy*Ly)
+ * where (esx, esy) count the periodic images crossed and off is the
+ * Lees-Edwards offset. Integer image counts make every edge vector exact
+ * without a minimum-image search in the hot loop. A cell lists its sides
+ * counter-clockwise as half-edge codes h = 2e (traversed ea->eb, the cell is
+ * ecl[e], on the left) or 2e+1 (traversed eb->ea, the cell is ecr[e]).
+ */
+#ifndef VMRHEO_CORE_H
+#define VMRHEO_CORE_H
+
+#include "vmrheo/sim.h"
+#include "internal.h"
+
+#define VMR_MS VMR_MAX_SIDES
+
+typedef struct vmr_mesh {
+    int nv, ne, nc;
+    double Lx, Ly, off;          /* box and Lees-Edwards offset in [0, Lx) */
+    double *x, *y;               /* vertex positions, inside the box */
+    double *fx, *fy;             /* forces from the last force evaluation */
+    int *ea, *eb, *esx, *esy;    /* edge endpoints and image counts */
+    int *ecl, *ecr;              /* cell left / right of ea -> eb */
+    int *ve;                     /* 3 incident edges per vertex */
+    int *cn;                     /* number of sides per cell */
+    int *che;                    /* VMR_MS half-edge codes per cell */
+    int *species;                /* species of each cell */
+    double *A0, *P0;             /* per-cell targets */
+    /* scratch filled by the geometry pass */
+    double *ex, *ey, *el, *eux, *euy;
+    double *area, *perim, *aA, *aP;
+} vmr_mesh;
+
+struct vmr_sim;
+
+/* A force term adds its forces to m.fx/fy from the current geometry and
+ * returns its energy; it also accumulates its virial contributions. */
+typedef struct vmr_force_term {
+    const char *name;
+    double (*add_forces)(struct vmr_sim *s);
+} vmr_force_term;
+
+/* An integrator moves the vertices from the forces in m.fx/fy. */
+typedef struct vmr_integrator {
+    const char *name;
+    int (*step)(struct vmr_sim *s);
+} vmr_integrator;
+
+typedef void (*vmr_observer_fn)(struct vmr_sim *s, void *user);
+
+struct vmr_sim {
+    vmr_params p;
+    vmr_mesh m;
+    long step;
+    double time, strain, gdot;
+    long t1_count;
+    double energy;                      /* from the last force evaluation */
+    double vir_p;                       /* sum_c aA_c A_c */
+    double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy */
+    double sum_area;
+    int geom_fresh;                     /* scratch geometry matches the positions */
+    const vmr_integrator *integrator;
+    const vmr_force_term *terms[4];
+    int nterms;
+    double *gx, *gy;                    /* noise buffer */
+    vmr_observer_fn observer;
+    void *observer_user;
+};
+
+/* mesh.c */
+VMR_INTERNAL int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc);
+VMR_INTERNAL void vmr_mesh_release(vmr_mesh *m);
+VMR_INTERNAL int vmr_mesh_copy(vmr_mesh *dst, const vmr_mesh *src);
+VMR_INTERNAL int vmr_mesh_check(const vmr_mesh *m);
+VMR_INTERNAL void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p);
+
+static inline int vmr_he_start(const vmr_mesh *m, int h)
+{
+    return (h & 1) ? m->eb[h >> 1] : m->ea[h >> 1];
+}
+static inline int vmr_he_end(const vmr_mesh *m, int h)
+{
+    return (h & 1) ? m->ea[h >> 1] : m->eb[h >> 1];
+}
+
+/* box.c */
+VMR_INTERNAL void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx, double *dy);
+VMR_INTERNAL void vmr_box_set_shift(vmr_mesh *m, int e, double dx, double dy);
+VMR_INTERNAL void vmr_box_move_image(vmr_mesh *m, int v, int ix, int iy);
+VMR_INTERNAL void vmr_box_wrap_vertex(vmr_mesh *m, int v);
+VMR_INTERNAL void vmr_box_wrap_all(vmr_mesh *m);
+VMR_INTERNAL void vmr_box_add_offset(vmr_mesh *m, double doff);
+
+/* energy.c */
+VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
+VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
+VMR_INTERNAL void vmr_sim_compute_forces(struct vmr_sim *s);
+
+/* rng.c */
+VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                      double *gx, double *gy);
+VMR_INTERNAL void vmr_rng_words(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, uint32_t out[4]);
+VMR_INTERNAL int vmr_rng_words_batch(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                     uint32_t *w0, uint32_t *w1, uint32_t *w2);
+VMR_INTERNAL const char *vmr_rng_variant(void);
+VMR_INTERNAL int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                             double *gx, double *gy);
+VMR_INTERNAL double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter);
+VMR_INTERNAL double vmr_rng_log(double u);
+enum { VMR_STREAM_NOISE = 1, VMR_STREAM_INIT = 2 };
+
+/* integrator.c */
+VMR_INTERNAL extern const vmr_integrator vmr_integrator_euler_maruyama;
+
+/* shear.c */
+VMR_INTERNAL void vmr_shear_advance(struct vmr_sim *s);
+VMR_INTERNAL double vmr_shear_sigma_xy(const struct vmr_sim *s, int convention);
+
+/* t1.c */
+VMR_INTERNAL int vmr_mesh_t1_apply(struct vmr_sim *s);
+VMR_INTERNAL int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len);
+VMR_INTERNAL int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len);
+
+/* voronoi.c */
+VMR_INTERNAL int vmr_voronoi_build(vmr_mesh *m, int n, const double *px, const double *py,
+                                   double Lx, double Ly);
+
+/* stress.c */
+VMR_INTERNAL void vmr_stress_tissue(const struct vmr_sim *s, int convention, double sigma[3]);
+
+/* sim.c */
+VMR_INTERNAL int vmr_sim_alloc_buffers(struct vmr_sim *s);
+VMR_INTERNAL void vmr_sim_set_observer(struct vmr_sim *s, vmr_observer_fn fn, void *user);
+
+#endif

@@ -1,0 +1,151 @@
+/* Vertices, edges and cells: storage, copies and the invariant check. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core.h"
+
+#define VMR_FIELDS_D(X) X(x, nv) X(y, nv) X(fx, nv) X(fy, nv) X(ex, ne) X(ey, ne) X(el, ne) \
+    X(eux, ne) X(euy, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc)
+#define VMR_FIELDS_I(X) X(ea, ne) X(eb, ne) X(esx, ne) X(esy, ne) X(ecl, ne) X(ecr, ne) \
+    X(ve, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc)
+
+int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc)
+{
+    memset(m, 0, sizeof *m);
+    m->nv = nv;
+    m->ne = ne;
+    m->nc = nc;
+    int ok = 1;
+#define ALLOC(f, n) m->f = calloc((size_t)(n) > 0 ? (size_t)(n) : 1, sizeof *m->f); ok = ok && m->f;
+    VMR_FIELDS_D(ALLOC)
+    VMR_FIELDS_I(ALLOC)
+#undef ALLOC
+    if (!ok) {
+        vmr_mesh_release(m);
+        return vmr_fail(VMR_ERR_NOMEM, "cannot allocate a mesh of %d vertices", nv);
+    }
+    return VMR_OK;
+}
+
+void vmr_mesh_release(vmr_mesh *m)
+{
+#define FREE(f, n) free(m->f); m->f = NULL;
+    VMR_FIELDS_D(FREE)
+    VMR_FIELDS_I(FREE)
+#undef FREE
+}
+
+int vmr_mesh_copy(vmr_mesh *dst, const vmr_mesh *src)
+{
+    int st = vmr_mesh_alloc(dst, src->nv, src->ne, src->nc);
+    if (st)
+        return st;
+    int nv = src->nv, ne = src->ne, nc = src->nc;
+#define CPY(f, n) memcpy(dst->f, src->f, (size_t)(n) * sizeof *dst->f);
+    VMR_FIELDS_D(CPY)
+    VMR_FIELDS_I(CPY)
+#undef CPY
+    dst->Lx = src->Lx;
+    dst->Ly = src->Ly;
+    dst->off = src->off;
+    return VMR_OK;
+}
+
+void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p)
+{
+    for (int c = 0; c < m->nc; c++) {
+        m->A0[c] = p->A0[m->species[c] % p->n_species];
+        m->P0[c] = p->p0 * sqrt(m->A0[c]);
+    }
+}
+
+int vmr_mesh_check(const vmr_mesh *m)
+{
+    if (m->nv != 2 * m->nc || m->ne != 3 * m->nc)
+        return vmr_fail(VMR_ERR_TOPOLOGY, "counts V=%d E=%d for N=%d cells (need V=2N, E=3N)",
+                        m->nv, m->ne, m->nc);
+    /* index ranges first, so that a corrupt file cannot make us read out of bounds */
+    for (int e = 0; e < m->ne; e++)
+        if (m->ea[e] < 0 || m->ea[e] >= m->nv || m->eb[e] < 0 || m->eb[e] >= m->nv ||
+            m->ecl[e] < 0 || m->ecl[e] >= m->nc || m->ecr[e] < 0 || m->ecr[e] >= m->nc)
+            return vmr_fail(VMR_ERR_TOPOLOGY, "edge %d refers to a vertex or cell out of range", e);
+    for (int c = 0; c < m->nc; c++) {
+        if (m->cn[c] < 3 || m->cn[c] > VMR_MS)
+            return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d has %d sides", c, m->cn[c]);
+        for (int k = 0; k < m->cn[c]; k++)
+            if (m->che[c * VMR_MS + k] < 0 || m->che[c * VMR_MS + k] >= 2 * m->ne)
+                return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d lists an edge out of range", c);
+    }
+    for (int v = 0; v < m->nv; v++) {
+        const int *ve = m->ve + 3 * v;
+        for (int k = 0; k < 3; k++) {
+            int e = ve[k];
+            if (e < 0 || e >= m->ne || (m->ea[e] != v && m->eb[e] != v))
+                return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d lists edge %d that does not touch it", v, e);
+        }
+        if (ve[0] == ve[1] || ve[1] == ve[2] || ve[0] == ve[2])
+            return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d has fewer than 3 distinct edges", v);
+        if (!isfinite(m->x[v]) || !isfinite(m->y[v]))
+            return vmr_fail(VMR_ERR_NUMERIC, "vertex %d has a non-finite position", v);
+    }
+    int *seen = calloc((size_t)2 * m->ne, sizeof *seen);
+    int *vcount = calloc((size_t)m->nv, sizeof *vcount);
+    int st = VMR_OK;
+    if (!seen || !vcount) {
+        st = vmr_fail(VMR_ERR_NOMEM, "topology check");
+        goto done;
+    }
+    for (int e = 0; e < m->ne; e++) {
+        if (m->ea[e] == m->eb[e]) {
+            st = vmr_fail(VMR_ERR_TOPOLOGY, "edge %d joins vertex %d to itself", e, m->ea[e]);
+            goto done;
+        }
+        if (m->ecl[e] == m->ecr[e]) {
+            st = vmr_fail(VMR_ERR_TOPOLOGY, "edge %d has cell %d on both sides", e, m->ecl[e]);
+            goto done;
+        }
+    }
+    for (int c = 0; c < m->nc; c++) {
+        int n = m->cn[c];
+        if (n < 3 || n > VMR_MS) {
+            st = vmr_fail(VMR_ERR_TOPOLOGY, "cell %d has %d sides", c, n);
+            goto done;
+        }
+        for (int k = 0; k < n; k++) {
+            int h = m->che[c * VMR_MS + k], hn = m->che[c * VMR_MS + (k + 1) % n];
+            int e = h >> 1;
+            if (e < 0 || e >= m->ne) {
+                st = vmr_fail(VMR_ERR_TOPOLOGY, "cell %d lists an invalid edge %d", c, e);
+                goto done;
+            }
+            if (vmr_he_end(m, h) != vmr_he_start(m, hn)) {
+                st = vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: side %d does not end where side %d starts", c, k,
+                              (k + 1) % n);
+                goto done;
+            }
+            int owner = (h & 1) ? m->ecr[e] : m->ecl[e];
+            if (owner != c) {
+                st = vmr_fail(VMR_ERR_TOPOLOGY, "edge %d seen from cell %d but lists cell %d on that side",
+                              e, c, owner);
+                goto done;
+            }
+            seen[h]++;
+            vcount[vmr_he_start(m, h)]++;
+        }
+    }
+    for (int h = 0; h < 2 * m->ne; h++)
+        if (seen[h] != 1) {
+            st = vmr_fail(VMR_ERR_TOPOLOGY, "edge %d is traversed %d times in direction %d", h >> 1,
+                          seen[h], h & 1);
+            goto done;
+        }
+    for (int v = 0; v < m->nv; v++)
+        if (vcount[v] != 3) {
+            st = vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d belongs to %d cells (need 3)", v, vcount[v]);
+            goto done;
+        }
+done:
+    free(seen);
+    free(vcount);
+    return st;
+}

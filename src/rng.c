@@ -1,0 +1,345 @@
+/* Counter-based random numbers (Random123 Philox4x32-10) and a fast,
+ * vectorisable Box-Muller transform.
+ *
+ * One Philox call per vertex and step gives 128 random bits, keyed by the
+ * seed and counted by (vertex, step, stream): no generator state exists, so
+ * a run split into pieces, or resumed from a checkpoint, draws exactly the
+ * same numbers.
+ *
+ * The noise is the most expensive part of a thermal step, so it is computed
+ * in blocks of lanes laid out as arrays, which the compiler turns into SIMD
+ * code (an AVX2 clone is selected at load time where the CPU has it). The
+ * batched Philox rounds use Random123's own constants and are checked bit for
+ * bit against Random123's philox4x32() in tests/test_rng.c. The transform
+ * uses only integer bit operations and correctly rounded + - * / sqrt, so
+ * every clone gives the same bits; log and sin/cos are branch-free
+ * polynomials (relative error below 1e-13, checked against libm).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <Random123/philox.h>
+#include "core.h"
+
+static inline philox4x32_ctr_t vmr_philox(uint64_t seed, uint32_t i, uint64_t step, uint32_t stream)
+{
+    philox4x32_key_t k = {{(uint32_t)seed, (uint32_t)(seed >> 32)}};
+    philox4x32_ctr_t c = {{i, (uint32_t)step, (uint32_t)(step >> 32), stream}};
+    return philox4x32(c, k);
+}
+
+double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter)
+{
+    philox4x32_ctr_t r = vmr_philox(seed, (uint32_t)counter, counter >> 32, stream);
+    uint64_t w = ((uint64_t)r.v[0] << 32 | r.v[1]) >> 11;
+    return ((double)w + 0.5) * 0x1p-53;
+}
+
+/* log(u) for u in (0, 1]: u = m 2^e with m in [sqrt(1/2), sqrt(2)),
+ * log m = 2 atanh(s), s = (m-1)/(m+1), |s| < 0.172, series to s^15.
+ * The exponent is read as a double through the 2^52 trick: no int/float
+ * conversion instructions, so the loop vectorises. */
+static inline uint64_t bits_of(double d)
+{
+    uint64_t b;
+    memcpy(&b, &d, sizeof b);
+    return b;
+}
+
+static inline double double_of(uint64_t b)
+{
+    double d;
+    memcpy(&d, &b, sizeof d);
+    return d;
+}
+
+/* mask ? a : b without a branch, bit for bit */
+static inline double blend(uint64_t mask, double a, double b)
+{
+    return double_of((bits_of(a) & mask) | (bits_of(b) & ~mask));
+}
+
+static inline double vmr_fast_log(double u)
+{
+    uint64_t bits, eb, mb;
+    memcpy(&bits, &u, sizeof bits);
+    eb = (bits >> 52) | 0x4330000000000000ULL;
+    mb = (bits & 0x000fffffffffffffULL) | 0x3ff0000000000000ULL;
+    double e, mm;
+    memcpy(&e, &eb, sizeof e);
+    memcpy(&mm, &mb, sizeof mm);
+    e -= 4503599627370496.0 + 1023.0;
+    uint64_t big = (uint64_t)0 - (uint64_t)(mm > 1.4142135623730951);
+    mm = blend(big, 0.5 * mm, mm);
+    e = blend(big, e + 1.0, e);
+    double s = (mm - 1.0) / (mm + 1.0), z = s * s;
+    double p = 1.0 / 15.0;
+    p = p * z + 1.0 / 13.0;
+    p = p * z + 1.0 / 11.0;
+    p = p * z + 1.0 / 9.0;
+    p = p * z + 1.0 / 7.0;
+    p = p * z + 1.0 / 5.0;
+    p = p * z + 1.0 / 3.0;
+    p = p * z + 1.0;
+    return e * 0.69314718055994530942 + 2.0 * s * p;
+}
+
+double vmr_rng_log(double u) { return vmr_fast_log(u); }
+
+#define VMR_RNG_BLOCK 64
+
+/* Philox4x32-10 on a block of lanes, counters (i0 + lane, c1, c2, c3):
+ * the portable version calls Random123 lane by lane. */
+static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t k0,
+                                uint32_t k1, uint32_t *restrict o0, uint32_t *restrict o1,
+                                uint32_t *restrict o2)
+{
+    philox4x32_key_t k = {{k0, k1}};
+    for (int l = 0; l < n; l++) {
+        philox4x32_ctr_t c = {{i0 + (uint32_t)l, c1, c2, c3}};
+        philox4x32_ctr_t r = philox4x32(c, k);
+        o0[l] = r.v[0];
+        o1[l] = r.v[1];
+        o2[l] = r.v[2];
+    }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(VMR_NO_SIMD)
+#include <immintrin.h>
+#define VMR_HAVE_SIMD 1
+/* The same rounds with each 32-bit word in a 64-bit SIMD lane: one
+ * pmuludq gives the 64-bit product, with no packing between rounds.
+ * Autovectorised C emulates a 64x64 multiply here and is 3x slower. */
+/* U independent vectors per iteration hide the multiply latency. */
+#define VMR_PHILOX_U 4
+#define VMR_PHILOX_SIMD(NAME, TGT, VT, W, LOAD, SET1, MUL, SRL, AND, XOR, STORE32)                  \
+    __attribute__((target(TGT))) static void NAME(int n, uint32_t i0, uint32_t c1, uint32_t c2,     \
+                                                  uint32_t c3, uint32_t k0, uint32_t k1,          \
+                                                  uint32_t *restrict o0, uint32_t *restrict o1,   \
+                                                  uint32_t *restrict o2)                          \
+    {                                                                                             \
+        const VT m0 = SET1((long long)PHILOX_M4x32_0), m1 = SET1((long long)PHILOX_M4x32_1);      \
+        const VT lo = SET1(0xffffffffLL);                                                         \
+        enum { U = VMR_PHILOX_U };                                                                \
+        int l = 0;                                                                                \
+        for (; l + U * W <= n; l += U * W) {                                                      \
+            VT a[U], b[U], c[U], d[U];                                                            \
+            for (int u = 0; u < U; u++) {                                                         \
+                long long idx[W];                                                                 \
+                for (int j = 0; j < W; j++)                                                       \
+                    idx[j] = (long long)(uint32_t)(i0 + (uint32_t)(l + u * W + j));               \
+                a[u] = LOAD((const void *)idx);                                                   \
+                b[u] = SET1((long long)c1);                                                       \
+                c[u] = SET1((long long)c2);                                                       \
+                d[u] = SET1((long long)c3);                                                       \
+            }                                                                                     \
+            uint32_t ka = k0, kb = k1;                                                            \
+            for (int r = 0; r < 10; r++) {                                                        \
+                const VT KA = SET1((long long)ka), KB = SET1((long long)kb);                      \
+                for (int u = 0; u < U; u++) {                                                     \
+                    VT p0 = MUL(a[u], m0), p1 = MUL(c[u], m1);                                    \
+                    VT na = XOR(XOR(SRL(p1, 32), b[u]), KA);                                      \
+                    VT nc = XOR(XOR(SRL(p0, 32), d[u]), KB);                                      \
+                    b[u] = AND(p1, lo);                                                           \
+                    d[u] = AND(p0, lo);                                                           \
+                    a[u] = na;                                                                    \
+                    c[u] = nc;                                                                    \
+                }                                                                                 \
+                ka += PHILOX_W32_0;                                                               \
+                kb += PHILOX_W32_1;                                                               \
+            }                                                                                     \
+            for (int u = 0; u < U; u++) {                                                         \
+                STORE32(o0 + l + u * W, a[u]);                                                    \
+                STORE32(o1 + l + u * W, b[u]);                                                    \
+                STORE32(o2 + l + u * W, c[u]);                                                    \
+            }                                                                                     \
+        }                                                                                         \
+        if (l < n)                                                                                \
+            philox_block(n - l, i0 + (uint32_t)l, c1, c2, c3, k0, k1, o0 + l, o1 + l, o2 + l);    \
+    }
+
+/* narrow 64-bit lanes holding 32-bit words and store them */
+#define VMR_STORE32_512(p, v) _mm256_storeu_si256((__m256i *)(void *)(p), _mm512_cvtepi64_epi32(v))
+#define VMR_STORE32_256(p, v)                                                                      \
+    _mm_storeu_si128((__m128i *)(void *)(p),                                                       \
+                     _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(                           \
+                         (v), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7))))
+
+VMR_PHILOX_SIMD(philox_block_avx512, "avx512f", __m512i, 8, _mm512_loadu_si512, _mm512_set1_epi64,
+                _mm512_mul_epu32, _mm512_srli_epi64, _mm512_and_si512, _mm512_xor_si512, VMR_STORE32_512)
+VMR_PHILOX_SIMD(philox_block_avx2, "avx2", __m256i, 4, _mm256_loadu_si256, _mm256_set1_epi64x,
+                _mm256_mul_epu32, _mm256_srli_epi64, _mm256_and_si256, _mm256_xor_si256, VMR_STORE32_256)
+#endif
+
+/* Box-Muller on a block: (r0, r1) give u in (0, 1] with 52 random bits,
+ * r2 gives the angle (2 bits of quadrant, 30 bits inside it). */
+static inline void gauss_block(int n, const uint32_t *restrict r0, const uint32_t *restrict r1,
+                               const uint32_t *restrict r2, double *restrict gx, double *restrict gy)
+{
+    const double hpi = 1.5707963267948966192;
+    for (int l = 0; l < n; l++) {
+        uint64_t mbits = 0x3ff0000000000000ULL | ((uint64_t)r0[l] << 20) | (r1[l] >> 12);
+        double d;
+        memcpy(&d, &mbits, sizeof d);
+        double u = 2.0 - d; /* (0, 1] */
+        double rad = sqrt(-2.0 * vmr_fast_log(u));
+        uint32_t q = r2[l] >> 30;
+        uint64_t fb = 0x3ff0000000000000ULL | ((uint64_t)(r2[l] & 0x3fffffffu) << 22);
+        double f;
+        memcpy(&f, &fb, sizeof f);
+        double th = (f - 1.5) * hpi; /* [-pi/4, pi/4) */
+        double t2 = th * th;
+        double sn = -1.0 / 1307674368000.0;
+        sn = sn * t2 + 1.0 / 6227020800.0;
+        sn = sn * t2 - 1.0 / 39916800.0;
+        sn = sn * t2 + 1.0 / 362880.0;
+        sn = sn * t2 - 1.0 / 5040.0;
+        sn = sn * t2 + 1.0 / 120.0;
+        sn = sn * t2 - 1.0 / 6.0;
+        sn = th + th * t2 * sn;
+        double cs = 1.0 / 20922789888000.0;
+        cs = cs * t2 - 1.0 / 87178291200.0;
+        cs = cs * t2 + 1.0 / 479001600.0;
+        cs = cs * t2 - 1.0 / 3628800.0;
+        cs = cs * t2 + 1.0 / 40320.0;
+        cs = cs * t2 - 1.0 / 720.0;
+        cs = cs * t2 + 1.0 / 24.0;
+        cs = cs * t2 - 0.5;
+        cs = 1.0 + t2 * cs;
+        /* rotate (cos, sin) of th by q quarter turns */
+        uint64_t odd = (uint64_t)0 - (uint64_t)(q & 1u);
+        double cq = blend(odd, sn, cs), sq = blend(odd, cs, sn);
+        /* cos changes sign in quadrants 1 and 2, sin in 2 and 3 */
+        uint64_t negc = (uint64_t)(((q + 1u) >> 1) & 1u) << 63, negs = (uint64_t)(q >> 1) << 63;
+        gx[l] = rad * double_of(bits_of(cq) ^ negc);
+        gy[l] = rad * double_of(bits_of(sq) ^ negs);
+    }
+}
+
+#define VMR_GAUSS_BODY(PHILOX)                                                                     \
+    uint32_t r0[VMR_RNG_BLOCK], r1[VMR_RNG_BLOCK], r2[VMR_RNG_BLOCK];                              \
+    for (int i0 = 0; i0 < n; i0 += VMR_RNG_BLOCK) {                                               \
+        int nb = n - i0 < VMR_RNG_BLOCK ? n - i0 : VMR_RNG_BLOCK;                                 \
+        PHILOX(nb, (uint32_t)i0, (uint32_t)step, (uint32_t)(step >> 32), stream, (uint32_t)seed,  \
+               (uint32_t)(seed >> 32), r0, r1, r2);                                               \
+        gauss_block(nb, r0, r1, r2, gx + i0, gy + i0);                                            \
+    }
+
+static void gauss_pairs_generic(uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
+                                double *gy)
+{
+    VMR_GAUSS_BODY(philox_block)
+}
+
+#ifdef VMR_HAVE_SIMD
+__attribute__((target("avx512f"))) static void gauss_pairs_avx512(uint64_t seed, uint32_t stream,
+                                                                   uint64_t step, int n, double *gx,
+                                                                   double *gy)
+{
+    VMR_GAUSS_BODY(philox_block_avx512)
+}
+
+__attribute__((target("avx2"))) static void gauss_pairs_avx2(uint64_t seed, uint32_t stream, uint64_t step,
+                                                              int n, double *gx, double *gy)
+{
+    VMR_GAUSS_BODY(philox_block_avx2)
+}
+#endif
+
+typedef void (*gauss_fn)(uint64_t, uint32_t, uint64_t, int, double *, double *);
+
+/* Chosen once from the CPU's features; every variant gives the same bits. */
+static gauss_fn pick_gauss(void)
+{
+#ifdef VMR_HAVE_SIMD
+    const char *force = getenv("VMR_SIMD");
+    if (force && strcmp(force, "generic") == 0)
+        return gauss_pairs_generic;
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f") && !(force && strcmp(force, "avx2") == 0))
+        return gauss_pairs_avx512;
+    if (__builtin_cpu_supports("avx2"))
+        return gauss_pairs_avx2;
+#endif
+    return gauss_pairs_generic;
+}
+
+/* Fill gx, gy with n pairs of independent unit Gaussians for (step, stream). */
+void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx, double *gy)
+{
+    static _Atomic(gauss_fn) fn;
+    gauss_fn f = fn;
+    if (!f) {
+        f = pick_gauss();
+        fn = f;
+    }
+    f(seed, stream, step, n, gx, gy);
+}
+
+/* Gaussians from a given variant (0 generic, 1 avx2, 2 avx512f), for the
+ * test that all variants give the same bits; -1 when the CPU lacks it. */
+int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                double *gx, double *gy)
+{
+    if (variant == 0) {
+        gauss_pairs_generic(seed, stream, step, n, gx, gy);
+        return 0;
+    }
+#ifdef VMR_HAVE_SIMD
+    __builtin_cpu_init();
+    if (variant == 1 && __builtin_cpu_supports("avx2")) {
+        gauss_pairs_avx2(seed, stream, step, n, gx, gy);
+        return 0;
+    }
+    if (variant == 2 && __builtin_cpu_supports("avx512f")) {
+        gauss_pairs_avx512(seed, stream, step, n, gx, gy);
+        return 0;
+    }
+#endif
+    return -1;
+}
+
+/* Which variant runs here: "avx512f", "avx2" or "generic". */
+const char *vmr_rng_variant(void)
+{
+    gauss_fn f = pick_gauss();
+#ifdef VMR_HAVE_SIMD
+    if (f == gauss_pairs_avx512)
+        return "avx512f";
+    if (f == gauss_pairs_avx2)
+        return "avx2";
+#endif
+    (void)f;
+    return "generic";
+}
+
+/* Reference for the tests: the same words from Random123's philox4x32(). */
+void vmr_rng_words(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, uint32_t out[4])
+{
+    philox4x32_ctr_t r = vmr_philox(seed, i, step, stream);
+    memcpy(out, r.v, 4 * sizeof(uint32_t));
+}
+
+/* Batched words from a given variant (0 generic, 1 avx2, 2 avx512f), to be
+ * compared with vmr_rng_words; returns -1 when the CPU lacks the variant. */
+int vmr_rng_words_batch(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n, uint32_t *w0,
+                        uint32_t *w1, uint32_t *w2)
+{
+    uint32_t c1 = (uint32_t)step, c2 = (uint32_t)(step >> 32), k0 = (uint32_t)seed, k1 = (uint32_t)(seed >> 32);
+    if (variant == 0) {
+        philox_block(n, 0, c1, c2, stream, k0, k1, w0, w1, w2);
+        return 0;
+    }
+#ifdef VMR_HAVE_SIMD
+    __builtin_cpu_init();
+    if (variant == 1 && __builtin_cpu_supports("avx2")) {
+        philox_block_avx2(n, 0, c1, c2, stream, k0, k1, w0, w1, w2);
+        return 0;
+    }
+    if (variant == 2 && __builtin_cpu_supports("avx512f")) {
+        philox_block_avx512(n, 0, c1, c2, stream, k0, k1, w0, w1, w2);
+        return 0;
+    }
+#endif
+    return -1;
+}

@@ -1,0 +1,324 @@
+/* The simulation object and the step pipeline. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core.h"
+
+int vmr_sim_alloc_buffers(struct vmr_sim *s)
+{
+    int nv = s->m.nv;
+    s->gx = malloc((size_t)nv * sizeof *s->gx);
+    s->gy = malloc((size_t)nv * sizeof *s->gy);
+    if (!s->gx || !s->gy)
+        return vmr_fail(VMR_ERR_NOMEM, "noise buffers for %d vertices", nv);
+    s->integrator = &vmr_integrator_euler_maruyama;
+    s->terms[0] = &vmr_force_area_perimeter;
+    s->nterms = 1;
+    return VMR_OK;
+}
+
+static int sim_from_mesh(const vmr_params *p, vmr_sim **out)
+{
+    vmr_sim *s = *out;
+    vmr_mesh_set_targets(&s->m, p);
+    int st = vmr_sim_alloc_buffers(s);
+    if (st) {
+        vmr_sim_free(out);
+        return st;
+    }
+    s->gdot = p->rate;
+    return VMR_OK;
+}
+
+int vmr_sim_create_from_points(const vmr_params *p, int n, const double *x, const double *y,
+                               double Lx, double Ly, vmr_sim **out)
+{
+    *out = NULL;
+    vmr_clear_error();
+    int st = vmr_params_check(p);
+    if (st)
+        return st;
+    if (!(Lx > 0 && Ly > 0))
+        return vmr_fail(VMR_ERR_INVALID, "box sides must be positive");
+    vmr_sim *s = calloc(1, sizeof *s);
+    if (!s)
+        return vmr_fail(VMR_ERR_NOMEM, "simulation object");
+    s->p = *p;
+    s->p.N = n;
+    st = vmr_voronoi_build(&s->m, n, x, y, Lx, Ly);
+    if (st) {
+        free(s);
+        return st;
+    }
+    for (int c = 0; c < n; c++)
+        s->m.species[c] = c % p->n_species;
+    *out = s;
+    return sim_from_mesh(&s->p, out);
+}
+
+int vmr_sim_create(const vmr_params *p, vmr_sim **out)
+{
+    *out = NULL;
+    int st = vmr_params_check(p);
+    if (st)
+        return st;
+    int n = p->N;
+    double area = 0.0;
+    for (int c = 0; c < n; c++)
+        area += p->A0[c % p->n_species];
+    double L = sqrt(area);
+    double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y);
+    if (!x || !y) {
+        free(x);
+        free(y);
+        return vmr_fail(VMR_ERR_NOMEM, "initial points");
+    }
+    for (int i = 0; i < n; i++) {
+        x[i] = L * vmr_rng_uniform(p->seed, VMR_STREAM_INIT, 2 * (uint64_t)i);
+        y[i] = L * vmr_rng_uniform(p->seed, VMR_STREAM_INIT, 2 * (uint64_t)i + 1);
+    }
+    st = vmr_sim_create_from_points(p, n, x, y, L, L, out);
+    free(x);
+    free(y);
+    return st;
+}
+
+void vmr_sim_free(vmr_sim **sp)
+{
+    if (!sp || !*sp)
+        return;
+    vmr_sim *s = *sp;
+    vmr_mesh_release(&s->m);
+    free(s->gx);
+    free(s->gy);
+    free(s);
+    *sp = NULL;
+}
+
+int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
+{
+    *out = NULL;
+    vmr_sim *s = calloc(1, sizeof *s);
+    if (!s)
+        return vmr_fail(VMR_ERR_NOMEM, "simulation copy");
+    *s = *src;
+    s->gx = s->gy = NULL;
+    int st = vmr_mesh_copy(&s->m, &src->m);
+    if (st) {
+        free(s);
+        return st;
+    }
+    *out = s;
+    st = vmr_sim_alloc_buffers(s);
+    s->integrator = src->integrator;
+    if (st)
+        vmr_sim_free(out);
+    return st;
+}
+
+int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
+{
+    int st = vmr_params_check(p);
+    if (st)
+        return st;
+    int N = s->p.N;
+    s->p = *p;
+    s->p.N = N;
+    vmr_mesh_set_targets(&s->m, &s->p);
+    if (s->p.shear_mode == VMR_SHEAR_RATE)
+        s->gdot = p->rate;
+    return VMR_OK;
+}
+
+const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
+
+void vmr_sim_set_observer(struct vmr_sim *s, vmr_observer_fn fn, void *user)
+{
+    s->observer = fn;
+    s->observer_user = user;
+}
+
+/* The whole step, in order: forces -> integrate -> shear clock and feedback
+ * -> Lees-Edwards wrap -> topology (T1) -> observables. */
+int vmr_sim_step(vmr_sim *s)
+{
+    vmr_sim_compute_forces(s);
+    int st = s->integrator->step(s);
+    if (st)
+        return st;
+    vmr_shear_advance(s);
+    vmr_box_wrap_all(&s->m);
+    vmr_mesh_t1_apply(s);
+    s->step++;
+    s->time += s->p.dt;
+    if (s->observer)
+        s->observer(s, s->observer_user);
+    return VMR_OK;
+}
+
+int vmr_sim_run(vmr_sim *s, long n)
+{
+    for (long i = 0; i < n; i++) {
+        int st = vmr_sim_step(s);
+        if (st)
+            return st;
+    }
+    return VMR_OK;
+}
+
+double vmr_sim_energy(vmr_sim *s)
+{
+    vmr_sim_compute_forces(s);
+    return s->energy;
+}
+
+void vmr_sim_forces(vmr_sim *s, double *fx, double *fy)
+{
+    vmr_sim_compute_forces(s);
+    memcpy(fx, s->m.fx, (size_t)s->m.nv * sizeof *fx);
+    memcpy(fy, s->m.fy, (size_t)s->m.nv * sizeof *fy);
+}
+
+double vmr_sim_max_force(vmr_sim *s)
+{
+    vmr_sim_compute_forces(s);
+    double mx = 0.0;
+    for (int v = 0; v < s->m.nv; v++) {
+        double f2 = s->m.fx[v] * s->m.fx[v] + s->m.fy[v] * s->m.fy[v];
+        if (f2 > mx)
+            mx = f2;
+    }
+    return sqrt(mx);
+}
+
+void vmr_sim_affine_shear(vmr_sim *s, double dg)
+{
+    vmr_mesh *m = &s->m;
+    s->geom_fresh = 0;
+    for (int v = 0; v < m->nv; v++)
+        m->x[v] += dg * m->y[v];
+    vmr_box_add_offset(m, dg * m->Ly);
+    vmr_box_wrap_all(m);
+}
+
+void vmr_sim_affine_stretch(vmr_sim *s, double ex, double ey)
+{
+    vmr_mesh *m = &s->m;
+    s->geom_fresh = 0;
+    for (int v = 0; v < m->nv; v++) {
+        m->x[v] *= 1.0 + ex;
+        m->y[v] *= 1.0 + ey;
+    }
+    m->Lx *= 1.0 + ex;
+    m->Ly *= 1.0 + ey;
+    m->off *= 1.0 + ex;
+}
+
+int vmr_sim_check(vmr_sim *s)
+{
+    int st = vmr_mesh_check(&s->m);
+    if (st)
+        return st;
+    vmr_energy_geometry(s); /* recomputed: the check must not trust the cache */
+    const vmr_mesh *m = &s->m;
+    for (int c = 0; c < m->nc; c++)
+        if (!(m->area[c] > 0.0))
+            return vmr_fail(VMR_ERR_NUMERIC, "cell %d has area %g", c, m->area[c]);
+    double box = m->Lx * m->Ly;
+    if (fabs(s->sum_area - box) > 1e-9 * box)
+        return vmr_fail(VMR_ERR_NUMERIC, "cell areas sum to %.15g, box area is %.15g", s->sum_area, box);
+    return VMR_OK;
+}
+
+int vmr_sim_ncells(const vmr_sim *s) { return s->m.nc; }
+int vmr_sim_nverts(const vmr_sim *s) { return s->m.nv; }
+int vmr_sim_nedges(const vmr_sim *s) { return s->m.ne; }
+const double *vmr_sim_x(const vmr_sim *s) { return s->m.x; }
+const double *vmr_sim_y(const vmr_sim *s) { return s->m.y; }
+
+void vmr_sim_move_vertex(vmr_sim *s, int v, double x, double y)
+{
+    s->m.x[v] = x;
+    s->m.y[v] = y;
+    s->geom_fresh = 0;
+    vmr_box_wrap_vertex(&s->m, v);
+}
+
+void vmr_sim_box(const vmr_sim *s, double *Lx, double *Ly, double *offset)
+{
+    if (Lx)
+        *Lx = s->m.Lx;
+    if (Ly)
+        *Ly = s->m.Ly;
+    if (offset)
+        *offset = s->m.off;
+}
+
+long vmr_sim_step_count(const vmr_sim *s) { return s->step; }
+double vmr_sim_time(const vmr_sim *s) { return s->time; }
+double vmr_sim_strain(const vmr_sim *s) { return s->strain; }
+double vmr_sim_shear_rate(const vmr_sim *s) { return s->gdot; }
+long vmr_sim_t1_count(const vmr_sim *s) { return s->t1_count; }
+int vmr_sim_cell_species(const vmr_sim *s, int c) { return s->m.species[c]; }
+double vmr_sim_cell_A0(const vmr_sim *s, int c) { return s->m.A0[c]; }
+const char *vmr_sim_integrator_name(const vmr_sim *s) { return s->integrator->name; }
+
+void vmr_sim_reset_clock(vmr_sim *s)
+{
+    s->step = 0;
+    s->time = 0.0;
+    s->strain = 0.0;
+    s->t1_count = 0;
+    s->gdot = s->p.rate;
+}
+
+int vmr_sim_cell_polygon(vmr_sim *s, int c, double *px, double *py, int max)
+{
+    const vmr_mesh *m = &s->m;
+    const int *h = m->che + c * VMR_MS;
+    int n = m->cn[c];
+    double rx = m->x[vmr_he_start(m, h[0])], ry = m->y[vmr_he_start(m, h[0])];
+    for (int k = 0; k < n; k++) {
+        if (k < max) {
+            px[k] = rx;
+            py[k] = ry;
+        }
+        double dx, dy;
+        vmr_box_edge_vector(m, h[k] >> 1, &dx, &dy);
+        double sg = (h[k] & 1) ? -1.0 : 1.0;
+        rx += sg * dx;
+        ry += sg * dy;
+    }
+    return n;
+}
+
+double vmr_sim_cell_area(vmr_sim *s, int c)
+{
+    if (!s->geom_fresh)
+        vmr_energy_geometry(s);
+    return s->m.area[c];
+}
+
+double vmr_sim_cell_perimeter(vmr_sim *s, int c)
+{
+    if (!s->geom_fresh)
+        vmr_energy_geometry(s);
+    return s->m.perim[c];
+}
+
+void vmr_sim_observe(vmr_sim *s, vmr_observables *o)
+{
+    vmr_sim_compute_forces(s);
+    double sig[3];
+    vmr_stress_tissue(s, s->p.stress_convention, sig);
+    o->sigma_xx = sig[0];
+    o->sigma_xy = sig[1];
+    o->sigma_yy = sig[2];
+    o->energy = s->energy;
+    double ps = 0.0;
+    for (int c = 0; c < s->m.nc; c++)
+        ps += s->m.perim[c] / sqrt(s->m.A0[c]);
+    o->mean_shape_index = ps / s->m.nc;
+    o->total_area = s->sum_area;
+    o->mean_area = s->sum_area / s->m.nc;
+}

@@ -1,0 +1,332 @@
+/* Saved states: a self-describing binary file of named, typed records.
+ *
+ * Layout (little-endian):
+ *   0  char[8]  magic "VMRSTATE"
+ *   8  u32      format version (1)
+ *  12  u32      number of records
+ *  16  u64      total file size in bytes, checksum included
+ *  24  records: char name[16], u32 type (1 f64, 2 i32, 3 i64), u32 0,
+ *               u64 count, count values
+ *  end u32      CRC-32 (zlib) of every byte before it
+ * A reader refuses a wrong magic, an unknown version, a size that does not
+ * match (truncation), a checksum mismatch, and then any topology the
+ * invariant check rejects: a corrupt file never becomes a simulation.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+#include "core.h"
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "vmrheo state files are little-endian; add byte swapping for this platform"
+#endif
+
+#define VMR_STATE_MAGIC "VMRSTATE"
+#define VMR_STATE_VERSION 1u
+#define VMR_HDR 24
+enum { T_F64 = 1, T_I32 = 2, T_I64 = 3 };
+
+typedef struct {
+    unsigned char *buf;
+    size_t len, cap;
+    uint32_t nrec;
+    int err;
+} wbuf;
+
+static void wput(wbuf *w, const void *p, size_t n)
+{
+    if (w->err)
+        return;
+    if (w->len + n > w->cap) {
+        size_t nc = w->cap ? w->cap : 4096;
+        while (nc < w->len + n)
+            nc *= 2;
+        unsigned char *nb = realloc(w->buf, nc);
+        if (!nb) {
+            w->err = 1;
+            return;
+        }
+        w->buf = nb;
+        w->cap = nc;
+    }
+    memcpy(w->buf + w->len, p, n);
+    w->len += n;
+}
+
+static void wrec(wbuf *w, const char *name, uint32_t type, uint64_t count, const void *data)
+{
+    char nm[16] = {0};
+    strncpy(nm, name, 15);
+    uint32_t z = 0;
+    wput(w, nm, 16);
+    wput(w, &type, 4);
+    wput(w, &z, 4);
+    wput(w, &count, 8);
+    size_t sz = type == T_I32 ? 4 : 8;
+    wput(w, data, (size_t)count * sz);
+    w->nrec++;
+}
+
+/* Scalars of the simulation, described once for writing and reading. */
+typedef struct {
+    const char *name;
+    uint32_t type;
+    size_t offset;
+} scalar_desc;
+
+#define SD(n, t, f) {n, t, offsetof(struct vmr_sim, f)}
+static const scalar_desc scalars[] = {
+    SD("N", T_I32, p.N), SD("p0", T_F64, p.p0), SD("KA", T_F64, p.KA), SD("KP", T_F64, p.KP),
+    SD("n_species", T_I32, p.n_species), SD("seed", T_I64, p.seed), SD("T", T_F64, p.T),
+    SD("dt", T_F64, p.dt), SD("xi", T_F64, p.xi), SD("t1_threshold", T_F64, p.t1_threshold),
+    SD("t1_new_length", T_F64, p.t1_new_length), SD("shear_mode", T_I32, p.shear_mode),
+    SD("rate", T_F64, p.rate), SD("stress", T_F64, p.stress), SD("B", T_F64, p.B),
+    SD("stress_conv", T_I32, p.stress_convention), SD("step", T_I64, step),
+    SD("time", T_F64, time), SD("strain", T_F64, strain), SD("gdot", T_F64, gdot),
+    SD("t1_count", T_I64, t1_count), SD("Lx", T_F64, m.Lx), SD("Ly", T_F64, m.Ly),
+    SD("offset", T_F64, m.off),
+};
+#define NSCALARS (sizeof scalars / sizeof scalars[0])
+
+int vmr_sim_serialize(const vmr_sim *s, unsigned char **out, size_t *outlen)
+{
+    wbuf w = {0};
+    unsigned char hdr[VMR_HDR] = {0};
+    wput(&w, hdr, VMR_HDR);
+    for (size_t i = 0; i < NSCALARS; i++)
+        wrec(&w, scalars[i].name, scalars[i].type, 1, (const char *)s + scalars[i].offset);
+    wrec(&w, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
+    const vmr_mesh *m = &s->m;
+    int nv = m->nv, ne = m->ne, nc = m->nc;
+    wrec(&w, "counts", T_I32, 1, &nv);
+    wrec(&w, "counts_e", T_I32, 1, &ne);
+    wrec(&w, "counts_c", T_I32, 1, &nc);
+    wrec(&w, "x", T_F64, (uint64_t)nv, m->x);
+    wrec(&w, "y", T_F64, (uint64_t)nv, m->y);
+    wrec(&w, "ea", T_I32, (uint64_t)ne, m->ea);
+    wrec(&w, "eb", T_I32, (uint64_t)ne, m->eb);
+    wrec(&w, "esx", T_I32, (uint64_t)ne, m->esx);
+    wrec(&w, "esy", T_I32, (uint64_t)ne, m->esy);
+    wrec(&w, "ecl", T_I32, (uint64_t)ne, m->ecl);
+    wrec(&w, "ecr", T_I32, (uint64_t)ne, m->ecr);
+    wrec(&w, "ve", T_I32, (uint64_t)nv * 3, m->ve);
+    wrec(&w, "cn", T_I32, (uint64_t)nc, m->cn);
+    wrec(&w, "che", T_I32, (uint64_t)nc * VMR_MS, m->che);
+    wrec(&w, "species", T_I32, (uint64_t)nc, m->species);
+    uint32_t crc_placeholder = 0;
+    wput(&w, &crc_placeholder, 4);
+    if (w.err) {
+        free(w.buf);
+        return vmr_fail(VMR_ERR_NOMEM, "serialising a state");
+    }
+    memcpy(w.buf, VMR_STATE_MAGIC, 8);
+    uint32_t ver = VMR_STATE_VERSION;
+    memcpy(w.buf + 8, &ver, 4);
+    memcpy(w.buf + 12, &w.nrec, 4);
+    uint64_t total = w.len;
+    memcpy(w.buf + 16, &total, 8);
+    uint32_t crc = (uint32_t)crc32(0L, w.buf, (uInt)(w.len - 4));
+    memcpy(w.buf + w.len - 4, &crc, 4);
+    *out = w.buf;
+    *outlen = w.len;
+    return VMR_OK;
+}
+
+typedef struct {
+    char name[17];
+    uint32_t type;
+    uint64_t count;
+    const unsigned char *data;
+} rec;
+
+static const rec *find(const rec *r, uint32_t n, const char *name)
+{
+    for (uint32_t i = 0; i < n; i++)
+        if (strcmp(r[i].name, name) == 0)
+            return r + i;
+    return NULL;
+}
+
+static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64_t count, void *dst)
+{
+    const rec *x = find(r, n, name);
+    if (!x)
+        return vmr_fail(VMR_ERR_FORMAT, "state file lacks the record '%s'", name);
+    if (x->type != type || x->count != count)
+        return vmr_fail(VMR_ERR_FORMAT, "state record '%s' has type %u and %llu values (expected %u and %llu)",
+                        name, x->type, (unsigned long long)x->count, type, (unsigned long long)count);
+    memcpy(dst, x->data, (size_t)count * (type == T_I32 ? 4 : 8));
+    return VMR_OK;
+}
+
+int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
+{
+    *out = NULL;
+    if (len < VMR_HDR + 4)
+        return vmr_fail(VMR_ERR_TRUNCATED, "state file truncated at byte %zu (header needs %d)", len,
+                        VMR_HDR + 4);
+    if (memcmp(buf, VMR_STATE_MAGIC, 8) != 0)
+        return vmr_fail(VMR_ERR_FORMAT, "not a vmrheo state file (bad magic)");
+    uint32_t ver, nrec;
+    uint64_t total;
+    memcpy(&ver, buf + 8, 4);
+    memcpy(&nrec, buf + 12, 4);
+    memcpy(&total, buf + 16, 8);
+    if (ver != VMR_STATE_VERSION)
+        return vmr_fail(VMR_ERR_VERSION, "state file format version %u is not supported (this is %u)", ver,
+                        VMR_STATE_VERSION);
+    if (total > len)
+        return vmr_fail(VMR_ERR_TRUNCATED, "state file truncated at byte %zu of %llu", len,
+                        (unsigned long long)total);
+    if (total < len)
+        return vmr_fail(VMR_ERR_FORMAT, "state file has %zu bytes but declares %llu", len,
+                        (unsigned long long)total);
+    uint32_t crc_file, crc = (uint32_t)crc32(0L, buf, (uInt)(len - 4));
+    memcpy(&crc_file, buf + len - 4, 4);
+    if (crc != crc_file)
+        return vmr_fail(VMR_ERR_CHECKSUM, "state file checksum mismatch (stored %08x, computed %08x)",
+                        crc_file, crc);
+    if (nrec > 10000)
+        return vmr_fail(VMR_ERR_FORMAT, "state file declares %u records", nrec);
+    rec *r = calloc(nrec ? nrec : 1, sizeof *r);
+    if (!r)
+        return vmr_fail(VMR_ERR_NOMEM, "state records");
+    size_t pos = VMR_HDR, end = len - 4;
+    int st = VMR_OK;
+    for (uint32_t i = 0; i < nrec; i++) {
+        if (end - pos < 32) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state record %u header overruns the file at byte %zu", i, pos);
+            break;
+        }
+        memcpy(r[i].name, buf + pos, 16);
+        r[i].name[16] = 0;
+        memcpy(&r[i].type, buf + pos + 16, 4);
+        memcpy(&r[i].count, buf + pos + 24, 8);
+        pos += 32;
+        size_t sz = r[i].type == T_I32 ? 4 : (r[i].type == T_F64 || r[i].type == T_I64) ? 8 : 0;
+        if (sz == 0) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state record '%s' has unknown type %u", r[i].name, r[i].type);
+            break;
+        }
+        if (r[i].count > (end - pos) / sz) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state record '%s' overruns the file", r[i].name);
+            break;
+        }
+        r[i].data = buf + pos;
+        pos += (size_t)r[i].count * sz;
+    }
+    vmr_sim *s = NULL;
+    if (st)
+        goto fail;
+    s = calloc(1, sizeof *s);
+    if (!s) {
+        st = vmr_fail(VMR_ERR_NOMEM, "simulation");
+        goto fail;
+    }
+    for (size_t i = 0; i < NSCALARS && !st; i++)
+        st = get(r, nrec, scalars[i].name, scalars[i].type, 1, (char *)s + scalars[i].offset);
+    if (!st)
+        st = get(r, nrec, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
+    int nv = 0, ne = 0, nc = 0;
+    if (!st)
+        st = get(r, nrec, "counts", T_I32, 1, &nv);
+    if (!st)
+        st = get(r, nrec, "counts_e", T_I32, 1, &ne);
+    if (!st)
+        st = get(r, nrec, "counts_c", T_I32, 1, &nc);
+    if (st)
+        goto fail;
+    if (nc < 4 || nc != s->p.N || nv != 2 * nc || ne != 3 * nc) {
+        st = vmr_fail(VMR_ERR_FORMAT, "state file has inconsistent counts (N=%d, V=%d, E=%d, C=%d)", s->p.N,
+                      nv, ne, nc);
+        goto fail;
+    }
+    st = vmr_params_check(&s->p);
+    if (st) {
+        char d[900];
+        snprintf(d, sizeof d, "%s", vmr_error_detail());
+        st = vmr_fail(VMR_ERR_FORMAT, "state file holds invalid parameters: %s", d);
+        goto fail;
+    }
+    if (!(isfinite(s->m.Lx) && s->m.Lx > 0 && isfinite(s->m.Ly) && s->m.Ly > 0 && isfinite(s->m.off))) {
+        st = vmr_fail(VMR_ERR_FORMAT, "state file has an invalid box");
+        goto fail;
+    }
+    double Lx = s->m.Lx, Ly = s->m.Ly, off = s->m.off;
+    st = vmr_mesh_alloc(&s->m, nv, ne, nc);
+    if (st)
+        goto fail;
+    s->m.Lx = Lx;
+    s->m.Ly = Ly;
+    s->m.off = off;
+    vmr_mesh *m = &s->m;
+    if (!st) st = get(r, nrec, "x", T_F64, (uint64_t)nv, m->x);
+    if (!st) st = get(r, nrec, "y", T_F64, (uint64_t)nv, m->y);
+    if (!st) st = get(r, nrec, "ea", T_I32, (uint64_t)ne, m->ea);
+    if (!st) st = get(r, nrec, "eb", T_I32, (uint64_t)ne, m->eb);
+    if (!st) st = get(r, nrec, "esx", T_I32, (uint64_t)ne, m->esx);
+    if (!st) st = get(r, nrec, "esy", T_I32, (uint64_t)ne, m->esy);
+    if (!st) st = get(r, nrec, "ecl", T_I32, (uint64_t)ne, m->ecl);
+    if (!st) st = get(r, nrec, "ecr", T_I32, (uint64_t)ne, m->ecr);
+    if (!st) st = get(r, nrec, "ve", T_I32, (uint64_t)nv * 3, m->ve);
+    if (!st) st = get(r, nrec, "cn", T_I32, (uint64_t)nc, m->cn);
+    if (!st) st = get(r, nrec, "che", T_I32, (uint64_t)nc * VMR_MS, m->che);
+    if (!st) st = get(r, nrec, "species", T_I32, (uint64_t)nc, m->species);
+    if (st)
+        goto fail;
+    for (int c = 0; c < nc; c++)
+        if (m->species[c] < 0 || m->species[c] >= s->p.n_species) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state file: cell %d has species %d", c, m->species[c]);
+            goto fail;
+        }
+    st = vmr_mesh_check(m);
+    if (st) {
+        char d[900];
+        snprintf(d, sizeof d, "%s", vmr_error_detail());
+        st = vmr_fail(VMR_ERR_FORMAT, "state file holds an invalid tissue: %s", d);
+        goto fail;
+    }
+    vmr_mesh_set_targets(m, &s->p);
+    st = vmr_sim_alloc_buffers(s);
+    if (st)
+        goto fail;
+    free(r);
+    *out = s;
+    return VMR_OK;
+fail:
+    free(r);
+    vmr_sim_free(&s);
+    return st;
+}
+
+int vmr_sim_save(const vmr_sim *s, const char *path)
+{
+    unsigned char *buf;
+    size_t len;
+    int st = vmr_sim_serialize(s, &buf, &len);
+    if (st)
+        return st;
+    st = vmr_write_file_atomic(path, buf, len);
+    free(buf);
+    return st;
+}
+
+int vmr_sim_load(const char *path, vmr_sim **out)
+{
+    unsigned char *buf;
+    size_t len;
+    *out = NULL;
+    int st = vmr_read_file(path, &buf, &len);
+    if (st)
+        return st;
+    st = vmr_sim_deserialize(buf, len, out);
+    free(buf);
+    if (st) {
+        char d[900];
+        snprintf(d, sizeof d, "%s", vmr_error_detail());
+        vmr_fail(st, "%s: %s", path, d);
+    }
+    return st;
+}

@@ -1,0 +1,202 @@
+/* T1 transitions: detection of short edges and the neighbour exchange.
+ *
+ * Edge a->b with cell C1 on its left and C2 on its right; C3 touches a only,
+ * C4 touches b only. In C1: p -> a -> b -> s, in C2: r -> b -> a -> q,
+ * in C3: q -> a -> p, in C4: s -> b -> r. After the flip a sits on the C1
+ * side joined to p and s, b on the C2 side joined to r and q, and the edge
+ * a-b separates C4 (left) from C3 (right):
+ *   C1: p -> a -> s      C2: r -> b -> q
+ *   C3: q -> b -> a -> p C4: s -> a -> b -> r
+ * The edge is turned by 90 degrees about its midpoint and given the length
+ * t1_new_length * t1_threshold, longer than the threshold so that it does
+ * not flip straight back.
+ */
+#include <math.h>
+#include "core.h"
+
+static int find_he(const vmr_mesh *m, int c, int h)
+{
+    const int *l = m->che + c * VMR_MS;
+    for (int k = 0; k < m->cn[c]; k++)
+        if (l[k] == h)
+            return k;
+    return -1;
+}
+
+static void he_vector(const vmr_mesh *m, int h, double *dx, double *dy)
+{
+    vmr_box_edge_vector(m, h >> 1, dx, dy);
+    if (h & 1) {
+        *dx = -*dx;
+        *dy = -*dy;
+    }
+}
+
+static void cell_remove(vmr_mesh *m, int c, int k)
+{
+    int *l = m->che + c * VMR_MS;
+    for (int i = k; i < m->cn[c] - 1; i++)
+        l[i] = l[i + 1];
+    m->cn[c]--;
+}
+
+static void cell_insert_after(vmr_mesh *m, int c, int k, int h)
+{
+    int *l = m->che + c * VMR_MS;
+    for (int i = m->cn[c]; i > k + 1; i--)
+        l[i] = l[i - 1];
+    l[k + 1] = h;
+    m->cn[c]++;
+}
+
+static void replace_endpoint(vmr_mesh *m, int e, int from, int to)
+{
+    if (m->ea[e] == from)
+        m->ea[e] = to;
+    else
+        m->eb[e] = to;
+}
+
+static void replace_incident(vmr_mesh *m, int v, int from, int to)
+{
+    for (int k = 0; k < 3; k++)
+        if (m->ve[3 * v + k] == from)
+            m->ve[3 * v + k] = to;
+}
+
+/* Rotate edge e; returns 0 when done, 1 when refused (a cell would drop
+ * below 3 sides or exceed VMR_MAX_SIDES, or the four cells are not distinct). */
+int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len)
+{
+    const int a = m->ea[e], b = m->eb[e];
+    const int C1 = m->ecl[e], C2 = m->ecr[e];
+    if (m->cn[C1] <= 3 || m->cn[C2] <= 3)
+        return 1;
+    int k1 = find_he(m, C1, 2 * e), k2 = find_he(m, C2, 2 * e + 1);
+    if (k1 < 0 || k2 < 0)
+        return 1;
+    const int *l1 = m->che + C1 * VMR_MS, *l2 = m->che + C2 * VMR_MS;
+    const int n1 = m->cn[C1], n2 = m->cn[C2];
+    const int hpa = l1[(k1 + n1 - 1) % n1], hbs = l1[(k1 + 1) % n1];
+    const int hrb = l2[(k2 + n2 - 1) % n2], haq = l2[(k2 + 1) % n2];
+    const int epa = hpa >> 1, ebs = hbs >> 1, erb = hrb >> 1, eaq = haq >> 1;
+    const int C3 = (haq & 1) ? m->ecl[eaq] : m->ecr[eaq];
+    const int C4 = (hbs & 1) ? m->ecl[ebs] : m->ecr[ebs];
+    if (C3 == C4 || C3 == C1 || C3 == C2 || C4 == C1 || C4 == C2)
+        return 1;
+    if (m->cn[C3] >= VMR_MS || m->cn[C4] >= VMR_MS)
+        return 1;
+    int k3 = find_he(m, C3, haq ^ 1), k4 = find_he(m, C4, hbs ^ 1);
+    if (k3 < 0 || k4 < 0)
+        return 1;
+
+    /* true positions in the frame of a's stored position */
+    double bx, by, px, py, qx, qy, sx, sy, rx, ry, t0, t1;
+    vmr_box_edge_vector(m, e, &bx, &by);
+    he_vector(m, hpa, &t0, &t1);
+    px = -t0;
+    py = -t1;
+    he_vector(m, haq, &qx, &qy);
+    he_vector(m, hbs, &t0, &t1);
+    sx = bx + t0;
+    sy = by + t1;
+    he_vector(m, hrb, &t0, &t1);
+    rx = bx - t0;
+    ry = by - t1;
+    double len = sqrt(bx * bx + by * by);
+    double ux = len > 0 ? bx / len : 1.0, uy = len > 0 ? by / len : 0.0;
+    double h = 0.5 * new_len, mx = 0.5 * bx, my = 0.5 * by;
+    double nax = mx - h * uy, nay = my + h * ux; /* towards C1 (left of a->b) */
+    double nbx = mx + h * uy, nby = my - h * ux;
+
+    /* topology */
+    replace_endpoint(m, ebs, b, a);
+    replace_endpoint(m, eaq, a, b);
+    replace_incident(m, a, eaq, ebs);
+    replace_incident(m, b, ebs, eaq);
+    cell_remove(m, C1, k1);
+    cell_remove(m, C2, k2);
+    cell_insert_after(m, C3, k3, 2 * e + 1);
+    cell_insert_after(m, C4, k4, 2 * e);
+    m->ecl[e] = C4;
+    m->ecr[e] = C3;
+
+    /* geometry: move a and b, then re-derive the image counts of their edges */
+    const double xa = m->x[a], ya = m->y[a];
+    m->x[a] = xa + nax;
+    m->y[a] = ya + nay;
+    m->x[b] = xa + nbx;
+    m->y[b] = ya + nby;
+    vmr_box_set_shift(m, e, nbx - nax, nby - nay);
+    /* edge p-a */
+    if (m->ea[epa] == a)
+        vmr_box_set_shift(m, epa, px - nax, py - nay);
+    else
+        vmr_box_set_shift(m, epa, nax - px, nay - py);
+    /* edge a-s (was b-s) */
+    if (m->ea[ebs] == a)
+        vmr_box_set_shift(m, ebs, sx - nax, sy - nay);
+    else
+        vmr_box_set_shift(m, ebs, nax - sx, nay - sy);
+    /* edge r-b */
+    if (m->ea[erb] == b)
+        vmr_box_set_shift(m, erb, rx - nbx, ry - nby);
+    else
+        vmr_box_set_shift(m, erb, nbx - rx, nby - ry);
+    /* edge b-q (was a-q) */
+    if (m->ea[eaq] == b)
+        vmr_box_set_shift(m, eaq, qx - nbx, qy - nby);
+    else
+        vmr_box_set_shift(m, eaq, nbx - qx, nby - qy);
+    vmr_box_wrap_vertex(m, a);
+    vmr_box_wrap_vertex(m, b);
+    return 0;
+}
+
+/* Flip every edge shorter than thr, in edge order, measuring lengths on the
+ * current positions; returns the number of flips. */
+int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len)
+{
+    const double thr2 = thr * thr;
+    const double Lx = m->Lx, Ly = m->Ly;
+    int done = 0;
+    for (int e = 0; e < m->ne; e++) {
+        double sy = (double)m->esy[e];
+        double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
+        double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
+        if (dx * dx + dy * dy < thr2 && vmr_mesh_t1_flip(m, e, new_len) == 0)
+            done++;
+    }
+    return done;
+}
+
+/* Topology stage of the pipeline. It computes the geometry of the new
+ * positions, which the next force evaluation reuses, and flips edges shorter
+ * than the threshold in edge order. Once a flip has moved vertices, lengths
+ * are measured afresh on the positions (same arithmetic as the geometry
+ * pass), and the geometry is recomputed after the sweep. */
+int vmr_mesh_t1_apply(struct vmr_sim *s)
+{
+    vmr_mesh *m = &s->m;
+    vmr_energy_geometry(s);
+    const double thr = s->p.t1_threshold, new_len = s->p.t1_new_length * thr;
+    const double Lx = m->Lx, Ly = m->Ly;
+    const double *el = m->el;
+    int done = 0, e = 0;
+    for (; e < m->ne && done == 0; e++)
+        if (el[e] < thr && vmr_mesh_t1_flip(m, e, new_len) == 0)
+            done++;
+    for (; e < m->ne; e++) {
+        double sy = (double)m->esy[e];
+        double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
+        double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
+        if (sqrt(dx * dx + dy * dy) < thr && vmr_mesh_t1_flip(m, e, new_len) == 0)
+            done++;
+    }
+    if (done) {
+        s->geom_fresh = 0;
+        vmr_energy_geometry(s);
+    }
+    s->t1_count += done;
+    return done;
+}

@@ -1,0 +1,131 @@
+/* T1 transitions and topology invariants. */
+#include <math.h>
+#include <stdlib.h>
+#include "testutil.h"
+#include "core.h"
+
+static void test_voronoi_counts(void **state)
+{
+    for (uint64_t seed = 1; seed <= 5; seed++) {
+        vmr_sim *s = vmr_test_sim(50 + 37 * (int)seed, 3.9, seed);
+        assert_non_null(s);
+        int n = vmr_sim_ncells(s);
+        assert_int_equal(vmr_sim_nverts(s), 2 * n);
+        assert_int_equal(vmr_sim_nedges(s), 3 * n);
+        assert_int_equal(vmr_sim_check(s), 0);
+        vmr_sim_free(&s);
+    }
+}
+
+static void test_single_flip(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 5);
+    vmr_mesh *m = &s->m;
+    double box = m->Lx * m->Ly;
+    int flips = 0, refusals = 0;
+    for (int e = 0; e < m->ne && flips < 40; e += 7) {
+        int a = m->ea[e], b = m->eb[e];
+        int C1 = m->ecl[e], C2 = m->ecr[e];
+        int n1 = m->cn[C1], n2 = m->cn[C2];
+        double dx0, dy0;
+        vmr_box_edge_vector(m, e, &dx0, &dy0);
+        double mx0 = m->x[a] + 0.5 * dx0, my0 = m->y[a] + 0.5 * dy0;
+        int r = vmr_mesh_t1_flip(m, e, 0.06);
+        if (r) {
+            refusals++;
+            continue;
+        }
+        flips++;
+        assert_int_equal(vmr_mesh_check(m), 0);
+        assert_int_equal(m->cn[C1], n1 - 1);
+        assert_int_equal(m->cn[C2], n2 - 1);
+        /* the edge now separates two other cells, C3 and C4, each one side longer */
+        assert_true(m->ecl[e] != C1 && m->ecl[e] != C2 && m->ecr[e] != C1 && m->ecr[e] != C2);
+        double dx, dy;
+        vmr_box_edge_vector(m, e, &dx, &dy);
+        assert_true(fabs(hypot(dx, dy) - 0.06) < 1e-12);
+        assert_true(fabs(dx * dx0 + dy * dy0) < 1e-12 * (1 + hypot(dx0, dy0))); /* perpendicular */
+        /* same midpoint, modulo the periodic images */
+        double mx = m->x[m->ea[e]] + 0.5 * dx, my = m->y[m->ea[e]] + 0.5 * dy;
+        double ddx = mx - mx0, ddy = my - my0;
+        double iy = nearbyint(ddy / m->Ly);
+        ddy -= iy * m->Ly;
+        ddx -= iy * m->off;
+        ddx -= nearbyint(ddx / m->Lx) * m->Lx;
+        assert_true(hypot(ddx, ddy) < 1e-12);
+        vmr_energy_geometry(s);
+        assert_true(fabs(s->sum_area - box) < 1e-10 * box);
+    }
+    print_message("%d flips, %d refused\n", flips, refusals);
+    assert_true(flips >= 30);
+    vmr_sim_free(&s);
+}
+
+static void test_triangle_refused(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 6);
+    vmr_mesh *m = &s->m;
+    /* shrink cells to triangles by flipping their edges until one has 3 sides */
+    int tri = -1;
+    for (int it = 0; it < 200 && tri < 0; it++)
+        for (int c = 0; c < m->nc && tri < 0; c++) {
+            if (m->cn[c] == 3) {
+                tri = c;
+                break;
+            }
+            if (m->cn[c] == 4) {
+                int h = m->che[c * VMR_MS];
+                vmr_mesh_t1_flip(m, h >> 1, 0.06);
+            }
+        }
+    assert_true(tri >= 0);
+    assert_int_equal(vmr_mesh_check(m), 0);
+    for (int k = 0; k < 3; k++) {
+        int e = m->che[tri * VMR_MS + k] >> 1;
+        assert_int_equal(vmr_mesh_t1_flip(m, e, 0.06), 1);
+    }
+    assert_int_equal(m->cn[tri], 3);
+    assert_int_equal(vmr_mesh_check(m), 0);
+    vmr_sim_free(&s);
+}
+
+/* Thousands of T1s in a sheared thermal run: invariants and the area sum. */
+static void test_sheared_invariants(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 8);
+    vmr_params p = *vmr_sim_params(s);
+    p.T = 2e-4;
+    p.rate = 0.05;
+    vmr_sim_set_params(s, &p);
+    double Lx, Ly;
+    vmr_sim_box(s, &Lx, &Ly, NULL);
+    for (int k = 0; k < 10; k++) {
+        assert_int_equal(vmr_sim_run(s, 1000), 0);
+        assert_int_equal(vmr_sim_check(s), 0);
+        double sum = 0;
+        for (int c = 0; c < vmr_sim_ncells(s); c++)
+            sum += vmr_sim_cell_area(s, c);
+        assert_true(fabs(sum - Lx * Ly) < 1e-10 * Lx * Ly);
+    }
+    long t1a = vmr_sim_t1_count(s);
+    /* a hot run adds thousands more */
+    p.T = 0.05;
+    vmr_sim_set_params(s, &p);
+    assert_int_equal(vmr_sim_run(s, 10000), 0);
+    assert_int_equal(vmr_sim_check(s), 0);
+    print_message("T1 events: %ld sheared (strain %.2f), %ld total\n", t1a, vmr_sim_strain(s), vmr_sim_t1_count(s));
+    assert_true(t1a > 100);
+    assert_true(vmr_sim_t1_count(s) > 2000);
+    vmr_sim_free(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_voronoi_counts),
+        cmocka_unit_test(test_single_flip),
+        cmocka_unit_test(test_triangle_refused),
+        cmocka_unit_test(test_sheared_invariants),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,20 @@
+/* Helpers shared by the tests. */
+#ifndef VMR_TESTUTIL_H
+#define VMR_TESTUTIL_H
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "vmrheo/sim.h"
+
+/* Make a fresh temporary directory under the build tree; returns its path (static buffer per call index). */
+char *vmr_test_tmpdir(const char *tag);
+/* Run a shell command, return its exit status (or -1). */
+int vmr_test_system(const char *fmt, ...);
+/* Relative difference |a-b| / max(|a|,|b|,floor). */
+double vmr_test_reldiff(double a, double b, double floor);
+#endif
+
+/* A disordered tissue of N cells with the paper's defaults, p0 and seed set. */
+vmr_sim *vmr_test_sim(int N, double p0, uint64_t seed);
