@@ -2,9 +2,10 @@
 /* Benchmark of the step pipeline: vertex-steps per second.
  *
  * usage: vmr_bench [--reps R] [--steps S] [--T T] [--rate G] [N ...]
- * For each N: build a tissue (p0 = 3.9), let it relax 2000 steps under the
- * run's conditions, then time S steps R times and print the median. One
- * thread; T1s on. Not a test: numbers go to docs/performance.md.
+ * For each N: build a tissue (p0 = 3.9), minimise it (FIRE, as the
+ * preparation does), shear it 2000 steps under the run's conditions, then
+ * time S steps R times and print the median. One thread; T1s on. Not a test:
+ * numbers go to docs/performance.md.
  */
 #include <math.h>
 #include <stdio.h>
@@ -64,6 +65,8 @@ int main(int argc, char **argv)
             fprintf(stderr, "create: %s\n", vmr_error_detail());
             return 1;
         }
+        long it;
+        vmr_sim_minimize(s, 1e-8, 200000, &it);
         vmr_sim_run(s, 2000);
         int nv = vmr_sim_nverts(s);
         long S = steps > 0 ? steps : (long)(4e7 / nv);

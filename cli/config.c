@@ -270,6 +270,14 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
     return 0;
 }
 
+/* Shortest of %.15g / %.17g that reads back as the same double. */
+static void fmt_double(double d, char *buf, size_t n)
+{
+    snprintf(buf, n, "%.15g", d);
+    if (strtod(buf, NULL) != d)
+        snprintf(buf, n, "%.17g", d);
+}
+
 static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, size_t n)
 {
     const char *base = (const char *)c + k->off;
@@ -281,7 +289,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         snprintf(buf, n, "%ld", *(const long *)base);
         break;
     case K_DBL:
-        snprintf(buf, n, "%.17g", *(const double *)base);
+        fmt_double(*(const double *)base, buf, n);
         break;
     case K_U64:
         snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)base);
@@ -289,8 +297,11 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
     case K_A0: {
         size_t used = 0;
         buf[0] = 0;
-        for (int i = 0; i < c->p.n_species; i++)
-            used += (size_t)snprintf(buf + used, n - used, "%s%.17g", i ? ", " : "", c->p.A0[i]);
+        for (int i = 0; i < c->p.n_species; i++) {
+            char t[64];
+            fmt_double(c->p.A0[i], t, sizeof t);
+            used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
+        }
         break;
     }
     case K_MODE:
@@ -299,18 +310,6 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
     case K_CONV:
         snprintf(buf, n, "%s", c->p.stress_convention == VMR_STRESS_VIRIAL ? "virial" : "paper");
         break;
-    }
-    /* shortest round-trip representation for doubles */
-    if (k->type == K_DBL) {
-        double d = *(const double *)base;
-        for (int prec = 1; prec <= 17; prec++) {
-            char t[64];
-            snprintf(t, sizeof t, "%.*g", prec, d);
-            if (strtod(t, NULL) == d) {
-                snprintf(buf, n, "%s", t);
-                break;
-            }
-        }
     }
 }
 

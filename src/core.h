@@ -25,22 +25,27 @@ typedef struct vmr_mesh {
     int *ea, *eb, *esx, *esy;    /* edge endpoints and image counts */
     int *ecl, *ecr;              /* cell left / right of ea -> eb */
     int *ve;                     /* 3 incident edges per vertex */
+    int *vh;                     /* 3 outgoing half-edges per vertex, counter-clockwise */
+    int *vc;                     /* vc[3v+k]: the cell between vh[3v+k] and vh[3v+k+1] */
+    double *ew;                  /* edge tension over length: (aP(left) + aP(right)) / l */
     int *cn;                     /* number of sides per cell */
     int *che;                    /* VMR_MS half-edge codes per cell */
     int *species;                /* species of each cell */
     double *A0, *P0;             /* per-cell targets */
     /* scratch filled by the geometry pass */
-    double *ex, *ey, *el, *eux, *euy;
+    double *ex, *ey, *el, *eil;
     double *area, *perim, *aA, *aP;
 } vmr_mesh;
 
 struct vmr_sim;
 
 /* A force term adds its forces to m.fx/fy from the current geometry and
- * returns its energy; it also accumulates its virial contributions. */
+ * returns its energy (adding its pressure part to vir_p); on demand it adds
+ * its tension virial to vir_t (shear_only: the xy component alone). */
 typedef struct vmr_force_term {
     const char *name;
     double (*add_forces)(struct vmr_sim *s);
+    void (*add_virial)(struct vmr_sim *s, int shear_only);
 } vmr_force_term;
 
 /* An integrator moves the vertices from the forces in m.fx/fy. */
@@ -59,7 +64,8 @@ struct vmr_sim {
     long t1_count;
     double energy;                      /* from the last force evaluation */
     double vir_p;                       /* sum_c aA_c A_c */
-    double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy */
+    double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */
+    int needs_wrap;                     /* a vertex left the box in the last move */
     double sum_area;
     int geom_fresh;                     /* scratch geometry matches the positions */
     const vmr_integrator *integrator;
@@ -75,7 +81,10 @@ VMR_INTERNAL int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc);
 VMR_INTERNAL void vmr_mesh_release(vmr_mesh *m);
 VMR_INTERNAL int vmr_mesh_copy(vmr_mesh *dst, const vmr_mesh *src);
 VMR_INTERNAL int vmr_mesh_check(const vmr_mesh *m);
+VMR_INTERNAL int vmr_mesh_check_links(const vmr_mesh *m);
 VMR_INTERNAL void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p);
+VMR_INTERNAL int vmr_mesh_order_vertex(vmr_mesh *m, int v);
+VMR_INTERNAL int vmr_mesh_order_all(vmr_mesh *m);
 
 static inline int vmr_he_start(const vmr_mesh *m, int h)
 {
@@ -98,6 +107,9 @@ VMR_INTERNAL void vmr_box_add_offset(vmr_mesh *m, double doff);
 VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
 VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
 VMR_INTERNAL void vmr_sim_compute_forces(struct vmr_sim *s);
+VMR_INTERNAL void vmr_energy_vertex_forces(vmr_mesh *m);
+VMR_INTERNAL void vmr_energy_edges(vmr_mesh *m);
+VMR_INTERNAL void vmr_sim_virial(struct vmr_sim *s, int shear_only);
 
 /* rng.c */
 VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,
@@ -117,7 +129,7 @@ VMR_INTERNAL extern const vmr_integrator vmr_integrator_euler_maruyama;
 
 /* shear.c */
 VMR_INTERNAL void vmr_shear_advance(struct vmr_sim *s);
-VMR_INTERNAL double vmr_shear_sigma_xy(const struct vmr_sim *s, int convention);
+VMR_INTERNAL double vmr_shear_sigma_xy(struct vmr_sim *s, int convention);
 
 /* t1.c */
 VMR_INTERNAL int vmr_mesh_t1_apply(struct vmr_sim *s);
@@ -129,7 +141,7 @@ VMR_INTERNAL int vmr_voronoi_build(vmr_mesh *m, int n, const double *px, const d
                                    double Lx, double Ly);
 
 /* stress.c */
-VMR_INTERNAL void vmr_stress_tissue(const struct vmr_sim *s, int convention, double sigma[3]);
+VMR_INTERNAL void vmr_stress_tissue(struct vmr_sim *s, int convention, double sigma[3]);
 
 /* sim.c */
 VMR_INTERNAL int vmr_sim_alloc_buffers(struct vmr_sim *s);

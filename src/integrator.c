@@ -13,6 +13,8 @@ static int euler_maruyama_step(struct vmr_sim *s)
     const double dt = s->p.dt, mob = dt / s->p.xi, gdt = s->gdot * dt;
     double *restrict x = m->x, *restrict y = m->y;
     const double *restrict fx = m->fx, *restrict fy = m->fy;
+    const double Lx = m->Lx, Ly = m->Ly;
+    int out = 0;
     s->geom_fresh = 0;
     if (s->p.T > 0.0) {
         vmr_rng_gauss_pairs(s->p.seed, VMR_STREAM_NOISE, (uint64_t)s->step, nv, s->gx, s->gy);
@@ -20,16 +22,24 @@ static int euler_maruyama_step(struct vmr_sim *s)
         const double *restrict gx = s->gx, *restrict gy = s->gy;
         for (int v = 0; v < nv; v++) {
             double yv = y[v];
-            x[v] += mob * fx[v] + gdt * yv + amp * gx[v];
-            y[v] = yv + mob * fy[v] + amp * gy[v];
+            double xn = x[v] + mob * fx[v] + gdt * yv + amp * gx[v];
+            double yn = yv + mob * fy[v] + amp * gy[v];
+            x[v] = xn;
+            y[v] = yn;
+            out |= (xn < 0.0) | (xn >= Lx) | (yn < 0.0) | (yn >= Ly);
         }
     } else {
         for (int v = 0; v < nv; v++) {
             double yv = y[v];
-            x[v] += mob * fx[v] + gdt * yv;
-            y[v] = yv + mob * fy[v];
+            double xn = x[v] + mob * fx[v] + gdt * yv;
+            double yn = yv + mob * fy[v];
+            x[v] = xn;
+            y[v] = yn;
+            out |= (xn < 0.0) | (xn >= Lx) | (yn < 0.0) | (yn >= Ly);
         }
     }
+    /* the wrap stage only scans the vertices when one has left the box */
+    s->needs_wrap = out != 0;
     return VMR_OK;
 }
 

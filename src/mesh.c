@@ -5,9 +5,9 @@
 #include "core.h"
 
 #define VMR_FIELDS_D(X) X(x, nv) X(y, nv) X(fx, nv) X(fy, nv) X(ex, ne) X(ey, ne) X(el, ne) \
-    X(eux, ne) X(euy, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc)
+    X(eil, ne) X(ew, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc)
 #define VMR_FIELDS_I(X) X(ea, ne) X(eb, ne) X(esx, ne) X(esy, ne) X(ecl, ne) X(ecr, ne) \
-    X(ve, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc)
+    X(ve, 3 * nv) X(vh, 3 * nv) X(vc, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc)
 
 int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc)
 {
@@ -59,7 +59,44 @@ void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p)
     }
 }
 
-int vmr_mesh_check(const vmr_mesh *m)
+/* Order the outgoing half-edges of v counter-clockwise: the cell to the left
+ * of vh[k] is the sector up to vh[k+1], whose reverse enters v in that cell. */
+int vmr_mesh_order_vertex(vmr_mesh *m, int v)
+{
+    int e0 = m->ve[3 * v];
+    int h = m->ea[e0] == v ? 2 * e0 : 2 * e0 + 1;
+    for (int k = 0; k < 3; k++) {
+        int c = (h & 1) ? m->ecr[h >> 1] : m->ecl[h >> 1];
+        m->vh[3 * v + k] = h;
+        m->vc[3 * v + k] = c;
+        const int *l = m->che + c * VMR_MS;
+        int n = m->cn[c], found = -1;
+        for (int j = 0; j < n; j++)
+            if (l[j] == h) {
+                found = l[(j + n - 1) % n]; /* the side entering v */
+                break;
+            }
+        if (found < 0 || vmr_he_end(m, found) != v)
+            return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d: cell %d does not list its edge %d", v, c, h >> 1);
+        h = found ^ 1;
+    }
+    if (h != m->vh[3 * v])
+        return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d: its cells do not close around it", v);
+    return VMR_OK;
+}
+
+int vmr_mesh_order_all(vmr_mesh *m)
+{
+    for (int v = 0; v < m->nv; v++) {
+        int st = vmr_mesh_order_vertex(m, v);
+        if (st)
+            return st;
+    }
+    return VMR_OK;
+}
+
+/* Everything but the vertex records: safe on arbitrary (corrupt) input. */
+int vmr_mesh_check_links(const vmr_mesh *m)
 {
     if (m->nv != 2 * m->nc || m->ne != 3 * m->nc)
         return vmr_fail(VMR_ERR_TOPOLOGY, "counts V=%d E=%d for N=%d cells (need V=2N, E=3N)",
@@ -148,4 +185,23 @@ done:
     free(seen);
     free(vcount);
     return st;
+}
+
+int vmr_mesh_check(const vmr_mesh *m)
+{
+    int st = vmr_mesh_check_links(m);
+    if (st)
+        return st;
+    /* the counter-clockwise vertex records used by the force loop */
+    for (int v = 0; v < m->nv; v++)
+        for (int k = 0; k < 3; k++) {
+            int h = m->vh[3 * v + k], hn = m->vh[3 * v + (k + 1) % 3];
+            int c = m->vc[3 * v + k];
+            if (h < 0 || h >= 2 * m->ne || hn < 0 || hn >= 2 * m->ne || c < 0 || c >= m->nc ||
+                vmr_he_start(m, h) != v || ((h & 1) ? m->ecr[h >> 1] : m->ecl[h >> 1]) != c ||
+                ((hn & 1) ? m->ecl[hn >> 1] : m->ecr[hn >> 1]) != c) {
+                return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d: ordered record %d is inconsistent", v, k);
+            }
+        }
+    return VMR_OK;
 }

@@ -4,8 +4,9 @@
 /* Tissue shear stress sigma_xy from the virial sums of the last force
  * evaluation. The paper's per-cell tensor uses each cell's own tension, so
  * its area-weighted mean carries half the tension part of the virial. */
-double vmr_shear_sigma_xy(const struct vmr_sim *s, int convention)
+double vmr_shear_sigma_xy(struct vmr_sim *s, int convention)
 {
+    vmr_sim_virial(s, 1);
     double f = convention == VMR_STRESS_PAPER ? 0.5 : 1.0;
     return f * s->vir_t[1] / s->sum_area;
 }

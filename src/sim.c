@@ -147,7 +147,8 @@ int vmr_sim_step(vmr_sim *s)
     if (st)
         return st;
     vmr_shear_advance(s);
-    vmr_box_wrap_all(&s->m);
+    if (s->needs_wrap)
+        vmr_box_wrap_all(&s->m);
     vmr_mesh_t1_apply(s);
     s->step++;
     s->time += s->p.dt;

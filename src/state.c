@@ -281,7 +281,11 @@ int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
             st = vmr_fail(VMR_ERR_FORMAT, "state file: cell %d has species %d", c, m->species[c]);
             goto fail;
         }
-    st = vmr_mesh_check(m);
+    st = vmr_mesh_check_links(m);
+    if (!st)
+        st = vmr_mesh_order_all(m);
+    if (!st)
+        st = vmr_mesh_check(m);
     if (st) {
         char d[900];
         snprintf(d, sizeof d, "%s", vmr_error_detail());

@@ -8,8 +8,9 @@
  */
 #include "core.h"
 
-void vmr_stress_tissue(const struct vmr_sim *s, int convention, double sigma[3])
+void vmr_stress_tissue(struct vmr_sim *s, int convention, double sigma[3])
 {
+    vmr_sim_virial(s, 0);
     double f = convention == VMR_STRESS_PAPER ? 0.5 : 1.0;
     double ia = 1.0 / s->sum_area;
     sigma[0] = (s->vir_p + f * s->vir_t[0]) * ia;

@@ -150,6 +150,8 @@ int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len)
         vmr_box_set_shift(m, eaq, nbx - qx, nby - qy);
     vmr_box_wrap_vertex(m, a);
     vmr_box_wrap_vertex(m, b);
+    vmr_mesh_order_vertex(m, a);
+    vmr_mesh_order_vertex(m, b);
     return 0;
 }
 

@@ -361,6 +361,10 @@ int vmr_voronoi_build(vmr_mesh *m, int n, const double *px, const double *py, do
     }
     if (!st && ne != 3 * n)
         st = vmr_fail(VMR_ERR_GEOMETRY, "tessellation has %d edges (need %d)", ne, 3 * n);
+    if (!st)
+        st = vmr_mesh_check_links(m);
+    if (!st)
+        st = vmr_mesh_order_all(m);
 he_done:
     free(used);
     free(vdeg);

@@ -50,7 +50,7 @@ expect2 "non-integer N" "tissue.N" run --set tissue.N=10.5 --out "$T/x"
 expect2 "A0 list" "tissue.A0" run --set tissue.A0=0.8,-1 --out "$T/x"
 expect2 "T1 threshold too large" "t1.threshold" run --set t1.threshold=0.5 --out "$T/x"
 printf '[tissue]\nN = 100\n[dynamics]\ndt = 0.01\nbogus = 3\n' > "$T/bad.ini"
-expect2 "config file: line and key" "bad.ini:5: unknown key 'dynamics.bogus'" run "$T/bad.ini" --out "$T/x"
+expect2 "config file: line and key" "bad.ini:5: unknown key .dynamics.bogus" run "$T/bad.ini" --out "$T/x"
 printf '[tissue]\nthis line is broken\n' > "$T/bad2.ini"
 expect2 "config syntax error" "bad2.ini:2" run "$T/bad2.ini" --out "$T/x"
 expect2 "missing config file" "nope.ini" run "$T/nope.ini" --out "$T/x"
@@ -69,7 +69,7 @@ check "defaults round trip" "diff -q <(grep -v '^#' '$T/defaults.ini') <(grep -v
 
 # virial convention is recorded and doubles the shear stress of the same state
 "$V" run "${SHORT[@]}" --from "$T/a/prepared.state" --set stress.convention=virial --out "$T/e"
-check "virial recorded in run.json" "grep -q '\"stress_convention\": *\"virial\"' '$T/e/run.json'"
+check "virial recorded in run.json" "grep -q '\"stress_convention\":[[:space:]]*\"virial\"' '$T/e/run.json'"
 check "virial sigma_xy = 2 x paper" "python3 - '$T/a/timeseries.csv' '$T/e/timeseries.csv' <<'PY'
 import csv,sys
 a=list(csv.DictReader(open(sys.argv[1]))); b=list(csv.DictReader(open(sys.argv[2])))

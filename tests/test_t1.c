@@ -24,7 +24,7 @@ static void test_single_flip(void **state)
     double box = m->Lx * m->Ly;
     int flips = 0, refusals = 0;
     for (int e = 0; e < m->ne && flips < 40; e += 7) {
-        int a = m->ea[e], b = m->eb[e];
+        int a = m->ea[e];
         int C1 = m->ecl[e], C2 = m->ecr[e];
         int n1 = m->cn[C1], n2 = m->cn[C2];
         double dx0, dy0;
