@@ -79,6 +79,8 @@ install(TARGETS vmrheo vmrheo_static vmrheo_cli EXPORT vmrheoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/vmrheo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# prefix relative to the .pc file, so that `cmake --install --prefix P` works
+file(RELATIVE_PATH VMR_PC_REL "/x/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/x")
 configure_file(cmake/vmrheo.pc.in ${CMAKE_BINARY_DIR}/vmrheo.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/vmrheo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(EXPORT vmrheoTargets NAMESPACE vmrheo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmrheo)

@@ -9,6 +9,7 @@
 #include <cjson/cJSON.h>
 #include "cli.h"
 #include "config.h"
+#include "segment.h"
 #include "internal.h"
 #include "vmrheo/sim.h"
 
@@ -17,7 +18,10 @@ typedef struct {
     const char *config_path;
     const char *out;
     const char *from;
+    const char *resume;
     int quiet;
+    int argc;
+    char **argv;
 } run_opts;
 
 static void run_help(FILE *f, const char *cmd)
@@ -42,34 +46,65 @@ static void run_help(FILE *f, const char *cmd)
                 : "Prepare a disordered tissue: periodic Voronoi tessellation, hot run at\n"
                   "prepare.T_hot, quench to T = 0 and FIRE minimisation. Writes prepared.state and\n"
                   "prepare.json into DIR.",
-            strcmp(cmd, "run") == 0 ? "  --from STATE             start from a saved state (skips the preparation)\n" : "");
+            strcmp(cmd, "run") == 0
+                ? "  --from STATE             start from a saved state (skips the preparation)\n"
+                  "  --resume DIR             continue the run in DIR from its last checkpoint\n"
+                : "");
 }
 
-/* Parse [CONFIG] and options; returns -1 on success, else an exit status. */
+/* Apply CONFIG and the --set overrides over o->cfg, then validate. */
+static int resolve_config(run_opts *o)
+{
+    char err[1024];
+    if (o->config_path && vmr_cli_config_load(&o->cfg, o->config_path, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        return VMR_EXIT_USAGE;
+    }
+    for (int i = 1; i < o->argc; i++)
+        if (strcmp(o->argv[i], "--set") == 0) {
+            if (vmr_cli_config_override(&o->cfg, o->argv[i + 1], err, sizeof err) != 0) {
+                vmr_cli_error("%s", err);
+                return VMR_EXIT_USAGE;
+            }
+            i++;
+        } else if (strcmp(o->argv[i], "--out") == 0 || strcmp(o->argv[i], "--from") == 0 ||
+                   strcmp(o->argv[i], "--resume") == 0)
+            i++;
+    if (vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        return VMR_EXIT_USAGE;
+    }
+    return -1;
+}
+
+/* Parse [CONFIG] and options; returns -1 on success, else an exit status.
+ * With --resume the configuration is resolved later, over the checkpoint's. */
 static int parse_opts(int argc, char **argv, run_opts *o, int allow_from)
 {
     memset(o, 0, sizeof *o);
     vmr_cli_config_default(&o->cfg);
     o->out = "vmrheo_out";
-    char err[1024];
-    /* the config file is applied first, overrides after, whatever their order */
+    o->argc = argc;
+    o->argv = argv;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             run_help(stdout, argv[0]);
             return VMR_EXIT_OK;
-        } else if (strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--from") == 0) {
+        } else if (strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--from") == 0 ||
+                   strcmp(a, "--resume") == 0) {
             if (i + 1 >= argc) {
                 vmr_cli_error("%s needs a value", a);
                 return VMR_EXIT_USAGE;
             }
-            if (strcmp(a, "--from") == 0) {
-                if (!allow_from) {
-                    vmr_cli_error("unknown option '%s' for '%s'", a, argv[0]);
-                    return VMR_EXIT_USAGE;
-                }
-                o->from = argv[i + 1];
+            if ((strcmp(a, "--from") == 0 || strcmp(a, "--resume") == 0) && !allow_from) {
+                vmr_cli_error("unknown option '%s' for '%s'", a, argv[0]);
+                return VMR_EXIT_USAGE;
             }
+            if (strcmp(a, "--from") == 0)
+                o->from = argv[i + 1];
+            if (strcmp(a, "--resume") == 0)
+                o->resume = argv[i + 1];
             if (strcmp(a, "--out") == 0)
                 o->out = argv[i + 1];
             i++;
@@ -85,34 +120,18 @@ static int parse_opts(int argc, char **argv, run_opts *o, int allow_from)
             return VMR_EXIT_USAGE;
         }
     }
-    if (o->config_path && vmr_cli_config_load(&o->cfg, o->config_path, err, sizeof err) != 0) {
-        vmr_cli_error("%s", err);
+    if (o->from && o->resume) {
+        vmr_cli_error("--from and --resume exclude each other");
         return VMR_EXIT_USAGE;
     }
-    for (int i = 1; i < argc; i++)
-        if (strcmp(argv[i], "--set") == 0) {
-            if (vmr_cli_config_override(&o->cfg, argv[i + 1], err, sizeof err) != 0) {
-                vmr_cli_error("%s", err);
-                return VMR_EXIT_USAGE;
-            }
-            i++;
-        } else if (strcmp(argv[i], "--out") == 0 || strcmp(argv[i], "--from") == 0)
-            i++;
-    if (vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0) {
-        vmr_cli_error("%s", err);
-        return VMR_EXIT_USAGE;
+    if (o->resume) {
+        o->out = o->resume;
+        return -1;
     }
-    return -1;
+    return resolve_config(o);
 }
 
-static char *path_in(const char *dir, const char *name)
-{
-    size_t n = strlen(dir) + strlen(name) + 2;
-    char *p = malloc(n);
-    if (p)
-        snprintf(p, n, "%s/%s", dir, name);
-    return p;
-}
+#define path_in vmr_cli_path
 
 static int write_json(const char *path, cJSON *root)
 {
@@ -199,6 +218,9 @@ static int prepare(const run_opts *o, vmr_sim **out, prep_info *pi)
         vmr_cli_lib_error("building the initial tessellation", st);
         return st;
     }
+    /* the hot run draws from its own noise stream: the production run starts
+     * again at step 0 and must not reuse its random numbers */
+    vmr_sim_set_noise_stream(s, 3);
     pi->hot_steps = (long)llround(o->cfg.time_hot / hot.dt);
     if (!o->quiet && isatty(2))
         fprintf(stderr, "preparing: %d cells, hot run of %ld steps at T = %g, then FIRE\n", hot.N,
@@ -228,6 +250,7 @@ static int prepare(const run_opts *o, vmr_sim **out, prep_info *pi)
         return st;
     }
     vmr_sim_reset_clock(s);
+    vmr_sim_set_noise_stream(s, 1);
     pi->wall = vmr_cli_now() - t0;
     *out = s;
     return VMR_OK;
@@ -287,14 +310,19 @@ int vmr_cli_prepare(int argc, char **argv)
     return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
-static void fmt_eta(double s, char *buf, size_t n)
+static vmr_segment_opts segment_opts(const run_opts *o, const char *meta)
 {
-    if (!isfinite(s) || s < 0) {
-        snprintf(buf, n, "--:--:--");
-        return;
-    }
-    long t = (long)(s + 0.5);
-    snprintf(buf, n, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+    vmr_segment_opts so;
+    memset(&so, 0, sizeof so);
+    so.steps = o->cfg.steps;
+    so.strain = o->cfg.strain;
+    so.output_every = o->cfg.output_every;
+    so.ckpt_steps = o->cfg.checkpoint_every;
+    so.ckpt_wall = o->cfg.checkpoint_wall;
+    so.progress_every = o->cfg.progress_every;
+    so.show_progress = !o->quiet && isatty(2);
+    so.meta = meta;
+    return so;
 }
 
 int vmr_cli_run(int argc, char **argv)
@@ -307,7 +335,31 @@ int vmr_cli_run(int argc, char **argv)
     vmr_sim *s = NULL;
     prep_info pi;
     int have_prep = 0;
-    if (o.from) {
+    if (o.resume) {
+        /* the configuration stored in the checkpoint, then CONFIG and --set over it */
+        char *stored = NULL;
+        if (vmr_segment_load_checkpoint(o.resume, &s, &stored, 1) != 0) {
+            char *fj = path_in(o.resume, "run.json");
+            int done = fj && vmr_cli_file_exists(fj);
+            free(fj);
+            if (done)
+                vmr_cli_error("%s has no checkpoint to resume (the run there is complete or never "
+                              "checkpointed)", o.resume);
+            else
+                vmr_cli_error("no valid checkpoint to resume in %s", o.resume);
+            return VMR_EXIT_USAGE;
+        }
+        vmr_sim_free(&s);
+        char err[1024];
+        if (vmr_cli_config_load_string(&o.cfg, stored, "checkpoint config", err, sizeof err) != 0) {
+            vmr_cli_error("%s", err);
+            free(stored);
+            return VMR_EXIT_USAGE;
+        }
+        free(stored);
+        if ((r = resolve_config(&o)) >= 0)
+            return r;
+    } else if (o.from) {
         int st = vmr_sim_load(o.from, &s);
         if (st) {
             vmr_cli_lib_error("cannot use --from", st);
@@ -330,6 +382,7 @@ int vmr_cli_run(int argc, char **argv)
             return VMR_EXIT_USAGE;
         }
         vmr_sim_reset_clock(s);
+        vmr_sim_set_noise_stream(s, 1);
     } else {
         if ((r = open_out(&o)) != 0)
             return r;
@@ -345,110 +398,43 @@ int vmr_cli_run(int argc, char **argv)
             return VMR_EXIT_FAIL;
         }
     }
-
-    char *tsp = path_in(o.out, "timeseries.csv"), *tsq = path_in(o.out, "timeseries.csv.partial");
-    FILE *ts = fopen(tsq, "w");
-    if (!ts) {
-        vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
-        free(tsp);
-        free(tsq);
-        vmr_sim_free(&s);
-        return VMR_EXIT_FAIL;
-    }
-    fprintf(ts, "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,t1_events\n");
-    vmr_observables ob;
-    const vmr_cli_config *c = &o.cfg;
-    int nv = vmr_sim_nverts(s);
-    int show = !o.quiet && isatty(2);
-    double tdyn = 0.0, last_prog = vmr_cli_now();
-    long nsteps = 0;
-    int st = VMR_OK;
-    for (;;) {
-        vmr_sim_observe(s, &ob);
-        fprintf(ts, "%ld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld\n", vmr_sim_step_count(s),
-                vmr_sim_time(s), vmr_sim_strain(s), vmr_sim_shear_rate(s), ob.sigma_xy, ob.sigma_xx,
-                ob.sigma_yy, ob.energy, ob.mean_shape_index, vmr_sim_t1_count(s));
-        long step = vmr_sim_step_count(s);
-        int done_steps = c->steps > 0 && step >= c->steps;
-        int done_strain = c->strain > 0 && fabs(vmr_sim_strain(s)) >= c->strain * (1 - 1e-9);
-        if (done_steps || done_strain)
-            break;
-        long chunk = c->output_every;
-        if (c->steps > 0 && step + chunk > c->steps)
-            chunk = c->steps - step;
-        double t0 = vmr_cli_now();
-        for (long k = 0; k < chunk && st == VMR_OK; k++) {
-            st = vmr_sim_step(s);
-            nsteps++;
-            if (c->strain > 0 && fabs(vmr_sim_strain(s)) >= c->strain * (1 - 1e-9))
-                break;
-        }
-        double t1 = vmr_cli_now();
-        tdyn += t1 - t0;
-        if (st) {
-            vmr_cli_lib_error("during the run", st);
-            break;
-        }
-        if (show && t1 - last_prog >= c->progress_every) {
-            last_prog = t1;
-            double rate = nsteps / (tdyn > 0 ? tdyn : 1e-9);
-            double frac = 0.0;
-            char eta[32], target[64];
-            if (c->strain > 0 && vmr_sim_shear_rate(s) != 0.0) {
-                frac = fabs(vmr_sim_strain(s)) / c->strain;
-                snprintf(target, sizeof target, "strain %.4g/%.4g", fabs(vmr_sim_strain(s)), c->strain);
-            } else {
-                frac = (double)vmr_sim_step_count(s) / (double)c->steps;
-                snprintf(target, sizeof target, "step %ld/%ld", vmr_sim_step_count(s), c->steps);
-            }
-            if (c->steps > 0 && c->strain > 0) {
-                double fs = (double)vmr_sim_step_count(s) / (double)c->steps;
-                frac = fs > frac ? fs : frac;
-            }
-            fmt_eta(frac > 0 ? tdyn * (1 - frac) / frac : -1, eta, sizeof eta);
-            fprintf(stderr, "\r%s | %.3g steps/s | T1 %ld | ETA %s   ", target, rate, vmr_sim_t1_count(s), eta);
-        }
-    }
-    if (show)
-        fputc('\n', stderr);
-    int io_ok = fflush(ts) == 0 && fsync(fileno(ts)) == 0;
-    io_ok = (fclose(ts) == 0) && io_ok;
-    if (!io_ok && !st) {
-        vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
-        st = VMR_ERR_IO;
-    }
-    if (!st && rename(tsq, tsp) != 0) {
-        vmr_cli_error("cannot rename %s: %s", tsq, strerror(errno));
-        st = VMR_ERR_IO;
-    }
-    char *fsp = path_in(o.out, "final.state");
-    if (!st) {
-        int sst = vmr_sim_save(s, fsp);
-        if (sst) {
-            vmr_cli_lib_error("saving the final state", sst);
-            st = sst;
-        }
+    char *meta = vmr_cli_config_text(&o.cfg);
+    vmr_segment_opts so = segment_opts(&o, meta);
+    vmr_segment_result res;
+    vmr_cli_install_signals();
+    int rc = vmr_segment_run(&s, o.out, &so, o.resume != NULL, NULL, &res);
+    free(meta);
+    if (rc == VMR_EXIT_USAGE) {
+        vmr_segment_result_free(&res);
+        return rc;
     }
     cJSON *root = json_header(&o, "run");
     if (o.from)
         cJSON_AddStringToObject(root, "from", o.from);
     else
         cJSON_AddNullToObject(root, "from");
+    cJSON_AddBoolToObject(root, "resumed", o.resume != NULL);
     if (have_prep)
         add_prep_json(root, &pi);
-    cJSON_AddStringToObject(root, "status", st ? "failed" : "completed");
+    cJSON_AddStringToObject(root, "status", rc == VMR_EXIT_OK            ? "completed"
+                                            : rc == VMR_EXIT_INTERRUPTED ? "interrupted"
+                                                                         : "failed");
     cJSON_AddNumberToObject(root, "wall_seconds", vmr_cli_now() - wall0);
-    cJSON_AddNumberToObject(root, "dynamics_wall_seconds", tdyn);
-    cJSON_AddNumberToObject(root, "steps", (double)nsteps);
-    cJSON_AddNumberToObject(root, "steps_per_second", tdyn > 0 ? nsteps / tdyn : 0.0);
-    cJSON_AddNumberToObject(root, "vertex_steps_per_second", tdyn > 0 ? (double)nv * nsteps / tdyn : 0.0);
-    cJSON *fin = cJSON_AddObjectToObject(root, "final");
-    cJSON_AddNumberToObject(fin, "step", (double)vmr_sim_step_count(s));
-    cJSON_AddNumberToObject(fin, "time", vmr_sim_time(s));
-    cJSON_AddNumberToObject(fin, "strain", vmr_sim_strain(s));
-    cJSON_AddNumberToObject(fin, "shear_rate", vmr_sim_shear_rate(s));
-    cJSON_AddNumberToObject(fin, "t1_events", (double)vmr_sim_t1_count(s));
-    cJSON_AddNumberToObject(fin, "sigma_xy", ob.sigma_xy);
+    cJSON_AddNumberToObject(root, "dynamics_wall_seconds", res.wall_dyn);
+    cJSON_AddNumberToObject(root, "steps", (double)res.steps);
+    int nv = s ? vmr_sim_nverts(s) : 0;
+    double sps = res.wall_dyn > 0 ? res.steps / res.wall_dyn : 0.0;
+    cJSON_AddNumberToObject(root, "steps_per_second", sps);
+    cJSON_AddNumberToObject(root, "vertex_steps_per_second", sps * nv);
+    if (s) {
+        cJSON *fin = cJSON_AddObjectToObject(root, "final");
+        cJSON_AddNumberToObject(fin, "step", (double)(vmr_sim_step_count(s) - res.step0));
+        cJSON_AddNumberToObject(fin, "time", vmr_sim_time(s) - res.time0);
+        cJSON_AddNumberToObject(fin, "strain", vmr_sim_strain(s) - res.strain0);
+        cJSON_AddNumberToObject(fin, "shear_rate", vmr_sim_shear_rate(s));
+        cJSON_AddNumberToObject(fin, "t1_events", (double)(vmr_sim_t1_count(s) - res.t1_0));
+        cJSON_AddNumberToObject(fin, "sigma_xy", res.last.sigma_xy);
+    }
     cJSON *outs = cJSON_AddObjectToObject(root, "outputs");
     cJSON_AddStringToObject(outs, "timeseries", "timeseries.csv");
     cJSON_AddStringToObject(outs, "final_state", "final.state");
@@ -458,18 +444,19 @@ int vmr_cli_run(int argc, char **argv)
     int jst = write_json(jp, root);
     if (jst) {
         vmr_cli_lib_error("writing run.json", jst);
-        st = st ? st : jst;
+        if (rc == VMR_EXIT_OK)
+            rc = VMR_EXIT_FAIL;
     }
     cJSON_Delete(root);
-    if (!st && !o.quiet)
-        fprintf(stderr, "run finished: %ld steps, strain %.4g, %.3g steps/s; outputs in %s/\n", nsteps,
-                vmr_sim_strain(s), tdyn > 0 ? nsteps / tdyn : 0.0, o.out);
+    if (rc == VMR_EXIT_OK && !o.quiet)
+        fprintf(stderr, "run finished: %ld steps, %.3g steps/s; outputs in %s/\n", res.steps, sps, o.out);
+    if (rc == VMR_EXIT_INTERRUPTED)
+        fprintf(stderr, "vmrheo: interrupted by signal %d; checkpoint written, continue with "
+                        "'vmrheo run --resume %s'\n", (int)vmr_cli_stop_signal, o.out);
     free(jp);
-    free(fsp);
-    free(tsp);
-    free(tsq);
+    vmr_segment_result_free(&res);
     vmr_sim_free(&s);
-    return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+    return rc;
 }
 
 int vmr_cli_config_cmd(int argc, char **argv)

@@ -50,6 +50,10 @@ static const cfg_key keys[] = {
     {"run", "strain", K_DBL, C(strain), 0, 1e9, "stop when |strain| reaches this (0: not set)"},
     {"run", "output_every", K_LONG, C(output_every), 1, 1e15, "steps between rows of timeseries.csv"},
     {"run", "progress_every", K_DBL, C(progress_every), 0.05, 1e6, "seconds between progress lines"},
+    {"run", "checkpoint_every", K_LONG, C(checkpoint_every), 0, 1e15,
+     "steps between checkpoints (0: none; checkpoints fall on output rows)"},
+    {"run", "checkpoint_wall", K_DBL, C(checkpoint_wall), 0, 1e9,
+     "seconds between checkpoints (0: none)"},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
 
@@ -65,6 +69,8 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->strain = 1.0;
     c->output_every = 100;
     c->progress_every = 1.0;
+    c->checkpoint_every = 0;
+    c->checkpoint_wall = 600.0;
 }
 
 static int parse_double(const char *v, double *out)
@@ -229,6 +235,31 @@ int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t e
         return -1;
     }
     return 0;
+}
+
+int vmr_cli_config_load_string(vmr_cli_config *c, const char *text, const char *what, char *err,
+                               size_t errlen)
+{
+    char msg[512] = "";
+    load_ctx lc = {c, msg, sizeof msg, 0};
+    int r = ini_parse_string(text, cfg_ini_handler, &lc);
+    if (r != 0) {
+        snprintf(err, errlen, "%s:%d: %s", what, r, msg[0] ? msg : "syntax error");
+        return -1;
+    }
+    return 0;
+}
+
+char *vmr_cli_config_text(const vmr_cli_config *c)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    vmr_cli_config_print(c, f, 0);
+    fclose(f);
+    return buf;
 }
 
 int vmr_cli_config_override(vmr_cli_config *c, const char *a, char *err, size_t errlen)

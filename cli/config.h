@@ -15,6 +15,8 @@ typedef struct vmr_cli_config {
     double strain;
     long output_every;
     double progress_every; /* seconds between progress lines */
+    long checkpoint_every; /* steps between checkpoints (0: none) */
+    double checkpoint_wall; /* seconds between checkpoints (0: none) */
 } vmr_cli_config;
 
 /* Fill with the embedded defaults. */
@@ -28,6 +30,13 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
 /* Parse an INI file over c. Returns 0, or non-zero with err naming the file,
  * line and key. */
 int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen);
+
+/* Parse INI text (e.g. the config stored in a checkpoint) over c. */
+int vmr_cli_config_load_string(vmr_cli_config *c, const char *text, const char *what, char *err,
+                               size_t errlen);
+
+/* The whole configuration as INI text (malloc'd). */
+char *vmr_cli_config_text(const vmr_cli_config *c);
 
 /* Apply an override "section.key=value". */
 int vmr_cli_config_override(vmr_cli_config *c, const char *assignment, char *err, size_t errlen);

@@ -62,6 +62,7 @@ struct vmr_sim {
     long step;
     double time, strain, gdot;
     long t1_count;
+    uint32_t noise_stream;              /* Philox stream of the thermal noise */
     double energy;                      /* from the last force evaluation */
     double vir_p;                       /* sum_c aA_c A_c */
     double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */

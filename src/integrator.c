@@ -17,7 +17,7 @@ static int euler_maruyama_step(struct vmr_sim *s)
     int out = 0;
     s->geom_fresh = 0;
     if (s->p.T > 0.0) {
-        vmr_rng_gauss_pairs(s->p.seed, VMR_STREAM_NOISE, (uint64_t)s->step, nv, s->gx, s->gy);
+        vmr_rng_gauss_pairs(s->p.seed, s->noise_stream, (uint64_t)s->step, nv, s->gx, s->gy);
         const double amp = sqrt(2.0 * s->p.T * dt / s->p.xi);
         const double *restrict gx = s->gx, *restrict gy = s->gy;
         for (int v = 0; v < nv; v++) {

@@ -27,6 +27,7 @@ static int sim_from_mesh(const vmr_params *p, vmr_sim **out)
         return st;
     }
     s->gdot = p->rate;
+    s->noise_stream = VMR_STREAM_NOISE;
     return VMR_OK;
 }
 
@@ -263,6 +264,16 @@ long vmr_sim_t1_count(const vmr_sim *s) { return s->t1_count; }
 int vmr_sim_cell_species(const vmr_sim *s, int c) { return s->m.species[c]; }
 double vmr_sim_cell_A0(const vmr_sim *s, int c) { return s->m.A0[c]; }
 const char *vmr_sim_integrator_name(const vmr_sim *s) { return s->integrator->name; }
+
+int vmr_sim_set_noise_stream(vmr_sim *s, uint32_t stream)
+{
+    if (stream == VMR_STREAM_INIT)
+        return vmr_fail(VMR_ERR_INVALID, "noise stream %u is reserved for the tessellation", stream);
+    s->noise_stream = stream;
+    return VMR_OK;
+}
+
+uint32_t vmr_sim_noise_stream(const vmr_sim *s) { return s->noise_stream; }
 
 void vmr_sim_reset_clock(vmr_sim *s)
 {

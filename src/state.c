@@ -5,7 +5,7 @@
  *   8  u32      format version (1)
  *  12  u32      number of records
  *  16  u64      total file size in bytes, checksum included
- *  24  records: char name[16], u32 type (1 f64, 2 i32, 3 i64), u32 0,
+ *  24  records: char name[16], u32 type (1 f64, 2 i32, 3 i64, 4 bytes), u32 0,
  *               u64 count, count values
  *  end u32      CRC-32 (zlib) of every byte before it
  * A reader refuses a wrong magic, an unknown version, a size that does not
@@ -26,7 +26,7 @@
 #define VMR_STATE_MAGIC "VMRSTATE"
 #define VMR_STATE_VERSION 1u
 #define VMR_HDR 24
-enum { T_F64 = 1, T_I32 = 2, T_I64 = 3 };
+enum { T_F64 = 1, T_I32 = 2, T_I64 = 3, T_BYTES = 4 };
 
 typedef struct {
     unsigned char *buf;
@@ -64,7 +64,7 @@ static void wrec(wbuf *w, const char *name, uint32_t type, uint64_t count, const
     wput(w, &type, 4);
     wput(w, &z, 4);
     wput(w, &count, 8);
-    size_t sz = type == T_I32 ? 4 : 8;
+    size_t sz = type == T_I32 ? 4 : type == T_BYTES ? 1 : 8;
     wput(w, data, (size_t)count * sz);
     w->nrec++;
 }
@@ -74,9 +74,11 @@ typedef struct {
     const char *name;
     uint32_t type;
     size_t offset;
+    int optional; /* added later within version 1: absent means the default */
 } scalar_desc;
 
-#define SD(n, t, f) {n, t, offsetof(struct vmr_sim, f)}
+#define SD(n, t, f) {n, t, offsetof(struct vmr_sim, f), 0}
+#define SD_OPT(n, t, f) {n, t, offsetof(struct vmr_sim, f), 1}
 static const scalar_desc scalars[] = {
     SD("N", T_I32, p.N), SD("p0", T_F64, p.p0), SD("KA", T_F64, p.KA), SD("KP", T_F64, p.KP),
     SD("n_species", T_I32, p.n_species), SD("seed", T_I64, p.seed), SD("T", T_F64, p.T),
@@ -86,11 +88,11 @@ static const scalar_desc scalars[] = {
     SD("stress_conv", T_I32, p.stress_convention), SD("step", T_I64, step),
     SD("time", T_F64, time), SD("strain", T_F64, strain), SD("gdot", T_F64, gdot),
     SD("t1_count", T_I64, t1_count), SD("Lx", T_F64, m.Lx), SD("Ly", T_F64, m.Ly),
-    SD("offset", T_F64, m.off),
+    SD("offset", T_F64, m.off), SD_OPT("noise_stream", T_I32, noise_stream),
 };
 #define NSCALARS (sizeof scalars / sizeof scalars[0])
 
-int vmr_sim_serialize(const vmr_sim *s, unsigned char **out, size_t *outlen)
+static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, size_t *outlen)
 {
     wbuf w = {0};
     unsigned char hdr[VMR_HDR] = {0};
@@ -115,6 +117,8 @@ int vmr_sim_serialize(const vmr_sim *s, unsigned char **out, size_t *outlen)
     wrec(&w, "cn", T_I32, (uint64_t)nc, m->cn);
     wrec(&w, "che", T_I32, (uint64_t)nc * VMR_MS, m->che);
     wrec(&w, "species", T_I32, (uint64_t)nc, m->species);
+    if (meta)
+        wrec(&w, "meta", T_BYTES, (uint64_t)strlen(meta), meta);
     uint32_t crc_placeholder = 0;
     wput(&w, &crc_placeholder, 4);
     if (w.err) {
@@ -132,6 +136,11 @@ int vmr_sim_serialize(const vmr_sim *s, unsigned char **out, size_t *outlen)
     *out = w.buf;
     *outlen = w.len;
     return VMR_OK;
+}
+
+int vmr_sim_serialize(const vmr_sim *s, unsigned char **out, size_t *outlen)
+{
+    return serialize(s, NULL, out, outlen);
 }
 
 typedef struct {
@@ -161,9 +170,11 @@ static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64
     return VMR_OK;
 }
 
-int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
+static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char **meta)
 {
     *out = NULL;
+    if (meta)
+        *meta = NULL;
     if (len < VMR_HDR + 4)
         return vmr_fail(VMR_ERR_TRUNCATED, "state file truncated at byte %zu (header needs %d)", len,
                         VMR_HDR + 4);
@@ -205,7 +216,8 @@ int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
         memcpy(&r[i].type, buf + pos + 16, 4);
         memcpy(&r[i].count, buf + pos + 24, 8);
         pos += 32;
-        size_t sz = r[i].type == T_I32 ? 4 : (r[i].type == T_F64 || r[i].type == T_I64) ? 8 : 0;
+        size_t sz = r[i].type == T_I32 ? 4 : (r[i].type == T_F64 || r[i].type == T_I64) ? 8
+                                           : r[i].type == T_BYTES ? 1 : 0;
         if (sz == 0) {
             st = vmr_fail(VMR_ERR_FORMAT, "state record '%s' has unknown type %u", r[i].name, r[i].type);
             break;
@@ -225,8 +237,12 @@ int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
         st = vmr_fail(VMR_ERR_NOMEM, "simulation");
         goto fail;
     }
-    for (size_t i = 0; i < NSCALARS && !st; i++)
+    s->noise_stream = VMR_STREAM_NOISE;
+    for (size_t i = 0; i < NSCALARS && !st; i++) {
+        if (scalars[i].optional && !find(r, nrec, scalars[i].name))
+            continue;
         st = get(r, nrec, scalars[i].name, scalars[i].type, 1, (char *)s + scalars[i].offset);
+    }
     if (!st)
         st = get(r, nrec, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
     int nv = 0, ne = 0, nc = 0;
@@ -293,15 +309,48 @@ int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
         goto fail;
     }
     vmr_mesh_set_targets(m, &s->p);
+    if (s->noise_stream == VMR_STREAM_INIT) {
+        st = vmr_fail(VMR_ERR_FORMAT, "state file: noise stream %u is reserved", s->noise_stream);
+        goto fail;
+    }
     st = vmr_sim_alloc_buffers(s);
     if (st)
         goto fail;
+    if (meta) {
+        const rec *mr = find(r, nrec, "meta");
+        if (mr && mr->type == T_BYTES) {
+            *meta = malloc((size_t)mr->count + 1);
+            if (!*meta) {
+                st = vmr_fail(VMR_ERR_NOMEM, "state metadata");
+                goto fail;
+            }
+            memcpy(*meta, mr->data, (size_t)mr->count);
+            (*meta)[mr->count] = '\0';
+        }
+    }
     free(r);
     *out = s;
     return VMR_OK;
 fail:
     free(r);
     vmr_sim_free(&s);
+    return st;
+}
+
+int vmr_sim_deserialize(const unsigned char *buf, size_t len, vmr_sim **out)
+{
+    return deserialize(buf, len, out, NULL);
+}
+
+int vmr_sim_save_meta(const vmr_sim *s, const char *path, const char *meta)
+{
+    unsigned char *buf;
+    size_t len;
+    int st = serialize(s, meta, &buf, &len);
+    if (st)
+        return st;
+    st = vmr_write_file_atomic(path, buf, len);
+    free(buf);
     return st;
 }
 
@@ -317,15 +366,19 @@ int vmr_sim_save(const vmr_sim *s, const char *path)
     return st;
 }
 
-int vmr_sim_load(const char *path, vmr_sim **out)
+int vmr_sim_load(const char *path, vmr_sim **out) { return vmr_sim_load_meta(path, out, NULL); }
+
+int vmr_sim_load_meta(const char *path, vmr_sim **out, char **meta)
 {
     unsigned char *buf;
     size_t len;
     *out = NULL;
+    if (meta)
+        *meta = NULL;
     int st = vmr_read_file(path, &buf, &len);
     if (st)
         return st;
-    st = vmr_sim_deserialize(buf, len, out);
+    st = deserialize(buf, len, out, meta);
     free(buf);
     if (st) {
         char d[900];

@@ -147,6 +147,19 @@ typedef struct vmr_observables {
 
 VMR_API void vmr_sim_observe(vmr_sim *s, vmr_observables *o);
 
+/* Philox stream of the thermal noise (default 1; 2 is reserved). Runs that
+ * must not share random numbers with an earlier run of the same seed and
+ * steps (the hot preparation run, independent points of a flow curve) use
+ * other streams. Saved with the state. */
+VMR_API int vmr_sim_set_noise_stream(vmr_sim *s, uint32_t stream);
+VMR_API uint32_t vmr_sim_noise_stream(const vmr_sim *s);
+
+/* Save with an attached metadata text (e.g. JSON: a checkpoint's run
+ * progress); vmr_sim_load_meta returns it (malloc'd, NUL-terminated, or NULL
+ * when the file has none). */
+VMR_API int vmr_sim_save_meta(const vmr_sim *s, const char *path, const char *meta);
+VMR_API int vmr_sim_load_meta(const char *path, vmr_sim **out, char **meta);
+
 /* Names of the registered integrators and force terms. */
 VMR_API const char *vmr_sim_integrator_name(const vmr_sim *s);
 

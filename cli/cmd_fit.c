@@ -1,0 +1,1524 @@
+/* `vmrheo fit ...`: model constants from simulation CSV files (docs/model.md, "Fits").
+ *
+ * Every subcommand starts from a parameter set (defaults, --params files,
+ * --set), replaces the constants it fits and writes the result as the INI
+ * file that `vmrheo model --params` reads, with the standard errors in [fit].
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "cli_model.h"
+#include "vmrheo/model.h"
+#include "vmrheo/plot.h"
+
+#define MAX_FILES 256
+#define MAX_SETS 64
+
+enum { CTRL_ANY = -1, CTRL_RATE = 0, CTRL_STRESS = 1 };
+
+/* One row of a flow-curve CSV (flowcurve.csv / sweep.csv). */
+typedef struct frow {
+    double p0, T, sigma, sigma_err, gdot, gdot_err;
+    int control; /* CTRL_RATE, CTRL_STRESS, or CTRL_ANY when the file has no column */
+    int steady;
+} frow;
+
+typedef struct fdata {
+    frow *r;
+    size_t n, cap;
+} fdata;
+
+/* Rows of one (p0, T), sorted by gdot (rate data) or sigma (stress data). */
+typedef struct group {
+    double p0, T;
+    size_t n;
+    size_t *idx;
+} group;
+
+typedef struct fit_opts {
+    const char *cmd;
+    const char *files[MAX_FILES];
+    size_t nfiles;
+    const char *flowfiles[MAX_FILES]; /* fit tau --flowcurves */
+    size_t nflow;
+    const char *params[8];
+    size_t nparams;
+    const char *sets[MAX_SETS];
+    size_t nsets;
+    const char *out;
+    const char *relax; /* fit all --relax */
+    double p0, T;      /* for files without p0 / T columns */
+    double gdot_min, gdot_max, sigma_y_min, eta_tol;
+    double fix_C, fix_alpha, fix_p0m, fix_delta;
+    int control;
+    int control_set;
+    int unsteady;
+    int automatic;
+    int set_model;
+    int no_plot;
+    int help;
+} fit_opts;
+
+/* Results gathered for the parameter file. */
+typedef struct fit_ctx {
+    const fit_opts *o;
+    vmr_model_params p;   /* current constants */
+    vmr_model_params err; /* standard errors, NaN where not fitted */
+    char extra[8192];     /* more [fit] lines */
+    size_t nextra;
+    char base[4096];      /* output name without .ini */
+} fit_ctx;
+
+static void extra_add(fit_ctx *c, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(c->extra + c->nextra, sizeof c->extra - c->nextra, fmt, ap);
+    va_end(ap);
+    if (w > 0 && c->nextra + (size_t)w < sizeof c->extra)
+        c->nextra += (size_t)w;
+}
+
+static void err_clear(vmr_model_params *e)
+{
+    e->A = e->alpha = e->p0m = e->C = e->B = e->n = e->c = e->a = e->b = NAN;
+    e->pstar = e->sigma_star = e->kappa = e->delta = e->beta = NAN;
+    e->f_form = 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Reading the data                                                    */
+/* ------------------------------------------------------------------ */
+
+static int push_row(fdata *d, const frow *r)
+{
+    if (d->n == d->cap) {
+        size_t nc = d->cap ? 2 * d->cap : 256;
+        frow *nr = realloc(d->r, nc * sizeof *nr);
+        if (!nr)
+            return 1;
+        d->r = nr;
+        d->cap = nc;
+    }
+    d->r[d->n++] = *r;
+    return 0;
+}
+
+static int need_column(const char *cmd, const vmr_fit_table *t, const char *name)
+{
+    int c = vmr_fit_table_column(t, name);
+    if (c < 0)
+        fprintf(stderr, "vmrheo %s: %s: no column '%s' in the header\n", cmd,
+                vmr_fit_table_path(t), name);
+    return c;
+}
+
+static int cell(const char *cmd, const vmr_fit_table *t, size_t row, int col, int missing_ok,
+                double *v)
+{
+    if (col < 0) {
+        *v = NAN;
+        return 0;
+    }
+    if (vmr_fit_table_number(t, row, col, missing_ok, v) != VMR_OK) {
+        fprintf(stderr, "vmrheo %s: %s\n", cmd, vmr_error_detail());
+        return 2;
+    }
+    return 0;
+}
+
+/* Per-row p0 / T: from the column, else from --p0 / --T. */
+static int row_param(const fit_opts *o, const vmr_fit_table *t, size_t row, int col,
+                     double opt, const char *name, double *v)
+{
+    if (col >= 0)
+        return cell(o->cmd, t, row, col, 0, v);
+    if (isnan(opt)) {
+        fprintf(stderr, "vmrheo %s: %s: no column '%s'; give --%s\n", o->cmd,
+                vmr_fit_table_path(t), name, name);
+        return 2;
+    }
+    *v = opt;
+    return 0;
+}
+
+static int load_flow(const fit_opts *o, const char *const *files, size_t nfiles, fdata *d)
+{
+    for (size_t f = 0; f < nfiles; f++) {
+        vmr_fit_table *t = NULL;
+        int rc = vmr_fit_table_read(files[f], &t);
+        if (rc) {
+            fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+            return 2;
+        }
+        int cs = need_column(o->cmd, t, "sigma"), cg = need_column(o->cmd, t, "gdot");
+        int cse = vmr_fit_table_column(t, "sigma_err"), cge = vmr_fit_table_column(t, "gdot_err");
+        int cc = vmr_fit_table_column(t, "control"), cst = vmr_fit_table_column(t, "steady");
+        int cp = vmr_fit_table_column(t, "p0"), cT = vmr_fit_table_column(t, "T");
+        int bad = cs < 0 || cg < 0;
+        for (size_t i = 0; i < vmr_fit_table_rows(t) && !bad; i++) {
+            frow r;
+            memset(&r, 0, sizeof r);
+            bad = cell(o->cmd, t, i, cs, 0, &r.sigma) || cell(o->cmd, t, i, cg, 0, &r.gdot) ||
+                  cell(o->cmd, t, i, cse, 1, &r.sigma_err) ||
+                  cell(o->cmd, t, i, cge, 1, &r.gdot_err) ||
+                  row_param(o, t, i, cp, o->p0, "p0", &r.p0) ||
+                  row_param(o, t, i, cT, o->T, "T", &r.T);
+            if (bad)
+                break;
+            r.control = CTRL_ANY;
+            if (cc >= 0) {
+                const char *s = vmr_fit_table_text(t, i, cc);
+                if (strcasecmp(s, "rate") == 0)
+                    r.control = CTRL_RATE;
+                else if (strcasecmp(s, "stress") == 0)
+                    r.control = CTRL_STRESS;
+                else {
+                    fprintf(stderr,
+                            "vmrheo %s: %s:%zu: column 'control': expected rate or stress, got "
+                            "'%s'\n",
+                            o->cmd, files[f], vmr_fit_table_line(t, i), s);
+                    bad = 1;
+                    break;
+                }
+            }
+            r.steady = 1;
+            if (cst >= 0) {
+                const char *s = vmr_fit_table_text(t, i, cst);
+                double v;
+                if (strcasecmp(s, "true") == 0 || strcasecmp(s, "yes") == 0)
+                    v = 1;
+                else if (strcasecmp(s, "false") == 0 || strcasecmp(s, "no") == 0)
+                    v = 0;
+                else if (cell(o->cmd, t, i, cst, 0, &v)) {
+                    bad = 1;
+                    break;
+                }
+                r.steady = v != 0;
+            }
+            if (!(r.T >= 0)) {
+                fprintf(stderr, "vmrheo %s: %s:%zu: column 'T': must be >= 0\n", o->cmd,
+                        files[f], vmr_fit_table_line(t, i));
+                bad = 1;
+                break;
+            }
+            if (push_row(d, &r)) {
+                vmr_fit_table_free(&t);
+                fprintf(stderr, "vmrheo %s: out of memory\n", o->cmd);
+                return 1;
+            }
+        }
+        vmr_fit_table_free(&t);
+        if (bad)
+            return 2;
+    }
+    return 0;
+}
+
+static const fdata *sort_data;
+static int sort_by_sigma;
+
+static int cmp_idx(const void *a, const void *b)
+{
+    const frow *x = &sort_data->r[*(const size_t *)a], *y = &sort_data->r[*(const size_t *)b];
+    double u = sort_by_sigma ? x->sigma : x->gdot, v = sort_by_sigma ? y->sigma : y->gdot;
+    return (u > v) - (u < v);
+}
+
+static int cmp_group(const void *a, const void *b)
+{
+    const group *x = a, *y = b;
+    if (x->T != y->T)
+        return (x->T > y->T) - (x->T < y->T);
+    return (x->p0 > y->p0) - (x->p0 < y->p0);
+}
+
+static void free_groups(group *g, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        free(g[k].idx);
+    free(g);
+}
+
+/* Group the usable rows (control, steady, gdot > 0, sigma > 0) by (p0, T). */
+static int make_groups(const fit_opts *o, const fdata *d, int control, group **out, size_t *ng)
+{
+    group *g = NULL;
+    size_t n = 0;
+    *out = NULL;
+    *ng = 0;
+    for (size_t i = 0; i < d->n; i++) {
+        const frow *r = &d->r[i];
+        if (control != CTRL_ANY && r->control != CTRL_ANY && r->control != control)
+            continue;
+        if (!r->steady && !o->unsteady)
+            continue;
+        if (!(r->gdot > 0 && r->sigma > 0))
+            continue;
+        size_t k;
+        for (k = 0; k < n; k++)
+            if (g[k].p0 == r->p0 && g[k].T == r->T)
+                break;
+        if (k == n) {
+            group *ngp = realloc(g, (n + 1) * sizeof *g);
+            if (!ngp) {
+                free_groups(g, n);
+                return 1;
+            }
+            g = ngp;
+            g[n].p0 = r->p0;
+            g[n].T = r->T;
+            g[n].n = 0;
+            g[n].idx = malloc(d->n * sizeof(size_t));
+            if (!g[n].idx) {
+                free_groups(g, n);
+                return 1;
+            }
+            n++;
+        }
+        g[k].idx[g[k].n++] = i;
+    }
+    sort_data = d;
+    sort_by_sigma = control == CTRL_STRESS;
+    for (size_t k = 0; k < n; k++)
+        qsort(g[k].idx, g[k].n, sizeof(size_t), cmp_idx);
+    qsort(g, n, sizeof *g, cmp_group);
+    *out = g;
+    *ng = n;
+    return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Small output helpers                                                */
+/* ------------------------------------------------------------------ */
+
+typedef struct tbuf {
+    char *s;
+    size_t len, cap;
+} tbuf;
+
+static void tb_printf(tbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int need = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (need < 0)
+        return;
+    if (b->len + (size_t)need + 1 > b->cap) {
+        size_t nc = b->cap ? b->cap : 4096;
+        while (nc < b->len + (size_t)need + 1)
+            nc *= 2;
+        char *ns = realloc(b->s, nc);
+        if (!ns)
+            return;
+        b->s = ns;
+        b->cap = nc;
+    }
+    va_start(ap, fmt);
+    vsnprintf(b->s + b->len, b->cap - b->len, fmt, ap);
+    va_end(ap);
+    b->len += (size_t)need;
+}
+
+static int tb_write(const fit_opts *o, tbuf *b, const char *path)
+{
+    int rc = vmr_model_write_file(path, b->s ? b->s : "", b->len);
+    free(b->s);
+    b->s = NULL;
+    b->len = b->cap = 0;
+    if (rc)
+        return vmr_cli_model_report(o->cmd, "writing a table", rc);
+    printf("wrote %s\n", path);
+    return 0;
+}
+
+static void side_path(const fit_ctx *c, const char *suffix, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s_%s", c->base, suffix);
+}
+
+static int plot_or_report(const fit_ctx *c, int rc)
+{
+    if (rc)
+        return vmr_cli_model_report(c->o->cmd, "plot", rc);
+    return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Steps                                                               */
+/* ------------------------------------------------------------------ */
+
+/* Points of a rate curve that belong to the solid-like branch (automatic):
+ * above a clear jump, or the whole curve when it only thins; none when liquid. */
+static size_t hb_auto_start(const fdata *d, const group *g, int *use)
+{
+    *use = 0;
+    if (g->n < 4)
+        return 0;
+    double *x = malloc(2 * g->n * sizeof *x);
+    if (!x)
+        return 0;
+    double *y = x + g->n;
+    for (size_t i = 0; i < g->n; i++) {
+        x[i] = d->r[g->idx[i]].gdot;
+        y[i] = d->r[g->idx[i]].sigma;
+    }
+    double gc, jump;
+    size_t start = 0;
+    int ok = vmr_fit_jump_rate(x, y, g->n, &gc, &jump) == VMR_OK;
+    double eta0 = y[0] / x[0], eta1 = y[g->n - 1] / x[g->n - 1];
+    size_t k = 0;
+    if (ok) {
+        while (k < g->n && x[k] < gc)
+            k++;
+        double rise = log((y[k < g->n ? k : g->n - 1] / x[k < g->n ? k : g->n - 1]) /
+                          (y[k ? k - 1 : 0] / x[k ? k - 1 : 0]));
+        if (rise > log(3.0) && g->n - k >= 4) {
+            start = k;
+            *use = 1;
+        }
+    }
+    if (!*use && eta0 > 3.0 * eta1) {
+        start = 0;
+        *use = 1;
+    }
+    free(x);
+    return start;
+}
+
+static int step_hb(fit_ctx *c, const fdata *d)
+{
+    const fit_opts *o = c->o;
+    group *g;
+    size_t ng;
+    if (make_groups(o, d, o->control_set ? o->control : CTRL_ANY, &g, &ng))
+        return 1;
+    if (ng == 0) {
+        fprintf(stderr, "vmrheo %s: hb: no usable rows\n", o->cmd);
+        free(g);
+        return 2;
+    }
+    int ret = 0;
+    size_t nd = d->n;
+    double *gx = malloc(nd * sizeof *gx), *sy = malloc(nd * sizeof *sy),
+           *se = malloc(nd * sizeof *se);
+    vmr_fit_result *hb = calloc(ng, sizeof *hb);
+    int *ok = calloc(ng, sizeof *ok);
+    size_t *first = calloc(ng, sizeof *first), *count = calloc(ng, sizeof *count);
+    if (!gx || !sy || !se || !hb || !ok || !first || !count) {
+        ret = 1;
+        goto out;
+    }
+    tbuf tb = {0};
+    tb_printf(&tb, "p0,T,sigma_y,sigma_y_err,B,B_err,n,n_err,chi2,dof,npoints\n");
+    for (size_t k = 0; k < ng; k++) {
+        size_t start = 0;
+        int use = 1;
+        if (o->automatic)
+            start = hb_auto_start(d, &g[k], &use);
+        if (!use) {
+            printf("hb p0=%g T=%g: liquid-like curve, skipped\n", g[k].p0, g[k].T);
+            continue;
+        }
+        size_t m = 0;
+        int any_err = 0;
+        for (size_t i = start; i < g[k].n; i++) {
+            const frow *r = &d->r[g[k].idx[i]];
+            if (!isnan(o->gdot_min) && r->gdot < o->gdot_min)
+                continue;
+            if (!isnan(o->gdot_max) && r->gdot > o->gdot_max)
+                continue;
+            gx[m] = r->gdot;
+            sy[m] = r->sigma;
+            se[m] = r->sigma_err;
+            any_err |= isfinite(r->sigma_err) && r->sigma_err > 0;
+            m++;
+        }
+        if (m < 4) {
+            printf("hb p0=%g T=%g: %zu points in range, skipped\n", g[k].p0, g[k].T, m);
+            continue;
+        }
+        int rc = vmr_fit_herschel_bulkley(gx, sy, any_err ? se : NULL, m, &hb[k]);
+        if (rc) {
+            ret = vmr_cli_model_report(o->cmd, "Herschel-Bulkley fit", rc);
+            free(tb.s);
+            goto out;
+        }
+        ok[k] = 1;
+        first[k] = start;
+        count[k] = m;
+        const vmr_fit_result *h = &hb[k];
+        printf("hb p0=%g T=%g sigma_y=%.6g+-%.2g B=%.6g+-%.2g n=%.6g+-%.2g (%zu points)\n",
+               g[k].p0, g[k].T, h->par[0], h->err[0], h->par[1], h->err[1], h->par[2],
+               h->err[2], m);
+        tb_printf(&tb, "%.12g,%.12g,%.12g,%.6g,%.12g,%.6g,%.12g,%.6g,%.6g,%d,%d\n", g[k].p0,
+                  g[k].T, h->par[0], h->err[0], h->par[1], h->err[1], h->par[2], h->err[2],
+                  h->chi2, h->dof, h->npoints);
+    }
+    char path[4200];
+    side_path(c, "hb.csv", path, sizeof path);
+    if ((ret = tb_write(o, &tb, path)) != 0)
+        goto out;
+    /* B and n are global constants: inverse-variance means over the curves. */
+    double sb = 0, wb = 0, sn = 0, wn = 0;
+    size_t nok = 0;
+    for (size_t k = 0; k < ng; k++) {
+        if (!ok[k])
+            continue;
+        nok++;
+        double w1 = 1.0 / (hb[k].err[1] * hb[k].err[1]), w2 = 1.0 / (hb[k].err[2] * hb[k].err[2]);
+        if (isfinite(w1) && isfinite(w2)) {
+            sb += w1 * hb[k].par[1];
+            wb += w1;
+            sn += w2 * hb[k].par[2];
+            wn += w2;
+        }
+    }
+    if (nok == 0) {
+        fprintf(stderr, "vmrheo %s: hb: no curve could be fitted\n", o->cmd);
+        ret = 2;
+        goto out;
+    }
+    if (wb > 0) {
+        c->p.B = sb / wb;
+        c->err.B = 1.0 / sqrt(wb);
+        c->p.n = sn / wn;
+        c->err.n = 1.0 / sqrt(wn);
+    }
+    /* Yield line per temperature. */
+    double temps[MAX_FILES * 4];
+    size_t nt = 0;
+    for (size_t k = 0; k < ng; k++) {
+        if (!ok[k])
+            continue;
+        size_t j;
+        for (j = 0; j < nt; j++)
+            if (temps[j] == g[k].T)
+                break;
+        if (j == nt && nt < sizeof temps / sizeof temps[0])
+            temps[nt++] = g[k].T;
+    }
+    double *yp = malloc(ng * sizeof *yp), *ys = malloc(ng * sizeof *ys),
+           *ye = malloc(ng * sizeof *ye);
+    double *tT = malloc(nt * sizeof *tT), *tC = malloc(nt * sizeof *tC),
+           *tCe = malloc(nt * sizeof *tCe), *tP = malloc(nt * sizeof *tP),
+           *tPe = malloc(nt * sizeof *tPe);
+    if (!yp || !ys || !ye || !tT || !tC || !tCe || !tP || !tPe) {
+        ret = 1;
+        goto out2;
+    }
+    size_t nline = 0;
+    for (int pass = 0; pass < 2 && ret == 0; pass++) {
+        /* Pass 0 fits C and p0* per T; with several T, pass 1 refits p0* with
+         * the common C (as in the paper, where C varies only slightly with T). */
+        double fixC = pass == 0 ? o->fix_C : c->p.C;
+        if (pass == 1 && (nline < 2 || isfinite(o->fix_C)))
+            break;
+        nline = 0;
+        for (size_t j = 0; j < nt && ret == 0; j++) {
+            size_t m = 0;
+            for (size_t k = 0; k < ng; k++) {
+                if (!ok[k] || g[k].T != temps[j] || !(hb[k].par[0] > o->sigma_y_min))
+                    continue;
+                yp[m] = g[k].p0;
+                ys[m] = hb[k].par[0];
+                ye[m] = hb[k].err[0];
+                m++;
+            }
+            if (m < (isfinite(fixC) ? 1u : 3u)) {
+                if (pass == 0)
+                    printf("yield T=%g: %zu curves with sigma_y > %g, no line fit\n", temps[j],
+                           m, o->sigma_y_min);
+                continue;
+            }
+            vmr_fit_result yl;
+            int rc = vmr_fit_yield_line(yp, ys, ye, m, fixC, &yl);
+            if (rc) {
+                ret = vmr_cli_model_report(o->cmd, "yield-stress line", rc);
+                break;
+            }
+            tT[nline] = temps[j];
+            tC[nline] = yl.par[0];
+            tCe[nline] = yl.err[0];
+            tP[nline] = yl.par[1];
+            tPe[nline] = yl.err[1];
+            nline++;
+        }
+        if (ret)
+            break;
+        if (pass == 0 && nline > 0 && !isfinite(o->fix_C)) {
+            double s = 0, w = 0;
+            for (size_t j = 0; j < nline; j++) {
+                double wj = 1.0 / (tCe[j] * tCe[j]);
+                if (!isfinite(wj))
+                    wj = 1.0;
+                s += wj * tC[j];
+                w += wj;
+            }
+            c->p.C = s / w;
+            c->err.C = 1.0 / sqrt(w);
+        } else if (pass == 0 && isfinite(o->fix_C)) {
+            c->p.C = o->fix_C;
+        }
+    }
+    if (ret)
+        goto out2;
+    for (size_t j = 0; j < nline; j++)
+        printf("yield T=%g C=%.6g%s pstar=%.6g+-%.2g\n", tT[j], tC[j],
+               tCe[j] == 0 ? " (common, fixed)" : "", tP[j], tPe[j]);
+    tb_printf(&tb, "T,C,C_err,pstar,pstar_err\n");
+    for (size_t j = 0; j < nline; j++)
+        tb_printf(&tb, "%.12g,%.12g,%.6g,%.12g,%.6g\n", tT[j], tC[j], tCe[j], tP[j], tPe[j]);
+    side_path(c, "pstar.csv", path, sizeof path);
+    if ((ret = tb_write(o, &tb, path)) != 0)
+        goto out2;
+    if (nline >= 4) {
+        vmr_fit_result pr;
+        int rc = vmr_fit_pstar_T(tT, tP, tPe, nline, &pr);
+        if (rc) {
+            ret = vmr_cli_model_report(o->cmd, "p0*(T) fit", rc);
+            goto out2;
+        }
+        c->p.c = pr.par[0];
+        c->p.a = pr.par[1];
+        c->p.b = pr.par[2];
+        c->err.c = pr.err[0];
+        c->err.a = pr.err[1];
+        c->err.b = pr.err[2];
+        c->p.pstar = NAN;
+        printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g\n", pr.par[0], pr.err[0],
+               pr.par[1], pr.err[1], pr.par[2], pr.err[2]);
+    } else if (nline == 1) {
+        c->p.pstar = tP[0];
+        c->err.pstar = tPe[0];
+        if (!isfinite(o->fix_C)) {
+            c->p.C = tC[0];
+            c->err.C = tCe[0];
+        }
+    } else if (nline > 1) {
+        printf("pstar(T): %zu temperatures, at least 4 needed to fit c, a, b (kept)\n", nline);
+    }
+    if (!o->no_plot) {
+        /* Data and fitted HB curves; sigma_y against p0 with the lines. */
+        vmr_plot_series *ser = calloc(2 * ng + 2 * nline, sizeof *ser);
+        double *fx = malloc(ng * 64 * sizeof *fx), *fy = malloc(ng * 64 * sizeof *fy);
+        double *dx = malloc(nd * sizeof *dx), *dy = malloc(nd * sizeof *dy);
+        char (*lab)[64] = calloc(ng, sizeof *lab);
+        if (!ser || !fx || !fy || !dx || !dy || !lab) {
+            ret = 1;
+        } else {
+            size_t ns = 0, off = 0;
+            for (size_t k = 0; k < ng; k++) {
+                if (!ok[k])
+                    continue;
+                double lo = INFINITY, hi = 0;
+                size_t m0 = off;
+                for (size_t i = first[k]; i < g[k].n; i++) {
+                    const frow *r = &d->r[g[k].idx[i]];
+                    dx[off] = r->gdot;
+                    dy[off] = r->sigma;
+                    off++;
+                    if (r->gdot < lo)
+                        lo = r->gdot;
+                    if (r->gdot > hi)
+                        hi = r->gdot;
+                }
+                snprintf(lab[k], sizeof lab[k], "p\xe2\x82\x80 = %g, T = %g", g[k].p0, g[k].T);
+                int col = (int)(ns / 2 % 10) + 2;
+                ser[ns++] = (vmr_plot_series){dx + m0, dy + m0, NULL, off - m0, lab[k],
+                                              VMR_PLOT_POINTS, col, 0};
+                vmr_model_log_grid(lo, hi > lo ? hi : lo * 10, 64, fx + 64 * k);
+                for (size_t i = 0; i < 64; i++)
+                    fy[64 * k + i] = hb[k].par[0] + hb[k].par[1] * pow(fx[64 * k + i], hb[k].par[2]);
+                ser[ns++] = (vmr_plot_series){fx + 64 * k, fy + 64 * k, NULL, 64, NULL,
+                                              VMR_PLOT_LINE, col, 0};
+            }
+            vmr_plot_spec sp;
+            vmr_plot_spec_default(&sp);
+            sp.xlog = sp.ylog = 1;
+            sp.xlabel = "shear rate \xce\xb3\xcc\x87";
+            sp.ylabel = "shear stress \xcf\x83";
+            sp.title = "Herschel-Bulkley fits";
+            side_path(c, "hb", path, sizeof path);
+            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, ns, path));
+            if (ret == 0 && nline > 0) {
+                /* sigma_y(p0) per T with its line */
+                ns = 0;
+                off = 0;
+                static double lx[2 * 64], ly[2 * 64];
+                for (size_t j = 0; j < nline && j < 64; j++) {
+                    size_t m0 = off;
+                    double lo = INFINITY, hi = -INFINITY;
+                    for (size_t k = 0; k < ng; k++) {
+                        if (!ok[k] || g[k].T != tT[j])
+                            continue;
+                        dx[off] = g[k].p0;
+                        dy[off] = hb[k].par[0];
+                        off++;
+                        if (g[k].p0 < lo)
+                            lo = g[k].p0;
+                        if (g[k].p0 > hi)
+                            hi = g[k].p0;
+                    }
+                    snprintf(lab[j], sizeof lab[j], "T = %g", tT[j]);
+                    ser[ns++] = (vmr_plot_series){dx + m0, dy + m0, NULL, off - m0, lab[j],
+                                                  VMR_PLOT_POINTS, (int)j % 10 + 2, 0};
+                    lx[2 * j] = lo;
+                    lx[2 * j + 1] = tP[j];
+                    ly[2 * j] = tC[j] * (tP[j] - lo);
+                    ly[2 * j + 1] = 0.0;
+                    ser[ns++] = (vmr_plot_series){lx + 2 * j, ly + 2 * j, NULL, 2, NULL,
+                                                  VMR_PLOT_LINE, (int)j % 10 + 2, 0};
+                    (void)hi;
+                }
+                vmr_plot_spec_default(&sp);
+                sp.xlabel = "p\xe2\x82\x80";
+                sp.ylabel = "yield stress \xcf\x83_y";
+                sp.title = "yield stress: C (p0* - p0)";
+                sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+                side_path(c, "yield", path, sizeof path);
+                ret = plot_or_report(c, vmr_plot_xy(&sp, ser, ns, path));
+            }
+        }
+        free(ser);
+        free(fx);
+        free(fy);
+        free(dx);
+        free(dy);
+        free(lab);
+    }
+out2:
+    free(yp);
+    free(ys);
+    free(ye);
+    free(tT);
+    free(tC);
+    free(tCe);
+    free(tP);
+    free(tPe);
+out:
+    free(gx);
+    free(sy);
+    free(se);
+    free(hb);
+    free(ok);
+    free(first);
+    free(count);
+    free_groups(g, ng);
+    return ret;
+}
+
+static int step_liquid(fit_ctx *c, const fdata *d)
+{
+    const fit_opts *o = c->o;
+    group *g;
+    size_t ng;
+    if (make_groups(o, d, o->control_set ? o->control : CTRL_RATE, &g, &ng))
+        return 1;
+    size_t nd = d->n;
+    double *xp = malloc(nd * sizeof *xp), *xg = malloc(nd * sizeof *xg),
+           *xs = malloc(nd * sizeof *xs), *xe = malloc(nd * sizeof *xe);
+    int ret = 0;
+    if (!xp || !xg || !xs || !xe) {
+        ret = 1;
+        goto out;
+    }
+    size_t m = 0;
+    int any_err = 0;
+    double tol = log(1.0 + o->eta_tol);
+    for (size_t k = 0; k < ng; k++) {
+        size_t m0 = m;
+        double eta0 = NAN;
+        for (size_t i = 0; i < g[k].n; i++) {
+            const frow *r = &d->r[g[k].idx[i]];
+            if (!isnan(o->gdot_max)) {
+                if (r->gdot > o->gdot_max)
+                    break;
+            } else {
+                /* the liquid branch: leading points of constant viscosity */
+                double eta = r->sigma / r->gdot;
+                if (isnan(eta0))
+                    eta0 = eta;
+                else if (fabs(log(eta / eta0)) > tol)
+                    break;
+            }
+            xp[m] = r->p0;
+            xg[m] = r->gdot;
+            xs[m] = r->sigma;
+            xe[m] = r->sigma_err;
+            any_err |= isfinite(r->sigma_err) && r->sigma_err > 0;
+            m++;
+        }
+        if (isnan(o->gdot_max) && m - m0 < 3) {
+            printf("liquid p0=%g T=%g: no liquid branch (%zu points), skipped\n", g[k].p0,
+                   g[k].T, m - m0);
+            m = m0;
+        } else {
+            printf("liquid p0=%g T=%g: %zu points\n", g[k].p0, g[k].T, m - m0);
+        }
+    }
+    if (m < 2) {
+        fprintf(stderr, "vmrheo %s: liquid: not enough liquid-branch points (%zu)\n", o->cmd, m);
+        ret = 2;
+        goto out;
+    }
+    vmr_fit_result r;
+    int rc = vmr_fit_liquid(xp, xg, xs, any_err ? xe : NULL, m, o->fix_alpha, o->fix_p0m, &r);
+    if (rc) {
+        ret = vmr_cli_model_report(o->cmd, "liquid-branch fit", rc);
+        goto out;
+    }
+    c->p.A = r.par[VMR_LIQ_A];
+    c->p.alpha = r.par[VMR_LIQ_ALPHA];
+    c->p.p0m = r.par[VMR_LIQ_P0M];
+    c->err.A = r.err[0];
+    if (!r.fixed[1])
+        c->err.alpha = r.err[1];
+    if (!r.fixed[2])
+        c->err.p0m = r.err[2];
+    printf("liquid: A=%.6g+-%.2g alpha=%.6g+-%.2g p0m=%.6g+-%.2g (chi2=%.4g, dof=%d)\n",
+           r.par[0], r.err[0], r.par[1], r.err[1], r.par[2], r.err[2], r.chi2, r.dof);
+    if (!o->no_plot) {
+        double *ex = malloc(m * sizeof *ex), *ey = malloc(m * sizeof *ey);
+        double fx[64], fy[64];
+        if (ex && ey) {
+            double lo = INFINITY, hi = 0;
+            for (size_t i = 0; i < m; i++) {
+                ex[i] = xp[i] - r.par[2];
+                ey[i] = xs[i] / xg[i];
+                if (ex[i] > 0 && ex[i] < lo)
+                    lo = ex[i];
+                if (ex[i] > hi)
+                    hi = ex[i];
+            }
+            if (hi > 0 && lo < hi) {
+                vmr_model_log_grid(lo, hi, 64, fx);
+                for (int i = 0; i < 64; i++)
+                    fy[i] = r.par[0] * pow(fx[i], -r.par[1]);
+            }
+            vmr_plot_series ser[2] = {
+                {ex, ey, NULL, m, "liquid-branch points", VMR_PLOT_POINTS, 0, 0},
+                {fx, fy, NULL, (hi > 0 && lo < hi) ? 64 : 0, "A (p0 - p0m)^-alpha",
+                 VMR_PLOT_LINE, 0, 0},
+            };
+            vmr_plot_spec sp;
+            vmr_plot_spec_default(&sp);
+            sp.xlog = sp.ylog = 1;
+            sp.xlabel = "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90";
+            sp.ylabel = "viscosity \xcf\x83/\xce\xb3\xcc\x87";
+            sp.title = "liquid branch";
+            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+            char path[4200];
+            side_path(c, "liquid", path, sizeof path);
+            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2, path));
+        }
+        free(ex);
+        free(ey);
+    }
+out:
+    free(xp);
+    free(xg);
+    free(xs);
+    free(xe);
+    free_groups(g, ng);
+    return ret;
+}
+
+static int step_fstar(fit_ctx *c, const fdata *d)
+{
+    const fit_opts *o = c->o;
+    group *g;
+    size_t ng;
+    if (make_groups(o, d, o->control_set ? o->control : CTRL_STRESS, &g, &ng))
+        return 1;
+    int ret = 0;
+    vmr_fit_curve *cv = calloc(ng ? ng : 1, sizeof *cv);
+    double *buf = malloc(3 * (d->n + 1) * sizeof *buf);
+    if (!cv || !buf) {
+        ret = 1;
+        goto out;
+    }
+    size_t nc = 0, off = 0;
+    for (size_t k = 0; k < ng; k++) {
+        double ps = vmr_model_pstar(&c->p, g[k].T);
+        if (!(g[k].p0 > c->p.p0m && g[k].p0 < ps) || g[k].n < 3) {
+            printf("fstar p0=%g T=%g: outside (p0m, p0*) = (%g, %g) or too few points, skipped\n",
+                   g[k].p0, g[k].T, c->p.p0m, ps);
+            continue;
+        }
+        double *s = buf + off, *gg = buf + (d->n + 1) + off, *ge = buf + 2 * (d->n + 1) + off;
+        int any = 0;
+        for (size_t i = 0; i < g[k].n; i++) {
+            const frow *r = &d->r[g[k].idx[i]];
+            s[i] = r->sigma;
+            gg[i] = r->gdot;
+            ge[i] = r->gdot_err;
+            any |= isfinite(r->gdot_err) && r->gdot_err > 0;
+        }
+        cv[nc++] = (vmr_fit_curve){g[k].p0, g[k].T, g[k].n, s, gg, any ? ge : NULL};
+        off += g[k].n;
+    }
+    if (nc == 0) {
+        fprintf(stderr, "vmrheo %s: fstar: no stress-controlled curve inside (p0m, p0*)\n",
+                o->cmd);
+        ret = 2;
+        goto out;
+    }
+    vmr_model_params base = c->p;
+    base.sigma_star = NAN;
+    vmr_fit_fstar_result fr;
+    int rc = vmr_fit_fstar(&base, cv, nc, o->fix_delta, &fr);
+    if (rc) {
+        ret = vmr_cli_model_report(o->cmd, "sigma*/delta fit", rc);
+        goto out;
+    }
+    c->p.delta = fr.delta;
+    if (isnan(o->fix_delta))
+        c->err.delta = fr.delta_err;
+    printf("fstar: delta=%.6g+-%.2g (chi2=%.4g, dof=%d)\n", fr.delta, fr.delta_err, fr.chi2,
+           fr.dof);
+    tbuf tb = {0};
+    tb_printf(&tb, "p0,T,sigma_star,sigma_star_err\n");
+    double *kp = malloc(nc * sizeof *kp), *kT = malloc(nc * sizeof *kT);
+    size_t nk = 0;
+    for (size_t k = 0; k < nc; k++) {
+        printf("fstar p0=%g T=%g sigma_star=%.6g+-%.2g\n", cv[k].p0, cv[k].T, fr.sigma_star[k],
+               fr.sigma_star_err[k]);
+        tb_printf(&tb, "%.12g,%.12g,%.12g,%.6g\n", cv[k].p0, cv[k].T, fr.sigma_star[k],
+                  fr.sigma_star_err[k]);
+        if (kp && kT) {
+            kp[nk] = cv[k].p0;
+            kT[nk] = cv[k].T;
+            nk++;
+        }
+    }
+    char path[4200];
+    side_path(c, "fstar.csv", path, sizeof path);
+    ret = tb_write(o, &tb, path);
+    if (ret == 0 && nk >= 2) {
+        vmr_fit_result kr;
+        rc = vmr_fit_kappa(kp, kT, fr.sigma_star, fr.sigma_star_err, nk, c->p.p0m, &kr);
+        if (rc == VMR_OK) {
+            c->p.kappa = kr.par[0];
+            c->err.kappa = kr.err[0];
+            printf("fstar: kappa=%.6g+-%.2g (sigma* = kappa T^1.5 (p0 - p0m)^1.5)\n", kr.par[0],
+                   kr.err[0]);
+        } else {
+            ret = vmr_cli_model_report(o->cmd, "kappa fit", rc);
+        }
+    } else if (ret == 0 && nk == 1) {
+        c->p.sigma_star = fr.sigma_star[0];
+        c->err.sigma_star = fr.sigma_star_err[0];
+        printf("fstar: one curve: sigma_star set to a constant\n");
+    }
+    if (ret == 0 && !o->no_plot) {
+        vmr_plot_series *ser = calloc(2 * nc, sizeof *ser);
+        double *mx = malloc(nc * 64 * sizeof *mx), *my = malloc(nc * 64 * sizeof *my);
+        char (*lab)[64] = calloc(nc, sizeof *lab);
+        if (ser && mx && my && lab) {
+            vmr_model_params q = c->p;
+            for (size_t k = 0; k < nc; k++) {
+                double lo = cv[k].sigma[0], hi = cv[k].sigma[cv[k].n - 1];
+                q.sigma_star = fr.sigma_star[k];
+                double sg[64];
+                vmr_model_point pt[64];
+                vmr_model_log_grid(lo, hi > lo ? hi : lo * 10, 64, sg);
+                if (vmr_model_flowcurve_stress(&q, cv[k].p0, cv[k].T, sg, 64, pt) == VMR_OK)
+                    for (int i = 0; i < 64; i++) {
+                        mx[64 * k + i] = pt[i].gdot;
+                        my[64 * k + i] = pt[i].sigma;
+                    }
+                snprintf(lab[k], sizeof lab[k], "p\xe2\x82\x80 = %g, T = %g", cv[k].p0, cv[k].T);
+                int col = (int)(k % 10) + 2;
+                ser[2 * k] = (vmr_plot_series){cv[k].gdot, cv[k].sigma, NULL, cv[k].n, lab[k],
+                                               VMR_PLOT_POINTS, col, 0};
+                ser[2 * k + 1] = (vmr_plot_series){mx + 64 * k, my + 64 * k, NULL, 64, NULL,
+                                                   VMR_PLOT_LINE, col, 0};
+            }
+            vmr_plot_spec sp;
+            vmr_plot_spec_default(&sp);
+            sp.xlog = sp.ylog = 1;
+            sp.xlabel = "shear rate \xce\xb3\xcc\x87";
+            sp.ylabel = "shear stress \xcf\x83";
+            sp.title = "stress-controlled curves and fitted model";
+            side_path(c, "fstar", path, sizeof path);
+            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2 * nc, path));
+        }
+        free(ser);
+        free(mx);
+        free(my);
+        free(lab);
+    }
+    free(kp);
+    free(kT);
+    vmr_fit_fstar_result_free(&fr);
+out:
+    free(cv);
+    free(buf);
+    free_groups(g, ng);
+    return ret;
+}
+
+static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
+{
+    const fit_opts *o = c->o;
+    vmr_fit_table *t = NULL;
+    int rc = vmr_fit_table_read(relax, &t);
+    if (rc) {
+        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+        return 2;
+    }
+    int cp = need_column(o->cmd, t, "p0"), ct = need_column(o->cmd, t, "tau");
+    int ce = vmr_fit_table_column(t, "tau_err"), cT = vmr_fit_table_column(t, "T");
+    size_t n = vmr_fit_table_rows(t);
+    int ret = 0;
+    double *p0 = malloc((n + 1) * sizeof *p0), *tau = malloc((n + 1) * sizeof *tau),
+           *te = malloc((n + 1) * sizeof *te), *TT = malloc((n + 1) * sizeof *TT),
+           *gc = malloc((n + 1) * sizeof *gc);
+    if (!p0 || !tau || !te || !TT || !gc) {
+        ret = 1;
+        goto out;
+    }
+    if (cp < 0 || ct < 0) {
+        ret = 2;
+        goto out;
+    }
+    int any_err = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (cell(o->cmd, t, i, cp, 0, &p0[i]) || cell(o->cmd, t, i, ct, 0, &tau[i]) ||
+            cell(o->cmd, t, i, ce, 1, &te[i]) ||
+            row_param(o, t, i, cT, isnan(o->T) ? -1.0 : o->T, "T", &TT[i])) {
+            ret = 2;
+            goto out;
+        }
+        any_err |= isfinite(te[i]) && te[i] > 0;
+        gc[i] = NAN;
+    }
+    vmr_fit_result r;
+    rc = vmr_fit_tau(p0, tau, any_err ? te : NULL, n, o->fix_alpha, o->fix_p0m, &r);
+    if (rc) {
+        ret = vmr_cli_model_report(o->cmd, "tau(p0) fit", rc);
+        goto out;
+    }
+    printf("tau: tau0=%.6g+-%.2g alpha=%.6g+-%.2g p0m=%.6g+-%.2g (chi2=%.4g, dof=%d)\n",
+           r.par[0], r.err[0], r.par[1], r.err[1], r.par[2], r.err[2], r.chi2, r.dof);
+    extra_add(c, "tau0 = %.12g\ntau0_err = %.6g\ntau_alpha = %.12g\ntau_alpha_err = %.6g\n"
+                 "tau_p0m = %.12g\ntau_p0m_err = %.6g\n",
+              r.par[0], r.err[0], r.par[1], r.err[1], r.par[2], r.err[2]);
+    if (o->set_model) {
+        c->p.alpha = r.par[1];
+        c->p.p0m = r.par[2];
+        if (!r.fixed[1])
+            c->err.alpha = r.err[1];
+        if (!r.fixed[2])
+            c->err.p0m = r.err[2];
+    }
+    /* gdot_c of the rate-controlled curve at each p0 (and T when known). */
+    size_t nm = 0;
+    double *mx = malloc((n + 1) * sizeof *mx), *my = malloc((n + 1) * sizeof *my),
+           *me = malloc((n + 1) * sizeof *me);
+    if (flow && flow->n > 0 && mx && my && me) {
+        group *g;
+        size_t ng;
+        if (make_groups(o, flow, CTRL_RATE, &g, &ng)) {
+            ret = 1;
+        } else {
+            double *gx = malloc(flow->n * sizeof *gx), *sy = malloc(flow->n * sizeof *sy);
+            for (size_t i = 0; i < n && gx && sy; i++) {
+                for (size_t k = 0; k < ng; k++) {
+                    if (g[k].p0 != p0[i] || (TT[i] >= 0 && g[k].T != TT[i]) || g[k].n < 2)
+                        continue;
+                    for (size_t j = 0; j < g[k].n; j++) {
+                        gx[j] = flow->r[g[k].idx[j]].gdot;
+                        sy[j] = flow->r[g[k].idx[j]].sigma;
+                    }
+                    double gcv;
+                    if (vmr_fit_jump_rate(gx, sy, g[k].n, &gcv, NULL) == VMR_OK) {
+                        gc[i] = gcv;
+                        mx[nm] = 1.0 / gcv;
+                        my[nm] = tau[i];
+                        me[nm] = te[i];
+                        nm++;
+                    }
+                    break;
+                }
+            }
+            free(gx);
+            free(sy);
+            free_groups(g, ng);
+        }
+        if (ret == 0 && nm >= 3) {
+            vmr_fit_result lr;
+            int any = 0;
+            for (size_t i = 0; i < nm; i++)
+                any |= isfinite(me[i]) && me[i] > 0;
+            rc = vmr_fit_line(mx, my, any ? me : NULL, nm, &lr);
+            if (rc) {
+                ret = vmr_cli_model_report(o->cmd, "tau against 1/gdot_c", rc);
+            } else {
+                printf("tau = %.6g(+-%.2g) + %.6g(+-%.2g) / gdot_c (%zu points)\n", lr.par[0],
+                       lr.err[0], lr.par[1], lr.err[1], nm);
+                extra_add(c, "tau_gdotc_intercept = %.12g\ntau_gdotc_intercept_err = %.6g\n"
+                             "tau_gdotc_slope = %.12g\ntau_gdotc_slope_err = %.6g\n",
+                          lr.par[0], lr.err[0], lr.par[1], lr.err[1]);
+            }
+        } else if (ret == 0) {
+            printf("tau against 1/gdot_c: %zu matching curves, at least 3 needed\n", nm);
+        }
+    }
+    if (ret == 0) {
+        tbuf tb = {0};
+        tb_printf(&tb, "p0,T,tau,tau_err,gdot_c\n");
+        for (size_t i = 0; i < n; i++)
+            tb_printf(&tb, "%.12g,%.12g,%.12g,%.6g,%.12g\n", p0[i], TT[i] >= 0 ? TT[i] : NAN,
+                      tau[i], te[i], gc[i]);
+        char path[4200];
+        side_path(c, "tau.csv", path, sizeof path);
+        ret = tb_write(o, &tb, path);
+    }
+    if (ret == 0 && !o->no_plot) {
+        double fx[64], fy[64], lo = INFINITY, hi = 0;
+        double *ex = malloc(n * sizeof *ex);
+        if (ex) {
+            for (size_t i = 0; i < n; i++) {
+                ex[i] = p0[i] - r.par[2];
+                if (ex[i] > 0 && ex[i] < lo)
+                    lo = ex[i];
+                if (ex[i] > hi)
+                    hi = ex[i];
+            }
+            int okr = hi > 0 && lo < hi;
+            if (okr) {
+                vmr_model_log_grid(lo, hi, 64, fx);
+                for (int i = 0; i < 64; i++)
+                    fy[i] = r.par[0] * pow(fx[i], -r.par[1]);
+            }
+            vmr_plot_series ser[2] = {
+                {ex, tau, any_err ? te : NULL, n, "relaxation times", VMR_PLOT_POINTS, 0, 0},
+                {fx, fy, NULL, okr ? 64 : 0, "\xcf\x84\xe2\x82\x80 (p0 - p0m)^-alpha",
+                 VMR_PLOT_LINE, 0, 0},
+            };
+            vmr_plot_spec sp;
+            vmr_plot_spec_default(&sp);
+            sp.xlog = sp.ylog = 1;
+            sp.xlabel = "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90";
+            sp.ylabel = "relaxation time \xcf\x84";
+            sp.title = "relaxation time";
+            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+            char path[4200];
+            side_path(c, "tau", path, sizeof path);
+            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2, path));
+        }
+        free(ex);
+    }
+    free(mx);
+    free(my);
+    free(me);
+out:
+    free(p0);
+    free(tau);
+    free(te);
+    free(TT);
+    free(gc);
+    vmr_fit_table_free(&t);
+    return ret;
+}
+
+static int step_pstar(fit_ctx *c, const char *file)
+{
+    const fit_opts *o = c->o;
+    vmr_fit_table *t = NULL;
+    if (vmr_fit_table_read(file, &t) != VMR_OK) {
+        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+        return 2;
+    }
+    int cT = need_column(o->cmd, t, "T"), cp = need_column(o->cmd, t, "pstar");
+    int ce = vmr_fit_table_column(t, "pstar_err");
+    size_t n = vmr_fit_table_rows(t);
+    double *T = malloc((n + 1) * sizeof *T), *ps = malloc((n + 1) * sizeof *ps),
+           *pe = malloc((n + 1) * sizeof *pe);
+    int ret = 0, any = 0;
+    if (!T || !ps || !pe) {
+        ret = 1;
+        goto out;
+    }
+    if (cT < 0 || cp < 0) {
+        ret = 2;
+        goto out;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (cell(o->cmd, t, i, cT, 0, &T[i]) || cell(o->cmd, t, i, cp, 0, &ps[i]) ||
+            cell(o->cmd, t, i, ce, 1, &pe[i])) {
+            ret = 2;
+            goto out;
+        }
+        any |= isfinite(pe[i]) && pe[i] > 0;
+    }
+    vmr_fit_result r;
+    int rc = vmr_fit_pstar_T(T, ps, any ? pe : NULL, n, &r);
+    if (rc) {
+        ret = vmr_cli_model_report(o->cmd, "p0*(T) fit", rc);
+        goto out;
+    }
+    c->p.c = r.par[0];
+    c->p.a = r.par[1];
+    c->p.b = r.par[2];
+    c->p.pstar = NAN;
+    c->err.c = r.err[0];
+    c->err.a = r.err[1];
+    c->err.b = r.err[2];
+    printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g (chi2=%.4g, dof=%d)\n", r.par[0],
+           r.err[0], r.par[1], r.err[1], r.par[2], r.err[2], r.chi2, r.dof);
+    if (!o->no_plot) {
+        double fx[64], fy[64], lo = INFINITY, hi = 0;
+        for (size_t i = 0; i < n; i++) {
+            if (T[i] < lo)
+                lo = T[i];
+            if (T[i] > hi)
+                hi = T[i];
+        }
+        vmr_model_log_grid(lo, hi > lo ? hi : lo * 10, 64, fx);
+        for (int i = 0; i < 64; i++)
+            fy[i] = vmr_model_pstar(&c->p, fx[i]);
+        vmr_plot_series ser[2] = {
+            {T, ps, any ? pe : NULL, n, "p0* from the yield lines", VMR_PLOT_POINTS, 0, 0},
+            {fx, fy, NULL, 64, "c [1 - a ln(1 + b T)]", VMR_PLOT_LINE, 0, 0},
+        };
+        vmr_plot_spec sp;
+        vmr_plot_spec_default(&sp);
+        sp.xlog = 1;
+        sp.xlabel = "T";
+        sp.ylabel = "p\xe2\x82\x80*";
+        sp.title = "p0*(T)";
+        sp.legend = VMR_PLOT_LEGEND_BOTTOM_LEFT;
+        char path[4200];
+        side_path(c, "pstarT", path, sizeof path);
+        ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2, path));
+    }
+out:
+    free(T);
+    free(ps);
+    free(pe);
+    vmr_fit_table_free(&t);
+    return ret;
+}
+
+/* ------------------------------------------------------------------ */
+/* Command line                                                        */
+/* ------------------------------------------------------------------ */
+
+static void fit_help(void)
+{
+    printf(
+        "usage: vmrheo fit COMMAND FILE... [options]\n"
+        "Fit the constitutive-model constants to simulation CSV files and write the\n"
+        "parameter file that 'vmrheo model --params' reads (docs/model.md, 'Fits').\n"
+        "Commands:\n"
+        "  hb FILE...       Herschel-Bulkley sigma_y + B gdot^n per (p0, T) curve; yield lines\n"
+        "                   sigma_y = C (p0* - p0) per T; p0*(T) = c [1 - a ln(1 + b T)] with\n"
+        "                   >= 4 temperatures (else pstar is set). Sets C, B, n, pstar or c a b.\n"
+        "  liquid FILE...   liquid branch A gdot / (p0 - p0m)^alpha from the low-rate points\n"
+        "                   (rate control). Sets A, alpha, p0m.\n"
+        "  fstar FILE...    sigma* per stress-controlled curve and a shared delta, then kappa\n"
+        "                   of sigma* = kappa T^1.5 (p0 - p0m)^1.5. Sets delta, kappa (or\n"
+        "                   sigma_star for a single curve).\n"
+        "  tau RELAX.csv    tau = tau0 (p0 - p0m)^-alpha from relax output (p0,T,tau,tau_err);\n"
+        "                   with --flowcurves, the line tau = t0 + t1 / gdot_c. Adds [fit] keys.\n"
+        "  pstar FILE       p0*(T) from a table with columns T,pstar[,pstar_err]\n"
+        "                   (e.g. OUT_pstar.csv of 'fit hb'). Sets c, a, b.\n"
+        "  all FILE...      hb (automatic solid-branch selection) and liquid on the rate-\n"
+        "                   controlled rows, fstar on the stress-controlled rows, tau with\n"
+        "                   --relax; each step uses the constants of the previous ones.\n"
+        "Input: CSV with a header naming the columns (extra columns are ignored): sigma, gdot\n"
+        "and optionally sigma_err, gdot_err, control (rate|stress), steady, p0, T.\n"
+        "Options:\n"
+        "  --out FILE            parameter file to write (default params.ini); tables and\n"
+        "                        plots go to FILE-without-.ini_{hb,pstar,yield,liquid,fstar,tau}\n"
+        "  --params FILE         start from this parameter file (repeatable)\n"
+        "  --set model.KEY=VALUE override a constant before fitting (repeatable)\n"
+        "  --p0 P, --T T         p0 and T of files without those columns\n"
+        "  --control rate|stress|any  rows to use (defaults: hb any, liquid rate, fstar stress)\n"
+        "  --include-unsteady    also use rows with steady = 0\n"
+        "  --gdot-min G, --gdot-max G  rate window (hb: both; liquid: --gdot-max replaces the\n"
+        "                        automatic selection)\n"
+        "  --auto                hb: select the solid-like points automatically\n"
+        "  --sigma-y-min S       hb: yield stresses <= S are left out of the lines (default 0)\n"
+        "  --fix-C C             hb: keep C fixed in the yield lines\n"
+        "  --eta-tol X           liquid: automatic selection keeps the leading points whose\n"
+        "                        viscosity is within a factor 1+X of the first (default 0.25)\n"
+        "  --fix-alpha A, --fix-p0m P  liquid, tau: keep alpha or p0m fixed\n"
+        "  --fix-delta D         fstar: keep delta fixed\n"
+        "  --flowcurves FILE...  tau: rate-controlled curves for gdot_c (until the next option)\n"
+        "  --relax FILE          all: relaxation times for the tau step\n"
+        "  --set-model           tau: also set model alpha and p0m from the tau fit\n"
+        "  --no-plot             do not write the PNG and SVG plots\n"
+        "  -h, --help            show this help\n");
+}
+
+static int parse_fit_args(fit_opts *o, int argc, char **argv)
+{
+    int in_flow = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v;
+        int r;
+        if (a[0] != '-' || a[1] == '\0') {
+            const char **list = in_flow ? o->flowfiles : o->files;
+            size_t *cnt = in_flow ? &o->nflow : &o->nfiles;
+            if (*cnt >= MAX_FILES) {
+                fprintf(stderr, "vmrheo %s: at most %d files\n", o->cmd, MAX_FILES);
+                return 2;
+            }
+            list[(*cnt)++] = a;
+            continue;
+        }
+        in_flow = 0;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            o->help = 1;
+            continue;
+        }
+        if (strcmp(a, "--no-plot") == 0) {
+            o->no_plot = 1;
+            continue;
+        }
+        if (strcmp(a, "--include-unsteady") == 0) {
+            o->unsteady = 1;
+            continue;
+        }
+        if (strcmp(a, "--auto") == 0) {
+            o->automatic = 1;
+            continue;
+        }
+        if (strcmp(a, "--set-model") == 0) {
+            o->set_model = 1;
+            continue;
+        }
+        if (strcmp(a, "--flowcurves") == 0) {
+            in_flow = 1;
+            continue;
+        }
+#define NUM_OPT(NAME, FIELD)                                                                      \
+    if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, NAME, &v)) != 0) {                     \
+        if (r < 0 || vmr_cli_model_number(o->cmd, NAME, v, &o->FIELD))                           \
+            return 2;                                                                             \
+        continue;                                                                                 \
+    }
+        NUM_OPT("--p0", p0)
+        NUM_OPT("--T", T)
+        NUM_OPT("--gdot-min", gdot_min)
+        NUM_OPT("--gdot-max", gdot_max)
+        NUM_OPT("--sigma-y-min", sigma_y_min)
+        NUM_OPT("--eta-tol", eta_tol)
+        NUM_OPT("--fix-C", fix_C)
+        NUM_OPT("--fix-alpha", fix_alpha)
+        NUM_OPT("--fix-p0m", fix_p0m)
+        NUM_OPT("--fix-delta", fix_delta)
+#undef NUM_OPT
+        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--out", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            o->out = v;
+            continue;
+        }
+        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--relax", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            o->relax = v;
+            continue;
+        }
+        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--params", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            if (o->nparams >= 8) {
+                fprintf(stderr, "vmrheo %s: at most 8 --params files\n", o->cmd);
+                return 2;
+            }
+            o->params[o->nparams++] = v;
+            continue;
+        }
+        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--set", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            if (o->nsets >= MAX_SETS) {
+                fprintf(stderr, "vmrheo %s: at most %d --set options\n", o->cmd, MAX_SETS);
+                return 2;
+            }
+            o->sets[o->nsets++] = v;
+            continue;
+        }
+        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--control", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            if (strcmp(v, "rate") == 0)
+                o->control = CTRL_RATE;
+            else if (strcmp(v, "stress") == 0)
+                o->control = CTRL_STRESS;
+            else if (strcmp(v, "any") == 0)
+                o->control = CTRL_ANY;
+            else {
+                fprintf(stderr, "vmrheo %s: --control: expected rate, stress or any (got '%s')\n",
+                        o->cmd, v);
+                return 2;
+            }
+            o->control_set = 1;
+            continue;
+        }
+        fprintf(stderr, "vmrheo %s: unknown option '%s' (see --help)\n", o->cmd, a);
+        return 2;
+    }
+    if (!(o->eta_tol > 0)) {
+        fprintf(stderr, "vmrheo %s: --eta-tol must be > 0\n", o->cmd);
+        return 2;
+    }
+    if (!isnan(o->T) && !(o->T >= 0)) {
+        fprintf(stderr, "vmrheo %s: --T must be >= 0\n", o->cmd);
+        return 2;
+    }
+    return 0;
+}
+
+static int ctx_params(fit_ctx *c)
+{
+    const fit_opts *o = c->o;
+    vmr_model_params_default(&c->p);
+    err_clear(&c->err);
+    for (size_t k = 0; k < o->nparams; k++)
+        if (vmr_cli_model_read_params(o->cmd, o->params[k], &c->p))
+            return 2;
+    for (size_t k = 0; k < o->nsets; k++)
+        if (vmr_cli_model_apply_set(o->cmd, o->sets[k], &c->p))
+            return 2;
+    if (vmr_model_params_check(&c->p) != VMR_OK) {
+        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+        return 2;
+    }
+    snprintf(c->base, sizeof c->base, "%s", o->out);
+    size_t n = strlen(c->base);
+    if (n > 4 && strcasecmp(c->base + n - 4, ".ini") == 0)
+        c->base[n - 4] = '\0';
+    return 0;
+}
+
+static int ctx_write(fit_ctx *c)
+{
+    if (vmr_model_params_check(&c->p) != VMR_OK) {
+        fprintf(stderr, "vmrheo %s: fitted constants are not usable: %s\n", c->o->cmd,
+                vmr_error_detail());
+        return 1;
+    }
+    int rc = vmr_model_params_write_ex(&c->p, &c->err, c->nextra ? c->extra : NULL, c->o->out);
+    if (rc)
+        return vmr_cli_model_report(c->o->cmd, "writing the parameter file", rc);
+    printf("wrote %s\n", c->o->out);
+    return 0;
+}
+
+int vmr_cli_fit(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        fit_help();
+        return argc < 2 ? 2 : 0;
+    }
+    const char *sub = argv[1];
+    static const char *const subs[] = {"hb", "liquid", "fstar", "tau", "pstar", "all"};
+    int which = -1;
+    for (int k = 0; k < 6; k++)
+        if (strcmp(sub, subs[k]) == 0)
+            which = k;
+    if (which < 0) {
+        fprintf(stderr, "vmrheo fit: unknown command '%s' (see vmrheo fit --help)\n", sub);
+        return 2;
+    }
+    static fit_opts o; /* large; one per process call */
+    memset(&o, 0, sizeof o);
+    char cmdname[32];
+    snprintf(cmdname, sizeof cmdname, "fit %s", sub);
+    o.cmd = cmdname;
+    o.out = "params.ini";
+    o.p0 = o.T = NAN;
+    o.gdot_min = o.gdot_max = NAN;
+    o.sigma_y_min = 0.0;
+    o.eta_tol = 0.25;
+    o.fix_C = o.fix_alpha = o.fix_p0m = o.fix_delta = NAN;
+    o.control = CTRL_ANY;
+    int rc = parse_fit_args(&o, argc - 1, argv + 1);
+    if (rc)
+        return rc;
+    if (o.help) {
+        fit_help();
+        return 0;
+    }
+    if (o.nfiles == 0) {
+        fprintf(stderr, "vmrheo %s: no input file (see --help)\n", o.cmd);
+        return 2;
+    }
+    if ((which == 3 || which == 4) && o.nfiles != 1) {
+        fprintf(stderr, "vmrheo %s: exactly one input file expected\n", o.cmd);
+        return 2;
+    }
+    static fit_ctx c;
+    memset(&c, 0, sizeof c);
+    c.o = &o;
+    if (ctx_params(&c))
+        return 2;
+    fdata d = {0}, fl = {0};
+    int ret = 0;
+    switch (which) {
+    case 0: /* hb */
+        ret = load_flow(&o, o.files, o.nfiles, &d);
+        if (ret == 0)
+            ret = step_hb(&c, &d);
+        break;
+    case 1: /* liquid */
+        ret = load_flow(&o, o.files, o.nfiles, &d);
+        if (ret == 0)
+            ret = step_liquid(&c, &d);
+        break;
+    case 2: /* fstar */
+        ret = load_flow(&o, o.files, o.nfiles, &d);
+        if (ret == 0)
+            ret = step_fstar(&c, &d);
+        break;
+    case 3: /* tau */
+        ret = load_flow(&o, o.flowfiles, o.nflow, &fl);
+        if (ret == 0)
+            ret = step_tau(&c, o.files[0], &fl);
+        break;
+    case 4: /* pstar */
+        ret = step_pstar(&c, o.files[0]);
+        break;
+    default: { /* all */
+        ret = load_flow(&o, o.files, o.nfiles, &d);
+        int had_control = o.control_set;
+        o.automatic = 1;
+        if (ret == 0) {
+            o.control = CTRL_RATE;
+            o.control_set = 1;
+            ret = step_liquid(&c, &d);
+        }
+        if (ret == 0)
+            ret = step_hb(&c, &d);
+        if (ret == 0) {
+            o.control = CTRL_STRESS;
+            ret = step_fstar(&c, &d);
+        }
+        o.control_set = had_control;
+        if (ret == 0 && o.relax) {
+            o.control = CTRL_RATE;
+            ret = step_tau(&c, o.relax, &d);
+        }
+        break;
+    }
+    }
+    if (ret == 0)
+        ret = ctx_write(&c);
+    free(d.r);
+    free(fl.r);
+    return ret;
+}

@@ -1,0 +1,985 @@
+/* `vmrheo model ...`: predictions of the constitutive model (docs/model.md). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <time.h>
+
+#include <ini.h>
+
+#include "cli_model.h"
+#include "vmrheo/model.h"
+#include "vmrheo/plot.h"
+
+/* ------------------------------------------------------------------ */
+/* Shared helpers                                                      */
+/* ------------------------------------------------------------------ */
+
+int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const char *name,
+                         const char **val)
+{
+    const char *a = argv[*i];
+    size_t n = strlen(name);
+    if (strncmp(a, name, n) != 0)
+        return 0;
+    if (a[n] == '=') {
+        *val = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0')
+        return 0;
+    if (*i + 1 >= argc) {
+        fprintf(stderr, "vmrheo %s: option %s needs a value\n", cmd, name);
+        return -1;
+    }
+    *i += 1;
+    *val = argv[*i];
+    return 1;
+}
+
+int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(text, &end);
+    if (end == text || *end != '\0' || !isfinite(x)) {
+        fprintf(stderr, "vmrheo %s: %s: '%s' is not a finite number\n", cmd, opt, text);
+        return 2;
+    }
+    *v = x;
+    return 0;
+}
+
+int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size_t min,
+                        size_t *v)
+{
+    char *end;
+    errno = 0;
+    long long x = strtoll(text, &end, 10);
+    if (end == text || *end != '\0' || errno == ERANGE || x < (long long)min || x > 10000000) {
+        fprintf(stderr, "vmrheo %s: %s: '%s' is not an integer in [%zu, 10000000]\n", cmd, opt,
+                text, min);
+        return 2;
+    }
+    *v = (size_t)x;
+    return 0;
+}
+
+int vmr_cli_model_list(const char *cmd, const char *opt, const char *text, double *v,
+                       size_t max, size_t *n)
+{
+    *n = 0;
+    char buf[4096];
+    if (strlen(text) >= sizeof buf) {
+        fprintf(stderr, "vmrheo %s: %s: list too long\n", cmd, opt);
+        return 2;
+    }
+    strcpy(buf, text);
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        if (*n >= max) {
+            fprintf(stderr, "vmrheo %s: %s: at most %zu values\n", cmd, opt, max);
+            return 2;
+        }
+        if (vmr_cli_model_number(cmd, opt, tok, &v[*n]))
+            return 2;
+        (*n)++;
+    }
+    if (*n == 0) {
+        fprintf(stderr, "vmrheo %s: %s: empty list\n", cmd, opt);
+        return 2;
+    }
+    return 0;
+}
+
+int vmr_cli_model_exit(int status)
+{
+    switch (status) {
+    case VMR_OK: return 0;
+    case VMR_ERR_INVALID:
+    case VMR_ERR_NOTFOUND:
+    case VMR_ERR_FORMAT: return 2;
+    default: return 1;
+    }
+}
+
+int vmr_cli_model_report(const char *cmd, const char *what, int status)
+{
+    const char *d = vmr_error_detail();
+    fprintf(stderr, "vmrheo %s: %s: %s\n", cmd, what, d && *d ? d : vmr_strerror(status));
+    return vmr_cli_model_exit(status);
+}
+
+void vmr_cli_model_plot_base(const char *csv, char *base, size_t len)
+{
+    snprintf(base, len, "%s", csv);
+    size_t n = strlen(base);
+    if (n > 4 && strcasecmp(base + n - 4, ".csv") == 0)
+        base[n - 4] = '\0';
+}
+
+typedef struct ini_ctx {
+    vmr_model_params *p;
+    const char *file;
+    char msg[1024];
+} ini_ctx;
+
+static int model_ini_handler(void *user, const char *section, const char *name, const char *value)
+{
+    ini_ctx *c = user;
+    if (strcmp(section, "model") != 0)
+        return 1; /* other sections ([fit], simulator sections) are not ours */
+    int rc = vmr_model_params_set(c->p, name, value);
+    if (rc) {
+        snprintf(c->msg, sizeof c->msg, "%s", vmr_error_detail());
+        return 0;
+    }
+    return 1;
+}
+
+static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
+{
+    if (r == 0)
+        return 0;
+    if (r == -1)
+        fprintf(stderr, "vmrheo %s: %s: cannot open: %s\n", cmd, where, strerror(errno));
+    else if (r == -2)
+        fprintf(stderr, "vmrheo %s: %s: out of memory\n", cmd, where);
+    else if (c->msg[0])
+        fprintf(stderr, "vmrheo %s: %s:%d: %s\n", cmd, where, r, c->msg);
+    else
+        fprintf(stderr, "vmrheo %s: %s:%d: syntax error\n", cmd, where, r);
+    return 2;
+}
+
+int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_params *p)
+{
+    ini_ctx c = {p, path, ""};
+    int r = ini_parse(path, model_ini_handler, &c);
+    return ini_result(cmd, path, r, &c);
+}
+
+int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_params *p)
+{
+    if (strncmp(assignment, "model.", 6) != 0 || !strchr(assignment, '=')) {
+        fprintf(stderr, "vmrheo %s: --set expects model.KEY=VALUE (got '%s')\n", cmd,
+                assignment);
+        return 2;
+    }
+    /* Through inih as a one-line [model] file, so --set and files parse alike. */
+    size_t n = strlen(assignment);
+    char *buf = malloc(n + 16);
+    if (!buf)
+        return 1;
+    snprintf(buf, n + 16, "[model]\n%s\n", assignment + 6);
+    ini_ctx c = {p, "--set", ""};
+    int r = ini_parse_string(buf, model_ini_handler, &c);
+    free(buf);
+    if (r != 0) {
+        fprintf(stderr, "vmrheo %s: --set %s: %s\n", cmd, assignment,
+                c.msg[0] ? c.msg : "syntax error");
+        return 2;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Options common to the model subcommands                             */
+/* ------------------------------------------------------------------ */
+
+#define MAX_SETS 64
+#define MAX_LIST 64
+
+typedef struct common {
+    const char *cmd;
+    const char *params[8];
+    size_t nparams;
+    const char *sets[MAX_SETS];
+    size_t nsets;
+    const char *out;
+    int no_plot;
+    int help;
+} common;
+
+/* 1 if consumed, 0 if not a common option, -1 on error. */
+static int common_option(common *c, int argc, char **argv, int *i)
+{
+    const char *v;
+    int r;
+    if (strcmp(argv[*i], "--help") == 0 || strcmp(argv[*i], "-h") == 0) {
+        c->help = 1;
+        return 1;
+    }
+    if (strcmp(argv[*i], "--no-plot") == 0) {
+        c->no_plot = 1;
+        return 1;
+    }
+    if ((r = vmr_cli_model_option(c->cmd, argc, argv, i, "--params", &v)) != 0) {
+        if (r < 0)
+            return -1;
+        if (c->nparams >= 8) {
+            fprintf(stderr, "vmrheo %s: at most 8 --params files\n", c->cmd);
+            return -1;
+        }
+        c->params[c->nparams++] = v;
+        return 1;
+    }
+    if ((r = vmr_cli_model_option(c->cmd, argc, argv, i, "--set", &v)) != 0) {
+        if (r < 0)
+            return -1;
+        if (c->nsets >= MAX_SETS) {
+            fprintf(stderr, "vmrheo %s: at most %d --set options\n", c->cmd, MAX_SETS);
+            return -1;
+        }
+        c->sets[c->nsets++] = v;
+        return 1;
+    }
+    if ((r = vmr_cli_model_option(c->cmd, argc, argv, i, "--out", &v)) != 0) {
+        if (r < 0)
+            return -1;
+        c->out = v;
+        return 1;
+    }
+    return 0;
+}
+
+/* Defaults, then the parameter files in order, then every --set in order. */
+static int common_params(const common *c, vmr_model_params *p)
+{
+    vmr_model_params_default(p);
+    for (size_t k = 0; k < c->nparams; k++)
+        if (vmr_cli_model_read_params(c->cmd, c->params[k], p))
+            return 2;
+    for (size_t k = 0; k < c->nsets; k++)
+        if (vmr_cli_model_apply_set(c->cmd, c->sets[k], p))
+            return 2;
+    if (vmr_model_params_check(p) != VMR_OK) {
+        fprintf(stderr, "vmrheo %s: %s\n", c->cmd, vmr_error_detail());
+        return 2;
+    }
+    return 0;
+}
+
+static int unknown_option(const char *cmd, const char *arg)
+{
+    fprintf(stderr, "vmrheo %s: unknown option or argument '%s' (see --help)\n", cmd, arg);
+    return 2;
+}
+
+static const char common_help[] =
+    "  --params FILE         read the [model] section of an INI parameter file (repeatable;\n"
+    "                        e.g. the file written by 'vmrheo fit')\n"
+    "  --set model.KEY=VALUE override one model constant (repeatable, applied after --params);\n"
+    "                        keys: A alpha p0m C B n c a b pstar sigma_star kappa delta beta\n"
+    "                        f_form (pstar/sigma_star accept 'none'; f_form: exp tanh hill erf)\n"
+    "  --out FILE            output CSV (plots FILE-without-.csv.png/.svg next to it)\n"
+    "  --no-plot             do not write the PNG and SVG plots\n"
+    "  -h, --help            show this help\n";
+
+/* ------------------------------------------------------------------ */
+/* flowcurve                                                           */
+/* ------------------------------------------------------------------ */
+
+static void flowcurve_help(void)
+{
+    printf("usage: vmrheo model flowcurve --p0 P[,P...] [--T T[,T...]] [options]\n"
+           "Stress-controlled flow curve gdot(sigma) of the model. Prints one line\n"
+           "'class=DST|CST|Newtonian G_max=VALUE' per curve (prefixed by 'p0=.. T=..' when\n"
+           "several curves are asked for).\n"
+           "  --p0 LIST             target shape index, or a comma-separated list (required)\n"
+           "  --T LIST              temperature(s) (default 2e-4); one value or one per p0\n"
+           "  --sigma-min S         smallest stress (default 1e-5)\n"
+           "  --sigma-max S         largest stress (default 1)\n"
+           "  --points N            stresses, log-spaced (default 200)\n"
+           "CSV columns: sigma,gdot,eta,f,dlog_gdot_dlog_sigma,p0,T (default out model_flowcurve.csv)\n"
+           "%s",
+           common_help);
+}
+
+static int cmd_flowcurve(int argc, char **argv)
+{
+    common c = {.cmd = "model flowcurve", .out = "model_flowcurve.csv"};
+    double p0s[MAX_LIST], Ts[MAX_LIST] = {2e-4};
+    size_t np0 = 0, nT = 1, npts = 200;
+    double smin = 1e-5, smax = 1.0;
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        int r = common_option(&c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_list(c.cmd, "--p0", v, p0s, MAX_LIST, &np0))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_list(c.cmd, "--T", v, Ts, MAX_LIST, &nT))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--sigma-min", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--sigma-min", v, &smin))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--sigma-max", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--sigma-max", v, &smax))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--points", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_count(c.cmd, "--points", v, 2, &npts))
+                return 2;
+        } else {
+            return unknown_option(c.cmd, argv[i]);
+        }
+    }
+    if (c.help) {
+        flowcurve_help();
+        return 0;
+    }
+    if (np0 == 0) {
+        fprintf(stderr, "vmrheo %s: --p0 is required\n", c.cmd);
+        return 2;
+    }
+    if (nT != 1 && nT != np0) {
+        fprintf(stderr, "vmrheo %s: give one --T or one per p0 (%zu p0, %zu T)\n", c.cmd, np0,
+                nT);
+        return 2;
+    }
+    if (!(smin > 0 && smax > smin)) {
+        fprintf(stderr, "vmrheo %s: need 0 < --sigma-min < --sigma-max\n", c.cmd);
+        return 2;
+    }
+    vmr_model_params p;
+    if (common_params(&c, &p))
+        return 2;
+    size_t ncurve = np0;
+    double *sig = malloc(npts * sizeof *sig);
+    vmr_model_point *pts = malloc(ncurve * npts * sizeof *pts);
+    double *gx = malloc(ncurve * npts * sizeof *gx);
+    double *sy = malloc(ncurve * npts * sizeof *sy);
+    double *bl = malloc(2 * npts * sizeof *bl);
+    if (!sig || !pts || !gx || !sy || !bl) {
+        fprintf(stderr, "vmrheo %s: out of memory\n", c.cmd);
+        free(sig);
+        free(pts);
+        free(gx);
+        free(sy);
+        free(bl);
+        return 1;
+    }
+    int ret = 0;
+    vmr_model_log_grid(smin, smax, npts, sig);
+    for (size_t k = 0; k < ncurve && ret == 0; k++) {
+        double T = Ts[nT == 1 ? 0 : k];
+        int rc = vmr_model_flowcurve_stress(&p, p0s[k], T, sig, npts, pts + k * npts);
+        if (rc) {
+            ret = vmr_cli_model_report(c.cmd, "flow curve", rc);
+            break;
+        }
+        vmr_model_class_info ci;
+        rc = vmr_model_classify(&p, p0s[k], T, &ci);
+        if (rc) {
+            ret = vmr_cli_model_report(c.cmd, "classification", rc);
+            break;
+        }
+        if (ncurve > 1)
+            printf("p0=%.10g T=%.10g ", p0s[k], T);
+        printf("class=%s G_max=%.10g\n", vmr_model_class_name(ci.cls), ci.G_max);
+    }
+    /* One CSV for all curves: rows of each curve in increasing sigma. */
+    if (ret == 0) {
+        size_t cap = ncurve * npts * 160 + 128, len = 0;
+        char *txt = malloc(cap);
+        if (!txt) {
+            ret = 1;
+        } else {
+            len += (size_t)snprintf(txt + len, cap - len,
+                                    "sigma,gdot,eta,f,dlog_gdot_dlog_sigma,p0,T\n");
+            for (size_t k = 0; k < ncurve; k++) {
+                double T = Ts[nT == 1 ? 0 : k];
+                for (size_t i = 0; i < npts; i++) {
+                    const vmr_model_point *q = &pts[k * npts + i];
+                    len += (size_t)snprintf(txt + len, cap - len,
+                                            "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n",
+                                            q->sigma, q->gdot, q->eta, q->f, q->dlog, p0s[k], T);
+                }
+            }
+            int rc = vmr_model_write_file(c.out, txt, len);
+            free(txt);
+            if (rc)
+                ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+        }
+    }
+    if (ret == 0 && !c.no_plot) {
+        vmr_plot_series ser[MAX_LIST + 2];
+        char labels[MAX_LIST][64];
+        size_t ns = 0;
+        for (size_t k = 0; k < ncurve; k++) {
+            for (size_t i = 0; i < npts; i++) {
+                gx[k * npts + i] = pts[k * npts + i].gdot;
+                sy[k * npts + i] = pts[k * npts + i].sigma;
+            }
+            snprintf(labels[k], sizeof labels[k], "p\xe2\x82\x80 = %g, T = %g", p0s[k],
+                     Ts[nT == 1 ? 0 : k]);
+            ser[ns++] = (vmr_plot_series){gx + k * npts, sy + k * npts, NULL, npts, labels[k],
+                                          VMR_PLOT_LINE, 0, 0};
+        }
+        if (ncurve == 1) {
+            /* The two branches show between which limits the curve turns. */
+            double T = Ts[0], glo = INFINITY, ghi = 0;
+            for (size_t i = 0; i < npts; i++) {
+                double g = pts[i].gdot;
+                if (g > 0 && g < glo)
+                    glo = g;
+                if (g > ghi)
+                    ghi = g;
+            }
+            double *bx = sig; /* the stress grid is no longer needed */
+            if (ghi > glo)
+                vmr_model_log_grid(glo, ghi, npts, bx);
+            else
+                for (size_t i = 0; i < npts; i++)
+                    bx[i] = NAN;
+            for (size_t i = 0; i < npts; i++) {
+                bl[i] = vmr_model_sigma_liquid(&p, p0s[0], bx[i]);
+                bl[npts + i] = vmr_model_sigma_solid(&p, p0s[0], T, bx[i]);
+            }
+            ser[ns++] = (vmr_plot_series){bx, bl, NULL, npts, "liquid branch \xcf\x83\xe2\x82\x97",
+                                          VMR_PLOT_DASHED, 9, 0};
+            ser[ns++] = (vmr_plot_series){bx, bl + npts, NULL, npts, "solid branch \xcf\x83\xe2\x82\x9b",
+                                          VMR_PLOT_DASHED, 10, 0};
+        }
+        vmr_plot_spec sp;
+        vmr_plot_spec_default(&sp);
+        sp.xlog = sp.ylog = 1;
+        sp.xlabel = "shear rate \xce\xb3\xcc\x87";
+        sp.ylabel = "shear stress \xcf\x83";
+        sp.title = "model flow curve (stress control)";
+        sp.ymin = smin;
+        sp.ymax = smax;
+        char base[4096];
+        vmr_cli_model_plot_base(c.out, base, sizeof base);
+        int rc = vmr_plot_xy(&sp, ser, ns, base);
+        if (rc)
+            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+    }
+    free(sig);
+    free(pts);
+    free(gx);
+    free(sy);
+    free(bl);
+    return ret;
+}
+
+/* ------------------------------------------------------------------ */
+/* ratecurve                                                           */
+/* ------------------------------------------------------------------ */
+
+static void ratecurve_help(void)
+{
+    printf("usage: vmrheo model ratecurve --p0 P [--T T] [options]\n"
+           "Rate-controlled prediction: every stress solution at each rate, with the\n"
+           "stress followed by an increasing and a decreasing rate ramp (hysteresis).\n"
+           "Prints 'class=... G_max=... n_turn=K' and one 'turn sigma=.. gdot=..' line per\n"
+           "turning point.\n"
+           "  --p0 P                target shape index (required)\n"
+           "  --T T                 temperature (default 2e-4)\n"
+           "  --gdot-min G          smallest rate (default 1e-6)\n"
+           "  --gdot-max G          largest rate (default 1)\n"
+           "  --points N            rates, log-spaced (default 200)\n"
+           "CSV columns: gdot,sigma_up,sigma_down,n_sol,sigma_1,stable_1,...,p0,T\n"
+           "(default out model_ratecurve.csv)\n"
+           "%s",
+           common_help);
+}
+
+static int cmd_ratecurve(int argc, char **argv)
+{
+    common c = {.cmd = "model ratecurve", .out = "model_ratecurve.csv"};
+    double p0 = NAN, T = 2e-4, gmin = 1e-6, gmax = 1.0;
+    size_t npts = 200;
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        int r = common_option(&c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0", v, &p0))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--T", v, &T))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--gdot-min", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--gdot-min", v, &gmin))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--gdot-max", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--gdot-max", v, &gmax))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--points", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_count(c.cmd, "--points", v, 2, &npts))
+                return 2;
+        } else {
+            return unknown_option(c.cmd, argv[i]);
+        }
+    }
+    if (c.help) {
+        ratecurve_help();
+        return 0;
+    }
+    if (isnan(p0)) {
+        fprintf(stderr, "vmrheo %s: --p0 is required\n", c.cmd);
+        return 2;
+    }
+    if (!(gmin > 0 && gmax > gmin)) {
+        fprintf(stderr, "vmrheo %s: need 0 < --gdot-min < --gdot-max\n", c.cmd);
+        return 2;
+    }
+    vmr_model_params p;
+    if (common_params(&c, &p))
+        return 2;
+    double *g = malloc(npts * sizeof *g);
+    if (!g)
+        return 1;
+    vmr_model_log_grid(gmin, gmax, npts, g);
+    vmr_model_ratecurve *rcv = NULL;
+    int rc = vmr_model_flowcurve_rate(&p, p0, T, g, npts, &rcv);
+    if (rc) {
+        free(g);
+        return vmr_cli_model_report(c.cmd, "rate curve", rc);
+    }
+    vmr_model_class_info ci;
+    rc = vmr_model_classify(&p, p0, T, &ci);
+    int ret = 0;
+    if (rc) {
+        ret = vmr_cli_model_report(c.cmd, "classification", rc);
+        goto done;
+    }
+    printf("class=%s G_max=%.10g n_turn=%zu\n", vmr_model_class_name(ci.cls), ci.G_max,
+           ci.n_turn);
+    for (size_t k = 0; k < ci.n_turn; k++)
+        printf("turn sigma=%.10g gdot=%.10g\n", ci.sigma_turn[k], ci.gdot_turn[k]);
+    rc = vmr_model_ratecurve_write_csv(c.out, p0, T, rcv);
+    if (rc) {
+        ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+        goto done;
+    }
+    if (!c.no_plot) {
+        size_t m = rcv->max_sol;
+        double *pbuf = malloc(4 * npts * m * sizeof *pbuf);
+        if (!pbuf) {
+            ret = 1;
+            goto done;
+        }
+        double *gs = pbuf, *st = pbuf + npts * m, *gu = pbuf + 2 * npts * m,
+               *un = pbuf + 3 * npts * m;
+        size_t nst = 0, nun = 0;
+        for (size_t i = 0; i < npts; i++)
+            for (size_t k = 0; k < rcv->nsol[i]; k++) {
+                double s = rcv->sigma[i * m + k];
+                if (rcv->stable[i * m + k]) {
+                    gs[nst] = g[i];
+                    st[nst++] = s;
+                } else {
+                    gu[nun] = g[i];
+                    un[nun++] = s;
+                }
+            }
+        vmr_plot_series ser[4] = {
+            {g, rcv->sigma_up, NULL, npts, "increasing rate ramp", VMR_PLOT_LINE, 3, 0},
+            {g, rcv->sigma_down, NULL, npts, "decreasing rate ramp", VMR_PLOT_DASHED, 2, 0},
+            {gs, st, NULL, nst, "stable solutions", VMR_PLOT_POINTS, 1, 5},
+            {gu, un, NULL, nun, "unstable solutions", VMR_PLOT_POINTS, 9, 8},
+        };
+        vmr_plot_spec sp;
+        vmr_plot_spec_default(&sp);
+        sp.xlog = sp.ylog = 1;
+        sp.xlabel = "shear rate \xce\xb3\xcc\x87";
+        sp.ylabel = "shear stress \xcf\x83";
+        sp.title = "model flow curve (rate control)";
+        char base[4096];
+        vmr_cli_model_plot_base(c.out, base, sizeof base);
+        rc = vmr_plot_xy(&sp, ser, 4, base);
+        if (rc)
+            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+        free(pbuf);
+    }
+done:
+    vmr_model_ratecurve_free(&rcv);
+    free(g);
+    return ret;
+}
+
+/* ------------------------------------------------------------------ */
+/* dst                                                                 */
+/* ------------------------------------------------------------------ */
+
+static void dst_help(void)
+{
+    printf("usage: vmrheo model dst [--T T] [options]\n"
+           "DST region in the (p0, sigma) plane: the two turning stresses of gdot(sigma)\n"
+           "at each p0 and the stress jumps of rate ramps. Prints 'p0_c=.. sigma_c=..', the\n"
+           "p0 where the turning stresses merge and DST gives way to CST.\n"
+           "  --T T                 temperature (default 2e-4)\n"
+           "  --p0-min P            smallest p0 (default p0m + 0.001)\n"
+           "  --p0-max P            largest p0 (default p0*(T))\n"
+           "  --points N            p0 values (default 100)\n"
+           "CSV columns: p0,T,dst,sigma_lo,sigma_hi,gdot_lo,gdot_hi,sigma_up_to,\n"
+           "sigma_down_to,delta_sigma,delta_sigma_down (default out model_dst.csv);\n"
+           "plots: OUT.png/.svg (region) and OUT_jump.png/.svg (delta_sigma)\n"
+           "%s",
+           common_help);
+}
+
+static int cmd_dst(int argc, char **argv)
+{
+    common c = {.cmd = "model dst", .out = "model_dst.csv"};
+    double T = 2e-4, pmin = NAN, pmax = NAN;
+    size_t npts = 100;
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        int r = common_option(&c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--T", v, &T))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-min", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-min", v, &pmin))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-max", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-max", v, &pmax))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--points", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_count(c.cmd, "--points", v, 2, &npts))
+                return 2;
+        } else {
+            return unknown_option(c.cmd, argv[i]);
+        }
+    }
+    if (c.help) {
+        dst_help();
+        return 0;
+    }
+    vmr_model_params p;
+    if (common_params(&c, &p))
+        return 2;
+    if (!(T >= 0)) {
+        fprintf(stderr, "vmrheo %s: --T must be >= 0\n", c.cmd);
+        return 2;
+    }
+    if (isnan(pmin))
+        pmin = p.p0m + 1e-3;
+    if (isnan(pmax))
+        pmax = vmr_model_pstar(&p, T);
+    if (!(pmax > pmin)) {
+        fprintf(stderr, "vmrheo %s: empty p0 range [%g, %g]\n", c.cmd, pmin, pmax);
+        return 2;
+    }
+    vmr_model_dst *d = calloc(npts, sizeof *d);
+    double *buf = malloc(5 * (npts + 1) * sizeof *buf);
+    if (!d || !buf) {
+        free(d);
+        free(buf);
+        return 1;
+    }
+    int ret = 0;
+    for (size_t i = 0; i < npts && ret == 0; i++) {
+        double p0 = pmin + (pmax - pmin) * (double)i / (double)(npts - 1);
+        int rc = vmr_model_dst_at(&p, p0, T, &d[i]);
+        if (rc)
+            ret = vmr_cli_model_report(c.cmd, "DST region", rc);
+    }
+    double pc = NAN, sc = NAN;
+    if (ret == 0) {
+        int rc = vmr_model_dst_end(&p, T, pmin, pmax, &pc, &sc);
+        if (rc == VMR_OK)
+            printf("p0_c=%.10g sigma_c=%.10g\n", pc, sc);
+        else if (rc == VMR_ERR_NOTFOUND)
+            printf("p0_c=nan sigma_c=nan\n");
+        else
+            ret = vmr_cli_model_report(c.cmd, "DST-CST boundary", rc);
+    }
+    if (ret == 0) {
+        int rc = vmr_model_dst_write_csv(c.out, d, npts);
+        if (rc)
+            ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+    }
+    if (ret == 0 && !c.no_plot) {
+        size_t m = npts + 1;
+        double *x = buf, *lo = buf + m, *hi = buf + 2 * m, *ju = buf + 3 * m, *jd = buf + 4 * m;
+        /* The merge point (p0_c, sigma_c) closes the region between grid points. */
+        size_t k = 0;
+        for (size_t i = 0; i < npts; i++) {
+            if (isfinite(pc) && k == i && d[i].p0 > pc) {
+                x[k] = pc;
+                lo[k] = hi[k] = sc;
+                ju[k] = jd[k] = 0.0;
+                k++;
+            }
+            x[k] = d[i].p0;
+            lo[k] = d[i].sigma_lo;
+            hi[k] = d[i].sigma_hi;
+            ju[k] = d[i].delta_sigma;
+            jd[k] = d[i].delta_sigma_down;
+            k++;
+        }
+        npts = k;
+        vmr_plot_series ser[2] = {
+            {x, lo, NULL, npts, "\xcf\x83_lo (end of the liquid branch)", VMR_PLOT_LINE, 0, 0},
+            {x, hi, NULL, npts, "\xcf\x83_hi (start of the solid branch)", VMR_PLOT_LINE, 0, 0},
+        };
+        vmr_plot_spec sp;
+        vmr_plot_spec_default(&sp);
+        sp.ylog = 1;
+        sp.xlabel = "p\xe2\x82\x80";
+        sp.ylabel = "turning stress \xcf\x83";
+        sp.title = "DST region (between the lines)";
+        sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+        char base[4096], base2[4200];
+        vmr_cli_model_plot_base(c.out, base, sizeof base);
+        int rc = vmr_plot_xy(&sp, ser, 2, base);
+        if (rc == VMR_OK) {
+            vmr_plot_series s2[2] = {
+                {x, ju, NULL, npts, "\xce\x94\xcf\x83, increasing rate ramp", VMR_PLOT_LINE, 0, 0},
+                {x, jd, NULL, npts, "\xce\x94\xcf\x83, decreasing rate ramp", VMR_PLOT_DASHED, 0, 0},
+            };
+            sp.ylog = 0;
+            sp.ylabel = "stress jump \xce\x94\xcf\x83";
+            sp.title = "stress jump across DST";
+            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+            snprintf(base2, sizeof base2, "%s_jump", base);
+            rc = vmr_plot_xy(&sp, s2, 2, base2);
+        }
+        if (rc)
+            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+    }
+    free(d);
+    free(buf);
+    return ret;
+}
+
+/* ------------------------------------------------------------------ */
+/* phase                                                               */
+/* ------------------------------------------------------------------ */
+
+static void phase_help(void)
+{
+    printf("usage: vmrheo model phase [options]\n"
+           "Phase diagram in the (T, p0) plane: G_max and class on a grid (T log-spaced),\n"
+           "with the DST-CST and CST-Newtonian boundaries. Prints 'Tc=..' (p0*(Tc) = p0m)\n"
+           "and the computing time.\n"
+           "  --T-min T             smallest T (default 1e-6)\n"
+           "  --T-max T             largest T (default 0.1)\n"
+           "  --nT N                temperatures (default 200)\n"
+           "  --p0-min P            smallest p0 (default 3.75)\n"
+           "  --p0-max P            largest p0 (default 4.1)\n"
+           "  --np0 N               p0 values (default 200)\n"
+           "CSV columns: T,p0,G_max,class (default out model_phase.csv); boundaries in\n"
+           "OUT_boundaries.csv (T,p0_dst_cst,p0_cst_newtonian,Tc); heat map OUT.png/.svg\n"
+           "%s",
+           common_help);
+}
+
+static int cmd_phase(int argc, char **argv)
+{
+    common c = {.cmd = "model phase", .out = "model_phase.csv"};
+    vmr_model_phase_spec spec;
+    vmr_model_phase_spec_default(&spec);
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        int r = common_option(&c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T-min", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--T-min", v, &spec.T_min))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T-max", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--T-max", v, &spec.T_max))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--nT", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_count(c.cmd, "--nT", v, 1, &spec.nT))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-min", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-min", v, &spec.p0_min))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-max", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-max", v, &spec.p0_max))
+                return 2;
+        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--np0", &v)) != 0) {
+            if (r < 0 || vmr_cli_model_count(c.cmd, "--np0", v, 1, &spec.np0))
+                return 2;
+        } else {
+            return unknown_option(c.cmd, argv[i]);
+        }
+    }
+    if (c.help) {
+        phase_help();
+        return 0;
+    }
+    vmr_model_params p;
+    if (common_params(&c, &p))
+        return 2;
+    vmr_model_phase *ph = NULL;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    int rc = vmr_model_phase_diagram(&p, &spec, &ph);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    if (rc)
+        return vmr_cli_model_report(c.cmd, "phase diagram", rc);
+    double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    printf("Tc=%.10g\n", ph->Tc);
+    printf("time=%.3f s for %zu x %zu points\n", secs, ph->nT, ph->np0);
+    int ret = 0;
+    char base[4096], bpath[4200];
+    vmr_cli_model_plot_base(c.out, base, sizeof base);
+    snprintf(bpath, sizeof bpath, "%s_boundaries.csv", base);
+    rc = vmr_model_phase_write_csv(c.out, ph);
+    if (rc == VMR_OK)
+        rc = vmr_model_phase_write_boundaries_csv(bpath, ph);
+    if (rc)
+        ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+    if (ret == 0 && !c.no_plot) {
+        size_t nT = ph->nT;
+        double *buf = malloc((6 * nT + 4) * sizeof *buf);
+        if (!buf) {
+            vmr_model_phase_free(&ph);
+            return 1;
+        }
+        double *pd = buf, *pc = buf + nT, *ps = buf + 2 * nT, *tt = buf + 3 * nT;
+        double *tcx = buf + 6 * nT, *tcy = tcx + 2;
+        for (size_t i = 0; i < nT; i++) {
+            pd[i] = ph->p0_dst[i];
+            pc[i] = ph->p0_cst[i];
+            ps[i] = vmr_model_pstar(&p, ph->T[i]);
+            tt[i] = ph->T[i];
+        }
+        tcx[0] = spec.p0_min;
+        tcx[1] = spec.p0_max;
+        tcy[0] = tcy[1] = ph->Tc;
+        vmr_plot_series lines[3] = {
+            {pd, tt, NULL, nT, "DST-CST", VMR_PLOT_DASHED, 4, 0},
+            {pc, tt, NULL, nT, "CST-Newtonian", VMR_PLOT_LINE, 1, 0},
+            {tcx, tcy, NULL, isfinite(ph->Tc) ? 2 : 0, "T\xe1\xb6\x9c", VMR_PLOT_DASHED, 3, 0},
+        };
+        vmr_plot_map map = {ph->p0, ph->T, ph->G_max, ph->np0, ph->nT, 0.3, 100.0, 1,
+                            "G_max (DST: top colour)"};
+        vmr_plot_spec sp;
+        vmr_plot_spec_default(&sp);
+        sp.ylog = 1;
+        sp.xlabel = "p\xe2\x82\x80";
+        sp.ylabel = "T";
+        sp.title = "model phase diagram";
+        sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+        rc = vmr_plot_heatmap(&sp, &map, lines, 3, base);
+        if (rc)
+            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+        free(buf);
+    }
+    vmr_model_phase_free(&ph);
+    return ret;
+}
+
+/* ------------------------------------------------------------------ */
+/* params, tc                                                          */
+/* ------------------------------------------------------------------ */
+
+static int cmd_params(int argc, char **argv)
+{
+    common c = {.cmd = "model params", .out = NULL};
+    for (int i = 1; i < argc; i++) {
+        int r = common_option(&c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (!r)
+            return unknown_option(c.cmd, argv[i]);
+    }
+    if (c.help) {
+        printf("usage: vmrheo model params [--params FILE] [--set model.KEY=VALUE]... [--out FILE]\n"
+               "Write the effective parameter file (INI, [model] section) to FILE, or print it.\n"
+               "%s",
+               common_help);
+        return 0;
+    }
+    vmr_model_params p;
+    if (common_params(&c, &p))
+        return 2;
+    if (c.out) {
+        int rc = vmr_model_params_write(&p, c.out);
+        return rc ? vmr_cli_model_report(c.cmd, "writing", rc) : 0;
+    }
+    printf("[model]\n");
+    char val[64];
+    for (size_t i = 0; vmr_model_param_key(i); i++) {
+        vmr_model_params_get(&p, vmr_model_param_key(i), val, sizeof val);
+        printf("%s = %s\n", vmr_model_param_key(i), val);
+    }
+    return 0;
+}
+
+static int cmd_tc(int argc, char **argv)
+{
+    common c = {.cmd = "model tc", .out = NULL};
+    for (int i = 1; i < argc; i++) {
+        int r = common_option(&c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (!r)
+            return unknown_option(c.cmd, argv[i]);
+    }
+    if (c.help) {
+        printf("usage: vmrheo model tc [--params FILE] [--set model.KEY=VALUE]...\n"
+               "Print 'Tc=..', the temperature where p0*(Tc) = p0m.\n%s",
+               common_help);
+        return 0;
+    }
+    vmr_model_params p;
+    if (common_params(&c, &p))
+        return 2;
+    double Tc;
+    int rc = vmr_model_Tc(&p, &Tc);
+    if (rc)
+        return vmr_cli_model_report(c.cmd, "T^c", rc);
+    printf("Tc=%.10g\n", Tc);
+    return 0;
+}
+
+static void model_help(void)
+{
+    printf("usage: vmrheo model COMMAND [options]   (COMMAND --help for details)\n"
+           "Constitutive model of discontinuous shear thickening (docs/model.md).\n"
+           "  flowcurve   stress-controlled flow curve, class and G_max\n"
+           "  ratecurve   rate-controlled solutions and ramp branches\n"
+           "  dst         DST region in the (p0, sigma) plane and stress jumps\n"
+           "  phase       (T, p0) phase diagram of G_max with boundaries and Tc\n"
+           "  tc          temperature where shear thickening disappears\n"
+           "  params      print or write the effective parameter file\n");
+}
+
+int vmr_cli_model(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        model_help();
+        return argc < 2 ? 2 : 0;
+    }
+    const char *sub = argv[1];
+    if (strcmp(sub, "flowcurve") == 0)
+        return cmd_flowcurve(argc - 1, argv + 1);
+    if (strcmp(sub, "ratecurve") == 0)
+        return cmd_ratecurve(argc - 1, argv + 1);
+    if (strcmp(sub, "dst") == 0)
+        return cmd_dst(argc - 1, argv + 1);
+    if (strcmp(sub, "phase") == 0)
+        return cmd_phase(argc - 1, argv + 1);
+    if (strcmp(sub, "tc") == 0)
+        return cmd_tc(argc - 1, argv + 1);
+    if (strcmp(sub, "params") == 0)
+        return cmd_params(argc - 1, argv + 1);
+    fprintf(stderr, "vmrheo model: unknown command '%s' (see vmrheo model --help)\n", sub);
+    return 2;
+}

@@ -1,0 +1,409 @@
+/* Run segments with streamed time series, checkpoints and bitwise resume. */
+#define _POSIX_C_SOURCE 200809L
+#include "segment.h"
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <cjson/cJSON.h>
+#include "cli.h"
+
+volatile sig_atomic_t vmr_cli_stop_signal = 0;
+
+static void on_signal(int sig) { vmr_cli_stop_signal = sig; }
+
+void vmr_cli_install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+char *vmr_cli_path(const char *dir, const char *name)
+{
+    size_t n = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s/%s", dir, name);
+    return p;
+}
+
+int vmr_cli_file_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+void vmr_segment_result_free(vmr_segment_result *r)
+{
+    free(r->strain);
+    free(r->sigma);
+    free(r->gdot);
+    r->strain = r->sigma = r->gdot = NULL;
+    r->n = r->cap = 0;
+}
+
+static int push(vmr_segment_result *r, double strain, double sigma, double gdot)
+{
+    if (r->n == r->cap) {
+        int nc = r->cap ? 2 * r->cap : 1024;
+        double *a = realloc(r->strain, nc * sizeof *a);
+        if (!a)
+            return -1;
+        r->strain = a;
+        a = realloc(r->sigma, nc * sizeof *a);
+        if (!a)
+            return -1;
+        r->sigma = a;
+        a = realloc(r->gdot, nc * sizeof *a);
+        if (!a)
+            return -1;
+        r->gdot = a;
+        r->cap = nc;
+    }
+    r->strain[r->n] = strain;
+    r->sigma[r->n] = sigma;
+    r->gdot[r->n] = gdot;
+    r->n++;
+    return 0;
+}
+
+static const char *TS_HEADER =
+    "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,t1_events\n";
+
+static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, vmr_observables *ob)
+{
+    vmr_sim_observe(s, ob);
+    double strain = vmr_sim_strain(s) - r->strain0;
+    return fprintf(ts, "%ld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld\n",
+                   vmr_sim_step_count(s) - r->step0, vmr_sim_time(s) - r->time0, strain,
+                   vmr_sim_shear_rate(s), ob->sigma_xy, ob->sigma_xx, ob->sigma_yy, ob->energy,
+                   ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0) < 0
+               ? -1
+               : 0;
+}
+
+/* Checkpoint: flush and sync the time series, then save the state with the
+ * series length and the segment origin; the previous checkpoint is kept as
+ * checkpoint.prev.state. */
+static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_segment_result *r,
+                            const char *user_meta)
+{
+    if (fflush(ts) != 0 || fsync(fileno(ts)) != 0) {
+        vmr_cli_error("cannot sync the time series in %s: %s", dir, strerror(errno));
+        return -1;
+    }
+    long bytes = ftell(ts);
+    cJSON *m = cJSON_CreateObject();
+    cJSON_AddNumberToObject(m, "ts_bytes", (double)bytes);
+    cJSON_AddNumberToObject(m, "step0", (double)r->step0);
+    cJSON_AddNumberToObject(m, "t1_0", (double)r->t1_0);
+    /* doubles as text with 17 digits: exact */
+    char buf[64];
+    snprintf(buf, sizeof buf, "%.17g", r->strain0);
+    cJSON_AddStringToObject(m, "strain0", buf);
+    snprintf(buf, sizeof buf, "%.17g", r->time0);
+    cJSON_AddStringToObject(m, "time0", buf);
+    cJSON_AddStringToObject(m, "user", user_meta ? user_meta : "");
+    char *txt = cJSON_PrintUnformatted(m);
+    cJSON_Delete(m);
+    char *cur = vmr_cli_path(dir, "checkpoint.state"), *prev = vmr_cli_path(dir, "checkpoint.prev.state");
+    int rc = 0;
+    if (!txt || !cur || !prev) {
+        rc = -1;
+    } else {
+        if (vmr_cli_file_exists(cur) && rename(cur, prev) != 0) {
+            vmr_cli_error("cannot keep the previous checkpoint %s: %s", prev, strerror(errno));
+            rc = -1;
+        } else {
+            int st = vmr_sim_save_meta(s, cur, txt);
+            if (st) {
+                vmr_cli_lib_error("writing a checkpoint", st);
+                rc = -1;
+            }
+        }
+    }
+    free(txt);
+    free(cur);
+    free(prev);
+    return rc;
+}
+
+static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, char **user)
+{
+    cJSON *m = cJSON_Parse(meta ? meta : "");
+    if (!m)
+        return -1;
+    cJSON *a = cJSON_GetObjectItem(m, "ts_bytes"), *b = cJSON_GetObjectItem(m, "step0");
+    cJSON *c = cJSON_GetObjectItem(m, "strain0"), *d = cJSON_GetObjectItem(m, "time0");
+    cJSON *e = cJSON_GetObjectItem(m, "t1_0"), *u = cJSON_GetObjectItem(m, "user");
+    int ok = cJSON_IsNumber(a) && cJSON_IsNumber(b) && cJSON_IsString(c) && cJSON_IsString(d) &&
+             cJSON_IsNumber(e) && cJSON_IsString(u);
+    if (ok) {
+        *ts_bytes = (long)a->valuedouble;
+        r->step0 = (long)b->valuedouble;
+        r->strain0 = strtod(c->valuestring, NULL);
+        r->time0 = strtod(d->valuestring, NULL);
+        r->t1_0 = (long)e->valuedouble;
+        if (user)
+            *user = strdup(u->valuestring);
+    }
+    cJSON_Delete(m);
+    return ok ? 0 : -1;
+}
+
+/* Newest valid checkpoint, else the previous one; messages say why. */
+static int load_ckpt(const char *dir, vmr_sim **s, long *ts_bytes, vmr_segment_result *r, char **user,
+                     int quiet)
+{
+    const char *names[2] = {"checkpoint.state", "checkpoint.prev.state"};
+    for (int i = 0; i < 2; i++) {
+        char *p = vmr_cli_path(dir, names[i]);
+        if (!p)
+            return -1;
+        if (!vmr_cli_file_exists(p)) {
+            free(p);
+            continue;
+        }
+        char *meta = NULL;
+        int st = vmr_sim_load_meta(p, s, &meta);
+        if (st) {
+            vmr_cli_lib_error("refusing checkpoint", st);
+        } else if (parse_meta(meta, ts_bytes, r, user) != 0) {
+            vmr_cli_error("refusing checkpoint %s: its run metadata is missing or malformed", p);
+            vmr_sim_free(s);
+        } else {
+            if (i == 1 && !quiet)
+                fprintf(stderr, "vmrheo: resuming from the previous checkpoint %s\n", p);
+            free(meta);
+            free(p);
+            return 0;
+        }
+        free(meta);
+        free(p);
+    }
+    return -1;
+}
+
+int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, int quiet)
+{
+    vmr_segment_result r;
+    memset(&r, 0, sizeof r);
+    long b;
+    return load_ckpt(dir, s, &b, &r, user_meta, quiet);
+}
+
+/* Re-read the kept rows of the time series for the steady-state estimator. */
+static int reload_series(const char *path, vmr_segment_result *r)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return -1;
+    char line[1024];
+    int first = 1;
+    while (fgets(line, sizeof line, f)) {
+        if (first) {
+            first = 0;
+            continue;
+        }
+        double v[10];
+        char *p = line, *end;
+        int k = 0;
+        for (; k < 10; k++) {
+            v[k] = strtod(p, &end);
+            if (end == p)
+                break;
+            p = end + (*end == ',');
+        }
+        if (k == 10 && push(r, v[2], v[4], v[3]) != 0) {
+            fclose(f);
+            return -1;
+        }
+    }
+    fclose(f);
+    return 0;
+}
+
+static void fmt_eta(double s, char *buf, size_t n)
+{
+    if (!isfinite(s) || s < 0) {
+        snprintf(buf, n, "--:--:--");
+        return;
+    }
+    long t = (long)(s + 0.5);
+    snprintf(buf, n, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+}
+
+int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, int resume, char **meta_out,
+                    vmr_segment_result *r)
+{
+    memset(r, 0, sizeof *r);
+    char *tsp = vmr_cli_path(dir, "timeseries.csv"), *tsq = vmr_cli_path(dir, "timeseries.csv.partial");
+    char *fin = vmr_cli_path(dir, "final.state");
+    FILE *ts = NULL;
+    int rc = VMR_EXIT_FAIL;
+    char *user = NULL;
+    if (!tsp || !tsq || !fin)
+        goto out;
+    if (resume) {
+        long bytes = 0;
+        if (load_ckpt(dir, sp, &bytes, r, &user, !o->show_progress) != 0) {
+            vmr_cli_error("no valid checkpoint to resume in %s", dir);
+            rc = VMR_EXIT_USAGE;
+            goto out;
+        }
+        r->resumed = 1;
+        if (truncate(tsq, bytes) != 0) {
+            vmr_cli_error("cannot rewind %s to the checkpoint: %s", tsq, strerror(errno));
+            goto out;
+        }
+        if (reload_series(tsq, r) != 0) {
+            vmr_cli_error("cannot read %s", tsq);
+            goto out;
+        }
+        ts = fopen(tsq, "a");
+    } else {
+        r->step0 = vmr_sim_step_count(*sp);
+        r->strain0 = vmr_sim_strain(*sp);
+        r->time0 = vmr_sim_time(*sp);
+        r->t1_0 = vmr_sim_t1_count(*sp);
+        ts = fopen(tsq, "w");
+        if (ts)
+            fputs(TS_HEADER, ts);
+    }
+    if (!ts) {
+        vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+        goto out;
+    }
+    vmr_sim *s = *sp;
+    vmr_observables ob;
+    memset(&ob, 0, sizeof ob);
+    const double wall0 = vmr_cli_now();
+    double last_prog = wall0, last_ckpt = wall0;
+    long since_ckpt = 0;
+    int st = VMR_OK;
+    if (!resume) {
+        if (write_row(ts, s, r, &ob) != 0 || push(r, 0.0, ob.sigma_xy, vmr_sim_shear_rate(s)) != 0) {
+            vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+            goto out;
+        }
+    }
+    for (;;) {
+        long step = vmr_sim_step_count(s) - r->step0;
+        double strain = fabs(vmr_sim_strain(s) - r->strain0);
+        if ((o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9)))
+            break;
+        if (vmr_cli_stop_signal) {
+            r->interrupted = 1;
+            break;
+        }
+        double t0 = vmr_cli_now();
+        st = vmr_sim_step(s);
+        r->wall_dyn += vmr_cli_now() - t0;
+        r->steps++;
+        since_ckpt++;
+        if (st) {
+            vmr_cli_lib_error("during the run", st);
+            break;
+        }
+        step++;
+        strain = fabs(vmr_sim_strain(s) - r->strain0);
+        int last = (o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9));
+        if (step % o->output_every == 0 || last) {
+            if (write_row(ts, s, r, &ob) != 0 ||
+                push(r, vmr_sim_strain(s) - r->strain0, ob.sigma_xy, vmr_sim_shear_rate(s)) != 0) {
+                vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+                st = VMR_ERR_IO;
+                break;
+            }
+            double now = vmr_cli_now();
+            if (!last && ((o->ckpt_steps > 0 && since_ckpt >= o->ckpt_steps) ||
+                          (o->ckpt_wall > 0 && now - last_ckpt >= o->ckpt_wall))) {
+                if (write_checkpoint(s, dir, ts, r, o->meta) != 0) {
+                    st = VMR_ERR_IO;
+                    break;
+                }
+                since_ckpt = 0;
+                last_ckpt = now;
+            }
+            if (o->show_progress && now - last_prog >= o->progress_every) {
+                last_prog = now;
+                double frac = 0;
+                char target[96], eta[32];
+                if (o->strain > 0) {
+                    frac = strain / o->strain;
+                    snprintf(target, sizeof target, "strain %.4g/%.4g", strain, o->strain);
+                }
+                if (o->steps > 0) {
+                    double fs = (double)step / (double)o->steps;
+                    if (fs > frac) {
+                        frac = fs;
+                        snprintf(target, sizeof target, "step %ld/%ld", step, o->steps);
+                    }
+                }
+                fmt_eta(frac > 0 ? (now - wall0) * (1 - frac) / frac : -1, eta, sizeof eta);
+                fprintf(stderr, "\r%s%s%s | %.3g steps/s | T1 %ld | ETA %s   ", o->label ? o->label : "",
+                        o->label ? " " : "", target, r->steps / (r->wall_dyn > 0 ? r->wall_dyn : 1e-9),
+                        vmr_sim_t1_count(s) - r->t1_0, eta);
+            }
+        }
+    }
+    if (o->show_progress)
+        fputc('\n', stderr);
+    r->last = ob;
+    if (st) {
+        fclose(ts);
+        ts = NULL;
+        goto out;
+    }
+    if (r->interrupted) {
+        /* the last row may be mid-interval: the checkpoint records the series up to here */
+        if (write_checkpoint(s, dir, ts, r, o->meta) != 0) {
+            fclose(ts);
+            ts = NULL;
+            goto out;
+        }
+        fclose(ts);
+        ts = NULL;
+        rc = VMR_EXIT_INTERRUPTED;
+        goto out;
+    }
+    int ok = fflush(ts) == 0 && fsync(fileno(ts)) == 0;
+    ok = fclose(ts) == 0 && ok;
+    ts = NULL;
+    if (!ok || rename(tsq, tsp) != 0) {
+        vmr_cli_error("cannot complete %s: %s", tsp, strerror(errno));
+        goto out;
+    }
+    st = vmr_sim_save(s, fin);
+    if (st) {
+        vmr_cli_lib_error("saving the final state", st);
+        goto out;
+    }
+    /* the run is complete: its checkpoints are no longer needed */
+    char *c1 = vmr_cli_path(dir, "checkpoint.state"), *c2 = vmr_cli_path(dir, "checkpoint.prev.state");
+    if (c1)
+        unlink(c1);
+    if (c2)
+        unlink(c2);
+    free(c1);
+    free(c2);
+    rc = VMR_EXIT_OK;
+out:
+    if (ts)
+        fclose(ts);
+    if (meta_out)
+        *meta_out = user;
+    else
+        free(user);
+    free(tsp);
+    free(tsq);
+    free(fin);
+    return rc;
+}

@@ -1,0 +1,259 @@
+/* Each fit recovers known parameters from synthetic noisy data within its
+ * reported errors (|fit - true| < 3 sigma), with a fixed GSL random seed. */
+#define _POSIX_C_SOURCE 200809L
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "vmrheo/model.h"
+
+static gsl_rng *rng;
+
+static int setup(void **state)
+{
+    (void)state;
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 20240611UL);
+    return rng ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    gsl_rng_free(rng);
+    return 0;
+}
+
+/* |fit - true| within 3 standard errors, and the error itself sensible. */
+static void within(double fit, double err, double truth, const char *what)
+{
+    printf("  %-10s %.6g +- %.3g (true %.6g, %.2f sigma)\n", what, fit, err, truth,
+           (fit - truth) / err);
+    assert_true(isfinite(fit) && isfinite(err) && err > 0);
+    assert_true(fabs(fit - truth) < 3.0 * err);
+    assert_true(err < 0.5 * fabs(truth) + 1e-12); /* the fit actually constrains it */
+}
+
+static void test_hb(void **state)
+{
+    (void)state;
+    enum { N = 30 };
+    double g[N], s[N], e[N];
+    const double sy = 0.05, B = 0.16, n = 0.33;
+    for (int i = 0; i < N; i++) {
+        g[i] = pow(10.0, -3.0 + 4.0 * i / (N - 1));
+        double t = sy + B * pow(g[i], n);
+        e[i] = 0.02 * t;
+        s[i] = t + gsl_ran_gaussian(rng, e[i]);
+    }
+    vmr_fit_result r;
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, e, N, &r), VMR_OK);
+    assert_int_equal(r.npar, 3);
+    assert_int_equal(r.dof, N - 3);
+    assert_true(r.weighted);
+    within(r.par[VMR_HB_SIGMA_Y], r.err[VMR_HB_SIGMA_Y], sy, "sigma_y");
+    within(r.par[VMR_HB_B], r.err[VMR_HB_B], B, "B");
+    within(r.par[VMR_HB_N], r.err[VMR_HB_N], n, "n");
+    assert_true(r.chi2 / r.dof < 2.0);
+    /* unweighted: errors from the scatter */
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, NULL, N, &r), VMR_OK);
+    assert_false(r.weighted);
+    within(r.par[VMR_HB_N], r.err[VMR_HB_N], n, "n (unw.)");
+    /* bad input */
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, e, 3, &r), VMR_ERR_INVALID);
+    e[4] = -1.0;
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, e, N, &r), VMR_ERR_INVALID);
+    g[0] = 0.0;
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, NULL, N, &r), VMR_ERR_INVALID);
+}
+
+static void test_yield_line(void **state)
+{
+    (void)state;
+    enum { N = 8 };
+    double p0[N], sy[N], se[N];
+    const double C = 0.52, ps = 4.06;
+    for (int i = 0; i < N; i++) {
+        p0[i] = 3.70 + 0.04 * i;
+        se[i] = 0.003;
+        sy[i] = C * (ps - p0[i]) + gsl_ran_gaussian(rng, se[i]);
+    }
+    vmr_fit_result r;
+    assert_int_equal(vmr_fit_yield_line(p0, sy, se, N, NAN, &r), VMR_OK);
+    within(r.par[VMR_YIELD_C], r.err[VMR_YIELD_C], C, "C");
+    within(r.par[VMR_YIELD_PSTAR], r.err[VMR_YIELD_PSTAR], ps, "p0*");
+    assert_true(r.cov[0][1] == r.cov[1][0]);
+    /* C fixed, as the paper does across temperatures */
+    assert_int_equal(vmr_fit_yield_line(p0, sy, se, N, C, &r), VMR_OK);
+    assert_true(r.fixed[VMR_YIELD_C] && r.par[VMR_YIELD_C] == C);
+    within(r.par[VMR_YIELD_PSTAR], r.err[VMR_YIELD_PSTAR], ps, "p0* (C)");
+    /* increasing sigma_y has no p0* */
+    for (int i = 0; i < N; i++)
+        sy[i] = 0.1 * p0[i];
+    assert_int_equal(vmr_fit_yield_line(p0, sy, NULL, N, NAN, &r), VMR_ERR_INVALID);
+}
+
+static void test_pstar_T(void **state)
+{
+    (void)state;
+    enum { N = 14 };
+    double T[N], ps[N], pe[N];
+    vmr_model_params p;
+    vmr_model_params_default(&p);
+    for (int i = 0; i < N; i++) {
+        T[i] = pow(10.0, -7.0 + 5.5 * i / (N - 1));
+        pe[i] = 0.002;
+        ps[i] = vmr_model_pstar(&p, T[i]) + gsl_ran_gaussian(rng, pe[i]);
+    }
+    vmr_fit_result r;
+    assert_int_equal(vmr_fit_pstar_T(T, ps, pe, N, &r), VMR_OK);
+    within(r.par[VMR_PSTART_C], r.err[VMR_PSTART_C], p.c, "c");
+    within(r.par[VMR_PSTART_A], r.err[VMR_PSTART_A], p.a, "a");
+    within(r.par[VMR_PSTART_B], r.err[VMR_PSTART_B], p.b, "b");
+    T[0] = -1;
+    assert_int_equal(vmr_fit_pstar_T(T, ps, pe, N, &r), VMR_ERR_INVALID);
+}
+
+static void test_liquid(void **state)
+{
+    (void)state;
+    enum { NP = 5, NG = 8, N = NP * NG };
+    double p0[N], g[N], s[N], e[N];
+    vmr_model_params p;
+    vmr_model_params_default(&p);
+    int k = 0;
+    for (int a = 0; a < NP; a++)
+        for (int b = 0; b < NG; b++, k++) {
+            p0[k] = 3.85 + 0.04 * a;
+            g[k] = pow(10.0, -5.0 + 2.0 * b / (NG - 1));
+            double t = vmr_model_sigma_liquid(&p, p0[k], g[k]);
+            e[k] = 0.03 * t;
+            s[k] = t * (1.0 + 0.03 * gsl_ran_gaussian(rng, 1.0));
+        }
+    vmr_fit_result r;
+    assert_int_equal(vmr_fit_liquid(p0, g, s, e, N, NAN, NAN, &r), VMR_OK);
+    within(r.par[VMR_LIQ_A], r.err[VMR_LIQ_A], p.A, "A");
+    within(r.par[VMR_LIQ_ALPHA], r.err[VMR_LIQ_ALPHA], p.alpha, "alpha");
+    within(r.par[VMR_LIQ_P0M], r.err[VMR_LIQ_P0M], p.p0m, "p0m");
+    /* alpha held fixed */
+    assert_int_equal(vmr_fit_liquid(p0, g, s, e, N, 1.5, NAN, &r), VMR_OK);
+    assert_true(r.fixed[VMR_LIQ_ALPHA] && r.err[VMR_LIQ_ALPHA] == 0.0);
+    within(r.par[VMR_LIQ_A], r.err[VMR_LIQ_A], p.A, "A (alpha)");
+    within(r.par[VMR_LIQ_P0M], r.err[VMR_LIQ_P0M], p.p0m, "p0m (alpha)");
+    /* a fixed p0m above a data point is rejected */
+    assert_int_equal(vmr_fit_liquid(p0, g, s, e, N, NAN, 3.9, &r), VMR_ERR_INVALID);
+    /* one p0 cannot fix alpha and p0m */
+    assert_int_equal(vmr_fit_liquid(p0, g, s, e, NG, NAN, NAN, &r), VMR_ERR_INVALID);
+}
+
+static void test_tau(void **state)
+{
+    (void)state;
+    enum { N = 9 };
+    double p0[N], tau[N], te[N];
+    const double tau0 = 247.34, alpha = 1.5, p0m = 3.823;
+    for (int i = 0; i < N; i++) {
+        p0[i] = 3.835 + 0.025 * i;
+        double t = tau0 * pow(p0[i] - p0m, -alpha);
+        te[i] = 0.04 * t;
+        tau[i] = t * (1.0 + 0.04 * gsl_ran_gaussian(rng, 1.0));
+    }
+    vmr_fit_result r;
+    assert_int_equal(vmr_fit_tau(p0, tau, te, N, NAN, NAN, &r), VMR_OK);
+    within(r.par[VMR_TAU_TAU0], r.err[VMR_TAU_TAU0], tau0, "tau0");
+    within(r.par[VMR_TAU_ALPHA], r.err[VMR_TAU_ALPHA], alpha, "alpha");
+    within(r.par[VMR_TAU_P0M], r.err[VMR_TAU_P0M], p0m, "p0m");
+    /* the paper's tau = 1 + 0.47 / gdot_c */
+    double x[N], y[N], ye[N];
+    for (int i = 0; i < N; i++) {
+        x[i] = 50.0 + 300.0 * i;
+        ye[i] = 3.0;
+        y[i] = 1.0 + 0.47 * x[i] + gsl_ran_gaussian(rng, ye[i]);
+    }
+    assert_int_equal(vmr_fit_line(x, y, ye, N, &r), VMR_OK);
+    within(r.par[VMR_LINE_SLOPE], r.err[VMR_LINE_SLOPE], 0.47, "slope");
+    assert_true(fabs(r.par[VMR_LINE_INTERCEPT] - 1.0) < 3.0 * r.err[VMR_LINE_INTERCEPT]);
+}
+
+static void test_fstar_kappa(void **state)
+{
+    (void)state;
+    vmr_model_params p;
+    vmr_model_params_default(&p);
+    p.pstar = 3.96;
+    enum { NC = 3, NS = 25 };
+    const double p0s[NC] = {3.86, 3.90, 3.93}, T = 2e-4;
+    static double sg[NC][NS], gd[NC][NS], ge[NC][NS];
+    double truth[NC];
+    vmr_fit_curve cv[NC];
+    for (int c = 0; c < NC; c++) {
+        vmr_model_params q = p;
+        q.sigma_star = truth[c] = vmr_model_sigma_star(&p, p0s[c], T);
+        for (int i = 0; i < NS; i++) {
+            sg[c][i] = pow(10.0, -4.0 + 3.5 * i / (NS - 1));
+            vmr_model_point pt;
+            assert_int_equal(vmr_model_gdot(&q, p0s[c], T, sg[c][i], &pt), VMR_OK);
+            ge[c][i] = 0.05 * pt.gdot;
+            gd[c][i] = pt.gdot * exp(0.05 * gsl_ran_gaussian(rng, 1.0));
+        }
+        cv[c] = (vmr_fit_curve){p0s[c], T, NS, sg[c], gd[c], ge[c]};
+    }
+    vmr_model_params base = p;
+    base.delta = 0.8; /* a wrong start */
+    vmr_fit_fstar_result fr;
+    assert_int_equal(vmr_fit_fstar(&base, cv, NC, NAN, &fr), VMR_OK);
+    within(fr.delta, fr.delta_err, p.delta, "delta");
+    for (int c = 0; c < NC; c++)
+        within(fr.sigma_star[c], fr.sigma_star_err[c], truth[c], "sigma*");
+    double Ts[NC] = {T, T, T};
+    vmr_fit_result kr;
+    assert_int_equal(vmr_fit_kappa(p0s, Ts, fr.sigma_star, fr.sigma_star_err, NC, p.p0m, &kr),
+                     VMR_OK);
+    within(kr.par[0], kr.err[0], p.kappa, "kappa");
+    vmr_fit_fstar_result_free(&fr);
+    /* delta held fixed */
+    assert_int_equal(vmr_fit_fstar(&base, cv, NC, 0.6, &fr), VMR_OK);
+    assert_true(fr.delta == 0.6 && fr.delta_err == 0.0);
+    for (int c = 0; c < NC; c++)
+        within(fr.sigma_star[c], fr.sigma_star_err[c], truth[c], "sigma* (d)");
+    vmr_fit_fstar_result_free(&fr);
+    /* a curve outside (p0m, p0*) cannot inform sigma* */
+    cv[0].p0 = 3.97;
+    assert_int_equal(vmr_fit_fstar(&base, cv, NC, NAN, &fr), VMR_ERR_INVALID);
+}
+
+static void test_jump_rate(void **state)
+{
+    (void)state;
+    enum { N = 20 };
+    double g[N], s[N];
+    for (int i = 0; i < N; i++) {
+        g[i] = pow(10.0, -5.0 + 4.0 * i / (N - 1));
+        s[i] = g[i] < 1e-3 ? 10.0 * g[i] : 0.05 + 0.16 * pow(g[i], 0.33);
+    }
+    double gc, jump;
+    assert_int_equal(vmr_fit_jump_rate(g, s, N, &gc, &jump), VMR_OK);
+    int k = 0;
+    while (g[k + 1] < 1e-3)
+        k++;
+    assert_true(fabs(gc - sqrt(g[k] * g[k + 1])) < 1e-12 * gc);
+    assert_true(jump > 0.04);
+    g[3] = g[2];
+    assert_int_equal(vmr_fit_jump_rate(g, s, N, &gc, &jump), VMR_ERR_INVALID);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hb),     cmocka_unit_test(test_yield_line),
+        cmocka_unit_test(test_pstar_T), cmocka_unit_test(test_liquid),
+        cmocka_unit_test(test_tau),    cmocka_unit_test(test_fstar_kappa),
+        cmocka_unit_test(test_jump_rate),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
