@@ -9,6 +9,8 @@ enum { VMR_EXIT_OK = 0, VMR_EXIT_FAIL = 1, VMR_EXIT_USAGE = 2, VMR_EXIT_INTERRUP
 int vmr_cli_run(int argc, char **argv);
 int vmr_cli_prepare(int argc, char **argv);
 int vmr_cli_demo(int argc, char **argv);
+int vmr_cli_flowcurve(int argc, char **argv);
+int vmr_cli_sweep(int argc, char **argv);
 int vmr_cli_config_cmd(int argc, char **argv);
 
 /* Print "vmrheo: error: ..." on stderr. */

@@ -10,21 +10,13 @@
 #include "cli.h"
 #include "config.h"
 #include "segment.h"
+#include "runcommon.h"
 #include "internal.h"
 #include "vmrheo/sim.h"
 
-typedef struct {
-    vmr_cli_config cfg;
-    const char *config_path;
-    const char *out;
-    const char *from;
-    const char *resume;
-    int quiet;
-    int argc;
-    char **argv;
-} run_opts;
 
-static void run_help(FILE *f, const char *cmd)
+
+void vmr_cli_run_help(FILE *f, const char *cmd)
 {
     fprintf(f,
             "usage: vmrheo %s [CONFIG] [options]\n"
@@ -53,7 +45,7 @@ static void run_help(FILE *f, const char *cmd)
 }
 
 /* Apply CONFIG and the --set overrides over o->cfg, then validate. */
-static int resolve_config(run_opts *o)
+int vmr_cli_opts_resolve(run_opts *o)
 {
     char err[1024];
     if (o->config_path && vmr_cli_config_load(&o->cfg, o->config_path, err, sizeof err) != 0) {
@@ -79,7 +71,7 @@ static int resolve_config(run_opts *o)
 
 /* Parse [CONFIG] and options; returns -1 on success, else an exit status.
  * With --resume the configuration is resolved later, over the checkpoint's. */
-static int parse_opts(int argc, char **argv, run_opts *o, int allow_from)
+int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from)
 {
     memset(o, 0, sizeof *o);
     vmr_cli_config_default(&o->cfg);
@@ -89,7 +81,7 @@ static int parse_opts(int argc, char **argv, run_opts *o, int allow_from)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            run_help(stdout, argv[0]);
+            vmr_cli_run_help(stdout, argv[0]);
             return VMR_EXIT_OK;
         } else if (strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--from") == 0 ||
                    strcmp(a, "--resume") == 0) {
@@ -128,12 +120,12 @@ static int parse_opts(int argc, char **argv, run_opts *o, int allow_from)
         o->out = o->resume;
         return -1;
     }
-    return resolve_config(o);
+    return vmr_cli_opts_resolve(o);
 }
 
 #define path_in vmr_cli_path
 
-static int write_json(const char *path, cJSON *root)
+int vmr_cli_write_json(const char *path, cJSON *root)
 {
     char *txt = cJSON_Print(root);
     if (!txt)
@@ -179,7 +171,7 @@ static void json_key(const char *sec, const char *key, const char *val, void *u)
     }
 }
 
-static cJSON *json_header(const run_opts *o, const char *command)
+cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
 {
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "program", "vmrheo");
@@ -196,15 +188,10 @@ static cJSON *json_header(const run_opts *o, const char *command)
     return root;
 }
 
-typedef struct {
-    long hot_steps, fire_iterations;
-    int converged;
-    double max_force, energy, wall;
-    long t1_events;
-} prep_info;
+
 
 /* The paper's protocol: hot run at T_hot, instantaneous quench, FIRE. */
-static int prepare(const run_opts *o, vmr_sim **out, prep_info *pi)
+int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
 {
     double t0 = vmr_cli_now();
     memset(pi, 0, sizeof *pi);
@@ -256,7 +243,7 @@ static int prepare(const run_opts *o, vmr_sim **out, prep_info *pi)
     return VMR_OK;
 }
 
-static void add_prep_json(cJSON *root, const prep_info *pi)
+void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi)
 {
     cJSON *p = cJSON_AddObjectToObject(root, "prepare");
     cJSON_AddNumberToObject(p, "hot_steps", (double)pi->hot_steps);
@@ -268,7 +255,7 @@ static void add_prep_json(cJSON *root, const prep_info *pi)
     cJSON_AddNumberToObject(p, "wall_seconds", pi->wall);
 }
 
-static int open_out(const run_opts *o)
+int vmr_cli_open_out(const run_opts *o)
 {
     if (vmr_cli_mkdirs(o->out) != 0) {
         vmr_cli_error("cannot create output directory %s: %s", o->out, strerror(errno));
@@ -284,22 +271,22 @@ static int open_out(const run_opts *o)
 int vmr_cli_prepare(int argc, char **argv)
 {
     run_opts o;
-    int r = parse_opts(argc, argv, &o, 0);
+    int r = vmr_cli_opts_parse(argc, argv, &o, 0);
     if (r >= 0)
         return r;
-    if ((r = open_out(&o)) != 0)
+    if ((r = vmr_cli_open_out(&o)) != 0)
         return r;
     vmr_sim *s = NULL;
     prep_info pi;
-    if (prepare(&o, &s, &pi) != 0)
+    if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
         return VMR_EXIT_FAIL;
     char *sp = path_in(o.out, "prepared.state"), *jp = path_in(o.out, "prepare.json");
     int st = vmr_sim_save(s, sp);
     if (st)
         vmr_cli_lib_error("saving the prepared state", st);
-    cJSON *root = json_header(&o, "prepare");
-    add_prep_json(root, &pi);
-    if (!st && (st = write_json(jp, root)) != 0)
+    cJSON *root = vmr_cli_json_header(&o, "prepare");
+    vmr_cli_add_prep_json(root, &pi);
+    if (!st && (st = vmr_cli_write_json(jp, root)) != 0)
         vmr_cli_lib_error("writing prepare.json", st);
     cJSON_Delete(root);
     if (!st && !o.quiet)
@@ -310,7 +297,7 @@ int vmr_cli_prepare(int argc, char **argv)
     return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
-static vmr_segment_opts segment_opts(const run_opts *o, const char *meta)
+vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
 {
     vmr_segment_opts so;
     memset(&so, 0, sizeof so);
@@ -328,7 +315,7 @@ static vmr_segment_opts segment_opts(const run_opts *o, const char *meta)
 int vmr_cli_run(int argc, char **argv)
 {
     run_opts o;
-    int r = parse_opts(argc, argv, &o, 1);
+    int r = vmr_cli_opts_parse(argc, argv, &o, 1);
     if (r >= 0)
         return r;
     double wall0 = vmr_cli_now();
@@ -357,7 +344,7 @@ int vmr_cli_run(int argc, char **argv)
             return VMR_EXIT_USAGE;
         }
         free(stored);
-        if ((r = resolve_config(&o)) >= 0)
+        if ((r = vmr_cli_opts_resolve(&o)) >= 0)
             return r;
     } else if (o.from) {
         int st = vmr_sim_load(o.from, &s);
@@ -371,7 +358,7 @@ int vmr_cli_run(int argc, char **argv)
             vmr_sim_free(&s);
             return VMR_EXIT_USAGE;
         }
-        if ((r = open_out(&o)) != 0) {
+        if ((r = vmr_cli_open_out(&o)) != 0) {
             vmr_sim_free(&s);
             return r;
         }
@@ -384,9 +371,9 @@ int vmr_cli_run(int argc, char **argv)
         vmr_sim_reset_clock(s);
         vmr_sim_set_noise_stream(s, 1);
     } else {
-        if ((r = open_out(&o)) != 0)
+        if ((r = vmr_cli_open_out(&o)) != 0)
             return r;
-        if (prepare(&o, &s, &pi) != 0)
+        if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
             return VMR_EXIT_FAIL;
         have_prep = 1;
         char *sp = path_in(o.out, "prepared.state");
@@ -399,7 +386,7 @@ int vmr_cli_run(int argc, char **argv)
         }
     }
     char *meta = vmr_cli_config_text(&o.cfg);
-    vmr_segment_opts so = segment_opts(&o, meta);
+    vmr_segment_opts so = vmr_cli_segment_opts(&o, meta);
     vmr_segment_result res;
     vmr_cli_install_signals();
     int rc = vmr_segment_run(&s, o.out, &so, o.resume != NULL, NULL, &res);
@@ -408,14 +395,14 @@ int vmr_cli_run(int argc, char **argv)
         vmr_segment_result_free(&res);
         return rc;
     }
-    cJSON *root = json_header(&o, "run");
+    cJSON *root = vmr_cli_json_header(&o, "run");
     if (o.from)
         cJSON_AddStringToObject(root, "from", o.from);
     else
         cJSON_AddNullToObject(root, "from");
     cJSON_AddBoolToObject(root, "resumed", o.resume != NULL);
     if (have_prep)
-        add_prep_json(root, &pi);
+        vmr_cli_add_prep_json(root, &pi);
     cJSON_AddStringToObject(root, "status", rc == VMR_EXIT_OK            ? "completed"
                                             : rc == VMR_EXIT_INTERRUPTED ? "interrupted"
                                                                          : "failed");
@@ -441,7 +428,7 @@ int vmr_cli_run(int argc, char **argv)
     if (have_prep)
         cJSON_AddStringToObject(outs, "prepared_state", "prepared.state");
     char *jp = path_in(o.out, "run.json");
-    int jst = write_json(jp, root);
+    int jst = vmr_cli_write_json(jp, root);
     if (jst) {
         vmr_cli_lib_error("writing run.json", jst);
         if (rc == VMR_EXIT_OK)

@@ -11,51 +11,83 @@
 #include <string.h>
 #include <strings.h>
 
-typedef enum { K_INT, K_LONG, K_DBL, K_U64, K_A0, K_MODE, K_CONV } ktype;
+typedef enum { K_INT, K_LONG, K_DBL, K_U64, K_A0, K_CHOICE, K_LIST } ktype;
 
 typedef struct {
     const char *section, *key;
     ktype type;
     size_t off;
-    double lo, hi; /* inclusive range for numbers */
+    double lo, hi;       /* inclusive range for numbers (list entries too) */
     const char *doc;
+    const char *choices; /* K_CHOICE: "a|b|c", stored as the index */
 } cfg_key;
 
 #define P(f) offsetof(vmr_cli_config, p.f)
 #define C(f) offsetof(vmr_cli_config, f)
 static const cfg_key keys[] = {
-    {"tissue", "N", K_INT, P(N), 4, 5e7, "number of cells"},
-    {"tissue", "p0", K_DBL, P(p0), 1e-6, 100, "target shape index P0 / sqrt(A0)"},
-    {"tissue", "KA", K_DBL, P(KA), 0, 1e6, "area modulus (H = KA (A - A0)^2 + KP (P - P0)^2)"},
-    {"tissue", "KP", K_DBL, P(KP), 0, 1e6, "perimeter modulus"},
-    {"tissue", "A0", K_A0, P(A0), 1e-9, 1e9, "preferred areas of the species, equal shares (comma list)"},
-    {"tissue", "seed", K_U64, P(seed), 0, 0, "seed of the tessellation and of the noise"},
-    {"prepare", "T_hot", K_DBL, C(T_hot), 0, 1e3, "temperature of the hot run before the quench"},
-    {"prepare", "time_hot", K_DBL, C(time_hot), 0, 1e9, "duration of the hot run (time units)"},
-    {"prepare", "force_tol", K_DBL, C(force_tol), 1e-14, 1e3, "FIRE stops when max |F| is below this"},
-    {"prepare", "max_iter", K_LONG, C(max_iter), 1, 1e12, "FIRE iteration limit"},
-    {"dynamics", "T", K_DBL, P(T), 0, 1e3, "temperature: <f f> = 2 xi T delta"},
-    {"dynamics", "dt", K_DBL, P(dt), 1e-12, 10, "time step"},
-    {"dynamics", "xi", K_DBL, P(xi), 1e-12, 1e12, "friction coefficient"},
-    {"t1", "threshold", K_DBL, P(t1_threshold), 0, 10, "edges shorter than this undergo a T1"},
+    {"tissue", "N", K_INT, P(N), 4, 5e7, "number of cells", NULL},
+    {"tissue", "p0", K_DBL, P(p0), 1e-6, 100, "target shape index P0 / sqrt(A0)", NULL},
+    {"tissue", "KA", K_DBL, P(KA), 0, 1e6, "area modulus (H = KA (A - A0)^2 + KP (P - P0)^2)", NULL},
+    {"tissue", "KP", K_DBL, P(KP), 0, 1e6, "perimeter modulus", NULL},
+    {"tissue", "A0", K_A0, P(A0), 1e-9, 1e9, "preferred areas of the species, equal shares (comma list)", NULL},
+    {"tissue", "seed", K_U64, P(seed), 0, 0, "seed of the tessellation and of the noise", NULL},
+    {"prepare", "T_hot", K_DBL, C(T_hot), 0, 1e3, "temperature of the hot run before the quench", NULL},
+    {"prepare", "time_hot", K_DBL, C(time_hot), 0, 1e9, "duration of the hot run (time units)", NULL},
+    {"prepare", "force_tol", K_DBL, C(force_tol), 1e-14, 1e3, "FIRE stops when max |F| is below this", NULL},
+    {"prepare", "max_iter", K_LONG, C(max_iter), 1, 1e12, "FIRE iteration limit", NULL},
+    {"dynamics", "T", K_DBL, P(T), 0, 1e3, "temperature: <f f> = 2 xi T delta", NULL},
+    {"dynamics", "dt", K_DBL, P(dt), 1e-12, 10, "time step", NULL},
+    {"dynamics", "xi", K_DBL, P(xi), 1e-12, 1e12, "friction coefficient", NULL},
+    {"t1", "threshold", K_DBL, P(t1_threshold), 0, 10, "edges shorter than this undergo a T1", NULL},
     {"t1", "new_length", K_DBL, P(t1_new_length), 1.0000001, 20,
-     "length of the new edge after a T1, in thresholds"},
-    {"shear", "mode", K_MODE, P(shear_mode), 0, 0, "rate (constant gdot) or stress (feedback on gdot)"},
-    {"shear", "rate", K_DBL, P(rate), -1e6, 1e6, "shear rate gdot (initial rate under stress control)"},
-    {"shear", "stress", K_DBL, P(stress), -1e6, 1e6, "target shear stress sigma0 (stress control)"},
-    {"shear", "B", K_DBL, P(B), 0, 1e9, "feedback gain: d gdot/dt = B (sigma0 - sigma)"},
-    {"stress", "convention", K_CONV, P(stress_convention), 0, 0,
-     "paper (own-cell tension, half the virial shear) or virial"},
-    {"run", "steps", K_LONG, C(steps), 0, 1e15, "stop after this many steps (0: not set)"},
-    {"run", "strain", K_DBL, C(strain), 0, 1e9, "stop when |strain| reaches this (0: not set)"},
-    {"run", "output_every", K_LONG, C(output_every), 1, 1e15, "steps between rows of timeseries.csv"},
-    {"run", "progress_every", K_DBL, C(progress_every), 0.05, 1e6, "seconds between progress lines"},
+     "length of the new edge after a T1, in thresholds", NULL},
+    {"shear", "mode", K_CHOICE, P(shear_mode), 0, 0, "rate (constant gdot) or stress (feedback on gdot)",
+     "rate|stress"},
+    {"shear", "rate", K_DBL, P(rate), -1e6, 1e6, "shear rate gdot (initial rate under stress control)", NULL},
+    {"shear", "stress", K_DBL, P(stress), -1e6, 1e6, "target shear stress sigma0 (stress control)", NULL},
+    {"shear", "B", K_DBL, P(B), 0, 1e9, "feedback gain: d gdot/dt = B (sigma0 - sigma)", NULL},
+    {"stress", "convention", K_CHOICE, P(stress_convention), 0, 0,
+     "paper (own-cell tension, half the virial shear) or virial", "paper|virial"},
+    {"run", "steps", K_LONG, C(steps), 0, 1e15, "stop after this many steps (0: not set)", NULL},
+    {"run", "strain", K_DBL, C(strain), 0, 1e9, "stop when |strain| reaches this (0: not set)", NULL},
+    {"run", "output_every", K_LONG, C(output_every), 1, 1e15, "steps between rows of timeseries.csv", NULL},
+    {"run", "progress_every", K_DBL, C(progress_every), 0.05, 1e6, "seconds between progress lines", NULL},
     {"run", "checkpoint_every", K_LONG, C(checkpoint_every), 0, 1e15,
-     "steps between checkpoints (0: none; checkpoints fall on output rows)"},
+     "steps between checkpoints (0: none; checkpoints fall on output rows)", NULL},
     {"run", "checkpoint_wall", K_DBL, C(checkpoint_wall), 0, 1e9,
-     "seconds between checkpoints (0: none)"},
+     "seconds between checkpoints (0: none)", NULL},
+    {"flowcurve", "control", K_CHOICE, C(fc_control), 0, 0, "rate: impose shear rates; stress: impose stresses",
+     "rate|stress"},
+    {"flowcurve", "values", K_LIST, C(fc_values), -1e6, 1e6,
+     "control values (comma list); empty: a log range from min to max", NULL},
+    {"flowcurve", "min", K_DBL, C(fc_min), 1e-12, 1e6, "smallest control value of the log range", NULL},
+    {"flowcurve", "max", K_DBL, C(fc_max), 1e-12, 1e6, "largest control value of the log range", NULL},
+    {"flowcurve", "points", K_INT, C(fc_points), 1, VMR_CLI_MAXLIST, "number of values of the log range", NULL},
+    {"flowcurve", "start", K_CHOICE, C(fc_start), 0, 0,
+     "previous: each point continues from the last one; prepared: each starts afresh", "previous|prepared"},
+    {"flowcurve", "ramp", K_CHOICE, C(fc_ramp), 0, 0, "order of the values: up, down, or up then down",
+     "up|down|updown"},
+    {"flowcurve", "point_strain", K_DBL, C(fc_point_strain), 0, 1e9,
+     "strain run at each point (0: not set)", NULL},
+    {"flowcurve", "point_steps", K_LONG, C(fc_point_steps), 0, 1e15,
+     "steps run at each point (0: not set); needed under stress control", NULL},
+    {"flowcurve", "transient_strain", K_DBL, C(fc_transient), 0, 1e9,
+     "strain cut from the start of each point before averaging", NULL},
+    {"flowcurve", "min_blocks", K_INT, C(fc_min_blocks), 4, 1e6,
+     "fewest independent blocks a steady average needs", NULL},
+    {"flowcurve", "drift_threshold", K_DBL, C(fc_drift), 0, 1e6,
+     "largest |mean(2nd half) - mean(1st half)| / error of a steady point", NULL},
+    {"sweep", "p0", K_LIST, C(sw_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
+    {"sweep", "T", K_LIST, C(sw_T), 0, 1e3, "temperatures (comma list; empty: dynamics.T)", NULL},
+    {"sweep", "seeds", K_LIST, C(sw_seeds), 0, 9007199254740992.0,
+     "seeds (comma list of integers; empty: tissue.seed)", NULL},
+    {"sweep", "values", K_LIST, C(sw_values), -1e6, 1e6,
+     "control values (comma list; empty: those of [flowcurve])", NULL},
+    {"sweep", "workers", K_INT, C(sw_workers), 0, 4096, "local worker processes (0: one per core)", NULL},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
+
+static int parse_double(const char *v, double *out);
 
 void vmr_cli_config_default(vmr_cli_config *c)
 {
@@ -71,6 +103,42 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->progress_every = 1.0;
     c->checkpoint_every = 0;
     c->checkpoint_wall = 600.0;
+    c->fc_control = 0;
+    c->fc_values.n = 0;
+    c->fc_min = 1e-4;
+    c->fc_max = 1e-1;
+    c->fc_points = 7;
+    c->fc_start = 0;
+    c->fc_ramp = 0;
+    c->fc_point_strain = 3.0;
+    c->fc_point_steps = 0;
+    c->fc_transient = 1.0;
+    c->fc_min_blocks = 8;
+    c->fc_drift = 3.0;
+    c->sw_workers = 0;
+}
+
+/* Parse "a, b, c" into at most max finite numbers in [lo, hi]. */
+static int parse_list(const char *value, double lo, double hi, int max, double *vals, int *n)
+{
+    char *copy = strdup(value), *save = NULL;
+    if (!copy)
+        return -1;
+    *n = 0;
+    for (char *t = strtok_r(copy, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        while (*t == ' ' || *t == '\t')
+            t++;
+        if (*t == '\0')
+            continue;
+        double d;
+        if (*n == max || parse_double(t, &d) != 0 || !isfinite(d) || d < lo || d > hi) {
+            free(copy);
+            return -1;
+        }
+        vals[(*n)++] = d;
+    }
+    free(copy);
+    return 0;
 }
 
 static int parse_double(const char *v, double *out)
@@ -144,26 +212,9 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
     case K_A0: {
         double vals[VMR_MAX_SPECIES];
         int n = 0;
-        char *copy = strdup(value), *save = NULL;
-        if (!copy) {
-            snprintf(err, errlen, "out of memory");
-            return -1;
-        }
-        for (char *t = strtok_r(copy, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-            while (*t == ' ' || *t == '\t')
-                t++;
-            if (n == VMR_MAX_SPECIES || parse_double(t, &vals[n]) != 0 || !isfinite(vals[n]) ||
-                vals[n] < k->lo || vals[n] > k->hi) {
-                snprintf(err, errlen, "%s.%s: '%s' must be a list of 1 to %d positive numbers", section, key,
-                         value, VMR_MAX_SPECIES);
-                free(copy);
-                return -1;
-            }
-            n++;
-        }
-        free(copy);
-        if (n == 0) {
-            snprintf(err, errlen, "%s.%s: empty list", section, key);
+        if (parse_list(value, k->lo, k->hi, VMR_MAX_SPECIES, vals, &n) != 0 || n == 0) {
+            snprintf(err, errlen, "%s.%s: '%s' must be a list of 1 to %d positive numbers", section, key, value,
+                     VMR_MAX_SPECIES);
             return -1;
         }
         c->p.n_species = n;
@@ -171,26 +222,34 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
             c->p.A0[i] = i < n ? vals[i] : 0.0;
         return 0;
     }
-    case K_MODE:
-        if (strcasecmp(value, "rate") == 0)
-            c->p.shear_mode = VMR_SHEAR_RATE;
-        else if (strcasecmp(value, "stress") == 0)
-            c->p.shear_mode = VMR_SHEAR_STRESS;
-        else {
-            snprintf(err, errlen, "%s.%s: '%s' must be 'rate' or 'stress'", section, key, value);
+    case K_LIST: {
+        vmr_cli_list *l = (vmr_cli_list *)base;
+        int n = 0;
+        if (parse_list(value, k->lo, k->hi, VMR_CLI_MAXLIST, l->v, &n) != 0) {
+            snprintf(err, errlen, "%s.%s: '%s' must be a list of at most %d numbers in [%g, %g]", section, key,
+                     value, VMR_CLI_MAXLIST, k->lo, k->hi);
             return -1;
         }
+        l->n = n;
         return 0;
-    case K_CONV:
-        if (strcasecmp(value, "paper") == 0)
-            c->p.stress_convention = VMR_STRESS_PAPER;
-        else if (strcasecmp(value, "virial") == 0)
-            c->p.stress_convention = VMR_STRESS_VIRIAL;
-        else {
-            snprintf(err, errlen, "%s.%s: '%s' must be 'paper' or 'virial'", section, key, value);
-            return -1;
+    }
+    case K_CHOICE: {
+        const char *ch = k->choices;
+        int idx = 0;
+        size_t vl = strlen(value);
+        while (ch && *ch) {
+            const char *bar = strchr(ch, '|');
+            size_t len = bar ? (size_t)(bar - ch) : strlen(ch);
+            if (len == vl && strncasecmp(ch, value, len) == 0) {
+                *(int *)base = idx;
+                return 0;
+            }
+            idx++;
+            ch = bar ? bar + 1 : NULL;
         }
-        return 0;
+        snprintf(err, errlen, "%s.%s: '%s' must be one of %s", section, key, value, k->choices);
+        return -1;
+    }
     }
     return -1;
 }
@@ -289,6 +348,15 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
         snprintf(err, errlen, "%s", vmr_error_detail());
         return -1;
     }
+    if (c->fc_min > c->fc_max) {
+        snprintf(err, errlen, "flowcurve.min = %g is larger than flowcurve.max = %g", c->fc_min, c->fc_max);
+        return -1;
+    }
+    for (int i = 0; i < c->sw_seeds.n; i++)
+        if (c->sw_seeds.v[i] != floor(c->sw_seeds.v[i]) || c->sw_seeds.v[i] < 0) {
+            snprintf(err, errlen, "sweep.seeds: %g is not a non-negative integer", c->sw_seeds.v[i]);
+            return -1;
+        }
     if (c->steps <= 0 && c->strain <= 0) {
         snprintf(err, errlen, "run.steps and run.strain are both 0: set one of them");
         return -1;
@@ -335,12 +403,29 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         }
         break;
     }
-    case K_MODE:
-        snprintf(buf, n, "%s", c->p.shear_mode == VMR_SHEAR_STRESS ? "stress" : "rate");
+    case K_LIST: {
+        const vmr_cli_list *l = (const vmr_cli_list *)base;
+        size_t used = 0;
+        buf[0] = 0;
+        for (int i = 0; i < l->n && used < n; i++) {
+            char t[64];
+            fmt_double(l->v[i], t, sizeof t);
+            used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
+        }
         break;
-    case K_CONV:
-        snprintf(buf, n, "%s", c->p.stress_convention == VMR_STRESS_VIRIAL ? "virial" : "paper");
+    }
+    case K_CHOICE: {
+        int idx = *(const int *)base;
+        const char *ch = k->choices;
+        for (int i = 0; i < idx && ch; i++) {
+            ch = strchr(ch, '|');
+            if (ch)
+                ch++;
+        }
+        const char *bar = ch ? strchr(ch, '|') : NULL;
+        snprintf(buf, n, "%.*s", ch ? (int)(bar ? (size_t)(bar - ch) : strlen(ch)) : 1, ch ? ch : "?");
         break;
+    }
     }
 }
 

@@ -5,6 +5,13 @@
 #include <stdio.h>
 #include "vmrheo/sim.h"
 
+#define VMR_CLI_MAXLIST 64
+
+typedef struct vmr_cli_list {
+    int n;
+    double v[VMR_CLI_MAXLIST];
+} vmr_cli_list;
+
 typedef struct vmr_cli_config {
     vmr_params p;
     /* [prepare] */
@@ -17,6 +24,21 @@ typedef struct vmr_cli_config {
     double progress_every; /* seconds between progress lines */
     long checkpoint_every; /* steps between checkpoints (0: none) */
     double checkpoint_wall; /* seconds between checkpoints (0: none) */
+    /* [flowcurve] */
+    int fc_control;         /* 0 rate, 1 stress */
+    vmr_cli_list fc_values;
+    double fc_min, fc_max;
+    int fc_points;
+    int fc_start;           /* 0 previous, 1 prepared */
+    int fc_ramp;            /* 0 up, 1 down, 2 updown */
+    double fc_point_strain;
+    long fc_point_steps;
+    double fc_transient;
+    int fc_min_blocks;
+    double fc_drift;
+    /* [sweep] */
+    vmr_cli_list sw_p0, sw_T, sw_seeds, sw_values;
+    int sw_workers;
 } vmr_cli_config;
 
 /* Fill with the embedded defaults. */

@@ -72,6 +72,8 @@ static void usage(FILE *f)
             "commands:\n"
             "  demo       the embedded default job (what 'make demo' runs)\n"
             "  run        prepare (or load) a tissue and shear it; writes timeseries, state, run.json\n"
+            "  flowcurve  steady-state flow curve under rate or stress control, with plots\n"
+            "  sweep      many steady-state points (p0 x T x seeds x values), local pool or MPI\n"
             "  prepare    only prepare a tissue (hot run, quench, FIRE) and save its state\n"
             "  config     print the configuration (--defaults: every key with its default)\n"
             "  model      constitutive model of DST: flow curves, DST boundary, phase diagram\n"
@@ -100,6 +102,10 @@ int main(int argc, char **argv)
         return vmr_cli_run(argc - 1, argv + 1);
     if (strcmp(cmd, "demo") == 0)
         return vmr_cli_demo(argc - 1, argv + 1);
+    if (strcmp(cmd, "flowcurve") == 0)
+        return vmr_cli_flowcurve(argc - 1, argv + 1);
+    if (strcmp(cmd, "sweep") == 0)
+        return vmr_cli_sweep(argc - 1, argv + 1);
     if (strcmp(cmd, "prepare") == 0)
         return vmr_cli_prepare(argc - 1, argv + 1);
     if (strcmp(cmd, "config") == 0)

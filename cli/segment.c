@@ -77,13 +77,21 @@ static int push(vmr_segment_result *r, double strain, double sigma, double gdot)
 static const char *TS_HEADER =
     "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,t1_events\n";
 
-static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, vmr_observables *ob)
+/* Write one row; *out receives (strain, sigma_xy, shear_rate) as printed, so
+ * that the averages depend only on the file (and a resumed run, which reads
+ * them back, averages exactly the same numbers). */
+static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, vmr_observables *ob, double out[3])
 {
     vmr_sim_observe(s, ob);
-    double strain = vmr_sim_strain(s) - r->strain0;
-    return fprintf(ts, "%ld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld\n",
-                   vmr_sim_step_count(s) - r->step0, vmr_sim_time(s) - r->time0, strain,
-                   vmr_sim_shear_rate(s), ob->sigma_xy, ob->sigma_xx, ob->sigma_yy, ob->energy,
+    char a[32], b[32], g[32];
+    snprintf(a, sizeof a, "%.10g", vmr_sim_strain(s) - r->strain0);
+    snprintf(b, sizeof b, "%.10g", ob->sigma_xy);
+    snprintf(g, sizeof g, "%.10g", vmr_sim_shear_rate(s));
+    out[0] = strtod(a, NULL);
+    out[1] = strtod(b, NULL);
+    out[2] = strtod(g, NULL);
+    return fprintf(ts, "%ld,%.10g,%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%ld\n", vmr_sim_step_count(s) - r->step0,
+                   vmr_sim_time(s) - r->time0, a, g, b, ob->sigma_xx, ob->sigma_yy, ob->energy,
                    ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0) < 0
                ? -1
                : 0;
@@ -289,7 +297,8 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     long since_ckpt = 0;
     int st = VMR_OK;
     if (!resume) {
-        if (write_row(ts, s, r, &ob) != 0 || push(r, 0.0, ob.sigma_xy, vmr_sim_shear_rate(s)) != 0) {
+        double v[3];
+        if (write_row(ts, s, r, &ob, v) != 0 || push(r, v[0], v[1], v[2]) != 0) {
             vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
             goto out;
         }
@@ -316,8 +325,8 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         strain = fabs(vmr_sim_strain(s) - r->strain0);
         int last = (o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9));
         if (step % o->output_every == 0 || last) {
-            if (write_row(ts, s, r, &ob) != 0 ||
-                push(r, vmr_sim_strain(s) - r->strain0, ob.sigma_xy, vmr_sim_shear_rate(s)) != 0) {
+            double v[3];
+            if (write_row(ts, s, r, &ob, v) != 0 || push(r, v[0], v[1], v[2]) != 0) {
                 vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
                 st = VMR_ERR_IO;
                 break;

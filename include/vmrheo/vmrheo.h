@@ -4,4 +4,6 @@
 #include "vmrheo/status.h"
 #include "vmrheo/sim.h"
 #include "vmrheo/model.h"
+#include "vmrheo/plot.h"
+#include "vmrheo/steady.h"
 #endif

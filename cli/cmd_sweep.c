@@ -1,0 +1,453 @@
+/* vmrheo sweep: the Cartesian product of p0, T, seeds and control values,
+ * each point a steady-state run, on a local pool of worker processes or on
+ * MPI ranks with dynamic load balancing; rerunning skips what is done. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include "cli.h"
+#include "internal.h"
+#include "point.h"
+#include "runcommon.h"
+#ifdef VMR_HAVE_MPI
+#include <mpi.h>
+#endif
+
+typedef struct {
+    int index;
+    double p0, T, value;
+    uint64_t seed;
+} sweep_point;
+
+enum { ST_PENDING = 0, ST_RUNNING = 1, ST_DONE = 2, ST_FAILED = 3 };
+static const char *state_names[] = {"pending", "running", "done", "failed"};
+
+static int make_points(const vmr_cli_config *c, sweep_point **out)
+{
+    vmr_cli_list p0 = c->sw_p0, T = c->sw_T, seeds = c->sw_seeds, vals = c->sw_values;
+    if (p0.n == 0) {
+        p0.n = 1;
+        p0.v[0] = c->p.p0;
+    }
+    if (T.n == 0) {
+        T.n = 1;
+        T.v[0] = c->p.T;
+    }
+    if (seeds.n == 0) {
+        seeds.n = 1;
+        seeds.v[0] = (double)c->p.seed;
+    }
+    if (vals.n == 0) {
+        char dirs[2 * VMR_CLI_MAXLIST][8];
+        vmr_cli_config up = *c;
+        up.fc_ramp = 0;
+        vals.n = vmr_cli_flowcurve_values(&up, vals.v, dirs, VMR_CLI_MAXLIST);
+    }
+    int n = p0.n * T.n * seeds.n * vals.n;
+    sweep_point *pts = calloc((size_t)n, sizeof *pts);
+    if (!pts)
+        return -1;
+    int k = 0;
+    for (int a = 0; a < p0.n; a++)
+        for (int b = 0; b < T.n; b++)
+            for (int s = 0; s < seeds.n; s++)
+                for (int v = 0; v < vals.n; v++, k++) {
+                    pts[k].index = k;
+                    pts[k].p0 = p0.v[a];
+                    pts[k].T = T.v[b];
+                    pts[k].seed = (uint64_t)seeds.v[s];
+                    pts[k].value = vals.v[v];
+                }
+    *out = pts;
+    return n;
+}
+
+static char *point_dir(const char *out, int index)
+{
+    char sub[32];
+    snprintf(sub, sizeof sub, "points/pt%04d", index);
+    return vmr_cli_path(out, sub);
+}
+
+static int point_done(const char *out, int index, vmr_point_result *r)
+{
+    char *d = point_dir(out, index), *p = vmr_cli_path(d, "result.json");
+    vmr_point_result tmp;
+    int ok = vmr_cli_file_exists(p) && vmr_cli_point_read(p, r ? r : &tmp) == 0;
+    free(d);
+    free(p);
+    return ok;
+}
+
+/* Run one point in this process; returns an exit status. */
+static int run_point(const run_opts *base, const sweep_point *pt)
+{
+    run_opts o = *base;
+    o.cfg.p.p0 = pt->p0;
+    o.cfg.p.T = pt->T;
+    o.cfg.p.seed = pt->seed;
+    o.quiet = 1;
+    char *pdir = point_dir(base->out, pt->index);
+    char *ck = vmr_cli_path(pdir, "checkpoint.state"), *ck2 = vmr_cli_path(pdir, "checkpoint.prev.state");
+    int resume = vmr_cli_file_exists(ck) || vmr_cli_file_exists(ck2);
+    free(ck);
+    free(ck2);
+    vmr_sim *s = NULL;
+    int rc = VMR_EXIT_OK;
+    if (!resume) {
+        /* tissues are prepared once per (p0, seed) and shared by the points */
+        char name[128];
+        snprintf(name, sizeof name, "prepared/p0_%.10g_seed_%llu.state", pt->p0, (unsigned long long)pt->seed);
+        char *pp = vmr_cli_path(base->out, name);
+        if (!vmr_cli_file_exists(pp) || vmr_sim_load(pp, &s) != 0) {
+            prep_info pi;
+            if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
+                rc = VMR_EXIT_FAIL;
+            else if (vmr_sim_save(s, pp) != 0)
+                vmr_cli_lib_error("saving a prepared state", VMR_ERR_IO);
+        }
+        free(pp);
+        if (rc == VMR_EXIT_OK) {
+            vmr_sim_set_params(s, &o.cfg.p);
+            vmr_sim_reset_clock(s);
+            /* every point draws its own noise */
+            vmr_sim_set_noise_stream(s, 16u + (uint32_t)pt->index);
+        }
+    }
+    vmr_point_result r;
+    if (rc == VMR_EXIT_OK)
+        rc = vmr_cli_point_run(&s, pdir, &o, o.cfg.fc_control, pt->value, resume, NULL, &r);
+    if (rc == VMR_EXIT_OK) {
+        char *rp = vmr_cli_path(pdir, "result.json");
+        if (vmr_cli_point_write(rp, &r) != 0) {
+            vmr_cli_lib_error("writing a point result", VMR_ERR_IO);
+            rc = VMR_EXIT_FAIL;
+        }
+        free(rp);
+    }
+    vmr_sim_free(&s);
+    free(pdir);
+    return rc;
+}
+
+static int write_manifest(const run_opts *o, const sweep_point *pts, const int *state, int n)
+{
+    cJSON *root = vmr_cli_json_header(o, "sweep");
+    cJSON *arr = cJSON_AddArrayToObject(root, "points");
+    int counts[4] = {0};
+    for (int i = 0; i < n; i++) {
+        cJSON *p = cJSON_CreateObject();
+        char d[32], seed[32];
+        snprintf(d, sizeof d, "points/pt%04d", i);
+        snprintf(seed, sizeof seed, "%llu", (unsigned long long)pts[i].seed);
+        cJSON_AddNumberToObject(p, "index", i);
+        cJSON_AddNumberToObject(p, "p0", pts[i].p0);
+        cJSON_AddNumberToObject(p, "T", pts[i].T);
+        cJSON_AddStringToObject(p, "seed", seed);
+        cJSON_AddNumberToObject(p, "value", pts[i].value);
+        cJSON_AddStringToObject(p, "dir", d);
+        cJSON_AddStringToObject(p, "state", state_names[state[i]]);
+        cJSON_AddItemToArray(arr, p);
+        counts[state[i]]++;
+    }
+    cJSON *sum = cJSON_AddObjectToObject(root, "summary");
+    for (int k = 0; k < 4; k++)
+        cJSON_AddNumberToObject(sum, state_names[k], counts[k]);
+    char *path = vmr_cli_path(o->out, "manifest.json");
+    int st = vmr_cli_write_json(path, root);
+    free(path);
+    cJSON_Delete(root);
+    return st;
+}
+
+/* sweep.csv from every finished point, in point order. */
+static int merge(const run_opts *o, int n, int *state)
+{
+    vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    if (!res)
+        return VMR_EXIT_FAIL;
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (point_done(o->out, i, &res[k])) {
+            state[i] = ST_DONE;
+            k++;
+        }
+    char *csv = vmr_cli_path(o->out, "sweep.csv");
+    int st = vmr_cli_points_csv(csv, res, k);
+    if (st)
+        vmr_cli_lib_error("writing sweep.csv", st);
+    free(csv);
+    free(res);
+    return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+}
+
+static void summary(int n, const int *state, double t0, int done_now, int tty)
+{
+    int c[4] = {0};
+    for (int i = 0; i < n; i++)
+        c[state[i]]++;
+    double el = vmr_cli_now() - t0;
+    int left = c[ST_PENDING] + c[ST_RUNNING];
+    double eta = done_now > 0 ? el / done_now * left : -1;
+    char e[32] = "--:--:--";
+    if (eta >= 0) {
+        long t = (long)(eta + 0.5);
+        snprintf(e, sizeof e, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+    }
+    fprintf(stderr, "%ssweep: %d/%d done, %d running, %d failed, %d pending | ETA %s%s", tty ? "\r" : "",
+            c[ST_DONE], n, c[ST_RUNNING], c[ST_FAILED], c[ST_PENDING], e, tty ? "   " : "\n");
+}
+
+static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int n, int workers)
+{
+    pid_t *pid = calloc((size_t)n, sizeof *pid);
+    int running = 0, next = 0, done_now = 0, rc = VMR_EXIT_OK;
+    int tty = !o->quiet && isatty(2);
+    double t0 = vmr_cli_now(), last = 0;
+    for (;;) {
+        while (!vmr_cli_stop_signal && running < workers && next < n) {
+            if (state[next] != ST_PENDING) {
+                next++;
+                continue;
+            }
+            fflush(NULL);
+            pid_t p = fork();
+            if (p < 0) {
+                vmr_cli_error("cannot start a worker: %s", strerror(errno));
+                break;
+            }
+            if (p == 0)
+                _exit(run_point(o, &pts[next]));
+            pid[next] = p;
+            state[next] = ST_RUNNING;
+            running++;
+            next++;
+            write_manifest(o, pts, state, n);
+        }
+        if (running == 0)
+            break;
+        int wst;
+        pid_t p = waitpid(-1, &wst, 0);
+        if (p < 0) {
+            if (errno == EINTR) {
+                if (vmr_cli_stop_signal)
+                    for (int i = 0; i < n; i++)
+                        if (state[i] == ST_RUNNING)
+                            kill(pid[i], SIGTERM);
+                continue;
+            }
+            break;
+        }
+        for (int i = 0; i < n; i++)
+            if (state[i] == ST_RUNNING && pid[i] == p) {
+                int code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + (WIFSIGNALED(wst) ? WTERMSIG(wst) : 0);
+                state[i] = code == 0 ? ST_DONE : code == VMR_EXIT_INTERRUPTED ? ST_PENDING : ST_FAILED;
+                if (code == 0)
+                    done_now++;
+                running--;
+                break;
+            }
+        write_manifest(o, pts, state, n);
+        if (!o->quiet && (!tty || vmr_cli_now() - last > 0.2 || running == 0)) {
+            summary(n, state, t0, done_now, tty);
+            last = vmr_cli_now();
+        }
+    }
+    if (tty)
+        fputc('\n', stderr);
+    free(pid);
+    if (vmr_cli_stop_signal)
+        rc = VMR_EXIT_INTERRUPTED;
+    return rc;
+}
+
+#ifdef VMR_HAVE_MPI
+/* Ranks take points from a shared counter on rank 0 (MPI_Fetch_and_op): the
+ * next free point goes to whichever rank is free, whatever points cost. */
+static int mpi_sweep(const run_opts *o, const sweep_point *pts, int *state, int n, int rank, int size)
+{
+    int *pending = malloc((size_t)(n > 0 ? n : 1) * sizeof *pending), np = 0;
+    if (rank == 0)
+        for (int i = 0; i < n; i++)
+            if (state[i] == ST_PENDING)
+                pending[np++] = i;
+    MPI_Bcast(&np, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    MPI_Bcast(pending, np, MPI_INT, 0, MPI_COMM_WORLD);
+    long *base = NULL;
+    MPI_Win win;
+    MPI_Win_allocate(rank == 0 ? (MPI_Aint)sizeof(long) : 0, sizeof(long), MPI_INFO_NULL, MPI_COMM_WORLD, &base,
+                     &win);
+    if (rank == 0) {
+        MPI_Win_lock(MPI_LOCK_EXCLUSIVE, 0, 0, win);
+        *base = 0;
+        MPI_Win_unlock(0, win);
+    }
+    MPI_Barrier(MPI_COMM_WORLD);
+    int interrupted = 0, mine = 0;
+    for (;;) {
+        long one = 1, k = 0;
+        MPI_Win_lock(MPI_LOCK_SHARED, 0, 0, win);
+        MPI_Fetch_and_op(&one, &k, MPI_LONG, 0, 0, MPI_SUM, win);
+        MPI_Win_unlock(0, win);
+        if (k >= np || vmr_cli_stop_signal)
+            break;
+        int rc = run_point(o, &pts[pending[k]]);
+        mine++;
+        if (!o->quiet)
+            fprintf(stderr, "sweep: rank %d finished point %d (%s)\n", rank, pending[k],
+                    rc == 0 ? "done" : rc == VMR_EXIT_INTERRUPTED ? "interrupted" : "failed");
+        if (rc == VMR_EXIT_INTERRUPTED) {
+            interrupted = 1;
+            break;
+        }
+    }
+    MPI_Barrier(MPI_COMM_WORLD);
+    int any = 0;
+    MPI_Allreduce(&interrupted, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    MPI_Win_free(&win);
+    /* failed points are those without a result: rank 0 reads the results */
+    if (rank == 0)
+        for (int i = 0; i < np; i++)
+            state[pending[i]] = point_done(o->out, pending[i], NULL) ? ST_DONE : any ? ST_PENDING : ST_FAILED;
+    free(pending);
+    (void)size;
+    return any ? VMR_EXIT_INTERRUPTED : VMR_EXIT_OK;
+}
+#endif
+
+static void sweep_help(void)
+{
+    printf("usage: vmrheo sweep CONFIG [options]\n"
+           "       mpirun -np K vmrheo sweep CONFIG [options]\n"
+           "\n"
+           "Run every combination of [sweep] p0, T, seeds and values (rates, or stresses with\n"
+           "flowcurve.control = stress) as a steady-state point, each in DIR/points/ptNNNN.\n"
+           "manifest.json records each point's state; sweep.csv merges the results. Running the\n"
+           "same command again skips the points that are done and retries the failed ones.\n"
+           "Under mpirun the points are spread over the ranks with dynamic load balancing.\n"
+           "\n"
+           "options:\n"
+           "  --set SECTION.KEY=VALUE  override one configuration key (repeatable)\n"
+           "  --out DIR                output directory (default: vmrheo_out)\n"
+           "  --workers K              local worker processes (default sweep.workers, 0 = cores)\n"
+           "  --quiet                  no progress lines\n"
+           "  --help                   this text\n");
+}
+
+int vmr_cli_sweep(int argc, char **argv)
+{
+    int workers_opt = -1;
+    char **args = malloc((size_t)(argc + 1) * sizeof *args);
+    int na = 0;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            sweep_help();
+            free(args);
+            return VMR_EXIT_OK;
+        }
+        if (strcmp(argv[i], "--workers") == 0) {
+            char *end;
+            if (i + 1 >= argc || (workers_opt = (int)strtol(argv[i + 1], &end, 10), *end) || workers_opt < 0) {
+                vmr_cli_error("--workers needs a non-negative integer");
+                free(args);
+                return VMR_EXIT_USAGE;
+            }
+            i++;
+            continue;
+        }
+        if (strcmp(argv[i], "--from") == 0 || strcmp(argv[i], "--resume") == 0) {
+            vmr_cli_error("unknown option '%s' for 'sweep' (run the same command again to continue)", argv[i]);
+            free(args);
+            return VMR_EXIT_USAGE;
+        }
+        args[na++] = argv[i];
+    }
+    args[na] = NULL;
+    run_opts o;
+    int r = vmr_cli_opts_parse(na, args, &o, 0);
+    if (r >= 0) {
+        free(args);
+        return r;
+    }
+    const vmr_cli_config *c = &o.cfg;
+    if (c->fc_control == 1 && c->fc_point_steps <= 0) {
+        vmr_cli_error("flowcurve.point_steps must be set under stress control");
+        free(args);
+        return VMR_EXIT_USAGE;
+    }
+    int rank = 0, size = 1;
+#ifdef VMR_HAVE_MPI
+    int use_mpi = getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_RANK") || getenv("PMIX_RANK");
+    if (use_mpi) {
+        MPI_Init(NULL, NULL);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &size);
+    }
+#endif
+    if (rank == 0 && (r = vmr_cli_open_out(&o)) != 0) {
+        free(args);
+#ifdef VMR_HAVE_MPI
+        if (use_mpi)
+            MPI_Abort(MPI_COMM_WORLD, r);
+#endif
+        return r;
+    }
+    sweep_point *pts = NULL;
+    int n = make_points(c, &pts);
+    int *state = calloc((size_t)(n > 0 ? n : 1), sizeof *state);
+    for (int i = 0; i < n; i++)
+        state[i] = point_done(o.out, i, NULL) ? ST_DONE : ST_PENDING;
+    if (rank == 0) {
+        char *pd = vmr_cli_path(o.out, "prepared");
+        vmr_cli_mkdirs(pd);
+        free(pd);
+        write_manifest(&o, pts, state, n);
+    }
+    vmr_cli_install_signals();
+    double t0 = vmr_cli_now();
+    int rc, workers = size;
+#ifdef VMR_HAVE_MPI
+    if (use_mpi) {
+        rc = mpi_sweep(&o, pts, state, n, rank, size);
+    } else
+#endif
+    {
+        workers = workers_opt >= 0 ? workers_opt : c->sw_workers;
+        if (workers <= 0) {
+            long nc = sysconf(_SC_NPROCESSORS_ONLN);
+            workers = nc > 0 ? (int)nc : 1;
+        }
+        rc = local_pool(&o, pts, state, n, workers);
+    }
+    if (rank == 0) {
+        int mrc = merge(&o, n, state);
+        write_manifest(&o, pts, state, n);
+        int failed = 0, done = 0;
+        for (int i = 0; i < n; i++) {
+            failed += state[i] == ST_FAILED;
+            done += state[i] == ST_DONE;
+        }
+        if (!o.quiet)
+            fprintf(stderr, "sweep: %d of %d points done, %d failed, in %.1f s on %d %s; table %s/sweep.csv\n",
+                    done, n, failed, vmr_cli_now() - t0, workers, size > 1 ? "MPI ranks" : "local workers", o.out);
+        if (rc == VMR_EXIT_OK && (failed || mrc))
+            rc = VMR_EXIT_FAIL;
+        if (rc == VMR_EXIT_INTERRUPTED)
+            fprintf(stderr, "vmrheo: sweep interrupted; run the same command again to continue\n");
+    }
+#ifdef VMR_HAVE_MPI
+    if (use_mpi) {
+        MPI_Bcast(&rc, 1, MPI_INT, 0, MPI_COMM_WORLD);
+        MPI_Finalize();
+    }
+#endif
+    free(pts);
+    free(state);
+    free(args);
+    return rc;
+}

@@ -1,0 +1,281 @@
+/* Steady-state points: run, average, store, tabulate and plot. */
+#define _POSIX_C_SOURCE 200809L
+#include "point.h"
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "cli.h"
+#include "internal.h"
+#include "vmrheo/plot.h"
+#include "vmrheo/steady.h"
+
+int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int control, double value, int resume,
+                      const char *label, vmr_point_result *r)
+{
+    const vmr_cli_config *c = &o->cfg;
+    if (vmr_cli_mkdirs(pdir) != 0) {
+        vmr_cli_error("cannot create %s: %s", pdir, strerror(errno));
+        return VMR_EXIT_FAIL;
+    }
+    if (!resume) {
+        vmr_params p = *vmr_sim_params(*s);
+        p.shear_mode = control ? VMR_SHEAR_STRESS : VMR_SHEAR_RATE;
+        if (control)
+            p.stress = value;
+        else
+            p.rate = value;
+        int st = vmr_sim_set_params(*s, &p);
+        if (st) {
+            vmr_cli_lib_error("point parameters", st);
+            return VMR_EXIT_USAGE;
+        }
+    }
+    char *meta = vmr_cli_config_text(c);
+    vmr_segment_opts so = vmr_cli_segment_opts(o, meta);
+    so.steps = c->fc_point_steps;
+    so.strain = c->fc_point_strain;
+    so.label = label;
+    vmr_segment_result sr;
+    int rc = vmr_segment_run(s, pdir, &so, resume, NULL, &sr);
+    free(meta);
+    if (rc != VMR_EXIT_OK) {
+        vmr_segment_result_free(&sr);
+        return rc;
+    }
+    const vmr_params *p = vmr_sim_params(*s);
+    memset(r, 0, sizeof *r);
+    r->control = control;
+    r->target = control ? p->stress : p->rate;
+    r->p0 = p->p0;
+    r->T = p->T;
+    r->seed = p->seed;
+    r->steps = vmr_sim_step_count(*s) - sr.step0;
+    r->strain = vmr_sim_strain(*s) - sr.strain0;
+    double dt = vmr_sim_time(*s) - sr.time0;
+    r->t1_rate = dt > 0 ? (double)(vmr_sim_t1_count(*s) - sr.t1_0) / (vmr_sim_ncells(*s) * dt) : 0.0;
+    vmr_steady_opts so2;
+    vmr_steady_opts_default(&so2);
+    so2.transient_strain = c->fc_transient;
+    so2.min_blocks = c->fc_min_blocks;
+    so2.drift_threshold = c->fc_drift;
+    vmr_steady_result rs, rg;
+    int st = vmr_steady_estimate(sr.strain, sr.sigma, sr.n, &so2, &rs);
+    if (!st)
+        st = vmr_steady_estimate(sr.strain, sr.gdot, sr.n, &so2, &rg);
+    vmr_segment_result_free(&sr);
+    if (st) {
+        vmr_cli_lib_error("steady-state estimate", st);
+        return VMR_EXIT_FAIL;
+    }
+    r->sigma = rs.mean;
+    r->sigma_err = rs.err;
+    r->n_blocks = rs.n_blocks;
+    r->drift = rs.drift;
+    r->steady = rs.steady;
+    r->reason = rs.reason;
+    r->plateau = rs.plateau;
+    if (control) {
+        r->gdot = rg.mean;
+        r->gdot_err = rg.err;
+        r->steady = rs.steady && rg.steady;
+        if (!rg.steady && rs.steady)
+            r->reason = rg.reason;
+        r->plateau = rs.plateau && rg.plateau;
+        if (rg.n_blocks < r->n_blocks)
+            r->n_blocks = rg.n_blocks;
+        if (isfinite(rg.drift) && (!isfinite(r->drift) || fabs(rg.drift) > fabs(r->drift)))
+            r->drift = rg.drift;
+    } else {
+        r->gdot = p->rate;
+        r->gdot_err = 0.0;
+    }
+    r->eta = r->sigma / r->gdot;
+    double rel2 = 0;
+    if (r->sigma != 0)
+        rel2 += (r->sigma_err / r->sigma) * (r->sigma_err / r->sigma);
+    if (r->gdot != 0)
+        rel2 += (r->gdot_err / r->gdot) * (r->gdot_err / r->gdot);
+    r->eta_err = fabs(r->eta) * sqrt(rel2);
+    return VMR_EXIT_OK;
+}
+
+static void num(cJSON *o, const char *k, double v)
+{
+    if (isfinite(v))
+        cJSON_AddNumberToObject(o, k, v);
+    else
+        cJSON_AddNullToObject(o, k);
+}
+
+int vmr_cli_point_write(const char *path, const vmr_point_result *r)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "control", r->control ? "stress" : "rate");
+    cJSON_AddStringToObject(o, "direction", r->direction);
+    num(o, "target", r->target);
+    num(o, "sigma", r->sigma);
+    num(o, "sigma_err", r->sigma_err);
+    num(o, "gdot", r->gdot);
+    num(o, "gdot_err", r->gdot_err);
+    num(o, "eta", r->eta);
+    num(o, "eta_err", r->eta_err);
+    num(o, "strain", r->strain);
+    num(o, "steps", (double)r->steps);
+    cJSON_AddBoolToObject(o, "steady", r->steady);
+    cJSON_AddStringToObject(o, "reason", vmr_steady_reason(r->reason));
+    num(o, "reason_code", r->reason);
+    num(o, "n_blocks", r->n_blocks);
+    cJSON_AddBoolToObject(o, "plateau", r->plateau);
+    num(o, "drift", r->drift);
+    num(o, "t1_rate", r->t1_rate);
+    num(o, "p0", r->p0);
+    num(o, "T", r->T);
+    char seed[32];
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->seed);
+    cJSON_AddStringToObject(o, "seed", seed);
+    int st = vmr_cli_write_json(path, o);
+    cJSON_Delete(o);
+    return st;
+}
+
+static double get_num(const cJSON *o, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+int vmr_cli_point_read(const char *path, vmr_point_result *r)
+{
+    unsigned char *buf;
+    size_t len;
+    if (vmr_read_file(path, &buf, &len) != 0)
+        return -1;
+    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    if (!o)
+        return -1;
+    memset(r, 0, sizeof *r);
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(o, "control");
+    const cJSON *d = cJSON_GetObjectItemCaseSensitive(o, "direction");
+    const cJSON *sd = cJSON_GetObjectItemCaseSensitive(o, "seed");
+    const cJSON *st = cJSON_GetObjectItemCaseSensitive(o, "steady");
+    int ok = cJSON_IsString(c) && cJSON_IsString(d) && cJSON_IsString(sd) && cJSON_IsBool(st);
+    if (ok) {
+        r->control = strcmp(c->valuestring, "stress") == 0;
+        snprintf(r->direction, sizeof r->direction, "%s", d->valuestring);
+        r->seed = strtoull(sd->valuestring, NULL, 10);
+        r->steady = cJSON_IsTrue(st);
+        r->target = get_num(o, "target");
+        r->sigma = get_num(o, "sigma");
+        r->sigma_err = get_num(o, "sigma_err");
+        r->gdot = get_num(o, "gdot");
+        r->gdot_err = get_num(o, "gdot_err");
+        r->eta = get_num(o, "eta");
+        r->eta_err = get_num(o, "eta_err");
+        r->strain = get_num(o, "strain");
+        r->steps = (long)get_num(o, "steps");
+        r->reason = (int)get_num(o, "reason_code");
+        r->n_blocks = (int)get_num(o, "n_blocks");
+        r->plateau = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(o, "plateau"));
+        r->drift = get_num(o, "drift");
+        r->t1_rate = get_num(o, "t1_rate");
+        r->p0 = get_num(o, "p0");
+        r->T = get_num(o, "T");
+    }
+    cJSON_Delete(o);
+    return ok ? 0 : -1;
+}
+
+int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return VMR_ERR_NOMEM;
+    fprintf(f, "point,control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,"
+               "steps,steady,reason,n_blocks,plateau,drift,t1_rate\n");
+    for (int i = 0; i < n; i++) {
+        const vmr_point_result *x = r + i;
+        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g\n",
+                i, x->control ? "stress" : "rate", x->direction[0] ? x->direction : "-", x->target, x->p0, x->T,
+                (unsigned long long)x->seed, x->sigma, x->sigma_err, x->gdot, x->gdot_err, x->eta, x->eta_err,
+                x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
+                x->n_blocks, x->plateau, x->drift, x->t1_rate);
+    }
+    fclose(f);
+    int st = vmr_write_file_atomic(path, buf, len);
+    free(buf);
+    return st;
+}
+
+int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, const char *title)
+{
+    /* up to four series: {steady, unsteady} x {up, down} */
+    double *x = malloc(4 * (size_t)(n + 1) * sizeof *x), *ys = malloc(4 * (size_t)(n + 1) * sizeof *ys);
+    double *ye = malloc(4 * (size_t)(n + 1) * sizeof *ye), *es = malloc(4 * (size_t)(n + 1) * sizeof *es);
+    double *ee = malloc(4 * (size_t)(n + 1) * sizeof *ee);
+    if (!x || !ys || !ye || !es || !ee) {
+        free(x);
+        free(ys);
+        free(ye);
+        free(es);
+        free(ee);
+        return VMR_ERR_NOMEM;
+    }
+    size_t cnt[4] = {0};
+    static const char *labels[4] = {"ramp up", "ramp down", "not steady (up)", "not steady (down)"};
+    for (int i = 0; i < n; i++) {
+        int g = (strcmp(r[i].direction, "down") == 0) + 2 * !r[i].steady;
+        size_t k = (size_t)g * (n + 1) + cnt[g]++;
+        x[k] = r[i].gdot;
+        ys[k] = r[i].sigma;
+        ye[k] = r[i].sigma_err;
+        es[k] = r[i].eta;
+        ee[k] = r[i].eta_err;
+    }
+    vmr_plot_series sig[4], eta[4];
+    size_t ns = 0;
+    for (int g = 0; g < 4; g++) {
+        if (!cnt[g])
+            continue;
+        size_t o = (size_t)g * (n + 1);
+        vmr_plot_series a = {x + o, ys + o, ye + o, cnt[g], labels[g],
+                             g < 2 ? VMR_PLOT_LINE | VMR_PLOT_POINTS : VMR_PLOT_POINTS, g + 1, g + 1};
+        vmr_plot_series b = a;
+        b.y = es + o;
+        b.yerr = ee + o;
+        sig[ns] = a;
+        eta[ns] = b;
+        ns++;
+    }
+    vmr_plot_spec sp;
+    vmr_plot_spec_default(&sp);
+    sp.xlog = sp.ylog = 1;
+    sp.title = title;
+    sp.xlabel = "shear rate #gg#u#(729)#d";
+    sp.ylabel = "shear stress #gs";
+    size_t bl = strlen(base) + 16;
+    char *b1 = malloc(bl), *b2 = malloc(bl);
+    int st = VMR_ERR_NOMEM;
+    if (b1 && b2) {
+        snprintf(b1, bl, "%s_sigma", base);
+        snprintf(b2, bl, "%s_eta", base);
+        st = vmr_plot_xy(&sp, sig, ns, b1);
+        if (!st) {
+            sp.ylabel = "viscosity #gy = #gs/#gg#u#(729)#d";
+            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+            st = vmr_plot_xy(&sp, eta, ns, b2);
+        }
+    }
+    free(b1);
+    free(b2);
+    free(x);
+    free(ys);
+    free(ye);
+    free(es);
+    free(ee);
+    return st;
+}

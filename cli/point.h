@@ -1,0 +1,37 @@
+/* One steady-state point of a flow curve or a sweep: shear at a fixed rate
+ * or stress, then average the time series (vmrheo/steady.h). */
+#ifndef VMR_CLI_POINT_H
+#define VMR_CLI_POINT_H
+#include <stdint.h>
+#include <stdio.h>
+#include "runcommon.h"
+
+typedef struct vmr_point_result {
+    int control;            /* 0 rate, 1 stress */
+    char direction[8];      /* up, down or "" */
+    double target;          /* imposed rate or stress */
+    double sigma, sigma_err, gdot, gdot_err, eta, eta_err;
+    double strain;          /* strain of the whole point */
+    long steps;
+    int steady, reason, n_blocks;
+    int plateau;            /* the blocking error reached a plateau (else it is a lower bound) */
+    double drift;           /* largest drift statistic of the averaged series */
+    double t1_rate;         /* T1 events per cell per unit time */
+    double p0, T;
+    uint64_t seed;
+} vmr_point_result;
+
+/* Shear *s in pdir at one control value (resume: from pdir's checkpoint,
+ * *s is then replaced) and average it; returns an exit status. */
+int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int control, double value, int resume,
+                      const char *label, vmr_point_result *r);
+int vmr_cli_point_write(const char *path, const vmr_point_result *r);
+int vmr_cli_point_read(const char *path, vmr_point_result *r);
+/* CSV of results, written atomically to path. */
+int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n);
+/* log-log plots of sigma and eta against gdot: base_sigma.{png,svg}, base_eta.{png,svg}. */
+int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, const char *title);
+/* Control values of [flowcurve] in the order they are run, with their ramp
+ * direction ("up"/"down"); returns how many. */
+int vmr_cli_flowcurve_values(const vmr_cli_config *c, double *vals, char (*dir)[8], int max);
+#endif

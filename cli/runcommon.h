@@ -1,0 +1,43 @@
+/* Pieces shared by the commands that prepare and shear tissues
+ * (run, prepare, flowcurve, sweep). */
+#ifndef VMR_CLI_RUNCOMMON_H
+#define VMR_CLI_RUNCOMMON_H
+#include <stdio.h>
+#include <cjson/cJSON.h>
+#include "config.h"
+#include "segment.h"
+
+typedef struct {
+    vmr_cli_config cfg;
+    const char *config_path;
+    const char *out;
+    const char *from;
+    const char *resume;
+    int quiet;
+    int argc;
+    char **argv;
+} run_opts;
+
+typedef struct {
+    long hot_steps, fire_iterations;
+    int converged;
+    double max_force, energy, wall;
+    long t1_events;
+} prep_info;
+
+/* [CONFIG] --set --out --from --resume --quiet --help; -1 when the command
+ * should go on, else its exit status. allow_from also allows --resume. */
+int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from);
+/* Apply CONFIG and the --set overrides over o->cfg and validate. */
+int vmr_cli_opts_resolve(run_opts *o);
+void vmr_cli_run_help(FILE *f, const char *cmd);
+/* Create the output directory and check it is writable (0 or exit status). */
+int vmr_cli_open_out(const run_opts *o);
+/* The preparation protocol: tessellation, hot run, quench, FIRE. */
+int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi);
+cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
+void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
+/* Write a JSON document atomically (0 or a vmr_status). */
+int vmr_cli_write_json(const char *path, cJSON *root);
+vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta);
+#endif

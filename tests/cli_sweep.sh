@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# vmrheo sweep: local pool, MPI (mpirun -np 2) giving the same table, resume
+# after the pool is killed mid-way (only the missing points run again), and
+# retry of a failed point.
+set -u
+V=$1; B=$2
+T=$(mktemp -d "$B/testtmp_sweep.XXXXXX")
+fail=0
+check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+cat > "$T/sw.ini" <<INI
+[tissue]
+N = 100
+[prepare]
+time_hot = 5
+max_iter = 20000
+[sweep]
+p0 = 3.8, 4.0
+seeds = 1, 2
+values = 0.003, 0.01
+[flowcurve]
+point_strain = 1
+transient_strain = 0.3
+[run]
+checkpoint_every = 5000
+INI
+
+"$V" sweep "$T/sw.ini" --out "$T/pool" --workers 2 --quiet; rc=$?
+check "pool sweep exits 0" "[ $rc -eq 0 ]"
+check "sweep.csv has 8 points" "[ \$(tail -n +2 '$T/pool/sweep.csv' | wc -l) -eq 8 ]"
+check "sweep.csv header" "head -1 '$T/pool/sweep.csv' | grep -q 'control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,steps,steady'"
+check "manifest: all done" "python3 -c \"import json; m=json.load(open('$T/pool/manifest.json')); assert m['summary']['done']==8 and all(p['state']=='done' for p in m['points'])\""
+
+# one worker gives the same table: points do not depend on where they run
+"$V" sweep "$T/sw.ini" --out "$T/one" --workers 1 --quiet
+check "1 worker = 2 workers" "cmp -s '$T/pool/sweep.csv' '$T/one/sweep.csv'"
+
+# MPI with dynamic load balancing
+if command -v mpirun >/dev/null; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+  mpirun -np 2 "$V" sweep "$T/sw.ini" --out "$T/mpi" --quiet > "$T/mpi.log" 2>&1; rc=$?
+  check "mpirun -np 2 exits 0" "[ $rc -eq 0 ] || { cat '$T/mpi.log'; false; }"
+  check "MPI table equals the local pool's" "cmp -s '$T/pool/sweep.csv' '$T/mpi/sweep.csv'"
+else
+  echo "FAIL mpirun not installed"; fail=1
+fi
+
+# kill the whole pool (SIGKILL, process group) once two points are done
+setsid "$V" sweep "$T/sw.ini" --out "$T/kill" --workers 2 --quiet &
+pid=$!
+for i in $(seq 1 3000); do
+  n=$(ls "$T"/kill/points/*/result.json 2>/dev/null | wc -l)
+  [ "$n" -ge 2 ] && break
+  sleep 0.01
+done
+kill -9 -- -$pid 2>/dev/null; wait $pid 2>/dev/null
+before=$(ls "$T"/kill/points/*/result.json 2>/dev/null | wc -l)
+check "killed mid-way ($before of 8 done)" "[ $before -ge 2 ] && [ $before -lt 8 ]"
+stat -c '%n %Y %i' "$T"/kill/points/*/result.json > "$T/before.txt"
+"$V" sweep "$T/sw.ini" --out "$T/kill" --workers 2 --quiet; rc=$?
+check "resumed sweep exits 0" "[ $rc -eq 0 ]"
+check "done points were not run again" "stat -c '%n %Y %i' \$(cut -d' ' -f1 '$T/before.txt') | cmp -s - '$T/before.txt'"
+check "resumed table equals the uninterrupted one" "cmp -s '$T/pool/sweep.csv' '$T/kill/sweep.csv'"
+
+# a failing point is reported, then retried
+mkdir -p "$T/failing/points"
+: > "$T/failing/points/pt0005"        # a file where the point's directory should go
+"$V" sweep "$T/sw.ini" --out "$T/failing" --workers 2 --quiet 2>/dev/null; rc=$?
+check "failed point: exit 1" "[ $rc -eq 1 ]"
+check "failed point: manifest says failed" "python3 -c \"import json; m=json.load(open('$T/failing/manifest.json')); assert m['points'][5]['state']=='failed' and m['summary']['done']==7\""
+rm "$T/failing/points/pt0005"
+"$V" sweep "$T/sw.ini" --out "$T/failing" --workers 2 --quiet; rc=$?
+check "retry completes" "[ $rc -eq 0 ]"
+check "retried table equals the uninterrupted one" "cmp -s '$T/pool/sweep.csv' '$T/failing/sweep.csv'"
+
+rm -rf "$T"
+[ $fail -eq 0 ] && echo "cli_sweep: all passed" || echo "cli_sweep: FAILED"
+exit $fail
