@@ -498,22 +498,28 @@ int vmr_cli_config_cmd(int argc, char **argv)
     return VMR_EXIT_OK;
 }
 
-/* The embedded default job: prepare a tissue with the paper's defaults and
- * shear it to strain 1 at gdot = 1e-3, T = 2e-4. */
+/* The embedded default job: prepare a tissue with the paper's defaults,
+ * shear it to strain 1 at gdot = 1e-3, T = 2e-4 (DIR/run), then a
+ * rate-controlled flow curve from the same prepared state (DIR/flowcurve). */
 int vmr_cli_demo(int argc, char **argv)
 {
     const char *out = "demo_out";
+    int quiet = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
             out = argv[++i];
+        else if (strcmp(argv[i], "--quiet") == 0)
+            quiet = 1;
         else if (strcmp(argv[i], "--help") == 0) {
-            printf("usage: vmrheo demo [--out DIR]\n"
+            printf("usage: vmrheo demo [--out DIR] [--quiet]\n"
                    "\n"
-                   "Run the embedded default job: prepare a tissue of 100 cells (p0 = 3.9) and\n"
-                   "shear it to strain 1 at gdot = 1e-3, T = 2e-4.\n"
+                   "Run the embedded default job: prepare a tissue of 100 cells (p0 = 3.9) and shear it\n"
+                   "to strain 1 at gdot = 1e-3, T = 2e-4 (DIR/run), then a rate-controlled flow curve of\n"
+                   "7 rates from 1e-4 to 1e-1 continuing from point to point (DIR/flowcurve).\n"
                    "\n"
                    "options:\n"
                    "  --out DIR   output directory (default: demo_out)\n"
+                   "  --quiet     no progress lines\n"
                    "  --help      this text\n");
             return VMR_EXIT_OK;
         } else {
@@ -521,6 +527,18 @@ int vmr_cli_demo(int argc, char **argv)
             return VMR_EXIT_USAGE;
         }
     }
-    char *args[] = {"run", "--out", (char *)out, NULL};
-    return vmr_cli_run(3, args);
+    char *rdir = path_in(out, "run"), *fdir = path_in(out, "flowcurve"), *prep = path_in(rdir, "prepared.state");
+    char *a1[] = {"run", "--out", rdir, quiet ? "--quiet" : NULL, NULL};
+    int rc = vmr_cli_run(quiet ? 4 : 3, a1);
+    if (rc == VMR_EXIT_OK) {
+        char *a2[] = {"flowcurve", "--from", prep, "--out", fdir, quiet ? "--quiet" : NULL, NULL};
+        rc = vmr_cli_flowcurve(quiet ? 6 : 5, a2);
+    }
+    if (rc == VMR_EXIT_OK)
+        fprintf(stderr, "demo finished: sheared run in %s/ (timeseries.csv, run.json), flow curve in %s/ "
+                        "(flowcurve.csv, flowcurve_sigma.png, flowcurve_eta.png)\n", rdir, fdir);
+    free(rdir);
+    free(fdir);
+    free(prep);
+    return rc;
 }

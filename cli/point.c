@@ -3,6 +3,7 @@
 #include "point.h"
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -101,49 +102,57 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
     return VMR_EXIT_OK;
 }
 
-static void num(cJSON *o, const char *k, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, k, v);
-    else
-        cJSON_AddNullToObject(o, k);
-}
+/* The numeric fields of result.json, described once for writing and reading. */
+typedef enum { F_DBL, F_LONG, F_INT, F_BOOL } ftype;
+static const struct {
+    const char *name;
+    ftype type;
+    size_t off;
+} fields[] = {
+    {"target", F_DBL, offsetof(vmr_point_result, target)},
+    {"sigma", F_DBL, offsetof(vmr_point_result, sigma)},
+    {"sigma_err", F_DBL, offsetof(vmr_point_result, sigma_err)},
+    {"gdot", F_DBL, offsetof(vmr_point_result, gdot)},
+    {"gdot_err", F_DBL, offsetof(vmr_point_result, gdot_err)},
+    {"eta", F_DBL, offsetof(vmr_point_result, eta)},
+    {"eta_err", F_DBL, offsetof(vmr_point_result, eta_err)},
+    {"strain", F_DBL, offsetof(vmr_point_result, strain)},
+    {"steps", F_LONG, offsetof(vmr_point_result, steps)},
+    {"steady", F_BOOL, offsetof(vmr_point_result, steady)},
+    {"reason_code", F_INT, offsetof(vmr_point_result, reason)},
+    {"n_blocks", F_INT, offsetof(vmr_point_result, n_blocks)},
+    {"plateau", F_BOOL, offsetof(vmr_point_result, plateau)},
+    {"drift", F_DBL, offsetof(vmr_point_result, drift)},
+    {"t1_rate", F_DBL, offsetof(vmr_point_result, t1_rate)},
+    {"p0", F_DBL, offsetof(vmr_point_result, p0)},
+    {"T", F_DBL, offsetof(vmr_point_result, T)},
+};
+#define NFIELDS (sizeof fields / sizeof fields[0])
 
 int vmr_cli_point_write(const char *path, const vmr_point_result *r)
 {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "control", r->control ? "stress" : "rate");
     cJSON_AddStringToObject(o, "direction", r->direction);
-    num(o, "target", r->target);
-    num(o, "sigma", r->sigma);
-    num(o, "sigma_err", r->sigma_err);
-    num(o, "gdot", r->gdot);
-    num(o, "gdot_err", r->gdot_err);
-    num(o, "eta", r->eta);
-    num(o, "eta_err", r->eta_err);
-    num(o, "strain", r->strain);
-    num(o, "steps", (double)r->steps);
-    cJSON_AddBoolToObject(o, "steady", r->steady);
     cJSON_AddStringToObject(o, "reason", vmr_steady_reason(r->reason));
-    num(o, "reason_code", r->reason);
-    num(o, "n_blocks", r->n_blocks);
-    cJSON_AddBoolToObject(o, "plateau", r->plateau);
-    num(o, "drift", r->drift);
-    num(o, "t1_rate", r->t1_rate);
-    num(o, "p0", r->p0);
-    num(o, "T", r->T);
+    for (size_t i = 0; i < NFIELDS; i++) {
+        const char *p = (const char *)r + fields[i].off;
+        double v = fields[i].type == F_DBL    ? *(const double *)p
+                   : fields[i].type == F_LONG ? (double)*(const long *)p
+                                              : (double)*(const int *)p;
+        if (fields[i].type == F_BOOL)
+            cJSON_AddBoolToObject(o, fields[i].name, *(const int *)p);
+        else if (isfinite(v))
+            cJSON_AddNumberToObject(o, fields[i].name, v);
+        else
+            cJSON_AddNullToObject(o, fields[i].name);
+    }
     char seed[32];
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->seed);
     cJSON_AddStringToObject(o, "seed", seed);
     int st = vmr_cli_write_json(path, o);
     cJSON_Delete(o);
     return st;
-}
-
-static double get_num(const cJSON *o, const char *k)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
 int vmr_cli_point_read(const char *path, vmr_point_result *r)
@@ -160,29 +169,28 @@ int vmr_cli_point_read(const char *path, vmr_point_result *r)
     const cJSON *c = cJSON_GetObjectItemCaseSensitive(o, "control");
     const cJSON *d = cJSON_GetObjectItemCaseSensitive(o, "direction");
     const cJSON *sd = cJSON_GetObjectItemCaseSensitive(o, "seed");
-    const cJSON *st = cJSON_GetObjectItemCaseSensitive(o, "steady");
-    int ok = cJSON_IsString(c) && cJSON_IsString(d) && cJSON_IsString(sd) && cJSON_IsBool(st);
+    int ok = cJSON_IsString(c) && cJSON_IsString(d) && cJSON_IsString(sd);
     if (ok) {
         r->control = strcmp(c->valuestring, "stress") == 0;
         snprintf(r->direction, sizeof r->direction, "%s", d->valuestring);
         r->seed = strtoull(sd->valuestring, NULL, 10);
-        r->steady = cJSON_IsTrue(st);
-        r->target = get_num(o, "target");
-        r->sigma = get_num(o, "sigma");
-        r->sigma_err = get_num(o, "sigma_err");
-        r->gdot = get_num(o, "gdot");
-        r->gdot_err = get_num(o, "gdot_err");
-        r->eta = get_num(o, "eta");
-        r->eta_err = get_num(o, "eta_err");
-        r->strain = get_num(o, "strain");
-        r->steps = (long)get_num(o, "steps");
-        r->reason = (int)get_num(o, "reason_code");
-        r->n_blocks = (int)get_num(o, "n_blocks");
-        r->plateau = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(o, "plateau"));
-        r->drift = get_num(o, "drift");
-        r->t1_rate = get_num(o, "t1_rate");
-        r->p0 = get_num(o, "p0");
-        r->T = get_num(o, "T");
+    }
+    for (size_t i = 0; ok && i < NFIELDS; i++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, fields[i].name);
+        char *p = (char *)r + fields[i].off;
+        if (fields[i].type == F_BOOL) {
+            ok = cJSON_IsBool(v);
+            *(int *)p = cJSON_IsTrue(v);
+            continue;
+        }
+        double x = cJSON_IsNumber(v) ? v->valuedouble : NAN;
+        ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
+        if (fields[i].type == F_DBL)
+            *(double *)p = x;
+        else if (fields[i].type == F_LONG)
+            *(long *)p = (long)x;
+        else
+            *(int *)p = (int)x;
     }
     cJSON_Delete(o);
     return ok ? 0 : -1;

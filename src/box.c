@@ -44,30 +44,30 @@ void vmr_box_move_image(vmr_mesh *m, int v, int ix, int iy)
 /* Bring vertex v back into [0,Lx) x [0,Ly). Crossing the top or bottom moves
  * it by the Lees-Edwards offset in x; the image counts of its edges absorb
  * the jump so that every edge vector is unchanged. */
+/* Reduce *x into [0, L) and return the number of periods removed; the two
+ * corrections catch rounding at the ends of the interval. */
+static int reduce(double *x, double L)
+{
+    int k = (int)floor(*x / L);
+    double r = *x - k * L;
+    if (r >= L) {
+        r -= L;
+        k++;
+    }
+    if (r < 0.0) {
+        r += L;
+        k--;
+    }
+    *x = r;
+    return k;
+}
+
 void vmr_box_wrap_vertex(vmr_mesh *m, int v)
 {
     double x = m->x[v], y = m->y[v];
-    int iy = (int)floor(y / m->Ly);
-    y -= iy * m->Ly;
-    if (y >= m->Ly) {
-        y -= m->Ly;
-        iy++;
-    }
-    if (y < 0.0) {
-        y += m->Ly;
-        iy--;
-    }
+    int iy = reduce(&y, m->Ly);
     x -= iy * m->off;
-    int ix = (int)floor(x / m->Lx);
-    x -= ix * m->Lx;
-    if (x >= m->Lx) {
-        x -= m->Lx;
-        ix++;
-    }
-    if (x < 0.0) {
-        x += m->Lx;
-        ix--;
-    }
+    int ix = reduce(&x, m->Lx);
     vmr_box_move_image(m, v, -ix, -iy);
     m->x[v] = x; /* exact wrapped values, not the recomputed ones */
     m->y[v] = y;
@@ -88,22 +88,10 @@ void vmr_box_wrap_all(vmr_mesh *m)
 void vmr_box_add_offset(vmr_mesh *m, double doff)
 {
     double off = m->off + doff;
-    int k = (int)floor(off / m->Lx);
-    if (k == 0) {
-        m->off = off;
-        return;
-    }
-    off -= k * m->Lx;
-    if (off >= m->Lx) {
-        off -= m->Lx;
-        k++;
-    }
-    if (off < 0) {
-        off += m->Lx;
-        k--;
-    }
+    int k = reduce(&off, m->Lx);
     m->off = off;
     /* sx Lx + sy off must be unchanged with off' = off - k Lx */
-    for (int e = 0; e < m->ne; e++)
-        m->esx[e] += k * m->esy[e];
+    if (k != 0)
+        for (int e = 0; e < m->ne; e++)
+            m->esx[e] += k * m->esy[e];
 }

@@ -64,6 +64,16 @@ static void replace_incident(vmr_mesh *m, int v, int from, int to)
             m->ve[3 * v + k] = to;
 }
 
+/* Image counts of edge e, one end of which is vertex v at (vx, vy) and the
+ * other at (ox, oy), both in the same frame. */
+static void set_shift_from(vmr_mesh *m, int e, int v, double vx, double vy, double ox, double oy)
+{
+    if (m->ea[e] == v)
+        vmr_box_set_shift(m, e, ox - vx, oy - vy);
+    else
+        vmr_box_set_shift(m, e, vx - ox, vy - oy);
+}
+
 /* Rotate edge e; returns 0 when done, 1 when refused (a cell would drop
  * below 3 sides or exceed VMR_MAX_SIDES, or the four cells are not distinct). */
 int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len)
@@ -128,26 +138,10 @@ int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len)
     m->x[b] = xa + nbx;
     m->y[b] = ya + nby;
     vmr_box_set_shift(m, e, nbx - nax, nby - nay);
-    /* edge p-a */
-    if (m->ea[epa] == a)
-        vmr_box_set_shift(m, epa, px - nax, py - nay);
-    else
-        vmr_box_set_shift(m, epa, nax - px, nay - py);
-    /* edge a-s (was b-s) */
-    if (m->ea[ebs] == a)
-        vmr_box_set_shift(m, ebs, sx - nax, sy - nay);
-    else
-        vmr_box_set_shift(m, ebs, nax - sx, nay - sy);
-    /* edge r-b */
-    if (m->ea[erb] == b)
-        vmr_box_set_shift(m, erb, rx - nbx, ry - nby);
-    else
-        vmr_box_set_shift(m, erb, nbx - rx, nby - ry);
-    /* edge b-q (was a-q) */
-    if (m->ea[eaq] == b)
-        vmr_box_set_shift(m, eaq, qx - nbx, qy - nby);
-    else
-        vmr_box_set_shift(m, eaq, nbx - qx, nby - qy);
+    set_shift_from(m, epa, a, nax, nay, px, py);
+    set_shift_from(m, ebs, a, nax, nay, sx, sy); /* a-s, was b-s */
+    set_shift_from(m, erb, b, nbx, nby, rx, ry);
+    set_shift_from(m, eaq, b, nbx, nby, qx, qy); /* b-q, was a-q */
     vmr_box_wrap_vertex(m, a);
     vmr_box_wrap_vertex(m, b);
     vmr_mesh_order_vertex(m, a);
