@@ -11,6 +11,7 @@ int vmr_cli_prepare(int argc, char **argv);
 int vmr_cli_demo(int argc, char **argv);
 int vmr_cli_flowcurve(int argc, char **argv);
 int vmr_cli_sweep(int argc, char **argv);
+int vmr_cli_relax(int argc, char **argv);
 int vmr_cli_config_cmd(int argc, char **argv);
 
 /* Print "vmrheo: error: ..." on stderr. */

@@ -77,6 +77,20 @@ static const cfg_key keys[] = {
      "fewest independent blocks a steady average needs", NULL},
     {"flowcurve", "drift_threshold", K_DBL, C(fc_drift), 0, 1e6,
      "largest |mean(2nd half) - mean(1st half)| / error of a steady point", NULL},
+    {"relax", "p0", K_LIST, C(rx_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
+    {"relax", "runs", K_INT, C(rx_runs), 1, 10000,
+     "independent runs per p0 (seeds tissue.seed, tissue.seed + 1, ...)", NULL},
+    {"relax", "time", K_DBL, C(rx_time), 1e-9, 1e12, "measured time of each run", NULL},
+    {"relax", "equilibrate", K_DBL, C(rx_equilibrate), 0, 1e12,
+     "time at dynamics.T before the measurement starts", NULL},
+    {"relax", "sample_every", K_LONG, C(rx_sample_every), 1, 1e12, "steps between samples of the centres", NULL},
+    {"relax", "samples", K_INT, C(rx_samples), 16, 1e7,
+     "most samples kept per run (the interval grows for long runs)", NULL},
+    {"relax", "cutoff", K_DBL, C(rx_cutoff), 1e-9, 1e6, "overlap cutoff a: w = 1 when |d| < a", NULL},
+    {"relax", "centre", K_CHOICE, C(rx_centre), 0, 0, "cell centre: mean of its vertices, or area centroid",
+     "vertices|centroid"},
+    {"relax", "lags", K_INT, C(rx_lags), 4, 10000, "points of the logarithmic lag grid", NULL},
+    {"relax", "origins", K_INT, C(rx_origins), 1, 1e7, "most time origins averaged per lag", NULL},
     {"sweep", "p0", K_LIST, C(sw_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
     {"sweep", "T", K_LIST, C(sw_T), 0, 1e3, "temperatures (comma list; empty: dynamics.T)", NULL},
     {"sweep", "seeds", K_LIST, C(sw_seeds), 0, 9007199254740992.0,
@@ -116,6 +130,16 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->fc_min_blocks = 8;
     c->fc_drift = 3.0;
     c->sw_workers = 0;
+    c->rx_p0.n = 0;
+    c->rx_runs = 4;
+    c->rx_time = 1000;
+    c->rx_equilibrate = 100;
+    c->rx_sample_every = 10;
+    c->rx_samples = 20000;
+    c->rx_cutoff = 0.3;
+    c->rx_centre = 0;
+    c->rx_lags = 40;
+    c->rx_origins = 64;
 }
 
 /* Parse "a, b, c" into at most max finite numbers in [lo, hi]. */

@@ -36,6 +36,12 @@ typedef struct vmr_cli_config {
     double fc_transient;
     int fc_min_blocks;
     double fc_drift;
+    /* [relax] */
+    vmr_cli_list rx_p0;
+    int rx_runs;
+    double rx_time, rx_equilibrate, rx_cutoff;
+    long rx_sample_every;
+    int rx_samples, rx_centre, rx_lags, rx_origins;
     /* [sweep] */
     vmr_cli_list sw_p0, sw_T, sw_seeds, sw_values;
     int sw_workers;

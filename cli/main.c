@@ -74,6 +74,7 @@ static void usage(FILE *f)
             "  run        prepare (or load) a tissue and shear it; writes timeseries, state, run.json\n"
             "  flowcurve  steady-state flow curve under rate or stress control, with plots\n"
             "  sweep      many steady-state points (p0 x T x seeds x values), local pool or MPI\n"
+            "  relax      overlap function Q(t), MSD and relaxation time tau without shear\n"
             "  prepare    only prepare a tissue (hot run, quench, FIRE) and save its state\n"
             "  config     print the configuration (--defaults: every key with its default)\n"
             "  model      constitutive model of DST: flow curves, DST boundary, phase diagram\n"
@@ -106,6 +107,8 @@ int main(int argc, char **argv)
         return vmr_cli_flowcurve(argc - 1, argv + 1);
     if (strcmp(cmd, "sweep") == 0)
         return vmr_cli_sweep(argc - 1, argv + 1);
+    if (strcmp(cmd, "relax") == 0)
+        return vmr_cli_relax(argc - 1, argv + 1);
     if (strcmp(cmd, "prepare") == 0)
         return vmr_cli_prepare(argc - 1, argv + 1);
     if (strcmp(cmd, "config") == 0)

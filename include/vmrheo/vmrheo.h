@@ -6,4 +6,5 @@
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"
+#include "vmrheo/relax.h"
 #endif

@@ -1,0 +1,139 @@
+/* vmrheo: per-cell observables of a tissue snapshot.
+ *
+ * Cell shapes (area second moment, aspect ratio, major-axis angle), the
+ * liquid-like / solid-like classification of cells by perimeter and by
+ * stress, accumulating histograms of per-cell quantities and of the major
+ * axis orientation, and a by-name accessor of per-cell fields for output
+ * code. docs/observables.md defines every quantity computed here.
+ */
+#ifndef VMRHEO_OBSERVE_H
+#define VMRHEO_OBSERVE_H
+
+#include "vmrheo/status.h"
+#include "vmrheo/sim.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Shape of one cell. */
+typedef struct vmr_cell_shape {
+    double area, perimeter;
+    double shape_index;  /* P / sqrt(A0) (NaN from vmr_polygon_shape) */
+    double aspect_ratio; /* sqrt(lambda_max / lambda_min) of q, >= 1 */
+    double angle;        /* major axis vs the flow (x) direction, radians in (-pi/2, pi/2] */
+    double cx, cy;       /* area centroid, in the frame of the cell's first vertex as stored
+                          * (may lie outside the box) */
+    double q[3];         /* area second moment about the centroid: xx, xy, yy */
+} vmr_cell_shape;
+
+/* Shape of a simple polygon with n >= 3 vertices (either orientation);
+ * VMR_ERR_INVALID for degenerate or non-finite input. */
+VMR_API int vmr_polygon_shape(const double *x, const double *y, int n, vmr_cell_shape *out);
+
+/* Shapes of all vmr_sim_ncells(s) cells, shape_index = P_i / sqrt(A0_i). */
+VMR_API int vmr_sim_cell_shapes(vmr_sim *s, vmr_cell_shape *out);
+
+/* Scalar measure sigma_i of a cell stress tensor used for the classification. */
+enum vmr_class_measure {
+    VMR_CLASS_SIGMA_XY = 0,        /* sigma_xy, the shear component the paper calls sigma */
+    VMR_CLASS_SHEAR_MAGNITUDE = 1, /* sqrt(((sxx - syy)/2)^2 + sxy^2), the maximal shear stress */
+    VMR_CLASS_DEVIATORIC_NORM = 2  /* Frobenius norm of the deviatoric part (sqrt(2) x the above) */
+};
+
+/* Options of the classification; set the defaults with vmr_class_opts_default. */
+typedef struct vmr_class_opts {
+    double perimeter_threshold; /* solid-like if |p_i - p0| > this, >= 0 (0.02) */
+    double stress_threshold;    /* solid-like if |sigma_i| > this, >= 0 (0.02) */
+    int stress_measure;         /* enum vmr_class_measure (VMR_CLASS_SIGMA_XY) */
+    int stress_convention;      /* enum vmr_stress_convention (VMR_STRESS_PAPER) */
+} vmr_class_opts;
+
+/* Fill o with the defaults (thresholds 0.02, sigma_xy, paper convention). */
+VMR_API void vmr_class_opts_default(vmr_class_opts *o);
+
+/* The measure of one stress tensor {xx, xy, yy}; NaN for an unknown measure. */
+VMR_API double vmr_stress_measure(const double sigma[3], int measure);
+
+/* Classify every cell (1 solid-like, 0 liquid-like) by perimeter and by
+ * stress; o NULL means the defaults; every output pointer may be NULL;
+ * the fractions are the numbers of solid-like cells over N. */
+VMR_API int vmr_sim_cell_classes(vmr_sim *s, const vmr_class_opts *o, int *perim_solid,
+                                 int *stress_solid, double *frac_perim, double *frac_stress);
+
+/* Accumulating histogram of weighted samples over uniform bins on [lo, hi). */
+typedef struct vmr_hist vmr_hist;
+
+/* New empty histogram of nbins >= 1 bins over [lo, hi), lo < hi finite. */
+VMR_API int vmr_hist_create(int nbins, double lo, double hi, vmr_hist **out);
+/* Free *h and set it to NULL. */
+VMR_API void vmr_hist_free(vmr_hist **h);
+/* Empty all bins and counters. */
+VMR_API void vmr_hist_reset(vmr_hist *h);
+/* Add x with weight w >= 0 (x < lo: underflow, x >= hi: overflow). */
+VMR_API int vmr_hist_add(vmr_hist *h, double x, double weight);
+/* Add n values with weight 1. */
+VMR_API int vmr_hist_add_values(vmr_hist *h, const double *x, int n);
+/* Add the named per-cell field (see vmr_sim_cell_field) of every cell, weight 1. */
+VMR_API int vmr_hist_add_cell_field(vmr_hist *h, vmr_sim *s, const char *name,
+                                    const vmr_class_opts *o);
+/* Number of bins. */
+VMR_API int vmr_hist_nbins(const vmr_hist *h);
+/* Edges [lo, hi) of bin i. */
+VMR_API int vmr_hist_bin_range(const vmr_hist *h, int i, double *lo, double *hi);
+/* Summed weight in bin i (NaN if i is out of range). */
+VMR_API double vmr_hist_count(const vmr_hist *h, int i);
+/* count_i / (total weight x bin width), out-of-range samples included in the total. */
+VMR_API double vmr_hist_density(const vmr_hist *h, int i);
+/* Summed weights below lo and at or above hi. */
+VMR_API double vmr_hist_underflow(const vmr_hist *h);
+VMR_API double vmr_hist_overflow(const vmr_hist *h);
+/* Summed weight of all samples, in range or not. */
+VMR_API double vmr_hist_total_weight(const vmr_hist *h);
+/* Number of add calls that were accepted. */
+VMR_API long vmr_hist_nsamples(const vmr_hist *h);
+/* Write bin_lo,bin_hi,center,count,density (header and one row per bin), atomically. */
+VMR_API int vmr_hist_write_csv(const vmr_hist *h, const char *path);
+
+/* Histogram of the major-axis angle over [-90, 90) degrees with the mean
+ * aspect ratio of the cells in each angular bin (Fig. 1(c) of the paper). */
+typedef struct vmr_orient_hist vmr_orient_hist;
+
+/* New empty orientation histogram of nbins >= 1 equal bins over [-90, 90) degrees. */
+VMR_API int vmr_orient_hist_create(int nbins, vmr_orient_hist **out);
+/* Free *h and set it to NULL. */
+VMR_API void vmr_orient_hist_free(vmr_orient_hist **h);
+/* Empty all bins. */
+VMR_API void vmr_orient_hist_reset(vmr_orient_hist *h);
+/* Add one axis: angle in radians (taken modulo pi), aspect ratio finite and > 0. */
+VMR_API int vmr_orient_hist_add(vmr_orient_hist *h, double angle, double aspect_ratio);
+/* Add the axes of n shapes. */
+VMR_API int vmr_orient_hist_add_shapes(vmr_orient_hist *h, const vmr_cell_shape *sh, int n);
+/* Add the axes of every cell of s. */
+VMR_API int vmr_orient_hist_add_sim(vmr_orient_hist *h, vmr_sim *s);
+/* Number of bins. */
+VMR_API int vmr_orient_hist_nbins(const vmr_orient_hist *h);
+/* Edges [lo, hi) of bin i, in degrees. */
+VMR_API int vmr_orient_hist_bin_range(const vmr_orient_hist *h, int i, double *lo, double *hi);
+/* Number of axes in bin i (-1 if i is out of range). */
+VMR_API long vmr_orient_hist_count(const vmr_orient_hist *h, int i);
+/* Mean aspect ratio in bin i (NaN if the bin is empty or i is out of range). */
+VMR_API double vmr_orient_hist_mean_aspect_ratio(const vmr_orient_hist *h, int i);
+/* Number of axes added. */
+VMR_API long vmr_orient_hist_nsamples(const vmr_orient_hist *h);
+/* Write angle_lo,angle_hi,angle_center,count,fraction,mean_aspect_ratio, atomically. */
+VMR_API int vmr_orient_hist_write_csv(const vmr_orient_hist *h, const char *path);
+
+/* Fill out[0 .. N-1] with the named per-cell field; o (NULL: defaults) sets
+ * the stress convention, measure and thresholds; VMR_ERR_NOTFOUND for an
+ * unknown name (the detail lists the valid ones). */
+VMR_API int vmr_sim_cell_field(vmr_sim *s, const char *name, const vmr_class_opts *o,
+                               double *out);
+
+/* Name of field i = 0, 1, ... for vmr_sim_cell_field; NULL after the last. */
+VMR_API const char *vmr_cell_field_name(int i);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
