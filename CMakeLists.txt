@@ -22,6 +22,7 @@ pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 # Bitwise reproducibility: no FMA contraction, no fast-math; strict IEEE.
@@ -44,9 +45,10 @@ target_include_directories(vmrheo_obj PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM12
 target_compile_options(vmrheo_obj PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O3)
 target_compile_definitions(vmrheo_obj PRIVATE VMR_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(vmrheo_obj PRIVATE PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB
-  PkgConfig::CAIRO PkgConfig::PLPLOT)
+  PkgConfig::CAIRO PkgConfig::PLPLOT PkgConfig::HDF5)
 
-set(VMR_PRIVATE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB PkgConfig::CAIRO PkgConfig::PLPLOT m)
+set(VMR_PRIVATE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB PkgConfig::CAIRO PkgConfig::PLPLOT
+  PkgConfig::HDF5 m)
 add_library(vmrheo SHARED $<TARGET_OBJECTS:vmrheo_obj>)
 add_library(vmrheo_static STATIC $<TARGET_OBJECTS:vmrheo_obj>)
 set_target_properties(vmrheo_static PROPERTIES OUTPUT_NAME vmrheo)

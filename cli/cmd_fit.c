@@ -17,7 +17,6 @@
 #include "vmrheo/plot.h"
 
 #define MAX_FILES 256
-#define MAX_SETS 64
 
 enum { CTRL_ANY = -1, CTRL_RATE = 0, CTRL_STRESS = 1 };
 
@@ -46,10 +45,7 @@ typedef struct fit_opts {
     size_t nfiles;
     const char *flowfiles[MAX_FILES]; /* fit tau --flowcurves */
     size_t nflow;
-    const char *params[8];
-    size_t nparams;
-    const char *sets[MAX_SETS];
-    size_t nsets;
+    vmr_cli_model_sources src;
     const char *out;
     const char *relax; /* fit all --relax */
     double p0, T;      /* for files without p0 / T columns */
@@ -147,15 +143,32 @@ static int row_param(const fit_opts *o, const vmr_fit_table *t, size_t row, int 
     return 0;
 }
 
+/* Read a CSV table; 0, or 2 after a message. */
+static int open_table(const fit_opts *o, const char *path, vmr_fit_table **t)
+{
+    *t = NULL;
+    if (vmr_fit_table_read(path, t) != VMR_OK) {
+        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+        return 2;
+    }
+    return 0;
+}
+
+/* The data errors e[0..n-1] for a fit, or NULL when none is finite and > 0. */
+static const double *errors_or_null(const double *e, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(e[i]) && e[i] > 0)
+            return e;
+    return NULL;
+}
+
 static int load_flow(const fit_opts *o, const char *const *files, size_t nfiles, fdata *d)
 {
     for (size_t f = 0; f < nfiles; f++) {
-        vmr_fit_table *t = NULL;
-        int rc = vmr_fit_table_read(files[f], &t);
-        if (rc) {
-            fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+        vmr_fit_table *t;
+        if (open_table(o, files[f], &t))
             return 2;
-        }
         int cs = need_column(o->cmd, t, "sigma"), cg = need_column(o->cmd, t, "gdot");
         int cse = vmr_fit_table_column(t, "sigma_err"), cge = vmr_fit_table_column(t, "gdot_err");
         int cc = vmr_fit_table_column(t, "control"), cst = vmr_fit_table_column(t, "steady");
@@ -343,11 +356,99 @@ static void side_path(const fit_ctx *c, const char *suffix, char *buf, size_t le
     snprintf(buf, len, "%s_%s", c->base, suffix);
 }
 
-static int plot_or_report(const fit_ctx *c, int rc)
+/* Plot to OUT-without-.ini_suffix.png/.svg; returns the exit status. */
+static int plot_side(const fit_ctx *c, const char *suffix, const vmr_plot_spec *sp,
+                     const vmr_plot_series *ser, size_t n)
 {
-    if (rc)
-        return vmr_cli_model_report(c->o->cmd, "plot", rc);
-    return 0;
+    char sfx[64];
+    snprintf(sfx, sizeof sfx, "_%s", suffix);
+    return vmr_cli_model_plot(c->o->cmd, c->base, sfx, sp, ser, n);
+}
+
+/* A data set as points and its fit as a line of the same colour; returns ns + 2. */
+static size_t add_fit_pair(vmr_plot_series *ser, size_t ns, const double *x, const double *y,
+                           size_t n, const char *label, const double *fx, const double *fy,
+                           size_t nf, int col)
+{
+    ser[ns++] = (vmr_plot_series){x, y, NULL, n, label, VMR_PLOT_POINTS, col, 0};
+    ser[ns++] = (vmr_plot_series){fx, fy, NULL, nf, NULL, VMR_PLOT_LINE, col, 0};
+    return ns;
+}
+
+/* c, a, b of p0*(T) from a fit; with_stats adds chi2 and dof to the line printed. */
+static void set_pstar_T(fit_ctx *c, const vmr_fit_result *r, int with_stats)
+{
+    c->p.c = r->par[0];
+    c->p.a = r->par[1];
+    c->p.b = r->par[2];
+    c->p.pstar = NAN;
+    c->err.c = r->err[0];
+    c->err.a = r->err[1];
+    c->err.b = r->err[2];
+    printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g", r->par[0], r->err[0], r->par[1],
+           r->err[1], r->par[2], r->err[2]);
+    if (with_stats)
+        printf(" (chi2=%.4g, dof=%d)", r->chi2, r->dof);
+    printf("\n");
+}
+
+/* Print a power-law fit "what: K=..+-.. alpha=..+-.. p0m=..+-.. (chi2=.., dof=..)". */
+static void print_powerlaw(const char *what, const char *K, const vmr_fit_result *r)
+{
+    printf("%s: %s=%.6g+-%.2g alpha=%.6g+-%.2g p0m=%.6g+-%.2g (chi2=%.4g, dof=%d)\n", what, K,
+           r->par[0], r->err[0], r->par[1], r->err[1], r->par[2], r->err[2], r->chi2, r->dof);
+}
+
+/* alpha and p0m of the model from a power-law fit (errors of the free ones). */
+static void set_alpha_p0m(fit_ctx *c, const vmr_fit_result *r)
+{
+    c->p.alpha = r->par[1];
+    c->p.p0m = r->par[2];
+    if (!r->fixed[1])
+        c->err.alpha = r->err[1];
+    if (!r->fixed[2])
+        c->err.p0m = r->err[2];
+}
+
+/* Points y(p0) against p0 - p0m on log axes with the fitted power law
+ * K (p0 - p0m)^-alpha of r; returns the exit status (0 when out of memory:
+ * the plot is optional). */
+static int plot_powerlaw(const fit_ctx *c, const double *p0, const double *y, const double *yerr,
+                         size_t n, const vmr_fit_result *r, const char *plabel,
+                         const char *flabel, const char *ylabel, const char *title,
+                         const char *suffix)
+{
+    double fx[64], fy[64], lo = INFINITY, hi = 0;
+    double *ex = malloc(n * sizeof *ex);
+    if (!ex)
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        ex[i] = p0[i] - r->par[2];
+        if (ex[i] > 0 && ex[i] < lo)
+            lo = ex[i];
+        if (ex[i] > hi)
+            hi = ex[i];
+    }
+    int okr = hi > 0 && lo < hi;
+    if (okr) {
+        vmr_model_log_grid(lo, hi, 64, fx);
+        for (int i = 0; i < 64; i++)
+            fy[i] = r->par[0] * pow(fx[i], -r->par[1]);
+    }
+    vmr_plot_series ser[2] = {
+        {ex, y, yerr, n, plabel, VMR_PLOT_POINTS, 0, 0},
+        {fx, fy, NULL, okr ? 64 : 0, flabel, VMR_PLOT_LINE, 0, 0},
+    };
+    vmr_plot_spec sp;
+    vmr_plot_spec_default(&sp);
+    sp.xlog = sp.ylog = 1;
+    sp.xlabel = "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90";
+    sp.ylabel = ylabel;
+    sp.title = title;
+    sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+    int ret = plot_side(c, suffix, &sp, ser, 2);
+    free(ex);
+    return ret;
 }
 
 /* ------------------------------------------------------------------ */

@@ -1,204 +1,24 @@
 /* `vmrheo model ...`: predictions of the constitutive model (docs/model.md). */
 #define _POSIX_C_SOURCE 200809L
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 #include <time.h>
-
-#include <ini.h>
 
 #include "cli_model.h"
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
 
 /* ------------------------------------------------------------------ */
-/* Shared helpers                                                      */
-/* ------------------------------------------------------------------ */
-
-int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const char *name,
-                         const char **val)
-{
-    const char *a = argv[*i];
-    size_t n = strlen(name);
-    if (strncmp(a, name, n) != 0)
-        return 0;
-    if (a[n] == '=') {
-        *val = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc) {
-        fprintf(stderr, "vmrheo %s: option %s needs a value\n", cmd, name);
-        return -1;
-    }
-    *i += 1;
-    *val = argv[*i];
-    return 1;
-}
-
-int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v)
-{
-    char *end;
-    errno = 0;
-    double x = strtod(text, &end);
-    if (end == text || *end != '\0' || !isfinite(x)) {
-        fprintf(stderr, "vmrheo %s: %s: '%s' is not a finite number\n", cmd, opt, text);
-        return 2;
-    }
-    *v = x;
-    return 0;
-}
-
-int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size_t min,
-                        size_t *v)
-{
-    char *end;
-    errno = 0;
-    long long x = strtoll(text, &end, 10);
-    if (end == text || *end != '\0' || errno == ERANGE || x < (long long)min || x > 10000000) {
-        fprintf(stderr, "vmrheo %s: %s: '%s' is not an integer in [%zu, 10000000]\n", cmd, opt,
-                text, min);
-        return 2;
-    }
-    *v = (size_t)x;
-    return 0;
-}
-
-int vmr_cli_model_list(const char *cmd, const char *opt, const char *text, double *v,
-                       size_t max, size_t *n)
-{
-    *n = 0;
-    char buf[4096];
-    if (strlen(text) >= sizeof buf) {
-        fprintf(stderr, "vmrheo %s: %s: list too long\n", cmd, opt);
-        return 2;
-    }
-    strcpy(buf, text);
-    char *save = NULL;
-    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        if (*n >= max) {
-            fprintf(stderr, "vmrheo %s: %s: at most %zu values\n", cmd, opt, max);
-            return 2;
-        }
-        if (vmr_cli_model_number(cmd, opt, tok, &v[*n]))
-            return 2;
-        (*n)++;
-    }
-    if (*n == 0) {
-        fprintf(stderr, "vmrheo %s: %s: empty list\n", cmd, opt);
-        return 2;
-    }
-    return 0;
-}
-
-int vmr_cli_model_exit(int status)
-{
-    switch (status) {
-    case VMR_OK: return 0;
-    case VMR_ERR_INVALID:
-    case VMR_ERR_NOTFOUND:
-    case VMR_ERR_FORMAT: return 2;
-    default: return 1;
-    }
-}
-
-int vmr_cli_model_report(const char *cmd, const char *what, int status)
-{
-    const char *d = vmr_error_detail();
-    fprintf(stderr, "vmrheo %s: %s: %s\n", cmd, what, d && *d ? d : vmr_strerror(status));
-    return vmr_cli_model_exit(status);
-}
-
-void vmr_cli_model_plot_base(const char *csv, char *base, size_t len)
-{
-    snprintf(base, len, "%s", csv);
-    size_t n = strlen(base);
-    if (n > 4 && strcasecmp(base + n - 4, ".csv") == 0)
-        base[n - 4] = '\0';
-}
-
-typedef struct ini_ctx {
-    vmr_model_params *p;
-    const char *file;
-    char msg[1024];
-} ini_ctx;
-
-static int model_ini_handler(void *user, const char *section, const char *name, const char *value)
-{
-    ini_ctx *c = user;
-    if (strcmp(section, "model") != 0)
-        return 1; /* other sections ([fit], simulator sections) are not ours */
-    int rc = vmr_model_params_set(c->p, name, value);
-    if (rc) {
-        snprintf(c->msg, sizeof c->msg, "%s", vmr_error_detail());
-        return 0;
-    }
-    return 1;
-}
-
-static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
-{
-    if (r == 0)
-        return 0;
-    if (r == -1)
-        fprintf(stderr, "vmrheo %s: %s: cannot open: %s\n", cmd, where, strerror(errno));
-    else if (r == -2)
-        fprintf(stderr, "vmrheo %s: %s: out of memory\n", cmd, where);
-    else if (c->msg[0])
-        fprintf(stderr, "vmrheo %s: %s:%d: %s\n", cmd, where, r, c->msg);
-    else
-        fprintf(stderr, "vmrheo %s: %s:%d: syntax error\n", cmd, where, r);
-    return 2;
-}
-
-int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_params *p)
-{
-    ini_ctx c = {p, path, ""};
-    int r = ini_parse(path, model_ini_handler, &c);
-    return ini_result(cmd, path, r, &c);
-}
-
-int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_params *p)
-{
-    if (strncmp(assignment, "model.", 6) != 0 || !strchr(assignment, '=')) {
-        fprintf(stderr, "vmrheo %s: --set expects model.KEY=VALUE (got '%s')\n", cmd,
-                assignment);
-        return 2;
-    }
-    /* Through inih as a one-line [model] file, so --set and files parse alike. */
-    size_t n = strlen(assignment);
-    char *buf = malloc(n + 16);
-    if (!buf)
-        return 1;
-    snprintf(buf, n + 16, "[model]\n%s\n", assignment + 6);
-    ini_ctx c = {p, "--set", ""};
-    int r = ini_parse_string(buf, model_ini_handler, &c);
-    free(buf);
-    if (r != 0) {
-        fprintf(stderr, "vmrheo %s: --set %s: %s\n", cmd, assignment,
-                c.msg[0] ? c.msg : "syntax error");
-        return 2;
-    }
-    return 0;
-}
-
-/* ------------------------------------------------------------------ */
 /* Options common to the model subcommands                             */
 /* ------------------------------------------------------------------ */
 
-#define MAX_SETS 64
 #define MAX_LIST 64
 
 typedef struct common {
     const char *cmd;
-    const char *params[8];
-    size_t nparams;
-    const char *sets[MAX_SETS];
-    size_t nsets;
+    vmr_cli_model_sources src;
     const char *out;
     int no_plot;
     int help;
@@ -207,66 +27,43 @@ typedef struct common {
 /* 1 if consumed, 0 if not a common option, -1 on error. */
 static int common_option(common *c, int argc, char **argv, int *i)
 {
-    const char *v;
-    int r;
-    if (strcmp(argv[*i], "--help") == 0 || strcmp(argv[*i], "-h") == 0) {
-        c->help = 1;
-        return 1;
-    }
-    if (strcmp(argv[*i], "--no-plot") == 0) {
-        c->no_plot = 1;
-        return 1;
-    }
-    if ((r = vmr_cli_model_option(c->cmd, argc, argv, i, "--params", &v)) != 0) {
+    const vmr_cli_model_optdef defs[] = {
+        {"--help", VMR_CLI_MODEL_FLAG, &c->help, 0, NULL},
+        {"-h", VMR_CLI_MODEL_FLAG, &c->help, 0, NULL},
+        {"--no-plot", VMR_CLI_MODEL_FLAG, &c->no_plot, 0, NULL},
+        {"--out", VMR_CLI_MODEL_TEXT, &c->out, 0, NULL},
+    };
+    int r = vmr_cli_model_source_option(c->cmd, argc, argv, i, &c->src);
+    return r ? r : vmr_cli_model_options(c->cmd, argc, argv, i, defs, 4);
+}
+
+/* Every argument: a common option or one of the n options of defs; returns
+ * 0, or 2 after a message. */
+static int parse_options(common *c, int argc, char **argv, const vmr_cli_model_optdef *defs,
+                         size_t n)
+{
+    for (int i = 1; i < argc; i++) {
+        int r = common_option(c, argc, argv, &i);
+        if (r == 0)
+            r = vmr_cli_model_options(c->cmd, argc, argv, &i, defs, n);
         if (r < 0)
-            return -1;
-        if (c->nparams >= 8) {
-            fprintf(stderr, "vmrheo %s: at most 8 --params files\n", c->cmd);
-            return -1;
+            return 2;
+        if (r == 0) {
+            fprintf(stderr, "vmrheo %s: unknown option or argument '%s' (see --help)\n", c->cmd,
+                    argv[i]);
+            return 2;
         }
-        c->params[c->nparams++] = v;
-        return 1;
-    }
-    if ((r = vmr_cli_model_option(c->cmd, argc, argv, i, "--set", &v)) != 0) {
-        if (r < 0)
-            return -1;
-        if (c->nsets >= MAX_SETS) {
-            fprintf(stderr, "vmrheo %s: at most %d --set options\n", c->cmd, MAX_SETS);
-            return -1;
-        }
-        c->sets[c->nsets++] = v;
-        return 1;
-    }
-    if ((r = vmr_cli_model_option(c->cmd, argc, argv, i, "--out", &v)) != 0) {
-        if (r < 0)
-            return -1;
-        c->out = v;
-        return 1;
     }
     return 0;
 }
 
-/* Defaults, then the parameter files in order, then every --set in order. */
-static int common_params(const common *c, vmr_model_params *p)
+/* Plot next to the CSV file: OUT-without-.csv + suffix. */
+static int plot_out(const common *c, const char *suffix, const vmr_plot_spec *sp,
+                    const vmr_plot_series *ser, size_t n)
 {
-    vmr_model_params_default(p);
-    for (size_t k = 0; k < c->nparams; k++)
-        if (vmr_cli_model_read_params(c->cmd, c->params[k], p))
-            return 2;
-    for (size_t k = 0; k < c->nsets; k++)
-        if (vmr_cli_model_apply_set(c->cmd, c->sets[k], p))
-            return 2;
-    if (vmr_model_params_check(p) != VMR_OK) {
-        fprintf(stderr, "vmrheo %s: %s\n", c->cmd, vmr_error_detail());
-        return 2;
-    }
-    return 0;
-}
-
-static int unknown_option(const char *cmd, const char *arg)
-{
-    fprintf(stderr, "vmrheo %s: unknown option or argument '%s' (see --help)\n", cmd, arg);
-    return 2;
+    char base[4096];
+    vmr_cli_model_plot_base(c->out, base, sizeof base);
+    return vmr_cli_model_plot(c->cmd, base, suffix, sp, ser, n);
 }
 
 static const char common_help[] =
@@ -305,32 +102,15 @@ static int cmd_flowcurve(int argc, char **argv)
     double p0s[MAX_LIST], Ts[MAX_LIST] = {2e-4};
     size_t np0 = 0, nT = 1, npts = 200;
     double smin = 1e-5, smax = 1.0;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r = common_option(&c, argc, argv, &i);
-        if (r < 0)
-            return 2;
-        if (r)
-            continue;
-        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_list(c.cmd, "--p0", v, p0s, MAX_LIST, &np0))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_list(c.cmd, "--T", v, Ts, MAX_LIST, &nT))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--sigma-min", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--sigma-min", v, &smin))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--sigma-max", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--sigma-max", v, &smax))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--points", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_count(c.cmd, "--points", v, 2, &npts))
-                return 2;
-        } else {
-            return unknown_option(c.cmd, argv[i]);
-        }
-    }
+    const vmr_cli_model_optdef defs[] = {
+        {"--p0", VMR_CLI_MODEL_LIST, p0s, MAX_LIST, &np0},
+        {"--T", VMR_CLI_MODEL_LIST, Ts, MAX_LIST, &nT},
+        {"--sigma-min", VMR_CLI_MODEL_NUMBER, &smin, 0, NULL},
+        {"--sigma-max", VMR_CLI_MODEL_NUMBER, &smax, 0, NULL},
+        {"--points", VMR_CLI_MODEL_COUNT, &npts, 2, NULL},
+    };
+    if (parse_options(&c, argc, argv, defs, 5))
+        return 2;
     if (c.help) {
         flowcurve_help();
         return 0;
@@ -349,7 +129,7 @@ static int cmd_flowcurve(int argc, char **argv)
         return 2;
     }
     vmr_model_params p;
-    if (common_params(&c, &p))
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     size_t ncurve = np0;
     double *sig = malloc(npts * sizeof *sig);
@@ -357,116 +137,104 @@ static int cmd_flowcurve(int argc, char **argv)
     double *gx = malloc(ncurve * npts * sizeof *gx);
     double *sy = malloc(ncurve * npts * sizeof *sy);
     double *bl = malloc(2 * npts * sizeof *bl);
+    char *txt = NULL;
+    int ret = 0;
     if (!sig || !pts || !gx || !sy || !bl) {
         fprintf(stderr, "vmrheo %s: out of memory\n", c.cmd);
-        free(sig);
-        free(pts);
-        free(gx);
-        free(sy);
-        free(bl);
-        return 1;
+        ret = 1;
+        goto done;
     }
-    int ret = 0;
     vmr_model_log_grid(smin, smax, npts, sig);
-    for (size_t k = 0; k < ncurve && ret == 0; k++) {
+    for (size_t k = 0; k < ncurve; k++) {
         double T = Ts[nT == 1 ? 0 : k];
         int rc = vmr_model_flowcurve_stress(&p, p0s[k], T, sig, npts, pts + k * npts);
         if (rc) {
             ret = vmr_cli_model_report(c.cmd, "flow curve", rc);
-            break;
+            goto done;
         }
         vmr_model_class_info ci;
         rc = vmr_model_classify(&p, p0s[k], T, &ci);
         if (rc) {
             ret = vmr_cli_model_report(c.cmd, "classification", rc);
-            break;
+            goto done;
         }
         if (ncurve > 1)
             printf("p0=%.10g T=%.10g ", p0s[k], T);
         printf("class=%s G_max=%.10g\n", vmr_model_class_name(ci.cls), ci.G_max);
     }
     /* One CSV for all curves: rows of each curve in increasing sigma. */
-    if (ret == 0) {
-        size_t cap = ncurve * npts * 160 + 128, len = 0;
-        char *txt = malloc(cap);
-        if (!txt) {
-            ret = 1;
-        } else {
+    size_t cap = ncurve * npts * 160 + 128, len = 0;
+    txt = malloc(cap);
+    if (!txt) {
+        ret = 1;
+        goto done;
+    }
+    len += (size_t)snprintf(txt + len, cap - len, "sigma,gdot,eta,f,dlog_gdot_dlog_sigma,p0,T\n");
+    for (size_t k = 0; k < ncurve; k++) {
+        double T = Ts[nT == 1 ? 0 : k];
+        for (size_t i = 0; i < npts; i++) {
+            const vmr_model_point *q = &pts[k * npts + i];
             len += (size_t)snprintf(txt + len, cap - len,
-                                    "sigma,gdot,eta,f,dlog_gdot_dlog_sigma,p0,T\n");
-            for (size_t k = 0; k < ncurve; k++) {
-                double T = Ts[nT == 1 ? 0 : k];
-                for (size_t i = 0; i < npts; i++) {
-                    const vmr_model_point *q = &pts[k * npts + i];
-                    len += (size_t)snprintf(txt + len, cap - len,
-                                            "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n",
-                                            q->sigma, q->gdot, q->eta, q->f, q->dlog, p0s[k], T);
-                }
-            }
-            int rc = vmr_model_write_file(c.out, txt, len);
-            free(txt);
-            if (rc)
-                ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+                                    "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", q->sigma,
+                                    q->gdot, q->eta, q->f, q->dlog, p0s[k], T);
         }
     }
-    if (ret == 0 && !c.no_plot) {
-        vmr_plot_series ser[MAX_LIST + 2];
-        char labels[MAX_LIST][64];
-        size_t ns = 0;
-        for (size_t k = 0; k < ncurve; k++) {
-            for (size_t i = 0; i < npts; i++) {
-                gx[k * npts + i] = pts[k * npts + i].gdot;
-                sy[k * npts + i] = pts[k * npts + i].sigma;
-            }
-            snprintf(labels[k], sizeof labels[k], "p\xe2\x82\x80 = %g, T = %g", p0s[k],
-                     Ts[nT == 1 ? 0 : k]);
-            ser[ns++] = (vmr_plot_series){gx + k * npts, sy + k * npts, NULL, npts, labels[k],
-                                          VMR_PLOT_LINE, 0, 0};
-        }
-        if (ncurve == 1) {
-            /* The two branches show between which limits the curve turns. */
-            double T = Ts[0], glo = INFINITY, ghi = 0;
-            for (size_t i = 0; i < npts; i++) {
-                double g = pts[i].gdot;
-                if (g > 0 && g < glo)
-                    glo = g;
-                if (g > ghi)
-                    ghi = g;
-            }
-            double *bx = sig; /* the stress grid is no longer needed */
-            if (ghi > glo)
-                vmr_model_log_grid(glo, ghi, npts, bx);
-            else
-                for (size_t i = 0; i < npts; i++)
-                    bx[i] = NAN;
-            for (size_t i = 0; i < npts; i++) {
-                bl[i] = vmr_model_sigma_liquid(&p, p0s[0], bx[i]);
-                bl[npts + i] = vmr_model_sigma_solid(&p, p0s[0], T, bx[i]);
-            }
-            ser[ns++] = (vmr_plot_series){bx, bl, NULL, npts, "liquid branch \xcf\x83\xe2\x82\x97",
-                                          VMR_PLOT_DASHED, 9, 0};
-            ser[ns++] = (vmr_plot_series){bx, bl + npts, NULL, npts, "solid branch \xcf\x83\xe2\x82\x9b",
-                                          VMR_PLOT_DASHED, 10, 0};
-        }
-        vmr_plot_spec sp;
-        vmr_plot_spec_default(&sp);
-        sp.xlog = sp.ylog = 1;
-        sp.xlabel = "shear rate \xce\xb3\xcc\x87";
-        sp.ylabel = "shear stress \xcf\x83";
-        sp.title = "model flow curve (stress control)";
-        sp.ymin = smin;
-        sp.ymax = smax;
-        char base[4096];
-        vmr_cli_model_plot_base(c.out, base, sizeof base);
-        int rc = vmr_plot_xy(&sp, ser, ns, base);
-        if (rc)
-            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+    int rc = vmr_model_write_file(c.out, txt, len);
+    if (rc) {
+        ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+        goto done;
     }
+    if (c.no_plot)
+        goto done;
+    vmr_plot_series ser[MAX_LIST + 2];
+    char labels[MAX_LIST][64];
+    size_t ns = 0;
+    for (size_t k = 0; k < ncurve; k++) {
+        for (size_t i = 0; i < npts; i++) {
+            gx[k * npts + i] = pts[k * npts + i].gdot;
+            sy[k * npts + i] = pts[k * npts + i].sigma;
+        }
+        vmr_cli_model_curve_label(labels[k], sizeof labels[k], p0s[k], Ts[nT == 1 ? 0 : k]);
+        ser[ns++] = (vmr_plot_series){gx + k * npts, sy + k * npts, NULL, npts, labels[k],
+                                      VMR_PLOT_LINE, 0, 0};
+    }
+    if (ncurve == 1) {
+        /* The two branches show between which limits the curve turns. */
+        double T = Ts[0], glo = INFINITY, ghi = 0;
+        for (size_t i = 0; i < npts; i++) {
+            double g = pts[i].gdot;
+            if (g > 0 && g < glo)
+                glo = g;
+            if (g > ghi)
+                ghi = g;
+        }
+        double *bx = sig; /* the stress grid is no longer needed */
+        if (ghi > glo)
+            vmr_model_log_grid(glo, ghi, npts, bx);
+        else
+            for (size_t i = 0; i < npts; i++)
+                bx[i] = NAN;
+        for (size_t i = 0; i < npts; i++) {
+            bl[i] = vmr_model_sigma_liquid(&p, p0s[0], bx[i]);
+            bl[npts + i] = vmr_model_sigma_solid(&p, p0s[0], T, bx[i]);
+        }
+        ser[ns++] = (vmr_plot_series){bx, bl, NULL, npts, "liquid branch \xcf\x83\xe2\x82\x97",
+                                      VMR_PLOT_DASHED, 9, 0};
+        ser[ns++] = (vmr_plot_series){bx, bl + npts, NULL, npts, "solid branch \xcf\x83\xe2\x82\x9b",
+                                      VMR_PLOT_DASHED, 10, 0};
+    }
+    vmr_plot_spec sp;
+    vmr_cli_model_flow_spec(&sp, "model flow curve (stress control)");
+    sp.ymin = smin;
+    sp.ymax = smax;
+    ret = plot_out(&c, "", &sp, ser, ns);
+done:
     free(sig);
     free(pts);
     free(gx);
     free(sy);
     free(bl);
+    free(txt);
     return ret;
 }
 
@@ -497,32 +265,15 @@ static int cmd_ratecurve(int argc, char **argv)
     common c = {.cmd = "model ratecurve", .out = "model_ratecurve.csv"};
     double p0 = NAN, T = 2e-4, gmin = 1e-6, gmax = 1.0;
     size_t npts = 200;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r = common_option(&c, argc, argv, &i);
-        if (r < 0)
-            return 2;
-        if (r)
-            continue;
-        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0", v, &p0))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--T", v, &T))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--gdot-min", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--gdot-min", v, &gmin))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--gdot-max", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--gdot-max", v, &gmax))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--points", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_count(c.cmd, "--points", v, 2, &npts))
-                return 2;
-        } else {
-            return unknown_option(c.cmd, argv[i]);
-        }
-    }
+    const vmr_cli_model_optdef defs[] = {
+        {"--p0", VMR_CLI_MODEL_NUMBER, &p0, 0, NULL},
+        {"--T", VMR_CLI_MODEL_NUMBER, &T, 0, NULL},
+        {"--gdot-min", VMR_CLI_MODEL_NUMBER, &gmin, 0, NULL},
+        {"--gdot-max", VMR_CLI_MODEL_NUMBER, &gmax, 0, NULL},
+        {"--points", VMR_CLI_MODEL_COUNT, &npts, 2, NULL},
+    };
+    if (parse_options(&c, argc, argv, defs, 5))
+        return 2;
     if (c.help) {
         ratecurve_help();
         return 0;
@@ -536,7 +287,7 @@ static int cmd_ratecurve(int argc, char **argv)
         return 2;
     }
     vmr_model_params p;
-    if (common_params(&c, &p))
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     double *g = malloc(npts * sizeof *g);
     if (!g)
@@ -592,16 +343,8 @@ static int cmd_ratecurve(int argc, char **argv)
             {gu, un, NULL, nun, "unstable solutions", VMR_PLOT_POINTS, 9, 8},
         };
         vmr_plot_spec sp;
-        vmr_plot_spec_default(&sp);
-        sp.xlog = sp.ylog = 1;
-        sp.xlabel = "shear rate \xce\xb3\xcc\x87";
-        sp.ylabel = "shear stress \xcf\x83";
-        sp.title = "model flow curve (rate control)";
-        char base[4096];
-        vmr_cli_model_plot_base(c.out, base, sizeof base);
-        rc = vmr_plot_xy(&sp, ser, 4, base);
-        if (rc)
-            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+        vmr_cli_model_flow_spec(&sp, "model flow curve (rate control)");
+        ret = plot_out(&c, "", &sp, ser, 4);
         free(pbuf);
     }
 done:
@@ -636,35 +379,20 @@ static int cmd_dst(int argc, char **argv)
     common c = {.cmd = "model dst", .out = "model_dst.csv"};
     double T = 2e-4, pmin = NAN, pmax = NAN;
     size_t npts = 100;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r = common_option(&c, argc, argv, &i);
-        if (r < 0)
-            return 2;
-        if (r)
-            continue;
-        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--T", v, &T))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-min", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-min", v, &pmin))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-max", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-max", v, &pmax))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--points", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_count(c.cmd, "--points", v, 2, &npts))
-                return 2;
-        } else {
-            return unknown_option(c.cmd, argv[i]);
-        }
-    }
+    const vmr_cli_model_optdef defs[] = {
+        {"--T", VMR_CLI_MODEL_NUMBER, &T, 0, NULL},
+        {"--p0-min", VMR_CLI_MODEL_NUMBER, &pmin, 0, NULL},
+        {"--p0-max", VMR_CLI_MODEL_NUMBER, &pmax, 0, NULL},
+        {"--points", VMR_CLI_MODEL_COUNT, &npts, 2, NULL},
+    };
+    if (parse_options(&c, argc, argv, defs, 4))
+        return 2;
     if (c.help) {
         dst_help();
         return 0;
     }
     vmr_model_params p;
-    if (common_params(&c, &p))
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     if (!(T >= 0)) {
         fprintf(stderr, "vmrheo %s: --T must be >= 0\n", c.cmd);
@@ -738,10 +466,8 @@ static int cmd_dst(int argc, char **argv)
         sp.ylabel = "turning stress \xcf\x83";
         sp.title = "DST region (between the lines)";
         sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
-        char base[4096], base2[4200];
-        vmr_cli_model_plot_base(c.out, base, sizeof base);
-        int rc = vmr_plot_xy(&sp, ser, 2, base);
-        if (rc == VMR_OK) {
+        ret = plot_out(&c, "", &sp, ser, 2);
+        if (ret == 0) {
             vmr_plot_series s2[2] = {
                 {x, ju, NULL, npts, "\xce\x94\xcf\x83, increasing rate ramp", VMR_PLOT_LINE, 0, 0},
                 {x, jd, NULL, npts, "\xce\x94\xcf\x83, decreasing rate ramp", VMR_PLOT_DASHED, 0, 0},
@@ -749,12 +475,8 @@ static int cmd_dst(int argc, char **argv)
             sp.ylog = 0;
             sp.ylabel = "stress jump \xce\x94\xcf\x83";
             sp.title = "stress jump across DST";
-            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
-            snprintf(base2, sizeof base2, "%s_jump", base);
-            rc = vmr_plot_xy(&sp, s2, 2, base2);
+            ret = plot_out(&c, "_jump", &sp, s2, 2);
         }
-        if (rc)
-            ret = vmr_cli_model_report(c.cmd, "plot", rc);
     }
     free(d);
     free(buf);
@@ -788,41 +510,22 @@ static int cmd_phase(int argc, char **argv)
     common c = {.cmd = "model phase", .out = "model_phase.csv"};
     vmr_model_phase_spec spec;
     vmr_model_phase_spec_default(&spec);
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r = common_option(&c, argc, argv, &i);
-        if (r < 0)
-            return 2;
-        if (r)
-            continue;
-        if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T-min", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--T-min", v, &spec.T_min))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--T-max", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--T-max", v, &spec.T_max))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--nT", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_count(c.cmd, "--nT", v, 1, &spec.nT))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-min", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-min", v, &spec.p0_min))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--p0-max", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_number(c.cmd, "--p0-max", v, &spec.p0_max))
-                return 2;
-        } else if ((r = vmr_cli_model_option(c.cmd, argc, argv, &i, "--np0", &v)) != 0) {
-            if (r < 0 || vmr_cli_model_count(c.cmd, "--np0", v, 1, &spec.np0))
-                return 2;
-        } else {
-            return unknown_option(c.cmd, argv[i]);
-        }
-    }
+    const vmr_cli_model_optdef defs[] = {
+        {"--T-min", VMR_CLI_MODEL_NUMBER, &spec.T_min, 0, NULL},
+        {"--T-max", VMR_CLI_MODEL_NUMBER, &spec.T_max, 0, NULL},
+        {"--nT", VMR_CLI_MODEL_COUNT, &spec.nT, 1, NULL},
+        {"--p0-min", VMR_CLI_MODEL_NUMBER, &spec.p0_min, 0, NULL},
+        {"--p0-max", VMR_CLI_MODEL_NUMBER, &spec.p0_max, 0, NULL},
+        {"--np0", VMR_CLI_MODEL_COUNT, &spec.np0, 1, NULL},
+    };
+    if (parse_options(&c, argc, argv, defs, 6))
+        return 2;
     if (c.help) {
         phase_help();
         return 0;
     }
     vmr_model_params p;
-    if (common_params(&c, &p))
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     vmr_model_phase *ph = NULL;
     struct timespec t0, t1;
@@ -891,13 +594,8 @@ static int cmd_phase(int argc, char **argv)
 static int cmd_params(int argc, char **argv)
 {
     common c = {.cmd = "model params", .out = NULL};
-    for (int i = 1; i < argc; i++) {
-        int r = common_option(&c, argc, argv, &i);
-        if (r < 0)
-            return 2;
-        if (!r)
-            return unknown_option(c.cmd, argv[i]);
-    }
+    if (parse_options(&c, argc, argv, NULL, 0))
+        return 2;
     if (c.help) {
         printf("usage: vmrheo model params [--params FILE] [--set model.KEY=VALUE]... [--out FILE]\n"
                "Write the effective parameter file (INI, [model] section) to FILE, or print it.\n"
@@ -906,7 +604,7 @@ static int cmd_params(int argc, char **argv)
         return 0;
     }
     vmr_model_params p;
-    if (common_params(&c, &p))
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     if (c.out) {
         int rc = vmr_model_params_write(&p, c.out);
@@ -924,13 +622,8 @@ static int cmd_params(int argc, char **argv)
 static int cmd_tc(int argc, char **argv)
 {
     common c = {.cmd = "model tc", .out = NULL};
-    for (int i = 1; i < argc; i++) {
-        int r = common_option(&c, argc, argv, &i);
-        if (r < 0)
-            return 2;
-        if (!r)
-            return unknown_option(c.cmd, argv[i]);
-    }
+    if (parse_options(&c, argc, argv, NULL, 0))
+        return 2;
     if (c.help) {
         printf("usage: vmrheo model tc [--params FILE] [--set model.KEY=VALUE]...\n"
                "Print 'Tc=..', the temperature where p0*(Tc) = p0m.\n%s",
@@ -938,7 +631,7 @@ static int cmd_tc(int argc, char **argv)
         return 0;
     }
     vmr_model_params p;
-    if (common_params(&c, &p))
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     double Tc;
     int rc = vmr_model_Tc(&p, &Tc);
@@ -962,24 +655,20 @@ static void model_help(void)
 
 int vmr_cli_model(int argc, char **argv)
 {
-    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
-        strcmp(argv[1], "help") == 0) {
+    static const struct {
+        const char *name;
+        int (*run)(int argc, char **argv);
+    } cmds[] = {
+        {"flowcurve", cmd_flowcurve}, {"ratecurve", cmd_ratecurve}, {"dst", cmd_dst},
+        {"phase", cmd_phase},         {"tc", cmd_tc},               {"params", cmd_params},
+    };
+    if (vmr_cli_model_wants_help(argc, argv)) {
         model_help();
         return argc < 2 ? 2 : 0;
     }
-    const char *sub = argv[1];
-    if (strcmp(sub, "flowcurve") == 0)
-        return cmd_flowcurve(argc - 1, argv + 1);
-    if (strcmp(sub, "ratecurve") == 0)
-        return cmd_ratecurve(argc - 1, argv + 1);
-    if (strcmp(sub, "dst") == 0)
-        return cmd_dst(argc - 1, argv + 1);
-    if (strcmp(sub, "phase") == 0)
-        return cmd_phase(argc - 1, argv + 1);
-    if (strcmp(sub, "tc") == 0)
-        return cmd_tc(argc - 1, argv + 1);
-    if (strcmp(sub, "params") == 0)
-        return cmd_params(argc - 1, argv + 1);
-    fprintf(stderr, "vmrheo model: unknown command '%s' (see vmrheo model --help)\n", sub);
+    for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
+        if (strcmp(argv[1], cmds[k].name) == 0)
+            return cmds[k].run(argc - 1, argv + 1);
+    fprintf(stderr, "vmrheo model: unknown command '%s' (see vmrheo model --help)\n", argv[1]);
     return 2;
 }

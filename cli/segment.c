@@ -45,54 +45,59 @@ void vmr_segment_result_free(vmr_segment_result *r)
     free(r->strain);
     free(r->sigma);
     free(r->gdot);
-    r->strain = r->sigma = r->gdot = NULL;
+    free(r->fperim);
+    free(r->fstress);
+    r->strain = r->sigma = r->gdot = r->fperim = r->fstress = NULL;
     r->n = r->cap = 0;
 }
 
-static int push(vmr_segment_result *r, double strain, double sigma, double gdot)
+/* Append one row's (strain, sigma, gdot, fperim, fstress). */
+static int push(vmr_segment_result *r, const double v[5])
 {
+    double **cols[5] = {&r->strain, &r->sigma, &r->gdot, &r->fperim, &r->fstress};
     if (r->n == r->cap) {
         int nc = r->cap ? 2 * r->cap : 1024;
-        double *a = realloc(r->strain, nc * sizeof *a);
-        if (!a)
-            return -1;
-        r->strain = a;
-        a = realloc(r->sigma, nc * sizeof *a);
-        if (!a)
-            return -1;
-        r->sigma = a;
-        a = realloc(r->gdot, nc * sizeof *a);
-        if (!a)
-            return -1;
-        r->gdot = a;
+        for (int k = 0; k < 5; k++) {
+            double *a = realloc(*cols[k], (size_t)nc * sizeof *a);
+            if (!a)
+                return -1;
+            *cols[k] = a;
+        }
         r->cap = nc;
     }
-    r->strain[r->n] = strain;
-    r->sigma[r->n] = sigma;
-    r->gdot[r->n] = gdot;
+    for (int k = 0; k < 5; k++)
+        (*cols[k])[r->n] = v[k];
     r->n++;
     return 0;
 }
 
-static const char *TS_HEADER =
-    "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,t1_events\n";
+static const char *TS_HEADER = "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,"
+                               "t1_events,frac_solid_perimeter,frac_solid_stress\n";
 
-/* Write one row; *out receives (strain, sigma_xy, shear_rate) as printed, so
- * that the averages depend only on the file (and a resumed run, which reads
- * them back, averages exactly the same numbers). */
-static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, vmr_observables *ob, double out[3])
+/* Write one row; out receives (strain, sigma_xy, shear_rate, the two solid
+ * fractions) as printed, so that the averages depend only on the file (and a
+ * resumed run, which reads them back, averages exactly the same numbers). */
+static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vmr_class_opts *co,
+                     vmr_observables *ob, double out[5])
 {
     vmr_sim_observe(s, ob);
-    char a[32], b[32], g[32];
+    double fp = 0, fs = 0;
+    if (vmr_sim_cell_classes(s, co, NULL, NULL, &fp, &fs) != 0)
+        fp = fs = NAN;
+    char a[32], b[32], g[32], c[32], d[32];
     snprintf(a, sizeof a, "%.10g", vmr_sim_strain(s) - r->strain0);
     snprintf(b, sizeof b, "%.10g", ob->sigma_xy);
     snprintf(g, sizeof g, "%.10g", vmr_sim_shear_rate(s));
+    snprintf(c, sizeof c, "%.10g", fp);
+    snprintf(d, sizeof d, "%.10g", fs);
     out[0] = strtod(a, NULL);
     out[1] = strtod(b, NULL);
     out[2] = strtod(g, NULL);
-    return fprintf(ts, "%ld,%.10g,%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%ld\n", vmr_sim_step_count(s) - r->step0,
+    out[3] = strtod(c, NULL);
+    out[4] = strtod(d, NULL);
+    return fprintf(ts, "%ld,%.10g,%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%ld,%s,%s\n", vmr_sim_step_count(s) - r->step0,
                    vmr_sim_time(s) - r->time0, a, g, b, ob->sigma_xx, ob->sigma_yy, ob->energy,
-                   ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0) < 0
+                   ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0, c, d) < 0
                ? -1
                : 0;
 }
@@ -101,7 +106,7 @@ static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, vmr_obse
  * series length and the segment origin; the previous checkpoint is kept as
  * checkpoint.prev.state. */
 static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_segment_result *r,
-                            const char *user_meta)
+                            const char *user_meta, const vmr_segment_hooks *hk)
 {
     if (fflush(ts) != 0 || fsync(fileno(ts)) != 0) {
         vmr_cli_error("cannot sync the time series in %s: %s", dir, strerror(errno));
@@ -119,6 +124,11 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_seg
     snprintf(buf, sizeof buf, "%.17g", r->time0);
     cJSON_AddStringToObject(m, "time0", buf);
     cJSON_AddStringToObject(m, "user", user_meta ? user_meta : "");
+    if (hk && hk->save) {
+        char *h = hk->save(hk->user);
+        cJSON_AddStringToObject(m, "hooks", h ? h : "");
+        free(h);
+    }
     char *txt = cJSON_PrintUnformatted(m);
     cJSON_Delete(m);
     char *cur = vmr_cli_path(dir, "checkpoint.state"), *prev = vmr_cli_path(dir, "checkpoint.prev.state");
@@ -143,7 +153,7 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_seg
     return rc;
 }
 
-static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, char **user)
+static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, char **user, char **hooks)
 {
     cJSON *m = cJSON_Parse(meta ? meta : "");
     if (!m)
@@ -161,6 +171,9 @@ static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, c
         r->t1_0 = (long)e->valuedouble;
         if (user)
             *user = strdup(u->valuestring);
+        cJSON *h = cJSON_GetObjectItem(m, "hooks");
+        if (hooks)
+            *hooks = cJSON_IsString(h) ? strdup(h->valuestring) : NULL;
     }
     cJSON_Delete(m);
     return ok ? 0 : -1;
@@ -168,7 +181,7 @@ static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, c
 
 /* Newest valid checkpoint, else the previous one; messages say why. */
 static int load_ckpt(const char *dir, vmr_sim **s, long *ts_bytes, vmr_segment_result *r, char **user,
-                     int quiet)
+                     char **hooks, int quiet)
 {
     const char *names[2] = {"checkpoint.state", "checkpoint.prev.state"};
     for (int i = 0; i < 2; i++) {
@@ -183,7 +196,7 @@ static int load_ckpt(const char *dir, vmr_sim **s, long *ts_bytes, vmr_segment_r
         int st = vmr_sim_load_meta(p, s, &meta);
         if (st) {
             vmr_cli_lib_error("refusing checkpoint", st);
-        } else if (parse_meta(meta, ts_bytes, r, user) != 0) {
+        } else if (parse_meta(meta, ts_bytes, r, user, hooks) != 0) {
             vmr_cli_error("refusing checkpoint %s: its run metadata is missing or malformed", p);
             vmr_sim_free(s);
         } else {
@@ -204,7 +217,7 @@ int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, 
     vmr_segment_result r;
     memset(&r, 0, sizeof r);
     long b;
-    return load_ckpt(dir, s, &b, &r, user_meta, quiet);
+    return load_ckpt(dir, s, &b, &r, user_meta, NULL, quiet);
 }
 
 /* Re-read the kept rows of the time series for the steady-state estimator. */
@@ -220,16 +233,17 @@ static int reload_series(const char *path, vmr_segment_result *r)
             first = 0;
             continue;
         }
-        double v[10];
+        double v[12];
         char *p = line, *end;
         int k = 0;
-        for (; k < 10; k++) {
+        for (; k < 12; k++) {
             v[k] = strtod(p, &end);
             if (end == p)
                 break;
             p = end + (*end == ',');
         }
-        if (k == 10 && push(r, v[2], v[4], v[3]) != 0) {
+        const double row[5] = {v[2], v[4], v[3], v[10], v[11]};
+        if (k == 12 && push(r, row) != 0) {
             fclose(f);
             return -1;
         }
@@ -261,11 +275,19 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         goto out;
     if (resume) {
         long bytes = 0;
-        if (load_ckpt(dir, sp, &bytes, r, &user, !o->show_progress) != 0) {
+        char *htxt = NULL;
+        if (load_ckpt(dir, sp, &bytes, r, &user, &htxt, !o->show_progress) != 0) {
             vmr_cli_error("no valid checkpoint to resume in %s", dir);
             rc = VMR_EXIT_USAGE;
             goto out;
         }
+        if (o->hooks && o->hooks->load && o->hooks->load(o->hooks->user, htxt ? htxt : "") != 0) {
+            vmr_cli_error("cannot restore the accumulated observables of the checkpoint in %s", dir);
+            free(htxt);
+            rc = VMR_EXIT_USAGE;
+            goto out;
+        }
+        free(htxt);
         r->resumed = 1;
         if (truncate(tsq, bytes) != 0) {
             vmr_cli_error("cannot rewind %s to the checkpoint: %s", tsq, strerror(errno));
@@ -296,12 +318,15 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     double last_prog = wall0, last_ckpt = wall0;
     long since_ckpt = 0;
     int st = VMR_OK;
+    const vmr_segment_hooks *hk = o->hooks;
     if (!resume) {
-        double v[3];
-        if (write_row(ts, s, r, &ob, v) != 0 || push(r, v[0], v[1], v[2]) != 0) {
+        double v[5];
+        if (write_row(ts, s, r, o->classes, &ob, v) != 0 || push(r, v) != 0) {
             vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
             goto out;
         }
+        if (hk && hk->on_row && hk->on_row(s, v[0], hk->user) != 0)
+            goto out;
     }
     for (;;) {
         long step = vmr_sim_step_count(s) - r->step0;
@@ -325,16 +350,20 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         strain = fabs(vmr_sim_strain(s) - r->strain0);
         int last = (o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9));
         if (step % o->output_every == 0 || last) {
-            double v[3];
-            if (write_row(ts, s, r, &ob, v) != 0 || push(r, v[0], v[1], v[2]) != 0) {
+            double v[5];
+            if (write_row(ts, s, r, o->classes, &ob, v) != 0 || push(r, v) != 0) {
                 vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+                st = VMR_ERR_IO;
+                break;
+            }
+            if (hk && hk->on_row && hk->on_row(s, v[0], hk->user) != 0) {
                 st = VMR_ERR_IO;
                 break;
             }
             double now = vmr_cli_now();
             if (!last && ((o->ckpt_steps > 0 && since_ckpt >= o->ckpt_steps) ||
                           (o->ckpt_wall > 0 && now - last_ckpt >= o->ckpt_wall))) {
-                if (write_checkpoint(s, dir, ts, r, o->meta) != 0) {
+                if (write_checkpoint(s, dir, ts, r, o->meta, hk) != 0) {
                     st = VMR_ERR_IO;
                     break;
                 }
@@ -373,7 +402,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     }
     if (r->interrupted) {
         /* the last row may be mid-interval: the checkpoint records the series up to here */
-        if (write_checkpoint(s, dir, ts, r, o->meta) != 0) {
+        if (write_checkpoint(s, dir, ts, r, o->meta, hk) != 0) {
             fclose(ts);
             ts = NULL;
             goto out;

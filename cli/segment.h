@@ -4,6 +4,16 @@
 #define VMR_CLI_SEGMENT_H
 #include <signal.h>
 #include "vmrheo/sim.h"
+#include "vmrheo/observe.h"
+
+/* Observers of a segment: on_row runs at every time-series row written by
+ * this invocation; save/load carry their state through checkpoints. */
+typedef struct vmr_segment_hooks {
+    int (*on_row)(vmr_sim *s, double strain, void *user);
+    char *(*save)(void *user);
+    int (*load)(void *user, const char *text);
+    void *user;
+} vmr_segment_hooks;
 
 typedef struct vmr_segment_opts {
     long steps;            /* stop after this many steps of the segment (0: not set) */
@@ -15,6 +25,8 @@ typedef struct vmr_segment_opts {
     int show_progress;
     const char *label;     /* progress line prefix (may be NULL) */
     const char *meta;      /* text stored with every checkpoint (the resolved config) */
+    const vmr_class_opts *classes; /* cell classes of the solid fractions (NULL: defaults) */
+    const vmr_segment_hooks *hooks; /* may be NULL */
 } vmr_segment_opts;
 
 typedef struct vmr_segment_result {
@@ -27,6 +39,7 @@ typedef struct vmr_segment_result {
     long t1_0;
     int n, cap;            /* the time series, for the steady-state estimator */
     double *strain, *sigma, *gdot;
+    double *fperim, *fstress; /* fractions of solid-like cells (perimeter, stress) */
     vmr_observables last;
 } vmr_segment_result;
 

@@ -86,6 +86,7 @@ VMR_INTERNAL int vmr_mesh_check_links(const vmr_mesh *m);
 VMR_INTERNAL void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p);
 VMR_INTERNAL int vmr_mesh_order_vertex(vmr_mesh *m, int v);
 VMR_INTERNAL int vmr_mesh_order_all(vmr_mesh *m);
+VMR_INTERNAL int vmr_mesh_renumber(vmr_mesh *m);
 
 static inline int vmr_he_start(const vmr_mesh *m, int h)
 {
@@ -110,6 +111,7 @@ VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
 VMR_INTERNAL void vmr_sim_compute_forces(struct vmr_sim *s);
 VMR_INTERNAL void vmr_energy_vertex_forces(vmr_mesh *m);
 VMR_INTERNAL void vmr_energy_edges(vmr_mesh *m);
+VMR_INTERNAL void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, const int *cells, int nc);
 VMR_INTERNAL void vmr_sim_virial(struct vmr_sim *s, int shear_only);
 
 /* rng.c */
@@ -134,7 +136,7 @@ VMR_INTERNAL double vmr_shear_sigma_xy(struct vmr_sim *s, int convention);
 
 /* t1.c */
 VMR_INTERNAL int vmr_mesh_t1_apply(struct vmr_sim *s);
-VMR_INTERNAL int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len);
+VMR_INTERNAL int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len, int touched_edges[5], int touched_cells[4]);
 VMR_INTERNAL int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len);
 
 /* voronoi.c */

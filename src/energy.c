@@ -3,17 +3,58 @@
 #include <string.h>
 #include "core.h"
 
+/* One edge's vector, length and inverse length. The full pass and the local
+ * update after a T1 share it, so both give the same bits. */
+static inline void edge_geometry(vmr_mesh *restrict m, int e)
+{
+    double sy = (double)m->esy[e];
+    double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * m->Lx + sy * m->off;
+    double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * m->Ly;
+    double l = sqrt(dx * dx + dy * dy);
+    m->ex[e] = dx;
+    m->ey[e] = dy;
+    m->el[e] = l;
+    m->eil[e] = 1.0 / l;
+}
+
+/* A cell's area (from the running sum of its own edge vectors, so a cell
+ * that straddles the box edge needs no unwrapping) and perimeter. */
+static inline void cell_geometry(vmr_mesh *restrict m, int c)
+{
+    const int *h = m->che + c * VMR_MS;
+    double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
+    for (int k = 0; k < m->cn[c]; k++) {
+        int e = h[k] >> 1;
+        double sg = (h[k] & 1) ? -1.0 : 1.0;
+        double dx = sg * m->ex[e], dy = sg * m->ey[e];
+        a2 += rx * dy - ry * dx;
+        rx += dx;
+        ry += dy;
+        p += m->el[e];
+    }
+    m->area[c] = 0.5 * a2;
+    m->perim[c] = p;
+}
+
+static void sum_areas(struct vmr_sim *s)
+{
+    double sum = 0.0;
+    for (int c = 0; c < s->m.nc; c++)
+        sum += s->m.area[c];
+    s->sum_area = sum;
+    s->geom_fresh = 1;
+}
+
 /* Edge vectors, lengths and inverse lengths. (AVX2 and AVX-512 clones with
  * hardware gathers measured no faster than this; see docs/performance.md.) */
 void vmr_energy_edges(vmr_mesh *m)
 {
+    /* the arithmetic of edge_geometry, on restrict pointers so it vectorises */
     const int ne = m->ne;
     const double Lx = m->Lx, Ly = m->Ly, off = m->off;
     const double *restrict x = m->x, *restrict y = m->y;
-    const int *restrict ea = m->ea, *restrict eb = m->eb;
-    const int *restrict esx = m->esx, *restrict esy = m->esy;
-    double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
-    double *restrict eil = m->eil;
+    const int *restrict ea = m->ea, *restrict eb = m->eb, *restrict esx = m->esx, *restrict esy = m->esy;
+    double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el, *restrict eil = m->eil;
     for (int e = 0; e < ne; e++) {
         double sy = (double)esy[e];
         double dx = x[eb[e]] - x[ea[e]] + (double)esx[e] * Lx + sy * off;
@@ -26,36 +67,26 @@ void vmr_energy_edges(vmr_mesh *m)
     }
 }
 
-/* Geometry pass: edges, then cell areas and perimeters. Areas come from the
- * running sum of the cell's own edge vectors, so a cell that straddles the
- * box edge needs no unwrapping. */
+/* Geometry pass: edges, then cell areas and perimeters. */
 void vmr_energy_geometry(struct vmr_sim *s)
 {
     vmr_mesh *m = &s->m;
-    const int nc = m->nc;
     vmr_energy_edges(m);
-    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
-    const int *restrict cn = m->cn, *restrict che = m->che;
-    double *restrict area = m->area, *restrict perim = m->perim;
-    double sum = 0.0;
-    for (int c = 0; c < nc; c++) {
-        const int *h = che + c * VMR_MS;
-        double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
-        for (int k = 0; k < cn[c]; k++) {
-            int e = h[k] >> 1;
-            double sg = (h[k] & 1) ? -1.0 : 1.0;
-            double dx = sg * ex[e], dy = sg * ey[e];
-            a2 += rx * dy - ry * dx;
-            rx += dx;
-            ry += dy;
-            p += el[e];
-        }
-        area[c] = 0.5 * a2;
-        perim[c] = p;
-        sum += area[c];
-    }
-    s->sum_area = sum;
-    s->geom_fresh = 1;
+    for (int c = 0; c < m->nc; c++)
+        cell_geometry(m, c);
+    sum_areas(s);
+}
+
+/* After T1s: recompute the given edges and cells only (the others did not
+ * move), then the area sum in cell order as the full pass does. */
+void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, const int *cells, int nc)
+{
+    vmr_mesh *m = &s->m;
+    for (int i = 0; i < ne; i++)
+        edge_geometry(m, edges[i]);
+    for (int i = 0; i < nc; i++)
+        cell_geometry(m, cells[i]);
+    sum_areas(s);
 }
 
 /* The gather loop of the area-perimeter forces: one pass over the vertices,

@@ -22,6 +22,7 @@
 
 #include "internal.h"
 
+/* GSL's default handler aborts the process; the fits report errors instead. */
 #define GSL_QUIET_BEGIN gsl_error_handler_t *gsl_old_handler_ = gsl_set_error_handler_off()
 #define GSL_QUIET_END gsl_set_error_handler(gsl_old_handler_)
 
@@ -49,6 +50,22 @@ static int make_weights(const double *err, const double *scale, size_t n, double
         w[i] = 1.0 / (e * e);
     }
     return VMR_OK;
+}
+
+/* The weights of make_weights followed by extra scratch arrays of n doubles,
+ * in one allocation that the caller frees (*buf is NULL on failure). */
+static int alloc_weights(const char *what, const double *err, const double *scale, size_t n,
+                         size_t extra, double **buf, int *weighted)
+{
+    *buf = malloc((1 + extra) * n * sizeof **buf);
+    if (!*buf)
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
+    int rc = make_weights(err, scale, n, *buf, weighted, what);
+    if (rc) {
+        free(*buf);
+        *buf = NULL;
+    }
+    return rc;
 }
 
 static double cov_scale(int weighted, double chi2, int dof)
@@ -79,6 +96,67 @@ static void result_init(vmr_fit_result *r, int npar)
         r->par[i] = r->err[i] = NAN;
 }
 
+/* An input array of a fit, with its name for the messages. */
+typedef struct fit_input {
+    const double *a;
+    const char *name;
+} fit_input;
+
+/* What every fit does first: clear out for npar parameters, check that each
+ * input is a finite array and, when nmin > 0, that there are nmin points. */
+static int fit_begin(const char *what, vmr_fit_result *out, int npar, const fit_input *in,
+                     size_t nin, size_t n, size_t nmin)
+{
+    if (!out)
+        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
+    result_init(out, npar);
+    for (size_t k = 0; k < nin; k++) {
+        int rc = check_array(in[k].a, n, what, in[k].name);
+        if (rc)
+            return rc;
+    }
+    if (n < nmin)
+        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least %zu points (got %zu)", what, nmin,
+                        n);
+    return VMR_OK;
+}
+
+/* Store the errors and statistics of a solution (the caller sets out->par).
+ * cov is the unscaled (J^T W J)^-1 of the np fitted parameters, row-major.
+ * Reported parameter a is fitted parameter idx[a] times the factor jac[a],
+ * so its covariance follows to first order; idx[a] < 0 marks a parameter
+ * held fixed. idx or jac NULL: the identity. */
+static void result_store(vmr_fit_result *out, const double *cov, size_t np, const int *idx,
+                         const double *jac, double chi2, size_t n, int weighted)
+{
+    int dof = (int)n - (int)np;
+    double sc = cov_scale(weighted, chi2, dof);
+    for (int a = 0; a < out->npar; a++) {
+        int ia = idx ? idx[a] : a;
+        out->fixed[a] = ia < 0;
+        for (int b = 0; b < out->npar; b++) {
+            int ib = idx ? idx[b] : b;
+            double ja = jac ? jac[a] : 1.0, jb = jac ? jac[b] : 1.0;
+            out->cov[a][b] =
+                ia < 0 || ib < 0 ? 0.0 : cov[(size_t)ia * np + (size_t)ib] * sc * ja * jb;
+        }
+        out->err[a] = sqrt(out->cov[a][a]);
+    }
+    out->chi2 = chi2;
+    out->dof = dof;
+    out->npoints = (int)n;
+    out->weighted = weighted;
+}
+
+/* Weighted least squares of y = c0 + c1 x; returns chi2 (covariance unused). */
+static double wline(const double *x, const double *y, const double *w, size_t n, double *c0,
+                    double *c1)
+{
+    double c00, c01, c11, chi2;
+    gsl_fit_wlinear(x, 1, w, 1, y, 1, n, c0, c1, &c00, &c01, &c11, &chi2);
+    return chi2;
+}
+
 /* ------------------------------------------------------------------ */
 /* Nonlinear least squares driver                                      */
 /* ------------------------------------------------------------------ */
@@ -88,7 +166,7 @@ typedef int (*nls_df)(const gsl_vector *x, void *data, gsl_matrix *J);
 
 /* Minimise |f(x)|^2 from x (updated in place); cov receives the unscaled
  * (J^T J)^-1 (p x p, row-major). The residuals already carry the weights. */
-static int nls_run(nls_f f, nls_df df, void *data, size_t n, size_t p, double *x, double *cov,
+static int nls_solve(nls_f f, nls_df df, void *data, size_t n, size_t p, double *x, double *cov,
                    double *chi2, const char *what)
 {
     if (n < p)
@@ -140,109 +218,130 @@ static int nls_run(nls_f f, nls_df df, void *data, size_t n, size_t p, double *x
     return rc;
 }
 
+/* nls_solve with GSL's abort handler off, allocations included. */
+static int nls_run(nls_f f, nls_df df, void *data, size_t n, size_t p, double *x, double *cov,
+                   double *chi2, const char *what)
+{
+    GSL_QUIET_BEGIN;
+    int rc = nls_solve(f, df, data, n, p, x, cov, chi2, what);
+    GSL_QUIET_END;
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* Three-parameter models y(x), linear in two parameters for fixed t   */
+/* ------------------------------------------------------------------ */
+
+/* Data of a weighted fit of y(x). */
+typedef struct xy_data {
+    const double *x, *y, *w;
+    size_t n;
+} xy_data;
+
+/* y = c0 + c1 basis(x; t) for fixed t; accept tells usable coefficients and
+ * start maps (c0, c1, t) to the model's own parameters. */
+typedef struct xy_model {
+    double (*basis)(double x, double t);
+    int (*accept)(double c0, double c1);
+    void (*start)(double c0, double c1, double t, double *par);
+    nls_f f;
+    nls_df df;
+} xy_model;
+
+/* Start from the weighted straight line of least chi2 over the trial values
+ * t[0..nt-1] (par keeps its defaults when no line is accepted), then minimise.
+ * X is scratch of n doubles; cov and chi2 as for nls_run. */
+static int fit_xy_model(const xy_model *m, const double *x, const double *y, const double *w,
+                        size_t n, const double *t, int nt, double *X, double *par, double *cov,
+                        double *chi2, const char *what)
+{
+    double best = INFINITY;
+    for (int k = 0; k < nt; k++) {
+        for (size_t i = 0; i < n; i++)
+            X[i] = m->basis(x[i], t[k]);
+        double c0, c1, c2 = wline(X, y, w, n, &c0, &c1);
+        if (isfinite(c2) && c2 < best && m->accept(c0, c1)) {
+            best = c2;
+            m->start(c0, c1, t[k], par);
+        }
+    }
+    xy_data d = {x, y, w, n};
+    return nls_run(m->f, m->df, &d, n, 3, par, cov, chi2, what);
+}
+
 /* ------------------------------------------------------------------ */
 /* Herschel-Bulkley                                                    */
 /* ------------------------------------------------------------------ */
 
-typedef struct hb_data {
-    const double *g, *s, *w;
-    size_t n;
-} hb_data;
-
 static int hb_f(const gsl_vector *x, void *vp, gsl_vector *f)
 {
-    const hb_data *d = vp;
+    const xy_data *d = vp;
     double sy = gsl_vector_get(x, 0), B = gsl_vector_get(x, 1), nn = gsl_vector_get(x, 2);
     for (size_t i = 0; i < d->n; i++)
-        gsl_vector_set(f, i, sqrt(d->w[i]) * (sy + B * pow(d->g[i], nn) - d->s[i]));
+        gsl_vector_set(f, i, sqrt(d->w[i]) * (sy + B * pow(d->x[i], nn) - d->y[i]));
     return GSL_SUCCESS;
 }
 
 static int hb_df(const gsl_vector *x, void *vp, gsl_matrix *J)
 {
-    const hb_data *d = vp;
+    const xy_data *d = vp;
     double B = gsl_vector_get(x, 1), nn = gsl_vector_get(x, 2);
     for (size_t i = 0; i < d->n; i++) {
-        double sw = sqrt(d->w[i]), gn = pow(d->g[i], nn);
+        double sw = sqrt(d->w[i]), gn = pow(d->x[i], nn);
         gsl_matrix_set(J, i, 0, sw);
         gsl_matrix_set(J, i, 1, sw * gn);
-        gsl_matrix_set(J, i, 2, sw * B * gn * log(d->g[i]));
+        gsl_matrix_set(J, i, 2, sw * B * gn * log(d->x[i]));
     }
     return GSL_SUCCESS;
 }
 
-/* Weighted least squares of y = c0 + c1 x (no scaling of the covariance). */
-static void wline(const double *x, const double *y, const double *w, size_t n, double *c0,
-                  double *c1, double *cov00, double *cov01, double *cov11, double *chi2)
+static double hb_basis(double g, double n)
 {
-    gsl_fit_wlinear(x, 1, w, 1, y, 1, n, c0, c1, cov00, cov01, cov11, chi2);
+    return pow(g, n);
 }
+
+/* A start line must have B > 0 (a shear-thinning solid branch). */
+static int hb_accept(double sigma_y, double B)
+{
+    return B > 0;
+}
+
+static void hb_start(double sigma_y, double B, double n, double *par)
+{
+    par[0] = sigma_y;
+    par[1] = B;
+    par[2] = n;
+}
+
+static const xy_model hb_model = {hb_basis, hb_accept, hb_start, hb_f, hb_df};
 
 int vmr_fit_herschel_bulkley(const double *gdot, const double *sigma, const double *err,
                              size_t n, vmr_fit_result *out)
 {
     const char *what = "Herschel-Bulkley fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 3);
-    int rc = check_array(gdot, n, what, "gdot");
-    if (rc == VMR_OK)
-        rc = check_array(sigma, n, what, "sigma");
+    const fit_input in[] = {{gdot, "gdot"}, {sigma, "sigma"}};
+    int rc = fit_begin(what, out, 3, in, 2, n, 4);
     if (rc)
         return rc;
-    if (n < 4)
-        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 4 points (got %zu)", what, n);
     for (size_t i = 0; i < n; i++)
         if (!(gdot[i] > 0))
             return vmr_fail(VMR_ERR_INVALID, "%s: gdot[%zu] must be > 0 (got %g)", what, i,
                             gdot[i]);
-    double *w = malloc(3 * n * sizeof *w);
-    if (!w)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
-    double *xg = w + n, *ys = w + 2 * n;
+    double *w;
     int weighted;
-    rc = make_weights(err, NULL, n, w, &weighted, what);
-    if (rc) {
-        free(w);
+    rc = alloc_weights(what, err, NULL, n, 1, &w, &weighted);
+    if (rc)
         return rc;
-    }
     /* Start: for fixed n the model is linear in (sigma_y, B); scan n. */
-    double best = INFINITY, x[3] = {0, 1, 0.5};
-    for (int k = 1; k <= 60; k++) {
-        double nn = 0.025 * k;
-        for (size_t i = 0; i < n; i++) {
-            xg[i] = pow(gdot[i], nn);
-            ys[i] = sigma[i];
-        }
-        double c0, c1, a, b, c, chi2;
-        wline(xg, ys, w, n, &c0, &c1, &a, &b, &c, &chi2);
-        if (isfinite(chi2) && chi2 < best && c1 > 0) {
-            best = chi2;
-            x[0] = c0;
-            x[1] = c1;
-            x[2] = nn;
-        }
-    }
-    hb_data d = {gdot, sigma, w, n};
-    double cov[9], chi2 = NAN;
-    GSL_QUIET_BEGIN;
-    rc = nls_run(hb_f, hb_df, &d, n, 3, x, cov, &chi2, what);
-    GSL_QUIET_END;
+    double tn[60], x[3] = {0, 1, 0.5}, cov[9], chi2 = NAN;
+    for (int k = 0; k < 60; k++)
+        tn[k] = 0.025 * (k + 1);
+    rc = fit_xy_model(&hb_model, gdot, sigma, w, n, tn, 60, w + n, x, cov, &chi2, what);
     free(w);
     if (rc)
         return rc;
-    int dof = (int)n - 3;
-    double sc = cov_scale(weighted, chi2, dof);
-    for (int i = 0; i < 3; i++) {
-        out->par[i] = x[i];
-        for (int j = 0; j < 3; j++)
-            out->cov[i][j] = cov[i * 3 + j] * sc;
-        out->err[i] = sqrt(out->cov[i][i]);
-    }
-    out->chi2 = chi2;
-    out->dof = dof;
-    out->npoints = (int)n;
-    out->weighted = weighted;
+    memcpy(out->par, x, sizeof x);
+    result_store(out, cov, 3, NULL, NULL, chi2, n, weighted);
     return VMR_OK;
 }
 
@@ -254,58 +353,35 @@ int vmr_fit_line(const double *x, const double *y, const double *err, size_t n,
                  vmr_fit_result *out)
 {
     const char *what = "line fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 2);
-    int rc = check_array(x, n, what, "x");
-    if (rc == VMR_OK)
-        rc = check_array(y, n, what, "y");
+    const fit_input in[] = {{x, "x"}, {y, "y"}};
+    int rc = fit_begin(what, out, 2, in, 2, n, 3);
     if (rc)
         return rc;
-    if (n < 3)
-        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 3 points (got %zu)", what, n);
-    double *w = malloc(n * sizeof *w);
-    if (!w)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
+    double *w;
     int weighted;
-    rc = make_weights(err, NULL, n, w, &weighted, what);
-    if (rc == VMR_OK) {
-        double c0, c1, c00, c01, c11, chi2;
-        GSL_QUIET_BEGIN;
-        int st = gsl_fit_wlinear(x, 1, w, 1, y, 1, n, &c0, &c1, &c00, &c01, &c11, &chi2);
-        GSL_QUIET_END;
-        if (st != GSL_SUCCESS || !isfinite(c1)) {
-            rc = vmr_fail(VMR_ERR_INVALID, "%s: degenerate data (all x equal?)", what);
-        } else {
-            int dof = (int)n - 2;
-            double sc = cov_scale(weighted, chi2, dof);
-            out->par[VMR_LINE_INTERCEPT] = c0;
-            out->par[VMR_LINE_SLOPE] = c1;
-            out->cov[0][0] = c00 * sc;
-            out->cov[0][1] = out->cov[1][0] = c01 * sc;
-            out->cov[1][1] = c11 * sc;
-            out->err[0] = sqrt(out->cov[0][0]);
-            out->err[1] = sqrt(out->cov[1][1]);
-            out->chi2 = chi2;
-            out->dof = dof;
-            out->npoints = (int)n;
-            out->weighted = weighted;
-        }
-    }
+    rc = alloc_weights(what, err, NULL, n, 0, &w, &weighted);
+    if (rc)
+        return rc;
+    double c0, c1, cov[4], chi2;
+    GSL_QUIET_BEGIN;
+    int st = gsl_fit_wlinear(x, 1, w, 1, y, 1, n, &c0, &c1, &cov[0], &cov[1], &cov[3], &chi2);
+    GSL_QUIET_END;
     free(w);
-    return rc;
+    if (st != GSL_SUCCESS || !isfinite(c1))
+        return vmr_fail(VMR_ERR_INVALID, "%s: degenerate data (all x equal?)", what);
+    cov[2] = cov[1];
+    out->par[VMR_LINE_INTERCEPT] = c0;
+    out->par[VMR_LINE_SLOPE] = c1;
+    result_store(out, cov, 2, NULL, NULL, chi2, n, weighted);
+    return VMR_OK;
 }
 
 int vmr_fit_yield_line(const double *p0, const double *sigma_y, const double *err, size_t n,
                        double fix_C, vmr_fit_result *out)
 {
     const char *what = "yield-stress line fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 2);
-    int rc = check_array(p0, n, what, "p0");
-    if (rc == VMR_OK)
-        rc = check_array(sigma_y, n, what, "sigma_y");
+    const fit_input in[] = {{p0, "p0"}, {sigma_y, "sigma_y"}};
+    int rc = fit_begin(what, out, 2, in, 2, n, 0);
     if (rc)
         return rc;
     if (isfinite(fix_C)) {
@@ -314,35 +390,25 @@ int vmr_fit_yield_line(const double *p0, const double *sigma_y, const double *er
             return vmr_fail(VMR_ERR_INVALID, "%s: fixed C must be > 0 (got %g)", what, fix_C);
         if (n < 2)
             return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 points (got %zu)", what, n);
-        double *buf = malloc(3 * n * sizeof *buf);
-        if (!buf)
-            return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
-        double *w = buf, *one = buf + n, *y = buf + 2 * n;
+        double *w;
         int weighted;
-        rc = make_weights(err, NULL, n, w, &weighted, what);
-        if (rc == VMR_OK) {
-            for (size_t i = 0; i < n; i++) {
-                one[i] = 1.0;
-                y[i] = p0[i] + sigma_y[i] / fix_C;
-                w[i] *= fix_C * fix_C; /* error of y is err / C */
-            }
-            double c1, c11, chi2;
-            gsl_fit_wmul(one, 1, w, 1, y, 1, n, &c1, &c11, &chi2);
-            int dof = (int)n - 1;
-            double sc = cov_scale(weighted, chi2, dof);
-            out->par[VMR_YIELD_C] = fix_C;
-            out->err[VMR_YIELD_C] = 0.0;
-            out->fixed[VMR_YIELD_C] = 1;
-            out->par[VMR_YIELD_PSTAR] = c1;
-            out->cov[1][1] = c11 * sc;
-            out->err[VMR_YIELD_PSTAR] = sqrt(out->cov[1][1]);
-            out->chi2 = chi2;
-            out->dof = dof;
-            out->npoints = (int)n;
-            out->weighted = weighted;
+        rc = alloc_weights(what, err, NULL, n, 2, &w, &weighted);
+        if (rc)
+            return rc;
+        double *one = w + n, *y = w + 2 * n;
+        for (size_t i = 0; i < n; i++) {
+            one[i] = 1.0;
+            y[i] = p0[i] + sigma_y[i] / fix_C;
+            w[i] *= fix_C * fix_C; /* error of y is err / C */
         }
-        free(buf);
-        return rc;
+        double c1, c11, chi2;
+        gsl_fit_wmul(one, 1, w, 1, y, 1, n, &c1, &c11, &chi2);
+        free(w);
+        static const int idx[2] = {-1, 0}; /* C fixed, p0* fitted */
+        out->par[VMR_YIELD_C] = fix_C;
+        out->par[VMR_YIELD_PSTAR] = c1;
+        result_store(out, &c11, 1, idx, NULL, chi2, n, weighted);
+        return VMR_OK;
     }
     vmr_fit_result line;
     rc = vmr_fit_line(p0, sigma_y, err, n, &line);
@@ -382,26 +448,20 @@ int vmr_fit_kappa(const double *p0, const double *T, const double *sigma_star,
                   const double *err, size_t n, double p0m, vmr_fit_result *out)
 {
     const char *what = "kappa fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 1);
-    int rc = check_array(p0, n, what, "p0");
-    if (rc == VMR_OK)
-        rc = check_array(T, n, what, "T");
-    if (rc == VMR_OK)
-        rc = check_array(sigma_star, n, what, "sigma_star");
+    const fit_input in[] = {{p0, "p0"}, {T, "T"}, {sigma_star, "sigma_star"}};
+    int rc = fit_begin(what, out, 1, in, 3, n, 0);
     if (rc)
         return rc;
     if (!isfinite(p0m))
         return vmr_fail(VMR_ERR_INVALID, "%s: p0m must be finite", what);
     if (n < 2)
         return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 points (got %zu)", what, n);
-    double *buf = malloc(2 * n * sizeof *buf);
-    if (!buf)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
-    double *w = buf, *X = buf + n;
+    double *w;
     int weighted;
-    rc = make_weights(err, NULL, n, w, &weighted, what);
+    rc = alloc_weights(what, err, NULL, n, 1, &w, &weighted);
+    if (rc)
+        return rc;
+    double *X = w + n;
     for (size_t i = 0; i < n && rc == VMR_OK; i++) {
         if (!(p0[i] > p0m) || !(T[i] > 0))
             rc = vmr_fail(VMR_ERR_INVALID, "%s: point %zu needs p0 > p0m and T > 0 (p0 = %g, T = %g)",
@@ -412,17 +472,10 @@ int vmr_fit_kappa(const double *p0, const double *T, const double *sigma_star,
     if (rc == VMR_OK) {
         double c1, c11, chi2;
         gsl_fit_wmul(X, 1, w, 1, sigma_star, 1, n, &c1, &c11, &chi2);
-        int dof = (int)n - 1;
-        double sc = cov_scale(weighted, chi2, dof);
         out->par[0] = c1;
-        out->cov[0][0] = c11 * sc;
-        out->err[0] = sqrt(out->cov[0][0]);
-        out->chi2 = chi2;
-        out->dof = dof;
-        out->npoints = (int)n;
-        out->weighted = weighted;
+        result_store(out, &c11, 1, NULL, NULL, chi2, n, weighted);
     }
-    free(buf);
+    free(w);
     return rc;
 }
 
@@ -430,27 +483,22 @@ int vmr_fit_kappa(const double *p0, const double *T, const double *sigma_star,
 /* p0*(T)                                                              */
 /* ------------------------------------------------------------------ */
 
-typedef struct ps_data {
-    const double *T, *y, *w;
-    size_t n;
-} ps_data;
-
 /* Parameters (c, a, ln b): b spans decades and is only positive. */
 static int ps_f(const gsl_vector *x, void *vp, gsl_vector *f)
 {
-    const ps_data *d = vp;
+    const xy_data *d = vp;
     double c = gsl_vector_get(x, 0), a = gsl_vector_get(x, 1), b = exp(gsl_vector_get(x, 2));
     for (size_t i = 0; i < d->n; i++)
-        gsl_vector_set(f, i, sqrt(d->w[i]) * (c * (1.0 - a * log1p(b * d->T[i])) - d->y[i]));
+        gsl_vector_set(f, i, sqrt(d->w[i]) * (c * (1.0 - a * log1p(b * d->x[i])) - d->y[i]));
     return GSL_SUCCESS;
 }
 
 static int ps_df(const gsl_vector *x, void *vp, gsl_matrix *J)
 {
-    const ps_data *d = vp;
+    const xy_data *d = vp;
     double c = gsl_vector_get(x, 0), a = gsl_vector_get(x, 1), b = exp(gsl_vector_get(x, 2));
     for (size_t i = 0; i < d->n; i++) {
-        double sw = sqrt(d->w[i]), L = log1p(b * d->T[i]), bt = b * d->T[i];
+        double sw = sqrt(d->w[i]), L = log1p(b * d->x[i]), bt = b * d->x[i];
         gsl_matrix_set(J, i, 0, sw * (1.0 - a * L));
         gsl_matrix_set(J, i, 1, -sw * c * L);
         gsl_matrix_set(J, i, 2, -sw * c * a * bt / (1.0 + bt));
@@ -458,16 +506,33 @@ static int ps_df(const gsl_vector *x, void *vp, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
+static double ps_basis(double T, double lnb)
+{
+    return log1p(exp(lnb) * T);
+}
+
+/* c0 = c = 0 would leave a = -c1 / c0 undefined. */
+static int ps_accept(double c0, double c1)
+{
+    return c0 != 0;
+}
+
+/* p0* = c0 + c1 ln(1 + b T) = c [1 - a ln(1 + b T)] */
+static void ps_start(double c0, double c1, double lnb, double *par)
+{
+    par[0] = c0;
+    par[1] = -c1 / c0;
+    par[2] = lnb;
+}
+
+static const xy_model ps_model = {ps_basis, ps_accept, ps_start, ps_f, ps_df};
+
 int vmr_fit_pstar_T(const double *T, const double *pstar, const double *err, size_t n,
                     vmr_fit_result *out)
 {
     const char *what = "p0*(T) fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 3);
-    int rc = check_array(T, n, what, "T");
-    if (rc == VMR_OK)
-        rc = check_array(pstar, n, what, "pstar");
+    const fit_input in[] = {{T, "T"}, {pstar, "pstar"}};
+    int rc = fit_begin(what, out, 3, in, 2, n, 0);
     if (rc)
         return rc;
     if (n < 4)
@@ -481,56 +546,26 @@ int vmr_fit_pstar_T(const double *T, const double *pstar, const double *err, siz
         if (T[i] > tmax)
             tmax = T[i];
     }
-    double *buf = malloc(2 * n * sizeof *buf);
-    if (!buf)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
-    double *w = buf, *L = buf + n;
+    double *w;
     int weighted;
-    rc = make_weights(err, NULL, n, w, &weighted, what);
-    if (rc) {
-        free(buf);
-        return rc;
-    }
-    /* Start: for fixed b the model is linear in ln(1 + b T); scan ln b. */
-    double best = INFINITY, x[3] = {pstar[0], 0.0, -log(tmax)};
-    double lb0 = -log(tmax) - 4.6, lb1 = -log(tmin) + 4.6;
-    for (int k = 0; k <= 120; k++) {
-        double lb = lb0 + (lb1 - lb0) * k / 120.0;
-        for (size_t i = 0; i < n; i++)
-            L[i] = log1p(exp(lb) * T[i]);
-        double c0, c1, a, b, cc, chi2;
-        wline(L, pstar, w, n, &c0, &c1, &a, &b, &cc, &chi2);
-        if (isfinite(chi2) && chi2 < best && c0 != 0) {
-            best = chi2;
-            x[0] = c0;
-            x[1] = -c1 / c0;
-            x[2] = lb;
-        }
-    }
-    ps_data d = {T, pstar, w, n};
-    double cov[9], chi2 = NAN;
-    GSL_QUIET_BEGIN;
-    rc = nls_run(ps_f, ps_df, &d, n, 3, x, cov, &chi2, what);
-    GSL_QUIET_END;
-    free(buf);
+    rc = alloc_weights(what, err, NULL, n, 1, &w, &weighted);
     if (rc)
         return rc;
-    int dof = (int)n - 3;
-    double sc = cov_scale(weighted, chi2, dof);
+    /* Start: for fixed b the model is linear in ln(1 + b T); scan ln b. */
+    double tb[121], x[3] = {pstar[0], 0.0, -log(tmax)}, cov[9], chi2 = NAN;
+    double lb0 = -log(tmax) - 4.6, lb1 = -log(tmin) + 4.6;
+    for (int k = 0; k <= 120; k++)
+        tb[k] = lb0 + (lb1 - lb0) * k / 120.0;
+    rc = fit_xy_model(&ps_model, T, pstar, w, n, tb, 121, w + n, x, cov, &chi2, what);
+    free(w);
+    if (rc)
+        return rc;
     double b = exp(x[2]);
-    double jac[3] = {1.0, 1.0, b}; /* d(c, a, b) / d(c, a, ln b) */
+    const double jac[3] = {1.0, 1.0, b}; /* d(c, a, b) / d(c, a, ln b) */
     out->par[VMR_PSTART_C] = x[0];
     out->par[VMR_PSTART_A] = x[1];
     out->par[VMR_PSTART_B] = b;
-    for (int i = 0; i < 3; i++) {
-        for (int j = 0; j < 3; j++)
-            out->cov[i][j] = cov[i * 3 + j] * sc * jac[i] * jac[j];
-        out->err[i] = sqrt(out->cov[i][i]);
-    }
-    out->chi2 = chi2;
-    out->dof = dof;
-    out->npoints = (int)n;
-    out->weighted = weighted;
+    result_store(out, cov, 3, NULL, jac, chi2, n, weighted);
     return VMR_OK;
 }
 
@@ -593,18 +628,21 @@ static int pl_df(const gsl_vector *v, void *vp, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
+/* Fit of ln y = ln K - alpha ln(x - x0) with the weights w; xl is scratch of
+ * n doubles. */
 static int fit_powerlaw(const double *x, const double *ly, const double *w, int weighted,
-                        size_t n, double fix_alpha, double fix_x0, const char *what,
+                        size_t n, double fix_alpha, double fix_x0, double *xl, const char *what,
                         vmr_fit_result *out)
 {
-    result_init(out, 3);
-    pl_data d;
-    memset(&d, 0, sizeof d);
-    d.x = x;
-    d.ly = ly;
-    d.w = w;
-    d.n = n;
-    d.xmin = INFINITY;
+    pl_data d = {.x = x,
+                 .ly = ly,
+                 .w = w,
+                 .n = n,
+                 .xmin = INFINITY,
+                 .free_alpha = !isfinite(fix_alpha),
+                 .free_x0 = !isfinite(fix_x0),
+                 .alpha = fix_alpha,
+                 .x0 = fix_x0};
     size_t distinct = 0;
     for (size_t i = 0; i < n; i++) {
         int seen = 0;
@@ -614,10 +652,6 @@ static int fit_powerlaw(const double *x, const double *ly, const double *w, int 
         if (x[i] < d.xmin)
             d.xmin = x[i];
     }
-    d.free_alpha = !isfinite(fix_alpha);
-    d.free_x0 = !isfinite(fix_x0);
-    d.alpha = fix_alpha;
-    d.x0 = fix_x0;
     size_t np = 1 + (size_t)d.free_alpha + (size_t)d.free_x0;
     if (distinct < np)
         return vmr_fail(VMR_ERR_INVALID,
@@ -626,9 +660,6 @@ static int fit_powerlaw(const double *x, const double *ly, const double *w, int 
     if (!d.free_x0 && !(d.xmin > fix_x0))
         return vmr_fail(VMR_ERR_INVALID, "%s: every p0 must exceed the fixed p0m = %g", what,
                         fix_x0);
-    double *xl = malloc(n * sizeof *xl);
-    if (!xl)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
     /* Start: for a fixed p0m, ln y is linear in ln(p0 - p0m); scan p0m. */
     double best = INFINITY, v0[3] = {0, 0, 0};
     int K = d.free_x0 ? 80 : 0;
@@ -639,8 +670,8 @@ static int fit_powerlaw(const double *x, const double *ly, const double *w, int 
             xl[i] = log(x[i] - x0);
         double lnK, alpha, chi2 = 0.0;
         if (d.free_alpha) {
-            double c0, c1, a, b, c;
-            wline(xl, ly, w, n, &c0, &c1, &a, &b, &c, &chi2);
+            double c0, c1;
+            chi2 = wline(xl, ly, w, n, &c0, &c1);
             lnK = c0;
             alpha = -c1;
         } else {
@@ -666,41 +697,41 @@ static int fit_powerlaw(const double *x, const double *ly, const double *w, int 
                 v0[j++] = log(eq);
         }
     }
-    free(xl);
     double cov[9], chi2 = NAN;
-    GSL_QUIET_BEGIN;
     int rc = nls_run(pl_f, pl_df, &d, n, np, v0, cov, &chi2, what);
-    GSL_QUIET_END;
     if (rc)
         return rc;
-    int dof = (int)n - (int)np;
-    double sc = cov_scale(weighted, chi2, dof);
     gsl_vector_view vv = gsl_vector_view_array(v0, np);
     double lnK, alpha, x0, eq;
     pl_unpack(&d, &vv.vector, &lnK, &alpha, &x0, &eq);
     /* Map (ln K, alpha, q) to (K, alpha, p0m): jacobian diag(K, 1, -e^q). */
     double K0 = exp(lnK);
-    int idx[3] = {0, d.free_alpha ? 1 : -1, d.free_x0 ? 1 + d.free_alpha : -1};
-    double jac[3] = {K0, 1.0, -eq};
+    const int idx[3] = {0, d.free_alpha ? 1 : -1, d.free_x0 ? 1 + d.free_alpha : -1};
+    const double jac[3] = {K0, 1.0, -eq};
     out->par[0] = K0;
     out->par[1] = alpha;
     out->par[2] = x0;
-    out->fixed[1] = !d.free_alpha;
-    out->fixed[2] = !d.free_x0;
-    for (int a = 0; a < 3; a++) {
-        for (int b = 0; b < 3; b++) {
-            if (idx[a] < 0 || idx[b] < 0)
-                out->cov[a][b] = 0.0;
-            else
-                out->cov[a][b] = cov[idx[a] * (int)np + idx[b]] * sc * jac[a] * jac[b];
-        }
-        out->err[a] = sqrt(out->cov[a][a]);
-    }
-    out->chi2 = chi2;
-    out->dof = dof;
-    out->npoints = (int)n;
-    out->weighted = weighted;
+    result_store(out, cov, np, idx, jac, chi2, n, weighted);
     return VMR_OK;
+}
+
+/* Power law in p0 of y = num / den (den NULL: y = num), fitted in ln y; the
+ * errors err are those of num, relative errors of ln y. */
+static int fit_log_powerlaw(const double *p0, const double *num, const double *den,
+                            const double *err, size_t n, double fix_alpha, double fix_p0m,
+                            const char *what, vmr_fit_result *out)
+{
+    double *w;
+    int weighted;
+    int rc = alloc_weights(what, err, num, n, 2, &w, &weighted);
+    if (rc)
+        return rc;
+    double *ly = w + n;
+    for (size_t i = 0; i < n; i++)
+        ly[i] = den ? log(num[i] / den[i]) : log(num[i]);
+    rc = fit_powerlaw(p0, ly, w, weighted, n, fix_alpha, fix_p0m, w + 2 * n, what, out);
+    free(w);
+    return rc;
 }
 
 int vmr_fit_liquid(const double *p0, const double *gdot, const double *sigma,
@@ -708,69 +739,28 @@ int vmr_fit_liquid(const double *p0, const double *gdot, const double *sigma,
                    vmr_fit_result *out)
 {
     const char *what = "liquid-branch fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 3);
-    int rc = check_array(p0, n, what, "p0");
-    if (rc == VMR_OK)
-        rc = check_array(gdot, n, what, "gdot");
-    if (rc == VMR_OK)
-        rc = check_array(sigma, n, what, "sigma");
-    if (rc)
-        return rc;
-    if (n < 2)
-        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 points (got %zu)", what, n);
-    double *buf = malloc(2 * n * sizeof *buf);
-    if (!buf)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
-    double *w = buf, *ly = buf + n;
-    int weighted;
-    for (size_t i = 0; i < n && rc == VMR_OK; i++) {
+    const fit_input in[] = {{p0, "p0"}, {gdot, "gdot"}, {sigma, "sigma"}};
+    int rc = fit_begin(what, out, 3, in, 3, n, 2);
+    for (size_t i = 0; i < n && rc == VMR_OK; i++)
         if (!(gdot[i] > 0 && sigma[i] > 0))
             rc = vmr_fail(VMR_ERR_INVALID, "%s: point %zu needs gdot > 0 and sigma > 0", what, i);
-        else
-            ly[i] = log(sigma[i] / gdot[i]);
-    }
-    /* An error on sigma is a relative error on ln(sigma / gdot). */
-    if (rc == VMR_OK)
-        rc = make_weights(err, sigma, n, w, &weighted, what);
-    if (rc == VMR_OK)
-        rc = fit_powerlaw(p0, ly, w, weighted, n, fix_alpha, fix_p0m, what, out);
-    free(buf);
-    return rc;
+    if (rc)
+        return rc;
+    return fit_log_powerlaw(p0, sigma, gdot, err, n, fix_alpha, fix_p0m, what, out);
 }
 
 int vmr_fit_tau(const double *p0, const double *tau, const double *err, size_t n,
                 double fix_alpha, double fix_p0m, vmr_fit_result *out)
 {
     const char *what = "tau(p0) fit";
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
-    result_init(out, 3);
-    int rc = check_array(p0, n, what, "p0");
-    if (rc == VMR_OK)
-        rc = check_array(tau, n, what, "tau");
-    if (rc)
-        return rc;
-    if (n < 2)
-        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 points (got %zu)", what, n);
-    double *buf = malloc(2 * n * sizeof *buf);
-    if (!buf)
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", what);
-    double *w = buf, *ly = buf + n;
-    int weighted;
-    for (size_t i = 0; i < n && rc == VMR_OK; i++) {
+    const fit_input in[] = {{p0, "p0"}, {tau, "tau"}};
+    int rc = fit_begin(what, out, 3, in, 2, n, 2);
+    for (size_t i = 0; i < n && rc == VMR_OK; i++)
         if (!(tau[i] > 0))
             rc = vmr_fail(VMR_ERR_INVALID, "%s: tau[%zu] must be > 0 (got %g)", what, i, tau[i]);
-        else
-            ly[i] = log(tau[i]);
-    }
-    if (rc == VMR_OK)
-        rc = make_weights(err, tau, n, w, &weighted, what);
-    if (rc == VMR_OK)
-        rc = fit_powerlaw(p0, ly, w, weighted, n, fix_alpha, fix_p0m, what, out);
-    free(buf);
-    return rc;
+    if (rc)
+        return rc;
+    return fit_log_powerlaw(p0, tau, NULL, err, n, fix_alpha, fix_p0m, what, out);
 }
 
 int vmr_fit_jump_rate(const double *gdot, const double *sigma, size_t n, double *gdot_c,
@@ -957,9 +947,7 @@ int vmr_fit_fstar(const vmr_model_params *base, const vmr_fit_curve *curves, siz
             x[ncurves] = log(d.delta);
     }
     double chi2 = NAN;
-    GSL_QUIET_BEGIN;
     rc = nls_run(fs_f, NULL, &d, n, np, x, cov, &chi2, what);
-    GSL_QUIET_END;
     if (rc)
         goto out;
     if (d.err) {

@@ -85,6 +85,75 @@ int vmr_mesh_order_vertex(vmr_mesh *m, int v)
     return VMR_OK;
 }
 
+/* Renumber vertices and edges in the order the cells first reach them, so
+ * that data of neighbouring cells sit close in memory (the cells themselves
+ * come in a space-filling-curve order from the tessellation). */
+int vmr_mesh_renumber(vmr_mesh *m)
+{
+    int nv = m->nv, ne = m->ne;
+    int *vn = malloc((size_t)nv * sizeof *vn), *en = malloc((size_t)ne * sizeof *en);
+    vmr_mesh t;
+    int st = vmr_mesh_alloc(&t, nv, ne, m->nc);
+    if (!vn || !en || st) {
+        free(vn);
+        free(en);
+        if (!st)
+            vmr_mesh_release(&t);
+        return vmr_fail(VMR_ERR_NOMEM, "renumbering the mesh");
+    }
+    for (int v = 0; v < nv; v++)
+        vn[v] = -1;
+    for (int e = 0; e < ne; e++)
+        en[e] = -1;
+    int kv = 0, ke = 0;
+    for (int c = 0; c < m->nc; c++)
+        for (int k = 0; k < m->cn[c]; k++) {
+            int h = m->che[c * VMR_MS + k], e = h >> 1, v = vmr_he_start(m, h);
+            if (vn[v] < 0)
+                vn[v] = kv++;
+            if (en[e] < 0)
+                en[e] = ke++;
+        }
+    if (kv != nv || ke != ne) {
+        free(vn);
+        free(en);
+        vmr_mesh_release(&t);
+        return vmr_fail(VMR_ERR_TOPOLOGY, "renumbering: cells reach %d of %d vertices, %d of %d edges", kv, nv,
+                        ke, ne);
+    }
+    for (int v = 0; v < nv; v++) {
+        t.x[vn[v]] = m->x[v];
+        t.y[vn[v]] = m->y[v];
+        for (int k = 0; k < 3; k++)
+            t.ve[3 * vn[v] + k] = en[m->ve[3 * v + k]];
+    }
+    for (int e = 0; e < ne; e++) {
+        int f = en[e];
+        t.ea[f] = vn[m->ea[e]];
+        t.eb[f] = vn[m->eb[e]];
+        t.esx[f] = m->esx[e];
+        t.esy[f] = m->esy[e];
+        t.ecl[f] = m->ecl[e];
+        t.ecr[f] = m->ecr[e];
+    }
+    for (int c = 0; c < m->nc; c++) {
+        t.cn[c] = m->cn[c];
+        t.species[c] = m->species[c];
+        for (int k = 0; k < m->cn[c]; k++) {
+            int h = m->che[c * VMR_MS + k];
+            t.che[c * VMR_MS + k] = 2 * en[h >> 1] + (h & 1);
+        }
+    }
+    t.Lx = m->Lx;
+    t.Ly = m->Ly;
+    t.off = m->off;
+    vmr_mesh_release(m);
+    *m = t;
+    free(vn);
+    free(en);
+    return VMR_OK;
+}
+
 int vmr_mesh_order_all(vmr_mesh *m)
 {
     for (int v = 0; v < m->nv; v++) {

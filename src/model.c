@@ -681,6 +681,33 @@ static void point_out(const mpoint *pt, vmr_model_point *o)
     o->dlog = pt->H;
 }
 
+/* Brent's method on [a, b] until the bracket is narrower than epsabs, for
+ * at most maxit iterations and while *err (set by F on a failed evaluation)
+ * stays 0. The root is stored whenever [a, b] brackets one. Returns VMR_OK,
+ * VMR_ERR_NOTFOUND when [a, b] is no bracket, VMR_ERR_NOCONV otherwise;
+ * only an allocation failure sets a detail message: the callers word theirs. */
+static int brent_solve(gsl_function *F, double a, double b, int maxit, double epsabs,
+                       const int *err, double *root)
+{
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!s)
+        return vmr_fail(VMR_ERR_NOMEM, "model: cannot allocate the root solver");
+    int rc = VMR_ERR_NOTFOUND;
+    if (gsl_root_fsolver_set(s, F, a, b) == GSL_SUCCESS) {
+        int status = GSL_CONTINUE;
+        for (int it = 0; it < maxit && status == GSL_CONTINUE && !*err; it++) {
+            if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS)
+                break;
+            status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s),
+                                            gsl_root_fsolver_x_upper(s), epsabs, 0.0);
+        }
+        *root = gsl_root_fsolver_root(s);
+        rc = *err || status != GSL_SUCCESS ? VMR_ERR_NOCONV : VMR_OK;
+    }
+    gsl_root_fsolver_free(s);
+    return rc;
+}
+
 /* GSL's default handler aborts the process; the library reports errors instead. */
 #define GSL_QUIET_BEGIN gsl_error_handler_t *gsl_old_handler_ = gsl_set_error_handler_off()
 #define GSL_QUIET_END gsl_set_error_handler(gsl_old_handler_)
@@ -906,25 +933,11 @@ static int refine_root(mstate *st, double a, double b, double *root)
 {
     hfun w = {st, 0, NAN, NAN, NAN};
     gsl_function F = {h_of_lns, &w};
-    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    if (!s)
-        return vmr_fail(VMR_ERR_NOMEM, "model: cannot allocate the root solver");
-    int rc = VMR_OK;
-    if (gsl_root_fsolver_set(s, &F, a, b) != GSL_SUCCESS) {
-        rc = vmr_fail(VMR_ERR_NOCONV, "model: turning point not bracketed");
-    } else {
-        int status = GSL_CONTINUE;
-        for (int it = 0; it < 200 && status == GSL_CONTINUE && !w.err; it++) {
-            if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS)
-                break;
-            status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s),
-                                            gsl_root_fsolver_x_upper(s), 1e-13, 0.0);
-        }
-        *root = gsl_root_fsolver_root(s);
-        if (w.err || status != GSL_SUCCESS)
-            rc = vmr_fail(VMR_ERR_NOCONV, "model: no convergence for a turning point");
-    }
-    gsl_root_fsolver_free(s);
+    int rc = brent_solve(&F, a, b, 200, 1e-13, &w.err, root);
+    if (rc == VMR_ERR_NOTFOUND)
+        return vmr_fail(VMR_ERR_NOCONV, "model: turning point not bracketed");
+    if (rc == VMR_ERR_NOCONV)
+        return vmr_fail(VMR_ERR_NOCONV, "model: no convergence for a turning point");
     return rc;
 }
 
@@ -1067,20 +1080,34 @@ out:
     return rc;
 }
 
-int vmr_model_classify(const vmr_model_params *p, double p0, double T, vmr_model_class_info *out)
+/* The public computations at one (p0, T): check the inputs (who names the
+ * caller), run fn on the state with GSL's abort handler off, free the solvers. */
+static int run_at(const vmr_model_params *p, double p0, double T, void *out, const char *who,
+                  int (*fn)(mstate *st, void *out))
 {
     mstate st;
     int rc = state_init(&st, p, p0, T);
     if (rc)
         return rc;
     if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "vmr_model_classify: NULL output");
-    scan_opts opt = {1, 0};
+        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", who);
     GSL_QUIET_BEGIN;
-    rc = classify_state(&st, &opt, out);
+    rc = fn(&st, out);
     GSL_QUIET_END;
     state_free(&st);
     return rc;
+}
+
+/* Full classification, with every turning point. */
+static int classify_full(mstate *st, void *ci)
+{
+    scan_opts opt = {1, 0};
+    return classify_state(st, &opt, ci);
+}
+
+int vmr_model_classify(const vmr_model_params *p, double p0, double T, vmr_model_class_info *out)
+{
+    return run_at(p, p0, T, out, "vmr_model_classify", classify_full);
 }
 
 /* ------------------------------------------------------------------ */
@@ -1161,20 +1188,11 @@ static int piece_solve(mstate *st, double a, double b, double ua, double ub, dou
     if ((ga < 0) == (gb < 0))
         return VMR_OK;
     gsl_function F = {g_of_lns, &w};
-    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    if (!s)
-        return vmr_fail(VMR_ERR_NOMEM, "model: cannot allocate the root solver");
-    gsl_root_fsolver_set(s, &F, a, b);
-    int status = GSL_CONTINUE;
-    for (int it = 0; it < 200 && status == GSL_CONTINUE && !w.err; it++) {
-        if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS)
-            break;
-        status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s),
-                                        1e-14, 0.0);
-    }
-    double r = gsl_root_fsolver_root(s);
-    gsl_root_fsolver_free(s);
-    if (w.err || status != GSL_SUCCESS)
+    double r;
+    int rc = brent_solve(&F, a, b, 200, 1e-14, &w.err, &r);
+    if (rc == VMR_ERR_NOMEM)
+        return rc;
+    if (rc)
         return vmr_fail(VMR_ERR_NOCONV, "model: no convergence for sigma at gdot = %g",
                         exp(target));
     *lns_out = r;
@@ -1243,6 +1261,42 @@ static int rate_solutions(mstate *st, const pieces *pc, double target, double *s
     return VMR_OK;
 }
 
+/* Stress followed by a rate ramp (up: increasing rates) through the
+ * solutions of r, piece[] naming the piece of each: stay on the current
+ * stable piece while it exists, otherwise jump to the nearest stable
+ * solution in the direction of the ramp, else to the outermost one. */
+static void rate_ramp(const vmr_model_ratecurve *r, const size_t *piece, int up, double *out)
+{
+    const size_t none = (size_t)-1, m = r->max_sol;
+    size_t cur = none;
+    double last = 0.0;
+    for (size_t step = 0; step < r->n; step++) {
+        size_t i = up ? step : r->n - 1 - step, ns = r->nsol[i], pick = none;
+        const double *sig = r->sigma + i * m;
+        const int *stb = r->stable + i * m;
+        const size_t *pcs = piece + i * m;
+        for (size_t k = 0; k < ns; k++)
+            if (stb[k] && pcs[k] == cur)
+                pick = k;
+        /* Solutions are in increasing stress: scan them in the ramp's direction. */
+        for (size_t j = 0; j < ns && pick == none; j++) {
+            size_t k = up ? j : ns - 1 - j;
+            if (stb[k] && (cur == none || (up ? sig[k] >= last : sig[k] <= last)))
+                pick = k;
+        }
+        for (size_t j = 0; j < ns && pick == none; j++) {
+            size_t k = up ? ns - 1 - j : j;
+            if (stb[k])
+                pick = k;
+        }
+        out[i] = pick == none ? NAN : sig[pick];
+        if (pick != none) {
+            cur = pcs[pick];
+            last = sig[pick];
+        }
+    }
+}
+
 void vmr_model_ratecurve_free(vmr_model_ratecurve **rc)
 {
     if (!rc || !*rc)
@@ -1282,12 +1336,11 @@ int vmr_model_flowcurve_rate(const vmr_model_params *p, double p0, double T,
         return vmr_fail(VMR_ERR_NOMEM, "model: out of memory");
     GSL_QUIET_BEGIN;
     vmr_model_class_info ci;
-    scan_opts opt = {1, 0};
     pieces pc;
     size_t *piece_up = NULL;
-    rc = classify_state(&st, &opt, &ci);
+    rc = classify_full(&st, &ci);
     if (rc)
-        goto fail;
+        goto done;
     make_pieces(&st, &ci, &pc);
     r->n = n;
     r->max_sol = pc.n;
@@ -1304,7 +1357,7 @@ int vmr_model_flowcurve_rate(const vmr_model_params *p, double p0, double T,
     if (!r->gdot || !r->nsol || !r->sigma || !r->stable || !r->sigma_up || !r->sigma_down ||
         !piece_up) {
         rc = vmr_fail(VMR_ERR_NOMEM, "model: out of memory");
-        goto fail;
+        goto done;
     }
     for (size_t i = 0; i < n; i++) {
         r->gdot[i] = gdot[i];
@@ -1314,67 +1367,17 @@ int vmr_model_flowcurve_rate(const vmr_model_params *p, double p0, double T,
         rc = rate_solutions(&st, &pc, log(gdot[i]), sig, r->stable + i * pc.n,
                             piece_up + i * pc.n, &r->nsol[i]);
         if (rc)
-            goto fail;
+            goto done;
     }
-    /* Ramps: stay on the current stable piece while it exists, otherwise jump
-     * to the nearest stable solution in the direction of the ramp. */
-    size_t cur = (size_t)-1;
-    double last = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        const double *sig = r->sigma + i * pc.n;
-        const int *stb = r->stable + i * pc.n;
-        const size_t *pcs = piece_up + i * pc.n;
-        size_t pick = (size_t)-1;
-        for (size_t k = 0; k < r->nsol[i]; k++)
-            if (stb[k] && pcs[k] == cur)
-                pick = k;
-        if (pick == (size_t)-1)
-            for (size_t k = 0; k < r->nsol[i] && pick == (size_t)-1; k++)
-                if (stb[k] && (cur == (size_t)-1 || sig[k] >= last))
-                    pick = k;
-        if (pick == (size_t)-1)
-            for (size_t k = 0; k < r->nsol[i]; k++)
-                if (stb[k])
-                    pick = k;
-        r->sigma_up[i] = pick == (size_t)-1 ? NAN : sig[pick];
-        if (pick != (size_t)-1) {
-            cur = pcs[pick];
-            last = sig[pick];
-        }
-    }
-    cur = (size_t)-1;
-    for (size_t ii = n; ii-- > 0;) {
-        const double *sig = r->sigma + ii * pc.n;
-        const int *stb = r->stable + ii * pc.n;
-        const size_t *pcs = piece_up + ii * pc.n;
-        size_t pick = (size_t)-1;
-        for (size_t k = 0; k < r->nsol[ii]; k++)
-            if (stb[k] && pcs[k] == cur)
-                pick = k;
-        if (pick == (size_t)-1)
-            for (size_t k = r->nsol[ii]; k-- > 0 && pick == (size_t)-1;)
-                if (stb[k] && (cur == (size_t)-1 || sig[k] <= last))
-                    pick = k;
-        if (pick == (size_t)-1)
-            for (size_t k = 0; k < r->nsol[ii] && pick == (size_t)-1; k++)
-                if (stb[k])
-                    pick = k;
-        r->sigma_down[ii] = pick == (size_t)-1 ? NAN : sig[pick];
-        if (pick != (size_t)-1) {
-            cur = pcs[pick];
-            last = sig[pick];
-        }
-    }
+    rate_ramp(r, piece_up, 1, r->sigma_up);
+    rate_ramp(r, piece_up, 0, r->sigma_down);
+done:
     free(piece_up);
     GSL_QUIET_END;
     state_free(&st);
+    if (rc)
+        vmr_model_ratecurve_free(&r);
     *out = r;
-    return VMR_OK;
-fail:
-    free(piece_up);
-    GSL_QUIET_END;
-    state_free(&st);
-    vmr_model_ratecurve_free(&r);
     return rc;
 }
 
@@ -1382,17 +1385,17 @@ fail:
 /* DST region in the (p0, sigma) plane                                 */
 /* ------------------------------------------------------------------ */
 
-static int dst_state(mstate *st, vmr_model_dst *d)
+static int dst_state(mstate *st, void *out)
 {
+    vmr_model_dst *d = out;
     vmr_model_class_info ci;
-    scan_opts opt = {1, 0};
     d->p0 = st->p0;
     d->T = st->T;
     d->dst = 0;
     d->sigma_lo = d->sigma_hi = d->gdot_lo = d->gdot_hi = NAN;
     d->sigma_up_to = d->sigma_down_to = NAN;
     d->delta_sigma = d->delta_sigma_down = 0.0;
-    int rc = classify_state(st, &opt, &ci);
+    int rc = classify_full(st, &ci);
     if (rc)
         return rc;
     if (ci.n_turn < 2)
@@ -1430,17 +1433,7 @@ static int dst_state(mstate *st, vmr_model_dst *d)
 
 int vmr_model_dst_at(const vmr_model_params *p, double p0, double T, vmr_model_dst *out)
 {
-    mstate st;
-    int rc = state_init(&st, p, p0, T);
-    if (rc)
-        return rc;
-    if (!out)
-        return vmr_fail(VMR_ERR_INVALID, "vmr_model_dst_at: NULL output");
-    GSL_QUIET_BEGIN;
-    rc = dst_state(&st, out);
-    GSL_QUIET_END;
-    state_free(&st);
-    return rc;
+    return run_at(p, p0, T, out, "vmr_model_dst_at", dst_state);
 }
 
 /* Minimum slope H_min(p0): negative with DST, positive without. */
@@ -1451,27 +1444,37 @@ typedef struct pfun {
     double sigma_at;
 } pfun;
 
+/* Scan-only classification at p0 for the boundary searches, with the looser
+ * inner tolerance they can afford; *mode receives the state's mode (may be
+ * NULL). Returns 0, or 1 after setting w->err. */
+static int classify_at(pfun *w, double p0, int early_exit, vmr_model_class_info *ci, int *mode)
+{
+    mstate st;
+    scan_opts opt = {0, early_exit};
+    if (state_init(&st, w->p, p0, w->T) != VMR_OK) {
+        w->err = 1;
+        return 1;
+    }
+    if (mode)
+        *mode = st.mode;
+    st.tol = 1e-12;
+    int rc = classify_state(&st, &opt, ci);
+    state_free(&st);
+    if (rc)
+        w->err = 1;
+    return rc != VMR_OK;
+}
+
 static double hmin_of_p0(double p0, void *vp)
 {
     pfun *w = vp;
-    mstate st;
     vmr_model_class_info ci;
-    scan_opts opt = {0, 0};
-    if (state_init(&st, w->p, p0, w->T) != VMR_OK) {
-        w->err = 1;
+    int mode;
+    if (classify_at(w, p0, 0, &ci, &mode))
         return NAN;
-    }
-    if (st.mode != MODE_MIX) {
-        state_free(&st);
-        return st.mode == MODE_SOLID ? -1.0 : 1.0;
-    }
-    st.tol = 1e-12;
-    int rc = classify_state(&st, &opt, &ci);
-    state_free(&st);
-    if (rc) {
-        w->err = 1;
-        return NAN;
-    }
+    /* Without a mixture the sign is known: always solid-like or always liquid. */
+    if (mode != MODE_MIX)
+        return mode == MODE_SOLID ? -1.0 : 1.0;
     w->sigma_at = ci.sigma_at;
     return ci.H_min;
 }
@@ -1492,20 +1495,10 @@ static int dst_end_bracketed(const vmr_model_params *p, double T, double lo, dou
     if (flo == 0) {
         *p0_c = lo;
     } else {
-        gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-        if (!s)
-            return vmr_fail(VMR_ERR_NOMEM, "model: cannot allocate the root solver");
-        gsl_root_fsolver_set(s, &F, lo, hi);
-        int status = GSL_CONTINUE;
-        for (int it = 0; it < 100 && status == GSL_CONTINUE && !w.err; it++) {
-            if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS)
-                break;
-            status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s),
-                                            gsl_root_fsolver_x_upper(s), 1e-10, 0.0);
-        }
-        *p0_c = gsl_root_fsolver_root(s);
-        gsl_root_fsolver_free(s);
-        if (w.err || status != GSL_SUCCESS)
+        int rc = brent_solve(&F, lo, hi, 100, 1e-10, &w.err, p0_c);
+        if (rc == VMR_ERR_NOMEM)
+            return rc;
+        if (rc)
             return vmr_fail(VMR_ERR_NOCONV, "model: no convergence for the DST-CST boundary");
     }
     if (sigma_c) {
@@ -1613,20 +1606,9 @@ void vmr_model_phase_free(vmr_model_phase **ph)
 static double gexcess_of_p0(double p0, void *vp)
 {
     pfun *w = vp;
-    mstate st;
     vmr_model_class_info ci;
-    scan_opts opt = {0, 1};
-    if (state_init(&st, w->p, p0, w->T) != VMR_OK) {
-        w->err = 1;
+    if (classify_at(w, p0, 1, &ci, NULL))
         return NAN;
-    }
-    st.tol = 1e-12;
-    int rc = classify_state(&st, &opt, &ci);
-    state_free(&st);
-    if (rc) {
-        w->err = 1;
-        return NAN;
-    }
     if (ci.cls == VMR_MODEL_DST)
         return 1.0;
     return ci.G_max - (1.0 + VMR_MODEL_CST_TOL);
@@ -1637,28 +1619,11 @@ static int cst_end_bracketed(const vmr_model_params *p, double T, double lo, dou
 {
     pfun w = {p, T, 0, NAN};
     gsl_function F = {gexcess_of_p0, &w};
-    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    if (!s)
-        return vmr_fail(VMR_ERR_NOMEM, "model: cannot allocate the root solver");
     double flo = gexcess_of_p0(lo, &w), fhi = gexcess_of_p0(hi, &w);
-    int rc = VMR_OK;
-    if (w.err || !(flo > 0 && fhi <= 0)) {
-        rc = VMR_ERR_NOTFOUND;
-    } else {
-        gsl_root_fsolver_set(s, &F, lo, hi);
-        int status = GSL_CONTINUE;
-        for (int it = 0; it < 100 && status == GSL_CONTINUE && !w.err; it++) {
-            if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS)
-                break;
-            status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s),
-                                            gsl_root_fsolver_x_upper(s), 1e-8, 0.0);
-        }
-        *p0_c = gsl_root_fsolver_root(s);
-        if (w.err || status != GSL_SUCCESS)
-            rc = VMR_ERR_NOCONV;
-    }
-    gsl_root_fsolver_free(s);
-    return rc;
+    if (w.err || !(flo > 0 && fhi <= 0))
+        return VMR_ERR_NOTFOUND;
+    int rc = brent_solve(&F, lo, hi, 100, 1e-8, &w.err, p0_c);
+    return rc == VMR_ERR_NOTFOUND ? VMR_ERR_NOCONV : rc;
 }
 
 int vmr_model_phase_diagram(const vmr_model_params *p, const vmr_model_phase_spec *spec,

@@ -4,86 +4,24 @@
 #include "vmrheo/model.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <unistd.h>
 
 #include "internal.h"
 
-/* ------------------------------------------------------------------ */
-/* Atomic write                                                        */
-/* ------------------------------------------------------------------ */
-
-static unsigned long io_counter;
-
-/* A crash leaves either the old file or the new one, never a torn mix. */
-static int write_atomic(const char *path, const char *data, size_t len)
-{
-    if (!path || !*path)
-        return vmr_fail(VMR_ERR_INVALID, "empty output path");
-    char tmp[4200];
-    if ((size_t)snprintf(tmp, sizeof tmp, "%s.tmp.%ld.%lu", path, (long)getpid(),
-                         ++io_counter) >= sizeof tmp)
-        return vmr_fail(VMR_ERR_INVALID, "output path too long: %s", path);
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0)
-        return vmr_fail(VMR_ERR_IO, "%s: cannot create %s: %s", path, tmp, strerror(errno));
-    size_t off = 0;
-    while (off < len) {
-        ssize_t w = write(fd, data + off, len - off);
-        if (w < 0) {
-            if (errno == EINTR)
-                continue;
-            int e = errno;
-            close(fd);
-            unlink(tmp);
-            return vmr_fail(VMR_ERR_IO, "%s: write failed: %s", path, strerror(e));
-        }
-        off += (size_t)w;
-    }
-    if (fsync(fd) != 0) {
-        int e = errno;
-        close(fd);
-        unlink(tmp);
-        return vmr_fail(VMR_ERR_IO, "%s: fsync failed: %s", path, strerror(e));
-    }
-    if (close(fd) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return vmr_fail(VMR_ERR_IO, "%s: close failed: %s", path, strerror(e));
-    }
-    if (rename(tmp, path) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return vmr_fail(VMR_ERR_IO, "%s: rename failed: %s", path, strerror(e));
-    }
-    char dir[4200];
-    snprintf(dir, sizeof dir, "%s", path);
-    char *slash = strrchr(dir, '/');
-    if (slash == dir)
-        slash[1] = '\0';
-    else if (slash)
-        *slash = '\0';
-    else
-        snprintf(dir, sizeof dir, ".");
-    int dfd = open(dir, O_RDONLY);
-    if (dfd >= 0) {
-        (void)fsync(dfd);
-        close(dfd);
-    }
-    return VMR_OK;
-}
-
+/* Every file goes through vmr_write_file_atomic (src/io.c): a crash leaves
+ * either the old file or the new one, never a torn mix. */
 int vmr_model_write_file(const char *path, const char *data, size_t len)
 {
     if (len > 0 && !data)
         return vmr_fail(VMR_ERR_INVALID, "vmr_model_write_file: NULL data");
-    return write_atomic(path, data, len);
+    if (!path || !*path)
+        return vmr_fail(VMR_ERR_INVALID, "empty output path");
+    return vmr_write_file_atomic(path, data, len);
 }
 
 /* Growing text buffer; after an allocation failure every append is a no-op
@@ -126,9 +64,12 @@ static void sb_printf(sbuf *b, const char *fmt, ...)
     }
 }
 
-/* CSV number: %.12g, with one spelling for NaN and the infinities. */
-static void sb_num(sbuf *b, double v)
+/* One CSV field: a comma unless it starts a line, then the number as %.12g,
+ * with one spelling for NaN and the infinities. */
+static void sb_field(sbuf *b, double v)
 {
+    if (b->len > 0 && b->s[b->len - 1] != '\n')
+        sb_printf(b, ",");
     if (isnan(v))
         sb_printf(b, "nan");
     else if (isinf(v))
@@ -137,13 +78,19 @@ static void sb_num(sbuf *b, double v)
         sb_printf(b, "%.12g", v);
 }
 
+static void sb_fields(sbuf *b, const double *v, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        sb_field(b, v[k]);
+}
+
 static int sb_commit(sbuf *b, const char *path)
 {
     int rc;
     if (b->oom)
         rc = vmr_fail(VMR_ERR_NOMEM, "%s: out of memory while formatting", path);
     else
-        rc = write_atomic(path, b->s ? b->s : "", b->len);
+        rc = vmr_model_write_file(path, b->s ? b->s : "", b->len);
     free(b->s);
     b->s = NULL;
     return rc;
@@ -204,11 +151,7 @@ int vmr_model_flowcurve_write_csv(const char *path, double p0, double T,
     for (size_t i = 0; i < n; i++) {
         const vmr_model_point *q = &pts[i];
         double v[7] = {q->sigma, q->gdot, q->eta, q->f, q->dlog, p0, T};
-        for (int k = 0; k < 7; k++) {
-            if (k)
-                sb_printf(&b, ",");
-            sb_num(&b, v[k]);
-        }
+        sb_fields(&b, v, 7);
         sb_printf(&b, "\n");
     }
     return sb_commit(&b, path);
@@ -225,21 +168,15 @@ int vmr_model_ratecurve_write_csv(const char *path, double p0, double T,
         sb_printf(&b, ",sigma_%zu,stable_%zu", k + 1, k + 1);
     sb_printf(&b, ",p0,T\n");
     for (size_t i = 0; i < rc->n; i++) {
-        sb_num(&b, rc->gdot[i]);
-        sb_printf(&b, ",");
-        sb_num(&b, rc->sigma_up[i]);
-        sb_printf(&b, ",");
-        sb_num(&b, rc->sigma_down[i]);
+        double v[3] = {rc->gdot[i], rc->sigma_up[i], rc->sigma_down[i]};
+        sb_fields(&b, v, 3);
         sb_printf(&b, ",%zu", rc->nsol[i]);
         for (size_t k = 0; k < rc->max_sol; k++) {
-            sb_printf(&b, ",");
-            sb_num(&b, rc->sigma[i * rc->max_sol + k]);
+            sb_field(&b, rc->sigma[i * rc->max_sol + k]);
             sb_printf(&b, ",%d", k < rc->nsol[i] ? rc->stable[i * rc->max_sol + k] : 0);
         }
-        sb_printf(&b, ",");
-        sb_num(&b, p0);
-        sb_printf(&b, ",");
-        sb_num(&b, T);
+        sb_field(&b, p0);
+        sb_field(&b, T);
         sb_printf(&b, "\n");
     }
     return sb_commit(&b, path);
@@ -254,16 +191,12 @@ int vmr_model_dst_write_csv(const char *path, const vmr_model_dst *d, size_t n)
                   "delta_sigma,delta_sigma_down\n");
     for (size_t i = 0; i < n; i++) {
         const vmr_model_dst *q = &d[i];
-        sb_num(&b, q->p0);
-        sb_printf(&b, ",");
-        sb_num(&b, q->T);
+        sb_field(&b, q->p0);
+        sb_field(&b, q->T);
         sb_printf(&b, ",%d", q->dst);
         double v[8] = {q->sigma_lo,    q->sigma_hi,      q->gdot_lo,     q->gdot_hi,
                        q->sigma_up_to, q->sigma_down_to, q->delta_sigma, q->delta_sigma_down};
-        for (int k = 0; k < 8; k++) {
-            sb_printf(&b, ",");
-            sb_num(&b, v[k]);
-        }
+        sb_fields(&b, v, 8);
         sb_printf(&b, "\n");
     }
     return sb_commit(&b, path);
@@ -278,11 +211,8 @@ int vmr_model_phase_write_csv(const char *path, const vmr_model_phase *ph)
     for (size_t i = 0; i < ph->nT; i++) {
         for (size_t j = 0; j < ph->np0; j++) {
             size_t k = i * ph->np0 + j;
-            sb_num(&b, ph->T[i]);
-            sb_printf(&b, ",");
-            sb_num(&b, ph->p0[j]);
-            sb_printf(&b, ",");
-            sb_num(&b, ph->G_max[k]);
+            double v[3] = {ph->T[i], ph->p0[j], ph->G_max[k]};
+            sb_fields(&b, v, 3);
             sb_printf(&b, ",%s\n", vmr_model_class_name(ph->cls[k]));
         }
     }
@@ -296,13 +226,8 @@ int vmr_model_phase_write_boundaries_csv(const char *path, const vmr_model_phase
     sbuf b = {0};
     sb_printf(&b, "T,p0_dst_cst,p0_cst_newtonian,Tc\n");
     for (size_t i = 0; i < ph->nT; i++) {
-        sb_num(&b, ph->T[i]);
-        sb_printf(&b, ",");
-        sb_num(&b, ph->p0_dst[i]);
-        sb_printf(&b, ",");
-        sb_num(&b, ph->p0_cst[i]);
-        sb_printf(&b, ",");
-        sb_num(&b, ph->Tc);
+        double v[4] = {ph->T[i], ph->p0_dst[i], ph->p0_cst[i], ph->Tc};
+        sb_fields(&b, v, 4);
         sb_printf(&b, "\n");
     }
     return sb_commit(&b, path);
@@ -383,33 +308,16 @@ int vmr_fit_table_read(const char *path, vmr_fit_table **out)
     *out = NULL;
     unsigned char *data = NULL;
     size_t len = 0;
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return vmr_fail(VMR_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 0;
-    for (;;) {
-        if (len + 4097 > cap) {
-            size_t ncap = cap ? 2 * cap : 65536;
-            unsigned char *nd = realloc(data, ncap);
-            if (!nd) {
-                free(data);
-                fclose(fp);
-                return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
-            }
-            data = nd;
-            cap = ncap;
-        }
-        size_t r = fread(data + len, 1, cap - len - 1, fp);
-        len += r;
-        if (r == 0)
-            break;
-    }
-    int rerr = ferror(fp);
-    fclose(fp);
-    if (rerr) {
+    int rc = vmr_read_file(path, &data, &len);
+    if (rc)
+        return rc;
+    /* One more byte for the terminator: the text is split in place. */
+    unsigned char *nd = realloc(data, len + 1);
+    if (!nd) {
         free(data);
-        return vmr_fail(VMR_ERR_IO, "%s: read error", path);
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
     }
+    data = nd;
     data[len] = '\0';
     if (memchr(data, '\0', len)) {
         free(data);
@@ -427,7 +335,6 @@ int vmr_fit_table_read(const char *path, vmr_fit_table **out)
     for (size_t i = 0; i < len; i++)
         if (data[i] == '\n')
             nlines++;
-    int rc = VMR_OK;
     size_t lineno = 0, cap_rows = nlines;
     char *s = t->store;
     while (s && rc == VMR_OK) {

@@ -9,7 +9,6 @@
 #include "vmrheo/plot.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -48,39 +47,18 @@ void vmr_plot_spec_default(vmr_plot_spec *spec)
 
 static unsigned long plot_counter;
 
-/* Make the data of the written file durable before it replaces the old one. */
-static int plot_commit(const char *tmp, const char *path)
+/* PLplot writes to a file of its own; its bytes then go to path through
+ * vmr_write_file_atomic, the one atomic-write routine of the library. */
+static int plot_publish(const char *rendered, const char *path)
 {
-    int fd = open(tmp, O_RDONLY);
-    if (fd < 0)
-        return vmr_fail(VMR_ERR_IO, "plot %s: cannot reopen %s: %s", path, tmp, strerror(errno));
-    if (fsync(fd) != 0) {
-        int e = errno;
-        close(fd);
-        unlink(tmp);
-        return vmr_fail(VMR_ERR_IO, "plot %s: fsync failed: %s", path, strerror(e));
-    }
-    close(fd);
-    if (rename(tmp, path) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return vmr_fail(VMR_ERR_IO, "plot %s: rename failed: %s", path, strerror(e));
-    }
-    char dir[4096];
-    snprintf(dir, sizeof dir, "%s", path);
-    char *slash = strrchr(dir, '/');
-    if (slash == dir)
-        slash[1] = '\0';
-    else if (slash)
-        *slash = '\0';
-    else
-        snprintf(dir, sizeof dir, ".");
-    int dfd = open(dir, O_RDONLY);
-    if (dfd >= 0) {
-        (void)fsync(dfd);
-        close(dfd);
-    }
-    return VMR_OK;
+    unsigned char *data = NULL;
+    size_t len = 0;
+    int rc = vmr_read_file(rendered, &data, &len);
+    unlink(rendered);
+    if (rc == VMR_OK)
+        rc = vmr_write_file_atomic(path, data, len);
+    free(data);
+    return rc;
 }
 
 /* Axis range in plotted coordinates (log10 on log axes). */
@@ -116,16 +94,22 @@ static void range_add(plot_range *r, double v)
     }
 }
 
-static void range_finish(plot_range *r, double umin, double umax, int lg)
+/* A range the caller fixed (umin < umax, both drawable) replaces r. */
+static int range_fixed(plot_range *r, double umin, double umax, int lg)
 {
     double a, b;
-    int fixed = plot_coord(umin, lg, &a) && plot_coord(umax, lg, &b) && a < b;
-    if (fixed) {
-        r->lo = a;
-        r->hi = b;
-        r->have = 1;
+    if (!(plot_coord(umin, lg, &a) && plot_coord(umax, lg, &b) && a < b))
+        return 0;
+    r->lo = a;
+    r->hi = b;
+    r->have = 1;
+    return 1;
+}
+
+static void range_finish(plot_range *r, double umin, double umax, int lg)
+{
+    if (range_fixed(r, umin, umax, lg))
         return;
-    }
     if (!r->have) {
         r->lo = 0.0;
         r->hi = 1.0;
@@ -438,7 +422,7 @@ static int render_one(plot_job *job, const char *base, const char *ext, const ch
         unlink(tmp);
         return vmr_fail(VMR_ERR_IO, "plot %s: PLplot error: %s", path, errmsg);
     }
-    return plot_commit(tmp, path);
+    return plot_publish(tmp, path);
 }
 
 static int render(plot_job *job, const char *base)
@@ -466,26 +450,37 @@ static int check_series(const vmr_plot_series *s, size_t n, size_t *maxn)
     return VMR_OK;
 }
 
+/* Check the series and set up a job for them, with its scratch for the
+ * longest one; who names the caller in messages. */
+static int job_start(plot_job *job, const vmr_plot_spec *spec, const vmr_plot_series *series,
+                     size_t n, const char *who)
+{
+    memset(job, 0, sizeof *job);
+    size_t maxn;
+    int rc = check_series(series, n, &maxn);
+    if (rc)
+        return rc;
+    job->spec = spec;
+    job->series = series;
+    job->nseries = n;
+    job->scratch = malloc(2 * maxn * sizeof(double));
+    if (!job->scratch)
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", who);
+    return VMR_OK;
+}
+
 int vmr_plot_xy(const vmr_plot_spec *spec, const vmr_plot_series *series, size_t n,
                 const char *base)
 {
     if (!spec || !base || (n > 0 && !series))
         return vmr_fail(VMR_ERR_INVALID, "vmr_plot_xy: NULL argument");
-    size_t maxn;
-    int rc = check_series(series, n, &maxn);
+    plot_job job;
+    int rc = job_start(&job, spec, series, n, "vmr_plot_xy");
     if (rc)
         return rc;
-    plot_job job;
-    memset(&job, 0, sizeof job);
-    job.spec = spec;
-    job.series = series;
-    job.nseries = n;
     plot_series_ranges(spec, series, n, &job.rx, &job.ry);
     range_finish(&job.rx, spec->xmin, spec->xmax, spec->xlog);
     range_finish(&job.ry, spec->ymin, spec->ymax, spec->ylog);
-    job.scratch = malloc(2 * maxn * sizeof(double));
-    if (!job.scratch)
-        return vmr_fail(VMR_ERR_NOMEM, "vmr_plot_xy: out of memory");
     rc = render(&job, base);
     free(job.scratch);
     return rc;
@@ -518,6 +513,14 @@ static int map_edges(const double *c, size_t n, int lg, double *e, const char *a
     return VMR_OK;
 }
 
+/* A value on the colour scale: log10 with zlog (NaN, a blank cell, if not positive). */
+static double map_value(const vmr_plot_map *map, double z)
+{
+    if (!map->zlog)
+        return z;
+    return z > 0 ? log10(z) : NAN;
+}
+
 int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map,
                      const vmr_plot_series *lines, size_t nlines, const char *base)
 {
@@ -527,23 +530,17 @@ int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map,
         return vmr_fail(VMR_ERR_INVALID, "vmr_plot_heatmap: empty map");
     if (map->nx > 100000 || map->ny > 100000)
         return vmr_fail(VMR_ERR_INVALID, "vmr_plot_heatmap: map too large");
-    size_t maxn;
-    int rc = check_series(lines, nlines, &maxn);
+    plot_job job;
+    int rc = job_start(&job, spec, lines, nlines, "vmr_plot_heatmap");
     if (rc)
         return rc;
-    plot_job job;
-    memset(&job, 0, sizeof job);
-    job.spec = spec;
-    job.series = lines;
-    job.nseries = nlines;
     job.map = map;
     size_t nx = map->nx, ny = map->ny;
     job.xe = malloc((nx + 1) * sizeof *job.xe);
     job.ye = malloc((ny + 1) * sizeof *job.ye);
     job.img = malloc(nx * sizeof *job.img);
     PLFLT *cells = malloc(nx * ny * sizeof *cells);
-    job.scratch = malloc(2 * maxn * sizeof(double));
-    if (!job.xe || !job.ye || !job.img || !cells || !job.scratch) {
+    if (!job.xe || !job.ye || !job.img || !cells) {
         rc = vmr_fail(VMR_ERR_NOMEM, "vmr_plot_heatmap: out of memory");
         goto out;
     }
@@ -553,9 +550,7 @@ int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map,
     /* Colour range from the finite data unless given. */
     double lo = INFINITY, hi = -INFINITY;
     for (size_t k = 0; k < nx * ny; k++) {
-        double v = map->z[k];
-        if (map->zlog)
-            v = v > 0 ? log10(v) : NAN;
+        double v = map_value(map, map->z[k]);
         if (isfinite(v)) {
             if (v < lo)
                 lo = v;
@@ -563,11 +558,7 @@ int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map,
                 hi = v;
         }
     }
-    double ulo = map->zmin, uhi = map->zmax;
-    if (map->zlog) {
-        ulo = ulo > 0 ? log10(ulo) : NAN;
-        uhi = uhi > 0 ? log10(uhi) : NAN;
-    }
+    double ulo = map_value(map, map->zmin), uhi = map_value(map, map->zmax);
     if (isfinite(ulo))
         lo = ulo;
     if (isfinite(uhi))
@@ -587,9 +578,7 @@ int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map,
     for (size_t i = 0; i < nx; i++) {
         job.img[i] = cells + i * ny;
         for (size_t j = 0; j < ny; j++) {
-            double v = map->z[j * nx + i];
-            if (map->zlog)
-                v = v > 0 ? log10(v) : NAN;
+            double v = map_value(map, map->z[j * nx + i]);
             if (isnan(v))
                 v = blank;
             else if (v > hi)
@@ -604,19 +593,8 @@ int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map,
     job.ry.lo = job.ye[0];
     job.ry.hi = job.ye[ny];
     job.rx.have = job.ry.have = 1;
-    {
-        double a, b;
-        if (plot_coord(spec->xmin, spec->xlog, &a) && plot_coord(spec->xmax, spec->xlog, &b) &&
-            a < b) {
-            job.rx.lo = a;
-            job.rx.hi = b;
-        }
-        if (plot_coord(spec->ymin, spec->ylog, &a) && plot_coord(spec->ymax, spec->ylog, &b) &&
-            a < b) {
-            job.ry.lo = a;
-            job.ry.hi = b;
-        }
-    }
+    range_fixed(&job.rx, spec->xmin, spec->xmax, spec->xlog);
+    range_fixed(&job.ry, spec->ymin, spec->ymax, spec->ylog);
     rc = render(&job, base);
 out:
     free(job.xe);

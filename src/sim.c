@@ -31,8 +31,8 @@ static int sim_from_mesh(const vmr_params *p, vmr_sim **out)
     return VMR_OK;
 }
 
-int vmr_sim_create_from_points(const vmr_params *p, int n, const double *x, const double *y,
-                               double Lx, double Ly, vmr_sim **out)
+static int create_points(const vmr_params *p, int n, const double *x, const double *y, double Lx, double Ly,
+                         const int *species, vmr_sim **out)
 {
     *out = NULL;
     vmr_clear_error();
@@ -52,9 +52,39 @@ int vmr_sim_create_from_points(const vmr_params *p, int n, const double *x, cons
         return st;
     }
     for (int c = 0; c < n; c++)
-        s->m.species[c] = c % p->n_species;
+        s->m.species[c] = species ? species[c] : c % p->n_species;
     *out = s;
     return sim_from_mesh(&s->p, out);
+}
+
+int vmr_sim_create_from_points(const vmr_params *p, int n, const double *x, const double *y,
+                               double Lx, double Ly, vmr_sim **out)
+{
+    return create_points(p, n, x, y, Lx, Ly, NULL, out);
+}
+
+/* Morton (Z-order) key of a point on a 2^16 x 2^16 grid over the box. */
+static uint32_t morton(double x, double y, double L)
+{
+    uint32_t ix = (uint32_t)fmin(65535.0, fmax(0.0, x / L * 65536.0));
+    uint32_t iy = (uint32_t)fmin(65535.0, fmax(0.0, y / L * 65536.0));
+    uint32_t k = 0;
+    for (int b = 0; b < 16; b++)
+        k |= ((ix >> b) & 1u) << (2 * b) | ((iy >> b) & 1u) << (2 * b + 1);
+    return k;
+}
+
+typedef struct {
+    uint32_t key;
+    int i;
+} keyed;
+
+static int keyed_cmp(const void *a, const void *b)
+{
+    const keyed *x = a, *y = b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    return x->i - y->i;
 }
 
 int vmr_sim_create(const vmr_params *p, vmr_sim **out)
@@ -74,11 +104,33 @@ int vmr_sim_create(const vmr_params *p, vmr_sim **out)
         free(y);
         return vmr_fail(VMR_ERR_NOMEM, "initial points");
     }
+    keyed *order = malloc((size_t)n * sizeof *order);
+    double *sx = malloc((size_t)n * sizeof *sx), *sy = malloc((size_t)n * sizeof *sy);
+    int *sp = malloc((size_t)n * sizeof *sp);
+    if (!order || !sx || !sy || !sp) {
+        st = vmr_fail(VMR_ERR_NOMEM, "initial points");
+        goto done;
+    }
     for (int i = 0; i < n; i++) {
         x[i] = L * vmr_rng_uniform(p->seed, VMR_STREAM_INIT, 2 * (uint64_t)i);
         y[i] = L * vmr_rng_uniform(p->seed, VMR_STREAM_INIT, 2 * (uint64_t)i + 1);
+        order[i].key = morton(x[i], y[i], L);
+        order[i].i = i;
     }
-    st = vmr_sim_create_from_points(p, n, x, y, L, L, out);
+    /* cells numbered along a Z-order curve for memory locality; the species
+     * follow the draw index, which is independent of position */
+    qsort(order, (size_t)n, sizeof *order, keyed_cmp);
+    for (int c = 0; c < n; c++) {
+        sx[c] = x[order[c].i];
+        sy[c] = y[order[c].i];
+        sp[c] = order[c].i % p->n_species;
+    }
+    st = create_points(p, n, sx, sy, L, L, sp, out);
+done:
+    free(order);
+    free(sx);
+    free(sy);
+    free(sp);
     free(x);
     free(y);
     return st;

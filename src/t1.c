@@ -76,7 +76,7 @@ static void set_shift_from(vmr_mesh *m, int e, int v, double vx, double vy, doub
 
 /* Rotate edge e; returns 0 when done, 1 when refused (a cell would drop
  * below 3 sides or exceed VMR_MAX_SIDES, or the four cells are not distinct). */
-int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len)
+int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len, int touched_edges[5], int touched_cells[4])
 {
     const int a = m->ea[e], b = m->eb[e];
     const int C1 = m->ecl[e], C2 = m->ecr[e];
@@ -146,6 +146,16 @@ int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len)
     vmr_box_wrap_vertex(m, b);
     vmr_mesh_order_vertex(m, a);
     vmr_mesh_order_vertex(m, b);
+    if (touched_edges) {
+        const int te[5] = {e, epa, ebs, erb, eaq};
+        for (int i = 0; i < 5; i++)
+            touched_edges[i] = te[i];
+    }
+    if (touched_cells) {
+        const int tc[4] = {C1, C2, C3, C4};
+        for (int i = 0; i < 4; i++)
+            touched_cells[i] = tc[i];
+    }
     return 0;
 }
 
@@ -160,7 +170,7 @@ int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len)
         double sy = (double)m->esy[e];
         double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
         double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
-        if (dx * dx + dy * dy < thr2 && vmr_mesh_t1_flip(m, e, new_len) == 0)
+        if (dx * dx + dy * dy < thr2 && vmr_mesh_t1_flip(m, e, new_len, NULL, NULL) == 0)
             done++;
     }
     return done;
@@ -170,29 +180,33 @@ int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len)
  * positions, which the next force evaluation reuses, and flips edges shorter
  * than the threshold in edge order. Once a flip has moved vertices, lengths
  * are measured afresh on the positions (same arithmetic as the geometry
- * pass), and the geometry is recomputed after the sweep. */
+ * pass); afterwards only the edges and cells the flips touched are
+ * recomputed (a full pass when there were many). */
 int vmr_mesh_t1_apply(struct vmr_sim *s)
 {
+    enum { MAXLOCAL = 32 };
     vmr_mesh *m = &s->m;
     vmr_energy_geometry(s);
     const double thr = s->p.t1_threshold, new_len = s->p.t1_new_length * thr;
     const double Lx = m->Lx, Ly = m->Ly;
     const double *el = m->el;
     int done = 0, e = 0;
+    int te[5 * MAXLOCAL], tc[4 * MAXLOCAL];
     for (; e < m->ne && done == 0; e++)
-        if (el[e] < thr && vmr_mesh_t1_flip(m, e, new_len) == 0)
+        if (el[e] < thr && vmr_mesh_t1_flip(m, e, new_len, te, tc) == 0)
             done++;
     for (; e < m->ne; e++) {
         double sy = (double)m->esy[e];
         double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
         double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
-        if (sqrt(dx * dx + dy * dy) < thr && vmr_mesh_t1_flip(m, e, new_len) == 0)
+        int k = done < MAXLOCAL ? done : MAXLOCAL - 1;
+        if (sqrt(dx * dx + dy * dy) < thr && vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0)
             done++;
     }
-    if (done) {
-        s->geom_fresh = 0;
+    if (done > 0 && done < MAXLOCAL)
+        vmr_energy_geometry_local(s, te, 5 * done, tc, 4 * done);
+    else if (done > 0)
         vmr_energy_geometry(s);
-    }
     s->t1_count += done;
     return done;
 }

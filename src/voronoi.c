@@ -364,6 +364,8 @@ int vmr_voronoi_build(vmr_mesh *m, int n, const double *px, const double *py, do
     if (!st)
         st = vmr_mesh_check_links(m);
     if (!st)
+        st = vmr_mesh_renumber(m);
+    if (!st)
         st = vmr_mesh_order_all(m);
 he_done:
     free(used);

@@ -1,6 +1,7 @@
 /* T1 transitions and topology invariants. */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 #include "testutil.h"
 #include "core.h"
 
@@ -30,7 +31,7 @@ static void test_single_flip(void **state)
         double dx0, dy0;
         vmr_box_edge_vector(m, e, &dx0, &dy0);
         double mx0 = m->x[a] + 0.5 * dx0, my0 = m->y[a] + 0.5 * dy0;
-        int r = vmr_mesh_t1_flip(m, e, 0.06);
+        int r = vmr_mesh_t1_flip(m, e, 0.06, NULL, NULL);
         if (r) {
             refusals++;
             continue;
@@ -75,14 +76,14 @@ static void test_triangle_refused(void **state)
             }
             if (m->cn[c] == 4) {
                 int h = m->che[c * VMR_MS];
-                vmr_mesh_t1_flip(m, h >> 1, 0.06);
+                vmr_mesh_t1_flip(m, h >> 1, 0.06, NULL, NULL);
             }
         }
     assert_true(tri >= 0);
     assert_int_equal(vmr_mesh_check(m), 0);
     for (int k = 0; k < 3; k++) {
         int e = m->che[tri * VMR_MS + k] >> 1;
-        assert_int_equal(vmr_mesh_t1_flip(m, e, 0.06), 1);
+        assert_int_equal(vmr_mesh_t1_flip(m, e, 0.06, NULL, NULL), 1);
     }
     assert_int_equal(m->cn[tri], 3);
     assert_int_equal(vmr_mesh_check(m), 0);
@@ -119,6 +120,49 @@ static void test_sheared_invariants(void **state)
     vmr_sim_free(&s);
 }
 
+/* The geometry the topology stage leaves behind after T1s (recomputed only
+ * where the flips touched) equals a full recomputation bit for bit: a resumed
+ * run, which recomputes everything, must see the same numbers. */
+static void test_local_geometry_update(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 12);
+    vmr_params p = *vmr_sim_params(s);
+    p.T = 5e-3;
+    p.rate = 0.05;
+    vmr_sim_set_params(s, &p);
+    vmr_mesh *m = &s->m;
+    size_t ne = (size_t)m->ne, nc = (size_t)m->nc;
+    double *ex = malloc(ne * sizeof *ex), *el = malloc(ne * sizeof *el), *ar = malloc(nc * sizeof *ar);
+    double *pe = malloc(nc * sizeof *pe);
+    int checked = 0;
+    for (int k = 0; k < 3000 && checked < 50; k++) {
+        long t1 = vmr_sim_t1_count(s);
+        vmr_sim_step(s);
+        if (vmr_sim_t1_count(s) == t1)
+            continue;
+        assert_true(s->geom_fresh);
+        memcpy(ex, m->ex, ne * sizeof *ex);
+        memcpy(el, m->el, ne * sizeof *el);
+        memcpy(ar, m->area, nc * sizeof *ar);
+        memcpy(pe, m->perim, nc * sizeof *pe);
+        double sum = s->sum_area;
+        vmr_energy_geometry(s);
+        assert_memory_equal(ex, m->ex, ne * sizeof *ex);
+        assert_memory_equal(el, m->el, ne * sizeof *el);
+        assert_memory_equal(ar, m->area, nc * sizeof *ar);
+        assert_memory_equal(pe, m->perim, nc * sizeof *pe);
+        assert_true(sum == s->sum_area);
+        checked++;
+    }
+    print_message("%d steps with T1s checked\n", checked);
+    assert_true(checked >= 20);
+    free(ex);
+    free(el);
+    free(ar);
+    free(pe);
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -126,6 +170,7 @@ int main(void)
         cmocka_unit_test(test_single_flip),
         cmocka_unit_test(test_triangle_refused),
         cmocka_unit_test(test_sheared_invariants),
+        cmocka_unit_test(test_local_geometry_update),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

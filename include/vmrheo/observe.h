@@ -27,8 +27,7 @@ typedef struct vmr_cell_shape {
     double q[3];         /* area second moment about the centroid: xx, xy, yy */
 } vmr_cell_shape;
 
-/* Shape of a simple polygon with n >= 3 vertices (either orientation);
- * VMR_ERR_INVALID for degenerate or non-finite input. */
+/* Shape of a simple polygon of n >= 3 vertices, either orientation (shape_index NaN). */
 VMR_API int vmr_polygon_shape(const double *x, const double *y, int n, vmr_cell_shape *out);
 
 /* Shapes of all vmr_sim_ncells(s) cells, shape_index = P_i / sqrt(A0_i). */
@@ -55,9 +54,7 @@ VMR_API void vmr_class_opts_default(vmr_class_opts *o);
 /* The measure of one stress tensor {xx, xy, yy}; NaN for an unknown measure. */
 VMR_API double vmr_stress_measure(const double sigma[3], int measure);
 
-/* Classify every cell (1 solid-like, 0 liquid-like) by perimeter and by
- * stress; o NULL means the defaults; every output pointer may be NULL;
- * the fractions are the numbers of solid-like cells over N. */
+/* Per-cell classes (1 solid-like) by perimeter and stress, fractions solid/N; NULLs allowed. */
 VMR_API int vmr_sim_cell_classes(vmr_sim *s, const vmr_class_opts *o, int *perim_solid,
                                  int *stress_solid, double *frac_perim, double *frac_stress);
 
@@ -85,8 +82,9 @@ VMR_API int vmr_hist_bin_range(const vmr_hist *h, int i, double *lo, double *hi)
 VMR_API double vmr_hist_count(const vmr_hist *h, int i);
 /* count_i / (total weight x bin width), out-of-range samples included in the total. */
 VMR_API double vmr_hist_density(const vmr_hist *h, int i);
-/* Summed weights below lo and at or above hi. */
+/* Summed weight of the samples below lo. */
 VMR_API double vmr_hist_underflow(const vmr_hist *h);
+/* Summed weight of the samples at or above hi. */
 VMR_API double vmr_hist_overflow(const vmr_hist *h);
 /* Summed weight of all samples, in range or not. */
 VMR_API double vmr_hist_total_weight(const vmr_hist *h);
@@ -124,14 +122,22 @@ VMR_API long vmr_orient_hist_nsamples(const vmr_orient_hist *h);
 /* Write angle_lo,angle_hi,angle_center,count,fraction,mean_aspect_ratio, atomically. */
 VMR_API int vmr_orient_hist_write_csv(const vmr_orient_hist *h, const char *path);
 
-/* Fill out[0 .. N-1] with the named per-cell field; o (NULL: defaults) sets
- * the stress convention, measure and thresholds; VMR_ERR_NOTFOUND for an
- * unknown name (the detail lists the valid ones). */
+/* Named per-cell field into out[0 .. N-1] (o: stress options); VMR_ERR_NOTFOUND if unknown. */
 VMR_API int vmr_sim_cell_field(vmr_sim *s, const char *name, const vmr_class_opts *o,
                                double *out);
 
 /* Name of field i = 0, 1, ... for vmr_sim_cell_field; NULL after the last. */
 VMR_API const char *vmr_cell_field_name(int i);
+
+/* Exact state of a histogram (nbins bin weights, under/overflow, total
+ * weight, samples), to save and restore it bit for bit. */
+VMR_API int vmr_hist_get_state(const vmr_hist *h, double *bins, double *under, double *over, double *total,
+                               long *n);
+VMR_API int vmr_hist_set_state(vmr_hist *h, const double *bins, double under, double over, double total,
+                               long n);
+/* Exact state of an orientation histogram (counts and summed aspect ratios per bin, samples). */
+VMR_API int vmr_orient_hist_get_state(const vmr_orient_hist *h, double *counts, double *ar_sums, long *n);
+VMR_API int vmr_orient_hist_set_state(vmr_orient_hist *h, const double *counts, const double *ar_sums, long n);
 
 #ifdef __cplusplus
 }

@@ -7,4 +7,7 @@
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"
 #include "vmrheo/relax.h"
+#include "vmrheo/observe.h"
+#include "vmrheo/picture.h"
+#include "vmrheo/export.h"
 #endif
