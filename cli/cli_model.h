@@ -95,6 +95,10 @@ void vmr_cli_model_plot_base(const char *csv, char *base, size_t len);
 /* Legend text of the curve at (p0, T). */
 void vmr_cli_model_curve_label(char *buf, size_t len, double p0, double T);
 
+/* Default spec with these axes (log or not), labels, title and legend place. */
+void vmr_cli_model_spec(vmr_plot_spec *sp, int xlog, int ylog, const char *xlabel,
+                        const char *ylabel, const char *title, int legend);
+
 /* Default spec with log-log axes of shear rate and shear stress, and title. */
 void vmr_cli_model_flow_spec(vmr_plot_spec *sp, const char *title);
 

@@ -339,21 +339,19 @@ static void tb_printf(tbuf *b, const char *fmt, ...)
     b->len += (size_t)need;
 }
 
-static int tb_write(const fit_opts *o, tbuf *b, const char *path)
+/* Write the table to OUT-without-.ini_suffix and free its text; returns the exit status. */
+static int tb_write(const fit_ctx *c, tbuf *b, const char *suffix)
 {
+    char path[4200];
+    snprintf(path, sizeof path, "%s_%s", c->base, suffix);
     int rc = vmr_model_write_file(path, b->s ? b->s : "", b->len);
     free(b->s);
     b->s = NULL;
     b->len = b->cap = 0;
     if (rc)
-        return vmr_cli_model_report(o->cmd, "writing a table", rc);
+        return vmr_cli_model_report(c->o->cmd, "writing a table", rc);
     printf("wrote %s\n", path);
     return 0;
-}
-
-static void side_path(const fit_ctx *c, const char *suffix, char *buf, size_t len)
-{
-    snprintf(buf, len, "%s_%s", c->base, suffix);
 }
 
 /* Plot to OUT-without-.ini_suffix.png/.svg; returns the exit status. */
@@ -440,12 +438,8 @@ static int plot_powerlaw(const fit_ctx *c, const double *p0, const double *y, co
         {fx, fy, NULL, okr ? 64 : 0, flabel, VMR_PLOT_LINE, 0, 0},
     };
     vmr_plot_spec sp;
-    vmr_plot_spec_default(&sp);
-    sp.xlog = sp.ylog = 1;
-    sp.xlabel = "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90";
-    sp.ylabel = ylabel;
-    sp.title = title;
-    sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+    vmr_cli_model_spec(&sp, 1, 1, "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90", ylabel, title,
+                       VMR_PLOT_LEGEND_TOP_RIGHT);
     int ret = plot_side(c, suffix, &sp, ser, 2);
     free(ex);
     return ret;
@@ -454,6 +448,22 @@ static int plot_powerlaw(const fit_ctx *c, const double *p0, const double *y, co
 /* ------------------------------------------------------------------ */
 /* Steps                                                               */
 /* ------------------------------------------------------------------ */
+
+typedef int (*group_step)(fit_ctx *c, const fdata *d, const group *g, size_t ng);
+
+/* Run a step on the rows grouped by (p0, T): with its default control unless
+ * --control (or `fit all`) chose one. */
+static int run_grouped(fit_ctx *c, const fdata *d, int control, group_step step)
+{
+    const fit_opts *o = c->o;
+    group *g;
+    size_t ng;
+    if (make_groups(o, d, o->control_set ? o->control : control, &g, &ng))
+        return 1;
+    int ret = step(c, d, g, ng);
+    free_groups(g, ng);
+    return ret;
+}
 
 /* Points of a rate curve that belong to the solid-like branch (automatic):
  * above a clear jump, or the whole curve when it only thins; none when liquid. */
@@ -493,16 +503,11 @@ static size_t hb_auto_start(const fdata *d, const group *g, int *use)
     return start;
 }
 
-static int step_hb(fit_ctx *c, const fdata *d)
+static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
 {
     const fit_opts *o = c->o;
-    group *g;
-    size_t ng;
-    if (make_groups(o, d, o->control_set ? o->control : CTRL_ANY, &g, &ng))
-        return 1;
     if (ng == 0) {
         fprintf(stderr, "vmrheo %s: hb: no usable rows\n", o->cmd);
-        free(g);
         return 2;
     }
     int ret = 0;
@@ -528,7 +533,6 @@ static int step_hb(fit_ctx *c, const fdata *d)
             continue;
         }
         size_t m = 0;
-        int any_err = 0;
         for (size_t i = start; i < g[k].n; i++) {
             const frow *r = &d->r[g[k].idx[i]];
             if (!isnan(o->gdot_min) && r->gdot < o->gdot_min)
@@ -538,14 +542,13 @@ static int step_hb(fit_ctx *c, const fdata *d)
             gx[m] = r->gdot;
             sy[m] = r->sigma;
             se[m] = r->sigma_err;
-            any_err |= isfinite(r->sigma_err) && r->sigma_err > 0;
             m++;
         }
         if (m < 4) {
             printf("hb p0=%g T=%g: %zu points in range, skipped\n", g[k].p0, g[k].T, m);
             continue;
         }
-        int rc = vmr_fit_herschel_bulkley(gx, sy, any_err ? se : NULL, m, &hb[k]);
+        int rc = vmr_fit_herschel_bulkley(gx, sy, errors_or_null(se, m), m, &hb[k]);
         if (rc) {
             ret = vmr_cli_model_report(o->cmd, "Herschel-Bulkley fit", rc);
             free(tb.s);
@@ -562,9 +565,7 @@ static int step_hb(fit_ctx *c, const fdata *d)
                   g[k].T, h->par[0], h->err[0], h->par[1], h->err[1], h->par[2], h->err[2],
                   h->chi2, h->dof, h->npoints);
     }
-    char path[4200];
-    side_path(c, "hb.csv", path, sizeof path);
-    if ((ret = tb_write(o, &tb, path)) != 0)
+    if ((ret = tb_write(c, &tb, "hb.csv")) != 0)
         goto out;
     /* B and n are global constants: inverse-variance means over the curves. */
     double sb = 0, wb = 0, sn = 0, wn = 0;
@@ -676,8 +677,7 @@ static int step_hb(fit_ctx *c, const fdata *d)
     tb_printf(&tb, "T,C,C_err,pstar,pstar_err\n");
     for (size_t j = 0; j < nline; j++)
         tb_printf(&tb, "%.12g,%.12g,%.6g,%.12g,%.6g\n", tT[j], tC[j], tCe[j], tP[j], tPe[j]);
-    side_path(c, "pstar.csv", path, sizeof path);
-    if ((ret = tb_write(o, &tb, path)) != 0)
+    if ((ret = tb_write(c, &tb, "pstar.csv")) != 0)
         goto out2;
     if (nline >= 4) {
         vmr_fit_result pr;
@@ -686,15 +686,7 @@ static int step_hb(fit_ctx *c, const fdata *d)
             ret = vmr_cli_model_report(o->cmd, "p0*(T) fit", rc);
             goto out2;
         }
-        c->p.c = pr.par[0];
-        c->p.a = pr.par[1];
-        c->p.b = pr.par[2];
-        c->err.c = pr.err[0];
-        c->err.a = pr.err[1];
-        c->err.b = pr.err[2];
-        c->p.pstar = NAN;
-        printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g\n", pr.par[0], pr.err[0],
-               pr.par[1], pr.err[1], pr.par[2], pr.err[2]);
+        set_pstar_T(c, &pr, 0);
     } else if (nline == 1) {
         c->p.pstar = tP[0];
         c->err.pstar = tPe[0];
@@ -730,24 +722,16 @@ static int step_hb(fit_ctx *c, const fdata *d)
                     if (r->gdot > hi)
                         hi = r->gdot;
                 }
-                snprintf(lab[k], sizeof lab[k], "p\xe2\x82\x80 = %g, T = %g", g[k].p0, g[k].T);
-                int col = (int)(ns / 2 % 10) + 2;
-                ser[ns++] = (vmr_plot_series){dx + m0, dy + m0, NULL, off - m0, lab[k],
-                                              VMR_PLOT_POINTS, col, 0};
+                vmr_cli_model_curve_label(lab[k], sizeof lab[k], g[k].p0, g[k].T);
                 vmr_model_log_grid(lo, hi > lo ? hi : lo * 10, 64, fx + 64 * k);
                 for (size_t i = 0; i < 64; i++)
                     fy[64 * k + i] = hb[k].par[0] + hb[k].par[1] * pow(fx[64 * k + i], hb[k].par[2]);
-                ser[ns++] = (vmr_plot_series){fx + 64 * k, fy + 64 * k, NULL, 64, NULL,
-                                              VMR_PLOT_LINE, col, 0};
+                ns = add_fit_pair(ser, ns, dx + m0, dy + m0, off - m0, lab[k], fx + 64 * k,
+                                  fy + 64 * k, 64, (int)(ns / 2 % 10) + 2);
             }
             vmr_plot_spec sp;
-            vmr_plot_spec_default(&sp);
-            sp.xlog = sp.ylog = 1;
-            sp.xlabel = "shear rate \xce\xb3\xcc\x87";
-            sp.ylabel = "shear stress \xcf\x83";
-            sp.title = "Herschel-Bulkley fits";
-            side_path(c, "hb", path, sizeof path);
-            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, ns, path));
+            vmr_cli_model_flow_spec(&sp, "Herschel-Bulkley fits");
+            ret = plot_side(c, "hb", &sp, ser, ns);
             if (ret == 0 && nline > 0) {
                 /* sigma_y(p0) per T with its line */
                 ns = 0;
@@ -768,23 +752,17 @@ static int step_hb(fit_ctx *c, const fdata *d)
                             hi = g[k].p0;
                     }
                     snprintf(lab[j], sizeof lab[j], "T = %g", tT[j]);
-                    ser[ns++] = (vmr_plot_series){dx + m0, dy + m0, NULL, off - m0, lab[j],
-                                                  VMR_PLOT_POINTS, (int)j % 10 + 2, 0};
                     lx[2 * j] = lo;
                     lx[2 * j + 1] = tP[j];
                     ly[2 * j] = tC[j] * (tP[j] - lo);
                     ly[2 * j + 1] = 0.0;
-                    ser[ns++] = (vmr_plot_series){lx + 2 * j, ly + 2 * j, NULL, 2, NULL,
-                                                  VMR_PLOT_LINE, (int)j % 10 + 2, 0};
+                    ns = add_fit_pair(ser, ns, dx + m0, dy + m0, off - m0, lab[j], lx + 2 * j,
+                                      ly + 2 * j, 2, (int)j % 10 + 2);
                     (void)hi;
                 }
-                vmr_plot_spec_default(&sp);
-                sp.xlabel = "p\xe2\x82\x80";
-                sp.ylabel = "yield stress \xcf\x83_y";
-                sp.title = "yield stress: C (p0* - p0)";
-                sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
-                side_path(c, "yield", path, sizeof path);
-                ret = plot_or_report(c, vmr_plot_xy(&sp, ser, ns, path));
+                vmr_cli_model_spec(&sp, 0, 0, "p\xe2\x82\x80", "yield stress \xcf\x83_y",
+                                   "yield stress: C (p0* - p0)", VMR_PLOT_LEGEND_TOP_RIGHT);
+                ret = plot_side(c, "yield", &sp, ser, ns);
             }
         }
         free(ser);
@@ -811,17 +789,12 @@ out:
     free(ok);
     free(first);
     free(count);
-    free_groups(g, ng);
     return ret;
 }
 
-static int step_liquid(fit_ctx *c, const fdata *d)
+static int step_liquid(fit_ctx *c, const fdata *d, const group *g, size_t ng)
 {
     const fit_opts *o = c->o;
-    group *g;
-    size_t ng;
-    if (make_groups(o, d, o->control_set ? o->control : CTRL_RATE, &g, &ng))
-        return 1;
     size_t nd = d->n;
     double *xp = malloc(nd * sizeof *xp), *xg = malloc(nd * sizeof *xg),
            *xs = malloc(nd * sizeof *xs), *xe = malloc(nd * sizeof *xe);
@@ -831,7 +804,7 @@ static int step_liquid(fit_ctx *c, const fdata *d)
         goto out;
     }
     size_t m = 0;
-    int any_err = 0;
+    int any_err = 0; /* over every row taken, those of skipped curves too */
     double tol = log(1.0 + o->eta_tol);
     for (size_t k = 0; k < ng; k++) {
         size_t m0 = m;
@@ -876,68 +849,27 @@ static int step_liquid(fit_ctx *c, const fdata *d)
         goto out;
     }
     c->p.A = r.par[VMR_LIQ_A];
-    c->p.alpha = r.par[VMR_LIQ_ALPHA];
-    c->p.p0m = r.par[VMR_LIQ_P0M];
     c->err.A = r.err[0];
-    if (!r.fixed[1])
-        c->err.alpha = r.err[1];
-    if (!r.fixed[2])
-        c->err.p0m = r.err[2];
-    printf("liquid: A=%.6g+-%.2g alpha=%.6g+-%.2g p0m=%.6g+-%.2g (chi2=%.4g, dof=%d)\n",
-           r.par[0], r.err[0], r.par[1], r.err[1], r.par[2], r.err[2], r.chi2, r.dof);
+    set_alpha_p0m(c, &r);
+    print_powerlaw("liquid", "A", &r);
     if (!o->no_plot) {
-        double *ex = malloc(m * sizeof *ex), *ey = malloc(m * sizeof *ey);
-        double fx[64], fy[64];
-        if (ex && ey) {
-            double lo = INFINITY, hi = 0;
-            for (size_t i = 0; i < m; i++) {
-                ex[i] = xp[i] - r.par[2];
-                ey[i] = xs[i] / xg[i];
-                if (ex[i] > 0 && ex[i] < lo)
-                    lo = ex[i];
-                if (ex[i] > hi)
-                    hi = ex[i];
-            }
-            if (hi > 0 && lo < hi) {
-                vmr_model_log_grid(lo, hi, 64, fx);
-                for (int i = 0; i < 64; i++)
-                    fy[i] = r.par[0] * pow(fx[i], -r.par[1]);
-            }
-            vmr_plot_series ser[2] = {
-                {ex, ey, NULL, m, "liquid-branch points", VMR_PLOT_POINTS, 0, 0},
-                {fx, fy, NULL, (hi > 0 && lo < hi) ? 64 : 0, "A (p0 - p0m)^-alpha",
-                 VMR_PLOT_LINE, 0, 0},
-            };
-            vmr_plot_spec sp;
-            vmr_plot_spec_default(&sp);
-            sp.xlog = sp.ylog = 1;
-            sp.xlabel = "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90";
-            sp.ylabel = "viscosity \xcf\x83/\xce\xb3\xcc\x87";
-            sp.title = "liquid branch";
-            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
-            char path[4200];
-            side_path(c, "liquid", path, sizeof path);
-            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2, path));
-        }
-        free(ex);
-        free(ey);
+        /* the viscosity replaces the rate: xs is not needed any more */
+        for (size_t i = 0; i < m; i++)
+            xs[i] /= xg[i];
+        ret = plot_powerlaw(c, xp, xs, NULL, m, &r, "liquid-branch points", "A (p0 - p0m)^-alpha",
+                            "viscosity \xcf\x83/\xce\xb3\xcc\x87", "liquid branch", "liquid");
     }
 out:
     free(xp);
     free(xg);
     free(xs);
     free(xe);
-    free_groups(g, ng);
     return ret;
 }
 
-static int step_fstar(fit_ctx *c, const fdata *d)
+static int step_fstar(fit_ctx *c, const fdata *d, const group *g, size_t ng)
 {
     const fit_opts *o = c->o;
-    group *g;
-    size_t ng;
-    if (make_groups(o, d, o->control_set ? o->control : CTRL_STRESS, &g, &ng))
-        return 1;
     int ret = 0;
     vmr_fit_curve *cv = calloc(ng ? ng : 1, sizeof *cv);
     double *buf = malloc(3 * (d->n + 1) * sizeof *buf);
@@ -954,15 +886,13 @@ static int step_fstar(fit_ctx *c, const fdata *d)
             continue;
         }
         double *s = buf + off, *gg = buf + (d->n + 1) + off, *ge = buf + 2 * (d->n + 1) + off;
-        int any = 0;
         for (size_t i = 0; i < g[k].n; i++) {
             const frow *r = &d->r[g[k].idx[i]];
             s[i] = r->sigma;
             gg[i] = r->gdot;
             ge[i] = r->gdot_err;
-            any |= isfinite(r->gdot_err) && r->gdot_err > 0;
         }
-        cv[nc++] = (vmr_fit_curve){g[k].p0, g[k].T, g[k].n, s, gg, any ? ge : NULL};
+        cv[nc++] = (vmr_fit_curve){g[k].p0, g[k].T, g[k].n, s, gg, errors_or_null(ge, g[k].n)};
         off += g[k].n;
     }
     if (nc == 0) {
@@ -999,9 +929,7 @@ static int step_fstar(fit_ctx *c, const fdata *d)
             nk++;
         }
     }
-    char path[4200];
-    side_path(c, "fstar.csv", path, sizeof path);
-    ret = tb_write(o, &tb, path);
+    ret = tb_write(c, &tb, "fstar.csv");
     if (ret == 0 && nk >= 2) {
         vmr_fit_result kr;
         rc = vmr_fit_kappa(kp, kT, fr.sigma_star, fr.sigma_star_err, nk, c->p.p0m, &kr);
@@ -1035,21 +963,13 @@ static int step_fstar(fit_ctx *c, const fdata *d)
                         mx[64 * k + i] = pt[i].gdot;
                         my[64 * k + i] = pt[i].sigma;
                     }
-                snprintf(lab[k], sizeof lab[k], "p\xe2\x82\x80 = %g, T = %g", cv[k].p0, cv[k].T);
-                int col = (int)(k % 10) + 2;
-                ser[2 * k] = (vmr_plot_series){cv[k].gdot, cv[k].sigma, NULL, cv[k].n, lab[k],
-                                               VMR_PLOT_POINTS, col, 0};
-                ser[2 * k + 1] = (vmr_plot_series){mx + 64 * k, my + 64 * k, NULL, 64, NULL,
-                                                   VMR_PLOT_LINE, col, 0};
+                vmr_cli_model_curve_label(lab[k], sizeof lab[k], cv[k].p0, cv[k].T);
+                add_fit_pair(ser, 2 * k, cv[k].gdot, cv[k].sigma, cv[k].n, lab[k], mx + 64 * k,
+                             my + 64 * k, 64, (int)(k % 10) + 2);
             }
             vmr_plot_spec sp;
-            vmr_plot_spec_default(&sp);
-            sp.xlog = sp.ylog = 1;
-            sp.xlabel = "shear rate \xce\xb3\xcc\x87";
-            sp.ylabel = "shear stress \xcf\x83";
-            sp.title = "stress-controlled curves and fitted model";
-            side_path(c, "fstar", path, sizeof path);
-            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2 * nc, path));
+            vmr_cli_model_flow_spec(&sp, "stress-controlled curves and fitted model");
+            ret = plot_side(c, "fstar", &sp, ser, 2 * nc);
         }
         free(ser);
         free(mx);
@@ -1062,19 +982,15 @@ static int step_fstar(fit_ctx *c, const fdata *d)
 out:
     free(cv);
     free(buf);
-    free_groups(g, ng);
     return ret;
 }
 
 static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
 {
     const fit_opts *o = c->o;
-    vmr_fit_table *t = NULL;
-    int rc = vmr_fit_table_read(relax, &t);
-    if (rc) {
-        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+    vmr_fit_table *t;
+    if (open_table(o, relax, &t))
         return 2;
-    }
     int cp = need_column(o->cmd, t, "p0"), ct = need_column(o->cmd, t, "tau");
     int ce = vmr_fit_table_column(t, "tau_err"), cT = vmr_fit_table_column(t, "T");
     size_t n = vmr_fit_table_rows(t);
@@ -1090,7 +1006,6 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
         ret = 2;
         goto out;
     }
-    int any_err = 0;
     for (size_t i = 0; i < n; i++) {
         if (cell(o->cmd, t, i, cp, 0, &p0[i]) || cell(o->cmd, t, i, ct, 0, &tau[i]) ||
             cell(o->cmd, t, i, ce, 1, &te[i]) ||
@@ -1098,28 +1013,21 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
             ret = 2;
             goto out;
         }
-        any_err |= isfinite(te[i]) && te[i] > 0;
         gc[i] = NAN;
     }
+    const double *terr = errors_or_null(te, n);
     vmr_fit_result r;
-    rc = vmr_fit_tau(p0, tau, any_err ? te : NULL, n, o->fix_alpha, o->fix_p0m, &r);
+    int rc = vmr_fit_tau(p0, tau, terr, n, o->fix_alpha, o->fix_p0m, &r);
     if (rc) {
         ret = vmr_cli_model_report(o->cmd, "tau(p0) fit", rc);
         goto out;
     }
-    printf("tau: tau0=%.6g+-%.2g alpha=%.6g+-%.2g p0m=%.6g+-%.2g (chi2=%.4g, dof=%d)\n",
-           r.par[0], r.err[0], r.par[1], r.err[1], r.par[2], r.err[2], r.chi2, r.dof);
+    print_powerlaw("tau", "tau0", &r);
     extra_add(c, "tau0 = %.12g\ntau0_err = %.6g\ntau_alpha = %.12g\ntau_alpha_err = %.6g\n"
                  "tau_p0m = %.12g\ntau_p0m_err = %.6g\n",
               r.par[0], r.err[0], r.par[1], r.err[1], r.par[2], r.err[2]);
-    if (o->set_model) {
-        c->p.alpha = r.par[1];
-        c->p.p0m = r.par[2];
-        if (!r.fixed[1])
-            c->err.alpha = r.err[1];
-        if (!r.fixed[2])
-            c->err.p0m = r.err[2];
-    }
+    if (o->set_model)
+        set_alpha_p0m(c, &r);
     /* gdot_c of the rate-controlled curve at each p0 (and T when known). */
     size_t nm = 0;
     double *mx = malloc((n + 1) * sizeof *mx), *my = malloc((n + 1) * sizeof *my),
@@ -1156,10 +1064,7 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
         }
         if (ret == 0 && nm >= 3) {
             vmr_fit_result lr;
-            int any = 0;
-            for (size_t i = 0; i < nm; i++)
-                any |= isfinite(me[i]) && me[i] > 0;
-            rc = vmr_fit_line(mx, my, any ? me : NULL, nm, &lr);
+            rc = vmr_fit_line(mx, my, errors_or_null(me, nm), nm, &lr);
             if (rc) {
                 ret = vmr_cli_model_report(o->cmd, "tau against 1/gdot_c", rc);
             } else {
@@ -1179,45 +1084,12 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
         for (size_t i = 0; i < n; i++)
             tb_printf(&tb, "%.12g,%.12g,%.12g,%.6g,%.12g\n", p0[i], TT[i] >= 0 ? TT[i] : NAN,
                       tau[i], te[i], gc[i]);
-        char path[4200];
-        side_path(c, "tau.csv", path, sizeof path);
-        ret = tb_write(o, &tb, path);
+        ret = tb_write(c, &tb, "tau.csv");
     }
-    if (ret == 0 && !o->no_plot) {
-        double fx[64], fy[64], lo = INFINITY, hi = 0;
-        double *ex = malloc(n * sizeof *ex);
-        if (ex) {
-            for (size_t i = 0; i < n; i++) {
-                ex[i] = p0[i] - r.par[2];
-                if (ex[i] > 0 && ex[i] < lo)
-                    lo = ex[i];
-                if (ex[i] > hi)
-                    hi = ex[i];
-            }
-            int okr = hi > 0 && lo < hi;
-            if (okr) {
-                vmr_model_log_grid(lo, hi, 64, fx);
-                for (int i = 0; i < 64; i++)
-                    fy[i] = r.par[0] * pow(fx[i], -r.par[1]);
-            }
-            vmr_plot_series ser[2] = {
-                {ex, tau, any_err ? te : NULL, n, "relaxation times", VMR_PLOT_POINTS, 0, 0},
-                {fx, fy, NULL, okr ? 64 : 0, "\xcf\x84\xe2\x82\x80 (p0 - p0m)^-alpha",
-                 VMR_PLOT_LINE, 0, 0},
-            };
-            vmr_plot_spec sp;
-            vmr_plot_spec_default(&sp);
-            sp.xlog = sp.ylog = 1;
-            sp.xlabel = "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90";
-            sp.ylabel = "relaxation time \xcf\x84";
-            sp.title = "relaxation time";
-            sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
-            char path[4200];
-            side_path(c, "tau", path, sizeof path);
-            ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2, path));
-        }
-        free(ex);
-    }
+    if (ret == 0 && !o->no_plot)
+        ret = plot_powerlaw(c, p0, tau, terr, n, &r, "relaxation times",
+                            "\xcf\x84\xe2\x82\x80 (p0 - p0m)^-alpha", "relaxation time \xcf\x84",
+                            "relaxation time", "tau");
     free(mx);
     free(my);
     free(me);
@@ -1234,17 +1106,15 @@ out:
 static int step_pstar(fit_ctx *c, const char *file)
 {
     const fit_opts *o = c->o;
-    vmr_fit_table *t = NULL;
-    if (vmr_fit_table_read(file, &t) != VMR_OK) {
-        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+    vmr_fit_table *t;
+    if (open_table(o, file, &t))
         return 2;
-    }
     int cT = need_column(o->cmd, t, "T"), cp = need_column(o->cmd, t, "pstar");
     int ce = vmr_fit_table_column(t, "pstar_err");
     size_t n = vmr_fit_table_rows(t);
     double *T = malloc((n + 1) * sizeof *T), *ps = malloc((n + 1) * sizeof *ps),
            *pe = malloc((n + 1) * sizeof *pe);
-    int ret = 0, any = 0;
+    int ret = 0;
     if (!T || !ps || !pe) {
         ret = 1;
         goto out;
@@ -1259,23 +1129,15 @@ static int step_pstar(fit_ctx *c, const char *file)
             ret = 2;
             goto out;
         }
-        any |= isfinite(pe[i]) && pe[i] > 0;
     }
+    const double *perr = errors_or_null(pe, n);
     vmr_fit_result r;
-    int rc = vmr_fit_pstar_T(T, ps, any ? pe : NULL, n, &r);
+    int rc = vmr_fit_pstar_T(T, ps, perr, n, &r);
     if (rc) {
         ret = vmr_cli_model_report(o->cmd, "p0*(T) fit", rc);
         goto out;
     }
-    c->p.c = r.par[0];
-    c->p.a = r.par[1];
-    c->p.b = r.par[2];
-    c->p.pstar = NAN;
-    c->err.c = r.err[0];
-    c->err.a = r.err[1];
-    c->err.b = r.err[2];
-    printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g (chi2=%.4g, dof=%d)\n", r.par[0],
-           r.err[0], r.par[1], r.err[1], r.par[2], r.err[2], r.chi2, r.dof);
+    set_pstar_T(c, &r, 1);
     if (!o->no_plot) {
         double fx[64], fy[64], lo = INFINITY, hi = 0;
         for (size_t i = 0; i < n; i++) {
@@ -1288,19 +1150,12 @@ static int step_pstar(fit_ctx *c, const char *file)
         for (int i = 0; i < 64; i++)
             fy[i] = vmr_model_pstar(&c->p, fx[i]);
         vmr_plot_series ser[2] = {
-            {T, ps, any ? pe : NULL, n, "p0* from the yield lines", VMR_PLOT_POINTS, 0, 0},
+            {T, ps, perr, n, "p0* from the yield lines", VMR_PLOT_POINTS, 0, 0},
             {fx, fy, NULL, 64, "c [1 - a ln(1 + b T)]", VMR_PLOT_LINE, 0, 0},
         };
         vmr_plot_spec sp;
-        vmr_plot_spec_default(&sp);
-        sp.xlog = 1;
-        sp.xlabel = "T";
-        sp.ylabel = "p\xe2\x82\x80*";
-        sp.title = "p0*(T)";
-        sp.legend = VMR_PLOT_LEGEND_BOTTOM_LEFT;
-        char path[4200];
-        side_path(c, "pstarT", path, sizeof path);
-        ret = plot_or_report(c, vmr_plot_xy(&sp, ser, 2, path));
+        vmr_cli_model_spec(&sp, 1, 0, "T", "p\xe2\x82\x80*", "p0*(T)", VMR_PLOT_LEGEND_BOTTOM_LEFT);
+        ret = plot_side(c, "pstarT", &sp, ser, 2);
     }
 out:
     free(T);
@@ -1365,9 +1220,29 @@ static void fit_help(void)
 static int parse_fit_args(fit_opts *o, int argc, char **argv)
 {
     int in_flow = 0;
+    const vmr_cli_model_optdef defs[] = {
+        {"--help", VMR_CLI_MODEL_FLAG, &o->help, 0, NULL},
+        {"-h", VMR_CLI_MODEL_FLAG, &o->help, 0, NULL},
+        {"--no-plot", VMR_CLI_MODEL_FLAG, &o->no_plot, 0, NULL},
+        {"--include-unsteady", VMR_CLI_MODEL_FLAG, &o->unsteady, 0, NULL},
+        {"--auto", VMR_CLI_MODEL_FLAG, &o->automatic, 0, NULL},
+        {"--set-model", VMR_CLI_MODEL_FLAG, &o->set_model, 0, NULL},
+        {"--flowcurves", VMR_CLI_MODEL_FLAG, &in_flow, 0, NULL},
+        {"--p0", VMR_CLI_MODEL_NUMBER, &o->p0, 0, NULL},
+        {"--T", VMR_CLI_MODEL_NUMBER, &o->T, 0, NULL},
+        {"--gdot-min", VMR_CLI_MODEL_NUMBER, &o->gdot_min, 0, NULL},
+        {"--gdot-max", VMR_CLI_MODEL_NUMBER, &o->gdot_max, 0, NULL},
+        {"--sigma-y-min", VMR_CLI_MODEL_NUMBER, &o->sigma_y_min, 0, NULL},
+        {"--eta-tol", VMR_CLI_MODEL_NUMBER, &o->eta_tol, 0, NULL},
+        {"--fix-C", VMR_CLI_MODEL_NUMBER, &o->fix_C, 0, NULL},
+        {"--fix-alpha", VMR_CLI_MODEL_NUMBER, &o->fix_alpha, 0, NULL},
+        {"--fix-p0m", VMR_CLI_MODEL_NUMBER, &o->fix_p0m, 0, NULL},
+        {"--fix-delta", VMR_CLI_MODEL_NUMBER, &o->fix_delta, 0, NULL},
+        {"--out", VMR_CLI_MODEL_TEXT, &o->out, 0, NULL},
+        {"--relax", VMR_CLI_MODEL_TEXT, &o->relax, 0, NULL},
+    };
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v;
-        int r;
         if (a[0] != '-' || a[1] == '\0') {
             const char **list = in_flow ? o->flowfiles : o->files;
             size_t *cnt = in_flow ? &o->nflow : &o->nfiles;
@@ -1378,80 +1253,14 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
             list[(*cnt)++] = a;
             continue;
         }
-        in_flow = 0;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            o->help = 1;
+        in_flow = 0; /* --flowcurves lists files up to the next option */
+        int r = vmr_cli_model_source_option(o->cmd, argc, argv, &i, &o->src);
+        if (r == 0)
+            r = vmr_cli_model_options(o->cmd, argc, argv, &i, defs, sizeof defs / sizeof defs[0]);
+        if (r < 0)
+            return 2;
+        if (r > 0)
             continue;
-        }
-        if (strcmp(a, "--no-plot") == 0) {
-            o->no_plot = 1;
-            continue;
-        }
-        if (strcmp(a, "--include-unsteady") == 0) {
-            o->unsteady = 1;
-            continue;
-        }
-        if (strcmp(a, "--auto") == 0) {
-            o->automatic = 1;
-            continue;
-        }
-        if (strcmp(a, "--set-model") == 0) {
-            o->set_model = 1;
-            continue;
-        }
-        if (strcmp(a, "--flowcurves") == 0) {
-            in_flow = 1;
-            continue;
-        }
-#define NUM_OPT(NAME, FIELD)                                                                      \
-    if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, NAME, &v)) != 0) {                     \
-        if (r < 0 || vmr_cli_model_number(o->cmd, NAME, v, &o->FIELD))                           \
-            return 2;                                                                             \
-        continue;                                                                                 \
-    }
-        NUM_OPT("--p0", p0)
-        NUM_OPT("--T", T)
-        NUM_OPT("--gdot-min", gdot_min)
-        NUM_OPT("--gdot-max", gdot_max)
-        NUM_OPT("--sigma-y-min", sigma_y_min)
-        NUM_OPT("--eta-tol", eta_tol)
-        NUM_OPT("--fix-C", fix_C)
-        NUM_OPT("--fix-alpha", fix_alpha)
-        NUM_OPT("--fix-p0m", fix_p0m)
-        NUM_OPT("--fix-delta", fix_delta)
-#undef NUM_OPT
-        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--out", &v)) != 0) {
-            if (r < 0)
-                return 2;
-            o->out = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--relax", &v)) != 0) {
-            if (r < 0)
-                return 2;
-            o->relax = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--params", &v)) != 0) {
-            if (r < 0)
-                return 2;
-            if (o->nparams >= 8) {
-                fprintf(stderr, "vmrheo %s: at most 8 --params files\n", o->cmd);
-                return 2;
-            }
-            o->params[o->nparams++] = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--set", &v)) != 0) {
-            if (r < 0)
-                return 2;
-            if (o->nsets >= MAX_SETS) {
-                fprintf(stderr, "vmrheo %s: at most %d --set options\n", o->cmd, MAX_SETS);
-                return 2;
-            }
-            o->sets[o->nsets++] = v;
-            continue;
-        }
         if ((r = vmr_cli_model_option(o->cmd, argc, argv, &i, "--control", &v)) != 0) {
             if (r < 0)
                 return 2;
@@ -1486,18 +1295,9 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
 static int ctx_params(fit_ctx *c)
 {
     const fit_opts *o = c->o;
-    vmr_model_params_default(&c->p);
     err_clear(&c->err);
-    for (size_t k = 0; k < o->nparams; k++)
-        if (vmr_cli_model_read_params(o->cmd, o->params[k], &c->p))
-            return 2;
-    for (size_t k = 0; k < o->nsets; k++)
-        if (vmr_cli_model_apply_set(o->cmd, o->sets[k], &c->p))
-            return 2;
-    if (vmr_model_params_check(&c->p) != VMR_OK) {
-        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
+    if (vmr_cli_model_load(o->cmd, &o->src, &c->p))
         return 2;
-    }
     snprintf(c->base, sizeof c->base, "%s", o->out);
     size_t n = strlen(c->base);
     if (n > 4 && strcasecmp(c->base + n - 4, ".ini") == 0)
@@ -1521,8 +1321,7 @@ static int ctx_write(fit_ctx *c)
 
 int vmr_cli_fit(int argc, char **argv)
 {
-    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
-        strcmp(argv[1], "help") == 0) {
+    if (vmr_cli_model_wants_help(argc, argv)) {
         fit_help();
         return argc < 2 ? 2 : 0;
     }
@@ -1574,17 +1373,17 @@ int vmr_cli_fit(int argc, char **argv)
     case 0: /* hb */
         ret = load_flow(&o, o.files, o.nfiles, &d);
         if (ret == 0)
-            ret = step_hb(&c, &d);
+            ret = run_grouped(&c, &d, CTRL_ANY, step_hb);
         break;
     case 1: /* liquid */
         ret = load_flow(&o, o.files, o.nfiles, &d);
         if (ret == 0)
-            ret = step_liquid(&c, &d);
+            ret = run_grouped(&c, &d, CTRL_RATE, step_liquid);
         break;
     case 2: /* fstar */
         ret = load_flow(&o, o.files, o.nfiles, &d);
         if (ret == 0)
-            ret = step_fstar(&c, &d);
+            ret = run_grouped(&c, &d, CTRL_STRESS, step_fstar);
         break;
     case 3: /* tau */
         ret = load_flow(&o, o.flowfiles, o.nflow, &fl);
@@ -1601,13 +1400,13 @@ int vmr_cli_fit(int argc, char **argv)
         if (ret == 0) {
             o.control = CTRL_RATE;
             o.control_set = 1;
-            ret = step_liquid(&c, &d);
+            ret = run_grouped(&c, &d, CTRL_RATE, step_liquid);
         }
         if (ret == 0)
-            ret = step_hb(&c, &d);
+            ret = run_grouped(&c, &d, CTRL_ANY, step_hb);
         if (ret == 0) {
             o.control = CTRL_STRESS;
-            ret = step_fstar(&c, &d);
+            ret = run_grouped(&c, &d, CTRL_STRESS, step_fstar);
         }
         o.control_set = had_control;
         if (ret == 0 && o.relax) {

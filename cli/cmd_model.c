@@ -37,10 +37,10 @@ static int common_option(common *c, int argc, char **argv, int *i)
     return r ? r : vmr_cli_model_options(c->cmd, argc, argv, i, defs, 4);
 }
 
-/* Every argument: a common option or one of the n options of defs; returns
- * 0, or 2 after a message. */
+/* Every argument: a common option or one of the n options of defs. Returns
+ * -1 to go on, 0 after printing the help asked for, or 2 after a message. */
 static int parse_options(common *c, int argc, char **argv, const vmr_cli_model_optdef *defs,
-                         size_t n)
+                         size_t n, void (*help)(void))
 {
     for (int i = 1; i < argc; i++) {
         int r = common_option(c, argc, argv, &i);
@@ -54,7 +54,11 @@ static int parse_options(common *c, int argc, char **argv, const vmr_cli_model_o
             return 2;
         }
     }
-    return 0;
+    if (c->help) {
+        help();
+        return 0;
+    }
+    return -1;
 }
 
 /* Plot next to the CSV file: OUT-without-.csv + suffix. */
@@ -109,12 +113,9 @@ static int cmd_flowcurve(int argc, char **argv)
         {"--sigma-max", VMR_CLI_MODEL_NUMBER, &smax, 0, NULL},
         {"--points", VMR_CLI_MODEL_COUNT, &npts, 2, NULL},
     };
-    if (parse_options(&c, argc, argv, defs, 5))
-        return 2;
-    if (c.help) {
-        flowcurve_help();
-        return 0;
-    }
+    int r = parse_options(&c, argc, argv, defs, 5, flowcurve_help);
+    if (r >= 0)
+        return r;
     if (np0 == 0) {
         fprintf(stderr, "vmrheo %s: --p0 is required\n", c.cmd);
         return 2;
@@ -272,12 +273,9 @@ static int cmd_ratecurve(int argc, char **argv)
         {"--gdot-max", VMR_CLI_MODEL_NUMBER, &gmax, 0, NULL},
         {"--points", VMR_CLI_MODEL_COUNT, &npts, 2, NULL},
     };
-    if (parse_options(&c, argc, argv, defs, 5))
-        return 2;
-    if (c.help) {
-        ratecurve_help();
-        return 0;
-    }
+    int r = parse_options(&c, argc, argv, defs, 5, ratecurve_help);
+    if (r >= 0)
+        return r;
     if (isnan(p0)) {
         fprintf(stderr, "vmrheo %s: --p0 is required\n", c.cmd);
         return 2;
@@ -385,12 +383,9 @@ static int cmd_dst(int argc, char **argv)
         {"--p0-max", VMR_CLI_MODEL_NUMBER, &pmax, 0, NULL},
         {"--points", VMR_CLI_MODEL_COUNT, &npts, 2, NULL},
     };
-    if (parse_options(&c, argc, argv, defs, 4))
-        return 2;
-    if (c.help) {
-        dst_help();
-        return 0;
-    }
+    int r = parse_options(&c, argc, argv, defs, 4, dst_help);
+    if (r >= 0)
+        return r;
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
@@ -460,12 +455,8 @@ static int cmd_dst(int argc, char **argv)
             {x, hi, NULL, npts, "\xcf\x83_hi (start of the solid branch)", VMR_PLOT_LINE, 0, 0},
         };
         vmr_plot_spec sp;
-        vmr_plot_spec_default(&sp);
-        sp.ylog = 1;
-        sp.xlabel = "p\xe2\x82\x80";
-        sp.ylabel = "turning stress \xcf\x83";
-        sp.title = "DST region (between the lines)";
-        sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+        vmr_cli_model_spec(&sp, 0, 1, "p\xe2\x82\x80", "turning stress \xcf\x83",
+                           "DST region (between the lines)", VMR_PLOT_LEGEND_TOP_RIGHT);
         ret = plot_out(&c, "", &sp, ser, 2);
         if (ret == 0) {
             vmr_plot_series s2[2] = {
@@ -518,12 +509,9 @@ static int cmd_phase(int argc, char **argv)
         {"--p0-max", VMR_CLI_MODEL_NUMBER, &spec.p0_max, 0, NULL},
         {"--np0", VMR_CLI_MODEL_COUNT, &spec.np0, 1, NULL},
     };
-    if (parse_options(&c, argc, argv, defs, 6))
-        return 2;
-    if (c.help) {
-        phase_help();
-        return 0;
-    }
+    int r = parse_options(&c, argc, argv, defs, 6, phase_help);
+    if (r >= 0)
+        return r;
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
@@ -572,12 +560,8 @@ static int cmd_phase(int argc, char **argv)
         vmr_plot_map map = {ph->p0, ph->T, ph->G_max, ph->np0, ph->nT, 0.3, 100.0, 1,
                             "G_max (DST: top colour)"};
         vmr_plot_spec sp;
-        vmr_plot_spec_default(&sp);
-        sp.ylog = 1;
-        sp.xlabel = "p\xe2\x82\x80";
-        sp.ylabel = "T";
-        sp.title = "model phase diagram";
-        sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+        vmr_cli_model_spec(&sp, 0, 1, "p\xe2\x82\x80", "T", "model phase diagram",
+                           VMR_PLOT_LEGEND_TOP_RIGHT);
         rc = vmr_plot_heatmap(&sp, &map, lines, 3, base);
         if (rc)
             ret = vmr_cli_model_report(c.cmd, "plot", rc);
@@ -591,18 +575,20 @@ static int cmd_phase(int argc, char **argv)
 /* params, tc                                                          */
 /* ------------------------------------------------------------------ */
 
+static void params_help(void)
+{
+    printf("usage: vmrheo model params [--params FILE] [--set model.KEY=VALUE]... [--out FILE]\n"
+           "Write the effective parameter file (INI, [model] section) to FILE, or print it.\n"
+           "%s",
+           common_help);
+}
+
 static int cmd_params(int argc, char **argv)
 {
     common c = {.cmd = "model params", .out = NULL};
-    if (parse_options(&c, argc, argv, NULL, 0))
-        return 2;
-    if (c.help) {
-        printf("usage: vmrheo model params [--params FILE] [--set model.KEY=VALUE]... [--out FILE]\n"
-               "Write the effective parameter file (INI, [model] section) to FILE, or print it.\n"
-               "%s",
-               common_help);
-        return 0;
-    }
+    int r = parse_options(&c, argc, argv, NULL, 0, params_help);
+    if (r >= 0)
+        return r;
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
@@ -619,17 +605,19 @@ static int cmd_params(int argc, char **argv)
     return 0;
 }
 
+static void tc_help(void)
+{
+    printf("usage: vmrheo model tc [--params FILE] [--set model.KEY=VALUE]...\n"
+           "Print 'Tc=..', the temperature where p0*(Tc) = p0m.\n%s",
+           common_help);
+}
+
 static int cmd_tc(int argc, char **argv)
 {
     common c = {.cmd = "model tc", .out = NULL};
-    if (parse_options(&c, argc, argv, NULL, 0))
-        return 2;
-    if (c.help) {
-        printf("usage: vmrheo model tc [--params FILE] [--set model.KEY=VALUE]...\n"
-               "Print 'Tc=..', the temperature where p0*(Tc) = p0m.\n%s",
-               common_help);
-        return 0;
-    }
+    int r = parse_options(&c, argc, argv, NULL, 0, tc_help);
+    if (r >= 0)
+        return r;
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;

@@ -11,6 +11,7 @@
 #include "config.h"
 #include "segment.h"
 #include "runcommon.h"
+#include "observers.h"
 #include "internal.h"
 #include "vmrheo/sim.h"
 
@@ -387,14 +388,31 @@ int vmr_cli_run(int argc, char **argv)
     }
     char *meta = vmr_cli_config_text(&o.cfg);
     vmr_segment_opts so = vmr_cli_segment_opts(&o, meta);
+    vmr_cli_observers obs;
+    if ((r = vmr_cli_observers_init(&obs, &o.cfg, o.out, o.cfg.ob_from_strain, 1)) != 0) {
+        free(meta);
+        vmr_sim_free(&s);
+        return r;
+    }
+    so.classes = &obs.classes;
+    so.hooks = &obs.hooks;
     vmr_segment_result res;
     vmr_cli_install_signals();
     int rc = vmr_segment_run(&s, o.out, &so, o.resume != NULL, NULL, &res);
     free(meta);
     if (rc == VMR_EXIT_USAGE) {
+        vmr_cli_observers_free(&obs);
         vmr_segment_result_free(&res);
         return rc;
     }
+    if (rc == VMR_EXIT_OK && s) {
+        char title[128];
+        snprintf(title, sizeof title, "p#d0#u = %g, T = %g, #gg#u#(729)#d = %g", o.cfg.p.p0, o.cfg.p.T,
+                 vmr_sim_shear_rate(s));
+        if (vmr_cli_observers_write(&obs, title) != 0)
+            rc = VMR_EXIT_FAIL;
+    }
+    vmr_cli_observers_free(&obs);
     cJSON *root = vmr_cli_json_header(&o, "run");
     if (o.from)
         cJSON_AddStringToObject(root, "from", o.from);

@@ -91,6 +91,25 @@ static const cfg_key keys[] = {
      "vertices|centroid"},
     {"relax", "lags", K_INT, C(rx_lags), 4, 10000, "points of the logarithmic lag grid", NULL},
     {"relax", "origins", K_INT, C(rx_origins), 1, 1e7, "most time origins averaged per lag", NULL},
+    {"observe", "perimeter_threshold", K_DBL, C(ob_perim_thr), 0, 1e6,
+     "a cell is solid-like when |P/sqrt(A0) - p0| exceeds this", NULL},
+    {"observe", "stress_threshold", K_DBL, C(ob_stress_thr), 0, 1e6,
+     "a cell is solid-like when its stress measure exceeds this in magnitude", NULL},
+    {"observe", "stress_measure", K_CHOICE, C(ob_measure), 0, 0,
+     "cell stress measure of the classes: sigma_xy, shear_magnitude or deviatoric_norm",
+     "sigma_xy|shear_magnitude|deviatoric_norm"},
+    {"observe", "hist_bins", K_INT, C(ob_hist_bins), 1, 100000, "bins of P(sigma_i)", NULL},
+    {"observe", "hist_min", K_DBL, C(ob_hist_min), -1e6, 1e6, "lower end of P(sigma_i)", NULL},
+    {"observe", "hist_max", K_DBL, C(ob_hist_max), -1e6, 1e6, "upper end of P(sigma_i)", NULL},
+    {"observe", "orient_bins", K_INT, C(ob_orient_bins), 1, 3600, "angular bins of the orientation histogram", NULL},
+    {"observe", "from_strain", K_DBL, C(ob_from_strain), 0, 1e9,
+     "run: histograms accumulate from this strain on (flow-curve points: flowcurve.transient_strain)", NULL},
+    {"observe", "frame_every_strain", K_DBL, C(ob_frame_strain), 0, 1e9,
+     "run: a picture of the tissue every this much strain (0: none), in DIR/frames", NULL},
+    {"observe", "frame_field", K_CHOICE, C(ob_frame_field), 0, 0, "field that colours the frames",
+     "aspect_ratio|perimeter_class|stress_class|shape_index|sigma_xy|species|none"},
+    {"observe", "trajectory_every", K_LONG, C(ob_traj_every), 0, 1e15,
+     "run: an HDF5 frame every this many steps (0: none), in DIR/trajectory", NULL},
     {"sweep", "p0", K_LIST, C(sw_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
     {"sweep", "T", K_LIST, C(sw_T), 0, 1e3, "temperatures (comma list; empty: dynamics.T)", NULL},
     {"sweep", "seeds", K_LIST, C(sw_seeds), 0, 9007199254740992.0,
@@ -130,6 +149,17 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->fc_min_blocks = 8;
     c->fc_drift = 3.0;
     c->sw_workers = 0;
+    c->ob_perim_thr = 0.02;
+    c->ob_stress_thr = 0.02;
+    c->ob_measure = 0;
+    c->ob_hist_bins = 80;
+    c->ob_hist_min = -0.1;
+    c->ob_hist_max = 0.3;
+    c->ob_orient_bins = 18;
+    c->ob_from_strain = 1.0;
+    c->ob_frame_strain = 0;
+    c->ob_frame_field = 0;
+    c->ob_traj_every = 0;
     c->rx_p0.n = 0;
     c->rx_runs = 4;
     c->rx_time = 1000;
@@ -370,6 +400,16 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
 {
     if (vmr_params_check(&c->p) != 0) {
         snprintf(err, errlen, "%s", vmr_error_detail());
+        return -1;
+    }
+    if (!(c->ob_hist_min < c->ob_hist_max)) {
+        snprintf(err, errlen, "observe.hist_min = %g must be below observe.hist_max = %g", c->ob_hist_min,
+                 c->ob_hist_max);
+        return -1;
+    }
+    if (c->ob_traj_every > 0 && c->ob_traj_every % c->output_every != 0) {
+        snprintf(err, errlen, "observe.trajectory_every = %ld must be a multiple of run.output_every = %ld",
+                 c->ob_traj_every, c->output_every);
         return -1;
     }
     if (c->fc_min > c->fc_max) {

@@ -42,6 +42,14 @@ typedef struct vmr_cli_config {
     double rx_time, rx_equilibrate, rx_cutoff;
     long rx_sample_every;
     int rx_samples, rx_centre, rx_lags, rx_origins;
+    /* [observe] */
+    double ob_perim_thr, ob_stress_thr;
+    int ob_measure;
+    int ob_hist_bins, ob_orient_bins;
+    double ob_hist_min, ob_hist_max, ob_from_strain;
+    double ob_frame_strain;
+    int ob_frame_field;     /* index into vmr_cell_field_name, or -1 none */
+    long ob_traj_every;
     /* [sweep] */
     vmr_cli_list sw_p0, sw_T, sw_seeds, sw_values;
     int sw_workers;

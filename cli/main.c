@@ -8,6 +8,7 @@
 #include <time.h>
 #include "cli.h"
 #include "cli_model.h"
+#include "observers.h"
 #include "vmrheo/status.h"
 
 void vmr_cli_error(const char *fmt, ...)
@@ -75,6 +76,8 @@ static void usage(FILE *f)
             "  flowcurve  steady-state flow curve under rate or stress control, with plots\n"
             "  sweep      many steady-state points (p0 x T x seeds x values), local pool or MPI\n"
             "  relax      overlap function Q(t), MSD and relaxation time tau without shear\n"
+            "  snapshot   picture of a saved state (PNG, SVG), cells coloured by a field\n"
+            "  export     a saved state to ParaView (.vtp), HDF5 or a per-cell CSV\n"
             "  prepare    only prepare a tissue (hot run, quench, FIRE) and save its state\n"
             "  config     print the configuration (--defaults: every key with its default)\n"
             "  model      constitutive model of DST: flow curves, DST boundary, phase diagram\n"
@@ -109,6 +112,10 @@ int main(int argc, char **argv)
         return vmr_cli_sweep(argc - 1, argv + 1);
     if (strcmp(cmd, "relax") == 0)
         return vmr_cli_relax(argc - 1, argv + 1);
+    if (strcmp(cmd, "snapshot") == 0)
+        return vmr_cli_snapshot(argc - 1, argv + 1);
+    if (strcmp(cmd, "export") == 0)
+        return vmr_cli_export(argc - 1, argv + 1);
     if (strcmp(cmd, "prepare") == 0)
         return vmr_cli_prepare(argc - 1, argv + 1);
     if (strcmp(cmd, "config") == 0)

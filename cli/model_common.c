@@ -265,13 +265,22 @@ void vmr_cli_model_curve_label(char *buf, size_t len, double p0, double T)
     snprintf(buf, len, "p\xe2\x82\x80 = %g, T = %g", p0, T);
 }
 
-void vmr_cli_model_flow_spec(vmr_plot_spec *sp, const char *title)
+void vmr_cli_model_spec(vmr_plot_spec *sp, int xlog, int ylog, const char *xlabel,
+                        const char *ylabel, const char *title, int legend)
 {
     vmr_plot_spec_default(sp);
-    sp->xlog = sp->ylog = 1;
-    sp->xlabel = "shear rate \xce\xb3\xcc\x87";
-    sp->ylabel = "shear stress \xcf\x83";
+    sp->xlog = xlog;
+    sp->ylog = ylog;
+    sp->xlabel = xlabel;
+    sp->ylabel = ylabel;
     sp->title = title;
+    sp->legend = legend;
+}
+
+void vmr_cli_model_flow_spec(vmr_plot_spec *sp, const char *title)
+{
+    vmr_cli_model_spec(sp, 1, 1, "shear rate \xce\xb3\xcc\x87", "shear stress \xcf\x83", title,
+                       VMR_PLOT_LEGEND_TOP_LEFT);
 }
 
 int vmr_cli_model_plot(const char *cmd, const char *base, const char *suffix,

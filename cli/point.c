@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "cli.h"
+#include "observers.h"
 #include "internal.h"
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"
@@ -38,9 +39,25 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
     so.steps = c->fc_point_steps;
     so.strain = c->fc_point_strain;
     so.label = label;
+    vmr_cli_observers obs;
+    int rc = vmr_cli_observers_init(&obs, c, pdir, c->fc_transient, 0);
+    if (rc) {
+        free(meta);
+        return rc;
+    }
+    so.classes = &obs.classes;
+    so.hooks = &obs.hooks;
     vmr_segment_result sr;
-    int rc = vmr_segment_run(s, pdir, &so, resume, NULL, &sr);
+    rc = vmr_segment_run(s, pdir, &so, resume, NULL, &sr);
     free(meta);
+    if (rc == VMR_EXIT_OK) {
+        char title[128];
+        snprintf(title, sizeof title, "p#d0#u = %g, T = %g, %s = %g", vmr_sim_params(*s)->p0, vmr_sim_params(*s)->T,
+                 control ? "#gs#d0#u" : "#gg#u#(729)#d", value);
+        if (vmr_cli_observers_write(&obs, title) != 0)
+            rc = VMR_EXIT_FAIL;
+    }
+    vmr_cli_observers_free(&obs);
     if (rc != VMR_EXIT_OK) {
         vmr_segment_result_free(&sr);
         return rc;
@@ -61,10 +78,20 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
     so2.transient_strain = c->fc_transient;
     so2.min_blocks = c->fc_min_blocks;
     so2.drift_threshold = c->fc_drift;
-    vmr_steady_result rs, rg;
+    vmr_steady_result rs, rg, rp, rq;
     int st = vmr_steady_estimate(sr.strain, sr.sigma, sr.n, &so2, &rs);
     if (!st)
         st = vmr_steady_estimate(sr.strain, sr.gdot, sr.n, &so2, &rg);
+    if (!st)
+        st = vmr_steady_estimate(sr.strain, sr.fperim, sr.n, &so2, &rp);
+    if (!st)
+        st = vmr_steady_estimate(sr.strain, sr.fstress, sr.n, &so2, &rq);
+    if (!st) {
+        r->fsolid_p = rp.mean;
+        r->fsolid_p_err = rp.err;
+        r->fsolid_s = rq.mean;
+        r->fsolid_s_err = rq.err;
+    }
     vmr_segment_result_free(&sr);
     if (st) {
         vmr_cli_lib_error("steady-state estimate", st);
@@ -124,6 +151,10 @@ static const struct {
     {"plateau", F_BOOL, offsetof(vmr_point_result, plateau)},
     {"drift", F_DBL, offsetof(vmr_point_result, drift)},
     {"t1_rate", F_DBL, offsetof(vmr_point_result, t1_rate)},
+    {"frac_solid_perimeter", F_DBL, offsetof(vmr_point_result, fsolid_p)},
+    {"frac_solid_perimeter_err", F_DBL, offsetof(vmr_point_result, fsolid_p_err)},
+    {"frac_solid_stress", F_DBL, offsetof(vmr_point_result, fsolid_s)},
+    {"frac_solid_stress_err", F_DBL, offsetof(vmr_point_result, fsolid_s_err)},
     {"p0", F_DBL, offsetof(vmr_point_result, p0)},
     {"T", F_DBL, offsetof(vmr_point_result, T)},
 };
@@ -204,14 +235,16 @@ int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n)
     if (!f)
         return VMR_ERR_NOMEM;
     fprintf(f, "point,control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,"
-               "steps,steady,reason,n_blocks,plateau,drift,t1_rate\n");
+               "steps,steady,reason,n_blocks,plateau,drift,t1_rate,frac_solid_perimeter,frac_solid_perimeter_err,"
+               "frac_solid_stress,frac_solid_stress_err\n");
     for (int i = 0; i < n; i++) {
         const vmr_point_result *x = r + i;
-        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g\n",
+        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g\n",
                 i, x->control ? "stress" : "rate", x->direction[0] ? x->direction : "-", x->target, x->p0, x->T,
                 (unsigned long long)x->seed, x->sigma, x->sigma_err, x->gdot, x->gdot_err, x->eta, x->eta_err,
                 x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
-                x->n_blocks, x->plateau, x->drift, x->t1_rate);
+                x->n_blocks, x->plateau, x->drift, x->t1_rate, x->fsolid_p, x->fsolid_p_err, x->fsolid_s,
+                x->fsolid_s_err);
     }
     fclose(f);
     int st = vmr_write_file_atomic(path, buf, len);

@@ -17,6 +17,8 @@ typedef struct vmr_point_result {
     int plateau;            /* the blocking error reached a plateau (else it is a lower bound) */
     double drift;           /* largest drift statistic of the averaged series */
     double t1_rate;         /* T1 events per cell per unit time */
+    double fsolid_p, fsolid_p_err; /* fraction of solid-like cells by perimeter, steady average */
+    double fsolid_s, fsolid_s_err; /* ... by stress */
     double p0, T;
     uint64_t seed;
 } vmr_point_result;

@@ -34,6 +34,7 @@ for mode in rate stress; do
   check "$mode: resume after SIGKILL exits 0" "[ $rc -eq 0 ]"
   check "$mode: resumed final state equals the straight run" "cmp -s '$T/$mode/straight/final.state' '$T/$mode/k9/final.state'"
   check "$mode: resumed time series equals the straight run" "cmp -s '$T/$mode/straight/timeseries.csv' '$T/$mode/k9/timeseries.csv'"
+  check "$mode: resumed histograms equal the straight run's" "cmp -s '$T/$mode/straight/stress_hist.csv' '$T/$mode/k9/stress_hist.csv' && cmp -s '$T/$mode/straight/orientation.csv' '$T/$mode/k9/orientation.csv'"
   check "$mode: checkpoints removed after completion" "[ ! -e '$T/$mode/k9/checkpoint.state' ]"
 
   # SIGTERM: checkpoint at the signal and a clean exit

@@ -1,0 +1,514 @@
+/* Observers of runs and points, and the snapshot / export commands. */
+#define _POSIX_C_SOURCE 200809L
+#include "observers.h"
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+#include "internal.h"
+#include "vmrheo/export.h"
+#include "vmrheo/picture.h"
+#include "vmrheo/plot.h"
+
+static const char *frame_fields[] = {"aspect_ratio", "perimeter_class", "stress_class", "shape_index",
+                                     "sigma_xy", "species"};
+
+void vmr_cli_class_opts(const vmr_cli_config *c, vmr_class_opts *o)
+{
+    vmr_class_opts_default(o);
+    o->perimeter_threshold = c->ob_perim_thr;
+    o->stress_threshold = c->ob_stress_thr;
+    o->stress_measure = c->ob_measure;
+    o->stress_convention = c->p.stress_convention;
+}
+
+/* Colour the picture by a named cell field: classes in blue/yellow, the rest
+ * with a colour bar. */
+static int picture_of(vmr_sim *s, const vmr_class_opts *co, const char *field, const char *base, int formats,
+                      int width, double vmin, double vmax)
+{
+    int n = vmr_sim_ncells(s);
+    double *f = NULL;
+    vmr_picture_opts po;
+    vmr_picture_opts_default(&po);
+    char cap[256];
+    vmr_picture_caption(s, cap, sizeof cap);
+    po.caption = cap;
+    po.formats = formats;
+    if (width > 0)
+        po.width = width;
+    if (field) {
+        f = malloc((size_t)n * sizeof *f);
+        if (!f)
+            return VMR_ERR_NOMEM;
+        int st = vmr_sim_cell_field(s, field, co, f);
+        if (st) {
+            free(f);
+            return st;
+        }
+        po.field = f;
+        po.field_label = field;
+        po.vmin = vmin;
+        po.vmax = vmax;
+        if (strstr(field, "_class"))
+            po.mode = VMR_PICTURE_CLASSES;
+    }
+    int st = vmr_sim_picture(s, &po, base);
+    free(f);
+    return st;
+}
+
+/* Every per-cell field, for the VTP and HDF5 exports. */
+static int all_fields(vmr_sim *s, const vmr_class_opts *co, vmr_field **out, double **store, int *nf)
+{
+    int n = vmr_sim_ncells(s), k = 0;
+    while (vmr_cell_field_name(k))
+        k++;
+    vmr_field *fl = calloc((size_t)k, sizeof *fl);
+    double *buf = malloc((size_t)k * (size_t)n * sizeof *buf);
+    if (!fl || !buf) {
+        free(fl);
+        free(buf);
+        return VMR_ERR_NOMEM;
+    }
+    for (int i = 0; i < k; i++) {
+        fl[i].name = vmr_cell_field_name(i);
+        fl[i].data = buf + (size_t)i * n;
+        int st = vmr_sim_cell_field(s, fl[i].name, co, buf + (size_t)i * n);
+        if (st) {
+            free(fl);
+            free(buf);
+            return st;
+        }
+    }
+    *out = fl;
+    *store = buf;
+    *nf = k;
+    return VMR_OK;
+}
+
+static int write_frame_h5(vmr_sim *s, const vmr_class_opts *co, const char *path)
+{
+    vmr_field *fl;
+    double *buf;
+    int nf;
+    int st = all_fields(s, co, &fl, &buf, &nf);
+    if (st)
+        return st;
+    vmr_traj *t = NULL;
+    st = vmr_traj_create(path, &t);
+    if (!st)
+        st = vmr_traj_append(t, s, fl, nf);
+    if (!st)
+        st = vmr_traj_close(&t);
+    else if (t)
+        vmr_traj_discard(&t);
+    free(fl);
+    free(buf);
+    return st;
+}
+
+static int on_row(vmr_sim *s, double strain, void *user)
+{
+    vmr_cli_observers *ob = user;
+    int st = VMR_OK;
+    if (fabs(strain) >= ob->from_strain * (1 - 1e-9)) {
+        st = vmr_hist_add_cell_field(ob->hist, s, "sigma_xy", &ob->classes);
+        if (!st)
+            st = vmr_orient_hist_add_sim(ob->orient, s);
+    }
+    if (!st && ob->frame_strain > 0 && fabs(strain) >= ob->next_frame * ob->frame_strain * (1 - 1e-9)) {
+        char name[64];
+        snprintf(name, sizeof name, "frames/frame_%05ld", ob->next_frame);
+        char *base = vmr_cli_path(ob->dir, name);
+        st = picture_of(s, &ob->classes, ob->frame_field >= 0 ? frame_fields[ob->frame_field] : NULL, base,
+                        VMR_PICTURE_PNG, 0, NAN, NAN);
+        free(base);
+        ob->next_frame++;
+    }
+    if (!st && ob->traj_every > 0 && vmr_sim_step_count(s) % ob->traj_every == 0) {
+        char name[64];
+        snprintf(name, sizeof name, "trajectory/frame_%010ld.h5", vmr_sim_step_count(s));
+        char *path = vmr_cli_path(ob->dir, name);
+        st = write_frame_h5(s, &ob->classes, path);
+        free(path);
+    }
+    if (st)
+        vmr_cli_lib_error("observing the run", st);
+    return st ? -1 : 0;
+}
+
+/* The accumulators' exact state as JSON (17 significant digits), for checkpoints. */
+static char *save_state(void *user)
+{
+    vmr_cli_observers *ob = user;
+    int nb = vmr_hist_nbins(ob->hist), no = vmr_orient_hist_nbins(ob->orient);
+    double *b = malloc((size_t)nb * sizeof *b), *oc = malloc((size_t)no * sizeof *oc), *oa = malloc((size_t)no * sizeof *oa);
+    double under, over, total;
+    long n, on;
+    char *txt = NULL;
+    if (b && oc && oa && !vmr_hist_get_state(ob->hist, b, &under, &over, &total, &n) &&
+        !vmr_orient_hist_get_state(ob->orient, oc, oa, &on)) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddItemToObject(j, "bins", cJSON_CreateDoubleArray(b, nb));
+        cJSON_AddNumberToObject(j, "under", under);
+        cJSON_AddNumberToObject(j, "over", over);
+        cJSON_AddNumberToObject(j, "total", total);
+        cJSON_AddNumberToObject(j, "n", (double)n);
+        cJSON_AddItemToObject(j, "ocount", cJSON_CreateDoubleArray(oc, no));
+        cJSON_AddItemToObject(j, "oar", cJSON_CreateDoubleArray(oa, no));
+        cJSON_AddNumberToObject(j, "on", (double)on);
+        cJSON_AddNumberToObject(j, "next_frame", (double)ob->next_frame);
+        txt = cJSON_PrintUnformatted(j);
+        cJSON_Delete(j);
+    }
+    free(b);
+    free(oc);
+    free(oa);
+    return txt;
+}
+
+static int read_array(const cJSON *j, const char *k, double *out, int n)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(j, k);
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != n)
+        return -1;
+    int i = 0;
+    const cJSON *e;
+    cJSON_ArrayForEach(e, a)
+    {
+        if (!cJSON_IsNumber(e))
+            return -1;
+        out[i++] = e->valuedouble;
+    }
+    return 0;
+}
+
+static double num_of(const cJSON *j, const char *k, int *ok)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, k);
+    if (!cJSON_IsNumber(v))
+        *ok = 0;
+    return cJSON_IsNumber(v) ? v->valuedouble : 0;
+}
+
+static int load_state(void *user, const char *text)
+{
+    vmr_cli_observers *ob = user;
+    cJSON *j = cJSON_Parse(text);
+    if (!j)
+        return -1;
+    int nb = vmr_hist_nbins(ob->hist), no = vmr_orient_hist_nbins(ob->orient), ok = 1;
+    double *b = malloc((size_t)nb * sizeof *b), *oc = malloc((size_t)no * sizeof *oc), *oa = malloc((size_t)no * sizeof *oa);
+    ok = b && oc && oa && read_array(j, "bins", b, nb) == 0 && read_array(j, "ocount", oc, no) == 0 &&
+         read_array(j, "oar", oa, no) == 0;
+    double under = num_of(j, "under", &ok), over = num_of(j, "over", &ok), total = num_of(j, "total", &ok);
+    long n = (long)num_of(j, "n", &ok), on = (long)num_of(j, "on", &ok);
+    long nf = (long)num_of(j, "next_frame", &ok);
+    if (ok) {
+        vmr_hist_set_state(ob->hist, b, under, over, total, n);
+        vmr_orient_hist_set_state(ob->orient, oc, oa, on);
+        ob->next_frame = nf;
+    }
+    free(b);
+    free(oc);
+    free(oa);
+    cJSON_Delete(j);
+    return ok ? 0 : -1;
+}
+
+int vmr_cli_observers_init(vmr_cli_observers *ob, const vmr_cli_config *c, const char *dir, double from_strain,
+                           int with_frames)
+{
+    memset(ob, 0, sizeof *ob);
+    vmr_cli_class_opts(c, &ob->classes);
+    ob->from_strain = from_strain;
+    ob->dir = dir;
+    ob->frame_strain = with_frames ? c->ob_frame_strain : 0;
+    ob->frame_field = c->ob_frame_field < 6 ? c->ob_frame_field : -1;
+    ob->traj_every = with_frames ? c->ob_traj_every : 0;
+    if (vmr_hist_create(c->ob_hist_bins, c->ob_hist_min, c->ob_hist_max, &ob->hist) ||
+        vmr_orient_hist_create(c->ob_orient_bins, &ob->orient)) {
+        vmr_cli_lib_error("histograms", VMR_ERR_INVALID);
+        vmr_cli_observers_free(ob);
+        return VMR_EXIT_USAGE;
+    }
+    const char *sub[2] = {ob->frame_strain > 0 ? "frames" : NULL, ob->traj_every > 0 ? "trajectory" : NULL};
+    for (int i = 0; i < 2; i++)
+        if (sub[i]) {
+            char *d = vmr_cli_path(dir, sub[i]);
+            int bad = vmr_cli_mkdirs(d);
+            free(d);
+            if (bad) {
+                vmr_cli_error("cannot create %s/%s: %s", dir, sub[i], strerror(errno));
+                vmr_cli_observers_free(ob);
+                return VMR_EXIT_FAIL;
+            }
+        }
+    ob->hooks.on_row = on_row;
+    ob->hooks.save = save_state;
+    ob->hooks.load = load_state;
+    ob->hooks.user = ob;
+    return VMR_EXIT_OK;
+}
+
+void vmr_cli_observers_free(vmr_cli_observers *ob)
+{
+    vmr_hist_free(&ob->hist);
+    vmr_orient_hist_free(&ob->orient);
+}
+
+int vmr_cli_observers_write(vmr_cli_observers *ob, const char *title)
+{
+    char *p1 = vmr_cli_path(ob->dir, "stress_hist.csv"), *p2 = vmr_cli_path(ob->dir, "orientation.csv");
+    int st = vmr_hist_write_csv(ob->hist, p1);
+    if (!st)
+        st = vmr_orient_hist_write_csv(ob->orient, p2);
+    free(p1);
+    free(p2);
+    if (st || vmr_hist_nsamples(ob->hist) == 0) {
+        if (st)
+            vmr_cli_lib_error("writing the histograms", st);
+        return st;
+    }
+    int nb = vmr_hist_nbins(ob->hist), no = vmr_orient_hist_nbins(ob->orient);
+    double *x = malloc((size_t)(nb + no) * sizeof *x), *y = malloc((size_t)(nb + no) * sizeof *y);
+    if (!x || !y) {
+        free(x);
+        free(y);
+        return VMR_ERR_NOMEM;
+    }
+    for (int i = 0; i < nb; i++) {
+        double lo, hi;
+        vmr_hist_bin_range(ob->hist, i, &lo, &hi);
+        x[i] = 0.5 * (lo + hi);
+        y[i] = vmr_hist_density(ob->hist, i);
+    }
+    for (int i = 0; i < no; i++) {
+        double lo, hi;
+        vmr_orient_hist_bin_range(ob->orient, i, &lo, &hi);
+        x[nb + i] = 0.5 * (lo + hi);
+        y[nb + i] = vmr_orient_hist_mean_aspect_ratio(ob->orient, i);
+    }
+    vmr_plot_series a = {x, y, NULL, (size_t)nb, "", VMR_PLOT_LINE | VMR_PLOT_POINTS, 1, 1};
+    vmr_plot_series b = {x + nb, y + nb, NULL, (size_t)no, "", VMR_PLOT_LINE | VMR_PLOT_POINTS, 2, 2};
+    vmr_plot_spec sp;
+    vmr_plot_spec_default(&sp);
+    sp.title = title;
+    sp.xlabel = "cell stress #gs#di#u";
+    sp.ylabel = "P(#gs#di#u)";
+    sp.legend = VMR_PLOT_LEGEND_NONE;
+    char *b1 = vmr_cli_path(ob->dir, "stress_hist"), *b2 = vmr_cli_path(ob->dir, "orientation");
+    st = vmr_plot_xy(&sp, &a, 1, b1);
+    if (!st) {
+        sp.xlabel = "major axis angle to the flow (degrees)";
+        sp.ylabel = "mean aspect ratio";
+        st = vmr_plot_xy(&sp, &b, 1, b2);
+    }
+    if (st)
+        vmr_cli_lib_error("plotting the histograms", st);
+    free(b1);
+    free(b2);
+    free(x);
+    free(y);
+    return st;
+}
+
+static void snapshot_help(void)
+{
+    printf("usage: vmrheo snapshot STATE [options]\n"
+           "\n"
+           "Picture of a saved tissue (PNG and SVG): cells coloured by a per-cell field, cells crossing\n"
+           "the periodic boundary drawn whole under the Lees-Edwards offset, with a caption.\n"
+           "\n"
+           "options:\n"
+           "  --field NAME     colour by NAME (default aspect_ratio; 'none' for plain cells); classes\n"
+           "                   (perimeter_class, stress_class) in blue (liquid-like) and yellow\n"
+           "  --out BASE       writes BASE.png and BASE.svg (default: STATE without .state)\n"
+           "  --png | --svg    only one format\n"
+           "  --width PIXELS   picture width (default 800)\n"
+           "  --vmin X --vmax X  colour range (default: the data's)\n"
+           "  --set SECTION.KEY=VALUE  e.g. observe.stress_threshold=0.01\n"
+           "  --help           this text\n"
+           "fields: ");
+    for (int i = 0; vmr_cell_field_name(i); i++)
+        printf("%s%s", i ? ", " : "", vmr_cell_field_name(i));
+    printf("\n");
+}
+
+/* STATE and the common options of snapshot and export. */
+static int load_state_opts(int argc, char **argv, int first, vmr_sim **s, vmr_cli_config *c)
+{
+    vmr_cli_config_default(c);
+    char err[1024];
+    for (int i = first; i < argc; i++)
+        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+            if (vmr_cli_config_override(c, argv[++i], err, sizeof err) != 0) {
+                vmr_cli_error("%s", err);
+                return VMR_EXIT_USAGE;
+            }
+        }
+    int st = vmr_sim_load(argv[1], s);
+    if (st) {
+        vmr_cli_lib_error("cannot read the state", st);
+        return VMR_EXIT_USAGE;
+    }
+    c->p.stress_convention = vmr_sim_params(*s)->stress_convention;
+    return VMR_EXIT_OK;
+}
+
+int vmr_cli_snapshot(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        snapshot_help();
+        return argc < 2 ? VMR_EXIT_USAGE : VMR_EXIT_OK;
+    }
+    const char *field = "aspect_ratio", *out = NULL;
+    int formats = 0, width = 0;
+    double vmin = NAN, vmax = NAN;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        int has = i + 1 < argc;
+        if (!strcmp(a, "--field") && has)
+            field = argv[++i];
+        else if (!strcmp(a, "--out") && has)
+            out = argv[++i];
+        else if (!strcmp(a, "--png"))
+            formats = VMR_PICTURE_PNG;
+        else if (!strcmp(a, "--svg"))
+            formats = VMR_PICTURE_SVG;
+        else if (!strcmp(a, "--width") && has)
+            width = atoi(argv[++i]);
+        else if (!strcmp(a, "--vmin") && has)
+            vmin = atof(argv[++i]);
+        else if (!strcmp(a, "--vmax") && has)
+            vmax = atof(argv[++i]);
+        else if (!strcmp(a, "--set") && has)
+            i++;
+        else if (!strcmp(a, "--help")) {
+            snapshot_help();
+            return VMR_EXIT_OK;
+        } else {
+            vmr_cli_error("unknown option '%s' for 'snapshot' (try 'vmrheo snapshot --help')", a);
+            return VMR_EXIT_USAGE;
+        }
+    }
+    vmr_sim *s = NULL;
+    vmr_cli_config c;
+    int rc = load_state_opts(argc, argv, 2, &s, &c);
+    if (rc)
+        return rc;
+    vmr_class_opts co;
+    vmr_cli_class_opts(&c, &co);
+    char base[4096];
+    if (out)
+        snprintf(base, sizeof base, "%s", out);
+    else {
+        snprintf(base, sizeof base, "%s", argv[1]);
+        char *dot = strrchr(base, '.');
+        if (dot && strcmp(dot, ".state") == 0)
+            *dot = '\0';
+    }
+    int st = picture_of(s, &co, strcmp(field, "none") == 0 ? NULL : field, base, formats, width, vmin, vmax);
+    if (st) {
+        vmr_cli_lib_error("snapshot", st);
+        rc = st == VMR_ERR_NOTFOUND || st == VMR_ERR_INVALID ? VMR_EXIT_USAGE : VMR_EXIT_FAIL;
+    } else
+        fprintf(stderr, "snapshot written to %s.%s\n", base,
+                formats == VMR_PICTURE_PNG ? "png" : formats == VMR_PICTURE_SVG ? "svg" : "{png,svg}");
+    vmr_sim_free(&s);
+    return rc;
+}
+
+static void export_help(void)
+{
+    printf("usage: vmrheo export STATE [--vtp FILE] [--h5 FILE] [--cells FILE] [--set SECTION.KEY=VALUE]...\n"
+           "\n"
+           "Export a saved tissue with every per-cell field: VTK XML PolyData for ParaView (--vtp),\n"
+           "a one-frame HDF5 trajectory (--h5), and/or a CSV with one row per cell (--cells).\n"
+           "\n"
+           "options:\n"
+           "  --vtp FILE    VTK PolyData (.vtp), cell fields as CellData\n"
+           "  --h5 FILE     HDF5 frame in the trajectory layout of docs/pictures.md\n"
+           "  --cells FILE  CSV: cell, then one column per field\n"
+           "  --set SECTION.KEY=VALUE  e.g. observe.stress_measure=shear_magnitude\n"
+           "  --help        this text\n");
+}
+
+int vmr_cli_export(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        export_help();
+        return argc < 2 ? VMR_EXIT_USAGE : VMR_EXIT_OK;
+    }
+    const char *vtp = NULL, *h5 = NULL, *cells = NULL;
+    for (int i = 2; i < argc; i++) {
+        int has = i + 1 < argc;
+        if (!strcmp(argv[i], "--vtp") && has)
+            vtp = argv[++i];
+        else if (!strcmp(argv[i], "--h5") && has)
+            h5 = argv[++i];
+        else if (!strcmp(argv[i], "--cells") && has)
+            cells = argv[++i];
+        else if (!strcmp(argv[i], "--set") && has)
+            i++;
+        else {
+            vmr_cli_error("unknown option '%s' for 'export' (try 'vmrheo export --help')", argv[i]);
+            return VMR_EXIT_USAGE;
+        }
+    }
+    if (!vtp && !h5 && !cells) {
+        vmr_cli_error("export: give --vtp, --h5 and/or --cells");
+        return VMR_EXIT_USAGE;
+    }
+    vmr_sim *s = NULL;
+    vmr_cli_config c;
+    int rc = load_state_opts(argc, argv, 2, &s, &c);
+    if (rc)
+        return rc;
+    vmr_class_opts co;
+    vmr_cli_class_opts(&c, &co);
+    vmr_field *fl = NULL;
+    double *buf = NULL;
+    int nf = 0, st = all_fields(s, &co, &fl, &buf, &nf);
+    if (!st && vtp) {
+        /* the VTP writer adds cell_id, species, area and perimeter itself */
+        vmr_field *vf = malloc((size_t)nf * sizeof *vf);
+        int nv = 0;
+        for (int k = 0; vf && k < nf; k++)
+            if (strcmp(fl[k].name, "area") && strcmp(fl[k].name, "perimeter") && strcmp(fl[k].name, "species"))
+                vf[nv++] = fl[k];
+        st = vf ? vmr_sim_write_vtp(s, vf, nv, vtp) : VMR_ERR_NOMEM;
+        free(vf);
+    }
+    if (!st && h5)
+        st = write_frame_h5(s, &co, h5);
+    if (!st && cells) {
+        char *txt = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&txt, &len);
+        fprintf(f, "cell");
+        for (int k = 0; k < nf; k++)
+            fprintf(f, ",%s", fl[k].name);
+        fputc('\n', f);
+        for (int i = 0; i < vmr_sim_ncells(s); i++) {
+            fprintf(f, "%d", i);
+            for (int k = 0; k < nf; k++)
+                fprintf(f, ",%.10g", fl[k].data[i]);
+            fputc('\n', f);
+        }
+        fclose(f);
+        st = vmr_write_file_atomic(cells, txt, len);
+        free(txt);
+    }
+    if (st) {
+        vmr_cli_lib_error("export", st);
+        rc = VMR_EXIT_FAIL;
+    }
+    free(fl);
+    free(buf);
+    vmr_sim_free(&s);
+    return rc;
+}
