@@ -14,6 +14,13 @@ int vmr_cli_fit(int argc, char **argv);
 
 /* ---- helpers shared by cmd_model.c and cmd_fit.c (defined in model_common.c) ---- */
 
+/* Print "vmrheo CMD: message" (printf-style, bad input) and return the exit status 2. */
+int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
 /* 1 when a command group was called without a command or with help (-h, --help, help). */
 int vmr_cli_model_wants_help(int argc, char **argv);
 

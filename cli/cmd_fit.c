@@ -122,8 +122,7 @@ static int cell(const char *cmd, const vmr_fit_table *t, size_t row, int col, in
         return 0;
     }
     if (vmr_fit_table_number(t, row, col, missing_ok, v) != VMR_OK) {
-        fprintf(stderr, "vmrheo %s: %s\n", cmd, vmr_error_detail());
-        return 2;
+        return vmr_cli_model_usage(cmd, "%s", vmr_error_detail());
     }
     return 0;
 }
@@ -135,9 +134,8 @@ static int row_param(const fit_opts *o, const vmr_fit_table *t, size_t row, int 
     if (col >= 0)
         return cell(o->cmd, t, row, col, 0, v);
     if (isnan(opt)) {
-        fprintf(stderr, "vmrheo %s: %s: no column '%s'; give --%s\n", o->cmd,
-                vmr_fit_table_path(t), name, name);
-        return 2;
+        return vmr_cli_model_usage(o->cmd, "%s: no column '%s'; give --%s",
+                                   vmr_fit_table_path(t), name, name);
     }
     *v = opt;
     return 0;
@@ -148,8 +146,7 @@ static int open_table(const fit_opts *o, const char *path, vmr_fit_table **t)
 {
     *t = NULL;
     if (vmr_fit_table_read(path, t) != VMR_OK) {
-        fprintf(stderr, "vmrheo %s: %s\n", o->cmd, vmr_error_detail());
-        return 2;
+        return vmr_cli_model_usage(o->cmd, "%s", vmr_error_detail());
     }
     return 0;
 }
@@ -373,21 +370,28 @@ static size_t add_fit_pair(vmr_plot_series *ser, size_t ns, const double *x, con
     return ns;
 }
 
-/* c, a, b of p0*(T) from a fit; with_stats adds chi2 and dof to the line printed. */
-static void set_pstar_T(fit_ctx *c, const vmr_fit_result *r, int with_stats)
+/* Fit c, a, b of p0*(T) and set them; with_stats adds chi2 and dof to the line
+ * printed. Returns the exit status. */
+static int fit_pstar_T(fit_ctx *c, const double *T, const double *ps, const double *pe, size_t n,
+                       int with_stats)
 {
-    c->p.c = r->par[0];
-    c->p.a = r->par[1];
-    c->p.b = r->par[2];
+    vmr_fit_result r;
+    int rc = vmr_fit_pstar_T(T, ps, pe, n, &r);
+    if (rc)
+        return vmr_cli_model_report(c->o->cmd, "p0*(T) fit", rc);
+    c->p.c = r.par[0];
+    c->p.a = r.par[1];
+    c->p.b = r.par[2];
     c->p.pstar = NAN;
-    c->err.c = r->err[0];
-    c->err.a = r->err[1];
-    c->err.b = r->err[2];
-    printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g", r->par[0], r->err[0], r->par[1],
-           r->err[1], r->par[2], r->err[2]);
+    c->err.c = r.err[0];
+    c->err.a = r.err[1];
+    c->err.b = r.err[2];
+    printf("pstar(T): c=%.6g+-%.2g a=%.6g+-%.2g b=%.6g+-%.2g", r.par[0], r.err[0], r.par[1],
+           r.err[1], r.par[2], r.err[2]);
     if (with_stats)
-        printf(" (chi2=%.4g, dof=%d)", r->chi2, r->dof);
+        printf(" (chi2=%.4g, dof=%d)", r.chi2, r.dof);
     printf("\n");
+    return 0;
 }
 
 /* Print a power-law fit "what: K=..+-.. alpha=..+-.. p0m=..+-.. (chi2=.., dof=..)". */
@@ -507,8 +511,7 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
 {
     const fit_opts *o = c->o;
     if (ng == 0) {
-        fprintf(stderr, "vmrheo %s: hb: no usable rows\n", o->cmd);
-        return 2;
+        return vmr_cli_model_usage(o->cmd, "hb: no usable rows");
     }
     int ret = 0;
     size_t nd = d->n;
@@ -680,13 +683,8 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
     if ((ret = tb_write(c, &tb, "pstar.csv")) != 0)
         goto out2;
     if (nline >= 4) {
-        vmr_fit_result pr;
-        int rc = vmr_fit_pstar_T(tT, tP, tPe, nline, &pr);
-        if (rc) {
-            ret = vmr_cli_model_report(o->cmd, "p0*(T) fit", rc);
+        if ((ret = fit_pstar_T(c, tT, tP, tPe, nline, 0)) != 0)
             goto out2;
-        }
-        set_pstar_T(c, &pr, 0);
     } else if (nline == 1) {
         c->p.pstar = tP[0];
         c->err.pstar = tPe[0];
@@ -1131,13 +1129,8 @@ static int step_pstar(fit_ctx *c, const char *file)
         }
     }
     const double *perr = errors_or_null(pe, n);
-    vmr_fit_result r;
-    int rc = vmr_fit_pstar_T(T, ps, perr, n, &r);
-    if (rc) {
-        ret = vmr_cli_model_report(o->cmd, "p0*(T) fit", rc);
+    if ((ret = fit_pstar_T(c, T, ps, perr, n, 1)) != 0)
         goto out;
-    }
-    set_pstar_T(c, &r, 1);
     if (!o->no_plot) {
         double fx[64], fy[64], lo = INFINITY, hi = 0;
         for (size_t i = 0; i < n; i++) {
@@ -1247,8 +1240,7 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
             const char **list = in_flow ? o->flowfiles : o->files;
             size_t *cnt = in_flow ? &o->nflow : &o->nfiles;
             if (*cnt >= MAX_FILES) {
-                fprintf(stderr, "vmrheo %s: at most %d files\n", o->cmd, MAX_FILES);
-                return 2;
+                return vmr_cli_model_usage(o->cmd, "at most %d files", MAX_FILES);
             }
             list[(*cnt)++] = a;
             continue;
@@ -1271,23 +1263,19 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
             else if (strcmp(v, "any") == 0)
                 o->control = CTRL_ANY;
             else {
-                fprintf(stderr, "vmrheo %s: --control: expected rate, stress or any (got '%s')\n",
-                        o->cmd, v);
-                return 2;
+                return vmr_cli_model_usage(
+                    o->cmd, "--control: expected rate, stress or any (got '%s')", v);
             }
             o->control_set = 1;
             continue;
         }
-        fprintf(stderr, "vmrheo %s: unknown option '%s' (see --help)\n", o->cmd, a);
-        return 2;
+        return vmr_cli_model_usage(o->cmd, "unknown option '%s' (see --help)", a);
     }
     if (!(o->eta_tol > 0)) {
-        fprintf(stderr, "vmrheo %s: --eta-tol must be > 0\n", o->cmd);
-        return 2;
+        return vmr_cli_model_usage(o->cmd, "--eta-tol must be > 0");
     }
     if (!isnan(o->T) && !(o->T >= 0)) {
-        fprintf(stderr, "vmrheo %s: --T must be >= 0\n", o->cmd);
-        return 2;
+        return vmr_cli_model_usage(o->cmd, "--T must be >= 0");
     }
     return 0;
 }
@@ -1326,10 +1314,19 @@ int vmr_cli_fit(int argc, char **argv)
         return argc < 2 ? 2 : 0;
     }
     const char *sub = argv[1];
-    static const char *const subs[] = {"hb", "liquid", "fstar", "tau", "pstar", "all"};
+    /* The steps on grouped flow-curve rows, then tau, pstar and all. */
+    static const struct {
+        const char *name;
+        int control; /* default rows of a grouped step */
+        group_step step;
+    } subs[] = {
+        {"hb", CTRL_ANY, step_hb},       {"liquid", CTRL_RATE, step_liquid},
+        {"fstar", CTRL_STRESS, step_fstar}, {"tau", CTRL_ANY, NULL},
+        {"pstar", CTRL_ANY, NULL},       {"all", CTRL_ANY, NULL},
+    };
     int which = -1;
     for (int k = 0; k < 6; k++)
-        if (strcmp(sub, subs[k]) == 0)
+        if (strcmp(sub, subs[k].name) == 0)
             which = k;
     if (which < 0) {
         fprintf(stderr, "vmrheo fit: unknown command '%s' (see vmrheo fit --help)\n", sub);
@@ -1355,12 +1352,10 @@ int vmr_cli_fit(int argc, char **argv)
         return 0;
     }
     if (o.nfiles == 0) {
-        fprintf(stderr, "vmrheo %s: no input file (see --help)\n", o.cmd);
-        return 2;
+        return vmr_cli_model_usage(o.cmd, "no input file (see --help)");
     }
     if ((which == 3 || which == 4) && o.nfiles != 1) {
-        fprintf(stderr, "vmrheo %s: exactly one input file expected\n", o.cmd);
-        return 2;
+        return vmr_cli_model_usage(o.cmd, "exactly one input file expected");
     }
     static fit_ctx c;
     memset(&c, 0, sizeof c);
@@ -1371,19 +1366,11 @@ int vmr_cli_fit(int argc, char **argv)
     int ret = 0;
     switch (which) {
     case 0: /* hb */
-        ret = load_flow(&o, o.files, o.nfiles, &d);
-        if (ret == 0)
-            ret = run_grouped(&c, &d, CTRL_ANY, step_hb);
-        break;
     case 1: /* liquid */
-        ret = load_flow(&o, o.files, o.nfiles, &d);
-        if (ret == 0)
-            ret = run_grouped(&c, &d, CTRL_RATE, step_liquid);
-        break;
     case 2: /* fstar */
         ret = load_flow(&o, o.files, o.nfiles, &d);
         if (ret == 0)
-            ret = run_grouped(&c, &d, CTRL_STRESS, step_fstar);
+            ret = run_grouped(&c, &d, subs[which].control, subs[which].step);
         break;
     case 3: /* tau */
         ret = load_flow(&o, o.flowfiles, o.nflow, &fl);

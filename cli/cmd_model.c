@@ -49,9 +49,8 @@ static int parse_options(common *c, int argc, char **argv, const vmr_cli_model_o
         if (r < 0)
             return 2;
         if (r == 0) {
-            fprintf(stderr, "vmrheo %s: unknown option or argument '%s' (see --help)\n", c->cmd,
-                    argv[i]);
-            return 2;
+            return vmr_cli_model_usage(c->cmd, "unknown option or argument '%s' (see --help)",
+                                       argv[i]);
         }
     }
     if (c->help) {
@@ -117,17 +116,14 @@ static int cmd_flowcurve(int argc, char **argv)
     if (r >= 0)
         return r;
     if (np0 == 0) {
-        fprintf(stderr, "vmrheo %s: --p0 is required\n", c.cmd);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "--p0 is required");
     }
     if (nT != 1 && nT != np0) {
-        fprintf(stderr, "vmrheo %s: give one --T or one per p0 (%zu p0, %zu T)\n", c.cmd, np0,
-                nT);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "give one --T or one per p0 (%zu p0, %zu T)", np0,
+                                   nT);
     }
     if (!(smin > 0 && smax > smin)) {
-        fprintf(stderr, "vmrheo %s: need 0 < --sigma-min < --sigma-max\n", c.cmd);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "need 0 < --sigma-min < --sigma-max");
     }
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
@@ -277,12 +273,10 @@ static int cmd_ratecurve(int argc, char **argv)
     if (r >= 0)
         return r;
     if (isnan(p0)) {
-        fprintf(stderr, "vmrheo %s: --p0 is required\n", c.cmd);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "--p0 is required");
     }
     if (!(gmin > 0 && gmax > gmin)) {
-        fprintf(stderr, "vmrheo %s: need 0 < --gdot-min < --gdot-max\n", c.cmd);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "need 0 < --gdot-min < --gdot-max");
     }
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
@@ -390,16 +384,14 @@ static int cmd_dst(int argc, char **argv)
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
     if (!(T >= 0)) {
-        fprintf(stderr, "vmrheo %s: --T must be >= 0\n", c.cmd);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "--T must be >= 0");
     }
     if (isnan(pmin))
         pmin = p.p0m + 1e-3;
     if (isnan(pmax))
         pmax = vmr_model_pstar(&p, T);
     if (!(pmax > pmin)) {
-        fprintf(stderr, "vmrheo %s: empty p0 range [%g, %g]\n", c.cmd, pmin, pmax);
-        return 2;
+        return vmr_cli_model_usage(c.cmd, "empty p0 range [%g, %g]", pmin, pmax);
     }
     vmr_model_dst *d = calloc(npts, sizeof *d);
     double *buf = malloc(5 * (npts + 1) * sizeof *buf);
@@ -575,6 +567,20 @@ static int cmd_phase(int argc, char **argv)
 /* params, tc                                                          */
 /* ------------------------------------------------------------------ */
 
+/* The commands with only the common options: parse, load the constants, act. */
+static int run_simple(int argc, char **argv, const char *cmd, void (*help)(void),
+                      int (*act)(const common *c, const vmr_model_params *p))
+{
+    common c = {.cmd = cmd, .out = NULL};
+    int r = parse_options(&c, argc, argv, NULL, 0, help);
+    if (r >= 0)
+        return r;
+    vmr_model_params p;
+    if (vmr_cli_model_load(c.cmd, &c.src, &p))
+        return 2;
+    return act(&c, &p);
+}
+
 static void params_help(void)
 {
     printf("usage: vmrheo model params [--params FILE] [--set model.KEY=VALUE]... [--out FILE]\n"
@@ -583,26 +589,24 @@ static void params_help(void)
            common_help);
 }
 
-static int cmd_params(int argc, char **argv)
+static int params_act(const common *c, const vmr_model_params *p)
 {
-    common c = {.cmd = "model params", .out = NULL};
-    int r = parse_options(&c, argc, argv, NULL, 0, params_help);
-    if (r >= 0)
-        return r;
-    vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
-    if (c.out) {
-        int rc = vmr_model_params_write(&p, c.out);
-        return rc ? vmr_cli_model_report(c.cmd, "writing", rc) : 0;
+    if (c->out) {
+        int rc = vmr_model_params_write(p, c->out);
+        return rc ? vmr_cli_model_report(c->cmd, "writing", rc) : 0;
     }
     printf("[model]\n");
     char val[64];
     for (size_t i = 0; vmr_model_param_key(i); i++) {
-        vmr_model_params_get(&p, vmr_model_param_key(i), val, sizeof val);
+        vmr_model_params_get(p, vmr_model_param_key(i), val, sizeof val);
         printf("%s = %s\n", vmr_model_param_key(i), val);
     }
     return 0;
+}
+
+static int cmd_params(int argc, char **argv)
+{
+    return run_simple(argc, argv, "model params", params_help, params_act);
 }
 
 static void tc_help(void)
@@ -612,21 +616,19 @@ static void tc_help(void)
            common_help);
 }
 
-static int cmd_tc(int argc, char **argv)
+static int tc_act(const common *c, const vmr_model_params *p)
 {
-    common c = {.cmd = "model tc", .out = NULL};
-    int r = parse_options(&c, argc, argv, NULL, 0, tc_help);
-    if (r >= 0)
-        return r;
-    vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
     double Tc;
-    int rc = vmr_model_Tc(&p, &Tc);
+    int rc = vmr_model_Tc(p, &Tc);
     if (rc)
-        return vmr_cli_model_report(c.cmd, "T^c", rc);
+        return vmr_cli_model_report(c->cmd, "T^c", rc);
     printf("Tc=%.10g\n", Tc);
     return 0;
+}
+
+static int cmd_tc(int argc, char **argv)
+{
+    return run_simple(argc, argv, "model tc", tc_help, tc_act);
 }
 
 static void model_help(void)

@@ -307,6 +307,7 @@ vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
     so.output_every = o->cfg.output_every;
     so.ckpt_steps = o->cfg.checkpoint_every;
     so.ckpt_wall = o->cfg.checkpoint_wall;
+    so.check_every = o->cfg.check_every;
     so.progress_every = o->cfg.progress_every;
     so.show_progress = !o->quiet && isatty(2);
     so.meta = meta;

@@ -56,6 +56,9 @@ static const cfg_key keys[] = {
      "steps between checkpoints (0: none; checkpoints fall on output rows)", NULL},
     {"run", "checkpoint_wall", K_DBL, C(checkpoint_wall), 0, 1e9,
      "seconds between checkpoints (0: none)", NULL},
+    {"run", "check_every", K_LONG, C(check_every), 0, 1e15,
+     "steps between checks of the invariants (finite positions, positive areas summing to the box, "
+     "topology); 0: none", NULL},
     {"flowcurve", "control", K_CHOICE, C(fc_control), 0, 0, "rate: impose shear rates; stress: impose stresses",
      "rate|stress"},
     {"flowcurve", "values", K_LIST, C(fc_values), -1e6, 1e6,
@@ -136,6 +139,7 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->progress_every = 1.0;
     c->checkpoint_every = 0;
     c->checkpoint_wall = 600.0;
+    c->check_every = 10000;
     c->fc_control = 0;
     c->fc_values.n = 0;
     c->fc_min = 1e-4;

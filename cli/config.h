@@ -24,6 +24,7 @@ typedef struct vmr_cli_config {
     double progress_every; /* seconds between progress lines */
     long checkpoint_every; /* steps between checkpoints (0: none) */
     double checkpoint_wall; /* seconds between checkpoints (0: none) */
+    long check_every;       /* steps between invariant checks (0: none) */
     /* [flowcurve] */
     int fc_control;         /* 0 rate, 1 stress */
     vmr_cli_list fc_values;

@@ -3,6 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,17 @@
 #include <ini.h>
 
 #include "cli_model.h"
+
+int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "vmrheo %s: ", cmd);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return 2;
+}
 
 int vmr_cli_model_wants_help(int argc, char **argv)
 {
@@ -46,8 +58,7 @@ int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, dou
     errno = 0;
     double x = strtod(text, &end);
     if (end == text || *end != '\0' || !isfinite(x)) {
-        fprintf(stderr, "vmrheo %s: %s: '%s' is not a finite number\n", cmd, opt, text);
-        return 2;
+        return vmr_cli_model_usage(cmd, "%s: '%s' is not a finite number", opt, text);
     }
     *v = x;
     return 0;
@@ -60,9 +71,8 @@ int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size
     errno = 0;
     long long x = strtoll(text, &end, 10);
     if (end == text || *end != '\0' || errno == ERANGE || x < (long long)min || x > 10000000) {
-        fprintf(stderr, "vmrheo %s: %s: '%s' is not an integer in [%zu, 10000000]\n", cmd, opt,
-                text, min);
-        return 2;
+        return vmr_cli_model_usage(cmd, "%s: '%s' is not an integer in [%zu, 10000000]", opt,
+                                   text, min);
     }
     *v = (size_t)x;
     return 0;
@@ -74,23 +84,20 @@ int vmr_cli_model_list(const char *cmd, const char *opt, const char *text, doubl
     *n = 0;
     char buf[4096];
     if (strlen(text) >= sizeof buf) {
-        fprintf(stderr, "vmrheo %s: %s: list too long\n", cmd, opt);
-        return 2;
+        return vmr_cli_model_usage(cmd, "%s: list too long", opt);
     }
     strcpy(buf, text);
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         if (*n >= max) {
-            fprintf(stderr, "vmrheo %s: %s: at most %zu values\n", cmd, opt, max);
-            return 2;
+            return vmr_cli_model_usage(cmd, "%s: at most %zu values", opt, max);
         }
         if (vmr_cli_model_number(cmd, opt, tok, &v[*n]))
             return 2;
         (*n)++;
     }
     if (*n == 0) {
-        fprintf(stderr, "vmrheo %s: %s: empty list\n", cmd, opt);
-        return 2;
+        return vmr_cli_model_usage(cmd, "%s: empty list", opt);
     }
     return 0;
 }
@@ -108,16 +115,24 @@ int vmr_cli_model_options(const char *cmd, int argc, char **argv, int *i,
         }
         const char *v;
         int r = vmr_cli_model_option(cmd, argc, argv, i, d->name, &v);
-        if (r <= 0) {
-            if (r < 0)
-                return -1;
+        if (r < 0)
+            return -1;
+        if (r == 0)
             continue;
-        }
         switch (d->kind) {
-        case VMR_CLI_MODEL_NUMBER: r = vmr_cli_model_number(cmd, d->name, v, d->val); break;
-        case VMR_CLI_MODEL_COUNT: r = vmr_cli_model_count(cmd, d->name, v, d->arg, d->val); break;
-        case VMR_CLI_MODEL_LIST: r = vmr_cli_model_list(cmd, d->name, v, d->val, d->arg, d->n); break;
-        default: *(const char **)d->val = v; r = 0; break;
+        case VMR_CLI_MODEL_NUMBER:
+            r = vmr_cli_model_number(cmd, d->name, v, d->val);
+            break;
+        case VMR_CLI_MODEL_COUNT:
+            r = vmr_cli_model_count(cmd, d->name, v, d->arg, d->val);
+            break;
+        case VMR_CLI_MODEL_LIST:
+            r = vmr_cli_model_list(cmd, d->name, v, d->val, d->arg, d->n);
+            break;
+        default: /* VMR_CLI_MODEL_TEXT */
+            *(const char **)d->val = v;
+            r = 0;
+            break;
         }
         return r ? -1 : 1;
     }
@@ -163,8 +178,7 @@ int vmr_cli_model_load(const char *cmd, const vmr_cli_model_sources *src, vmr_mo
         if (vmr_cli_model_apply_set(cmd, src->sets[k], p))
             return 2;
     if (vmr_model_params_check(p) != VMR_OK) {
-        fprintf(stderr, "vmrheo %s: %s\n", cmd, vmr_error_detail());
-        return 2;
+        return vmr_cli_model_usage(cmd, "%s", vmr_error_detail());
     }
     return 0;
 }
@@ -239,9 +253,7 @@ int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_param
 int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_params *p)
 {
     if (strncmp(assignment, "model.", 6) != 0 || !strchr(assignment, '=')) {
-        fprintf(stderr, "vmrheo %s: --set expects model.KEY=VALUE (got '%s')\n", cmd,
-                assignment);
-        return 2;
+        return vmr_cli_model_usage(cmd, "--set expects model.KEY=VALUE (got '%s')", assignment);
     }
     /* Through inih as a one-line [model] file, so --set and files parse alike. */
     size_t n = strlen(assignment);
@@ -253,9 +265,8 @@ int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_p
     int r = ini_parse_string(buf, model_ini_handler, &c);
     free(buf);
     if (r != 0) {
-        fprintf(stderr, "vmrheo %s: --set %s: %s\n", cmd, assignment,
-                c.msg[0] ? c.msg : "syntax error");
-        return 2;
+        return vmr_cli_model_usage(cmd, "--set %s: %s", assignment,
+                                   c.msg[0] ? c.msg : "syntax error");
     }
     return 0;
 }

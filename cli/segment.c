@@ -342,8 +342,26 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         r->wall_dyn += vmr_cli_now() - t0;
         r->steps++;
         since_ckpt++;
+        if (!st && o->check_every > 0 && (step + 1) % o->check_every == 0) {
+            st = vmr_sim_check(s);
+            if (st) {
+                char d[900];
+                snprintf(d, sizeof d, "%s", vmr_error_detail());
+                char *ck = vmr_cli_path(dir, "checkpoint.state");
+                int have = ck && vmr_cli_file_exists(ck);
+                free(ck);
+                vmr_cli_error("invariant violated at step %ld (time %g): %s; the state is not saved%s. "
+                              "Likely cause: a time step too large for the forces (dynamics.dt = %g) or a "
+                              "temperature too high for the T1 threshold",
+                              vmr_sim_step_count(s), vmr_sim_time(s), d,
+                              have ? ", the last good checkpoint is kept" : "",
+                              vmr_sim_params(s)->dt);
+                break;
+            }
+        }
         if (st) {
-            vmr_cli_lib_error("during the run", st);
+            if (st != VMR_ERR_NUMERIC && st != VMR_ERR_TOPOLOGY)
+                vmr_cli_lib_error("during the run", st);
             break;
         }
         step++;

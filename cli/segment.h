@@ -21,6 +21,7 @@ typedef struct vmr_segment_opts {
     long output_every;     /* steps between time-series rows */
     long ckpt_steps;       /* checkpoint every this many steps (0: never) */
     double ckpt_wall;      /* checkpoint every this many seconds (0: never) */
+    long check_every;      /* invariant check every this many steps (0: never) */
     double progress_every; /* seconds between progress lines */
     int show_progress;
     const char *label;     /* progress line prefix (may be NULL) */

@@ -65,6 +65,9 @@ static int reduce(double *x, double L)
 void vmr_box_wrap_vertex(vmr_mesh *m, int v)
 {
     double x = m->x[v], y = m->y[v];
+    /* a blown-up vertex is left as it is: the invariant check reports it */
+    if (!isfinite(x) || !isfinite(y) || fabs(x) > 1e9 * m->Lx || fabs(y) > 1e9 * m->Ly)
+        return;
     int iy = reduce(&y, m->Ly);
     x -= iy * m->off;
     int ix = reduce(&x, m->Lx);

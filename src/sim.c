@@ -273,6 +273,15 @@ int vmr_sim_check(vmr_sim *s)
     int st = vmr_mesh_check(&s->m);
     if (st)
         return st;
+    /* an edge longer than half the box cannot belong to a sane tissue */
+    for (int e = 0; e < s->m.ne; e++) {
+        double dx, dy;
+        vmr_box_edge_vector(&s->m, e, &dx, &dy);
+        double l = sqrt(dx * dx + dy * dy), lim = 0.5 * fmin(s->m.Lx, s->m.Ly);
+        if (!(l < lim))
+            return vmr_fail(VMR_ERR_NUMERIC, "edge %d (vertices %d-%d) has length %g (limit %g)", e, s->m.ea[e],
+                            s->m.eb[e], l, lim);
+    }
     vmr_energy_geometry(s); /* recomputed: the check must not trust the cache */
     const vmr_mesh *m = &s->m;
     for (int c = 0; c < m->nc; c++)

@@ -183,54 +183,61 @@ static void test_limits(void **state)
     assert_non_null(strstr(vmr_error_detail(), "model.delta"));
 }
 
-/* Parameter sets the residual and slope checks run over. */
-static void param_sets(vmr_model_params *ps, double *p0s, double *Ts, int *n)
+/* A parameter set and the (p0, T) where the residual and slope checks use it. */
+typedef struct model_case {
+    vmr_model_params p;
+    double p0, T;
+} model_case;
+
+enum { MAX_CASES = 8 };
+
+/* Fill mc with the cases the residual and slope checks run over; returns how many. */
+static int model_cases(model_case *mc)
 {
     int k = 0;
-    vmr_model_params_default(&ps[k]);
-    p0s[k] = 3.90, Ts[k++] = T_PAPER;
-    fig4a(&ps[k]);
-    p0s[k] = 3.88, Ts[k++] = T_PAPER;
-    vmr_model_params_default(&ps[k]);
-    p0s[k] = 3.85, Ts[k++] = 1e-3; /* CST */
-    vmr_model_params_default(&ps[k]);
-    ps[k].f_form = VMR_FFORM_TANH;
-    p0s[k] = 3.9, Ts[k++] = T_PAPER;
-    vmr_model_params_default(&ps[k]);
-    ps[k].f_form = VMR_FFORM_HILL;
-    ps[k].beta = 1.0;
-    p0s[k] = 3.9, Ts[k++] = T_PAPER;
-    vmr_model_params_default(&ps[k]);
-    ps[k].f_form = VMR_FFORM_ERF;
-    ps[k].beta = 3.0;
-    p0s[k] = 3.86, Ts[k++] = 5e-5;
-    vmr_model_params_default(&ps[k]);
-    p0s[k] = 3.83, Ts[k++] = T_PAPER; /* deep S: gdot far below the liquid branch */
-    *n = k;
+    vmr_model_params_default(&mc[k].p);
+    mc[k].p0 = 3.90, mc[k++].T = T_PAPER;
+    fig4a(&mc[k].p);
+    mc[k].p0 = 3.88, mc[k++].T = T_PAPER;
+    vmr_model_params_default(&mc[k].p);
+    mc[k].p0 = 3.85, mc[k++].T = 1e-3; /* CST */
+    vmr_model_params_default(&mc[k].p);
+    mc[k].p.f_form = VMR_FFORM_TANH;
+    mc[k].p0 = 3.9, mc[k++].T = T_PAPER;
+    vmr_model_params_default(&mc[k].p);
+    mc[k].p.f_form = VMR_FFORM_HILL;
+    mc[k].p.beta = 1.0;
+    mc[k].p0 = 3.9, mc[k++].T = T_PAPER;
+    vmr_model_params_default(&mc[k].p);
+    mc[k].p.f_form = VMR_FFORM_ERF;
+    mc[k].p.beta = 3.0;
+    mc[k].p0 = 3.86, mc[k++].T = 5e-5;
+    vmr_model_params_default(&mc[k].p);
+    mc[k].p0 = 3.83, mc[k++].T = T_PAPER; /* deep S: gdot far below the liquid branch */
+    return k;
 }
 
 static void test_residuals(void **state)
 {
     (void)state;
-    vmr_model_params ps[8];
-    double p0s[8], Ts[8];
-    int nset;
-    param_sets(ps, p0s, Ts, &nset);
+    model_case mc[MAX_CASES];
+    int nset = model_cases(mc);
     enum { N = 400 };
     static double sig[N];
     static vmr_model_point pt[N];
     vmr_model_log_grid(1e-6, 3.0, N, sig);
     for (int k = 0; k < nset; k++) {
-        assert_int_equal(vmr_model_flowcurve_stress(&ps[k], p0s[k], Ts[k], sig, N, pt), VMR_OK);
+        const model_case *c = &mc[k];
+        assert_int_equal(vmr_model_flowcurve_stress(&c->p, c->p0, c->T, sig, N, pt), VMR_OK);
         int checked = 0;
         for (int i = 0; i < N; i++) {
             assert_true(pt[i].sigma == sig[i] || vmr_test_reldiff(pt[i].sigma, sig[i], 0) < 1e-15);
             assert_true(isfinite(pt[i].log_gdot));
-            assert_true(fabs(vmr_model_residual(&ps[k], p0s[k], Ts[k], sig[i], pt[i].gdot)) <
+            assert_true(fabs(vmr_model_residual(&c->p, c->p0, c->T, sig[i], pt[i].gdot)) <
                             1e-10 ||
                         pt[i].gdot < 1e-300);
             if (pt[i].gdot > 1e-290) {
-                double r = independent_residual(&ps[k], p0s[k], Ts[k], &pt[i]);
+                double r = independent_residual(&c->p, c->p0, c->T, &pt[i]);
                 if (!isnan(r)) {
                     assert_true(fabs(r) < 1e-10);
                     checked++;
@@ -245,18 +252,17 @@ static void test_residuals(void **state)
 static void test_slopes(void **state)
 {
     (void)state;
-    vmr_model_params ps[8];
-    double p0s[8], Ts[8];
-    int nset;
-    param_sets(ps, p0s, Ts, &nset);
+    model_case mc[MAX_CASES];
+    int nset = model_cases(mc);
     enum { N = 120 };
     double sig[N];
     vmr_model_log_grid(1e-5, 1.0, N, sig);
     for (int k = 0; k < nset; k++) {
+        const model_case *c = &mc[k];
         for (int i = 0; i < N; i++) {
             double h = 1e-5, s[3] = {sig[i] * exp(-h), sig[i], sig[i] * exp(h)};
             vmr_model_point q[3];
-            assert_int_equal(vmr_model_flowcurve_stress(&ps[k], p0s[k], Ts[k], s, 3, q), VMR_OK);
+            assert_int_equal(vmr_model_flowcurve_stress(&c->p, c->p0, c->T, s, 3, q), VMR_OK);
             double fd = (q[2].log_gdot - q[0].log_gdot) / (2 * h);
             assert_true(fabs(q[1].dlog - fd) < 1e-4 * (1 + fabs(fd)));
         }

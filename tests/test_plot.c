@@ -54,6 +54,30 @@ static int exists(const char *path)
     return stat(path, &st) == 0;
 }
 
+/* BASE.png is a PNG of w x h pixels (0: that size is not checked). */
+static void assert_png(const char *base, unsigned w, unsigned h)
+{
+    char path[1100];
+    unsigned pw = 0, ph = 0;
+    snprintf(path, sizeof path, "%s.png", base);
+    assert_true(png_size(path, &pw, &ph));
+    if (w)
+        assert_int_equal(pw, w);
+    if (h)
+        assert_int_equal(ph, h);
+}
+
+/* BASE.svg is an SVG when svg is 1, absent when it is 0. */
+static void assert_svg(const char *base, int svg)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%s.svg", base);
+    if (svg)
+        assert_true(is_svg(path));
+    else
+        assert_false(exists(path));
+}
+
 static void test_xy(void **state)
 {
     (void)state;
@@ -80,16 +104,11 @@ static void test_xy(void **state)
     sp.title = "test";
     sp.xlabel = "x";
     sp.ylabel = "y";
-    char base[1024], path[1100];
+    char base[1024];
     snprintf(base, sizeof base, "%s/xy", dir);
     assert_int_equal(vmr_plot_xy(&sp, s, 3, base), VMR_OK);
-    unsigned w = 0, h = 0;
-    snprintf(path, sizeof path, "%s.png", base);
-    assert_true(png_size(path, &w, &h));
-    assert_int_equal(w, 800);
-    assert_int_equal(h, 600);
-    snprintf(path, sizeof path, "%s.svg", base);
-    assert_true(is_svg(path));
+    assert_png(base, 800, 600);
+    assert_svg(base, 1);
     /* repeated calls in one process, other sizes, linear axes, PNG only */
     sp.width = 640;
     sp.height = 480;
@@ -99,12 +118,8 @@ static void test_xy(void **state)
     for (int k = 0; k < 5; k++) {
         snprintf(base, sizeof base, "%s/rep%d", dir, k);
         assert_int_equal(vmr_plot_xy(&sp, s + 1, 2, base), VMR_OK);
-        snprintf(path, sizeof path, "%s.png", base);
-        assert_true(png_size(path, &w, &h));
-        assert_int_equal(w, 640);
-        assert_int_equal(h, 480);
-        snprintf(path, sizeof path, "%s.svg", base);
-        assert_false(exists(path));
+        assert_png(base, 640, 480);
+        assert_svg(base, 0);
     }
     /* fixed ranges, empty series */
     sp.xmin = 0;
@@ -146,15 +161,11 @@ static void test_heatmap(void **state)
     sp.ylog = 1;
     sp.xlabel = "p0";
     sp.ylabel = "T";
-    char base[1024], path[1100];
+    char base[1024];
     snprintf(base, sizeof base, "%s/map", dir);
     assert_int_equal(vmr_plot_heatmap(&sp, &map, &line, 1, base), VMR_OK);
-    unsigned w, h;
-    snprintf(path, sizeof path, "%s.png", base);
-    assert_true(png_size(path, &w, &h));
-    assert_int_equal(w, 800);
-    snprintf(path, sizeof path, "%s.svg", base);
-    assert_true(is_svg(path));
+    assert_png(base, 800, 0);
+    assert_svg(base, 1);
     /* linear colour scale with a given range */
     map.zlog = 0;
     map.zmin = 0.5;
@@ -182,12 +193,10 @@ static void test_errors(void **state)
     assert_int_equal(vmr_plot_xy(&sp, &bad, 1, "x"), VMR_ERR_INVALID);
     /* and plotting still works afterwards */
     char *dir = vmr_test_tmpdir("plot");
-    char base[1024], path[1100];
+    char base[1024];
     snprintf(base, sizeof base, "%s/after", dir);
     assert_int_equal(vmr_plot_xy(&sp, &s, 1, base), VMR_OK);
-    unsigned w, h;
-    snprintf(path, sizeof path, "%s.png", base);
-    assert_true(png_size(path, &w, &h));
+    assert_png(base, 0, 0);
 }
 
 int main(void)
