@@ -167,21 +167,8 @@ int vmr_cli_flowcurve(int argc, char **argv)
         }
     } else {
         if (o.from) {
-            int st = vmr_sim_load(o.from, &base);
-            if (st) {
-                vmr_cli_lib_error("cannot use --from", st);
-                rc = VMR_EXIT_USAGE;
+            if ((rc = vmr_cli_load_from(&o, &base)) != 0)
                 goto out;
-            }
-            if (vmr_sim_ncells(base) != c->p.N) {
-                vmr_cli_error("tissue.N = %d does not match the %d cells of %s", c->p.N, vmr_sim_ncells(base),
-                              o.from);
-                rc = VMR_EXIT_USAGE;
-                goto out;
-            }
-            vmr_sim_set_params(base, &c->p);
-            vmr_sim_reset_clock(base);
-            vmr_sim_set_noise_stream(base, 1);
         } else {
             prep_info pi;
             if (vmr_cli_prepare_sim(&o, &base, &pi) != 0) {

@@ -192,6 +192,40 @@ cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
 
 
 /* The paper's protocol: hot run at T_hot, instantaneous quench, FIRE. */
+int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p)
+{
+    int st = vmr_sim_set_params(s, p);
+    if (st) {
+        vmr_cli_lib_error("parameters", st);
+        return st;
+    }
+    vmr_sim_reset_clock(s);
+    vmr_sim_set_noise_stream(s, 1);
+    return VMR_OK;
+}
+
+int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
+{
+    vmr_sim *s = NULL;
+    int st = vmr_sim_load(o->from, &s);
+    if (st) {
+        vmr_cli_lib_error("cannot use --from", st);
+        return VMR_EXIT_USAGE;
+    }
+    if (vmr_sim_ncells(s) != o->cfg.p.N) {
+        vmr_cli_error("tissue.N = %d does not match the %d cells of %s; set tissue.N = %d", o->cfg.p.N,
+                      vmr_sim_ncells(s), o->from, vmr_sim_ncells(s));
+        vmr_sim_free(&s);
+        return VMR_EXIT_USAGE;
+    }
+    if (vmr_cli_sim_start(s, &o->cfg.p) != 0) {
+        vmr_sim_free(&s);
+        return VMR_EXIT_USAGE;
+    }
+    *out = s;
+    return VMR_EXIT_OK;
+}
+
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
 {
     double t0 = vmr_cli_now();
@@ -231,14 +265,11 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     pi->max_force = vmr_sim_max_force(s);
     pi->energy = vmr_sim_energy(s);
     pi->t1_events = vmr_sim_t1_count(s);
-    st = vmr_sim_set_params(s, &o->cfg.p);
+    st = vmr_cli_sim_start(s, &o->cfg.p);
     if (st) {
-        vmr_cli_lib_error("parameters", st);
         vmr_sim_free(&s);
         return st;
     }
-    vmr_sim_reset_clock(s);
-    vmr_sim_set_noise_stream(s, 1);
     pi->wall = vmr_cli_now() - t0;
     *out = s;
     return VMR_OK;
@@ -349,29 +380,12 @@ int vmr_cli_run(int argc, char **argv)
         if ((r = vmr_cli_opts_resolve(&o)) >= 0)
             return r;
     } else if (o.from) {
-        int st = vmr_sim_load(o.from, &s);
-        if (st) {
-            vmr_cli_lib_error("cannot use --from", st);
-            return VMR_EXIT_USAGE;
-        }
-        if (vmr_sim_ncells(s) != o.cfg.p.N) {
-            vmr_cli_error("tissue.N = %d does not match the %d cells of %s; set tissue.N = %d", o.cfg.p.N,
-                          vmr_sim_ncells(s), o.from, vmr_sim_ncells(s));
-            vmr_sim_free(&s);
-            return VMR_EXIT_USAGE;
-        }
+        if ((r = vmr_cli_load_from(&o, &s)) != 0)
+            return r;
         if ((r = vmr_cli_open_out(&o)) != 0) {
             vmr_sim_free(&s);
             return r;
         }
-        st = vmr_sim_set_params(s, &o.cfg.p);
-        if (st) {
-            vmr_cli_lib_error("parameters", st);
-            vmr_sim_free(&s);
-            return VMR_EXIT_USAGE;
-        }
-        vmr_sim_reset_clock(s);
-        vmr_sim_set_noise_stream(s, 1);
     } else {
         if ((r = vmr_cli_open_out(&o)) != 0)
             return r;

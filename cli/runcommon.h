@@ -33,6 +33,11 @@ int vmr_cli_opts_resolve(run_opts *o);
 void vmr_cli_run_help(FILE *f, const char *cmd);
 /* Create the output directory and check it is writable (0 or exit status). */
 int vmr_cli_open_out(const run_opts *o);
+/* Start a production run from s: the configuration's parameters, the clock
+ * at 0 and noise stream 1 (0 or a vmr_status, reported). */
+int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p);
+/* Load --from STATE, check tissue.N and start it (0 or an exit status). */
+int vmr_cli_load_from(const run_opts *o, vmr_sim **out);
 /* The preparation protocol: tessellation, hot run, quench, FIRE. */
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi);
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command);

@@ -134,37 +134,13 @@ static void test_cell_stress_mean(void **state)
     vmr_sim_free(&s);
 }
 
-/* Triangular lattice of nx x ny points -> regular hexagons. */
-static vmr_sim *hex_tissue(double p0, int nx, int ny, double a)
-{
-    vmr_params p;
-    vmr_params_default(&p);
-    p.n_species = 1;
-    p.A0[0] = 1.0;
-    p.p0 = p0;
-    p.N = nx * ny;
-    double *x = malloc(nx * ny * sizeof *x), *y = malloc(nx * ny * sizeof *y);
-    double dy = a * sqrt(3.0) / 2;
-    for (int j = 0; j < ny; j++)
-        for (int i = 0; i < nx; i++) {
-            x[j * nx + i] = (i + 0.5 * (j % 2) + 0.25) * a;
-            y[j * nx + i] = (j + 0.5) * dy;
-        }
-    vmr_sim *s = NULL;
-    int st = vmr_sim_create_from_points(&p, nx * ny, x, y, nx * a, ny * dy, &s);
-    if (st)
-        print_error("hex: %s\n", vmr_error_detail());
-    free(x);
-    free(y);
-    return s;
-}
 
 static void test_hexagon_energy(void **state)
 {
     const double p0s[] = {3.5, 3.65, 3.72, 3.75, 3.9, 4.1};
     const double a = 1.1; /* cell area sqrt(3)/2 a^2 = 1.0479, off the target */
     for (size_t i = 0; i < sizeof p0s / sizeof p0s[0]; i++) {
-        vmr_sim *s = hex_tissue(p0s[i], 6, 6, a);
+        vmr_sim *s = vmr_test_hex_tissue(p0s[i], 6, 6, a);
         assert_non_null(s);
         assert_int_equal(vmr_sim_check(s), 0);
         double A = sqrt(3.0) / 2 * a * a;

@@ -48,30 +48,6 @@ static double axis_diff(double a, double b)
     return fabs(d);
 }
 
-/* Hexagonal tiling from a triangular lattice (as in test_energy.c). */
-static vmr_sim *hex_tissue(double p0, int nx, int ny, double a)
-{
-    vmr_params p;
-    vmr_params_default(&p);
-    p.n_species = 1;
-    p.A0[0] = 1.0;
-    p.p0 = p0;
-    p.N = nx * ny;
-    double *x = malloc(nx * ny * sizeof *x), *y = malloc(nx * ny * sizeof *y);
-    double dy = a * sqrt(3.0) / 2;
-    for (int j = 0; j < ny; j++)
-        for (int i = 0; i < nx; i++) {
-            x[j * nx + i] = (i + 0.5 * (j % 2) + 0.25) * a;
-            y[j * nx + i] = (j + 0.5) * dy;
-        }
-    vmr_sim *s = NULL;
-    int st = vmr_sim_create_from_points(&p, nx * ny, x, y, nx * a, ny * dy, &s);
-    if (st)
-        print_error("hex: %s\n", vmr_error_detail());
-    free(x);
-    free(y);
-    return s;
-}
 
 /* Read a whole small text file into a static buffer. */
 static char *slurp(const char *path)
@@ -281,7 +257,7 @@ static void test_polygon_invalid(void **state)
 static void test_hex_tissue_shapes(void **state)
 {
     const double a = 1.1;
-    vmr_sim *s = hex_tissue(3.9, 6, 6, a);
+    vmr_sim *s = vmr_test_hex_tissue(3.9, 6, 6, a);
     assert_non_null(s);
     int nc = vmr_sim_ncells(s);
     vmr_cell_shape sh[36];
@@ -404,7 +380,7 @@ static void test_displaced_all_solid(void **state)
 {
     /* p_hex = 6 a / sqrt(3) = 3.81 against p0 = 3.5; a shear makes sigma_xy
      * non-zero, the same in every cell of the affine lattice */
-    vmr_sim *s = hex_tissue(3.5, 6, 6, 1.1);
+    vmr_sim *s = vmr_test_hex_tissue(3.5, 6, 6, 1.1);
     assert_non_null(s);
     vmr_sim_affine_shear(s, 0.1);
     int nc = vmr_sim_ncells(s);

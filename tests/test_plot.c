@@ -54,8 +54,9 @@ static int exists(const char *path)
     return stat(path, &st) == 0;
 }
 
-/* BASE.png is a PNG of w x h pixels (0: that size is not checked). */
-static void assert_png(const char *base, unsigned w, unsigned h)
+/* The figure at BASE: BASE.png a PNG of w x h pixels (0: that size is not
+ * checked), BASE.svg an SVG (svg = 1), absent (svg = 0) or not checked (svg < 0). */
+static void assert_figure(const char *base, unsigned w, unsigned h, int svg)
 {
     char path[1100];
     unsigned pw = 0, ph = 0;
@@ -65,16 +66,10 @@ static void assert_png(const char *base, unsigned w, unsigned h)
         assert_int_equal(pw, w);
     if (h)
         assert_int_equal(ph, h);
-}
-
-/* BASE.svg is an SVG when svg is 1, absent when it is 0. */
-static void assert_svg(const char *base, int svg)
-{
-    char path[1100];
     snprintf(path, sizeof path, "%s.svg", base);
-    if (svg)
+    if (svg > 0)
         assert_true(is_svg(path));
-    else
+    else if (svg == 0)
         assert_false(exists(path));
 }
 
@@ -107,8 +102,7 @@ static void test_xy(void **state)
     char base[1024];
     snprintf(base, sizeof base, "%s/xy", dir);
     assert_int_equal(vmr_plot_xy(&sp, s, 3, base), VMR_OK);
-    assert_png(base, 800, 600);
-    assert_svg(base, 1);
+    assert_figure(base, 800, 600, 1);
     /* repeated calls in one process, other sizes, linear axes, PNG only */
     sp.width = 640;
     sp.height = 480;
@@ -118,8 +112,7 @@ static void test_xy(void **state)
     for (int k = 0; k < 5; k++) {
         snprintf(base, sizeof base, "%s/rep%d", dir, k);
         assert_int_equal(vmr_plot_xy(&sp, s + 1, 2, base), VMR_OK);
-        assert_png(base, 640, 480);
-        assert_svg(base, 0);
+        assert_figure(base, 640, 480, 0);
     }
     /* fixed ranges, empty series */
     sp.xmin = 0;
@@ -164,8 +157,7 @@ static void test_heatmap(void **state)
     char base[1024];
     snprintf(base, sizeof base, "%s/map", dir);
     assert_int_equal(vmr_plot_heatmap(&sp, &map, &line, 1, base), VMR_OK);
-    assert_png(base, 800, 0);
-    assert_svg(base, 1);
+    assert_figure(base, 800, 0, 1);
     /* linear colour scale with a given range */
     map.zlog = 0;
     map.zmin = 0.5;
@@ -196,7 +188,7 @@ static void test_errors(void **state)
     char base[1024];
     snprintf(base, sizeof base, "%s/after", dir);
     assert_int_equal(vmr_plot_xy(&sp, &s, 1, base), VMR_OK);
-    assert_png(base, 0, 0);
+    assert_figure(base, 0, 0, -1);
 }
 
 int main(void)

@@ -54,3 +54,26 @@ vmr_sim *vmr_test_sim(int N, double p0, uint64_t seed)
         fprintf(stderr, "vmr_sim_create: %s\n", vmr_error_detail());
     return s;
 }
+
+vmr_sim *vmr_test_hex_tissue(double p0, int nx, int ny, double a)
+{
+    vmr_params p;
+    vmr_params_default(&p);
+    p.n_species = 1;
+    p.A0[0] = 1.0;
+    p.p0 = p0;
+    p.N = nx * ny;
+    double *x = malloc(nx * ny * sizeof *x), *y = malloc(nx * ny * sizeof *y);
+    double dy = a * sqrt(3.0) / 2;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            x[j * nx + i] = (i + 0.5 * (j % 2) + 0.25) * a;
+            y[j * nx + i] = (j + 0.5) * dy;
+        }
+    vmr_sim *s = NULL;
+    if (vmr_sim_create_from_points(&p, nx * ny, x, y, nx * a, ny * dy, &s) != 0)
+        fprintf(stderr, "hexagonal tissue: %s\n", vmr_error_detail());
+    free(x);
+    free(y);
+    return s;
+}

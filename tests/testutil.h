@@ -14,6 +14,9 @@ char *vmr_test_tmpdir(const char *tag);
 int vmr_test_system(const char *fmt, ...);
 /* Relative difference |a-b| / max(|a|,|b|,floor). */
 double vmr_test_reldiff(double a, double b, double floor);
+/* Regular hexagons: periodic Voronoi tessellation of a triangular lattice of
+ * nx x ny points with spacing a (ny even), one species of A0 = 1. */
+vmr_sim *vmr_test_hex_tissue(double p0, int nx, int ny, double a);
 #endif
 
 /* A disordered tissue of N cells with the paper's defaults, p0 and seed set. */
