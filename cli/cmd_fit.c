@@ -121,9 +121,8 @@ static int cell(const char *cmd, const vmr_fit_table *t, size_t row, int col, in
         *v = NAN;
         return 0;
     }
-    if (vmr_fit_table_number(t, row, col, missing_ok, v) != VMR_OK) {
+    if (vmr_fit_table_number(t, row, col, missing_ok, v) != VMR_OK)
         return vmr_cli_model_usage(cmd, "%s", vmr_error_detail());
-    }
     return 0;
 }
 
@@ -145,9 +144,8 @@ static int row_param(const fit_opts *o, const vmr_fit_table *t, size_t row, int 
 static int open_table(const fit_opts *o, const char *path, vmr_fit_table **t)
 {
     *t = NULL;
-    if (vmr_fit_table_read(path, t) != VMR_OK) {
+    if (vmr_fit_table_read(path, t) != VMR_OK)
         return vmr_cli_model_usage(o->cmd, "%s", vmr_error_detail());
-    }
     return 0;
 }
 
@@ -510,17 +508,15 @@ static size_t hb_auto_start(const fdata *d, const group *g, int *use)
 static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
 {
     const fit_opts *o = c->o;
-    if (ng == 0) {
+    if (ng == 0)
         return vmr_cli_model_usage(o->cmd, "hb: no usable rows");
-    }
     int ret = 0;
     size_t nd = d->n;
-    double *gx = malloc(nd * sizeof *gx), *sy = malloc(nd * sizeof *sy),
-           *se = malloc(nd * sizeof *se);
+    double *gx = malloc(3 * nd * sizeof *gx), *sy = gx + nd, *se = gx + 2 * nd;
     vmr_fit_result *hb = calloc(ng, sizeof *hb);
     int *ok = calloc(ng, sizeof *ok);
     size_t *first = calloc(ng, sizeof *first), *count = calloc(ng, sizeof *count);
-    if (!gx || !sy || !se || !hb || !ok || !first || !count) {
+    if (!gx || !hb || !ok || !first || !count) {
         ret = 1;
         goto out;
     }
@@ -609,15 +605,14 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
         if (j == nt && nt < sizeof temps / sizeof temps[0])
             temps[nt++] = g[k].T;
     }
-    double *yp = malloc(ng * sizeof *yp), *ys = malloc(ng * sizeof *ys),
-           *ye = malloc(ng * sizeof *ye);
-    double *tT = malloc(nt * sizeof *tT), *tC = malloc(nt * sizeof *tC),
-           *tCe = malloc(nt * sizeof *tCe), *tP = malloc(nt * sizeof *tP),
-           *tPe = malloc(nt * sizeof *tPe);
-    if (!yp || !ys || !ye || !tT || !tC || !tCe || !tP || !tPe) {
+    /* yield-line points (per curve), then the lines (per temperature) */
+    double *yp = malloc((3 * ng + 5 * nt) * sizeof *yp);
+    if (!yp) {
         ret = 1;
-        goto out2;
+        goto out;
     }
+    double *ys = yp + ng, *ye = yp + 2 * ng, *tT = yp + 3 * ng, *tC = tT + nt, *tCe = tT + 2 * nt,
+           *tP = tT + 3 * nt, *tPe = tT + 4 * nt;
     size_t nline = 0;
     for (int pass = 0; pass < 2 && ret == 0; pass++) {
         /* Pass 0 fits C and p0* per T; with several T, pass 1 refits p0* with
@@ -698,10 +693,10 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
     if (!o->no_plot) {
         /* Data and fitted HB curves; sigma_y against p0 with the lines. */
         vmr_plot_series *ser = calloc(2 * ng + 2 * nline, sizeof *ser);
-        double *fx = malloc(ng * 64 * sizeof *fx), *fy = malloc(ng * 64 * sizeof *fy);
-        double *dx = malloc(nd * sizeof *dx), *dy = malloc(nd * sizeof *dy);
+        double *fx = malloc(2 * (ng * 64 + nd) * sizeof *fx), *fy = fx + ng * 64;
+        double *dx = fy + ng * 64, *dy = dx + nd;
         char (*lab)[64] = calloc(ng, sizeof *lab);
-        if (!ser || !fx || !fy || !dx || !dy || !lab) {
+        if (!ser || !fx || !lab) {
             ret = 1;
         } else {
             size_t ns = 0, off = 0;
@@ -765,24 +760,12 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
         }
         free(ser);
         free(fx);
-        free(fy);
-        free(dx);
-        free(dy);
         free(lab);
     }
 out2:
     free(yp);
-    free(ys);
-    free(ye);
-    free(tT);
-    free(tC);
-    free(tCe);
-    free(tP);
-    free(tPe);
 out:
     free(gx);
-    free(sy);
-    free(se);
     free(hb);
     free(ok);
     free(first);
@@ -794,10 +777,9 @@ static int step_liquid(fit_ctx *c, const fdata *d, const group *g, size_t ng)
 {
     const fit_opts *o = c->o;
     size_t nd = d->n;
-    double *xp = malloc(nd * sizeof *xp), *xg = malloc(nd * sizeof *xg),
-           *xs = malloc(nd * sizeof *xs), *xe = malloc(nd * sizeof *xe);
+    double *xp = malloc(4 * nd * sizeof *xp), *xg = xp + nd, *xs = xp + 2 * nd, *xe = xp + 3 * nd;
     int ret = 0;
-    if (!xp || !xg || !xs || !xe) {
+    if (!xp) {
         ret = 1;
         goto out;
     }
@@ -859,9 +841,6 @@ static int step_liquid(fit_ctx *c, const fdata *d, const group *g, size_t ng)
     }
 out:
     free(xp);
-    free(xg);
-    free(xs);
-    free(xe);
     return ret;
 }
 
@@ -914,7 +893,7 @@ static int step_fstar(fit_ctx *c, const fdata *d, const group *g, size_t ng)
            fr.dof);
     tbuf tb = {0};
     tb_printf(&tb, "p0,T,sigma_star,sigma_star_err\n");
-    double *kp = malloc(nc * sizeof *kp), *kT = malloc(nc * sizeof *kT);
+    double *kp = malloc(2 * nc * sizeof *kp), *kT = kp ? kp + nc : NULL;
     size_t nk = 0;
     for (size_t k = 0; k < nc; k++) {
         printf("fstar p0=%g T=%g sigma_star=%.6g+-%.2g\n", cv[k].p0, cv[k].T, fr.sigma_star[k],
@@ -946,9 +925,9 @@ static int step_fstar(fit_ctx *c, const fdata *d, const group *g, size_t ng)
     }
     if (ret == 0 && !o->no_plot) {
         vmr_plot_series *ser = calloc(2 * nc, sizeof *ser);
-        double *mx = malloc(nc * 64 * sizeof *mx), *my = malloc(nc * 64 * sizeof *my);
+        double *mx = malloc(2 * nc * 64 * sizeof *mx), *my = mx + nc * 64;
         char (*lab)[64] = calloc(nc, sizeof *lab);
-        if (ser && mx && my && lab) {
+        if (ser && mx && lab) {
             vmr_model_params q = c->p;
             for (size_t k = 0; k < nc; k++) {
                 double lo = cv[k].sigma[0], hi = cv[k].sigma[cv[k].n - 1];
@@ -971,11 +950,9 @@ static int step_fstar(fit_ctx *c, const fdata *d, const group *g, size_t ng)
         }
         free(ser);
         free(mx);
-        free(my);
         free(lab);
     }
     free(kp);
-    free(kT);
     vmr_fit_fstar_result_free(&fr);
 out:
     free(cv);
@@ -993,10 +970,10 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
     int ce = vmr_fit_table_column(t, "tau_err"), cT = vmr_fit_table_column(t, "T");
     size_t n = vmr_fit_table_rows(t);
     int ret = 0;
-    double *p0 = malloc((n + 1) * sizeof *p0), *tau = malloc((n + 1) * sizeof *tau),
-           *te = malloc((n + 1) * sizeof *te), *TT = malloc((n + 1) * sizeof *TT),
-           *gc = malloc((n + 1) * sizeof *gc);
-    if (!p0 || !tau || !te || !TT || !gc) {
+    size_t m = n + 1;
+    double *p0 = malloc(5 * m * sizeof *p0), *tau = p0 + m, *te = p0 + 2 * m, *TT = p0 + 3 * m,
+           *gc = p0 + 4 * m;
+    if (!p0) {
         ret = 1;
         goto out;
     }
@@ -1028,16 +1005,15 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
         set_alpha_p0m(c, &r);
     /* gdot_c of the rate-controlled curve at each p0 (and T when known). */
     size_t nm = 0;
-    double *mx = malloc((n + 1) * sizeof *mx), *my = malloc((n + 1) * sizeof *my),
-           *me = malloc((n + 1) * sizeof *me);
-    if (flow && flow->n > 0 && mx && my && me) {
+    double *mx = malloc(3 * m * sizeof *mx), *my = mx + m, *me = mx + 2 * m;
+    if (flow && flow->n > 0 && mx) {
         group *g;
         size_t ng;
         if (make_groups(o, flow, CTRL_RATE, &g, &ng)) {
             ret = 1;
         } else {
-            double *gx = malloc(flow->n * sizeof *gx), *sy = malloc(flow->n * sizeof *sy);
-            for (size_t i = 0; i < n && gx && sy; i++) {
+            double *gx = malloc(2 * flow->n * sizeof *gx), *sy = gx + flow->n;
+            for (size_t i = 0; i < n && gx; i++) {
                 for (size_t k = 0; k < ng; k++) {
                     if (g[k].p0 != p0[i] || (TT[i] >= 0 && g[k].T != TT[i]) || g[k].n < 2)
                         continue;
@@ -1057,7 +1033,6 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
                 }
             }
             free(gx);
-            free(sy);
             free_groups(g, ng);
         }
         if (ret == 0 && nm >= 3) {
@@ -1089,14 +1064,8 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
                             "\xcf\x84\xe2\x82\x80 (p0 - p0m)^-alpha", "relaxation time \xcf\x84",
                             "relaxation time", "tau");
     free(mx);
-    free(my);
-    free(me);
 out:
     free(p0);
-    free(tau);
-    free(te);
-    free(TT);
-    free(gc);
     vmr_fit_table_free(&t);
     return ret;
 }
@@ -1110,10 +1079,9 @@ static int step_pstar(fit_ctx *c, const char *file)
     int cT = need_column(o->cmd, t, "T"), cp = need_column(o->cmd, t, "pstar");
     int ce = vmr_fit_table_column(t, "pstar_err");
     size_t n = vmr_fit_table_rows(t);
-    double *T = malloc((n + 1) * sizeof *T), *ps = malloc((n + 1) * sizeof *ps),
-           *pe = malloc((n + 1) * sizeof *pe);
+    double *T = malloc(3 * (n + 1) * sizeof *T), *ps = T + n + 1, *pe = T + 2 * (n + 1);
     int ret = 0;
-    if (!T || !ps || !pe) {
+    if (!T) {
         ret = 1;
         goto out;
     }
@@ -1152,8 +1120,6 @@ static int step_pstar(fit_ctx *c, const char *file)
     }
 out:
     free(T);
-    free(ps);
-    free(pe);
     vmr_fit_table_free(&t);
     return ret;
 }
@@ -1239,9 +1205,8 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
         if (a[0] != '-' || a[1] == '\0') {
             const char **list = in_flow ? o->flowfiles : o->files;
             size_t *cnt = in_flow ? &o->nflow : &o->nfiles;
-            if (*cnt >= MAX_FILES) {
+            if (*cnt >= MAX_FILES)
                 return vmr_cli_model_usage(o->cmd, "at most %d files", MAX_FILES);
-            }
             list[(*cnt)++] = a;
             continue;
         }
@@ -1271,12 +1236,10 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
         }
         return vmr_cli_model_usage(o->cmd, "unknown option '%s' (see --help)", a);
     }
-    if (!(o->eta_tol > 0)) {
+    if (!(o->eta_tol > 0))
         return vmr_cli_model_usage(o->cmd, "--eta-tol must be > 0");
-    }
-    if (!isnan(o->T) && !(o->T >= 0)) {
+    if (!isnan(o->T) && !(o->T >= 0))
         return vmr_cli_model_usage(o->cmd, "--T must be >= 0");
-    }
     return 0;
 }
 
@@ -1351,12 +1314,10 @@ int vmr_cli_fit(int argc, char **argv)
         fit_help();
         return 0;
     }
-    if (o.nfiles == 0) {
+    if (o.nfiles == 0)
         return vmr_cli_model_usage(o.cmd, "no input file (see --help)");
-    }
-    if ((which == 3 || which == 4) && o.nfiles != 1) {
+    if ((which == 3 || which == 4) && o.nfiles != 1)
         return vmr_cli_model_usage(o.cmd, "exactly one input file expected");
-    }
     static fit_ctx c;
     memset(&c, 0, sizeof c);
     c.o = &o;

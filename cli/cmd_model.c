@@ -48,10 +48,9 @@ static int parse_options(common *c, int argc, char **argv, const vmr_cli_model_o
             r = vmr_cli_model_options(c->cmd, argc, argv, &i, defs, n);
         if (r < 0)
             return 2;
-        if (r == 0) {
+        if (r == 0)
             return vmr_cli_model_usage(c->cmd, "unknown option or argument '%s' (see --help)",
                                        argv[i]);
-        }
     }
     if (c->help) {
         help();
@@ -115,16 +114,13 @@ static int cmd_flowcurve(int argc, char **argv)
     int r = parse_options(&c, argc, argv, defs, 5, flowcurve_help);
     if (r >= 0)
         return r;
-    if (np0 == 0) {
+    if (np0 == 0)
         return vmr_cli_model_usage(c.cmd, "--p0 is required");
-    }
-    if (nT != 1 && nT != np0) {
+    if (nT != 1 && nT != np0)
         return vmr_cli_model_usage(c.cmd, "give one --T or one per p0 (%zu p0, %zu T)", np0,
                                    nT);
-    }
-    if (!(smin > 0 && smax > smin)) {
+    if (!(smin > 0 && smax > smin))
         return vmr_cli_model_usage(c.cmd, "need 0 < --sigma-min < --sigma-max");
-    }
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
@@ -272,12 +268,10 @@ static int cmd_ratecurve(int argc, char **argv)
     int r = parse_options(&c, argc, argv, defs, 5, ratecurve_help);
     if (r >= 0)
         return r;
-    if (isnan(p0)) {
+    if (isnan(p0))
         return vmr_cli_model_usage(c.cmd, "--p0 is required");
-    }
-    if (!(gmin > 0 && gmax > gmin)) {
+    if (!(gmin > 0 && gmax > gmin))
         return vmr_cli_model_usage(c.cmd, "need 0 < --gdot-min < --gdot-max");
-    }
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
@@ -383,16 +377,14 @@ static int cmd_dst(int argc, char **argv)
     vmr_model_params p;
     if (vmr_cli_model_load(c.cmd, &c.src, &p))
         return 2;
-    if (!(T >= 0)) {
+    if (!(T >= 0))
         return vmr_cli_model_usage(c.cmd, "--T must be >= 0");
-    }
     if (isnan(pmin))
         pmin = p.p0m + 1e-3;
     if (isnan(pmax))
         pmax = vmr_model_pstar(&p, T);
-    if (!(pmax > pmin)) {
+    if (!(pmax > pmin))
         return vmr_cli_model_usage(c.cmd, "empty p0 range [%g, %g]", pmin, pmax);
-    }
     vmr_model_dst *d = calloc(npts, sizeof *d);
     double *buf = malloc(5 * (npts + 1) * sizeof *buf);
     if (!d || !buf) {

@@ -57,9 +57,8 @@ int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, dou
     char *end;
     errno = 0;
     double x = strtod(text, &end);
-    if (end == text || *end != '\0' || !isfinite(x)) {
+    if (end == text || *end != '\0' || !isfinite(x))
         return vmr_cli_model_usage(cmd, "%s: '%s' is not a finite number", opt, text);
-    }
     *v = x;
     return 0;
 }
@@ -70,10 +69,9 @@ int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size
     char *end;
     errno = 0;
     long long x = strtoll(text, &end, 10);
-    if (end == text || *end != '\0' || errno == ERANGE || x < (long long)min || x > 10000000) {
+    if (end == text || *end != '\0' || errno == ERANGE || x < (long long)min || x > 10000000)
         return vmr_cli_model_usage(cmd, "%s: '%s' is not an integer in [%zu, 10000000]", opt,
                                    text, min);
-    }
     *v = (size_t)x;
     return 0;
 }
@@ -83,22 +81,19 @@ int vmr_cli_model_list(const char *cmd, const char *opt, const char *text, doubl
 {
     *n = 0;
     char buf[4096];
-    if (strlen(text) >= sizeof buf) {
+    if (strlen(text) >= sizeof buf)
         return vmr_cli_model_usage(cmd, "%s: list too long", opt);
-    }
     strcpy(buf, text);
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        if (*n >= max) {
+        if (*n >= max)
             return vmr_cli_model_usage(cmd, "%s: at most %zu values", opt, max);
-        }
         if (vmr_cli_model_number(cmd, opt, tok, &v[*n]))
             return 2;
         (*n)++;
     }
-    if (*n == 0) {
+    if (*n == 0)
         return vmr_cli_model_usage(cmd, "%s: empty list", opt);
-    }
     return 0;
 }
 
@@ -177,9 +172,8 @@ int vmr_cli_model_load(const char *cmd, const vmr_cli_model_sources *src, vmr_mo
     for (size_t k = 0; k < src->nsets; k++)
         if (vmr_cli_model_apply_set(cmd, src->sets[k], p))
             return 2;
-    if (vmr_model_params_check(p) != VMR_OK) {
+    if (vmr_model_params_check(p) != VMR_OK)
         return vmr_cli_model_usage(cmd, "%s", vmr_error_detail());
-    }
     return 0;
 }
 
@@ -252,9 +246,8 @@ int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_param
 
 int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_params *p)
 {
-    if (strncmp(assignment, "model.", 6) != 0 || !strchr(assignment, '=')) {
+    if (strncmp(assignment, "model.", 6) != 0 || !strchr(assignment, '='))
         return vmr_cli_model_usage(cmd, "--set expects model.KEY=VALUE (got '%s')", assignment);
-    }
     /* Through inih as a one-line [model] file, so --set and files parse alike. */
     size_t n = strlen(assignment);
     char *buf = malloc(n + 16);
@@ -264,10 +257,9 @@ int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_p
     ini_ctx c = {p, "--set", ""};
     int r = ini_parse_string(buf, model_ini_handler, &c);
     free(buf);
-    if (r != 0) {
+    if (r != 0)
         return vmr_cli_model_usage(cmd, "--set %s: %s", assignment,
                                    c.msg[0] ? c.msg : "syntax error");
-    }
     return 0;
 }
 
