@@ -35,6 +35,19 @@ if(VMR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# --- fuzzing (tests/fuzz, docs/reliability.md) ---------------------------------
+# VMR_FUZZ: a clang build whose code carries libFuzzer's coverage hooks and the
+# sanitizers; tests/fuzz then builds the fuzz_* targets.
+option(VMR_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(VMR_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VMR_FUZZ=ON needs clang: CC=clang cmake -S . -B build-fuzz -DVMR_FUZZ=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# --- end fuzzing ---------------------------------------------------------------
 
 file(GLOB VMR_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(vmrheo_obj OBJECT ${VMR_LIB_SOURCES})
@@ -107,3 +120,8 @@ if(VMR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# --- fuzzing: libFuzzer targets (VMR_FUZZ) and their smoke tests (VMR_BUILD_TESTS) ---
+if(VMR_FUZZ OR VMR_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
+endif()
+# --- end fuzzing ---------------------------------------------------------------

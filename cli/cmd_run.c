@@ -126,6 +126,11 @@ int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from)
 
 #define path_in vmr_cli_path
 
+/* cli/segment.c: keep a completed segment's checkpoints until run.json is
+ * written, so that a run stopped while writing its outputs still resumes */
+extern int vmr_segment_keep_checkpoints;
+void vmr_segment_remove_checkpoints(const char *dir);
+
 int vmr_cli_write_json(const char *path, cJSON *root)
 {
     char *txt = cJSON_Print(root);
@@ -413,7 +418,9 @@ int vmr_cli_run(int argc, char **argv)
     so.hooks = &obs.hooks;
     vmr_segment_result res;
     vmr_cli_install_signals();
+    vmr_segment_keep_checkpoints = 1;
     int rc = vmr_segment_run(&s, o.out, &so, o.resume != NULL, NULL, &res);
+    vmr_segment_keep_checkpoints = 0;
     free(meta);
     if (rc == VMR_EXIT_USAGE) {
         vmr_cli_observers_free(&obs);
@@ -468,6 +475,9 @@ int vmr_cli_run(int argc, char **argv)
             rc = VMR_EXIT_FAIL;
     }
     cJSON_Delete(root);
+    /* every output is written: the checkpoints are no longer needed */
+    if (rc == VMR_EXIT_OK)
+        vmr_segment_remove_checkpoints(o.out);
     if (rc == VMR_EXIT_OK && !o.quiet)
         fprintf(stderr, "run finished: %ld steps, %.3g steps/s; outputs in %s/\n", res.steps, sps, o.out);
     if (rc == VMR_EXIT_INTERRUPTED)

@@ -6,7 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
+#include <sys/types.h>
 #include <unistd.h>
 #include <cjson/cJSON.h>
 #include "cli.h"
@@ -109,7 +111,7 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_seg
                             const char *user_meta, const vmr_segment_hooks *hk)
 {
     if (fflush(ts) != 0 || fsync(fileno(ts)) != 0) {
-        vmr_cli_error("cannot sync the time series in %s: %s", dir, strerror(errno));
+        vmr_cli_error("cannot sync the time series %s/timeseries.csv.partial: %s", dir, strerror(errno));
         return -1;
     }
     long bytes = ftell(ts);
@@ -262,6 +264,50 @@ static void fmt_eta(double s, char *buf, size_t n)
     snprintf(buf, n, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
 }
 
+/* Callers that write outputs of their own after a completed segment (vmr run:
+ * histograms, run.json) set this, so that a kill before those are written can
+ * still resume: the checkpoints then stay until the caller has finished and
+ * calls vmr_segment_remove_checkpoints(). Declared here, not in segment.h,
+ * pending a field in vmr_segment_opts. */
+int vmr_segment_keep_checkpoints = 0;
+void vmr_segment_remove_checkpoints(const char *dir);
+
+void vmr_segment_remove_checkpoints(const char *dir)
+{
+    char *c1 = vmr_cli_path(dir, "checkpoint.state"), *c2 = vmr_cli_path(dir, "checkpoint.prev.state");
+    if (c1)
+        unlink(c1);
+    if (c2)
+        unlink(c2);
+    free(c1);
+    free(c2);
+}
+
+/* Temporary files NAME.tmp.PID (src/io.c) of writers killed mid-write are
+ * never read again, but a stale checkpoint can be as large as the state and
+ * repeated kills would pile them up: remove those whose process is gone. */
+static void remove_stale_temps(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        const char *t = strstr(e->d_name, ".tmp.");
+        if (!t || !t[5])
+            continue;
+        char *end;
+        long pid = strtol(t + 5, &end, 10);
+        if (*end || pid <= 0 || kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+            continue;
+        char *p = vmr_cli_path(dir, e->d_name);
+        if (p)
+            unlink(p);
+        free(p);
+    }
+    closedir(d);
+}
+
 int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, int resume, char **meta_out,
                     vmr_segment_result *r)
 {
@@ -273,6 +319,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     char *user = NULL;
     if (!tsp || !tsq || !fin)
         goto out;
+    remove_stale_temps(dir);
     if (resume) {
         long bytes = 0;
         char *htxt = NULL;
@@ -289,6 +336,13 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         }
         free(htxt);
         r->resumed = 1;
+        /* stopped after the complete series was renamed but before the
+         * checkpoints were removed: that series starts with the checkpoint's
+         * bytes, so take it back and rewind it like the partial one */
+        if (!vmr_cli_file_exists(tsq) && vmr_cli_file_exists(tsp) && rename(tsp, tsq) != 0) {
+            vmr_cli_error("cannot reopen %s to resume: %s", tsp, strerror(errno));
+            goto out;
+        }
         if (truncate(tsq, bytes) != 0) {
             vmr_cli_error("cannot rewind %s to the checkpoint: %s", tsq, strerror(errno));
             goto out;
@@ -303,6 +357,10 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         r->strain0 = vmr_sim_strain(*sp);
         r->time0 = vmr_sim_time(*sp);
         r->t1_0 = vmr_sim_t1_count(*sp);
+        /* checkpoints left in dir by an earlier, unfinished run describe a
+         * series that "w" is about to truncate: resuming one of them later
+         * would splice that run onto this one */
+        vmr_segment_remove_checkpoints(dir);
         ts = fopen(tsq, "w");
         if (ts)
             fputs(TS_HEADER, ts);
@@ -443,13 +501,8 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         goto out;
     }
     /* the run is complete: its checkpoints are no longer needed */
-    char *c1 = vmr_cli_path(dir, "checkpoint.state"), *c2 = vmr_cli_path(dir, "checkpoint.prev.state");
-    if (c1)
-        unlink(c1);
-    if (c2)
-        unlink(c2);
-    free(c1);
-    free(c2);
+    if (!vmr_segment_keep_checkpoints)
+        vmr_segment_remove_checkpoints(dir);
     rc = VMR_EXIT_OK;
 out:
     if (ts)

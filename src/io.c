@@ -42,14 +42,17 @@ int vmr_write_file_atomic(const char *path, const void *data, size_t len)
         p += w;
         left -= (size_t)w;
     }
-    if (fsync(fd) != 0 || close(fd) != 0) {
-        int err = errno;
+    int err = fsync(fd) != 0 ? errno : 0;
+    /* close even when fsync failed: the descriptor must not leak */
+    if (close(fd) != 0 && !err)
+        err = errno;
+    if (err) {
         unlink(tmp);
         free(tmp);
         return vmr_fail(VMR_ERR_IO, "cannot sync %s: %s", path, strerror(err));
     }
     if (rename(tmp, path) != 0) {
-        int err = errno;
+        err = errno;
         unlink(tmp);
         free(tmp);
         return vmr_fail(VMR_ERR_IO, "cannot rename onto %s: %s", path, strerror(err));

@@ -17,3 +17,14 @@ foreach(sh ${VMR_SH_TESTS})
   get_filename_component(name ${sh} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${sh} $<TARGET_FILE:vmrheo_cli> ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 endforeach()
+
+# Sanitizer build: leaks inside system libraries' caches are suppressed; the
+# install test links an uninstrumented program and is skipped.
+if(VMR_SANITIZE)
+  get_property(VMR_ALL_TESTS DIRECTORY PROPERTY TESTS)
+  foreach(t ${VMR_ALL_TESTS})
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
+      "VMR_SANITIZE_BUILD=1")
+  endforeach()
+endif()

@@ -3,6 +3,10 @@
 # pkg-config and through CMake's find_package.
 set -u
 B=$2; S=$3
+if [ -n "${VMR_SANITIZE_BUILD:-}" ]; then
+  echo "cli_install: skipped in the sanitizer build (the test program is not instrumented)"
+  exit 0
+fi
 T=$(mktemp -d "$B/testtmp_install.XXXXXX")
 fail=0
 cmake --install "$B" --prefix "$T/prefix" >/dev/null || { echo "install failed"; exit 1; }

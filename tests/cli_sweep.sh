@@ -37,7 +37,10 @@ check "1 worker = 2 workers" "cmp -s '$T/pool/sweep.csv' '$T/one/sweep.csv'"
 # MPI with dynamic load balancing
 if command -v mpirun >/dev/null; then
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+  # OpenMPI's own allocations (dlopen'ed components) are not ours to check for leaks
+  [ -n "${VMR_SANITIZE_BUILD:-}" ] && export ASAN_OPTIONS=detect_leaks=0
   mpirun -np 2 "$V" sweep "$T/sw.ini" --out "$T/mpi" --quiet > "$T/mpi.log" 2>&1; rc=$?
+  unset ASAN_OPTIONS
   check "mpirun -np 2 exits 0" "[ $rc -eq 0 ] || { cat '$T/mpi.log'; false; }"
   check "MPI table equals the local pool's" "cmp -s '$T/pool/sweep.csv' '$T/mpi/sweep.csv'"
 else

@@ -1,0 +1,222 @@
+#!/usr/bin/env bash
+# Kill trials: runs and sweeps are SIGKILLed at random moments (bash $RANDOM,
+# seeded deterministically), then continued ('vmrheo run --resume DIR'; for a
+# sweep the same command again). Every continuation must complete and give the
+# uninterrupted reference byte for byte: final.state, timeseries.csv and the
+# histograms of runs, sweep.csv of sweeps. Right after each kill, no file under
+# a final name may be half-written (final.state and timeseries.csv, when
+# present, already equal the reference; run.json, manifest.json parse).
+# A run killed before its first checkpoint has nothing to resume: --resume
+# exits 2 with "no valid checkpoint" and the trial restarts it from scratch.
+# Some trials kill the continuation too before continuing once more.
+#
+# Environment: VMR_KILL_RUNS (default 24), VMR_KILL_SWEEPS (default 8),
+# VMR_KILL_SEED (default 20240611), VMR_KILL_KEEP=1 keeps the work directory.
+# scripts/kill_trials.sh runs a longer campaign with the same script.
+set -u
+V=$1; B=$2
+NRUN=${VMR_KILL_RUNS:-24}
+NSWEEP=${VMR_KILL_SWEEPS:-8}
+SEED=${VMR_KILL_SEED:-20240611}
+RANDOM=$SEED
+T=$(mktemp -d "$B/testtmp_kill.XXXXXX")
+fail=0
+BGPID=
+cleanup() {
+  if [ -n "$BGPID" ]; then kill -9 -- "-$BGPID" 2>/dev/null; wait "$BGPID" 2>/dev/null; fi
+  [ "${VMR_KILL_KEEP:-0}" = 1 ] && echo "work directory kept: $T" || rm -rf "$T"
+}
+trap cleanup EXIT
+check() { if eval "$2"; then [ "${VERBOSE:-0}" = 1 ] && echo "ok   $1"; return 0; else echo "FAIL $1"; fail=1; return 1; fi; }
+now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
+json_ok() { python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$1" 2>/dev/null; }
+
+# Start "$@" in its own process group (setsid: the pid is the group id, so the
+# whole group, sweep workers included, is killed at once), sleep a random
+# moment in [lo_ms, hi_ms) ms, then SIGKILL the group. Sets KILLED=1 when the
+# process was still running at the kill, else 0 (it finished first).
+kill_at_random() { # lo_ms hi_ms cmd...
+  local lo=$1 hi=$2; shift 2
+  local ms=$(( lo + (RANDOM * 32768 + RANDOM) % (hi - lo) ))
+  setsid "$@" >"$T/bg.log" 2>&1 &
+  BGPID=$!
+  sleep "$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))"
+  if kill -0 "$BGPID" 2>/dev/null && kill -9 -- "-$BGPID" 2>/dev/null; then KILLED=1; else KILLED=0; fi
+  wait "$BGPID" 2>/dev/null
+  BGPID=
+  KILL_MS=$ms
+}
+
+# ---------------------------------------------------------------- runs
+COMMON=(--set tissue.N=64 --set prepare.time_hot=2 --set prepare.max_iter=20000 --set run.strain=0
+        --set run.steps=5000 --set run.output_every=100 --set run.checkpoint_every=500
+        --set run.checkpoint_wall=0 --set shear.rate=0.01 --set dynamics.T=1e-3 --quiet)
+"$V" prepare "${COMMON[@]}" --out "$T/prep" || { echo "FAIL prepare"; exit 1; }
+P="$T/prep/prepared.state"
+"$V" run "${COMMON[@]}" --from "$P" --out "$T/ref"; rc=$?
+[ $rc -eq 0 ] && [ -s "$T/ref/final.state" ] || { echo "FAIL reference run (exit $rc)"; exit 1; }
+# duration of a run (fsync-bound, so noisy): the shortest of three
+RUN_MS=1000000
+for k in 1 2 3; do
+  t0=$(now_ms); "$V" run "${COMMON[@]}" --from "$P" --out "$T/timing"; ms=$(( $(now_ms) - t0 ))
+  [ $ms -lt $RUN_MS ] && RUN_MS=$ms; rm -rf "$T/timing"
+done
+[ $RUN_MS -lt 20 ] && RUN_MS=20
+echo "reference run: 5000 steps, 9 checkpoints, ${RUN_MS} ms"
+REF_OUT=(final.state timeseries.csv stress_hist.csv orientation.csv)
+
+# What a kill left behind (the phase it reached) and whether it is sound.
+has_ckpt() { [ -e "$1/checkpoint.state" ] || [ -e "$1/checkpoint.prev.state" ]; }
+inspect_run() { # dir -> prints the phase; returns 1 on a half-written file under a final name
+  local d=$1 ok=0 ph
+  for f in "${REF_OUT[@]}"; do
+    if [ -e "$d/$f" ] && ! cmp -s "$d/$f" "$T/ref/$f"; then echo "FAIL $d/$f exists but differs from the reference" >&2; ok=1; fi
+  done
+  if [ -e "$d/run.json" ] && ! json_ok "$d/run.json"; then echo "FAIL $d/run.json does not parse" >&2; ok=1; fi
+  if [ -e "$d/run.json" ]; then has_ckpt "$d" && ph=7_run_json_written || ph=8_completed
+  elif [ -e "$d/final.state" ]; then ph=6_final_state_written
+  elif [ -e "$d/timeseries.csv" ]; then ph=5_series_renamed
+  elif [ -e "$d/checkpoint.state" ] && [ -e "$d/checkpoint.prev.state" ]; then ph=4_two_checkpoints
+  elif [ -e "$d/checkpoint.state" ]; then ph=3_first_checkpoint
+  elif [ -e "$d/checkpoint.prev.state" ]; then ph=2_during_checkpoint_write
+  else ph=1_before_first_checkpoint; fi
+  echo "$ph"
+  return $ok
+}
+no_tmp() { ! ls -A "$1" 2>/dev/null | grep -q '\.tmp\.'; }
+
+declare -A PHASE
+n_kill=0 n_resumed=0 n_restart=0 n_finished_first=0 n_double=0 n_tmp_left=0 n_done_at_kill=0
+for i in $(seq 1 "$NRUN"); do
+  D="$T/run$i"
+  # every third trial aims at the last fifth of the run: completion and outputs
+  if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); else lo=0; fi
+  kill_at_random $lo "$RUN_MS" "$V" run "${COMMON[@]}" --from "$P" --out "$D"
+  if [ $KILLED -eq 0 ]; then
+    # finished before the kill: still a valid trial of nothing lost
+    n_finished_first=$((n_finished_first + 1))
+    for f in "${REF_OUT[@]}"; do check "run $i (not killed): $f" "cmp -s '$T/ref/$f' '$D/$f'"; done
+    rm -rf "$D"
+    continue
+  fi
+  n_kill=$((n_kill + 1))
+  ph=$(inspect_run "$D") || fail=1
+  PHASE[$ph]=$(( ${PHASE[$ph]:-0} + 1 ))
+  no_tmp "$D" || n_tmp_left=$((n_tmp_left + 1))
+  # every 4th trial: kill the continuation as well, at a random moment
+  if [ $((i % 4)) -eq 0 ] && has_ckpt "$D"; then
+    kill_at_random 0 "$RUN_MS" "$V" run --resume "$D" --quiet
+    if [ $KILLED -eq 1 ]; then
+      n_double=$((n_double + 1)); n_kill=$((n_kill + 1))
+      ph2=$(inspect_run "$D") || fail=1
+      ph="$ph, then $ph2"
+    fi
+  fi
+  if [ -e "$D/run.json" ] && ! has_ckpt "$D"; then
+    # the kill came after the last output (while the process was exiting)
+    n_done_at_kill=$((n_done_at_kill + 1))
+  elif ! has_ckpt "$D"; then
+    out=$("$V" run --resume "$D" --quiet 2>&1); rc=$?
+    check "run $i ($ph): --resume without a checkpoint exits 2, 'no valid checkpoint'" \
+      "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no valid checkpoint'"
+    # nothing to resume: the same command from scratch
+    n_restart=$((n_restart + 1))
+    "$V" run "${COMMON[@]}" --from "$P" --out "$D"; rc=$?
+    check "run $i ($ph, ${KILL_MS} ms): restart from scratch exits 0" "[ $rc -eq 0 ]"
+  else
+    n_resumed=$((n_resumed + 1))
+    out=$("$V" run --resume "$D" --quiet 2>&1); rc=$?
+    check "run $i ($ph, ${KILL_MS} ms): resume exits 0" "[ $rc -eq 0 ] || { echo \"exit $rc: \$out\"; false; }"
+  fi
+  for f in "${REF_OUT[@]}"; do check "run $i ($ph): $f equals the reference" "cmp -s '$T/ref/$f' '$D/$f'"; done
+  check "run $i: run.json completed" "grep -q '\"status\":[[:space:]]*\"completed\"' '$D/run.json'"
+  check "run $i: checkpoints and partial series removed" "! has_ckpt '$D' && [ ! -e '$D/timeseries.csv.partial' ]"
+  check "run $i: no stale temporary file" "no_tmp '$D'"
+  rm -rf "$D"
+done
+echo "runs: $NRUN trials, $n_kill kills ($n_double of them during a resume), $n_finished_first finished before the kill;"
+echo "      continued: $n_resumed by --resume, $n_restart from scratch (killed before the first checkpoint),"
+echo "      $n_done_at_kill needed nothing (killed while exiting after the last output);"
+echo "      right after the kill $n_tmp_left had a stale *.tmp.* file (removed by the continuation)"
+for k in "${!PHASE[@]}"; do echo "      phase reached at the first kill: $k ${PHASE[$k]}"; done | sort
+
+# A fresh run into a directory holding an earlier run's checkpoints, killed
+# before checkpointing itself: --resume must not splice the earlier run's
+# checkpoint onto the new series.
+D="$T/stale"
+"$V" run "${COMMON[@]}" --from "$P" --set shear.rate=0.02 --out "$D" &
+BGPID=$!
+for k in $(seq 1 500); do [ -e "$D/checkpoint.prev.state" ] && break; sleep 0.01; done
+kill -9 $BGPID 2>/dev/null; wait $BGPID 2>/dev/null; BGPID=
+check "stale: the earlier run left checkpoints" "has_ckpt '$D'"
+"$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=0 --out "$D" &
+BGPID=$!
+for k in $(seq 1 500); do [ -s "$D/timeseries.csv.partial" ] && break; sleep 0.01; done
+sleep 0.2
+kill -9 $BGPID 2>/dev/null; wait $BGPID 2>/dev/null; BGPID=
+out=$("$V" run --resume "$D" --quiet 2>&1); rc=$?
+check "stale: the earlier run's checkpoint is not resumed over the new series (exit $rc)" \
+  "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no valid checkpoint'"
+
+# ---------------------------------------------------------------- sweeps
+cat > "$T/sw.ini" <<INI
+[tissue]
+N = 64
+[prepare]
+time_hot = 2
+max_iter = 20000
+[dynamics]
+T = 1e-3
+[sweep]
+values = 0.01, 0.02, 0.03
+[flowcurve]
+point_strain = 0
+point_steps = 3000
+transient_strain = 0.1
+[run]
+output_every = 100
+checkpoint_every = 500
+checkpoint_wall = 0
+INI
+t0=$(now_ms)
+"$V" sweep "$T/sw.ini" --out "$T/swref" --workers 2 --quiet; rc=$?
+SW_MS=$(( $(now_ms) - t0 ))
+[ $rc -eq 0 ] && [ -s "$T/swref/sweep.csv" ] || { echo "FAIL reference sweep (exit $rc)"; exit 1; }
+[ $SW_MS -lt 20 ] && SW_MS=20
+echo "reference sweep: 3 points of 3000 steps, 2 workers, ${SW_MS} ms"
+
+s_kill=0 s_finished_first=0 s_double=0
+for i in $(seq 1 "$NSWEEP"); do
+  D="$T/sw$i"
+  kill_at_random 0 "$SW_MS" "$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet
+  if [ $KILLED -eq 1 ]; then
+    s_kill=$((s_kill + 1))
+    [ -e "$D/manifest.json" ] && { check "sweep $i: manifest.json parses after the kill" "json_ok '$D/manifest.json'"; }
+    for r in "$D"/points/*/result.json; do
+      [ -e "$r" ] && check "sweep $i: $r parses after the kill" "json_ok '$r'"
+    done
+    if [ $((i % 2)) -eq 0 ]; then
+      kill_at_random 0 "$SW_MS" "$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet
+      [ $KILLED -eq 1 ] && { s_double=$((s_double + 1)); s_kill=$((s_kill + 1)); }
+    fi
+  else
+    s_finished_first=$((s_finished_first + 1))
+  fi
+  out=$("$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet 2>&1); rc=$?
+  check "sweep $i (${KILL_MS} ms): rerun exits 0" "[ $rc -eq 0 ] || { echo \"exit $rc: \$out\"; false; }"
+  check "sweep $i: sweep.csv equals the reference" "cmp -s '$T/swref/sweep.csv' '$D/sweep.csv'"
+  for p in "$T"/swref/points/*; do
+    q="$D/points/$(basename "$p")"
+    check "sweep $i: $(basename "$p") final.state equals the reference" "cmp -s '$p/final.state' '$q/final.state'"
+    check "sweep $i: $(basename "$p") timeseries.csv equals the reference" "cmp -s '$p/timeseries.csv' '$q/timeseries.csv'"
+  done
+  check "sweep $i: manifest all done" "python3 -c \"import json; m=json.load(open('$D/manifest.json')); assert m['summary']['done']==3\""
+  rm -rf "$D"
+done
+echo "sweeps: $NSWEEP trials, $s_kill kills ($s_double during a rerun), $s_finished_first finished before the kill"
+
+total=$((n_kill + s_kill))
+check "at least 20 kills in all ($total)" "[ $total -ge 20 ]" || true
+echo "kill trials: $total SIGKILLs, $((NRUN + NSWEEP)) trials"
+[ $fail -eq 0 ] && echo "cli_kill_trials: all passed (nothing lost)" || echo "cli_kill_trials: FAILED"
+exit $fail
