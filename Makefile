@@ -6,7 +6,7 @@ DEMO_OUT ?= demo_out
 WERROR ?= $(if $(CI),ON,OFF)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build demo test bench install clean
+.PHONY: all deps configure build demo test test-sanitize bench install clean
 
 all: build
 
@@ -28,6 +28,12 @@ demo: build
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer.
+test-sanitize: deps
+	cmake -S . -B $(BUILD)-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVMR_SANITIZE=ON -DVMR_WERROR=$(WERROR)
+	cmake --build $(BUILD)-asan -j $(JOBS)
+	cd $(BUILD)-asan && ctest --output-on-failure -j $(JOBS)
 
 bench: build
 	$(BUILD)/vmr_bench

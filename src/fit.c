@@ -698,7 +698,19 @@ static int fit_powerlaw(const double *x, const double *ly, const double *w, int 
         }
     }
     double cov[9], chi2 = NAN;
-    int rc = nls_run(pl_f, pl_df, &d, n, np, v0, cov, &chi2, what);
+    int rc = VMR_OK;
+    if (np == 1) {
+        /* alpha and p0m fixed: ln K is a weighted mean, the problem is
+         * linear and the scan above gave its exact solution; an iterative
+         * solver started at the optimum may never meet its step tests */
+        double sw = 0;
+        for (size_t i = 0; i < n; i++)
+            sw += w[i];
+        cov[0] = 1.0 / sw;
+        chi2 = best;
+    } else {
+        rc = nls_run(pl_f, pl_df, &d, n, np, v0, cov, &chi2, what);
+    }
     if (rc)
         return rc;
     gsl_vector_view vv = gsl_vector_view_array(v0, np);

@@ -168,6 +168,11 @@ static void test_tau(void **state)
     within(r.par[VMR_TAU_TAU0], r.err[VMR_TAU_TAU0], tau0, "tau0");
     within(r.par[VMR_TAU_ALPHA], r.err[VMR_TAU_ALPHA], alpha, "alpha");
     within(r.par[VMR_TAU_P0M], r.err[VMR_TAU_P0M], p0m, "p0m");
+    /* with alpha and p0m held at their true values only tau0 is fitted: a
+     * linear problem that must converge (it once ran out of iterations) */
+    assert_int_equal(vmr_fit_tau(p0, tau, te, N, alpha, p0m, &r), VMR_OK);
+    within(r.par[VMR_TAU_TAU0], r.err[VMR_TAU_TAU0], tau0, "tau0 (alpha, p0m fixed)");
+    assert_true(r.err[VMR_TAU_TAU0] < 0.05 * tau0);
     /* the paper's tau = 1 + 0.47 / gdot_c */
     double x[N], y[N], ye[N];
     for (int i = 0; i < N; i++) {
