@@ -1,9 +1,9 @@
 #define _POSIX_C_SOURCE 200809L
 /* Benchmark of the step pipeline: vertex-steps per second.
  *
- * usage: vmr_bench [--reps R] [--steps S] [--T T] [--rate G] [N ...]
+ * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [N ...]
  * For each N: build a tissue (p0 = 3.9), minimise it (FIRE, as the
- * preparation does), shear it 2000 steps under the run's conditions, then
+ * preparation does), shear it W steps (default 2000) under the run's conditions, then
  * time S steps R times and print the median. One thread; T1s on. Not a test:
  * numbers go to docs/performance.md.
  */
@@ -30,7 +30,7 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     int reps = 5;
-    long steps = 0;
+    long steps = 0, warmup = 2000;
     double T = 2e-4, rate = 1e-3;
     int Ns[16], nN = 0;
     for (int i = 1; i < argc; i++) {
@@ -38,6 +38,8 @@ int main(int argc, char **argv)
             reps = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--steps") && i + 1 < argc)
             steps = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--warmup") && i + 1 < argc)
+            warmup = atol(argv[++i]);
         else if (!strcmp(argv[i], "--T") && i + 1 < argc)
             T = atof(argv[++i]);
         else if (!strcmp(argv[i], "--rate") && i + 1 < argc)
@@ -67,7 +69,7 @@ int main(int argc, char **argv)
         }
         long it;
         vmr_sim_minimize(s, 1e-8, 200000, &it);
-        vmr_sim_run(s, 2000);
+        vmr_sim_run(s, warmup);
         int nv = vmr_sim_nverts(s);
         long S = steps > 0 ? steps : (long)(4e7 / nv);
         double *r = malloc(reps * sizeof *r);

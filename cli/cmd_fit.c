@@ -295,7 +295,8 @@ static int make_groups(const fit_opts *o, const fdata *d, int control, group **o
     sort_by_sigma = control == CTRL_STRESS;
     for (size_t k = 0; k < n; k++)
         qsort(g[k].idx, g[k].n, sizeof(size_t), cmp_idx);
-    qsort(g, n, sizeof *g, cmp_group);
+    if (n > 1) /* g is NULL when no row is usable */
+        qsort(g, n, sizeof *g, cmp_group);
     *out = g;
     *ng = n;
     return 0;

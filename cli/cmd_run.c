@@ -375,6 +375,12 @@ int vmr_cli_run(int argc, char **argv)
             return VMR_EXIT_USAGE;
         }
         vmr_sim_free(&s);
+        /* the directory exists (it holds a checkpoint): refuse to continue
+         * in it when nothing can be written there, before any work */
+        if ((r = vmr_cli_open_out(&o)) != 0) {
+            free(stored);
+            return r;
+        }
         char err[1024];
         if (vmr_cli_config_load_string(&o.cfg, stored, "checkpoint config", err, sizeof err) != 0) {
             vmr_cli_error("%s", err);

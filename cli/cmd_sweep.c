@@ -27,6 +27,9 @@ typedef struct {
 enum { ST_PENDING = 0, ST_RUNNING = 1, ST_DONE = 2, ST_FAILED = 3 };
 static const char *state_names[] = {"pending", "running", "done", "failed"};
 
+/* cli/segment.c: remove NAME.tmp.PID files left by killed writers */
+void vmr_segment_remove_stale_temps(const char *dir);
+
 static int make_points(const vmr_cli_config *c, sweep_point **out)
 {
     vmr_cli_list p0 = c->sw_p0, T = c->sw_T, seeds = c->sw_seeds, vals = c->sw_values;
@@ -405,6 +408,10 @@ int vmr_cli_sweep(int argc, char **argv)
     if (rank == 0) {
         char *pd = vmr_cli_path(o.out, "prepared");
         vmr_cli_mkdirs(pd);
+        /* before any worker starts: temporaries of an earlier, killed sweep */
+        vmr_segment_remove_stale_temps(o.out);
+        if (pd)
+            vmr_segment_remove_stale_temps(pd);
         free(pd);
         write_manifest(&o, pts, state, n);
     }

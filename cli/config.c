@@ -125,6 +125,9 @@ static const cfg_key keys[] = {
 
 static int parse_double(const char *v, double *out);
 
+/* Longest value text: a full list of numbers printed with 17 digits. */
+#define VALUE_TEXT_MAX (VMR_CLI_MAXLIST * 32)
+
 void vmr_cli_config_default(vmr_cli_config *c)
 {
     memset(c, 0, sizeof *c);
@@ -255,7 +258,10 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
     case K_U64: {
         char *end;
         errno = 0;
-        if (value[0] == '-') {
+        const char *digits = value;
+        while (*digits == ' ' || *digits == '\t')
+            digits++; /* strtoull skips blanks, then takes "-1" as 2^64 - 1 */
+        if (digits[0] == '-') {
             snprintf(err, errlen, "%s.%s: '%s' must be a non-negative integer", section, key, value);
             return -1;
         }
@@ -312,11 +318,26 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
     return -1;
 }
 
+/* Lines are read here and handed to inih (ini_parse_stream), which cuts a
+ * line longer than its buffer (INI_MAX_LINE, 200 bytes): it would pass the
+ * handler the first part of the value (a list silently losing its tail) and
+ * report an error, while vmrheo itself writes longer lines (lists of up to
+ * VMR_CLI_MAXLIST numbers, e.g. in checkpoints). A long "name = value" line
+ * reaches inih as "name=<LONG_MARK>" and the handler takes the value from
+ * here, trimmed as inih trims values; other long lines (sections, lines
+ * without '=' or ':', huge names) become a line that inih reports as an error. */
+#define LONG_MARK "\x01"
+
 typedef struct {
     vmr_cli_config *c;
     char *err;
     size_t errlen;
     int failed;
+    const char *text; /* source: the rest of the text, or NULL for f */
+    FILE *f;
+    char *buf;        /* getline buffer of f */
+    size_t cap;
+    char *longval;    /* value of the long line just read, or NULL */
 } load_ctx;
 
 static int cfg_ini_handler(void *user, const char *section, const char *name, const char *value)
@@ -324,6 +345,8 @@ static int cfg_ini_handler(void *user, const char *section, const char *name, co
     load_ctx *lc = user;
     if (lc->failed)
         return 0;
+    if (lc->longval && strcmp(value, LONG_MARK) == 0)
+        value = lc->longval;
     if (vmr_cli_config_set(lc->c, section, name, value, lc->err, lc->errlen) != 0) {
         lc->failed = 1;
         return 0;
@@ -331,15 +354,93 @@ static int cfg_ini_handler(void *user, const char *section, const char *name, co
     return 1;
 }
 
+static int is_blank(char ch) { return ch == ' ' || (ch >= '\t' && ch <= '\r'); }
+
+/* ini_reader: the next line, always ending in '\n' and shorter than num. */
+static char *cfg_read_line(char *out, int num, void *stream)
+{
+    load_ctx *lc = stream;
+    free(lc->longval);
+    lc->longval = NULL;
+    const char *line;
+    size_t len;
+    if (lc->text) {
+        if (!*lc->text)
+            return NULL;
+        const char *nl = strchr(lc->text, '\n');
+        line = lc->text;
+        len = nl ? (size_t)(nl - line) : strlen(line);
+        lc->text = nl ? nl + 1 : line + len;
+    } else {
+        ssize_t n = getline(&lc->buf, &lc->cap, lc->f);
+        if (n < 0)
+            return NULL;
+        line = lc->buf;
+        len = strlen(line); /* up to a NUL byte, as inih's own reader */
+        if (len > 0 && line[len - 1] == '\n')
+            len--;
+    }
+    size_t max = (size_t)num - 2; /* room for "\n" and the terminator */
+    if (len <= max) {
+        memcpy(out, line, len);
+        memcpy(out + len, "\n", 2);
+        return out;
+    }
+    const char *s = line, *end = line + len;
+    while (s < end && is_blank(*s))
+        s++;
+    const char *d = s;
+    while (d < end && *d != '=' && *d != ':')
+        d++;
+    size_t nl = (size_t)(d - s), lead = s > line;
+    if (s == end || *s == ';' || *s == '#') {
+        memcpy(out, "\n", 2); /* blank, or a comment */
+        return out;
+    }
+    if (*s == '[' || d == end || lead + nl + strlen("=" LONG_MARK "\n") > max) {
+        memcpy(out, LONG_MARK "\n", sizeof LONG_MARK "\n"); /* an error at this line */
+        return out;
+    }
+    /* the value as inih takes it: up to an inline comment (';' after a blank), trimmed */
+    const char *v = d + 1, *ve = v;
+    while (ve < end && !(*ve == ';' && ve > v && is_blank(ve[-1])))
+        ve++;
+    while (v < ve && is_blank(*v))
+        v++;
+    while (ve > v && is_blank(ve[-1]))
+        ve--;
+    lc->longval = malloc((size_t)(ve - v) + 1);
+    if (!lc->longval) {
+        memcpy(out, LONG_MARK "\n", sizeof LONG_MARK "\n");
+        return out;
+    }
+    memcpy(lc->longval, v, (size_t)(ve - v));
+    lc->longval[ve - v] = '\0';
+    snprintf(out, (size_t)num, "%s%.*s=" LONG_MARK "\n", lead ? " " : "", (int)nl, s);
+    return out;
+}
+
+static int cfg_parse(load_ctx *lc)
+{
+    int r = ini_parse_stream(cfg_read_line, lc, cfg_ini_handler, lc);
+    free(lc->longval);
+    lc->longval = NULL;
+    free(lc->buf);
+    lc->buf = NULL;
+    return r;
+}
+
 int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
 {
     char msg[512] = "";
-    load_ctx lc = {c, msg, sizeof msg, 0};
-    int r = ini_parse(path, cfg_ini_handler, &lc);
-    if (r == -1) {
+    load_ctx lc = {c, msg, sizeof msg, 0, NULL, NULL, NULL, 0, NULL};
+    lc.f = fopen(path, "r");
+    if (!lc.f) {
         snprintf(err, errlen, "cannot open config file %s: %s", path, strerror(errno));
         return -1;
     }
+    int r = cfg_parse(&lc);
+    fclose(lc.f);
     if (r == -2) {
         snprintf(err, errlen, "out of memory reading %s", path);
         return -1;
@@ -358,8 +459,8 @@ int vmr_cli_config_load_string(vmr_cli_config *c, const char *text, const char *
                                size_t errlen)
 {
     char msg[512] = "";
-    load_ctx lc = {c, msg, sizeof msg, 0};
-    int r = ini_parse_string(text, cfg_ini_handler, &lc);
+    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, NULL, 0, NULL};
+    int r = cfg_parse(&lc);
     if (r != 0) {
         snprintf(err, errlen, "%s:%d: %s", what, r, msg[0] ? msg : "syntax error");
         return -1;
@@ -500,7 +601,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
 void vmr_cli_config_foreach(const vmr_cli_config *c,
                             void (*fn)(const char *sec, const char *key, const char *val, void *u), void *user)
 {
-    char buf[512];
+    char buf[VALUE_TEXT_MAX];
     for (size_t i = 0; i < NKEYS; i++) {
         value_text(c, keys + i, buf, sizeof buf);
         fn(keys[i].section, keys[i].key, buf, user);
@@ -510,7 +611,7 @@ void vmr_cli_config_foreach(const vmr_cli_config *c,
 void vmr_cli_config_print(const vmr_cli_config *c, FILE *f, int with_docs)
 {
     const char *sec = "";
-    char buf[512];
+    char buf[VALUE_TEXT_MAX];
     if (with_docs)
         fprintf(f, "# vmrheo configuration: every key with its default.\n"
                    "# Override any key on the command line with --set section.key=value.\n");

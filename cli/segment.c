@@ -283,10 +283,31 @@ void vmr_segment_remove_checkpoints(const char *dir)
     free(c2);
 }
 
-/* Temporary files NAME.tmp.PID (src/io.c) of writers killed mid-write are
- * never read again, but a stale checkpoint can be as large as the state and
- * repeated kills would pile them up: remove those whose process is gone. */
-static void remove_stale_temps(const char *dir)
+/* Temporary files NAME.tmp.PID (src/io.c) and NAME.tmp.PID.N (src/plot.c) of
+ * writers killed mid-write are never read again, but a stale checkpoint can be
+ * as large as the state and repeated kills would pile them up: remove those
+ * whose process is gone. */
+static int writer_gone(long pid)
+{
+    if (kill((pid_t)pid, 0) != 0)
+        return errno == ESRCH;
+    /* a writer killed together with its parent stays a zombie until init
+     * reaps it, which can take a while */
+    char path[64], buf[512];
+    snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    const char *rp = strrchr(buf, ')');
+    return rp && rp[1] == ' ' && (rp[2] == 'Z' || rp[2] == 'X');
+}
+
+void vmr_segment_remove_stale_temps(const char *dir);
+
+void vmr_segment_remove_stale_temps(const char *dir)
 {
     DIR *d = opendir(dir);
     if (!d)
@@ -298,7 +319,9 @@ static void remove_stale_temps(const char *dir)
             continue;
         char *end;
         long pid = strtol(t + 5, &end, 10);
-        if (*end || pid <= 0 || kill((pid_t)pid, 0) == 0 || errno != ESRCH)
+        if (*end == '.' && end[1] >= '0' && end[1] <= '9')
+            strtol(end + 1, &end, 10);
+        if (*end || pid <= 0 || pid == (long)getpid() || !writer_gone(pid))
             continue;
         char *p = vmr_cli_path(dir, e->d_name);
         if (p)
@@ -319,7 +342,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     char *user = NULL;
     if (!tsp || !tsq || !fin)
         goto out;
-    remove_stale_temps(dir);
+    vmr_segment_remove_stale_temps(dir);
     if (resume) {
         long bytes = 0;
         char *htxt = NULL;
@@ -500,6 +523,9 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         vmr_cli_lib_error("saving the final state", st);
         goto out;
     }
+    /* again at the end: a writer killed just before this segment started may
+     * have been still exiting then */
+    vmr_segment_remove_stale_temps(dir);
     /* the run is complete: its checkpoints are no longer needed */
     if (!vmr_segment_keep_checkpoints)
         vmr_segment_remove_checkpoints(dir);

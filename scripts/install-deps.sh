@@ -5,7 +5,8 @@ set -euo pipefail
 PKGS=(build-essential cmake pkg-config zlib1g-dev
       librandom123-dev libinih-dev libcjson-dev libqhull-dev libgsl-dev
       libcairo2-dev libhdf5-dev libplplot-dev plplot-driver-cairo
-      libcmocka-dev openmpi-bin libopenmpi-dev)
+      libcmocka-dev openmpi-bin libopenmpi-dev
+      clang libclang-rt-14-dev llvm)  # fuzzing: clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

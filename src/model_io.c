@@ -330,11 +330,13 @@ int vmr_fit_table_read(const char *path, vmr_fit_table **out)
     }
     t->store = (char *)data;
     t->path = strdup(path);
-    /* Count lines for the allocation of cells. */
-    size_t nlines = 1;
-    for (size_t i = 0; i < len; i++)
+    /* Count lines and commas for the allocation of cells. */
+    size_t nlines = 1, ncommas = 0;
+    for (size_t i = 0; i < len; i++) {
         if (data[i] == '\n')
             nlines++;
+        ncommas += data[i] == ',';
+    }
     size_t lineno = 0, cap_rows = nlines;
     char *s = t->store;
     while (s && rc == VMR_OK) {
@@ -352,9 +354,14 @@ int vmr_fit_table_read(const char *path, vmr_fit_table **out)
             for (const char *c = tl; *c; c++)
                 nc += *c == ',';
             t->ncol = nc;
+            /* a row holds nc - 1 commas: lines x columns would be quadratic
+             * in the file size (a 40 KB file of commas and newlines asked
+             * for 3 GB) */
+            if (nc > 1 && (ncommas - (nc - 1)) / (nc - 1) < cap_rows)
+                cap_rows = (ncommas - (nc - 1)) / (nc - 1);
             t->names = calloc(nc, sizeof *t->names);
-            t->cells = calloc(cap_rows * nc, sizeof *t->cells);
-            t->lines = calloc(cap_rows, sizeof *t->lines);
+            t->cells = calloc(cap_rows ? cap_rows * nc : 1, sizeof *t->cells);
+            t->lines = calloc(cap_rows ? cap_rows : 1, sizeof *t->lines);
             if (!t->names || !t->cells || !t->lines || !t->path) {
                 rc = vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
                 break;
@@ -371,13 +378,16 @@ int vmr_fit_table_read(const char *path, vmr_fit_table **out)
             }
             continue;
         }
-        char **row = t->cells + t->nrow * t->ncol;
-        size_t k = split_fields(tl, row, t->ncol);
-        if (k != t->ncol) {
+        size_t k = 1;
+        for (const char *c = tl; *c; c++)
+            k += *c == ',';
+        /* a row of ncol fields always fits in cap_rows (see above) */
+        if (k != t->ncol || t->nrow >= cap_rows) {
             rc = vmr_fail(VMR_ERR_FORMAT, "%s:%zu: expected %zu columns as in the header, got %zu",
                           path, lineno, t->ncol, k);
             break;
         }
+        split_fields(tl, t->cells + t->nrow * t->ncol, t->ncol);
         t->lines[t->nrow++] = lineno;
     }
     if (rc == VMR_OK && !t->names)

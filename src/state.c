@@ -158,7 +158,7 @@ static const rec *find(const rec *r, uint32_t n, const char *name)
     return NULL;
 }
 
-static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64_t count, void *dst)
+static int check(const rec *r, uint32_t n, const char *name, uint32_t type, uint64_t count)
 {
     const rec *x = find(r, n, name);
     if (!x)
@@ -166,7 +166,15 @@ static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64
     if (x->type != type || x->count != count)
         return vmr_fail(VMR_ERR_FORMAT, "state record '%s' has type %u and %llu values (expected %u and %llu)",
                         name, x->type, (unsigned long long)x->count, type, (unsigned long long)count);
-    memcpy(dst, x->data, (size_t)count * (type == T_I32 ? 4 : 8));
+    return VMR_OK;
+}
+
+static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64_t count, void *dst)
+{
+    int st = check(r, n, name, type, count);
+    if (st)
+        return st;
+    memcpy(dst, find(r, n, name)->data, (size_t)count * (type == T_I32 ? 4 : 8));
     return VMR_OK;
 }
 
@@ -270,6 +278,23 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
         st = vmr_fail(VMR_ERR_FORMAT, "state file has an invalid box");
         goto fail;
     }
+    /* every mesh record present with its size before the mesh is allocated:
+     * the counts alone (up to 5e7 cells) would make a file of a few hundred
+     * bytes allocate gigabytes */
+    if (!st) st = check(r, nrec, "x", T_F64, (uint64_t)nv);
+    if (!st) st = check(r, nrec, "y", T_F64, (uint64_t)nv);
+    if (!st) st = check(r, nrec, "ea", T_I32, (uint64_t)ne);
+    if (!st) st = check(r, nrec, "eb", T_I32, (uint64_t)ne);
+    if (!st) st = check(r, nrec, "esx", T_I32, (uint64_t)ne);
+    if (!st) st = check(r, nrec, "esy", T_I32, (uint64_t)ne);
+    if (!st) st = check(r, nrec, "ecl", T_I32, (uint64_t)ne);
+    if (!st) st = check(r, nrec, "ecr", T_I32, (uint64_t)ne);
+    if (!st) st = check(r, nrec, "ve", T_I32, (uint64_t)nv * 3);
+    if (!st) st = check(r, nrec, "cn", T_I32, (uint64_t)nc);
+    if (!st) st = check(r, nrec, "che", T_I32, (uint64_t)nc * VMR_MS);
+    if (!st) st = check(r, nrec, "species", T_I32, (uint64_t)nc);
+    if (st)
+        goto fail;
     double Lx = s->m.Lx, Ly = s->m.Ly, off = s->m.off;
     st = vmr_mesh_alloc(&s->m, nv, ne, nc);
     if (st)
@@ -311,6 +336,24 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     vmr_mesh_set_targets(m, &s->p);
     if (s->noise_stream == VMR_STREAM_INIT) {
         st = vmr_fail(VMR_ERR_FORMAT, "state file: noise stream %u is reserved", s->noise_stream);
+        goto fail;
+    }
+    /* the geometry the dynamics relies on (its box arithmetic converts
+     * multiples of the box to int): the offset and the vertices within one
+     * box length of the box, edges shorter than half the box, positive cell
+     * areas summing to the box area (vmr_sim_check) */
+    int outside = !(m->off >= -m->Lx && m->off <= 2 * m->Lx);
+    for (int v = 0; v < nv && !outside; v++)
+        outside = !(m->x[v] >= -m->Lx && m->x[v] <= 2 * m->Lx && m->y[v] >= -m->Ly && m->y[v] <= 2 * m->Ly);
+    if (outside) {
+        st = vmr_fail(VMR_ERR_FORMAT, "state file: the shear offset or a vertex lies outside the box");
+        goto fail;
+    }
+    st = vmr_sim_check(s);
+    if (st) {
+        char d[900];
+        snprintf(d, sizeof d, "%s", vmr_error_detail());
+        st = vmr_fail(VMR_ERR_FORMAT, "state file holds an invalid tissue: %s", d);
         goto fail;
     }
     st = vmr_sim_alloc_buffers(s);

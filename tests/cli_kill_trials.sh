@@ -27,6 +27,7 @@ cleanup() {
   [ "${VMR_KILL_KEEP:-0}" = 1 ] && echo "work directory kept: $T" || rm -rf "$T"
 }
 trap cleanup EXIT
+trap 'exit 143' TERM INT
 check() { if eval "$2"; then [ "${VERBOSE:-0}" = 1 ] && echo "ok   $1"; return 0; else echo "FAIL $1"; fail=1; return 1; fi; }
 now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
 json_ok() { python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$1" 2>/dev/null; }
@@ -43,6 +44,7 @@ kill_at_random() { # lo_ms hi_ms cmd...
   sleep "$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))"
   if kill -0 "$BGPID" 2>/dev/null && kill -9 -- "-$BGPID" 2>/dev/null; then KILLED=1; else KILLED=0; fi
   wait "$BGPID" 2>/dev/null
+  BGRC=$?
   BGPID=
   KILL_MS=$ms
 }
@@ -89,16 +91,19 @@ declare -A PHASE
 n_kill=0 n_resumed=0 n_restart=0 n_finished_first=0 n_double=0 n_tmp_left=0 n_done_at_kill=0
 for i in $(seq 1 "$NRUN"); do
   D="$T/run$i"
-  # every third trial aims at the last fifth of the run: completion and outputs
-  if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); else lo=0; fi
-  kill_at_random $lo "$RUN_MS" "$V" run "${COMMON[@]}" --from "$P" --out "$D"
-  if [ $KILLED -eq 0 ]; then
-    # finished before the kill: still a valid trial of nothing lost
+  # up to 6 attempts: a run that finishes before its kill is checked, and the
+  # duration estimate shrinks (fsync times vary a lot from disk to disk)
+  for attempt in 1 2 3 4 5 6; do
+    # every third trial aims at the last fifth of the run: completion and outputs
+    if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); else lo=0; fi
+    kill_at_random $lo "$RUN_MS" "$V" run "${COMMON[@]}" --from "$P" --out "$D"
+    [ $KILLED -eq 1 ] && { RUN_MS=$((RUN_MS * 21 / 20)); break; }
     n_finished_first=$((n_finished_first + 1))
     for f in "${REF_OUT[@]}"; do check "run $i (not killed): $f" "cmp -s '$T/ref/$f' '$D/$f'"; done
     rm -rf "$D"
-    continue
-  fi
+    RUN_MS=$((RUN_MS * 3 / 4)); [ $RUN_MS -lt 20 ] && RUN_MS=20
+  done
+  [ $KILLED -eq 1 ] || continue
   n_kill=$((n_kill + 1))
   ph=$(inspect_run "$D") || fail=1
   PHASE[$ph]=$(( ${PHASE[$ph]:-0} + 1 ))
@@ -110,13 +115,21 @@ for i in $(seq 1 "$NRUN"); do
       n_double=$((n_double + 1)); n_kill=$((n_kill + 1))
       ph2=$(inspect_run "$D") || fail=1
       ph="$ph, then $ph2"
+    else
+      # the resume completed before its kill
+      n_resumed=$((n_resumed + 1))
+      check "run $i ($ph): resume exits 0" "[ $BGRC -eq 0 ] || { cat '$T/bg.log'; false; }"
+      ph="$ph, resumed"
     fi
   fi
-  if [ -e "$D/run.json" ] && ! has_ckpt "$D"; then
+  if [[ $ph == *resumed ]]; then
+    :
+  elif [ -e "$D/run.json" ] && ! has_ckpt "$D"; then
     # the kill came after the last output (while the process was exiting)
     n_done_at_kill=$((n_done_at_kill + 1))
   elif ! has_ckpt "$D"; then
     out=$("$V" run --resume "$D" --quiet 2>&1); rc=$?
+    check "run $i ($ph): nothing to resume only when killed before the first checkpoint" "[[ \$ph == 1_* ]]"
     check "run $i ($ph): --resume without a checkpoint exits 2, 'no valid checkpoint'" \
       "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no valid checkpoint'"
     # nothing to resume: the same command from scratch
@@ -134,7 +147,7 @@ for i in $(seq 1 "$NRUN"); do
   check "run $i: no stale temporary file" "no_tmp '$D'"
   rm -rf "$D"
 done
-echo "runs: $NRUN trials, $n_kill kills ($n_double of them during a resume), $n_finished_first finished before the kill;"
+echo "runs: $NRUN trials, $n_kill kills ($n_double of them during a resume), $n_finished_first more runs finished before their kill (checked, then retried);"
 echo "      continued: $n_resumed by --resume, $n_restart from scratch (killed before the first checkpoint),"
 echo "      $n_done_at_kill needed nothing (killed while exiting after the last output);"
 echo "      right after the kill $n_tmp_left had a stale *.tmp.* file (removed by the continuation)"
@@ -144,7 +157,7 @@ for k in "${!PHASE[@]}"; do echo "      phase reached at the first kill: $k ${PH
 # before checkpointing itself: --resume must not splice the earlier run's
 # checkpoint onto the new series.
 D="$T/stale"
-"$V" run "${COMMON[@]}" --from "$P" --set shear.rate=0.02 --out "$D" &
+"$V" run "${COMMON[@]}" --from "$P" --set shear.rate=0.02 --set run.steps=200000 --out "$D" &
 BGPID=$!
 for k in $(seq 1 500); do [ -e "$D/checkpoint.prev.state" ] && break; sleep 0.01; done
 kill -9 $BGPID 2>/dev/null; wait $BGPID 2>/dev/null; BGPID=
@@ -185,12 +198,26 @@ SW_MS=$(( $(now_ms) - t0 ))
 [ $SW_MS -lt 20 ] && SW_MS=20
 echo "reference sweep: 3 points of 3000 steps, 2 workers, ${SW_MS} ms"
 
-s_kill=0 s_finished_first=0 s_double=0
+s_kill=0 s_finished_first=0 s_double=0 sp_done=0 sp_ckpt=0 sp_early=0 sw_tmp=0
 for i in $(seq 1 "$NSWEEP"); do
   D="$T/sw$i"
-  kill_at_random 0 "$SW_MS" "$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet
+  for attempt in 1 2 3 4 5 6; do
+    kill_at_random 0 "$SW_MS" "$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet
+    [ $KILLED -eq 1 ] && break
+    s_finished_first=$((s_finished_first + 1))
+    check "sweep $i (not killed): sweep.csv" "cmp -s '$T/swref/sweep.csv' '$D/sweep.csv'"
+    rm -rf "$D"
+    SW_MS=$((SW_MS * 3 / 4)); [ $SW_MS -lt 20 ] && SW_MS=20
+  done
   if [ $KILLED -eq 1 ]; then
     s_kill=$((s_kill + 1))
+    find "$D" -name '*.tmp.*' 2>/dev/null | grep -q . && sw_tmp=$((sw_tmp + 1))
+    for q in "$D"/points/pt*; do
+      [ -d "$q" ] || continue
+      if [ -e "$q/result.json" ]; then sp_done=$((sp_done + 1))
+      elif has_ckpt "$q"; then sp_ckpt=$((sp_ckpt + 1))
+      else sp_early=$((sp_early + 1)); fi
+    done
     [ -e "$D/manifest.json" ] && { check "sweep $i: manifest.json parses after the kill" "json_ok '$D/manifest.json'"; }
     for r in "$D"/points/*/result.json; do
       [ -e "$r" ] && check "sweep $i: $r parses after the kill" "json_ok '$r'"
@@ -199,8 +226,6 @@ for i in $(seq 1 "$NSWEEP"); do
       kill_at_random 0 "$SW_MS" "$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet
       [ $KILLED -eq 1 ] && { s_double=$((s_double + 1)); s_kill=$((s_kill + 1)); }
     fi
-  else
-    s_finished_first=$((s_finished_first + 1))
   fi
   out=$("$V" sweep "$T/sw.ini" --out "$D" --workers 2 --quiet 2>&1); rc=$?
   check "sweep $i (${KILL_MS} ms): rerun exits 0" "[ $rc -eq 0 ] || { echo \"exit $rc: \$out\"; false; }"
@@ -210,10 +235,14 @@ for i in $(seq 1 "$NSWEEP"); do
     check "sweep $i: $(basename "$p") final.state equals the reference" "cmp -s '$p/final.state' '$q/final.state'"
     check "sweep $i: $(basename "$p") timeseries.csv equals the reference" "cmp -s '$p/timeseries.csv' '$q/timeseries.csv'"
   done
+  check "sweep $i: no checkpoint left in the points" "! ls '$D'/points/*/checkpoint*.state >/dev/null 2>&1"
+  check "sweep $i: no stale temporary file" "! find '$D' -name '*.tmp.*' | grep -q ."
   check "sweep $i: manifest all done" "python3 -c \"import json; m=json.load(open('$D/manifest.json')); assert m['summary']['done']==3\""
   rm -rf "$D"
 done
-echo "sweeps: $NSWEEP trials, $s_kill kills ($s_double during a rerun), $s_finished_first finished before the kill"
+echo "sweeps: $NSWEEP trials, $s_kill kills ($s_double during a rerun), $s_finished_first more sweeps finished before their kill (checked, then retried);"
+echo "        points at the first kills: $sp_done done (kept), $sp_ckpt checkpointed (resumed), $sp_early started, not checkpointed (rerun);"
+echo "        right after the kill $sw_tmp had a stale *.tmp.* file (removed by the rerun)"
 
 total=$((n_kill + s_kill))
 check "at least 20 kills in all ($total)" "[ $total -ge 20 ]" || true

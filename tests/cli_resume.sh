@@ -56,7 +56,12 @@ COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=20000
         --set shear.stress=0.004 --set dynamics.T=1e-3 --quiet)
 "$V" run "${COMMON[@]}" --from "$T/rate/prep/prepared.state" --set run.checkpoint_every=1000 --out "$D" &
 pid=$!
-wait_for "$D/checkpoint.prev.state" 6000
+# both files: the rotation renames checkpoint.state to .prev before it
+# writes the new one, so .prev alone can be seen for a moment
+for i in $(seq 1 6000); do
+  [ -e "$D/checkpoint.state" ] && [ -e "$D/checkpoint.prev.state" ] && break
+  sleep 0.01
+done
 kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
 if [ -e "$D/checkpoint.state" ] && [ -e "$D/checkpoint.prev.state" ]; then
   sz=$(stat -c %s "$D/checkpoint.state")

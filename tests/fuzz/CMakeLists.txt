@@ -4,9 +4,9 @@
 #                          ctest smoke tests fuzz_smoke_* over the committed corpora
 set(VMR_FUZZ_NAMES state config csv)
 # mutations of the corpus per smoke test (a second or less each in a Release build)
-set(VMR_FUZZ_SMOKE_ITERATIONS_state 1500)
-set(VMR_FUZZ_SMOKE_ITERATIONS_config 4000)
-set(VMR_FUZZ_SMOKE_ITERATIONS_csv 4000)
+set(VMR_FUZZ_SMOKE_ITERATIONS_state 60000)
+set(VMR_FUZZ_SMOKE_ITERATIONS_config 6000)
+set(VMR_FUZZ_SMOKE_ITERATIONS_csv 3000)
 
 function(vmr_fuzz_exe exe target)
   add_executable(${exe} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${target}.c ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_common.c

@@ -6,12 +6,14 @@
  * mutations reach the record parser and the topology checks behind the
  * checksum. A state that is accepted must then
  *  - serialise and read back to the same bytes,
- *  - survive the library's use of it: invariant check, observables and two
- *    steps of the dynamics (what `vmrheo run --from` does with it),
+ *  - pass the invariant check (vmr_sim_check) and survive the library's
+ *    use of it: observables and, with tame parameters, two steps of the
+ *    dynamics (what `vmrheo run --resume` does with it),
  *  - load the same through the file API with its metadata, the checkpoint
  *    path: vmr_sim_load_meta, the metadata parsed as JSON and its stored
  *    configuration parsed and validated as `vmrheo run --resume` does.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -50,6 +52,16 @@ static void use_meta(const char *meta)
     cJSON_Delete(m);
 }
 
+/* Parameters of the order of the paper's: two steps cannot blow up. */
+static int tame(const vmr_params *p)
+{
+    for (int i = 0; i < p->n_species; i++)
+        if (!(p->A0[i] >= 0.1 && p->A0[i] <= 10))
+            return 0;
+    return p->dt <= 0.01 && p->T <= 0.1 && p->KA <= 10 && p->KP <= 10 && p->p0 <= 10 && p->xi >= 0.1 &&
+           p->xi <= 10 && fabs(p->rate) <= 0.1 && fabs(p->stress) <= 0.1 && p->B <= 10;
+}
+
 static void check_accepted(vmr_sim *s, const unsigned char *buf, size_t len)
 {
     unsigned char *a = NULL, *b = NULL;
@@ -77,11 +89,16 @@ static void check_accepted(vmr_sim *s, const unsigned char *buf, size_t len)
         free(meta);
     }
 
-    /* what a run does with a loaded state */
-    (void)vmr_sim_check(s);
+    /* what a run does with a loaded state; the steps only with tame
+     * parameters: extreme ones (a huge dt, rate, T, gain or modulus) blow
+     * the dynamics up whatever the state, a finding of its own (src/box.c,
+     * docs/reliability.md) that is not the reader's */
+    if (vmr_sim_check(s) != VMR_OK)
+        fuzz_fail("an accepted state fails vmr_sim_check");
     vmr_observables o;
     vmr_sim_observe(s, &o);
-    (void)vmr_sim_run(s, 2);
+    if (tame(vmr_sim_params(s)))
+        (void)vmr_sim_run(s, 2);
 }
 
 static void read_one(const unsigned char *buf, size_t len)
