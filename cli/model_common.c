@@ -191,7 +191,14 @@ int vmr_cli_model_exit(int status)
 int vmr_cli_model_report(const char *cmd, const char *what, int status)
 {
     const char *d = vmr_error_detail();
-    fprintf(stderr, "vmrheo %s: %s: %s\n", cmd, what, d && *d ? d : vmr_strerror(status));
+    if (!d || !*d)
+        d = vmr_strerror(status);
+    /* the library's details usually start with the same name */
+    size_t wl = strlen(what);
+    if (strncmp(d, what, wl) == 0 && d[wl] == ':')
+        fprintf(stderr, "vmrheo %s: %s\n", cmd, d);
+    else
+        fprintf(stderr, "vmrheo %s: %s: %s\n", cmd, what, d);
     return vmr_cli_model_exit(status);
 }
 

@@ -337,6 +337,27 @@ int vmr_fit_herschel_bulkley(const double *gdot, const double *sigma, const doub
     for (int k = 0; k < 60; k++)
         tn[k] = 0.025 * (k + 1);
     rc = fit_xy_model(&hb_model, gdot, sigma, w, n, tn, 60, w + n, x, cov, &chi2, what);
+    if (rc == VMR_ERR_NOCONV) {
+        /* the usual cause: the least chi2 lies at n -> 0 (sigma_y -> -inf, B -> inf: a
+         * logarithmic rise, no yield stress), which the profile over the trial n shows */
+        double best = INFINITY, c0, c1;
+        int kbest = -1;
+        for (int k = 0; k < 60; k++) {
+            for (size_t i = 0; i < n; i++)
+                w[n + i] = hb_basis(gdot[i], tn[k]);
+            double c2 = wline(w + n, sigma, w, n, &c0, &c1);
+            if (isfinite(c2) && c2 < best) {
+                best = c2;
+                kbest = k;
+            }
+        }
+        if (kbest == 0)
+            rc = vmr_fail(VMR_ERR_NOCONV,
+                          "%s: no Herschel-Bulkley minimum: the best fit runs to n -> 0 with sigma_y "
+                          "-> -infinity (the %zu points rise like log(gdot)); use points of the solid "
+                          "branch over a wider range of rates",
+                          what, n);
+    }
     free(w);
     if (rc)
         return rc;

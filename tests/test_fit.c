@@ -70,6 +70,16 @@ static void test_hb(void **state)
     assert_int_equal(vmr_fit_herschel_bulkley(g, s, e, N, &r), VMR_ERR_INVALID);
     g[0] = 0.0;
     assert_int_equal(vmr_fit_herschel_bulkley(g, s, NULL, N, &r), VMR_ERR_INVALID);
+    /* a logarithmic rise has no Herschel-Bulkley minimum (n -> 0): refused, and the
+     * message says why */
+    for (int i = 0; i < 6; i++) {
+        g[i] = pow(10.0, -4.0 + 0.6 * i);
+        s[i] = 0.2 + 0.01 * log(g[i]);
+        e[i] = 1e-3;
+    }
+    int rc = vmr_fit_herschel_bulkley(g, s, e, 6, &r);
+    assert_int_not_equal(rc, VMR_OK);
+    assert_non_null(strstr(vmr_error_detail(), "n -> 0"));
 }
 
 static void test_yield_line(void **state)
