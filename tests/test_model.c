@@ -7,7 +7,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "vmrheo/model.h"
 
@@ -511,17 +510,8 @@ static void test_phase(void **state)
     assert_int_equal((int)spec.nT, 200);
     assert_int_equal((int)spec.np0, 200);
     vmr_model_phase *ph = NULL;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    /* its speed is measured by bench/model_bench.sh, not here */
     assert_int_equal(vmr_model_phase_diagram(&p, &spec, &ph), VMR_OK);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
-    printf("phase diagram 200 x 200: %.3f s\n", secs);
-#if defined(__SANITIZE_ADDRESS__)
-    assert_true(secs < 30.0);
-#else
-    assert_true(secs < 1.0);
-#endif
     assert_true(fabs(ph->Tc - 0.03) < 1e-3);
     int ndst = 0, ncst = 0;
     for (size_t i = 0; i < ph->nT; i++) {
