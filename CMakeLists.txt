@@ -32,8 +32,11 @@ if(VMR_WERROR)
   list(APPEND VMR_WARN_FLAGS -Werror)
 endif()
 if(VMR_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow is not part of gcc's "undefined" group (a double -> int of a
+  # blown-up value is the bug class the fuzzer found in src/box.c)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 # --- fuzzing (tests/fuzz, docs/reliability.md) ---------------------------------
 # VMR_FUZZ: a clang build whose code carries libFuzzer's coverage hooks and the

@@ -71,7 +71,8 @@ static int plot_out(const common *c, const char *suffix, const vmr_plot_spec *sp
 static const char common_help[] =
     "  --params FILE         read the [model] section of an INI parameter file (repeatable;\n"
     "                        e.g. the file written by 'vmrheo fit')\n"
-    "  --set model.KEY=VALUE override one model constant (repeatable, applied after --params);\n"
+    "  --set model.KEY=VALUE\n"
+    "                        override one model constant (repeatable, applied after --params);\n"
     "                        keys: A alpha p0m C B n c a b pstar sigma_star kappa delta beta\n"
     "                        f_form (pstar/sigma_star accept 'none'; f_form: exp tanh hill erf)\n"
     "  --out FILE            output CSV (plots FILE-without-.csv.png/.svg next to it)\n"
@@ -627,6 +628,7 @@ static void model_help(void)
 {
     printf("usage: vmrheo model COMMAND [options]   (COMMAND --help for details)\n"
            "Constitutive model of discontinuous shear thickening (docs/model.md).\n"
+           "commands:\n"
            "  flowcurve   stress-controlled flow curve, class and G_max\n"
            "  ratecurve   rate-controlled solutions and ramp branches\n"
            "  dst         DST region in the (p0, sigma) plane and stress jumps\n"

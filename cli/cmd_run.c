@@ -350,6 +350,80 @@ vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
     return so;
 }
 
+typedef struct {
+    char **kv; /* "section.key=value" of every key, in table order */
+    size_t n, cap;
+    int oom;
+} key_values;
+
+static void collect_kv(const char *sec, const char *key, const char *val, void *u)
+{
+    key_values *k = u;
+    if (k->oom)
+        return;
+    if (k->n == k->cap) {
+        size_t nc = k->cap ? 2 * k->cap : 128;
+        char **nk = realloc(k->kv, nc * sizeof *nk);
+        if (!nk) {
+            k->oom = 1;
+            return;
+        }
+        k->kv = nk;
+        k->cap = nc;
+    }
+    size_t len = strlen(sec) + strlen(key) + strlen(val) + 3;
+    char *e = malloc(len);
+    if (!e) {
+        k->oom = 1;
+        return;
+    }
+    snprintf(e, len, "%s.%s=%s", sec, key, val);
+    k->kv[k->n++] = e;
+}
+
+static void free_kv(key_values *k)
+{
+    for (size_t i = 0; i < k->n; i++)
+        free(k->kv[i]);
+    free(k->kv);
+}
+
+/* A resumed run continues the checkpoint's physics: its state carries the
+ * parameters it was run with, and a changed key would only be written into
+ * run.json. Only the [run] keys (length, output, checkpoints, progress) may
+ * change. Returns 0, or VMR_EXIT_USAGE after naming the first changed key. */
+static int check_resume_overrides(const char *stored, const vmr_cli_config *now, const char *dir)
+{
+    vmr_cli_config sc;
+    vmr_cli_config_default(&sc);
+    char err[1024];
+    if (vmr_cli_config_load_string(&sc, stored, "checkpoint config", err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        return VMR_EXIT_USAGE;
+    }
+    key_values a = {0}, b = {0};
+    vmr_cli_config_foreach(&sc, collect_kv, &a);
+    vmr_cli_config_foreach(now, collect_kv, &b);
+    int rc = 0;
+    if (a.oom || b.oom || a.n != b.n) {
+        vmr_cli_error("out of memory comparing configurations");
+        rc = VMR_EXIT_FAIL;
+    }
+    for (size_t i = 0; !rc && i < a.n; i++) {
+        if (strncmp(a.kv[i], "run.", 4) == 0 || strcmp(a.kv[i], b.kv[i]) == 0)
+            continue;
+        const char *eq = strchr(a.kv[i], '=');
+        vmr_cli_error("--resume %s: %.*s is %s in the checkpoint and %s now; a resumed run keeps the "
+                      "checkpoint's parameters (only [run] keys may change). To continue with other "
+                      "parameters start a new run: vmrheo run --from %s/checkpoint.state ...",
+                      dir, (int)(eq - a.kv[i]), a.kv[i], eq + 1, strchr(b.kv[i], '=') + 1, dir);
+        rc = VMR_EXIT_USAGE;
+    }
+    free_kv(&a);
+    free_kv(&b);
+    return rc;
+}
+
 int vmr_cli_run(int argc, char **argv)
 {
     run_opts o;
@@ -387,9 +461,11 @@ int vmr_cli_run(int argc, char **argv)
             free(stored);
             return VMR_EXIT_USAGE;
         }
-        free(stored);
-        if ((r = vmr_cli_opts_resolve(&o)) >= 0)
+        if ((r = vmr_cli_opts_resolve(&o)) >= 0 || (r = check_resume_overrides(stored, &o.cfg, o.resume)) != 0) {
+            free(stored);
             return r;
+        }
+        free(stored);
     } else if (o.from) {
         if ((r = vmr_cli_load_from(&o, &s)) != 0)
             return r;
@@ -505,7 +581,7 @@ int vmr_cli_config_cmd(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--defaults") == 0)
             defaults = 1;
-        else if (strcmp(argv[i], "--help") == 0) {
+        else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             printf("usage: vmrheo config --defaults | vmrheo config CONFIG [--set SECTION.KEY=VALUE]...\n"
                    "\n"
                    "Print a complete configuration: the embedded defaults (--defaults), or CONFIG\n"
@@ -557,9 +633,9 @@ int vmr_cli_demo(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
             out = argv[++i];
-        else if (strcmp(argv[i], "--quiet") == 0)
+        else if (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0)
             quiet = 1;
-        else if (strcmp(argv[i], "--help") == 0) {
+        else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             printf("usage: vmrheo demo [--out DIR] [--quiet]\n"
                    "\n"
                    "Run the embedded default job: prepare a tissue of 100 cells (p0 = 3.9) and shear it\n"

@@ -387,7 +387,7 @@ int vmr_cli_snapshot(int argc, char **argv)
             vmax = atof(argv[++i]);
         else if (!strcmp(a, "--set") && has)
             i++;
-        else if (!strcmp(a, "--help")) {
+        else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             snapshot_help();
             return VMR_EXIT_OK;
         } else {
@@ -454,7 +454,10 @@ int vmr_cli_export(int argc, char **argv)
             cells = argv[++i];
         else if (!strcmp(argv[i], "--set") && has)
             i++;
-        else {
+        else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            export_help();
+            return VMR_EXIT_OK;
+        } else {
             vmr_cli_error("unknown option '%s' for 'export' (try 'vmrheo export --help')", argv[i]);
             return VMR_EXIT_USAGE;
         }

@@ -1,12 +1,25 @@
 #!/usr/bin/env bash
 # Installs the Debian packages vmrheo needs, only those that are missing.
-# Usage: scripts/install-deps.sh [--check]   (--check: report, install nothing)
+# Usage: scripts/install-deps.sh [--fuzz] [--check]
+#   --fuzz   also the fuzzing tools (make fuzz): clang, the libFuzzer and
+#            sanitizer runtimes, llvm-symbolizer; the build and `make test`
+#            do not need them
+#   --check  report what is missing, install nothing
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config zlib1g-dev
       librandom123-dev libinih-dev libcjson-dev libqhull-dev libgsl-dev
       libcairo2-dev libhdf5-dev libplplot-dev plplot-driver-cairo
       libcmocka-dev openmpi-bin libopenmpi-dev
-      clang libclang-rt-14-dev llvm)  # fuzzing: clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
+      valgrind)  # the memcheck test of the suite (tests/cli_valgrind.sh)
+FUZZ_PKGS=(clang libclang-rt-14-dev llvm)
+check=0
+for a in "$@"; do
+  case $a in
+    --fuzz) PKGS+=("${FUZZ_PKGS[@]}") ;;
+    --check) check=1 ;;
+    *) sed -n '2,7p' "$0" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
@@ -14,7 +27,7 @@ done
 if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi
-if [ "${1:-}" = "--check" ]; then
+if [ $check -eq 1 ]; then
   echo "missing: ${missing[*]}"; exit 1
 fi
 echo "vmrheo: installing missing Debian packages: ${missing[*]}" >&2

@@ -91,6 +91,12 @@ void vmr_box_wrap_all(vmr_mesh *m)
 void vmr_box_add_offset(vmr_mesh *m, double doff)
 {
     double off = m->off + doff;
+    /* a blown-up rate (absurd dt or gain) would overflow the int of reduce():
+     * keep the offset as it is, and the invariant check reports the edges */
+    if (!isfinite(off) || fabs(off) > 1e9 * m->Lx) {
+        m->off = off;
+        return;
+    }
     int k = reduce(&off, m->Lx);
     m->off = off;
     /* sx Lx + sy off must be unchanged with off' = off - k Lx */

@@ -278,6 +278,16 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
         st = vmr_fail(VMR_ERR_FORMAT, "state file has an invalid box");
         goto fail;
     }
+    /* the next step moves the shear offset by gdot Ly dt and converts the
+     * number of box lengths moved to int (src/box.c): a rate of any size
+     * passes vmr_params_check, so bound it here as the wrap of a vertex is
+     * bounded, at 1e9 box lengths per step (fuzz finding, docs/reliability.md) */
+    if (!(isfinite(s->time) && isfinite(s->strain) && isfinite(s->gdot) &&
+          fabs(s->gdot) * s->p.dt * s->m.Ly <= 1e9 * s->m.Lx)) {
+        st = vmr_fail(VMR_ERR_FORMAT, "state file: invalid clock (time %g, strain %g, shear rate %g)", s->time,
+                      s->strain, s->gdot);
+        goto fail;
+    }
     /* every mesh record present with its size before the mesh is allocated:
      * the counts alone (up to 5e7 cells) would make a file of a few hundred
      * bytes allocate gigabytes */

@@ -65,6 +65,66 @@ else
   echo "note: chattr +i failed on $(df -T "$T" | awk 'NR==2{print $2}') (unsupported or not permitted); immutable-directory check not run"
 fi
 
+# ------------------------------------------------ unphysical parameters
+# refused before any work: exit 2, the key named, no output directory made
+# (cli_run.sh covers KA < 0, an A0 list with a negative entry, a NaN dt and a
+# T1 threshold larger than typical edges; these are the other cases)
+for kv in tissue.KP=-1 tissue.KA=-0.5 tissue.A0=0 tissue.A0=-1 dynamics.dt=0 dynamics.dt=-0.01 \
+          dynamics.T=-1e-3 prepare.T_hot=-1 dynamics.xi=0 tissue.N=3 tissue.N=0 t1.threshold=0.3 \
+          t1.threshold=-0.01 tissue.p0=-1; do
+  k=${kv%%=*}
+  for cmd in run prepare; do
+    err=$("$V" $cmd --set "$kv" --out "$T/unphys" 2>&1); rc=$?
+    check "$cmd --set $kv: exit 2, $k named, nothing made" "[ $rc -eq 2 ] && echo \"\$err\" | grep -q -- '$k' && [ ! -e '$T/unphys' ]"
+  done
+done
+# the same through a configuration file and over a saved state (--from)
+printf '[tissue]\nN = 36\n[dynamics]\ndt = -0.5\n' > "$T/neg_dt.ini"
+err=$("$V" run "$T/neg_dt.ini" --out "$T/unphys" 2>&1); rc=$?
+check "config file with dt < 0: exit 2, dynamics.dt named" "[ $rc -eq 2 ] && echo \"\$err\" | grep -q 'dynamics.dt' && [ ! -e '$T/unphys' ]"
+err=$("$V" run "${COMMON[@]}" --from "$P" --set dynamics.T=-1 --out "$T/unphys" 2>&1); rc=$?
+check "--from with T < 0: exit 2, dynamics.T named" "[ $rc -eq 2 ] && echo \"\$err\" | grep -q 'dynamics.T' && [ ! -e '$T/unphys' ]"
+
+# ------------------------------------------------ numerical blow-up (invariant check)
+# An absurd dt blows the dynamics up at once; a dt just above the explicit
+# Euler stability limit blows it up after a few hundred steps, once
+# checkpoints exist. The run must stop at the check with a message giving the
+# step, what broke and the likely cause, exit 1, leave nothing under a final
+# name, and keep the last good checkpoint: it loads (checksum and invariant
+# checks of the reader), and resuming it repeats the same failure at the same
+# step, so it is the run's own state, not a damaged one.
+NUM=(--set run.check_every=10 --set run.checkpoint_every=50 --set run.steps=3000)
+err=$("$V" run "${COMMON[@]}" "${NUM[@]}" --set dynamics.dt=1 --from "$P" --out "$T/num1" 2>&1); rc=$?
+check "absurd dt: exit 1" "[ $rc -eq 1 ]"
+check "absurd dt: message gives step, what broke and the cause" \
+  "echo \"\$err\" | grep -q 'invariant violated at step 10 (time 10): vertex [0-9]* has a non-finite position.*Likely cause: a time step too large for the forces (dynamics.dt = 1)'"
+check "absurd dt: nothing under a final name, run.json says failed" \
+  "[ ! -e '$T/num1/final.state' ] && [ ! -e '$T/num1/timeseries.csv' ] && no_tmp '$T/num1' && grep -q '\"status\":[[:space:]]*\"failed\"' '$T/num1/run.json'"
+# the stability limit depends on the prepared tissue: take the first dt of the
+# scan that fails at the check after a checkpoint was written
+D=
+for dt in 0.095 0.0945 0.0955 0.094 0.096 0.0935 0.093; do
+  rm -rf "$T/num2"
+  err=$("$V" run "${COMMON[@]}" "${NUM[@]}" --set dynamics.dt=$dt --from "$P" --out "$T/num2" 2>&1); rc=$?
+  if [ $rc -eq 1 ] && [ -e "$T/num2/checkpoint.state" ] && echo "$err" | grep -q 'invariant violated'; then D=$dt; break; fi
+done
+check "dt near the stability limit: a dt that fails at the check after a checkpoint (dt = ${D:-none})" "[ -n '$D' ]"
+if [ -n "$D" ]; then
+  nstep=$(echo "$err" | sed -n 's/.*invariant violated at step \([0-9]*\) .*/\1/p')
+  echo "note: dt = $D: invariant violated at step $nstep: $(echo "$err" | sed 's/.*): \([^;]*\);.*/\1/')"
+  check "dt = $D: message gives step, what broke and the cause, names the kept checkpoint" \
+    "echo \"\$err\" | grep -q 'invariant violated at step [0-9]* (time [0-9.e+-]*): \(vertex\|edge\|cell\) [0-9]* .*the last good checkpoint is kept. Likely cause: a time step too large for the forces (dynamics.dt = $D)'"
+  check "dt = $D: nothing under a final name, no temporary file, run.json says failed" \
+    "[ ! -e '$T/num2/final.state' ] && [ ! -e '$T/num2/timeseries.csv' ] && no_tmp '$T/num2' && grep -q '\"status\":[[:space:]]*\"failed\"' '$T/num2/run.json'"
+  for c in checkpoint.state checkpoint.prev.state; do
+    check "dt = $D: $c loads" "'$V' export '$T/num2/$c' --cells '$T/num_cells.csv' >/dev/null 2>&1"
+  done
+  cp -r "$T/num2" "$T/num3"
+  err3=$("$V" run --resume "$T/num3" --quiet 2>&1); rc=$?
+  check "dt = $D: resuming the kept checkpoint fails the same way at step $nstep" \
+    "[ $rc -eq 1 ] && echo \"\$err3\" | grep -q 'invariant violated at step $nstep '"
+fi
+
 # ------------------------------------------------ mounts
 mkdir -p "$MNT" "$RO" "$RW"
 if ! merr=$(mount -t tmpfs -o size=4m tmpfs "$MNT" 2>&1); then

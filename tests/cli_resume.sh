@@ -44,6 +44,11 @@ for mode in rate stress; do
   kill -TERM $pid; wait $pid; rc=$?
   check "$mode: SIGTERM exits 130" "[ $rc -eq 130 ]"
   check "$mode: run.json says interrupted" "grep -q interrupted '$T/$mode/term/run.json'"
+  # the physics of a resumed run is the checkpoint's: a changed key is refused
+  cp "$T/$mode/term/checkpoint.state" "$T/$mode/ck.copy"
+  out=$("$V" run --resume "$T/$mode/term" --set dynamics.dt=0.02 --quiet 2>&1); rc=$?
+  check "$mode: resume with a changed dt exits 2 naming the key" "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'dynamics.dt is 0.01 in the checkpoint and 0.02 now'"
+  check "$mode: and leaves the checkpoint as it was" "cmp -s '$T/$mode/ck.copy' '$T/$mode/term/checkpoint.state'"
   "$V" run --resume "$T/$mode/term" --quiet
   check "$mode: resume after SIGTERM equals the straight run" "cmp -s '$T/$mode/straight/final.state' '$T/$mode/term/final.state'"
   check "$mode: and its time series" "cmp -s '$T/$mode/straight/timeseries.csv' '$T/$mode/term/timeseries.csv'"

@@ -86,18 +86,30 @@ static void test_corrupt(void **state)
     vmr_sim_free(&s);
 }
 
-static void test_committed_files(void **state)
+/* vmr_sim_load(path) fails with status st and a detail containing text */
+static void refused(const char *name, int st, const char *text)
 {
-    /* files committed under tests/data: an old version and a corrupt one */
     char p[600];
     vmr_sim *t = NULL;
-    snprintf(p, sizeof p, "%s/tests/data/version0.state", VMR_SOURCE_DIR);
-    assert_int_equal(vmr_sim_load(p, &t), VMR_ERR_VERSION);
-    assert_non_null(strstr(vmr_error_detail(), "version 0 is not supported"));
-    snprintf(p, sizeof p, "%s/tests/data/flipped.state", VMR_SOURCE_DIR);
-    assert_int_equal(vmr_sim_load(p, &t), VMR_ERR_CHECKSUM);
-    snprintf(p, sizeof p, "%s/tests/data/truncated.state", VMR_SOURCE_DIR);
-    assert_int_equal(vmr_sim_load(p, &t), VMR_ERR_TRUNCATED);
+    snprintf(p, sizeof p, "%s/tests/data/%s", VMR_SOURCE_DIR, name);
+    assert_int_equal(vmr_sim_load(p, &t), st);
+    assert_null(t);
+    if (!strstr(vmr_error_detail(), text))
+        fail_msg("%s: detail '%s' lacks '%s'", name, vmr_error_detail(), text);
+}
+
+static void test_committed_files(void **state)
+{
+    /* files committed under tests/data: an old version, corrupt ones, and
+     * one whose checksum is right but whose clock is not (what only the
+     * checks behind the checksum catch; a fuzz finding) */
+    refused("version0.state", VMR_ERR_VERSION, "format version 0 is not supported (this is 1)");
+    refused("badmagic.state", VMR_ERR_FORMAT, "not a vmrheo state file (bad magic)");
+    refused("flipped.state", VMR_ERR_CHECKSUM, "checksum mismatch (stored f09d787e, computed 4d621b0f)");
+    refused("truncated.state", VMR_ERR_TRUNCATED, "truncated at byte 5172 of 5272");
+    refused("badclock.state", VMR_ERR_FORMAT, "invalid clock (time 1, strain 0.001, shear rate inf)");
+    char p[600];
+    vmr_sim *t = NULL;
     snprintf(p, sizeof p, "%s/tests/data/good.state", VMR_SOURCE_DIR);
     assert_int_equal(vmr_sim_load(p, &t), VMR_OK);
     assert_int_equal(vmr_sim_check(t), 0);

@@ -8,7 +8,9 @@ metadata, `vmrheo config --defaults`) and from small hand-written CSV tables
 in the layouts of docs/formats.md; every valid file then gets truncated
 copies and copies with flipped bytes, chosen deterministically. State files
 also get damaged copies whose checksum was recomputed, so that the reader's
-checks behind the checksum see them too. Everything is a few KB.
+checks behind the checksum see them too. Everything is a few KB. Inputs the fuzzers
+found (regress_*: crashes, found_*: new coverage; docs/reliability.md) are left
+alone.
 """
 import os
 import shutil
@@ -103,7 +105,7 @@ def states(vmrheo, tmp):
         n = len(data)
         variants("state", name, ".state", data, [0, 9, 13, 17, 40, n // 2, n - 2])
         write("state", f"{name}.header_only.state", data[:24])
-    for name in ("good", "truncated", "flipped", "version0"):
+    for name in ("good", "truncated", "flipped", "version0", "badmagic", "badclock"):
         shutil.copy(os.path.join(ROOT, "tests", "data", f"{name}.state"),
                     os.path.join(CORPUS, "state", f"testdata_{name}.state"))
     # damaged behind a valid checksum: each reaches one check of the reader
@@ -122,6 +124,7 @@ def states(vmrheo, tmp):
         "box_zero": poke(b, "Lx", 0, "<d", 0.0),
         "offset_huge": poke(b, "offset", 0, "<d", 1e300),
         "dt_huge": poke(b, "dt", 0, "<d", 1e300),
+        "gdot_huge": poke(b, "gdot", 0, "<d", -1.4e42),
         "noise_stream_reserved": poke(b, "noise_stream", 0, "<i", 2),
         "type_unknown": fix_crc(b[:40] + struct.pack("<I", 9) + b[44:]),
         "nrec_zero": fix_crc(b[:12] + struct.pack("<I", 0) + b[16:]),
@@ -221,8 +224,13 @@ def csvs(tmp):
 
 def main():
     vmrheo = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build", "vmrheo"))
+    # regress_* (crashes) and found_* (new coverage) are inputs the fuzzers found
+    # (docs/reliability.md): kept as they are
     for t in ("state", "config", "csv"):
-        shutil.rmtree(os.path.join(CORPUS, t), ignore_errors=True)
+        d = os.path.join(CORPUS, t)
+        for f in os.listdir(d) if os.path.isdir(d) else []:
+            if not f.startswith(("regress_", "found_")):
+                os.remove(os.path.join(d, f))
     with tempfile.TemporaryDirectory() as tmp:
         states(vmrheo, tmp)
         configs(vmrheo)
