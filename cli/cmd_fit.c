@@ -550,9 +550,11 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
         }
         int rc = vmr_fit_herschel_bulkley(gx, sy, errors_or_null(se, m), m, &hb[k]);
         if (rc) {
-            ret = vmr_cli_model_report(o->cmd, "Herschel-Bulkley fit", rc);
-            free(tb.s);
-            goto out;
+            /* one curve that does not follow HB must not cost the others their fits */
+            fprintf(stderr, "vmrheo %s: warning: hb p0=%g T=%g skipped: %s\n", o->cmd, g[k].p0,
+                    g[k].T, vmr_error_detail());
+            printf("hb p0=%g T=%g: no Herschel-Bulkley fit, skipped\n", g[k].p0, g[k].T);
+            continue;
         }
         ok[k] = 1;
         first[k] = start;
@@ -641,8 +643,9 @@ static int step_hb(fit_ctx *c, const fdata *d, const group *g, size_t ng)
             vmr_fit_result yl;
             int rc = vmr_fit_yield_line(yp, ys, ye, m, fixC, &yl);
             if (rc) {
-                ret = vmr_cli_model_report(o->cmd, "yield-stress line", rc);
-                break;
+                fprintf(stderr, "vmrheo %s: warning: yield line T=%g skipped: %s\n", o->cmd,
+                        temps[j], vmr_error_detail());
+                continue;
             }
             tT[nline] = temps[j];
             tC[nline] = yl.par[0];

@@ -11,6 +11,9 @@
 #include "observers.h"
 #include "vmrheo/status.h"
 
+/* cmd_plot.c */
+int vmr_cli_plot(int argc, char **argv);
+
 void vmr_cli_error(const char *fmt, ...)
 {
     va_list ap;
@@ -82,6 +85,7 @@ static void usage(FILE *f)
             "  config     print the configuration (--defaults: every key with its default)\n"
             "  model      constitutive model of DST: flow curves, DST boundary, phase diagram\n"
             "  fit        fit the model's parameters to simulation data\n"
+            "  plot       x-y plot (PNG, SVG) of columns of CSV files\n"
             "  version    print the version\n"
             "\n"
             "'vmrheo COMMAND --help' describes each command's options.\n");
@@ -124,6 +128,8 @@ int main(int argc, char **argv)
         return vmr_cli_model(argc - 1, argv + 1);
     if (strcmp(cmd, "fit") == 0)
         return vmr_cli_fit(argc - 1, argv + 1);
+    if (strcmp(cmd, "plot") == 0)
+        return vmr_cli_plot(argc - 1, argv + 1);
     vmr_cli_error("unknown command '%s' (try 'vmrheo --help')", cmd);
     return VMR_EXIT_USAGE;
 }

@@ -558,15 +558,23 @@ int vmr_fit_pstar_T(const double *T, const double *pstar, const double *err, siz
         return rc;
     if (n < 4)
         return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 4 temperatures (got %zu)", what, n);
+    /* T = 0 is a valid point (p0*(0) = c); the scan of b needs the positive ones */
     double tmin = INFINITY, tmax = 0;
+    size_t npos = 0;
     for (size_t i = 0; i < n; i++) {
-        if (!(T[i] > 0))
-            return vmr_fail(VMR_ERR_INVALID, "%s: T[%zu] must be > 0 (got %g)", what, i, T[i]);
+        if (!(T[i] >= 0))
+            return vmr_fail(VMR_ERR_INVALID, "%s: T[%zu] must be >= 0 (got %g)", what, i, T[i]);
+        if (T[i] == 0)
+            continue;
+        npos++;
         if (T[i] < tmin)
             tmin = T[i];
         if (T[i] > tmax)
             tmax = T[i];
     }
+    if (npos < 2)
+        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 temperatures above 0 (got %zu)", what,
+                        npos);
     double *w;
     int weighted;
     rc = alloc_weights(what, err, NULL, n, 1, &w, &weighted);
@@ -809,22 +817,42 @@ int vmr_fit_jump_rate(const double *gdot, const double *sigma, size_t n, double 
         return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
     if (n < 2)
         return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 points", what);
-    double best = -INFINITY;
-    size_t k = 0;
-    for (size_t i = 0; i + 1 < n; i++) {
-        if (!(gdot[i] > 0 && sigma[i] > 0 && gdot[i + 1] > gdot[i] && sigma[i + 1] > 0))
-            return vmr_fail(VMR_ERR_INVALID,
-                            "%s: needs increasing positive rates and positive stresses (point %zu)",
-                            what, i + 1);
-        double rise = log(sigma[i + 1] / gdot[i + 1]) - log(sigma[i] / gdot[i]);
-        if (rise > best) {
-            best = rise;
-            k = i;
+    /* several seeds give several points at one rate: their mean stress stands
+     * for the rate */
+    double best = -INFINITY, gp = 0, sp = 0, g0 = 0, g1 = 0, s0 = 0, s1 = 0;
+    size_t nrates = 0;
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        double sum = 0;
+        for (; j < n && gdot[j] == gdot[i]; j++) {
+            if (!(gdot[j] > 0 && sigma[j] > 0))
+                return vmr_fail(VMR_ERR_INVALID, "%s: needs positive rates and stresses (point %zu)",
+                                what, j);
+            sum += sigma[j];
         }
+        if (j < n && !(gdot[j] > gdot[i]))
+            return vmr_fail(VMR_ERR_INVALID, "%s: needs non-decreasing rates (point %zu)", what, j);
+        double g = gdot[i], sg = sum / (double)(j - i);
+        if (nrates > 0) {
+            double rise = log(sg / g) - log(sp / gp);
+            if (rise > best) {
+                best = rise;
+                g0 = gp;
+                g1 = g;
+                s0 = sp;
+                s1 = sg;
+            }
+        }
+        gp = g;
+        sp = sg;
+        nrates++;
+        i = j;
     }
-    *gdot_c = sqrt(gdot[k] * gdot[k + 1]);
+    if (nrates < 2)
+        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 different rates", what);
+    *gdot_c = sqrt(g0 * g1);
     if (jump)
-        *jump = sigma[k + 1] - sigma[k];
+        *jump = s1 - s0;
     return VMR_OK;
 }
 

@@ -125,8 +125,17 @@ static void test_pstar_T(void **state)
     within(r.par[VMR_PSTART_C], r.err[VMR_PSTART_C], p.c, "c");
     within(r.par[VMR_PSTART_A], r.err[VMR_PSTART_A], p.a, "a");
     within(r.par[VMR_PSTART_B], r.err[VMR_PSTART_B], p.b, "b");
+    /* a point at T = 0 (p0* = c) is part of the data, as in the paper's Fig. 6(b) */
+    T[0] = 0.0;
+    ps[0] = p.c + gsl_ran_gaussian(rng, pe[0]);
+    assert_int_equal(vmr_fit_pstar_T(T, ps, pe, N, &r), VMR_OK);
+    within(r.par[VMR_PSTART_C], r.err[VMR_PSTART_C], p.c, "c (with T = 0)");
+    within(r.par[VMR_PSTART_B], r.err[VMR_PSTART_B], p.b, "b (with T = 0)");
     T[0] = -1;
     assert_int_equal(vmr_fit_pstar_T(T, ps, pe, N, &r), VMR_ERR_INVALID);
+    /* one positive temperature cannot separate a and b */
+    double T2[4] = {0, 0, 0, 1e-4};
+    assert_int_equal(vmr_fit_pstar_T(T2, ps, pe, 4, &r), VMR_ERR_INVALID);
 }
 
 static void test_liquid(void **state)
@@ -258,8 +267,21 @@ static void test_jump_rate(void **state)
         k++;
     assert_true(fabs(gc - sqrt(g[k] * g[k + 1])) < 1e-12 * gc);
     assert_true(jump > 0.04);
-    g[3] = g[2];
+    /* two seeds per rate, scattered around the curve: the means give the same rate */
+    double g2[2 * N], s2[2 * N];
+    for (int i = 0; i < N; i++) {
+        g2[2 * i] = g2[2 * i + 1] = g[i];
+        s2[2 * i] = 0.8 * s[i];
+        s2[2 * i + 1] = 1.2 * s[i];
+    }
+    double gc2, jump2;
+    assert_int_equal(vmr_fit_jump_rate(g2, s2, 2 * N, &gc2, &jump2), VMR_OK);
+    assert_true(gc2 == gc);
+    assert_true(fabs(jump2 - jump) < 1e-12);
+    g[3] = g[1]; /* decreasing */
     assert_int_equal(vmr_fit_jump_rate(g, s, N, &gc, &jump), VMR_ERR_INVALID);
+    double one[2] = {1e-3, 1e-3};
+    assert_int_equal(vmr_fit_jump_rate(one, s, 2, &gc, &jump), VMR_ERR_INVALID);
 }
 
 int main(void)

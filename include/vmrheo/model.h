@@ -339,8 +339,9 @@ VMR_API int vmr_fit_kappa(const double *p0, const double *T, const double *sigma
                           const double *err, size_t n, double p0m, vmr_fit_result *out);
 
 /* Rate of the stress jump of a rate-controlled curve: geometric mean of the
- * two consecutive rates (increasing) with the largest rise of ln(sigma/gdot);
- * jump (may be NULL) receives the stress difference across it. */
+ * two consecutive rates with the largest rise of ln(sigma/gdot); jump (may be
+ * NULL) receives the stress difference across it. Rates must not decrease;
+ * points at the same rate (several seeds) enter with their mean stress. */
 VMR_API int vmr_fit_jump_rate(const double *gdot, const double *sigma, size_t n, double *gdot_c,
                               double *jump);
 

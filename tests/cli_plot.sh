@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# CLI tests of `vmrheo plot`: PNG and SVG written (header, size), grouping,
+# --where, --average, 1/COL, and exit status 2 with a message naming the
+# column and the file for an unknown column, a non-number cell and bad options.
+# Usage: cli_plot.sh VMRHEO BUILD_DIR SOURCE_DIR
+set -u
+V=$1
+B=$2
+D=$(mktemp -d "$B/cli_plot.XXXXXX")
+trap 'rm -rf "$D"' EXIT
+fail() { echo "cli_plot: FAIL: $*"; exit 1; }
+# Sanitizer builds: fontconfig/cairo caches (PLplot's cairo driver) are not leaks of ours.
+printf 'leak:libfontconfig\nleak:libcairo\nleak:libpango\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\nleak:libfreetype\nleak:libpixman\n' >"$D/lsan.supp"
+export LSAN_OPTIONS="suppressions=$D/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+expect_status() { # status command...
+    local want=$1; shift
+    "$@" >"$D/out" 2>"$D/err"
+    local got=$?
+    [ "$got" -eq "$want" ] || { cat "$D/out" "$D/err"; fail "exit $got (want $want): $*"; }
+}
+png_ok() { # BASE WIDTH HEIGHT: PNG signature and IHDR size, non-empty SVG
+    [ -s "$1.png" ] && [ -s "$1.svg" ] || fail "$1: PNG or SVG missing"
+    head -c 8 "$1.png" | od -An -tx1 | tr -d ' \n' | grep -q '^89504e470d0a1a0a$' || fail "$1.png: not a PNG"
+    local wh
+    wh=$(od -An -tu1 -j16 -N8 "$1.png" | awk '{ printf "%d %d", (($1*256+$2)*256+$3)*256+$4, (($5*256+$6)*256+$7)*256+$8 }')
+    [ "$wh" = "$2 $3" ] || fail "$1.png: size $wh, want $2 $3"
+    grep -q '<svg' "$1.svg" || fail "$1.svg: not an SVG"
+}
+
+# A small table in the shape of sweep.csv: two p0, two seeds, three rates, one NaN.
+cat >"$D/t.csv" <<'CSV'
+point,p0,seed,gdot,sigma,sigma_err,steady,reason
+0,3.88,1,1e-4,0.002,0.0001,1,ok
+1,3.88,1,1e-3,0.05,0.002,1,ok
+2,3.88,1,1e-2,0.09,0.003,1,ok
+3,3.88,2,1e-4,0.003,0.0001,1,ok
+4,3.88,2,1e-3,0.06,0.002,1,ok
+5,3.88,2,1e-2,nan,,0,drift
+6,3.960,1,1e-4,0.001,0.0001,1,ok
+7,3.960,1,1e-3,0.01,0.0005,1,ok
+8,3.960,1,1e-2,0.05,0.001,1,ok
+CSV
+expect_status 0 "$V" plot "$D/t.csv" --x gdot --y sigma --group p0 --average --logx --logy --out "$D/a"
+png_ok "$D/a" 800 600
+grep -q '2 series' "$D/err" || fail "two groups expected: $(cat "$D/err")"
+expect_status 0 "$V" plot "$D/t.csv" "$D/t.csv" --x 1/gdot --y sigma --yerr sigma_err \
+    --where steady=1 --where p0=3.96 --label one --label two --style points --style lines \
+    --width 640 --height 480 --title "t" --out "$D/b"
+png_ok "$D/b" 640 480
+grep -q '2 series, 6 points' "$D/err" || fail "--where 3.96 matches 3.960: $(cat "$D/err")"
+expect_status 0 "$V" plot "$D/t.csv" --x gdot --y sigma,sigma_err --where p0=3.88,3.96 --sort --out "$D/c"
+png_ok "$D/c" 800 600
+expect_status 0 "$V" plot --help
+grep -q -- '--group' "$D/out" || fail "help lacks --group"
+"$V" --help | grep -q '^  plot ' || fail "vmrheo --help lacks plot"
+
+# Errors: exit 2, no output files, a message naming the column and the file.
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y nosuch --out "$D/e1"
+grep -q "no column 'nosuch'" "$D/err" && grep -q "t.csv" "$D/err" || fail "message: $(cat "$D/err")"
+[ ! -e "$D/e1.png" ] || fail "a plot despite the error"
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --group nosuch --out "$D/e1"
+expect_status 2 "$V" plot "$D/t.csv" --x reason --y sigma --out "$D/e1"
+grep -q "reason" "$D/err" || fail "non-number cell message: $(cat "$D/err")"
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma
+expect_status 2 "$V" plot "$D/t.csv" --y sigma --out "$D/e1"
+expect_status 2 "$V" plot --x gdot --y sigma --out "$D/e1"
+expect_status 2 "$V" plot "$D/nosuch.csv" --x gdot --y sigma --out "$D/e1"
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --bogus --out "$D/e1"
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --style wiggly --out "$D/e1"
+expect_status 2 "$V" plot "$D/t.csv" "$D/t.csv" --x gdot --y sigma --label one --out "$D/e1"
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --where p0=4.5 --out "$D/e1"
+expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --width 5 --out "$D/e1"
+[ ! -e "$D/e1.png" ] || fail "a plot despite the errors"
+echo "cli_plot: ok"
