@@ -18,8 +18,6 @@ command -v python3 >/dev/null || { echo "cli_help_docs: FAIL: python3 is needed"
 D=$(mktemp -d "$B/cli_help_docs.XXXXXX")
 trap 'rm -rf "$D"' EXIT
 # Sanitizer builds: library caches are not leaks of ours.
-printf 'leak:libfontconfig\nleak:libcairo\nleak:libpango\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\nleak:libfreetype\nleak:libpixman\n' >"$D/lsan.supp"
-export LSAN_OPTIONS="suppressions=$D/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 
 python3 - "$V" "$S" "$D" <<'PYEOF'
 import os

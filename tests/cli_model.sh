@@ -5,18 +5,8 @@
 set -u
 V=$1
 B=$2
-D=$(mktemp -d "$B/cli_model.XXXXXX")
-trap 'rm -rf "$D"' EXIT
-fail() { echo "cli_model: FAIL: $*"; exit 1; }
-# Sanitizer builds: fontconfig/cairo caches (PLplot's cairo driver) are not leaks of ours.
-printf 'leak:libfontconfig\nleak:libcairo\nleak:libpango\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\nleak:libfreetype\nleak:libpixman\n' >"$D/lsan.supp"
-export LSAN_OPTIONS="suppressions=$D/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-expect_status() { # status command...
-    local want=$1; shift
-    "$@" >"$D/out" 2>"$D/err"
-    local got=$?
-    [ "$got" -eq "$want" ] || { cat "$D/out" "$D/err"; fail "exit $got (want $want): $*"; }
-}
+NAME=cli_model
+. "$(dirname "${BASH_SOURCE[0]}")/clilib.sh"
 
 # flowcurve: CSV header, increasing sigma, class line, plots
 expect_status 0 "$V" model flowcurve --p0 3.9 --points 50 --out "$D/fc.csv"

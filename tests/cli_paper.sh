@@ -10,8 +10,6 @@ S=$3
 D=$(mktemp -d "$B/cli_paper.XXXXXX")
 trap 'rm -rf "$D"' EXIT
 fail() { echo "cli_paper: FAIL: $*"; exit 1; }
-printf 'leak:libfontconfig\nleak:libcairo\nleak:libpango\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\nleak:libfreetype\nleak:libpixman\n' >"$D/lsan.supp"
-export LSAN_OPTIONS="suppressions=$D/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 F="$S/examples/paper/figure.sh"
 is_png() { head -c 8 "$1" | od -An -tx1 | tr -d ' \n' | grep -q '^89504e470d0a1a0a$'; }
 

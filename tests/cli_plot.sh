@@ -6,18 +6,8 @@
 set -u
 V=$1
 B=$2
-D=$(mktemp -d "$B/cli_plot.XXXXXX")
-trap 'rm -rf "$D"' EXIT
-fail() { echo "cli_plot: FAIL: $*"; exit 1; }
-# Sanitizer builds: fontconfig/cairo caches (PLplot's cairo driver) are not leaks of ours.
-printf 'leak:libfontconfig\nleak:libcairo\nleak:libpango\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\nleak:libfreetype\nleak:libpixman\n' >"$D/lsan.supp"
-export LSAN_OPTIONS="suppressions=$D/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-expect_status() { # status command...
-    local want=$1; shift
-    "$@" >"$D/out" 2>"$D/err"
-    local got=$?
-    [ "$got" -eq "$want" ] || { cat "$D/out" "$D/err"; fail "exit $got (want $want): $*"; }
-}
+NAME=cli_plot
+. "$(dirname "${BASH_SOURCE[0]}")/clilib.sh"
 png_ok() { # BASE WIDTH HEIGHT: PNG signature and IHDR size, non-empty SVG
     [ -s "$1.png" ] && [ -s "$1.svg" ] || fail "$1: PNG or SVG missing"
     head -c 8 "$1.png" | od -An -tx1 | tr -d ' \n' | grep -q '^89504e470d0a1a0a$' || fail "$1.png: not a PNG"
