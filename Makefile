@@ -24,7 +24,7 @@ build: configure
 
 demo: build
 	$(BUILD)/vmrheo demo --out $(DEMO_OUT)
-	@echo "demo: outputs are in $(DEMO_OUT)/ (timeseries.csv, run.json, final.state, ...)"
+	@echo "demo: outputs are in $(DEMO_OUT)/run (timeseries.csv, run.json, final.state) and $(DEMO_OUT)/flowcurve (flowcurve.csv and its plots)"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
