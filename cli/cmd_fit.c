@@ -468,6 +468,21 @@ static int run_grouped(fit_ctx *c, const fdata *d, int control, group_step step)
     return ret;
 }
 
+/* `fit all`: a step that found too little to fit (status 2) is reported and
+ * skipped; other failures are returned. */
+static int all_step(const fit_opts *o, const char *name, int rc, int *fitted)
+{
+    if (rc == 0) {
+        (*fitted)++;
+        return 0;
+    }
+    if (rc != 2)
+        return rc;
+    fprintf(stderr, "vmrheo %s: warning: step '%s' skipped (see above); its constants keep their values\n",
+            o->cmd, name);
+    return 0;
+}
+
 /* Points of a rate curve that belong to the solid-like branch (automatic):
  * above a clear jump, or the whole curve when it only thins; none when liquid. */
 static size_t hb_auto_start(const fdata *d, const group *g, int *use)
@@ -1350,21 +1365,30 @@ int vmr_cli_fit(int argc, char **argv)
         ret = load_flow(&o, o.files, o.nfiles, &d);
         int had_control = o.control_set;
         o.automatic = 1;
+        /* A step whose data do not allow a fit (status 2: too few points, no
+         * convergence) is skipped and its constants keep their values, so that
+         * one missing kind of data does not cost the others their fits; an I/O
+         * or memory failure (1) stops. */
+        int fitted = 0;
         if (ret == 0) {
             o.control = CTRL_RATE;
             o.control_set = 1;
-            ret = run_grouped(&c, &d, CTRL_RATE, step_liquid);
+            ret = all_step(&o, "liquid", run_grouped(&c, &d, CTRL_RATE, step_liquid), &fitted);
         }
         if (ret == 0)
-            ret = run_grouped(&c, &d, CTRL_ANY, step_hb);
+            ret = all_step(&o, "hb", run_grouped(&c, &d, CTRL_ANY, step_hb), &fitted);
         if (ret == 0) {
             o.control = CTRL_STRESS;
-            ret = run_grouped(&c, &d, CTRL_STRESS, step_fstar);
+            ret = all_step(&o, "fstar", run_grouped(&c, &d, CTRL_STRESS, step_fstar), &fitted);
         }
         o.control_set = had_control;
         if (ret == 0 && o.relax) {
             o.control = CTRL_RATE;
-            ret = step_tau(&c, o.relax, &d);
+            ret = all_step(&o, "tau", step_tau(&c, o.relax, &d), &fitted);
+        }
+        if (ret == 0 && !fitted) {
+            fprintf(stderr, "vmrheo fit all: no step could be fitted\n");
+            ret = 2;
         }
         break;
     }

@@ -89,6 +89,13 @@ grep -q '^\[model\]' "$D/params.ini" || fail "params.ini has no [model]"
 grep -Eq '^C = 0\.5(19|20)' "$D/params.ini" || fail "fitted C: $(grep '^C ' "$D/params.ini")"
 grep -Eq '^c = 4\.0(59|60)' "$D/params.ini" || fail "fitted c: $(grep '^c ' "$D/params.ini")"
 [ -s "$D/params_hb.csv" ] && [ -s "$D/params_pstar.csv" ] || fail "hb tables"
+# fit all on solid-branch rate curves: no liquid branch and no stress control in
+# them, so those steps are skipped with a warning and the Herschel-Bulkley step
+# still gives its constants
+expect_status 0 "$V" fit all "$D/sweep.csv" --out "$D/all.ini" --no-plot
+grep -q "step 'liquid' skipped" "$D/err" && grep -q "step 'fstar' skipped" "$D/err" || fail "fit all warnings: $(cat "$D/err")"
+grep -Eq '^C = 0\.5(19|20)' "$D/all.ini" || fail "fit all: C: $(grep '^C ' "$D/all.ini")"
+grep -Eq '^A = 0\.0700*(0|7)?$' "$D/all.ini" || fail "fit all: A should keep its default: $(grep '^A ' "$D/all.ini")"
 expect_status 0 "$V" model flowcurve --p0 3.9 --params "$D/params.ini" --no-plot --out "$D/pred.csv"
 grep -q '^class=' "$D/out" || fail "prediction from fitted parameters"
 # a file without p0/T columns needs --p0/--T
