@@ -18,7 +18,7 @@
 # mount, a file where the directory should be, and chattr +i when the file
 # system supports it: non-zero exit, the directory named, nothing written.
 set -u
-V=$1; B=$2
+V=$1; B=$2; S=$3
 T=$(mktemp -d "$B/testtmp_faults.XXXXXX")
 fail=0
 MNT="$T/mnt" RO="$T/ro" RW="$T/rw"
@@ -224,25 +224,7 @@ HOWN[$HOW]=$(( ${HOWN[$HOW]:-0} + 1 ))
 rm -rf "$D"
 
 # ------------------------------------------------ disk full: a sweep
-cat > "$T/sw.ini" <<INI
-[tissue]
-N = 64
-[prepare]
-time_hot = 2
-max_iter = 20000
-[dynamics]
-T = 1e-3
-[sweep]
-values = 0.01, 0.02, 0.03
-[flowcurve]
-point_strain = 0
-point_steps = 3000
-transient_strain = 0.1
-[run]
-output_every = 10
-checkpoint_every = 500
-checkpoint_wall = 0
-INI
+sed 's/^output_every = 100$/output_every = 10/' "$S/tests/data/small_sweep.ini" > "$T/sw.ini"  # more rows: more writes to fail
 "$V" sweep "$T/sw.ini" --out "$T/swref" --workers 2 --quiet || { echo "FAIL reference sweep"; fail=1; }
 for F in 65536 131072; do
   rm -rf "$MNT/sw"

@@ -14,7 +14,7 @@
 # VMR_KILL_SEED (default 20240611), VMR_KILL_KEEP=1 keeps the work directory.
 # scripts/kill_trials.sh runs a longer campaign with the same script.
 set -u
-V=$1; B=$2
+V=$1; B=$2; S=$3
 NRUN=${VMR_KILL_RUNS:-24}
 NSWEEP=${VMR_KILL_SWEEPS:-8}
 SEED=${VMR_KILL_SEED:-20240611}
@@ -172,25 +172,7 @@ check "stale: the earlier run's checkpoint is not resumed over the new series (e
   "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no valid checkpoint'"
 
 # ---------------------------------------------------------------- sweeps
-cat > "$T/sw.ini" <<INI
-[tissue]
-N = 64
-[prepare]
-time_hot = 2
-max_iter = 20000
-[dynamics]
-T = 1e-3
-[sweep]
-values = 0.01, 0.02, 0.03
-[flowcurve]
-point_strain = 0
-point_steps = 3000
-transient_strain = 0.1
-[run]
-output_every = 100
-checkpoint_every = 500
-checkpoint_wall = 0
-INI
+cp "$S/tests/data/small_sweep.ini" "$T/sw.ini"
 t0=$(now_ms)
 "$V" sweep "$T/sw.ini" --out "$T/swref" --workers 2 --quiet; rc=$?
 SW_MS=$(( $(now_ms) - t0 ))
