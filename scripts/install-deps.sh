@@ -10,7 +10,8 @@ PKGS=(build-essential cmake pkg-config zlib1g-dev
       librandom123-dev libinih-dev libcjson-dev libqhull-dev libgsl-dev
       libcairo2-dev libhdf5-dev libplplot-dev plplot-driver-cairo
       libcmocka-dev openmpi-bin libopenmpi-dev
-      valgrind)  # the memcheck test of the suite (tests/cli_valgrind.sh)
+      valgrind    # the memcheck test of the suite (tests/cli_valgrind.sh)
+      python3)    # JSON and CSV checks in the CLI tests
 FUZZ_PKGS=(clang libclang-rt-14-dev llvm)
 check=0
 for a in "$@"; do
