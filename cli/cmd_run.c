@@ -350,44 +350,6 @@ vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
     return so;
 }
 
-typedef struct {
-    char **kv; /* "section.key=value" of every key, in table order */
-    size_t n, cap;
-    int oom;
-} key_values;
-
-static void collect_kv(const char *sec, const char *key, const char *val, void *u)
-{
-    key_values *k = u;
-    if (k->oom)
-        return;
-    if (k->n == k->cap) {
-        size_t nc = k->cap ? 2 * k->cap : 128;
-        char **nk = realloc(k->kv, nc * sizeof *nk);
-        if (!nk) {
-            k->oom = 1;
-            return;
-        }
-        k->kv = nk;
-        k->cap = nc;
-    }
-    size_t len = strlen(sec) + strlen(key) + strlen(val) + 3;
-    char *e = malloc(len);
-    if (!e) {
-        k->oom = 1;
-        return;
-    }
-    snprintf(e, len, "%s.%s=%s", sec, key, val);
-    k->kv[k->n++] = e;
-}
-
-static void free_kv(key_values *k)
-{
-    for (size_t i = 0; i < k->n; i++)
-        free(k->kv[i]);
-    free(k->kv);
-}
-
 /* A resumed run continues the checkpoint's physics: its state carries the
  * parameters it was run with, and a changed key would only be written into
  * run.json. Only the [run] keys (length, output, checkpoints, progress) may
@@ -401,26 +363,37 @@ static int check_resume_overrides(const char *stored, const vmr_cli_config *now,
         vmr_cli_error("%s", err);
         return VMR_EXIT_USAGE;
     }
-    key_values a = {0}, b = {0};
-    vmr_cli_config_foreach(&sc, collect_kv, &a);
-    vmr_cli_config_foreach(now, collect_kv, &b);
+    /* both texts list every key in the table's order, "[section]" then "key = value" lines */
+    char *ta = vmr_cli_config_text(&sc), *tb = vmr_cli_config_text(now);
     int rc = 0;
-    if (a.oom || b.oom || a.n != b.n) {
+    if (!ta || !tb) {
         vmr_cli_error("out of memory comparing configurations");
         rc = VMR_EXIT_FAIL;
     }
-    for (size_t i = 0; !rc && i < a.n; i++) {
-        if (strncmp(a.kv[i], "run.", 4) == 0 || strcmp(a.kv[i], b.kv[i]) == 0)
-            continue;
-        const char *eq = strchr(a.kv[i], '=');
-        vmr_cli_error("--resume %s: %.*s is %s in the checkpoint and %s now; a resumed run keeps the "
-                      "checkpoint's parameters (only [run] keys may change). To continue with other "
-                      "parameters start a new run: vmrheo run --from %s/checkpoint.state ...",
-                      dir, (int)(eq - a.kv[i]), a.kv[i], eq + 1, strchr(b.kv[i], '=') + 1, dir);
-        rc = VMR_EXIT_USAGE;
+    const char *sec = "", *la = ta, *lb = tb;
+    size_t secl = 0;
+    while (!rc && la && lb && *la && *lb) {
+        const char *ea = strchr(la, '\n'), *eb = strchr(lb, '\n');
+        size_t na = ea ? (size_t)(ea - la) : strlen(la), nb = eb ? (size_t)(eb - lb) : strlen(lb);
+        if (la[0] == '[') {
+            sec = la + 1;
+            secl = na > 2 ? na - 2 : 0;
+        } else if ((na != nb || memcmp(la, lb, na) != 0) && !(secl == 3 && !strncmp(sec, "run", 3))) {
+            const char *eqa = memchr(la, '=', na), *eqb = memchr(lb, '=', nb);
+            int kl = eqa ? (int)(eqa - la) - 1 : (int)na;
+            vmr_cli_error("--resume %s: %.*s.%.*s is %.*s in the checkpoint and %.*s now; a resumed run "
+                          "keeps the checkpoint's parameters (only [run] keys may change). To continue "
+                          "with other parameters start a new run: vmrheo run --from %s/checkpoint.state ...",
+                          dir, (int)secl, sec, kl, la, eqa ? (int)(na - (size_t)(eqa - la) - 2) : 0,
+                          eqa ? eqa + 2 : "", eqb ? (int)(nb - (size_t)(eqb - lb) - 2) : 0, eqb ? eqb + 2 : "",
+                          dir);
+            rc = VMR_EXIT_USAGE;
+        }
+        la = ea ? ea + 1 : la + na;
+        lb = eb ? eb + 1 : lb + nb;
     }
-    free_kv(&a);
-    free_kv(&b);
+    free(ta);
+    free(tb);
     return rc;
 }
 

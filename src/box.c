@@ -66,7 +66,7 @@ void vmr_box_wrap_vertex(vmr_mesh *m, int v)
 {
     double x = m->x[v], y = m->y[v];
     /* a blown-up vertex is left as it is: the invariant check reports it */
-    if (!isfinite(x) || !isfinite(y) || fabs(x) > 1e9 * m->Lx || fabs(y) > 1e9 * m->Ly)
+    if (!isfinite(x) || !isfinite(y) || fabs(x) > VMR_BOX_MAX_IMAGES * m->Lx || fabs(y) > VMR_BOX_MAX_IMAGES * m->Ly)
         return;
     int iy = reduce(&y, m->Ly);
     x -= iy * m->off;
@@ -93,7 +93,7 @@ void vmr_box_add_offset(vmr_mesh *m, double doff)
     double off = m->off + doff;
     /* a blown-up rate (absurd dt or gain) would overflow the int of reduce():
      * keep the offset as it is, and the invariant check reports the edges */
-    if (!isfinite(off) || fabs(off) > 1e9 * m->Lx) {
+    if (!isfinite(off) || fabs(off) > VMR_BOX_MAX_IMAGES * m->Lx) {
         m->off = off;
         return;
     }

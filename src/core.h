@@ -16,6 +16,10 @@
 #include "internal.h"
 
 #define VMR_MS VMR_MAX_SIDES
+/* Most box lengths a coordinate or the shear offset may lie from the box: the
+ * wrap converts multiples of the box to int, so beyond this a value is left
+ * as it is for the invariant check to report. */
+#define VMR_BOX_MAX_IMAGES 1e9
 
 typedef struct vmr_mesh {
     int nv, ne, nc;

@@ -250,16 +250,22 @@ typedef struct xy_model {
 
 /* Start from the weighted straight line of least chi2 over the trial values
  * t[0..nt-1] (par keeps its defaults when no line is accepted), then minimise.
- * X is scratch of n doubles; cov and chi2 as for nls_run. */
+ * X is scratch of n doubles; cov and chi2 as for nls_run; *kbest receives the
+ * index of the least-chi2 trial value of any line, accepted or not (-1: none). */
 static int fit_xy_model(const xy_model *m, const double *x, const double *y, const double *w,
                         size_t n, const double *t, int nt, double *X, double *par, double *cov,
-                        double *chi2, const char *what)
+                        double *chi2, int *kbest, const char *what)
 {
-    double best = INFINITY;
+    double best = INFINITY, best_any = INFINITY;
+    *kbest = -1;
     for (int k = 0; k < nt; k++) {
         for (size_t i = 0; i < n; i++)
             X[i] = m->basis(x[i], t[k]);
         double c0, c1, c2 = wline(X, y, w, n, &c0, &c1);
+        if (isfinite(c2) && c2 < best_any) {
+            best_any = c2;
+            *kbest = k;
+        }
         if (isfinite(c2) && c2 < best && m->accept(c0, c1)) {
             best = c2;
             m->start(c0, c1, t[k], par);
@@ -336,21 +342,11 @@ int vmr_fit_herschel_bulkley(const double *gdot, const double *sigma, const doub
     double tn[60], x[3] = {0, 1, 0.5}, cov[9], chi2 = NAN;
     for (int k = 0; k < 60; k++)
         tn[k] = 0.025 * (k + 1);
-    rc = fit_xy_model(&hb_model, gdot, sigma, w, n, tn, 60, w + n, x, cov, &chi2, what);
+    int kbest;
+    rc = fit_xy_model(&hb_model, gdot, sigma, w, n, tn, 60, w + n, x, cov, &chi2, &kbest, what);
     if (rc == VMR_ERR_NOCONV) {
         /* the usual cause: the least chi2 lies at n -> 0 (sigma_y -> -inf, B -> inf: a
          * logarithmic rise, no yield stress), which the profile over the trial n shows */
-        double best = INFINITY, c0, c1;
-        int kbest = -1;
-        for (int k = 0; k < 60; k++) {
-            for (size_t i = 0; i < n; i++)
-                w[n + i] = hb_basis(gdot[i], tn[k]);
-            double c2 = wline(w + n, sigma, w, n, &c0, &c1);
-            if (isfinite(c2) && c2 < best) {
-                best = c2;
-                kbest = k;
-            }
-        }
         if (kbest == 0)
             rc = vmr_fail(VMR_ERR_NOCONV,
                           "%s: no Herschel-Bulkley minimum: the best fit runs to n -> 0 with sigma_y "
@@ -585,7 +581,8 @@ int vmr_fit_pstar_T(const double *T, const double *pstar, const double *err, siz
     double lb0 = -log(tmax) - 4.6, lb1 = -log(tmin) + 4.6;
     for (int k = 0; k <= 120; k++)
         tb[k] = lb0 + (lb1 - lb0) * k / 120.0;
-    rc = fit_xy_model(&ps_model, T, pstar, w, n, tb, 121, w + n, x, cov, &chi2, what);
+    int kbest;
+    rc = fit_xy_model(&ps_model, T, pstar, w, n, tb, 121, w + n, x, cov, &chi2, &kbest, what);
     free(w);
     if (rc)
         return rc;

@@ -178,6 +178,15 @@ static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64
     return VMR_OK;
 }
 
+/* A check failed on a loaded state: the file is at fault, so the check's
+ * detail is kept under a format error ("state file holds WHAT: detail"). */
+static int bad_content(const char *what)
+{
+    char d[900];
+    snprintf(d, sizeof d, "%s", vmr_error_detail());
+    return vmr_fail(VMR_ERR_FORMAT, "state file holds %s: %s", what, d);
+}
+
 static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char **meta)
 {
     *out = NULL;
@@ -269,9 +278,7 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     }
     st = vmr_params_check(&s->p);
     if (st) {
-        char d[900];
-        snprintf(d, sizeof d, "%s", vmr_error_detail());
-        st = vmr_fail(VMR_ERR_FORMAT, "state file holds invalid parameters: %s", d);
+        st = bad_content("invalid parameters");
         goto fail;
     }
     if (!(isfinite(s->m.Lx) && s->m.Lx > 0 && isfinite(s->m.Ly) && s->m.Ly > 0 && isfinite(s->m.off))) {
@@ -283,7 +290,7 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
      * passes vmr_params_check, so bound it here as the wrap of a vertex is
      * bounded, at 1e9 box lengths per step (fuzz finding, docs/reliability.md) */
     if (!(isfinite(s->time) && isfinite(s->strain) && isfinite(s->gdot) &&
-          fabs(s->gdot) * s->p.dt * s->m.Ly <= 1e9 * s->m.Lx)) {
+          fabs(s->gdot) * s->p.dt * s->m.Ly <= VMR_BOX_MAX_IMAGES * s->m.Lx)) {
         st = vmr_fail(VMR_ERR_FORMAT, "state file: invalid clock (time %g, strain %g, shear rate %g)", s->time,
                       s->strain, s->gdot);
         goto fail;
@@ -338,9 +345,7 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     if (!st)
         st = vmr_mesh_check(m);
     if (st) {
-        char d[900];
-        snprintf(d, sizeof d, "%s", vmr_error_detail());
-        st = vmr_fail(VMR_ERR_FORMAT, "state file holds an invalid tissue: %s", d);
+        st = bad_content("an invalid tissue");
         goto fail;
     }
     vmr_mesh_set_targets(m, &s->p);
@@ -361,9 +366,7 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     }
     st = vmr_sim_check(s);
     if (st) {
-        char d[900];
-        snprintf(d, sizeof d, "%s", vmr_error_detail());
-        st = vmr_fail(VMR_ERR_FORMAT, "state file holds an invalid tissue: %s", d);
+        st = bad_content("an invalid tissue");
         goto fail;
     }
     st = vmr_sim_alloc_buffers(s);

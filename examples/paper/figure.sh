@@ -67,6 +67,14 @@ V() { "$vm" "$@"; }
 # figure goes on, so that one missing panel does not cost the others.
 cur=""
 P() { "$vm" plot "$@" || warn "$cur" "plot failed: ${*: -1}"; }
+# Seed-averaged sigma(gdot) and eta(gdot) of the steady points of a sweep table,
+# one curve per p0.
+flow_plots() { # CSV TITLE_SIGMA TITLE_ETA OUT_SIGMA OUT_ETA
+    P "$1" --where steady=1 --x gdot --y sigma --group p0 --average --logx --logy \
+        --legend bottom-right --title "$2" --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$4"
+    P "$1" --where steady=1 --x gdot --y eta --group p0 --average --logx --logy \
+        --legend top-right --title "$3" --xlabel "shear rate" --ylabel "viscosity #gy = #gs/${GD}" --out "$5"
+}
 
 # Run the commands given as strings at most $workers at a time (the machine's
 # cores); a failure of any of them fails the figure.
@@ -245,12 +253,8 @@ fig1() {
         --xlabel "angle to the flow (degrees)" --ylabel "mean aspect ratio" --out "$d/fig1c_aspect_ratio"
     log 1 "(d, e) flow-curve sweep"
     V sweep "$here/fig1_T0_flowcurves.ini" ${sw[@]+"${sw[@]}"} --workers "$workers" --out "$d/sweep" --quiet
-    P "$d/sweep/sweep.csv" --where steady=1 --x gdot --y sigma --group p0 --average --logx --logy \
-        --legend bottom-right --title "Fig. 1(d): flow curves at T = 0 (mean over seeds)" \
-        --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$d/fig1d_flowcurves"
-    P "$d/sweep/sweep.csv" --where steady=1 --x gdot --y eta --group p0 --average --logx --logy \
-        --legend top-right --title "Fig. 1(e): viscosity at T = 0 (mean over seeds)" \
-        --xlabel "shear rate" --ylabel "viscosity #gy = #gs/${GD}" --out "$d/fig1e_viscosity"
+    flow_plots "$d/sweep/sweep.csv" "Fig. 1(d): flow curves at T = 0 (mean over seeds)" \
+        "Fig. 1(e): viscosity at T = 0 (mean over seeds)" "$d/fig1d_flowcurves" "$d/fig1e_viscosity"
     # A fit that fails (too few steady points) is reported, the rest goes on.
     V fit hb "$d/sweep/sweep.csv" ${fitopt[@]+"${fitopt[@]}"} --out "$d/fit_hb.ini" > "$d/fit_hb.txt" ||
         warn 1 "fit hb failed"
@@ -298,12 +302,8 @@ fig2() {
     esac
     log 2 "(a, b) rate-controlled sweep"
     V sweep "$here/fig2_T2e-4_flowcurves.ini" ${sw[@]+"${sw[@]}"} --workers "$workers" --out "$d/sweep" --quiet
-    P "$d/sweep/sweep.csv" --where steady=1 --x gdot --y sigma --group p0 --average --logx --logy \
-        --legend bottom-right --title "Fig. 2(a): rate control, T = 2e-4, N = 100 (mean over seeds)" \
-        --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$d/fig2a_flowcurves"
-    P "$d/sweep/sweep.csv" --where steady=1 --x gdot --y eta --group p0 --average --logx --logy \
-        --legend top-right --title "Fig. 2(b): viscosity, rate control, T = 2e-4, N = 100" \
-        --xlabel "shear rate" --ylabel "viscosity #gy" --out "$d/fig2b_viscosity"
+    flow_plots "$d/sweep/sweep.csv" "Fig. 2(a): rate control, T = 2e-4, N = 100 (mean over seeds)" \
+        "Fig. 2(b): viscosity, rate control, T = 2e-4, N = 100" "$d/fig2a_flowcurves" "$d/fig2b_viscosity"
     P "$d/sweep/sweep.csv" --where steady=1 --x gdot --y frac_solid_stress --group p0 --average --logx \
         --title "T = 2e-4, N = 100: fraction of solid-like cells (|#gs#di#u| > 0.02)" \
         --xlabel "shear rate" --ylabel "f" --out "$d/fig2_fraction_solid"
