@@ -182,6 +182,7 @@ cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "program", "vmrheo");
     cJSON_AddStringToObject(root, "version", vmr_version());
+    cJSON_AddStringToObject(root, "simd", vmr_simd());
     cJSON_AddStringToObject(root, "command", command);
     cJSON_AddStringToObject(root, "config_file", o->config_path ? o->config_path : "(embedded defaults)");
     cJSON *cfg = cJSON_AddObjectToObject(root, "config");

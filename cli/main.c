@@ -103,7 +103,7 @@ int main(int argc, char **argv)
         return VMR_EXIT_OK;
     }
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0) {
-        printf("vmrheo %s\n", vmr_version());
+        printf("vmrheo %s (kernels: %s)\n", vmr_version(), vmr_simd());
         return VMR_EXIT_OK;
     }
     if (strcmp(cmd, "run") == 0)

@@ -43,12 +43,14 @@ typedef struct vmr_mesh {
 
 struct vmr_sim;
 
-/* A force term adds its forces to m.fx/fy from the current geometry and
- * returns its energy (adding its pressure part to vir_p); on demand it adds
- * its tension virial to vir_t (shear_only: the xy component alone). */
+/* A force term adds its forces to m.fx/fy from the current geometry; on
+ * demand, from the same evaluation, it returns its energy and adds its
+ * virial sums (vir_t; vir_p too unless shear_only). The dynamics calls only
+ * add_forces, so nothing in the hot path is summed in order. */
 typedef struct vmr_force_term {
     const char *name;
-    double (*add_forces)(struct vmr_sim *s);
+    void (*add_forces)(struct vmr_sim *s);
+    double (*energy)(struct vmr_sim *s);
     void (*add_virial)(struct vmr_sim *s, int shear_only);
 } vmr_force_term;
 
@@ -67,12 +69,12 @@ struct vmr_sim {
     double time, strain, gdot;
     long t1_count;
     uint32_t noise_stream;              /* Philox stream of the thermal noise */
-    double energy;                      /* from the last force evaluation */
-    double vir_p;                       /* sum_c aA_c A_c */
+    double vir_p;                       /* sum_c aA_c A_c (on demand) */
     double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */
     int needs_wrap;                     /* a vertex left the box in the last move */
     double sum_area;
     int geom_fresh;                     /* scratch geometry matches the positions */
+    int short_edge;                     /* the last full geometry pass saw an edge below the T1 threshold */
     const vmr_integrator *integrator;
     const vmr_force_term *terms[4];
     int nterms;
@@ -113,10 +115,44 @@ VMR_INTERNAL void vmr_box_add_offset(vmr_mesh *m, double doff);
 VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
 VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
 VMR_INTERNAL void vmr_sim_compute_forces(struct vmr_sim *s);
-VMR_INTERNAL void vmr_energy_vertex_forces(vmr_mesh *m);
-VMR_INTERNAL void vmr_energy_edges(vmr_mesh *m);
 VMR_INTERNAL void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, const int *cells, int nc);
 VMR_INTERNAL void vmr_sim_virial(struct vmr_sim *s, int shear_only);
+VMR_INTERNAL double vmr_sim_terms_energy(struct vmr_sim *s);
+
+/* cpu.c: SIMD level of the hot kernels (VMR_SIMD may lower it). */
+enum { VMR_SIMD_GENERIC = 0, VMR_SIMD_AVX2 = 1, VMR_SIMD_AVX512 = 2 };
+VMR_INTERNAL int vmr_cpu_simd_level(void);
+VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(VMR_NO_SIMD)
+#define VMR_HAVE_SIMD 1
+/* A kernel NAME##_body (static inline, always_inline, contiguous arrays
+ * only) compiled at each SIMD level, and NAME calling the one this CPU
+ * runs. Gather loops gain nothing from it and stay portable. */
+#define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
+    static RET NAME##_generic PARAMS { return NAME##_body ARGS; }                             \
+    __attribute__((target("avx2"))) static RET NAME##_avx2 PARAMS { return NAME##_body ARGS; } \
+    __attribute__((target("avx512f"))) static RET NAME##_avx512 PARAMS                        \
+    {                                                                                         \
+        return NAME##_body ARGS;                                                              \
+    }                                                                                         \
+    static RET NAME PARAMS                                                                    \
+    {                                                                                         \
+        switch (vmr_cpu_simd_level()) {                                                       \
+        case VMR_SIMD_AVX512:                                                                 \
+            return NAME##_avx512 ARGS;                                                        \
+        case VMR_SIMD_AVX2:                                                                   \
+            return NAME##_avx2 ARGS;                                                          \
+        default:                                                                              \
+            return NAME##_generic ARGS;                                                       \
+        }                                                                                     \
+    }
+#define VMR_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
+    static RET NAME PARAMS { return NAME##_body ARGS; }
+#define VMR_ALWAYS_INLINE static inline
+#endif
 
 /* rng.c */
 VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,
@@ -124,7 +160,6 @@ VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t s
 VMR_INTERNAL void vmr_rng_words(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, uint32_t out[4]);
 VMR_INTERNAL int vmr_rng_words_batch(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
                                      uint32_t *w0, uint32_t *w1, uint32_t *w2);
-VMR_INTERNAL const char *vmr_rng_variant(void);
 VMR_INTERNAL int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
                                              double *gx, double *gy);
 VMR_INTERNAL double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter);

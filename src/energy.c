@@ -17,20 +17,35 @@ static inline void edge_geometry(vmr_mesh *restrict m, int e)
     m->eil[e] = 1.0 / l;
 }
 
+/* h & 1 as the sign bit of a double: flipping a vector by XOR gives the
+ * same bits as multiplying by -1, without a branch or a conversion. */
+static inline uint64_t he_sign_bit(int h) { return (uint64_t)(h & 1) << 63; }
+
+static inline double flip(double d, uint64_t sbit)
+{
+    uint64_t b;
+    memcpy(&b, &d, sizeof b);
+    b ^= sbit;
+    memcpy(&d, &b, sizeof d);
+    return d;
+}
+
 /* A cell's area (from the running sum of its own edge vectors, so a cell
- * that straddles the box edge needs no unwrapping) and perimeter. */
-static inline void cell_geometry(vmr_mesh *restrict m, int c)
+ * that straddles the box edge needs no unwrapping) and perimeter. (A
+ * fixed-length loop over padded side lists measured no faster.) */
+VMR_ALWAYS_INLINE void cell_geometry(vmr_mesh *restrict m, int c)
 {
     const int *h = m->che + c * VMR_MS;
+    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
     double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
     for (int k = 0; k < m->cn[c]; k++) {
         int e = h[k] >> 1;
-        double sg = (h[k] & 1) ? -1.0 : 1.0;
-        double dx = sg * m->ex[e], dy = sg * m->ey[e];
+        uint64_t sb = he_sign_bit(h[k]);
+        double dx = flip(ex[e], sb), dy = flip(ey[e], sb);
         a2 += rx * dy - ry * dx;
         rx += dx;
         ry += dy;
-        p += m->el[e];
+        p += el[e];
     }
     m->area[c] = 0.5 * a2;
     m->perim[c] = p;
@@ -45,35 +60,62 @@ static void sum_areas(struct vmr_sim *s)
     s->geom_fresh = 1;
 }
 
-/* Edge vectors, lengths and inverse lengths. (AVX2 and AVX-512 clones with
- * hardware gathers measured no faster than this; see docs/performance.md.) */
-void vmr_energy_edges(vmr_mesh *m)
+/* Lengths and inverse lengths from the edge vectors; returns whether an
+ * edge is shorter than thr, so that the T1 stage can skip its scan. */
+VMR_ALWAYS_INLINE long edge_lengths_body(int ne, const double *restrict ex, const double *restrict ey,
+                                         double *restrict el, double *restrict eil, double thr)
 {
-    /* the arithmetic of edge_geometry, on restrict pointers so it vectorises */
+    long any = 0; /* 64-bit like the doubles, so the test vectorises */
+    for (int e = 0; e < ne; e++) {
+        double l = sqrt(ex[e] * ex[e] + ey[e] * ey[e]);
+        el[e] = l;
+        eil[e] = 1.0 / l;
+        any |= (long)(l < thr);
+    }
+    return any;
+}
+VMR_SIMD_KERNEL(long, edge_lengths,
+                (int ne, const double *restrict ex, const double *restrict ey, double *restrict el,
+                 double *restrict eil, double thr),
+                (ne, ex, ey, el, eil, thr))
+
+/* Edge vectors across the Lees-Edwards images: the arithmetic of
+ * edge_geometry without the lengths, which edge_lengths computes on
+ * contiguous arrays at the CPU's SIMD width. The gathers keep the compiler
+ * from vectorising this loop (AVX2 and AVX-512 hardware gathers measured no
+ * faster), but the AVX2 encoding of the scalar code is still quicker. */
+VMR_ALWAYS_INLINE int edge_vectors_body(vmr_mesh *m)
+{
     const int ne = m->ne;
     const double Lx = m->Lx, Ly = m->Ly, off = m->off;
     const double *restrict x = m->x, *restrict y = m->y;
     const int *restrict ea = m->ea, *restrict eb = m->eb, *restrict esx = m->esx, *restrict esy = m->esy;
-    double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el, *restrict eil = m->eil;
+    double *restrict ex = m->ex, *restrict ey = m->ey;
     for (int e = 0; e < ne; e++) {
         double sy = (double)esy[e];
-        double dx = x[eb[e]] - x[ea[e]] + (double)esx[e] * Lx + sy * off;
-        double dy = y[eb[e]] - y[ea[e]] + sy * Ly;
-        double l = sqrt(dx * dx + dy * dy);
-        ex[e] = dx;
-        ey[e] = dy;
-        el[e] = l;
-        eil[e] = 1.0 / l;
+        ex[e] = x[eb[e]] - x[ea[e]] + (double)esx[e] * Lx + sy * off;
+        ey[e] = y[eb[e]] - y[ea[e]] + sy * Ly;
     }
+    return 0;
 }
+VMR_SIMD_KERNEL(int, edge_vectors, (vmr_mesh * m), (m))
 
-/* Geometry pass: edges, then cell areas and perimeters. */
+VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m)
+{
+    for (int c = 0; c < m->nc; c++)
+        cell_geometry(m, c);
+    return 0;
+}
+VMR_SIMD_KERNEL(int, cells, (vmr_mesh * m), (m))
+
+/* Geometry pass: edge vectors, lengths (noting whether an edge is below the
+ * T1 threshold), then cell areas and perimeters. */
 void vmr_energy_geometry(struct vmr_sim *s)
 {
     vmr_mesh *m = &s->m;
-    vmr_energy_edges(m);
-    for (int c = 0; c < m->nc; c++)
-        cell_geometry(m, c);
+    edge_vectors(m);
+    s->short_edge = edge_lengths(m->ne, m->ex, m->ey, m->el, m->eil, s->p.t1_threshold) != 0;
+    cells(m);
     sum_areas(s);
 }
 
@@ -92,7 +134,7 @@ void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, cons
 /* The gather loop of the area-perimeter forces: one pass over the vertices,
  * reading their three outgoing edges and three cells, writing only their own
  * force. */
-void vmr_energy_vertex_forces(vmr_mesh *m)
+VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m)
 {
     const int nv = m->nv;
     const int *restrict vh = m->vh, *restrict vc = m->vc;
@@ -102,16 +144,17 @@ void vmr_energy_vertex_forces(vmr_mesh *m)
     for (int v = 0; v < nv; v++) {
         int h0 = vh[3 * v], h1 = vh[3 * v + 1], h2 = vh[3 * v + 2];
         int e0 = h0 >> 1, e1 = h1 >> 1, e2 = h2 >> 1;
-        double s0 = 1.0 - 2.0 * (double)(h0 & 1), s1 = 1.0 - 2.0 * (double)(h1 & 1);
-        double s2 = 1.0 - 2.0 * (double)(h2 & 1);
+        uint64_t s0 = he_sign_bit(h0), s1 = he_sign_bit(h1), s2 = he_sign_bit(h2);
         double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
-        double d0 = s0 * (0.5 * (a0 - a2)), d1 = s1 * (0.5 * (a1 - a0)), d2 = s2 * (0.5 * (a2 - a1));
-        double w0 = s0 * ew[e0], w1 = s1 * ew[e1], w2 = s2 * ew[e2];
+        double d0 = flip(0.5 * (a0 - a2), s0), d1 = flip(0.5 * (a1 - a0), s1), d2 = flip(0.5 * (a2 - a1), s2);
+        double w0 = flip(ew[e0], s0), w1 = flip(ew[e1], s1), w2 = flip(ew[e2], s2);
         double x0 = ex[e0], x1 = ex[e1], x2 = ex[e2], y0 = ey[e0], y1 = ey[e1], y2 = ey[e2];
         fx[v] += (w0 * x0 + w1 * x1 + w2 * x2) - (d0 * y0 + d1 * y1 + d2 * y2);
         fy[v] += (w0 * y0 + w1 * y1 + w2 * y2) + (d0 * x0 + d1 * x1 + d2 * x2);
     }
+    return 0;
 }
+VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m), (m))
 
 /* H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2.
  * Forces are gathered vertex by vertex (no scattered writes, so the loop
@@ -119,35 +162,60 @@ void vmr_energy_vertex_forces(vmr_mesh *m)
  * order, u_k their unit vectors, T_k the edge tensions (aP of both cells) and
  * c_k the cell between E_k and E_{k+1},
  *   F = sum_k (T_k / l_k) E_k + (1/2) sum_k (aA_{c_k} - aA_{c_{k-1}}) (-E_k.y, E_k.x). */
-static double area_perimeter_forces(struct vmr_sim *s)
+/* The per-cell prefactors 2 KA (A - A0) and 2 KP (P - P0), contiguous. */
+VMR_ALWAYS_INLINE int cell_prefactors_body(int nc, const double *restrict area, const double *restrict perim,
+                                           const double *restrict A0, const double *restrict P0, double KA,
+                                           double KP, double *restrict aA, double *restrict aP)
 {
-    vmr_mesh *m = &s->m;
-    const int ne = m->ne, nc = m->nc;
-    const double KA = s->p.KA, KP = s->p.KP;
-    const double *restrict area = m->area, *restrict perim = m->perim;
-    const double *restrict A0 = m->A0, *restrict P0 = m->P0;
-    double *restrict aA = m->aA, *restrict aP = m->aP;
-    double energy = 0.0, virp = 0.0;
     for (int c = 0; c < nc; c++) {
-        double da = area[c] - A0[c], dp = perim[c] - P0[c];
-        energy += KA * da * da + KP * dp * dp;
-        aA[c] = 2.0 * KA * da;
-        aP[c] = 2.0 * KP * dp;
-        virp += aA[c] * area[c];
+        aA[c] = 2.0 * KA * (area[c] - A0[c]);
+        aP[c] = 2.0 * KP * (perim[c] - P0[c]);
     }
+    return 0;
+}
+VMR_SIMD_KERNEL(int, cell_prefactors,
+                (int nc, const double *restrict area, const double *restrict perim, const double *restrict A0,
+                 const double *restrict P0, double KA, double KP, double *restrict aA, double *restrict aP),
+                (nc, area, perim, A0, P0, KA, KP, aA, aP))
+
+/* Edge tension over length, (aP(left) + aP(right)) / l. */
+VMR_ALWAYS_INLINE int edge_tensions_body(vmr_mesh *m)
+{
+    const int ne = m->ne;
     const int *restrict ecl = m->ecl, *restrict ecr = m->ecr;
-    const double *restrict eil = m->eil;
+    const double *restrict aP = m->aP, *restrict eil = m->eil;
     double *restrict ew = m->ew;
     for (int e = 0; e < ne; e++)
         ew[e] = (aP[ecl[e]] + aP[ecr[e]]) * eil[e];
-    vmr_energy_vertex_forces(m);
-    s->vir_p += virp;
+    return 0;
+}
+VMR_SIMD_KERNEL(int, edge_tensions, (vmr_mesh * m), (m))
+
+static void area_perimeter_forces(struct vmr_sim *s)
+{
+    vmr_mesh *m = &s->m;
+    cell_prefactors(m->nc, m->area, m->perim, m->A0, m->P0, s->p.KA, s->p.KP, m->aA, m->aP);
+    edge_tensions(m);
+    vertex_forces(m);
+}
+
+/* H from the geometry of the last force evaluation. On demand only: an
+ * ordered sum does not vectorise, and the dynamics never needs H. */
+static double area_perimeter_energy(struct vmr_sim *s)
+{
+    const vmr_mesh *m = &s->m;
+    const double KA = s->p.KA, KP = s->p.KP;
+    double energy = 0.0;
+    for (int c = 0; c < m->nc; c++) {
+        double da = m->area[c] - m->A0[c], dp = m->perim[c] - m->P0[c];
+        energy += KA * da * da + KP * dp * dp;
+    }
     return energy;
 }
 
-/* Tension part of the virial, sum_e T_e l_e l_e^T / |l_e|, from the last
- * force evaluation. Computed only when a stress is asked for: the three
- * ordered sums would otherwise keep the edge loop above from vectorising. */
+/* Virial sums from the last force evaluation, on demand (a stress was asked
+ * for): the tension part sum_e T_e l_e l_e^T / |l_e| and, unless shear_only,
+ * the pressure part sum_c aA_c A_c. */
 static void area_perimeter_virial(struct vmr_sim *s, int shear_only)
 {
     const vmr_mesh *m = &s->m;
@@ -164,6 +232,10 @@ static void area_perimeter_virial(struct vmr_sim *s, int shear_only)
             txy += tx * ey[e];
             tyy += ty * ey[e];
         }
+        double virp = 0.0;
+        for (int c = 0; c < m->nc; c++)
+            virp += m->aA[c] * m->area[c];
+        s->vir_p += virp;
     }
     s->vir_t[0] += txx;
     s->vir_t[1] += txy;
@@ -171,14 +243,25 @@ static void area_perimeter_virial(struct vmr_sim *s, int shear_only)
 }
 
 const vmr_force_term vmr_force_area_perimeter = {"area_perimeter", area_perimeter_forces,
-                                                  area_perimeter_virial};
+                                                  area_perimeter_energy, area_perimeter_virial};
 
-/* Tension virial of every term, from the last force evaluation. */
+/* Virial sums of every term, from the last force evaluation (vir_p only
+ * when the whole tensor is asked for). */
 void vmr_sim_virial(struct vmr_sim *s, int shear_only)
 {
     s->vir_t[0] = s->vir_t[1] = s->vir_t[2] = 0.0;
+    s->vir_p = 0.0;
     for (int i = 0; i < s->nterms; i++)
         s->terms[i]->add_virial(s, shear_only);
+}
+
+/* Energy of every term, from the last force evaluation. */
+double vmr_sim_terms_energy(struct vmr_sim *s)
+{
+    double e = 0.0;
+    for (int i = 0; i < s->nterms; i++)
+        e += s->terms[i]->energy(s);
+    return e;
 }
 
 /* Forces stage of the pipeline: geometry, then every registered term. */
@@ -189,9 +272,6 @@ void vmr_sim_compute_forces(struct vmr_sim *s)
         vmr_energy_geometry(s);
     memset(m->fx, 0, (size_t)m->nv * sizeof *m->fx);
     memset(m->fy, 0, (size_t)m->nv * sizeof *m->fy);
-    s->vir_p = 0.0;
-    double e = 0.0;
     for (int i = 0; i < s->nterms; i++)
-        e += s->terms[i]->add_forces(s);
-    s->energy = e;
+        s->terms[i]->add_forces(s);
 }

@@ -104,9 +104,8 @@ static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, ui
     }
 }
 
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(VMR_NO_SIMD)
+#ifdef VMR_HAVE_SIMD
 #include <immintrin.h>
-#define VMR_HAVE_SIMD 1
 /* The same rounds with each 32-bit word in a 64-bit SIMD lane: one
  * pmuludq gives the 64-bit product, with no packing between rounds.
  * Autovectorised C emulates a 64x64 multiply here and is 3x slower. */
@@ -248,18 +247,18 @@ __attribute__((target("avx2"))) static void gauss_pairs_avx2(uint64_t seed, uint
 
 typedef void (*gauss_fn)(uint64_t, uint32_t, uint64_t, int, double *, double *);
 
-/* Chosen once from the CPU's features; every variant gives the same bits. */
+/* The variant of the CPU's SIMD level (cpu.c); every variant gives the same bits. */
 static gauss_fn pick_gauss(void)
 {
 #ifdef VMR_HAVE_SIMD
-    const char *force = getenv("VMR_SIMD");
-    if (force && strcmp(force, "generic") == 0)
-        return gauss_pairs_generic;
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f") && !(force && strcmp(force, "avx2") == 0))
+    switch (vmr_cpu_simd_level()) {
+    case VMR_SIMD_AVX512:
         return gauss_pairs_avx512;
-    if (__builtin_cpu_supports("avx2"))
+    case VMR_SIMD_AVX2:
         return gauss_pairs_avx2;
+    default:
+        break;
+    }
 #endif
     return gauss_pairs_generic;
 }
@@ -297,20 +296,6 @@ int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uin
     }
 #endif
     return -1;
-}
-
-/* Which variant runs here: "avx512f", "avx2" or "generic". */
-const char *vmr_rng_variant(void)
-{
-    gauss_fn f = pick_gauss();
-#ifdef VMR_HAVE_SIMD
-    if (f == gauss_pairs_avx512)
-        return "avx512f";
-    if (f == gauss_pairs_avx2)
-        return "avx2";
-#endif
-    (void)f;
-    return "generic";
 }
 
 /* Reference for the tests: the same words from Random123's philox4x32(). */

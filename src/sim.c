@@ -223,7 +223,7 @@ int vmr_sim_run(vmr_sim *s, long n)
 double vmr_sim_energy(vmr_sim *s)
 {
     vmr_sim_compute_forces(s);
-    return s->energy;
+    return vmr_sim_terms_energy(s);
 }
 
 void vmr_sim_forces(vmr_sim *s, double *fx, double *fy)
@@ -387,7 +387,7 @@ void vmr_sim_observe(vmr_sim *s, vmr_observables *o)
     o->sigma_xx = sig[0];
     o->sigma_xy = sig[1];
     o->sigma_yy = sig[2];
-    o->energy = s->energy;
+    o->energy = vmr_sim_terms_energy(s);
     double ps = 0.0;
     for (int c = 0; c < s->m.nc; c++)
         ps += s->m.perim[c] / sqrt(s->m.A0[c]);

@@ -187,6 +187,8 @@ int vmr_mesh_t1_apply(struct vmr_sim *s)
     enum { MAXLOCAL = 32 };
     vmr_mesh *m = &s->m;
     vmr_energy_geometry(s);
+    if (!s->short_edge)
+        return 0;
     const double thr = s->p.t1_threshold, new_len = s->p.t1_new_length * thr;
     const double Lx = m->Lx, Ly = m->Ly;
     const double *el = m->el;

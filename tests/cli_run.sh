@@ -81,8 +81,8 @@ PY"
 
 # progress line on a terminal (script(1) gives the run a pseudo-terminal), none with --quiet
 if command -v script >/dev/null; then
-  script -qec "'$V' run --set tissue.N=36 --set prepare.time_hot=5 --set run.strain=0 --set run.steps=30000 --set run.progress_every=0.05 --out '$T/tty'" /dev/null > "$T/tty.txt" 2>&1
-  check "progress line on a terminal" "grep -q 'steps/s' '$T/tty.txt' && grep -q 'ETA' '$T/tty.txt' && grep -q 'step [0-9]*/30000' '$T/tty.txt'"
+  script -qec "'$V' run --set tissue.N=36 --set prepare.time_hot=5 --set run.strain=0 --set run.steps=300000 --set run.progress_every=0.05 --out '$T/tty'" /dev/null > "$T/tty.txt" 2>&1
+  check "progress line on a terminal" "grep -q 'steps/s' '$T/tty.txt' && grep -q 'ETA' '$T/tty.txt' && grep -q 'step [0-9]*/300000' '$T/tty.txt'"
   script -qec "'$V' run --set tissue.N=36 --set prepare.time_hot=5 --set run.strain=0 --set run.steps=3000 --quiet --out '$T/tty2'" /dev/null > "$T/tty2.txt" 2>&1
   check "no progress line with --quiet" "! grep -q 'steps/s' '$T/tty2.txt'"
 fi

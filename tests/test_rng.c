@@ -26,7 +26,7 @@ static void test_philox_matches_random123(void **state)
                 assert_int_equal(w2[i], ref[2]);
             }
         }
-    print_message("%d variant/seed/step combinations checked; this CPU uses %s\n", tested, vmr_rng_variant());
+    print_message("%d variant/seed/step combinations checked; this CPU uses %s\n", tested, vmr_simd());
     assert_true(tested >= 9);
     free(w0);
     free(w1);

@@ -50,6 +50,11 @@ VMR_API void vmr_set_log_handler(vmr_log_fn fn, void *user);
 /* Library version as "MAJOR.MINOR.PATCH". */
 VMR_API const char *vmr_version(void);
 
+/* SIMD level the hot kernels run at on this CPU: "avx512f", "avx2" or
+ * "generic". The environment variable VMR_SIMD=generic|avx2 lowers it;
+ * every level gives bitwise the same results. */
+VMR_API const char *vmr_simd(void);
+
 #ifdef __cplusplus
 }
 #endif

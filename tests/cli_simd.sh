@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Every SIMD level of the hot kernels gives the same bits: a sheared thermal
+# run with T1s, under rate and under stress control, forced to each level the
+# CPU has (VMR_SIMD), ends in byte-identical states and time series.
+set -u
+V=$1; B=$2; NAME=cli_simd
+. "$(dirname "$0")/clilib.sh"
+
+native=$("$V" version | sed -n 's/.*(kernels: \(.*\))/\1/p')
+case "$native" in avx512f) levels="generic avx2 avx512f";; avx2) levels="generic avx2";; generic) levels="generic";;
+  *) fail "vmrheo version does not name the kernels: $("$V" version)";; esac
+echo "this CPU runs $native; comparing $levels"
+
+COMMON=(--set tissue.N=100 --set prepare.time_hot=2 --set prepare.max_iter=20000 --set run.strain=0
+        --set run.steps=6000 --set run.output_every=100 --set dynamics.T=2e-3 --set shear.rate=0.02 --quiet)
+"$V" prepare "${COMMON[@]}" --out "$D/prep" || fail "prepare"
+for mode in rate stress; do
+  for lv in $levels; do
+    VMR_SIMD=$lv "$V" run "${COMMON[@]}" --from "$D/prep/prepared.state" --set shear.mode=$mode \
+      --set shear.stress=0.01 --out "$D/$mode-$lv" || fail "$mode run at $lv"
+    grep -q "\"simd\":[[:space:]]*\"$lv\"" "$D/$mode-$lv/run.json" || fail "$mode: run.json does not record simd $lv"
+  done
+  t1=$(tail -1 "$D/$mode-generic/timeseries.csv" | cut -d, -f10)
+  [ "${t1:-0}" -gt 0 ] || fail "$mode: no T1 in the run, so the topology path is untested (t1_events=$t1)"
+  for lv in $levels; do
+    cmp -s "$D/$mode-generic/final.state" "$D/$mode-$lv/final.state" || fail "$mode: final state at $lv differs from generic"
+    cmp -s "$D/$mode-generic/timeseries.csv" "$D/$mode-$lv/timeseries.csv" || fail "$mode: time series at $lv differs from generic"
+  done
+  echo "ok   $mode: $levels identical ($t1 T1s)"
+done
+# a level the request cannot raise: VMR_SIMD only lowers
+VMR_SIMD=bogus "$V" version | grep -q "(kernels: $native)" || fail "VMR_SIMD=bogus changed the level"
+echo "ok   unknown VMR_SIMD leaves the level"
+echo "$NAME: ok"
