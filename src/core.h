@@ -34,6 +34,11 @@ typedef struct vmr_mesh {
     double *ew;                  /* edge tension over length: (aP(left) + aP(right)) / l */
     int *cn;                     /* number of sides per cell */
     int *che;                    /* VMR_MS half-edge codes per cell */
+    /* che and vh decoded into edge index and sign (+1 or -1), so the hot
+     * loops multiply instead of unpacking codes; derived, kept in step by
+     * vmr_mesh_order_vertex and vmr_mesh_cell_sides, checked by vmr_mesh_check */
+    int *cse, *vhe;
+    double *css, *vhs;
     int *species;                /* species of each cell */
     double *A0, *P0;             /* per-cell targets */
     /* scratch filled by the geometry pass */
@@ -91,6 +96,7 @@ VMR_INTERNAL int vmr_mesh_check(const vmr_mesh *m);
 VMR_INTERNAL int vmr_mesh_check_links(const vmr_mesh *m);
 VMR_INTERNAL void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p);
 VMR_INTERNAL int vmr_mesh_order_vertex(vmr_mesh *m, int v);
+VMR_INTERNAL void vmr_mesh_cell_sides(vmr_mesh *m, int c);
 VMR_INTERNAL int vmr_mesh_order_all(vmr_mesh *m);
 VMR_INTERNAL int vmr_mesh_renumber(vmr_mesh *m);
 

@@ -17,31 +17,20 @@ static inline void edge_geometry(vmr_mesh *restrict m, int e)
     m->eil[e] = 1.0 / l;
 }
 
-/* h & 1 as the sign bit of a double: flipping a vector by XOR gives the
- * same bits as multiplying by -1, without a branch or a conversion. */
-static inline uint64_t he_sign_bit(int h) { return (uint64_t)(h & 1) << 63; }
-
-static inline double flip(double d, uint64_t sbit)
-{
-    uint64_t b;
-    memcpy(&b, &d, sizeof b);
-    b ^= sbit;
-    memcpy(&d, &b, sizeof d);
-    return d;
-}
-
 /* A cell's area (from the running sum of its own edge vectors, so a cell
- * that straddles the box edge needs no unwrapping) and perimeter. (A
- * fixed-length loop over padded side lists measured no faster.) */
+ * that straddles the box edge needs no unwrapping) and perimeter. The sides
+ * come decoded (edge, sign): multiplying by +-1 is exact, and cheaper than
+ * unpacking the half-edge code. (A fixed-length loop over padded side lists,
+ * and eight cells in AVX-512 lanes with gathers, measured no faster.) */
 VMR_ALWAYS_INLINE void cell_geometry(vmr_mesh *restrict m, int c)
 {
-    const int *h = m->che + c * VMR_MS;
+    const int *restrict se = m->cse + c * VMR_MS;
+    const double *restrict ss = m->css + c * VMR_MS;
     const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
     double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
     for (int k = 0; k < m->cn[c]; k++) {
-        int e = h[k] >> 1;
-        uint64_t sb = he_sign_bit(h[k]);
-        double dx = flip(ex[e], sb), dy = flip(ey[e], sb);
+        int e = se[k];
+        double dx = ss[k] * ex[e], dy = ss[k] * ey[e];
         a2 += rx * dy - ry * dx;
         rx += dx;
         ry += dy;
@@ -137,17 +126,17 @@ void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, cons
 VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m)
 {
     const int nv = m->nv;
-    const int *restrict vh = m->vh, *restrict vc = m->vc;
+    const int *restrict vhe = m->vhe, *restrict vc = m->vc;
+    const double *restrict vhs = m->vhs;
     const double *restrict ex = m->ex, *restrict ey = m->ey;
     const double *restrict ew = m->ew, *restrict aA = m->aA;
     double *restrict fx = m->fx, *restrict fy = m->fy;
     for (int v = 0; v < nv; v++) {
-        int h0 = vh[3 * v], h1 = vh[3 * v + 1], h2 = vh[3 * v + 2];
-        int e0 = h0 >> 1, e1 = h1 >> 1, e2 = h2 >> 1;
-        uint64_t s0 = he_sign_bit(h0), s1 = he_sign_bit(h1), s2 = he_sign_bit(h2);
+        int e0 = vhe[3 * v], e1 = vhe[3 * v + 1], e2 = vhe[3 * v + 2];
+        double s0 = vhs[3 * v], s1 = vhs[3 * v + 1], s2 = vhs[3 * v + 2];
         double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
-        double d0 = flip(0.5 * (a0 - a2), s0), d1 = flip(0.5 * (a1 - a0), s1), d2 = flip(0.5 * (a2 - a1), s2);
-        double w0 = flip(ew[e0], s0), w1 = flip(ew[e1], s1), w2 = flip(ew[e2], s2);
+        double d0 = s0 * (0.5 * (a0 - a2)), d1 = s1 * (0.5 * (a1 - a0)), d2 = s2 * (0.5 * (a2 - a1));
+        double w0 = s0 * ew[e0], w1 = s1 * ew[e1], w2 = s2 * ew[e2];
         double x0 = ex[e0], x1 = ex[e1], x2 = ex[e2], y0 = ey[e0], y1 = ey[e1], y2 = ey[e2];
         fx[v] += (w0 * x0 + w1 * x1 + w2 * x2) - (d0 * y0 + d1 * y1 + d2 * y2);
         fy[v] += (w0 * y0 + w1 * y1 + w2 * y2) + (d0 * x0 + d1 * x1 + d2 * x2);

@@ -5,9 +5,11 @@
 #include "core.h"
 
 #define VMR_FIELDS_D(X) X(x, nv) X(y, nv) X(fx, nv) X(fy, nv) X(ex, ne) X(ey, ne) X(el, ne) \
-    X(eil, ne) X(ew, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc)
+    X(eil, ne) X(ew, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc) \
+    X(css, VMR_MS * nc) X(vhs, 3 * nv)
 #define VMR_FIELDS_I(X) X(ea, ne) X(eb, ne) X(esx, ne) X(esy, ne) X(ecl, ne) X(ecr, ne) \
-    X(ve, 3 * nv) X(vh, 3 * nv) X(vc, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc)
+    X(ve, 3 * nv) X(vh, 3 * nv) X(vc, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc) \
+    X(cse, VMR_MS * nc) X(vhe, 3 * nv)
 
 int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc)
 {
@@ -59,6 +61,18 @@ void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p)
     }
 }
 
+static inline double he_sign(int h) { return (h & 1) ? -1.0 : 1.0; }
+
+/* The decoded copy of cell c's side list that the geometry loop reads. */
+void vmr_mesh_cell_sides(vmr_mesh *m, int c)
+{
+    for (int k = 0; k < m->cn[c]; k++) {
+        int h = m->che[c * VMR_MS + k];
+        m->cse[c * VMR_MS + k] = h >> 1;
+        m->css[c * VMR_MS + k] = he_sign(h);
+    }
+}
+
 /* Order the outgoing half-edges of v counter-clockwise: the cell to the left
  * of vh[k] is the sector up to vh[k+1], whose reverse enters v in that cell. */
 int vmr_mesh_order_vertex(vmr_mesh *m, int v)
@@ -68,6 +82,8 @@ int vmr_mesh_order_vertex(vmr_mesh *m, int v)
     for (int k = 0; k < 3; k++) {
         int c = (h & 1) ? m->ecr[h >> 1] : m->ecl[h >> 1];
         m->vh[3 * v + k] = h;
+        m->vhe[3 * v + k] = h >> 1;
+        m->vhs[3 * v + k] = he_sign(h);
         m->vc[3 * v + k] = c;
         const int *l = m->che + c * VMR_MS;
         int n = m->cn[c], found = -1;
@@ -154,8 +170,12 @@ int vmr_mesh_renumber(vmr_mesh *m)
     return VMR_OK;
 }
 
+/* Every vertex record and decoded side list, after the topology was built,
+ * loaded or renumbered. */
 int vmr_mesh_order_all(vmr_mesh *m)
 {
+    for (int c = 0; c < m->nc; c++)
+        vmr_mesh_cell_sides(m, c);
     for (int v = 0; v < m->nv; v++) {
         int st = vmr_mesh_order_vertex(m, v);
         if (st)
@@ -271,6 +291,14 @@ int vmr_mesh_check(const vmr_mesh *m)
                 ((hn & 1) ? m->ecl[hn >> 1] : m->ecr[hn >> 1]) != c) {
                 return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d: ordered record %d is inconsistent", v, k);
             }
+            if (m->vhe[3 * v + k] != h >> 1 || m->vhs[3 * v + k] != he_sign(h))
+                return vmr_fail(VMR_ERR_TOPOLOGY, "vertex %d: decoded record %d is stale", v, k);
+        }
+    for (int c = 0; c < m->nc; c++)
+        for (int k = 0; k < m->cn[c]; k++) {
+            int h = m->che[c * VMR_MS + k];
+            if (m->cse[c * VMR_MS + k] != h >> 1 || m->css[c * VMR_MS + k] != he_sign(h))
+                return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: decoded side %d is stale", c, k);
         }
     return VMR_OK;
 }

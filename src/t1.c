@@ -146,6 +146,9 @@ int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len, int touched_edges[5], i
     vmr_box_wrap_vertex(m, b);
     vmr_mesh_order_vertex(m, a);
     vmr_mesh_order_vertex(m, b);
+    const int cells[4] = {C1, C2, C3, C4};
+    for (int i = 0; i < 4; i++)
+        vmr_mesh_cell_sides(m, cells[i]);
     if (touched_edges) {
         const int te[5] = {e, epa, ebs, erb, eaq};
         for (int i = 0; i < 5; i++)
