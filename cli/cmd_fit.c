@@ -51,6 +51,7 @@ typedef struct fit_opts {
     double p0, T;      /* for files without p0 / T columns */
     double gdot_min, gdot_max, sigma_y_min, eta_tol;
     double fix_C, fix_alpha, fix_p0m, fix_delta;
+    double dst_slope, newtonian_tol; /* classify */
     int control;
     int control_set;
     int unsteady;
@@ -1147,6 +1148,86 @@ out:
 /* Command line                                                        */
 /* ------------------------------------------------------------------ */
 
+/* `fit classify`: DST / CST / Newtonian-like per (p0, T) curve and control
+ * mode from G_max of the data (docs/model.md, "Classifying simulated flow
+ * curves"); a CSV table, no parameter file. */
+static int cmd_classify(const fit_opts *o, const fdata *d)
+{
+    vmr_fit_class_opts co = {o->dst_slope, o->newtonian_tol};
+    int has_ctrl = 0;
+    for (size_t i = 0; i < d->n; i++)
+        has_ctrl |= d->r[i].control != CTRL_ANY;
+    int controls[2], nctl = 0;
+    if (o->control_set && o->control != CTRL_ANY)
+        controls[nctl++] = o->control;
+    else {
+        controls[nctl++] = CTRL_RATE;
+        if (has_ctrl) /* rows without a control column are rate-controlled */
+            controls[nctl++] = CTRL_STRESS;
+    }
+    tbuf b = {0};
+    tb_printf(&b, "p0,T,control,points,G_max,G_lo,G_hi,class,uncertain,from,to\n");
+    size_t done = 0;
+    int ret = 0;
+    for (int k = 0; k < nctl && ret == 0; k++) {
+        const int ctl = controls[k], stress = ctl == CTRL_STRESS;
+        group *g;
+        size_t ng;
+        if (make_groups(o, d, ctl, &g, &ng)) {
+            ret = 1;
+            break;
+        }
+        for (size_t q = 0; q < ng && ret == 0; q++) {
+            size_t n = g[q].n;
+            double *x = malloc(3 * (n ? n : 1) * sizeof *x);
+            if (!x) {
+                ret = 1;
+                break;
+            }
+            double *y = x + n, *e = y + n;
+            for (size_t i = 0; i < n; i++) {
+                const frow *r = &d->r[g[q].idx[i]];
+                x[i] = stress ? r->sigma : r->gdot;
+                y[i] = stress ? r->gdot : r->sigma;
+                e[i] = stress ? r->gdot_err : r->sigma_err;
+            }
+            vmr_fit_class c;
+            int rc = vmr_fit_classify(x, y, errors_or_null(e, n), n, stress, &co, &c);
+            free(x);
+            if (rc == VMR_ERR_INVALID && n > 0 && co.dst_slope > 1.0 + co.newtonian_tol) {
+                fprintf(stderr, "vmrheo %s: p0 %g T %g %s: skipped (%s)\n", o->cmd, g[q].p0, g[q].T,
+                        stress ? "stress" : "rate", vmr_error_detail());
+                continue;
+            }
+            if (rc) {
+                ret = rc == VMR_ERR_INVALID ? vmr_cli_model_usage(o->cmd, "%s", vmr_error_detail())
+                                            : vmr_cli_model_report(o->cmd, "classification", rc);
+                break;
+            }
+            const char *name = vmr_model_class_name(c.cls);
+            printf("p0 %g T %g %s: %s, G_max %.3g [%.3g, %.3g] between %s %.3g and %.3g (%zu points)%s\n",
+                   g[q].p0, g[q].T, stress ? "stress" : "rate", name, c.G_max, c.G_lo, c.G_hi,
+                   stress ? "sigma" : "gdot", c.from, c.to, c.npoints, c.uncertain ? ", uncertain" : "");
+            tb_printf(&b, "%.10g,%.10g,%s,%zu,%.6g,%.6g,%.6g,%s,%d,%.6g,%.6g\n", g[q].p0, g[q].T,
+                      stress ? "stress" : "rate", c.npoints, c.G_max, c.G_lo, c.G_hi, name, c.uncertain,
+                      c.from, c.to);
+            done++;
+        }
+        free_groups(g, ng);
+    }
+    if (ret == 0 && done == 0)
+        ret = vmr_cli_model_usage(o->cmd, "no curve with at least 2 usable points (steady, gdot > 0, sigma > 0)");
+    if (ret == 0) {
+        int rc = vmr_model_write_file(o->out, b.s ? b.s : "", b.len);
+        if (rc)
+            ret = vmr_cli_model_report(o->cmd, "writing the table", rc);
+        else
+            printf("wrote %s\n", o->out);
+    }
+    free(b.s);
+    return ret;
+}
+
 static void fit_help(void)
 {
     printf(
@@ -1166,6 +1247,9 @@ static void fit_help(void)
         "                   with --flowcurves, the line tau = t0 + t1 / gdot_c. Adds [fit] keys.\n"
         "  pstar FILE       p0*(T) from a table with columns T,pstar[,pstar_err]\n"
         "                   (e.g. OUT_pstar.csv of 'fit hb'). Sets c, a, b.\n"
+        "  classify FILE... DST, CST or Newtonian-like per (p0, T) curve and control mode\n"
+        "                   from G_max, the steepest d ln sigma / d ln gdot between points;\n"
+        "                   writes a CSV table (--out, default classes.csv), no parameters.\n"
         "  all FILE...      hb (automatic solid-branch selection) and liquid on the rate-\n"
         "                   controlled rows, fstar on the stress-controlled rows, tau with\n"
         "                   --relax; each step uses the constants of the previous ones.\n"
@@ -1189,6 +1273,8 @@ static void fit_help(void)
         "                        viscosity is within a factor 1+X of the first (default 0.25)\n"
         "  --fix-alpha A, --fix-p0m P  liquid, tau: keep alpha or p0m fixed\n"
         "  --fix-delta D         fstar: keep delta fixed\n"
+        "  --dst-slope G         classify: G_max >= G is DST (default 2)\n"
+        "  --newtonian-tol X     classify: G_max <= 1 + X is Newtonian-like (default 0.2)\n"
         "  --flowcurves FILE...  tau: rate-controlled curves for gdot_c (until the next option)\n"
         "  --relax FILE          all: relaxation times for the tau step\n"
         "  --set-model           tau: also set model alpha and p0m from the tau fit\n"
@@ -1217,6 +1303,8 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
         {"--fix-alpha", VMR_CLI_MODEL_NUMBER, &o->fix_alpha, 0, NULL},
         {"--fix-p0m", VMR_CLI_MODEL_NUMBER, &o->fix_p0m, 0, NULL},
         {"--fix-delta", VMR_CLI_MODEL_NUMBER, &o->fix_delta, 0, NULL},
+        {"--dst-slope", VMR_CLI_MODEL_NUMBER, &o->dst_slope, 0, NULL},
+        {"--newtonian-tol", VMR_CLI_MODEL_NUMBER, &o->newtonian_tol, 0, NULL},
         {"--out", VMR_CLI_MODEL_TEXT, &o->out, 0, NULL},
         {"--relax", VMR_CLI_MODEL_TEXT, &o->relax, 0, NULL},
     };
@@ -1258,6 +1346,10 @@ static int parse_fit_args(fit_opts *o, int argc, char **argv)
     }
     if (!(o->eta_tol > 0))
         return vmr_cli_model_usage(o->cmd, "--eta-tol must be > 0");
+    if (!(o->newtonian_tol >= 0))
+        return vmr_cli_model_usage(o->cmd, "--newtonian-tol must be >= 0");
+    if (!(o->dst_slope > 1.0 + o->newtonian_tol) || !isfinite(o->dst_slope))
+        return vmr_cli_model_usage(o->cmd, "--dst-slope must be finite and above 1 + --newtonian-tol");
     if (!isnan(o->T) && !(o->T >= 0))
         return vmr_cli_model_usage(o->cmd, "--T must be >= 0");
     return 0;
@@ -1306,9 +1398,10 @@ int vmr_cli_fit(int argc, char **argv)
         {"hb", CTRL_ANY, step_hb},       {"liquid", CTRL_RATE, step_liquid},
         {"fstar", CTRL_STRESS, step_fstar}, {"tau", CTRL_ANY, NULL},
         {"pstar", CTRL_ANY, NULL},       {"all", CTRL_ANY, NULL},
+        {"classify", CTRL_ANY, NULL},
     };
     int which = -1;
-    for (int k = 0; k < 6; k++)
+    for (int k = 0; k < 7; k++)
         if (strcmp(sub, subs[k].name) == 0)
             which = k;
     if (which < 0) {
@@ -1327,6 +1420,12 @@ int vmr_cli_fit(int argc, char **argv)
     o.eta_tol = 0.25;
     o.fix_C = o.fix_alpha = o.fix_p0m = o.fix_delta = NAN;
     o.control = CTRL_ANY;
+    vmr_fit_class_opts cdef;
+    vmr_fit_class_opts_default(&cdef);
+    o.dst_slope = cdef.dst_slope;
+    o.newtonian_tol = cdef.newtonian_tol;
+    if (which == 6)
+        o.out = "classes.csv";
     int rc = parse_fit_args(&o, argc - 1, argv + 1);
     if (rc)
         return rc;
@@ -1338,6 +1437,14 @@ int vmr_cli_fit(int argc, char **argv)
         return vmr_cli_model_usage(o.cmd, "no input file (see --help)");
     if ((which == 3 || which == 4) && o.nfiles != 1)
         return vmr_cli_model_usage(o.cmd, "exactly one input file expected");
+    if (which == 6) { /* classify: a table, no parameter file */
+        fdata cd = {0};
+        rc = load_flow(&o, o.files, o.nfiles, &cd);
+        if (rc == 0)
+            rc = cmd_classify(&o, &cd);
+        free(cd.r);
+        return rc;
+    }
     static fit_ctx c;
     memset(&c, 0, sizeof c);
     c.o = &o;

@@ -854,6 +854,107 @@ int vmr_fit_jump_rate(const double *gdot, const double *sigma, size_t n, double 
 }
 
 /* ------------------------------------------------------------------ */
+/* Classification of a measured flow curve                            */
+/* ------------------------------------------------------------------ */
+
+void vmr_fit_class_opts_default(vmr_fit_class_opts *o)
+{
+    o->dst_slope = 2.0;
+    o->newtonian_tol = 0.2;
+}
+
+static int class_of(double G, const vmr_fit_class_opts *o)
+{
+    if (G >= o->dst_slope)
+        return VMR_MODEL_DST;
+    if (G > 1.0 + o->newtonian_tol)
+        return VMR_MODEL_CST;
+    return VMR_MODEL_NEWTONIAN;
+}
+
+/* G from the local slope s of the response against the control in log-log:
+ * s itself under rate control, 1/s under stress control (infinite when the
+ * rate does not grow with the stress). */
+static double slope_to_G(double s, int stress_control)
+{
+    if (!stress_control)
+        return s;
+    return s > 0 ? 1.0 / s : INFINITY;
+}
+
+int vmr_fit_classify(const double *x, const double *y, const double *err, size_t n, int stress_control,
+                     const vmr_fit_class_opts *opts, vmr_fit_class *out)
+{
+    const char *what = "classification";
+    int rc = check_array(x, n, what, "x");
+    if (rc == VMR_OK)
+        rc = check_array(y, n, what, "y");
+    if (rc)
+        return rc;
+    if (!out)
+        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
+    vmr_fit_class_opts def;
+    vmr_fit_class_opts_default(&def);
+    const vmr_fit_class_opts *o = opts ? opts : &def;
+    if (!(o->dst_slope > 1.0 + o->newtonian_tol) || !(o->newtonian_tol >= 0) || !isfinite(o->dst_slope))
+        return vmr_fail(VMR_ERR_INVALID, "%s: needs newtonian_tol >= 0 and dst_slope > 1 + newtonian_tol", what);
+    memset(out, 0, sizeof *out);
+    out->G_max = -INFINITY;
+    out->G_lo = out->G_hi = NAN;
+    double xp = 0, lyp = 0, rep = 0; /* previous point: x, ln of mean y, relative error */
+    size_t np = 0;
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        double sum = 0, sum2 = 0, e2 = 0;
+        int have_err = err != NULL;
+        for (; j < n && x[j] == x[i]; j++) {
+            if (!(x[j] > 0 && y[j] > 0))
+                return vmr_fail(VMR_ERR_INVALID, "%s: needs positive values (point %zu)", what, j);
+            sum += y[j];
+            sum2 += y[j] * y[j];
+            if (err && isfinite(err[j]) && err[j] >= 0)
+                e2 += err[j] * err[j];
+            else
+                have_err = 0;
+        }
+        if (j < n && !(x[j] > x[i]))
+            return vmr_fail(VMR_ERR_INVALID, "%s: needs non-decreasing control values (point %zu)", what, j);
+        double k = (double)(j - i), mean = sum / k;
+        double se = have_err ? sqrt(e2) / k : NAN;
+        if (j - i > 1) { /* spread of the seeds */
+            double var = (sum2 - k * mean * mean) / (k - 1.0);
+            double sd = sqrt(var > 0 ? var : 0) / sqrt(k);
+            se = isnan(se) || sd > se ? sd : se;
+        }
+        double ly = log(mean), re = se / mean;
+        if (np > 0) {
+            double dx = log(x[i] / xp), s = (ly - lyp) / dx, ds = sqrt(re * re + rep * rep) / dx;
+            double G = slope_to_G(s, stress_control);
+            if (G > out->G_max) {
+                out->G_max = G;
+                out->from = xp;
+                out->to = x[i];
+                /* two errors of the slope each way; under stress control G falls as s rises */
+                double ga = slope_to_G(s - 2.0 * ds, stress_control), gb = slope_to_G(s + 2.0 * ds, stress_control);
+                out->G_lo = isnan(ds) ? NAN : fmin(ga, gb);
+                out->G_hi = isnan(ds) ? NAN : fmax(ga, gb);
+            }
+        }
+        xp = x[i];
+        lyp = ly;
+        rep = re;
+        np++;
+        i = j;
+    }
+    out->npoints = np;
+    if (np < 2)
+        return vmr_fail(VMR_ERR_INVALID, "%s: needs at least 2 different control values", what);
+    out->cls = class_of(out->G_max, o);
+    out->uncertain = !isnan(out->G_lo) && class_of(out->G_lo, o) != class_of(out->G_hi, o);
+    return VMR_OK;
+}
+
+/* ------------------------------------------------------------------ */
 /* sigma* and delta from stress-controlled curves                     */
 /* ------------------------------------------------------------------ */
 

@@ -106,4 +106,27 @@ expect_status 0 "$V" fit hb "$D/one.csv" --p0 3.7 --T 0 --out "$D/one.ini" --no-
 printf 'sigma,gdot\n0.1,oops\n' >"$D/bad.csv"
 expect_status 2 "$V" fit hb "$D/bad.csv" --p0 3.7 --T 0 --out "$D/x.ini"
 grep -q 'bad.csv:2' "$D/err" || fail "bad cell message: $(cat "$D/err")"
+# classify: the model's own stress-controlled curves, read back as data, get
+# the model's classes; a rate table with a 20-fold jump is DST, a linear one
+# Newtonian-like; bad thresholds and tables are refused with exit 2
+for pc in "3.88 DST" "4.0 Newtonian"; do
+  set -- $pc
+  expect_status 0 "$V" model flowcurve --p0 "$1" --no-plot --out "$D/m$1.csv"
+  expect_status 0 "$V" fit classify "$D/m$1.csv" --control stress --out "$D/c$1.csv"
+  grep -q "stress: $2," "$D/out" || fail "classify p0 $1: want $2: $(cat "$D/out")"
+  grep -q ",stress,.*,$2,0," "$D/c$1.csv" || fail "classify table p0 $1: $(cat "$D/c$1.csv")"
+done
+printf 'p0,T,gdot,sigma,seed\n3.9,2e-4,1e-4,1e-4,1\n3.9,2e-4,1e-4,1.2e-4,2\n3.9,2e-4,3.16e-4,4e-3,1\n3.9,2e-4,3.16e-4,4.4e-3,2\n3.9,2e-4,1e-3,1e-2,1\n4.1,2e-4,1e-4,1e-4,1\n4.1,2e-4,1e-3,1e-3,1\n' >"$D/rates.csv"
+expect_status 0 "$V" fit classify "$D/rates.csv" --out "$D/rc.csv"
+grep -q '^3.9,0.0002,rate,3,.*,DST,' "$D/rc.csv" && grep -q '^4.1,0.0002,rate,2,.*,Newtonian,' "$D/rc.csv" ||
+  fail "classify rates: $(cat "$D/rc.csv")"
+expect_status 0 "$V" fit classify "$D/rates.csv" --dst-slope 20 --out "$D/rc2.csv"
+grep -q '^3.9,0.0002,rate,3,.*,CST,' "$D/rc2.csv" || fail "classify --dst-slope 20: $(cat "$D/rc2.csv")"
+cp "$D/rc.csv" "$D/rc.keep"
+expect_status 2 "$V" fit classify "$D/rates.csv" --dst-slope 1.1 --out "$D/rc.csv"
+grep -q -- '--dst-slope' "$D/err" || fail "bad --dst-slope message: $(cat "$D/err")"
+cmp -s "$D/rc.csv" "$D/rc.keep" || fail "a refused classify changed its earlier output"
+printf 'p0,T,gdot,sigma\n3.9,2e-4,1e-4,1e-4\n' >"$D/single.csv"
+expect_status 2 "$V" fit classify "$D/single.csv" --out "$D/s.csv"
+grep -q 'at least 2' "$D/err" || fail "single-point classify message: $(cat "$D/err")"
 echo "cli_model: ok"

@@ -284,13 +284,116 @@ static void test_jump_rate(void **state)
     assert_int_equal(vmr_fit_jump_rate(one, s, 2, &gc, &jump), VMR_ERR_INVALID);
 }
 
+/* Classification of measured curves: analytic slopes, seeds, errors, and
+ * the model's own curves classified from their points as the model does. */
+static void test_classify(void **state)
+{
+    (void)state;
+    enum { M = 9 };
+    double g[M], sg[M], e[M];
+    vmr_fit_class c;
+    vmr_fit_class_opts o;
+    vmr_fit_class_opts_default(&o);
+    /* Newtonian: sigma = 3 gdot with 1 % noise, half-decade spacing */
+    for (int i = 0; i < M; i++) {
+        g[i] = 1e-5 * pow(10.0, 0.5 * i);
+        sg[i] = 3.0 * g[i] * (1.0 + 0.01 * gsl_ran_gaussian(rng, 1.0));
+        e[i] = 0.01 * sg[i];
+    }
+    assert_int_equal(vmr_fit_classify(g, sg, e, M, 0, &o, &c), VMR_OK);
+    assert_int_equal(c.cls, VMR_MODEL_NEWTONIAN);
+    assert_true(fabs(c.G_max - 1.0) < 0.1 && c.G_lo < c.G_max && c.G_max < c.G_hi);
+    assert_int_equal((int)c.npoints, M);
+    /* shear thinning (Herschel-Bulkley) has no thickening either */
+    for (int i = 0; i < M; i++)
+        sg[i] = 0.01 + 0.2 * pow(g[i], 0.4);
+    assert_int_equal(vmr_fit_classify(g, sg, NULL, M, 0, &o, &c), VMR_OK);
+    assert_int_equal(c.cls, VMR_MODEL_NEWTONIAN);
+    assert_true(c.G_max < 0.5 && isnan(c.G_lo) && !c.uncertain);
+    /* CST: a stretch of sigma ~ gdot^1.6 between Newtonian parts; G_max = 1.6 exactly */
+    for (int i = 0; i < M; i++) {
+        double lg = log10(g[i]);
+        double ls = lg < -3.5 ? lg : lg < -2.5 ? -3.5 + 1.6 * (lg + 3.5) : -1.9 + (lg + 2.5);
+        sg[i] = pow(10.0, ls);
+    }
+    assert_int_equal(vmr_fit_classify(g, sg, NULL, M, 0, &o, &c), VMR_OK);
+    assert_int_equal(c.cls, VMR_MODEL_CST);
+    assert_true(fabs(c.G_max - 1.6) < 1e-9);
+    /* DST: a 20-fold stress jump between two rates half a decade apart */
+    for (int i = 0; i < M; i++)
+        sg[i] = g[i] * (i >= 4 ? 20.0 : 1.0);
+    assert_int_equal(vmr_fit_classify(g, sg, NULL, M, 0, &o, &c), VMR_OK);
+    assert_int_equal(c.cls, VMR_MODEL_DST);
+    assert_true(fabs(c.G_max - (1.0 + log(20.0) / log(sqrt(10.0)))) < 1e-9);
+    assert_true(c.from == g[3] && c.to == g[4]);
+    /* the same rows as three seeds each, 30 % scatter: averaged by rate, and
+     * the scatter makes the class uncertain near the threshold */
+    enum { S = 3 };
+    double g3[M * S], s3[M * S];
+    for (int i = 0; i < M; i++)
+        for (int k = 0; k < S; k++) {
+            g3[S * i + k] = g[i];
+            s3[S * i + k] = g[i] * (i >= 4 ? 2.4 : 1.0) * (1.0 + 0.3 * (k - 1));
+        }
+    assert_int_equal(vmr_fit_classify(g3, s3, NULL, M * S, 0, &o, &c), VMR_OK);
+    assert_int_equal((int)c.npoints, M);
+    assert_true(fabs(c.G_max - (1.0 + log(2.4) / log(sqrt(10.0)))) < 1e-9);
+    assert_int_equal(c.cls, VMR_MODEL_CST);
+    assert_true(c.uncertain && c.G_lo > 1.2 && c.G_lo < c.G_max && c.G_hi > 2.0);
+    /* stress control: gdot falling while sigma rises (S-shape) is DST */
+    double sc[5] = {1e-3, 2e-3, 4e-3, 8e-3, 1.6e-2}, gc[5] = {1e-3, 2e-3, 1e-3, 2e-3, 4e-3};
+    assert_int_equal(vmr_fit_classify(sc, gc, NULL, 5, 1, &o, &c), VMR_OK);
+    assert_int_equal(c.cls, VMR_MODEL_DST);
+    assert_true(isinf(c.G_max) && c.from == 2e-3 && c.to == 4e-3);
+    /* bad input */
+    double gd[3] = {1e-3, 1e-4, 1e-2}, sd[3] = {1, 2, 3}, sz[3] = {1, 0, 3};
+    assert_int_equal(vmr_fit_classify(gd, sd, NULL, 3, 0, &o, &c), VMR_ERR_INVALID);
+    assert_int_equal(vmr_fit_classify(g, sz, NULL, 3, 0, &o, &c), VMR_ERR_INVALID);
+    assert_int_equal(vmr_fit_classify(g3, s3, NULL, S, 0, &o, &c), VMR_ERR_INVALID); /* one rate */
+    vmr_fit_class_opts bad = {1.1, 0.2};
+    assert_int_equal(vmr_fit_classify(g, sg, NULL, M, 0, &bad, &c), VMR_ERR_INVALID);
+
+    /* the model's curves, sampled densely under stress control, classify as
+     * the model does, with the model's G_max where it is finite */
+    vmr_model_params p;
+    vmr_model_params_default(&p);
+    enum { N = 3000 };
+    static double sig[N], gd2[N];
+    static vmr_model_point pt[N];
+    const double cases[][2] = {{3.88, 2e-4}, {3.85, 1e-3}, {4.0, 2e-4}};
+    vmr_model_log_grid(1e-6, 1.0, N, sig);
+    for (int k = 0; k < 3; k++) {
+        vmr_model_class_info ci;
+        assert_int_equal(vmr_model_classify(&p, cases[k][0], cases[k][1], &ci), VMR_OK);
+        assert_int_equal(vmr_model_flowcurve_stress(&p, cases[k][0], cases[k][1], sig, N, pt), VMR_OK);
+        size_t n = 0;
+        for (int i = 0; i < N; i++)
+            if (pt[i].gdot > 0) { /* flowing points only */
+                gd2[n] = pt[i].gdot;
+                sig[n] = sig[i];
+                n++;
+            }
+        vmr_fit_class_opts tight = {1e6, 1e-3}; /* the model's own thresholds */
+        assert_int_equal(vmr_fit_classify(sig, gd2, NULL, n, 1, &tight, &c), VMR_OK);
+        printf("  p0 %.2f T %g: model %s G_max %.4g, from points %s G_max %.4g\n", cases[k][0], cases[k][1],
+               vmr_model_class_name(ci.cls), ci.G_max, vmr_model_class_name(c.cls), c.G_max);
+        if (ci.cls == VMR_MODEL_DST)
+            assert_true(isinf(c.G_max));
+        else
+            assert_int_equal(c.cls, ci.cls);
+        if (isfinite(ci.G_max))
+            assert_true(vmr_test_reldiff(c.G_max, ci.G_max, 0) < 1e-2);
+        vmr_model_log_grid(1e-6, 1.0, N, sig);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hb),     cmocka_unit_test(test_yield_line),
         cmocka_unit_test(test_pstar_T), cmocka_unit_test(test_liquid),
         cmocka_unit_test(test_tau),    cmocka_unit_test(test_fstar_kappa),
-        cmocka_unit_test(test_jump_rate),
+        cmocka_unit_test(test_jump_rate), cmocka_unit_test(test_classify),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

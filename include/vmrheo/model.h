@@ -345,6 +345,35 @@ VMR_API int vmr_fit_kappa(const double *p0, const double *T, const double *sigma
 VMR_API int vmr_fit_jump_rate(const double *gdot, const double *sigma, size_t n, double *gdot_c,
                               double *jump);
 
+/* ---- Classifying a simulated flow curve ---- */
+
+/* Thresholds on G = d ln sigma / d ln gdot between consecutive points
+ * (docs/model.md, "Classifying simulated flow curves"). */
+typedef struct vmr_fit_class_opts {
+    double dst_slope;     /* G_max >= this: DST (default 2) */
+    double newtonian_tol; /* G_max <= 1 + this: Newtonian-like, no thickening (default 0.2) */
+} vmr_fit_class_opts;
+
+/* The defaults above. */
+VMR_API void vmr_fit_class_opts_default(vmr_fit_class_opts *o);
+
+typedef struct vmr_fit_class {
+    int cls;            /* enum vmr_model_class */
+    double G_max;       /* steepest G between consecutive points; INFINITY when gdot falls as
+                         * sigma rises (an S-shaped stress-controlled curve) */
+    double G_lo, G_hi;  /* G_max two standard errors down and up (NaN without errors) */
+    double from, to;    /* control values (gdot or sigma) bounding the steepest interval */
+    size_t npoints;     /* distinct control values */
+    int uncertain;      /* G_lo and G_hi fall in different classes */
+} vmr_fit_class;
+
+/* Classify one measured curve. Rate control: x = gdot (non-decreasing), y =
+ * sigma; stress control: x = sigma (non-decreasing), y = gdot. err: standard
+ * errors of y, or NULL. Points at the same x (several seeds) enter with their
+ * mean, whose error is the larger of the propagated error and the spread. */
+VMR_API int vmr_fit_classify(const double *x, const double *y, const double *err, size_t n,
+                             int stress_control, const vmr_fit_class_opts *opts, vmr_fit_class *out);
+
 /* ---- CSV input for the fits ---- */
 
 /* A CSV file read by column name. */
