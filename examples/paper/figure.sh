@@ -515,6 +515,9 @@ fig5() {
     if [ -s "$fig2dir/sweep/sweep.csv" ]; then
         files+=("$fig2dir/sweep/sweep.csv"); labels+=(--label "rate control"); styles+=(--style points)
         jump_table "$fig2dir/sweep/sweep.csv" > "$d/sim_jumps.csv"
+        # (e) classes of the simulated rate-controlled curves (fit classify)
+        V fit classify "$fig2dir/sweep/sweep.csv" --out "$d/fig5e_sim_classes.csv" > "$d/fig5e_sim_classes.txt" 2>&1 ||
+            warn 5 "fit classify failed: $(tail -n 1 "$d/fig5e_sim_classes.txt")"
         P "$d/fig5e_dst.csv" "$d/sim_jumps.csv" --x p0 --y sigma_lo,sigma_up_to \
             --label "model" --label "simulation (rate control)" --style lines --style points --logy \
             --legend bottom-right --title "Fig. 5(e): stress before and after the jump of a rate ramp, T = 2e-4" \
@@ -529,6 +532,7 @@ fig5() {
         --logx --logy --xmin 1e-6 --xmax 0.2 --legend bottom-right --title "Fig. 5(c): model (lines) and simulations, T = 2e-4" \
         --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$d/fig5c_model_vs_sim"
     cat "$d/fig5a_classes.txt" "$d/fig5d_classes.txt" "$d/fig5e_dst.txt"
+    [ ! -s "$d/fig5e_sim_classes.txt" ] || cat "$d/fig5e_sim_classes.txt"
     [ ! -s "$d/fit_fstar.txt" ] || cat "$d/fit_fstar.txt"
 }
 
@@ -593,6 +597,22 @@ fig6() {
     V model flowcurve --p0 3.88,3.88,3.88,3.88,3.88,3.88 --T 1e-5,1e-4,2e-4,1e-3,3e-3,1e-2 \
         --sigma-min 1e-4 --sigma-max 0.3 --points $np --out "$d/fig6d_model_p3.88.csv" > "$d/fig6d_classes.txt"
     V model phase --out "$d/fig6e_phase.csv" $( [ "$scale" = smoke ] && echo "--nT 30 --np0 30" ) > "$d/fig6e_phase.txt"
+    # (e) symbols: our simulated curves classified by G_max (fit classify),
+    # on the model's two boundaries; T = 0 rows cannot go on the log axis.
+    if V fit classify "$d/sweep/sweep.csv" --out "$d/fig6e_sim_classes.csv" > "$d/fig6e_sim_classes.txt" 2>&1; then
+        awk -F, 'NR == 1 { print "p0,T,kind"; next }
+            $2 != "" && $2 != "nan" { print $2 "," $1 ",DST-CST boundary (model)" }
+            $3 != "" && $3 != "nan" { print $3 "," $1 ",CST-Newtonian boundary (model)" }' \
+            "$d/fig6e_phase_boundaries.csv" > "$d/fig6e_boundary_lines.csv"
+        awk -F, 'NR == 1 { print "p0,T,kind"; next } $2 > 0 { print $1 "," $2 "," $8 " (simulation)" }' \
+            "$d/fig6e_sim_classes.csv" > "$d/fig6e_sim_points.csv"
+        P "$d/fig6e_boundary_lines.csv" "$d/fig6e_sim_points.csv" --x p0 --y T --group kind \
+            --style lines --style points --logy --legend top-right \
+            --title "Fig. 6(e): model boundaries and classified simulations" \
+            --xlabel "p0" --ylabel "T" --out "$d/fig6e_phase_vs_sim"
+    else
+        warn 6 "fit classify failed: $(tail -n 1 "$d/fig6e_sim_classes.txt")"
+    fi
     local T files=()
     for T in 1e-4 1e-3 5e-3; do
         V model dst --T "$T" --p0-min 3.80 --p0-max 4.06 --points 120 --out "$d/fig6f_dst_T$T.csv" > /dev/null
@@ -603,6 +623,7 @@ fig6() {
         --title "Fig. 6(f): DST regions (between the lines) at three T" \
         --xlabel "p0" --ylabel "#gs" --out "$d/fig6f_dst_regions"
     cat "$d/fit_hb.txt" "$d/fig6d_classes.txt" "$d/fig6e_phase.txt"
+    [ ! -s "$d/fig6e_sim_classes.txt" ] || cat "$d/fig6e_sim_classes.txt"
     [ ! -s "$d/fit_hb_pstar.csv" ] || cat "$d/fit_hb_pstar.csv"
     [ ! -s "$d/fit_pstar.txt" ] || cat "$d/fit_pstar.txt"
 }
