@@ -518,6 +518,15 @@ int vmr_cli_run(int argc, char **argv)
         cJSON_AddNumberToObject(fin, "t1_events", (double)(vmr_sim_t1_count(s) - res.t1_0));
         cJSON_AddNumberToObject(fin, "sigma_xy", res.last.sigma_xy);
     }
+    cJSON *chk = cJSON_AddObjectToObject(root, "checks");
+    cJSON_AddNumberToObject(chk, "every", (double)o.cfg.check_every);
+    cJSON_AddNumberToObject(chk, "done", (double)res.checks);
+    cJSON_AddNumberToObject(chk, "with_self_intersecting_cells", (double)res.bowtie_checks);
+    cJSON_AddNumberToObject(chk, "self_intersecting_cells_max", (double)res.bowtie_max);
+    if (res.bowtie_first_step >= 0)
+        cJSON_AddNumberToObject(chk, "first_self_intersecting_step", (double)res.bowtie_first_step);
+    else
+        cJSON_AddNullToObject(chk, "first_self_intersecting_step");
     cJSON *outs = cJSON_AddObjectToObject(root, "outputs");
     cJSON_AddStringToObject(outs, "timeseries", "timeseries.csv");
     cJSON_AddStringToObject(outs, "final_state", "final.state");
@@ -536,6 +545,10 @@ int vmr_cli_run(int argc, char **argv)
         vmr_segment_remove_checkpoints(o.out);
     if (rc == VMR_EXIT_OK && !o.quiet)
         fprintf(stderr, "run finished: %ld steps, %.3g steps/s; outputs in %s/\n", res.steps, sps, o.out);
+    if (res.bowtie_checks > 0 && !o.quiet)
+        fprintf(stderr, "vmrheo: note: %ld of %ld invariant checks saw self-intersecting cells (at most %d, first "
+                        "at step %ld); the model allows them, see docs/physics.md (run.json: checks)\n",
+                res.bowtie_checks, res.checks, res.bowtie_max, res.bowtie_first_step);
     if (rc == VMR_EXIT_INTERRUPTED)
         fprintf(stderr, "vmrheo: interrupted by signal %d; checkpoint written, continue with "
                         "'vmrheo run --resume %s'\n", (int)vmr_cli_stop_signal, o.out);

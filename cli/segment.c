@@ -335,6 +335,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
                     vmr_segment_result *r)
 {
     memset(r, 0, sizeof *r);
+    r->bowtie_first_step = -1;
     char *tsp = vmr_cli_path(dir, "timeseries.csv"), *tsq = vmr_cli_path(dir, "timeseries.csv.partial");
     char *fin = vmr_cli_path(dir, "final.state");
     FILE *ts = NULL;
@@ -425,6 +426,14 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         since_ckpt++;
         if (!st && o->check_every > 0 && (step + 1) % o->check_every == 0) {
             st = vmr_sim_check(s);
+            if (!st) {
+                int nb = vmr_sim_self_intersecting(s, NULL);
+                r->checks++;
+                if (nb > 0 && r->bowtie_checks++ == 0)
+                    r->bowtie_first_step = vmr_sim_step_count(s) - r->step0;
+                if (nb > r->bowtie_max)
+                    r->bowtie_max = nb;
+            }
             if (st) {
                 char d[900];
                 snprintf(d, sizeof d, "%s", vmr_error_detail());

@@ -42,6 +42,10 @@ typedef struct vmr_segment_result {
     double *strain, *sigma, *gdot;
     double *fperim, *fstress; /* fractions of solid-like cells (perimeter, stress) */
     vmr_observables last;
+    /* invariant checks of this invocation, and the self-intersecting
+     * ("bow-tie") cells they saw, which the model allows */
+    long checks, bowtie_checks, bowtie_first_step;
+    int bowtie_max;
 } vmr_segment_result;
 
 /* Set by SIGINT / SIGTERM: the running segment checkpoints and returns. */

@@ -293,6 +293,43 @@ int vmr_sim_check(vmr_sim *s)
     return VMR_OK;
 }
 
+/* Orientation of c relative to the line a -> b: >0 left, <0 right, 0 on it. */
+static double orient(const double *a, const double *b, const double *c)
+{
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* Segments pq and rs cross at a point inside both (touching does not count). */
+static int segments_cross(const double *p, const double *q, const double *r, const double *t)
+{
+    double d1 = orient(p, q, r), d2 = orient(p, q, t), d3 = orient(r, t, p), d4 = orient(r, t, q);
+    return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+int vmr_sim_self_intersecting(vmr_sim *s, int *first)
+{
+    double px[VMR_MS + 1], py[VMR_MS + 1];
+    int count = 0;
+    if (first)
+        *first = -1;
+    for (int c = 0; c < s->m.nc; c++) {
+        int n = vmr_sim_cell_polygon(s, c, px, py, VMR_MS);
+        int hit = 0;
+        /* sides i and j, j >= i + 2, and not the last with the first: no shared vertex */
+        for (int i = 0; i < n && !hit; i++)
+            for (int j = i + 2; j < n && !hit; j++) {
+                if (i == 0 && j == n - 1)
+                    continue;
+                const double a[2] = {px[i], py[i]}, b[2] = {px[(i + 1) % n], py[(i + 1) % n]};
+                const double d[2] = {px[j], py[j]}, e[2] = {px[(j + 1) % n], py[(j + 1) % n]};
+                hit = segments_cross(a, b, d, e);
+            }
+        if (hit && count++ == 0 && first)
+            *first = c;
+    }
+    return count;
+}
+
 int vmr_sim_ncells(const vmr_sim *s) { return s->m.nc; }
 int vmr_sim_nverts(const vmr_sim *s) { return s->m.nv; }
 int vmr_sim_nedges(const vmr_sim *s) { return s->m.ne; }

@@ -67,6 +67,20 @@ done
 "$V" config "$T/defaults.ini" > "$T/defaults2.ini"
 check "defaults round trip" "diff -q <(grep -v '^#' '$T/defaults.ini') <(grep -v '^#' '$T/defaults2.ini') >/dev/null"
 
+# run.json records the invariant checks and the self-intersecting cells they saw
+check "run.json checks" "python3 - '$T/a/run.json' <<'PY'
+import json,sys
+c=json.load(open(sys.argv[1]))['checks']
+assert c['every'] > 0 and c['done'] >= 0 and c['with_self_intersecting_cells'] <= c['done'], c
+assert c['self_intersecting_cells_max'] >= 0 and (c['first_self_intersecting_step'] is None) == (c['with_self_intersecting_cells'] == 0), c
+PY"
+
+# at T = 1e-2 bow-tie cells occur (docs/physics.md): counted, and a note is printed
+"$V" run --from "$T/a/final.state" --set tissue.N=36 --set dynamics.T=1e-2 --set run.check_every=50 \
+  --set run.steps=100000 --set run.strain=0 --set run.output_every=1000 --out "$T/bt" 2>"$T/bt.err"
+check "self-intersecting cells counted" "python3 -c \"import json,sys; c=json.load(open(sys.argv[1]))['checks']; assert c['done'] == 2000 and c['with_self_intersecting_cells'] > 0 and 0 < c['first_self_intersecting_step'] <= 100000, c\" '$T/bt/run.json'"
+check "self-intersecting cells noted" "grep -q 'invariant checks saw self-intersecting cells' '$T/bt.err'"
+
 # virial convention is recorded and doubles the shear stress of the same state
 "$V" run "${SHORT[@]}" --from "$T/a/prepared.state" --set stress.convention=virial --out "$T/e"
 check "virial recorded in run.json" "grep -q '\"stress_convention\":[[:space:]]*\"virial\"' '$T/e/run.json'"

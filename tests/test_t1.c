@@ -163,6 +163,43 @@ static void test_local_geometry_update(void **state)
     vmr_sim_free(&s);
 }
 
+/* Self-intersecting ("bow-tie") cells: none in a minimised tissue; swapping
+ * the positions of two consecutive corners of an interior cell makes its
+ * sides p0-p2 and p1-p3 cross, and restoring them removes it again. */
+static void test_self_intersecting(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 21);
+    vmr_mesh *m = &s->m;
+    int first = 7;
+    assert_int_equal(vmr_sim_self_intersecting(s, &first), 0);
+    assert_int_equal(first, -1);
+    double px[VMR_MS], py[VMR_MS];
+    int tried = 0;
+    for (int c = 0; c < m->nc && tried < 5; c++) {
+        int n = vmr_sim_cell_polygon(s, c, px, py, VMR_MS);
+        const int *h = m->che + c * VMR_MS;
+        int v[VMR_MS], inside = 1;
+        for (int k = 0; k < n; k++) {
+            v[k] = vmr_he_start(m, h[k]);
+            inside = inside && px[k] == m->x[v[k]] && py[k] == m->y[v[k]];
+        }
+        if (!inside) /* the cell straddles the box edge: stored and true positions differ */
+            continue;
+        tried++;
+        vmr_sim_move_vertex(s, v[1], px[2], py[2]);
+        vmr_sim_move_vertex(s, v[2], px[1], py[1]);
+        int nb = vmr_sim_self_intersecting(s, &first);
+        print_message("cell %d: %d bow-tie cells after the swap, first %d\n", c, nb, first);
+        assert_true(nb >= 1);
+        assert_true(first >= 0 && first <= c); /* c itself, or a neighbour of lower index */
+        vmr_sim_move_vertex(s, v[1], px[1], py[1]);
+        vmr_sim_move_vertex(s, v[2], px[2], py[2]);
+        assert_int_equal(vmr_sim_self_intersecting(s, NULL), 0);
+    }
+    assert_int_equal(tried, 5);
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -171,6 +208,7 @@ int main(void)
         cmocka_unit_test(test_triangle_refused),
         cmocka_unit_test(test_sheared_invariants),
         cmocka_unit_test(test_local_geometry_update),
+        cmocka_unit_test(test_self_intersecting),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

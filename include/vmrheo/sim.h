@@ -102,6 +102,12 @@ VMR_API void vmr_sim_affine_stretch(vmr_sim *s, double ex, double ey);
  * Returns VMR_ERR_TOPOLOGY with a detail on failure. */
 VMR_API int vmr_sim_check(vmr_sim *s);
 
+/* Number of cells whose boundary crosses itself (two sides that do not share
+ * a vertex intersect: a "bow-tie"). The model does not forbid such cells,
+ * and vmr_sim_check accepts them; *first (may be NULL) receives the first
+ * such cell, or -1. docs/physics.md gives how often they occur. */
+VMR_API int vmr_sim_self_intersecting(vmr_sim *s, int *first);
+
 /* Read-only views and counters. */
 VMR_API int vmr_sim_ncells(const vmr_sim *s);
 VMR_API int vmr_sim_nverts(const vmr_sim *s);
