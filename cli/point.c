@@ -70,6 +70,8 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
     r->T = p->T;
     r->seed = p->seed;
     r->steps = vmr_sim_step_count(*s) - sr.step0;
+    r->checks = sr.checks;
+    r->bowtie_checks = sr.bowtie_checks;
     r->strain = vmr_sim_strain(*s) - sr.strain0;
     double dt = vmr_sim_time(*s) - sr.time0;
     r->t1_rate = dt > 0 ? (double)(vmr_sim_t1_count(*s) - sr.t1_0) / (vmr_sim_ncells(*s) * dt) : 0.0;
@@ -181,6 +183,8 @@ int vmr_cli_point_write(const char *path, const vmr_point_result *r)
     char seed[32];
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)r->seed);
     cJSON_AddStringToObject(o, "seed", seed);
+    cJSON_AddNumberToObject(o, "checks", (double)r->checks);
+    cJSON_AddNumberToObject(o, "checks_with_self_intersecting_cells", (double)r->bowtie_checks);
     int st = vmr_cli_write_json(path, o);
     cJSON_Delete(o);
     return st;
@@ -223,6 +227,11 @@ int vmr_cli_point_read(const char *path, vmr_point_result *r)
         else
             *(int *)p = (int)x;
     }
+    /* optional: result.json files of earlier versions lack them */
+    const cJSON *ck = cJSON_GetObjectItemCaseSensitive(o, "checks");
+    const cJSON *bt = cJSON_GetObjectItemCaseSensitive(o, "checks_with_self_intersecting_cells");
+    r->checks = cJSON_IsNumber(ck) ? (long)ck->valuedouble : -1;
+    r->bowtie_checks = cJSON_IsNumber(bt) ? (long)bt->valuedouble : -1;
     cJSON_Delete(o);
     return ok ? 0 : -1;
 }

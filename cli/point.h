@@ -21,6 +21,8 @@ typedef struct vmr_point_result {
     double fsolid_s, fsolid_s_err; /* ... by stress */
     double p0, T;
     uint64_t seed;
+    long checks, bowtie_checks; /* invariant checks of the last invocation, those that saw
+                                 * self-intersecting cells (-1: not recorded, older result.json) */
 } vmr_point_result;
 
 /* Shear *s in pdir at one control value (resume: from pdir's checkpoint,

@@ -30,6 +30,24 @@ check "sweep.csv has 8 points" "[ \$(tail -n +2 '$T/pool/sweep.csv' | wc -l) -eq
 check "sweep.csv header" "head -1 '$T/pool/sweep.csv' | grep -q 'control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,steps,steady'"
 check "manifest: all done" "python3 -c \"import json; m=json.load(open('$T/pool/manifest.json')); assert m['summary']['done']==8 and all(p['state']=='done' for p in m['points'])\""
 
+check "result.json records the invariant checks" "python3 - '$T/pool' <<'PY'
+import glob,json,sys
+rs=glob.glob(sys.argv[1]+'/points/*/result.json'); assert len(rs)==8, rs
+for f in rs:
+    r=json.load(open(f)); assert r['checks']>=1 and 0<=r['checks_with_self_intersecting_cells']<=r['checks'], (f,r)
+PY"
+# a result.json of an earlier version (without those keys) still counts as done
+cp -r "$T/pool" "$T/old"
+r0=$(ls -d "$T"/old/points/*/ | head -1)
+python3 - "$r0/result.json" <<'PY'
+import json,sys
+r=json.load(open(sys.argv[1])); del r['checks']; del r['checks_with_self_intersecting_cells']
+json.dump(r,open(sys.argv[1],'w'))
+PY
+touch -d '2000-01-01' "$r0/timeseries.csv"
+"$V" sweep "$T/sw.ini" --out "$T/old" --workers 2 --quiet
+check "older result.json is not rerun" "[ \$(stat -c %Y '$r0/timeseries.csv') -lt 1000000000 ] && cmp -s '$T/pool/sweep.csv' '$T/old/sweep.csv'"
+
 # one worker gives the same table: points do not depend on where they run
 "$V" sweep "$T/sw.ini" --out "$T/one" --workers 1 --quiet
 check "1 worker = 2 workers" "cmp -s '$T/pool/sweep.csv' '$T/one/sweep.csv'"
