@@ -607,7 +607,7 @@ fig6() {
         awk -F, 'NR == 1 { print "p0,T,kind"; next } $2 > 0 { print $1 "," $2 "," $8 " (simulation)" }' \
             "$d/fig6e_sim_classes.csv" > "$d/fig6e_sim_points.csv"
         P "$d/fig6e_boundary_lines.csv" "$d/fig6e_sim_points.csv" --x p0 --y T --group kind \
-            --style lines --style points --logy --legend top-right \
+            --style lines --style points --logy --legend bottom-left \
             --title "Fig. 6(e): model boundaries and classified simulations" \
             --xlabel "p0" --ylabel "T" --out "$d/fig6e_phase_vs_sim"
     else
