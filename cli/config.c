@@ -112,7 +112,10 @@ static const cfg_key keys[] = {
     {"observe", "frame_field", K_CHOICE, C(ob_frame_field), 0, 0, "field that colours the frames",
      "aspect_ratio|perimeter_class|stress_class|shape_index|sigma_xy|species|none"},
     {"observe", "trajectory_every", K_LONG, C(ob_traj_every), 0, 1e15,
-     "run: an HDF5 frame every this many steps (0: none), in DIR/trajectory", NULL},
+     "run: a trajectory frame every this many steps (0: none), in DIR/trajectory", NULL},
+    {"observe", "trajectory_format", K_CHOICE, C(ob_traj_format), 0, 0,
+     "trajectory frames as HDF5 files, as VTK PolyData with a ParaView collection trajectory.pvd, or both",
+     "h5|vtp|both"},
     {"sweep", "p0", K_LIST, C(sw_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
     {"sweep", "T", K_LIST, C(sw_T), 0, 1e3, "temperatures (comma list; empty: dynamics.T)", NULL},
     {"sweep", "seeds", K_LIST, C(sw_seeds), 0, 9007199254740992.0,
@@ -167,6 +170,7 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->ob_frame_strain = 0;
     c->ob_frame_field = 0;
     c->ob_traj_every = 0;
+    c->ob_traj_format = 0;
     c->rx_p0.n = 0;
     c->rx_runs = 4;
     c->rx_time = 1000;

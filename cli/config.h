@@ -51,6 +51,7 @@ typedef struct vmr_cli_config {
     double ob_frame_strain;
     int ob_frame_field;     /* index into vmr_cell_field_name, or -1 none */
     long ob_traj_every;
+    int ob_traj_format;     /* h5, vtp, both */
     /* [sweep] */
     vmr_cli_list sw_p0, sw_T, sw_seeds, sw_values;
     int sw_workers;

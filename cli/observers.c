@@ -1,6 +1,7 @@
 /* Observers of runs and points, and the snapshot / export commands. */
 #define _POSIX_C_SOURCE 200809L
 #include "observers.h"
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -9,6 +10,7 @@
 #include "cli.h"
 #include "internal.h"
 #include "vmrheo/export.h"
+#include "vmrheo/model.h"
 #include "vmrheo/picture.h"
 #include "vmrheo/plot.h"
 
@@ -110,6 +112,97 @@ static int write_frame_h5(vmr_sim *s, const vmr_class_opts *co, const char *path
     return st;
 }
 
+static int cmp_names(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+/* DIR/trajectory/trajectory.pvd: a ParaView collection of every frame_*.vtp
+ * there, with time = step x dt from the zero-padded names. Rebuilt from the
+ * directory at each frame, so a resumed run lists the earlier frames too. */
+static int write_pvd(const char *tdir, double dt)
+{
+    DIR *d = opendir(tdir);
+    if (!d)
+        return VMR_ERR_IO;
+    char **names = NULL;
+    size_t n = 0, cap = 0;
+    int st = VMR_OK;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        size_t len = strlen(e->d_name);
+        if (strncmp(e->d_name, "frame_", 6) != 0 || len < 10 || strcmp(e->d_name + len - 4, ".vtp") != 0)
+            continue;
+        if (n == cap) {
+            size_t nc = cap ? 2 * cap : 64;
+            char **nn = realloc(names, nc * sizeof *nn);
+            if (!nn) {
+                st = VMR_ERR_NOMEM;
+                break;
+            }
+            names = nn;
+            cap = nc;
+        }
+        if (!(names[n] = strdup(e->d_name))) {
+            st = VMR_ERR_NOMEM;
+            break;
+        }
+        n++;
+    }
+    closedir(d);
+    char *buf = NULL;
+    size_t blen = 0;
+    FILE *f = st ? NULL : open_memstream(&buf, &blen);
+    if (!st && !f)
+        st = VMR_ERR_NOMEM;
+    if (f) {
+        qsort(names, n, sizeof *names, cmp_names);
+        fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n");
+        for (size_t i = 0; i < n; i++)
+            fprintf(f, "    <DataSet timestep=\"%.17g\" file=\"%s\"/>\n", (double)strtoll(names[i] + 6, NULL, 10) * dt,
+                    names[i]);
+        fprintf(f, "  </Collection>\n</VTKFile>\n");
+        if (fclose(f) != 0)
+            st = VMR_ERR_IO;
+    }
+    if (!st) {
+        char *path = vmr_cli_path(tdir, "trajectory.pvd");
+        st = path ? vmr_model_write_file(path, buf, blen) : VMR_ERR_NOMEM;
+        free(path);
+    }
+    free(buf);
+    for (size_t i = 0; i < n; i++)
+        free(names[i]);
+    free(names);
+    return st;
+}
+
+/* The .vtp of the fields, less those the VTP writer adds itself (cell_id,
+ * species, area, perimeter). */
+static int write_vtp_fields(vmr_sim *s, const vmr_field *fl, int nf, const char *path)
+{
+    vmr_field *vf = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *vf);
+    if (!vf)
+        return VMR_ERR_NOMEM;
+    int nv = 0;
+    for (int k = 0; k < nf; k++)
+        if (strcmp(fl[k].name, "area") && strcmp(fl[k].name, "perimeter") && strcmp(fl[k].name, "species"))
+            vf[nv++] = fl[k];
+    int st = vmr_sim_write_vtp(s, vf, nv, path);
+    free(vf);
+    return st;
+}
+
+static int write_frame_vtp(vmr_sim *s, const vmr_class_opts *co, const char *path)
+{
+    vmr_field *fl;
+    double *buf;
+    int nf;
+    int st = all_fields(s, co, &fl, &buf, &nf);
+    if (st)
+        return st;
+    st = write_vtp_fields(s, fl, nf, path);
+    free(fl);
+    free(buf);
+    return st;
+}
+
 static int on_row(vmr_sim *s, double strain, void *user)
 {
     vmr_cli_observers *ob = user;
@@ -130,10 +223,21 @@ static int on_row(vmr_sim *s, double strain, void *user)
     }
     if (!st && ob->traj_every > 0 && vmr_sim_step_count(s) % ob->traj_every == 0) {
         char name[64];
-        snprintf(name, sizeof name, "trajectory/frame_%010ld.h5", vmr_sim_step_count(s));
-        char *path = vmr_cli_path(ob->dir, name);
-        st = write_frame_h5(s, &ob->classes, path);
-        free(path);
+        if (ob->traj_format != VMR_TRAJ_VTP) {
+            snprintf(name, sizeof name, "trajectory/frame_%010ld.h5", vmr_sim_step_count(s));
+            char *path = vmr_cli_path(ob->dir, name);
+            st = path ? write_frame_h5(s, &ob->classes, path) : VMR_ERR_NOMEM;
+            free(path);
+        }
+        if (!st && ob->traj_format != VMR_TRAJ_H5) {
+            snprintf(name, sizeof name, "trajectory/frame_%010ld.vtp", vmr_sim_step_count(s));
+            char *path = vmr_cli_path(ob->dir, name), *tdir = vmr_cli_path(ob->dir, "trajectory");
+            st = path && tdir ? write_frame_vtp(s, &ob->classes, path) : VMR_ERR_NOMEM;
+            if (!st)
+                st = write_pvd(tdir, vmr_sim_params(s)->dt);
+            free(path);
+            free(tdir);
+        }
     }
     if (st)
         vmr_cli_lib_error("observing the run", st);
@@ -229,6 +333,7 @@ int vmr_cli_observers_init(vmr_cli_observers *ob, const vmr_cli_config *c, const
     ob->frame_strain = with_frames ? c->ob_frame_strain : 0;
     ob->frame_field = c->ob_frame_field < 6 ? c->ob_frame_field : -1;
     ob->traj_every = with_frames ? c->ob_traj_every : 0;
+    ob->traj_format = c->ob_traj_format;
     if (vmr_hist_create(c->ob_hist_bins, c->ob_hist_min, c->ob_hist_max, &ob->hist) ||
         vmr_orient_hist_create(c->ob_orient_bins, &ob->orient)) {
         vmr_cli_lib_error("histograms", VMR_ERR_INVALID);
@@ -476,16 +581,8 @@ int vmr_cli_export(int argc, char **argv)
     vmr_field *fl = NULL;
     double *buf = NULL;
     int nf = 0, st = all_fields(s, &co, &fl, &buf, &nf);
-    if (!st && vtp) {
-        /* the VTP writer adds cell_id, species, area and perimeter itself */
-        vmr_field *vf = malloc((size_t)nf * sizeof *vf);
-        int nv = 0;
-        for (int k = 0; vf && k < nf; k++)
-            if (strcmp(fl[k].name, "area") && strcmp(fl[k].name, "perimeter") && strcmp(fl[k].name, "species"))
-                vf[nv++] = fl[k];
-        st = vf ? vmr_sim_write_vtp(s, vf, nv, vtp) : VMR_ERR_NOMEM;
-        free(vf);
-    }
+    if (!st && vtp)
+        st = write_vtp_fields(s, fl, nf, vtp);
     if (!st && h5)
         st = write_frame_h5(s, &co, h5);
     if (!st && cells) {

@@ -6,6 +6,8 @@
 #include "runcommon.h"
 #include "vmrheo/observe.h"
 
+enum { VMR_TRAJ_H5 = 0, VMR_TRAJ_VTP = 1, VMR_TRAJ_BOTH = 2 };
+
 typedef struct vmr_cli_observers {
     vmr_class_opts classes;
     vmr_hist *hist;          /* P(sigma_i), from from_strain on */
@@ -15,6 +17,7 @@ typedef struct vmr_cli_observers {
     int frame_field;         /* -1: plain */
     long next_frame;         /* index of the next frame */
     long traj_every;         /* 0: no trajectory */
+    int traj_format;         /* VMR_TRAJ_H5, VMR_TRAJ_VTP or VMR_TRAJ_BOTH (observe.trajectory_format) */
     const char *dir;
     vmr_segment_hooks hooks;
 } vmr_cli_observers;

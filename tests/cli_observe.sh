@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Observables from the CLI: solid fractions in the time series, histograms,
-# frames and HDF5 frames during a run, snapshot and export of a state,
+# frames and HDF5 / VTK frames (with a ParaView collection) during a run, snapshot and export of a state,
 # per-point histograms and solid fractions of a flow curve.
 set -u
 V=$1; B=$2
@@ -29,6 +29,24 @@ o=list(csv.DictReader(open(d+'/orientation.csv')))
 assert sum(int(float(r['count'])) for r in o) == 64*len(rows)
 PY"
 check "histogram plots" "[ -s '$T/r/stress_hist.png' ] && [ -s '$T/r/orientation.svg' ]"
+
+# VTK frames with a ParaView collection: every frame listed once, in time order
+"$V" run --quiet --set tissue.N=64 --set prepare.time_hot=5 --set run.strain=0.3 --set shear.rate=0.02 \
+  --set observe.trajectory_every=500 --set observe.trajectory_format=both --out "$T/pv"; rc=$?
+check "vtp trajectory run exits 0" "[ $rc -eq 0 ] && [ \$(ls '$T/pv/trajectory/'*.vtp | wc -l) -eq 4 ] && [ \$(ls '$T/pv/trajectory/'*.h5 | wc -l) -eq 4 ]"
+check "trajectory.pvd lists the 4 frames at step x dt" "python3 - '$T/pv/trajectory' <<'PY'
+import sys, os, xml.etree.ElementTree as ET
+d = sys.argv[1]
+ds = ET.parse(d + '/trajectory.pvd').getroot().find('Collection').findall('DataSet')
+files = [e.get('file') for e in ds]; ts = [float(e.get('timestep')) for e in ds]
+assert files == sorted(f for f in os.listdir(d) if f.endswith('.vtp')), files
+assert ts == [0.0, 5.0, 10.0, 15.0], ts
+for f in files:
+    ET.parse(d + '/' + f)  # each frame is well-formed XML
+PY"
+"$V" run --quiet --set tissue.N=64 --set prepare.time_hot=5 --set run.strain=0.3 --set shear.rate=0.02 \
+  --set observe.trajectory_every=500 --set observe.trajectory_format=vtp --set observe.frame_field=bogus --out "$T/pv2" 2>/dev/null; rc=$?
+check "a bad observe key exits 2 and writes no trajectory" "[ $rc -eq 2 ] && [ ! -e '$T/pv2/trajectory' ]"
 
 "$V" snapshot "$T/r/final.state" --field stress_class --out "$T/snap" 2>/dev/null; rc=$?
 check "snapshot exits 0" "[ $rc -eq 0 ] && [ -s '$T/snap.png' ] && head -c 200 '$T/snap.svg' | grep -q '<svg'"
