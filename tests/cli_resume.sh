@@ -14,6 +14,25 @@ wait_for() { # file, timeout in 0.01 s ticks
   [ -e "$1" ]
 }
 
+# SIGKILL run PID once all FILEs exist. The files are looked at while the run
+# is stopped (SIGSTOP): the rotation renames checkpoint.state to .prev before
+# it writes the new one, and with a checkpoint every few ms a rotation could
+# otherwise fall between the look and the kill.
+kill_when() { # pid, timeout in 0.01 s ticks, file...
+  local pid=$1 n=$2 i f ok; shift 2
+  for i in $(seq 1 "$n"); do
+    ok=1; for f in "$@"; do [ -e "$f" ] || ok=0; done
+    if [ $ok -eq 1 ]; then
+      kill -STOP "$pid" 2>/dev/null
+      ok=1; for f in "$@"; do [ -e "$f" ] || ok=0; done
+      [ $ok -eq 1 ] && break
+      kill -CONT "$pid" 2>/dev/null
+    fi
+    sleep 0.01
+  done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+}
+
 for mode in rate stress; do
   COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=20000 --set run.strain=0 --set run.steps=24000
           --set run.output_every=200 --set shear.mode=$mode --set shear.rate=0.01 --set shear.stress=0.004
@@ -61,13 +80,7 @@ COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=20000
         --set shear.stress=0.004 --set dynamics.T=1e-3 --quiet)
 "$V" run "${COMMON[@]}" --from "$T/rate/prep/prepared.state" --set run.checkpoint_every=1000 --out "$D" &
 pid=$!
-# both files: the rotation renames checkpoint.state to .prev before it
-# writes the new one, so .prev alone can be seen for a moment
-for i in $(seq 1 6000); do
-  [ -e "$D/checkpoint.state" ] && [ -e "$D/checkpoint.prev.state" ] && break
-  sleep 0.01
-done
-kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+kill_when $pid 6000 "$D/checkpoint.state" "$D/checkpoint.prev.state"
 if [ -e "$D/checkpoint.state" ] && [ -e "$D/checkpoint.prev.state" ]; then
   sz=$(stat -c %s "$D/checkpoint.state")
   printf '\xff' | dd of="$D/checkpoint.state" bs=1 seek=$((sz / 2)) conv=notrunc status=none
@@ -84,8 +97,7 @@ fi
 E="$T/rate/trunc"
 "$V" run "${COMMON[@]}" --from "$T/rate/prep/prepared.state" --set run.checkpoint_every=1000 --out "$E" &
 pid=$!
-wait_for "$E/checkpoint.state" 3000
-kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+kill_when $pid 3000 "$E/checkpoint.state"
 rm -f "$E/checkpoint.prev.state"
 truncate -s 1000 "$E/checkpoint.state"
 cp "$E/checkpoint.state" "$T/trunc.copy"
