@@ -270,6 +270,34 @@ static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int
 }
 
 #ifdef VMR_HAVE_MPI
+/* The manifest as a rank sees it after finishing a point: of the points
+ * handed out so far (the first `taken` of pending), those with a result are
+ * done and the others running, except the one this rank just failed. Any
+ * rank may write it (atomically, so readers see one whole version); at most
+ * every 2 s per rank, since it looks at every taken point. Rank 0 writes the
+ * authoritative one at the end. */
+static void mpi_live_manifest(const run_opts *o, const sweep_point *pts, const int *state, int n,
+                              const int *pending, long taken, int failed, double *last)
+{
+    double now = vmr_cli_now();
+    if (now - *last < 2.0)
+        return;
+    *last = now;
+    int *st = malloc((size_t)(n > 0 ? n : 1) * sizeof *st);
+    if (!st)
+        return;
+    memcpy(st, state, (size_t)n * sizeof *st);
+    for (long j = 0; j < taken; j++) {
+        int i = pending[j];
+        char *d = point_dir(o->out, i), *p = d ? vmr_cli_path(d, "result.json") : NULL;
+        st[i] = i == failed ? ST_FAILED : p && vmr_cli_file_exists(p) ? ST_DONE : ST_RUNNING;
+        free(d);
+        free(p);
+    }
+    write_manifest(o, pts, st, n);
+    free(st);
+}
+
 /* Ranks take points from a shared counter on rank 0 (MPI_Fetch_and_op): the
  * next free point goes to whichever rank is free, whatever points cost. */
 static int mpi_sweep(const run_opts *o, const sweep_point *pts, int *state, int n, int rank, int size)
@@ -292,6 +320,7 @@ static int mpi_sweep(const run_opts *o, const sweep_point *pts, int *state, int 
     }
     MPI_Barrier(MPI_COMM_WORLD);
     int interrupted = 0, mine = 0;
+    double last_manifest = 0.0;
     for (;;) {
         long one = 1, k = 0;
         MPI_Win_lock(MPI_LOCK_SHARED, 0, 0, win);
@@ -308,6 +337,7 @@ static int mpi_sweep(const run_opts *o, const sweep_point *pts, int *state, int 
             interrupted = 1;
             break;
         }
+        mpi_live_manifest(o, pts, state, n, pending, k + 1, rc == 0 ? -1 : pending[k], &last_manifest);
     }
     MPI_Barrier(MPI_COMM_WORLD);
     int any = 0;

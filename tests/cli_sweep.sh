@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # vmrheo sweep: local pool, MPI (mpirun -np 2) giving the same table, resume
-# after the pool is killed mid-way (only the missing points run again), and
-# retry of a failed point.
+# after the pool or mpirun is killed mid-way (only the missing points run
+# again), and retry of a failed point.
 set -u
 V=$1; B=$2
 T=$(mktemp -d "$B/testtmp_sweep.XXXXXX")
@@ -61,6 +61,29 @@ if command -v mpirun >/dev/null; then
   unset ASAN_OPTIONS
   check "mpirun -np 2 exits 0" "[ $rc -eq 0 ] || { cat '$T/mpi.log'; false; }"
   check "MPI table equals the local pool's" "cmp -s '$T/pool/sweep.csv' '$T/mpi/sweep.csv'"
+  # mpirun and its ranks killed (SIGKILL, process group) once two points are
+  # done: the manifest written on the way shows them, and a second mpirun
+  # runs only the missing points and gives the same table
+  [ -n "${VMR_SANITIZE_BUILD:-}" ] && export ASAN_OPTIONS=detect_leaks=0
+  setsid mpirun -np 2 "$V" sweep "$T/sw.ini" --out "$T/mkill" --quiet > "$T/mkill.log" 2>&1 &
+  pid=$!
+  for i in $(seq 1 3000); do
+    n=$(ls "$T"/mkill/points/*/result.json 2>/dev/null | wc -l)
+    [ "$n" -ge 2 ] && break
+    sleep 0.01
+  done
+  kill -9 -- -$pid 2>/dev/null; wait $pid 2>/dev/null
+  sleep 0.2
+  before=$(ls "$T"/mkill/points/*/result.json 2>/dev/null | wc -l)
+  check "MPI: killed mid-way ($before of 8 done)" "[ $before -ge 2 ] && [ $before -lt 8 ]"
+  check "MPI: the manifest shows finished points during the run" "python3 -c \"import json; m=json.load(open('$T/mkill/manifest.json')); s=m['summary']; assert s['done'] >= 1 and s['done'] + s['running'] + s['pending'] == 8, s\""
+  stat -c '%n %Y %i' "$T"/mkill/points/*/result.json > "$T/mbefore.txt"
+  mpirun -np 2 "$V" sweep "$T/sw.ini" --out "$T/mkill" --quiet >> "$T/mkill.log" 2>&1; rc=$?
+  unset ASAN_OPTIONS
+  check "MPI: resumed sweep exits 0" "[ $rc -eq 0 ] || { cat '$T/mkill.log'; false; }"
+  check "MPI: done points were not run again" "stat -c '%n %Y %i' \$(cut -d' ' -f1 '$T/mbefore.txt') | cmp -s - '$T/mbefore.txt'"
+  check "MPI: resumed table equals the uninterrupted one" "cmp -s '$T/pool/sweep.csv' '$T/mkill/sweep.csv'"
+  check "MPI: final manifest all done" "python3 -c \"import json; m=json.load(open('$T/mkill/manifest.json')); assert m['summary']['done']==8\""
 else
   echo "FAIL mpirun not installed"; fail=1
 fi
