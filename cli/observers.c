@@ -91,24 +91,17 @@ static int all_fields(vmr_sim *s, const vmr_class_opts *co, vmr_field **out, dou
     return VMR_OK;
 }
 
-static int write_frame_h5(vmr_sim *s, const vmr_class_opts *co, const char *path)
+/* One-frame HDF5 file of the state with the fields. */
+static int write_h5_fields(vmr_sim *s, const vmr_field *fl, int nf, const char *path)
 {
-    vmr_field *fl;
-    double *buf;
-    int nf;
-    int st = all_fields(s, co, &fl, &buf, &nf);
-    if (st)
-        return st;
     vmr_traj *t = NULL;
-    st = vmr_traj_create(path, &t);
+    int st = vmr_traj_create(path, &t);
     if (!st)
         st = vmr_traj_append(t, s, fl, nf);
     if (!st)
         st = vmr_traj_close(&t);
     else if (t)
         vmr_traj_discard(&t);
-    free(fl);
-    free(buf);
     return st;
 }
 
@@ -189,15 +182,32 @@ static int write_vtp_fields(vmr_sim *s, const vmr_field *fl, int nf, const char 
     return st;
 }
 
-static int write_frame_vtp(vmr_sim *s, const vmr_class_opts *co, const char *path)
+/* A trajectory frame: every cell field, computed once, as HDF5 and/or VTP
+ * (then the ParaView collection is brought up to date). */
+static int write_traj_frame(vmr_sim *s, const vmr_cli_observers *ob)
 {
     vmr_field *fl;
     double *buf;
     int nf;
-    int st = all_fields(s, co, &fl, &buf, &nf);
+    int st = all_fields(s, &ob->classes, &fl, &buf, &nf);
     if (st)
         return st;
-    st = write_vtp_fields(s, fl, nf, path);
+    char name[64];
+    if (ob->traj_format != VMR_TRAJ_VTP) {
+        snprintf(name, sizeof name, "trajectory/frame_%010ld.h5", vmr_sim_step_count(s));
+        char *path = vmr_cli_path(ob->dir, name);
+        st = path ? write_h5_fields(s, fl, nf, path) : VMR_ERR_NOMEM;
+        free(path);
+    }
+    if (!st && ob->traj_format != VMR_TRAJ_H5) {
+        snprintf(name, sizeof name, "trajectory/frame_%010ld.vtp", vmr_sim_step_count(s));
+        char *path = vmr_cli_path(ob->dir, name), *tdir = vmr_cli_path(ob->dir, "trajectory");
+        st = path && tdir ? write_vtp_fields(s, fl, nf, path) : VMR_ERR_NOMEM;
+        if (!st)
+            st = write_pvd(tdir, vmr_sim_params(s)->dt);
+        free(path);
+        free(tdir);
+    }
     free(fl);
     free(buf);
     return st;
@@ -221,24 +231,8 @@ static int on_row(vmr_sim *s, double strain, void *user)
         free(base);
         ob->next_frame++;
     }
-    if (!st && ob->traj_every > 0 && vmr_sim_step_count(s) % ob->traj_every == 0) {
-        char name[64];
-        if (ob->traj_format != VMR_TRAJ_VTP) {
-            snprintf(name, sizeof name, "trajectory/frame_%010ld.h5", vmr_sim_step_count(s));
-            char *path = vmr_cli_path(ob->dir, name);
-            st = path ? write_frame_h5(s, &ob->classes, path) : VMR_ERR_NOMEM;
-            free(path);
-        }
-        if (!st && ob->traj_format != VMR_TRAJ_H5) {
-            snprintf(name, sizeof name, "trajectory/frame_%010ld.vtp", vmr_sim_step_count(s));
-            char *path = vmr_cli_path(ob->dir, name), *tdir = vmr_cli_path(ob->dir, "trajectory");
-            st = path && tdir ? write_frame_vtp(s, &ob->classes, path) : VMR_ERR_NOMEM;
-            if (!st)
-                st = write_pvd(tdir, vmr_sim_params(s)->dt);
-            free(path);
-            free(tdir);
-        }
-    }
+    if (!st && ob->traj_every > 0 && vmr_sim_step_count(s) % ob->traj_every == 0)
+        st = write_traj_frame(s, ob);
     if (st)
         vmr_cli_lib_error("observing the run", st);
     return st ? -1 : 0;
@@ -584,7 +578,7 @@ int vmr_cli_export(int argc, char **argv)
     if (!st && vtp)
         st = write_vtp_fields(s, fl, nf, vtp);
     if (!st && h5)
-        st = write_frame_h5(s, &co, h5);
+        st = write_h5_fields(s, fl, nf, h5);
     if (!st && cells) {
         char *txt = NULL;
         size_t len = 0;
