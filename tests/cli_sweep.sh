@@ -7,6 +7,15 @@ V=$1; B=$2
 T=$(mktemp -d "$B/testtmp_sweep.XXXXXX")
 fail=0
 check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+kill_group_after_two() { # sweep dir, pid of a setsid'd process: SIGKILL its group once 2 points are done
+  local i n
+  for i in $(seq 1 3000); do
+    n=$(ls "$1"/points/*/result.json 2>/dev/null | wc -l)
+    [ "$n" -ge 2 ] && break
+    sleep 0.01
+  done
+  kill -9 -- -"$2" 2>/dev/null; wait "$2" 2>/dev/null
+}
 cat > "$T/sw.ini" <<INI
 [tissue]
 N = 100
@@ -67,12 +76,7 @@ if command -v mpirun >/dev/null; then
   [ -n "${VMR_SANITIZE_BUILD:-}" ] && export ASAN_OPTIONS=detect_leaks=0
   setsid mpirun -np 2 "$V" sweep "$T/sw.ini" --out "$T/mkill" --quiet > "$T/mkill.log" 2>&1 &
   pid=$!
-  for i in $(seq 1 3000); do
-    n=$(ls "$T"/mkill/points/*/result.json 2>/dev/null | wc -l)
-    [ "$n" -ge 2 ] && break
-    sleep 0.01
-  done
-  kill -9 -- -$pid 2>/dev/null; wait $pid 2>/dev/null
+  kill_group_after_two "$T/mkill" $pid
   sleep 0.2
   before=$(ls "$T"/mkill/points/*/result.json 2>/dev/null | wc -l)
   check "MPI: killed mid-way ($before of 8 done)" "[ $before -ge 2 ] && [ $before -lt 8 ]"
@@ -91,12 +95,7 @@ fi
 # kill the whole pool (SIGKILL, process group) once two points are done
 setsid "$V" sweep "$T/sw.ini" --out "$T/kill" --workers 2 --quiet &
 pid=$!
-for i in $(seq 1 3000); do
-  n=$(ls "$T"/kill/points/*/result.json 2>/dev/null | wc -l)
-  [ "$n" -ge 2 ] && break
-  sleep 0.01
-done
-kill -9 -- -$pid 2>/dev/null; wait $pid 2>/dev/null
+kill_group_after_two "$T/kill" $pid
 before=$(ls "$T"/kill/points/*/result.json 2>/dev/null | wc -l)
 check "killed mid-way ($before of 8 done)" "[ $before -ge 2 ] && [ $before -lt 8 ]"
 stat -c '%n %Y %i' "$T"/kill/points/*/result.json > "$T/before.txt"
