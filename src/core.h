@@ -132,9 +132,11 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(VMR_NO_SIMD)
 #define VMR_HAVE_SIMD 1
-/* A kernel NAME##_body (static inline, always_inline, contiguous arrays
- * only) compiled at each SIMD level, and NAME calling the one this CPU
- * runs. Gather loops gain nothing from it and stay portable. */
+/* A kernel NAME##_body (VMR_ALWAYS_INLINE) compiled at each SIMD level, and
+ * NAME calling the one this CPU runs. Loops over contiguous arrays
+ * vectorise; gather loops stay scalar but gain from the VEX encoding. The
+ * body must use only + - * / sqrt and no reordered sums, so that every
+ * level gives the same bits (tests/cli_simd.sh). */
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
     static RET NAME##_generic PARAMS { return NAME##_body ARGS; }                             \
     __attribute__((target("avx2"))) static RET NAME##_avx2 PARAMS { return NAME##_body ARGS; } \
