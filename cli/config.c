@@ -3,6 +3,7 @@
  * are all driven by it. */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
+#include "internal.h"
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
@@ -337,11 +338,11 @@ typedef struct {
     char *err;
     size_t errlen;
     int failed;
-    const char *text; /* source: the rest of the text, or NULL for f */
-    FILE *f;
-    char *buf;        /* getline buffer of f */
-    size_t cap;
+    const char *text; /* source: the rest of the text */
     char *longval;    /* value of the long line just read, or NULL */
+    int lineno;       /* line just read (1-based) */
+    int indented;     /* it starts with a blank */
+    vmr_cli_ini_seen seen;
 } load_ctx;
 
 static int cfg_ini_handler(void *user, const char *section, const char *name, const char *value)
@@ -351,7 +352,8 @@ static int cfg_ini_handler(void *user, const char *section, const char *name, co
         return 0;
     if (lc->longval && strcmp(value, LONG_MARK) == 0)
         value = lc->longval;
-    if (vmr_cli_config_set(lc->c, section, name, value, lc->err, lc->errlen) != 0) {
+    if (vmr_cli_ini_check_key(&lc->seen, section, name, lc->lineno, lc->indented, lc->err, lc->errlen) != 0 ||
+        vmr_cli_config_set(lc->c, section, name, value, lc->err, lc->errlen) != 0) {
         lc->failed = 1;
         return 0;
     }
@@ -366,24 +368,14 @@ static char *cfg_read_line(char *out, int num, void *stream)
     load_ctx *lc = stream;
     free(lc->longval);
     lc->longval = NULL;
-    const char *line;
-    size_t len;
-    if (lc->text) {
-        if (!*lc->text)
-            return NULL;
-        const char *nl = strchr(lc->text, '\n');
-        line = lc->text;
-        len = nl ? (size_t)(nl - line) : strlen(line);
-        lc->text = nl ? nl + 1 : line + len;
-    } else {
-        ssize_t n = getline(&lc->buf, &lc->cap, lc->f);
-        if (n < 0)
-            return NULL;
-        line = lc->buf;
-        len = strlen(line); /* up to a NUL byte, as inih's own reader */
-        if (len > 0 && line[len - 1] == '\n')
-            len--;
-    }
+    if (!*lc->text)
+        return NULL;
+    const char *eol = strchr(lc->text, '\n');
+    const char *line = lc->text;
+    size_t len = eol ? (size_t)(eol - line) : strlen(line);
+    lc->text = eol ? eol + 1 : line + len;
+    lc->lineno++;
+    lc->indented = len > 0 && is_blank(line[0]);
     size_t max = (size_t)num - 2; /* room for "\n" and the terminator */
     if (len <= max) {
         memcpy(out, line, len);
@@ -429,31 +421,60 @@ static int cfg_parse(load_ctx *lc)
     int r = ini_parse_stream(cfg_read_line, lc, cfg_ini_handler, lc);
     free(lc->longval);
     lc->longval = NULL;
-    free(lc->buf);
-    lc->buf = NULL;
+    vmr_cli_ini_seen_free(&lc->seen);
     return r;
+}
+
+static void cfg_error(const char *what, int r, const char *msg, char *err, size_t errlen)
+{
+    if (r == -2)
+        snprintf(err, errlen, "out of memory reading %s", what);
+    else if (msg[0])
+        snprintf(err, errlen, "%s:%d: %s", what, r, msg);
+    else
+        snprintf(err, errlen, "%s:%d: syntax error (expected [section] or key = value)", what, r);
+}
+
+int vmr_cli_ini_text_check(const char *what, const unsigned char *data, size_t len, char *err, size_t errlen)
+{
+    const unsigned char *z = memchr(data, '\0', len);
+    if (z) {
+        int line = 1;
+        for (const unsigned char *q = data; q < z; q++)
+            line += *q == '\n';
+        snprintf(err, errlen, "%s:%d: a NUL byte: not a text file", what, line);
+        return -1;
+    }
+    return 0;
 }
 
 int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
 {
-    char msg[512] = "";
-    load_ctx lc = {c, msg, sizeof msg, 0, NULL, NULL, NULL, 0, NULL};
-    lc.f = fopen(path, "r");
-    if (!lc.f) {
-        snprintf(err, errlen, "cannot open config file %s: %s", path, strerror(errno));
+    unsigned char *data = NULL;
+    size_t len = 0;
+    /* bounded reader of regular files: a directory, a FIFO or /dev/zero is
+     * refused instead of read as empty, waited on or read forever */
+    if (vmr_read_file_max(path, VMR_READ_MAX_CONFIG, &data, &len) != 0) {
+        snprintf(err, errlen, "config file: %s", vmr_error_detail());
         return -1;
     }
-    int r = cfg_parse(&lc);
-    fclose(lc.f);
-    if (r == -2) {
+    char *text = realloc(data, len + 1);
+    if (!text) {
+        free(data);
         snprintf(err, errlen, "out of memory reading %s", path);
         return -1;
     }
-    if (r > 0) {
-        if (msg[0])
-            snprintf(err, errlen, "%s:%d: %s", path, r, msg);
-        else
-            snprintf(err, errlen, "%s:%d: syntax error (expected [section] or key = value)", path, r);
+    text[len] = '\0';
+    if (vmr_cli_ini_text_check(path, (const unsigned char *)text, len, err, errlen) != 0) {
+        free(text);
+        return -1;
+    }
+    char msg[512] = "";
+    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, 0, 0, {0}};
+    int r = cfg_parse(&lc);
+    free(text);
+    if (r != 0) {
+        cfg_error(path, r, msg, err, errlen);
         return -1;
     }
     return 0;
@@ -463,12 +484,76 @@ int vmr_cli_config_load_string(vmr_cli_config *c, const char *text, const char *
                                size_t errlen)
 {
     char msg[512] = "";
-    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, NULL, 0, NULL};
+    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, 0, 0, {0}};
     int r = cfg_parse(&lc);
     if (r != 0) {
-        snprintf(err, errlen, "%s:%d: %s", what, r, msg[0] ? msg : "syntax error");
+        cfg_error(what, r, msg, err, errlen);
         return -1;
     }
+    return 0;
+}
+
+void vmr_cli_ini_seen_free(vmr_cli_ini_seen *s)
+{
+    for (size_t i = 0; i < s->n; i++)
+        free(s->key[i]);
+    free(s->key);
+    free(s->line);
+    memset(s, 0, sizeof *s);
+}
+
+/* inih (Debian's build has INI_ALLOW_MULTILINE) takes a line that starts
+ * with a blank, after a key of the same section, as a continuation of that
+ * key and calls the handler again with the same name and the line's text:
+ * with one value per key the second call replaces the first, so an indented
+ * "1.2" under "A0 = 0.8," silently makes A0 = 1.2. inih gives no way to
+ * switch this off at run time, hence this check: a second call for one
+ * section.key is refused, as a continuation when the line is indented and as
+ * a duplicate otherwise. */
+int vmr_cli_ini_check_key(vmr_cli_ini_seen *s, const char *section, const char *name, int line, int indented,
+                          char *msg, size_t len)
+{
+    size_t ls = strlen(section), ln = strlen(name);
+    for (size_t i = 0; i < s->n; i++) {
+        const char *k = s->key[i];
+        if (strncmp(k, section, ls) == 0 && k[ls] == '.' && strcmp(k + ls + 1, name) == 0) {
+            if (indented)
+                snprintf(msg, len,
+                         "an indented line continues the value of %s.%s (line %d): such a line would replace "
+                         "the value; write each value on one line that does not start with a blank",
+                         section, name, s->line[i]);
+            else
+                snprintf(msg, len, "%s.%s is set twice (first at line %d); keep one", section, name, s->line[i]);
+            return -1;
+        }
+    }
+    if (s->n == s->cap) {
+        size_t nc = s->cap ? 2 * s->cap : 32;
+        char **nk = realloc(s->key, nc * sizeof *nk);
+        if (!nk) {
+            snprintf(msg, len, "out of memory");
+            return -1;
+        }
+        s->key = nk;
+        int *nl = realloc(s->line, nc * sizeof *nl);
+        if (!nl) {
+            snprintf(msg, len, "out of memory");
+            return -1;
+        }
+        s->line = nl;
+        s->cap = nc;
+    }
+    char *k = malloc(ls + ln + 2);
+    if (!k) {
+        snprintf(msg, len, "out of memory");
+        return -1;
+    }
+    memcpy(k, section, ls);
+    k[ls] = '.';
+    memcpy(k + ls + 1, name, ln + 1);
+    s->key[s->n] = k;
+    s->line[s->n] = line;
+    s->n++;
     return 0;
 }
 

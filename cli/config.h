@@ -69,6 +69,23 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
  * line and key. */
 int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen);
 
+/* Keys seen in one INI text: a key set twice, or continued by an indented
+ * line (inih's multi-line values), is refused (config.c explains). */
+typedef struct vmr_cli_ini_seen {
+    size_t n, cap;
+    char **key; /* "section.name" */
+    int *line;
+} vmr_cli_ini_seen;
+
+/* 0 if section.name was not seen yet (and remember it at line); otherwise
+ * -1 with msg saying whether line continues it (indented) or repeats it. */
+int vmr_cli_ini_check_key(vmr_cli_ini_seen *s, const char *section, const char *name, int line, int indented,
+                          char *msg, size_t len);
+void vmr_cli_ini_seen_free(vmr_cli_ini_seen *s);
+
+/* -1 with err "what:LINE: a NUL byte..." if data holds a NUL byte. */
+int vmr_cli_ini_text_check(const char *what, const unsigned char *data, size_t len, char *err, size_t errlen);
+
 /* Parse INI text (e.g. the config stored in a checkpoint) over c. */
 int vmr_cli_config_load_string(vmr_cli_config *c, const char *text, const char *what, char *err,
                                size_t errlen);

@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <libgen.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -70,40 +71,95 @@ int vmr_write_file_atomic(const char *path, const void *data, size_t len)
     return VMR_OK;
 }
 
-int vmr_read_file(const char *path, unsigned char **data, size_t *len)
+const char *vmr_file_kind(mode_t mode)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    if (S_ISDIR(mode))
+        return "a directory";
+    if (S_ISFIFO(mode))
+        return "a FIFO";
+    if (S_ISCHR(mode))
+        return "a character device";
+    if (S_ISBLK(mode))
+        return "a block device";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    return "not a regular file";
+}
+
+/* The one reader of input files. O_NONBLOCK: opening a FIFO must not wait
+ * for a writer (it would block forever); fstat on the descriptor (not stat
+ * on the name, which could change in between) then refuses everything but a
+ * regular file: a directory reads as empty (a configuration of defaults), a
+ * FIFO blocks, /dev/zero never ends. The size is checked against max before
+ * anything is allocated, and the read stops at max + 1 bytes in case the
+ * file grows while it is read. */
+int vmr_read_file_max(const char *path, size_t max, unsigned char **data, size_t *len)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         return vmr_fail(VMR_ERR_IO, "cannot open %s: %s", path, strerror(errno));
-    size_t cap = 1 << 16, n = 0;
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        int err = errno;
+        close(fd);
+        return vmr_fail(VMR_ERR_IO, "cannot stat %s: %s", path, strerror(err));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        close(fd);
+        return vmr_fail(VMR_ERR_IO, "%s is %s, not a regular file", path, vmr_file_kind(st.st_mode));
+    }
+    if (st.st_size < 0 || (uint64_t)st.st_size > (uint64_t)max) {
+        close(fd);
+        return vmr_fail(VMR_ERR_FORMAT, "%s: %lld bytes, more than the %zu bytes such a file can have", path,
+                        (long long)st.st_size, max);
+    }
+    size_t cap = (size_t)st.st_size + 1, n = 0;
     unsigned char *buf = malloc(cap);
     if (!buf) {
-        fclose(f);
+        close(fd);
         return vmr_fail(VMR_ERR_NOMEM, "%s", path);
     }
     for (;;) {
         if (n == cap) {
-            unsigned char *nb = realloc(buf, cap * 2);
+            if (cap > max) {
+                free(buf);
+                close(fd);
+                return vmr_fail(VMR_ERR_FORMAT, "%s: grew beyond the %zu bytes such a file can have", path, max);
+            }
+            size_t ncap = cap > max / 2 ? max + 1 : cap * 2;
+            unsigned char *nb = realloc(buf, ncap);
             if (!nb) {
                 free(buf);
-                fclose(f);
+                close(fd);
                 return vmr_fail(VMR_ERR_NOMEM, "%s", path);
             }
             buf = nb;
-            cap *= 2;
+            cap = ncap;
         }
-        size_t r = fread(buf + n, 1, cap - n, f);
-        n += r;
+        ssize_t r = read(fd, buf + n, cap - n);
+        if (r < 0) {
+            if (errno == EINTR)
+                continue;
+            int err = errno;
+            free(buf);
+            close(fd);
+            return vmr_fail(VMR_ERR_IO, "error reading %s: %s", path, strerror(err));
+        }
         if (r == 0)
             break;
+        n += (size_t)r;
     }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
+    close(fd);
+    if (n > max) {
         free(buf);
-        return vmr_fail(VMR_ERR_IO, "error reading %s", path);
+        return vmr_fail(VMR_ERR_FORMAT, "%s: grew beyond the %zu bytes such a file can have", path, max);
     }
     *data = buf;
     *len = n;
     return VMR_OK;
+}
+
+int vmr_read_file(const char *path, unsigned char **data, size_t *len)
+{
+    return vmr_read_file_max(path, VMR_READ_MAX_DEFAULT, data, len);
 }

@@ -431,7 +431,7 @@ int vmr_sim_load_meta(const char *path, vmr_sim **out, char **meta)
     *out = NULL;
     if (meta)
         *meta = NULL;
-    int st = vmr_read_file(path, &buf, &len);
+    int st = vmr_read_file_max(path, VMR_READ_MAX_STATE, &buf, &len);
     if (st)
         return st;
     st = deserialize(buf, len, out, meta);
