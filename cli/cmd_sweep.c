@@ -384,12 +384,17 @@ int vmr_cli_sweep(int argc, char **argv)
             return VMR_EXIT_OK;
         }
         if (strcmp(argv[i], "--workers") == 0) {
-            char *end;
-            if (i + 1 >= argc || (workers_opt = (int)strtol(argv[i + 1], &end, 10), *end) || workers_opt < 0) {
+            long w;
+            if (i + 1 >= argc) {
                 vmr_cli_error("--workers needs a non-negative integer");
                 free(args);
                 return VMR_EXIT_USAGE;
             }
+            if (vmr_cli_option_integer("sweep", "--workers", argv[i + 1], 0, 4096, &w)) {
+                free(args);
+                return VMR_EXIT_USAGE;
+            }
+            workers_opt = (int)w;
             i++;
             continue;
         }

@@ -207,17 +207,77 @@ static int parse_list(const char *value, double lo, double hi, int max, double *
     return 0;
 }
 
-static int parse_double(const char *v, double *out)
+int vmr_cli_strtod(const char *text, double *out)
 {
     char *end;
     errno = 0;
-    double d = strtod(v, &end);
+    double d = strtod(text, &end);
+    if (end == text)
+        return VMR_CLI_NUM_NAN;
     while (*end == ' ' || *end == '\t')
         end++;
-    if (end == v || *end != '\0' || errno == ERANGE)
-        return -1;
+    if (*end != '\0')
+        return VMR_CLI_NUM_NAN;
+    /* ERANGE: beyond the largest double (+-HUGE_VAL) or below the smallest
+     * normal one (1e-310): a number, but not one a double holds */
+    if (errno == ERANGE)
+        return VMR_CLI_NUM_RANGE;
+    if (!isfinite(d))
+        return VMR_CLI_NUM_INF;
+    *out = d;
+    return VMR_CLI_NUM_OK;
+}
+
+const char *vmr_cli_num_problem(int code)
+{
+    switch (code) {
+    case VMR_CLI_NUM_NAN: return "is not a number";
+    case VMR_CLI_NUM_RANGE: return "is out of range (beyond what a double holds, about 2.2e-308 to 1.8e308 in magnitude)";
+    case VMR_CLI_NUM_INF: return "is not a finite number";
+    default: return "is valid";
+    }
+}
+
+int vmr_cli_option_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out)
+{
+    double d = 0;
+    int r = vmr_cli_strtod(text, &d);
+    if (r != VMR_CLI_NUM_OK) {
+        fprintf(stderr, "vmrheo %s: %s: '%s' %s\n", cmd, opt, text, vmr_cli_num_problem(r));
+        return 2;
+    }
+    if (d < lo || d > hi) {
+        fprintf(stderr, "vmrheo %s: %s = %s is out of range [%g, %g]\n", cmd, opt, text, lo, hi);
+        return 2;
+    }
     *out = d;
     return 0;
+}
+
+int vmr_cli_option_integer(const char *cmd, const char *opt, const char *text, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long long x = strtoll(text, &end, 10);
+    if (end == text || *end != '\0') {
+        double d;
+        if (vmr_cli_strtod(text, &d) == VMR_CLI_NUM_OK)
+            fprintf(stderr, "vmrheo %s: %s: '%s' is not an integer\n", cmd, opt, text);
+        else
+            fprintf(stderr, "vmrheo %s: %s: '%s' is not a number\n", cmd, opt, text);
+        return 2;
+    }
+    if (errno == ERANGE || x < lo || x > hi) {
+        fprintf(stderr, "vmrheo %s: %s = %s is out of range [%ld, %ld]\n", cmd, opt, text, lo, hi);
+        return 2;
+    }
+    *out = (long)x;
+    return 0;
+}
+
+static int parse_double(const char *v, double *out)
+{
+    return vmr_cli_strtod(v, out) == VMR_CLI_NUM_OK ? 0 : -1;
 }
 
 int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, const char *value,
@@ -237,12 +297,13 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
     case K_INT:
     case K_LONG:
     case K_DBL:
-        if (parse_double(value, &d) != 0) {
-            snprintf(err, errlen, "%s.%s: '%s' is not a number", section, key, value);
+        int nr = vmr_cli_strtod(value, &d);
+        if (nr == VMR_CLI_NUM_RANGE) {
+            snprintf(err, errlen, "%s.%s = %s is out of range [%g, %g]", section, key, value, k->lo, k->hi);
             return -1;
         }
-        if (!isfinite(d)) {
-            snprintf(err, errlen, "%s.%s: '%s' is not a finite number", section, key, value);
+        if (nr != VMR_CLI_NUM_OK) {
+            snprintf(err, errlen, "%s.%s: '%s' %s", section, key, value, vmr_cli_num_problem(nr));
             return -1;
         }
         if (d < k->lo || d > k->hi) {
@@ -271,6 +332,11 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
             return -1;
         }
         unsigned long long u = strtoull(value, &end, 0);
+        if (end != value && *end == '\0' && errno == ERANGE) {
+            snprintf(err, errlen, "%s.%s = %s is out of range [0, %llu]", section, key, value,
+                     (unsigned long long)UINT64_MAX);
+            return -1;
+        }
         if (end == value || *end != '\0' || errno == ERANGE) {
             snprintf(err, errlen, "%s.%s: '%s' is not a non-negative integer", section, key, value);
             return -1;

@@ -69,6 +69,18 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
  * line and key. */
 int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen);
 
+/* Strict numbers, one helper for the configuration and every numeric
+ * command-line option: the whole text must be the number (blanks after it
+ * allowed), and underflow or overflow (strtod's ERANGE) is "out of range",
+ * not "not a number". */
+enum { VMR_CLI_NUM_OK = 0, VMR_CLI_NUM_NAN, VMR_CLI_NUM_RANGE, VMR_CLI_NUM_INF };
+int vmr_cli_strtod(const char *text, double *out);
+/* " is not a number" ... for a VMR_CLI_NUM_* code. */
+const char *vmr_cli_num_problem(int code);
+/* Option parsers: 0, or 2 after "vmrheo CMD: OPT: ..." on stderr. */
+int vmr_cli_option_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out);
+int vmr_cli_option_integer(const char *cmd, const char *opt, const char *text, long lo, long hi, long *out);
+
 /* Keys seen in one INI text: a key set twice, or continued by an indented
  * line (inih's multi-line values), is refused (config.c explains). */
 typedef struct vmr_cli_ini_seen {

@@ -12,6 +12,8 @@
 #include <ini.h>
 
 #include "cli_model.h"
+#include "config.h"
+#include "internal.h"
 
 int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
 {
@@ -54,24 +56,15 @@ int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const c
 
 int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v)
 {
-    char *end;
-    errno = 0;
-    double x = strtod(text, &end);
-    if (end == text || *end != '\0' || !isfinite(x))
-        return vmr_cli_model_usage(cmd, "%s: '%s' is not a finite number", opt, text);
-    *v = x;
-    return 0;
+    return vmr_cli_option_number(cmd, opt, text, -HUGE_VAL, HUGE_VAL, v);
 }
 
 int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size_t min,
                         size_t *v)
 {
-    char *end;
-    errno = 0;
-    long long x = strtoll(text, &end, 10);
-    if (end == text || *end != '\0' || errno == ERANGE || x < (long long)min || x > 10000000)
-        return vmr_cli_model_usage(cmd, "%s: '%s' is not an integer in [%zu, 10000000]", opt,
-                                   text, min);
+    long x;
+    if (vmr_cli_option_integer(cmd, opt, text, (long)min, 10000000, &x))
+        return 2;
     *v = (size_t)x;
     return 0;
 }
@@ -214,11 +207,19 @@ typedef struct ini_ctx {
     vmr_model_params *p;
     const char *file;
     char msg[1024];
+    const char *text; /* rest of the text (stream reader) */
+    int lineno, indented;
+    vmr_cli_ini_seen seen;
 } ini_ctx;
 
 static int model_ini_handler(void *user, const char *section, const char *name, const char *value)
 {
     ini_ctx *c = user;
+    /* a key set twice, or an indented line that inih takes as the
+     * continuation of the previous key (replacing its value), is refused in
+     * every section (config.c, vmr_cli_ini_check_key) */
+    if (vmr_cli_ini_check_key(&c->seen, section, name, c->lineno, c->indented, c->msg, sizeof c->msg) != 0)
+        return 0;
     if (strcmp(section, "model") != 0)
         return 1; /* other sections ([fit], simulator sections) are not ours */
     int rc = vmr_model_params_set(c->p, name, value);
@@ -227,6 +228,33 @@ static int model_ini_handler(void *user, const char *section, const char *name, 
         return 0;
     }
     return 1;
+}
+
+/* ini_reader over c->text that counts lines (inih tells the handler neither
+ * the line nor whether it was indented). */
+static char *model_read_line(char *out, int num, void *stream)
+{
+    ini_ctx *c = stream;
+    if (!*c->text)
+        return NULL;
+    const char *eol = strchr(c->text, '\n');
+    size_t len = eol ? (size_t)(eol - c->text) + 1 : strlen(c->text);
+    size_t take = len < (size_t)num - 1 ? len : (size_t)num - 1;
+    memcpy(out, c->text, take);
+    out[take] = '\0';
+    c->indented = take > 0 && (out[0] == ' ' || out[0] == '\t');
+    c->text += take;
+    if (take == len)
+        c->lineno++;
+    return out;
+}
+
+static int model_parse(ini_ctx *c, const char *text)
+{
+    c->text = text;
+    int r = ini_parse_stream(model_read_line, c, model_ini_handler, c);
+    vmr_cli_ini_seen_free(&c->seen);
+    return r;
 }
 
 static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
@@ -246,8 +274,29 @@ static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
 
 int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_params *p)
 {
-    ini_ctx c = {p, path, ""};
-    int r = ini_parse(path, model_ini_handler, &c);
+    unsigned char *data = NULL;
+    size_t len = 0;
+    /* regular files only, at most the size of a configuration (io.c) */
+    if (vmr_read_file_max(path, VMR_READ_MAX_CONFIG, &data, &len) != 0) {
+        fprintf(stderr, "vmrheo %s: %s\n", cmd, vmr_error_detail());
+        return 2;
+    }
+    char *text = realloc(data, len + 1);
+    if (!text) {
+        free(data);
+        fprintf(stderr, "vmrheo %s: %s: out of memory\n", cmd, path);
+        return 1;
+    }
+    text[len] = '\0';
+    char err[512];
+    if (vmr_cli_ini_text_check(path, (const unsigned char *)text, len, err, sizeof err) != 0) {
+        free(text);
+        fprintf(stderr, "vmrheo %s: %s\n", cmd, err);
+        return 2;
+    }
+    ini_ctx c = {.p = p, .file = path};
+    int r = model_parse(&c, text);
+    free(text);
     return ini_result(cmd, path, r, &c);
 }
 
@@ -261,8 +310,8 @@ int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_p
     if (!buf)
         return 1;
     snprintf(buf, n + 16, "[model]\n%s\n", assignment + 6);
-    ini_ctx c = {p, "--set", ""};
-    int r = ini_parse_string(buf, model_ini_handler, &c);
+    ini_ctx c = {.p = p, .file = "--set"};
+    int r = model_parse(&c, buf);
     free(buf);
     if (r != 0)
         return vmr_cli_model_usage(cmd, "--set %s: %s", assignment,

@@ -478,12 +478,19 @@ int vmr_cli_snapshot(int argc, char **argv)
             formats = VMR_PICTURE_PNG;
         else if (!strcmp(a, "--svg"))
             formats = VMR_PICTURE_SVG;
-        else if (!strcmp(a, "--width") && has)
-            width = atoi(argv[++i]);
-        else if (!strcmp(a, "--vmin") && has)
-            vmin = atof(argv[++i]);
-        else if (!strcmp(a, "--vmax") && has)
-            vmax = atof(argv[++i]);
+        else if (!strcmp(a, "--width") && has) {
+            /* strict (vmr_cli_option_*): atoi took "abc" as 0, the default;
+             * the picture code checks the width's range */
+            long w;
+            if (vmr_cli_option_integer("snapshot", a, argv[++i], 1, 1000000, &w))
+                return VMR_EXIT_USAGE;
+            width = (int)w;
+        } else if ((!strcmp(a, "--vmin") || !strcmp(a, "--vmax")) && has) {
+            if (vmr_cli_option_number("snapshot", a, argv[i + 1], -HUGE_VAL, HUGE_VAL,
+                                      !strcmp(a, "--vmin") ? &vmin : &vmax))
+                return VMR_EXIT_USAGE;
+            i++;
+        }
         else if (!strcmp(a, "--set") && has)
             i++;
         else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
