@@ -1001,15 +1001,34 @@ static int step_tau(fit_ctx *c, const char *relax, const fdata *flow)
         ret = 2;
         goto out;
     }
-    for (size_t i = 0; i < n; i++) {
-        if (cell(o->cmd, t, i, cp, 0, &p0[i]) || cell(o->cmd, t, i, ct, 0, &tau[i]) ||
-            cell(o->cmd, t, i, ce, 1, &te[i]) ||
-            row_param(o, t, i, cT, isnan(o->T) ? -1.0 : o->T, "T", &TT[i])) {
+    /* vmrheo relax writes tau = nan for a p0 whose runs never reached
+     * Q = 1/3 in the measured time: such a row has no relaxation time to fit
+     * and is skipped with a warning (a row with any other unreadable cell is
+     * still refused) */
+    size_t kept = 0;
+    for (size_t row = 0; row < n; row++) {
+        size_t i = kept;
+        if (cell(o->cmd, t, row, cp, 0, &p0[i]) || cell(o->cmd, t, row, ct, 1, &tau[i]) ||
+            cell(o->cmd, t, row, ce, 1, &te[i]) ||
+            row_param(o, t, row, cT, isnan(o->T) ? -1.0 : o->T, "T", &TT[i])) {
             ret = 2;
             goto out;
         }
+        if (isnan(tau[i])) {
+            fprintf(stderr,
+                    "vmrheo %s: warning: %s:%zu: p0 = %g: tau is missing (the overlap did not fall to 1/3 "
+                    "within relax.time); row skipped\n",
+                    o->cmd, vmr_fit_table_path(t), vmr_fit_table_line(t, row), p0[i]);
+            continue;
+        }
         gc[i] = NAN;
+        kept++;
     }
+    if (kept == 0) {
+        ret = vmr_cli_model_usage(o->cmd, "%s: no row with a relaxation time to fit", vmr_fit_table_path(t));
+        goto out;
+    }
+    n = kept;
     const double *terr = errors_or_null(te, n);
     vmr_fit_result r;
     int rc = vmr_fit_tau(p0, tau, terr, n, o->fix_alpha, o->fix_p0m, &r);

@@ -452,6 +452,9 @@ int vmr_fit_table_number(const vmr_fit_table *t, size_t row, int col, int allow_
     if (end == s || *end != '\0')
         return vmr_fail(VMR_ERR_FORMAT, "%s:%zu: column '%s': '%s' is not a number", t->path,
                         t->lines[row], name, s);
+    if (!isfinite(x) && errno == ERANGE)
+        return vmr_fail(VMR_ERR_FORMAT, "%s:%zu: column '%s': %s is out of range (beyond the largest double)",
+                        t->path, t->lines[row], name, s);
     if (!isfinite(x))
         return vmr_fail(VMR_ERR_FORMAT, "%s:%zu: column '%s': '%s' is not finite", t->path,
                         t->lines[row], name, s);
