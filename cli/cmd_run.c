@@ -210,6 +210,78 @@ int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p)
     return VMR_OK;
 }
 
+/* The tissue keys on which a state given to --from and the configuration
+ * differ (filled by vmr_cli_load_from, written into run.json). */
+static cJSON *from_changes;
+
+/* Shortest of %.15g / %.17g that reads back as d. */
+static void num_text(double d, char *buf, size_t n)
+{
+    snprintf(buf, n, "%.15g", d);
+    if (strtod(buf, NULL) != d)
+        snprintf(buf, n, "%.17g", d);
+}
+
+static void a0_text(const vmr_params *p, char *buf, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < p->n_species && used < n; i++) {
+        char t[40];
+        num_text(p->A0[i], t, sizeof t);
+        used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
+    }
+}
+
+/* --from STATE: the state brings the geometry (N, the mesh, the box) and the
+ * configuration the physics: its tissue.p0, KA, KP and A0 are used even
+ * where the state was made with other values (continuing a tissue at
+ * another p0 is a legitimate protocol). That must not pass silently: each
+ * differing key is named on stderr (state value -> configuration value) and
+ * recorded in run.json under "from_changes". tissue.seed is not compared:
+ * with --from it only keys the noise, and replicas differ in it on purpose. */
+static void note_tissue_changes(const char *from, const vmr_params *st, const vmr_params *cf)
+{
+    cJSON_Delete(from_changes);
+    from_changes = cJSON_CreateObject();
+    struct {
+        const char *key;
+        double a, b;
+    } num[] = {{"tissue.p0", st->p0, cf->p0}, {"tissue.KA", st->KA, cf->KA}, {"tissue.KP", st->KP, cf->KP}};
+    char msg[2048] = "";
+    size_t used = 0;
+    for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
+        if (num[k].a == num[k].b)
+            continue;
+        cJSON *e = cJSON_AddObjectToObject(from_changes, num[k].key);
+        cJSON_AddNumberToObject(e, "state", num[k].a);
+        cJSON_AddNumberToObject(e, "config", num[k].b);
+        char ta[40], tb[40];
+        num_text(num[k].a, ta, sizeof ta);
+        num_text(num[k].b, tb, sizeof tb);
+        used += (size_t)snprintf(msg + used, sizeof msg - used, "%s%s = %s in the state, %s now",
+                                 used ? "; " : "", num[k].key, ta, tb);
+    }
+    int a0_same = st->n_species == cf->n_species;
+    for (int i = 0; a0_same && i < st->n_species; i++)
+        a0_same = st->A0[i] == cf->A0[i];
+    if (!a0_same && used < sizeof msg) {
+        char ta[512], tb[512];
+        a0_text(st, ta, sizeof ta);
+        a0_text(cf, tb, sizeof tb);
+        cJSON *e = cJSON_AddObjectToObject(from_changes, "tissue.A0");
+        cJSON_AddStringToObject(e, "state", ta);
+        cJSON_AddStringToObject(e, "config", tb);
+        used += (size_t)snprintf(msg + used, sizeof msg - used, "%stissue.A0 = %s in the state, %s now",
+                                 used ? "; " : "", ta, tb);
+    }
+    if (used)
+        fprintf(stderr,
+                "vmrheo: warning: --from %s: the configuration changes the tissue: %s. The run uses the "
+                "configuration's values; set them to the state's to continue the same tissue\n",
+                from, msg);
+}
+
 int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
 {
     vmr_sim *s = NULL;
@@ -224,6 +296,7 @@ int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
         vmr_sim_free(&s);
         return VMR_EXIT_USAGE;
     }
+    note_tissue_changes(o->from, vmr_sim_params(s), &o->cfg.p);
     if (vmr_cli_sim_start(s, &o->cfg.p) != 0) {
         vmr_sim_free(&s);
         return VMR_EXIT_USAGE;
@@ -492,9 +565,13 @@ int vmr_cli_run(int argc, char **argv)
     }
     vmr_cli_observers_free(&obs);
     cJSON *root = vmr_cli_json_header(&o, "run");
-    if (o.from)
+    if (o.from) {
         cJSON_AddStringToObject(root, "from", o.from);
-    else
+        if (from_changes) {
+            cJSON_AddItemToObject(root, "from_changes", from_changes);
+            from_changes = NULL;
+        }
+    } else
         cJSON_AddNullToObject(root, "from");
     cJSON_AddBoolToObject(root, "resumed", o.resume != NULL);
     if (have_prep)
