@@ -21,6 +21,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <hdf5.h>
@@ -298,9 +299,34 @@ static const char *h5_detail(char *buf)
     return buf;
 }
 
+/* Called before the first HDF5 call of every entry point: HDF5 prints no
+ * error stack (the messages name the file, h5_detail gives the cause), and
+ * it installs no atexit handler. A file whose H5Fclose failed (a full disk:
+ * HDF5 could not write its metadata) stays registered half torn down, and
+ * closing it again, which H5_term_library does at exit, crashes inside
+ * libhdf5 (status 139 after a clean error message). h5_release avoids that
+ * failure; should a close fail anyway, the process still exits cleanly. */
 static void h5_quiet(void)
 {
+    static int atexit_off;
+    if (!atexit_off) {
+        atexit_off = 1;
+        H5dont_atexit();
+    }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+/* Close a file that is to be deleted after a failed write: its contents
+ * are emptied first (truncate frees the disk blocks), so that the metadata
+ * HDF5 writes while closing finds space and the close succeeds and releases
+ * the file and its descriptor. */
+static void h5_release(hid_t file, const char *partial)
+{
+    if (truncate(partial, 0) != 0) {
+        /* nothing to free: close anyway */
+    }
+    H5Fclose(file);
+    H5Eclear2(H5E_DEFAULT);
 }
 
 static int h5_fail(int status, const char *what, const char *path)
@@ -571,8 +597,16 @@ int vmr_traj_close(vmr_traj **tp)
         st = h5_fail(VMR_ERR_IO, "cannot close", t->partial);
     if (!st && H5Fflush(t->file, H5F_SCOPE_GLOBAL) < 0)
         st = h5_fail(VMR_ERR_IO, "cannot flush", t->partial);
-    if (H5Fclose(t->file) < 0 && !st)
+    if (st) {
+        /* a failed flush (disk full) would make the close fail too, and a
+         * failed close leaves HDF5 unable to release the file (h5_quiet):
+         * the partial file, not a valid file anyway, is emptied and removed */
+        h5_release(t->file, t->partial);
+        unlink(t->partial);
+    } else if (H5Fclose(t->file) < 0) {
         st = h5_fail(VMR_ERR_IO, "cannot close", t->partial);
+        unlink(t->partial);
+    }
     if (!st) {
         /* HDF5 does not fsync; the rename must not overtake the data */
         int fd = open(t->partial, O_RDONLY);
@@ -588,7 +622,9 @@ int vmr_traj_close(vmr_traj **tp)
                       strerror(errno));
     if (!st)
         fsync_dir_of(t->path);
-    /* on failure the .partial file stays for inspection; the final name is untouched */
+    /* on failure the final name is untouched; a partial file that HDF5
+     * could not flush or close was removed above (on a full disk it holds
+     * nothing readable), one that could not be synced or renamed stays */
     traj_free(t);
     return st;
 }
@@ -603,8 +639,7 @@ void vmr_traj_discard(vmr_traj **tp)
     if (t->frames >= 0)
         H5Gclose(t->frames);
     if (t->file >= 0)
-        H5Fclose(t->file);
-    H5Eclear2(H5E_DEFAULT);
+        h5_release(t->file, t->partial);
     unlink(t->partial);
     traj_free(t);
 }
@@ -662,6 +697,12 @@ static int traj_open(const char *path, hid_t *file)
     h5_quiet();
     if (access(path, R_OK) != 0)
         return vmr_fail(VMR_ERR_IO, "cannot open %s: %s", path, strerror(errno));
+    /* HDF5 would wait on a FIFO and read a device: regular files only */
+    struct stat sb;
+    if (stat(path, &sb) != 0)
+        return vmr_fail(VMR_ERR_IO, "cannot open %s: %s", path, strerror(errno));
+    if (!S_ISREG(sb.st_mode))
+        return vmr_fail(VMR_ERR_IO, "%s is %s, not a regular file", path, vmr_file_kind(sb.st_mode));
     if (H5Fis_hdf5(path) <= 0) {
         H5Eclear2(H5E_DEFAULT);
         return vmr_fail(VMR_ERR_FORMAT, "%s is not an HDF5 file", path);
