@@ -177,6 +177,10 @@ static void json_key(const char *sec, const char *key, const char *val, void *u)
     }
 }
 
+/* The tissue keys on which a state given to --from and the configuration
+ * differ (filled by vmr_cli_load_from, written into run.json). */
+static cJSON *from_changes;
+
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
 {
     cJSON *root = cJSON_CreateObject();
@@ -192,6 +196,8 @@ cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
     cJSON_AddStringToObject(root, "seed", seed);
     cJSON_AddStringToObject(root, "stress_convention",
                             o->cfg.p.stress_convention == VMR_STRESS_VIRIAL ? "virial" : "paper");
+    if (o->from && from_changes)
+        cJSON_AddItemToObject(root, "from_changes", cJSON_Duplicate(from_changes, 1));
     return root;
 }
 
@@ -210,9 +216,6 @@ int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p)
     return VMR_OK;
 }
 
-/* The tissue keys on which a state given to --from and the configuration
- * differ (filled by vmr_cli_load_from, written into run.json). */
-static cJSON *from_changes;
 
 /* Shortest of %.15g / %.17g that reads back as d. */
 static void num_text(double d, char *buf, size_t n)
@@ -565,13 +568,9 @@ int vmr_cli_run(int argc, char **argv)
     }
     vmr_cli_observers_free(&obs);
     cJSON *root = vmr_cli_json_header(&o, "run");
-    if (o.from) {
+    if (o.from)
         cJSON_AddStringToObject(root, "from", o.from);
-        if (from_changes) {
-            cJSON_AddItemToObject(root, "from_changes", from_changes);
-            from_changes = NULL;
-        }
-    } else
+    else
         cJSON_AddNullToObject(root, "from");
     cJSON_AddBoolToObject(root, "resumed", o.resume != NULL);
     if (have_prep)
