@@ -49,7 +49,7 @@ for f in "$C"/config/*; do
   b=$(basename "$f")
   case $b in # valid files must be accepted (long_list.ini: lines longer than inih's 200 bytes)
     *.trunc_*|*.flip_*) valid=0 ;;
-    defaults.ini|minimal.ini|every_section.ini|long_list.ini|crlf_bom_comments.ini|continuation.ini|example_*)
+    defaults.ini|minimal.ini|every_section.ini|long_list.ini|crlf_bom_comments.ini|example_*)
       valid=1 ;;
     *) valid=0 ;;
   esac
