@@ -40,8 +40,11 @@ expect_status 2 $T "$V" config "$D/fifo.ini"
 has "fifo.ini is a FIFO, not a regular file"
 expect_status 2 $T "$V" run --from "$D/fifo.state" --set tissue.N=16 --set run.steps=10 --out "$D/rf" --quiet
 has "fifo.state is a FIFO, not a regular file"
-# (today's main reads /dev/zero until memory runs out: the limit keeps a failure short)
-expect_status 2 $T bash -c "ulimit -v 4000000; exec '$V' export /dev/zero --cells '$D/c.csv'"
+# (the code before this test read /dev/zero until memory ran out: the limit keeps
+# such a failure short; ASan cannot map its shadow memory under ulimit -v)
+LIMV="ulimit -v 4000000;"
+[ "${VMR_SANITIZE_BUILD:-0}" = 1 ] && LIMV=
+expect_status 2 $T bash -c "$LIMV exec '$V' export /dev/zero --cells '$D/c.csv'"
 has "/dev/zero is a character device, not a regular file"
 truncate -s 2M "$D/big.ini"
 expect_status 2 $T "$V" config "$D/big.ini"
