@@ -408,6 +408,7 @@ typedef struct {
     char *longval;    /* value of the long line just read, or NULL */
     int lineno;       /* line just read (1-based) */
     int indented;     /* it starts with a blank */
+    int fail_line;    /* line of the message in err */
     vmr_cli_ini_seen seen;
 } load_ctx;
 
@@ -421,6 +422,7 @@ static int cfg_ini_handler(void *user, const char *section, const char *name, co
     if (vmr_cli_ini_check_key(&lc->seen, section, name, lc->lineno, lc->indented, lc->err, lc->errlen) != 0 ||
         vmr_cli_config_set(lc->c, section, name, value, lc->err, lc->errlen) != 0) {
         lc->failed = 1;
+        lc->fail_line = lc->lineno;
         return 0;
     }
     return 1;
@@ -491,11 +493,13 @@ static int cfg_parse(load_ctx *lc)
     return r;
 }
 
-static void cfg_error(const char *what, int r, const char *msg, char *err, size_t errlen)
+/* inih returns the line of the first error; msg is the handler's, which can
+ * be about a later line when the first error was a syntax error */
+static void cfg_error(const char *what, int r, const char *msg, int msg_line, char *err, size_t errlen)
 {
     if (r == -2)
         snprintf(err, errlen, "out of memory reading %s", what);
-    else if (msg[0])
+    else if (msg[0] && msg_line == r)
         snprintf(err, errlen, "%s:%d: %s", what, r, msg);
     else
         snprintf(err, errlen, "%s:%d: syntax error (expected [section] or key = value)", what, r);
@@ -536,11 +540,11 @@ int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t e
         return -1;
     }
     char msg[512] = "";
-    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, 0, 0, {0}};
+    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, 0, 0, 0, {0}};
     int r = cfg_parse(&lc);
     free(text);
     if (r != 0) {
-        cfg_error(path, r, msg, err, errlen);
+        cfg_error(path, r, msg, lc.fail_line, err, errlen);
         return -1;
     }
     return 0;
@@ -550,10 +554,10 @@ int vmr_cli_config_load_string(vmr_cli_config *c, const char *text, const char *
                                size_t errlen)
 {
     char msg[512] = "";
-    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, 0, 0, {0}};
+    load_ctx lc = {c, msg, sizeof msg, 0, text, NULL, 0, 0, 0, {0}};
     int r = cfg_parse(&lc);
     if (r != 0) {
-        cfg_error(what, r, msg, err, errlen);
+        cfg_error(what, r, msg, lc.fail_line, err, errlen);
         return -1;
     }
     return 0;

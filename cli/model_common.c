@@ -209,6 +209,7 @@ typedef struct ini_ctx {
     char msg[1024];
     const char *text; /* rest of the text (stream reader) */
     int lineno, indented;
+    int fail_line; /* line of msg */
     vmr_cli_ini_seen seen;
 } ini_ctx;
 
@@ -218,6 +219,9 @@ static int model_ini_handler(void *user, const char *section, const char *name, 
     /* a key set twice, or an indented line that inih takes as the
      * continuation of the previous key (replacing its value), is refused in
      * every section (config.c, vmr_cli_ini_check_key) */
+    if (c->msg[0])
+        return 0; /* keep the first message */
+    c->fail_line = c->lineno;
     if (vmr_cli_ini_check_key(&c->seen, section, name, c->lineno, c->indented, c->msg, sizeof c->msg) != 0)
         return 0;
     if (strcmp(section, "model") != 0)
@@ -265,7 +269,7 @@ static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
         fprintf(stderr, "vmrheo %s: %s: cannot open: %s\n", cmd, where, strerror(errno));
     else if (r == -2)
         fprintf(stderr, "vmrheo %s: %s: out of memory\n", cmd, where);
-    else if (c->msg[0])
+    else if (c->msg[0] && c->fail_line == r) /* else the first error was a syntax error */
         fprintf(stderr, "vmrheo %s: %s:%d: %s\n", cmd, where, r, c->msg);
     else
         fprintf(stderr, "vmrheo %s: %s:%d: syntax error\n", cmd, where, r);
