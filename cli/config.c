@@ -293,11 +293,12 @@ int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, 
     }
     char *base = (char *)c + k->off;
     double d;
+    int nr;
     switch (k->type) {
     case K_INT:
     case K_LONG:
     case K_DBL:
-        int nr = vmr_cli_strtod(value, &d);
+        nr = vmr_cli_strtod(value, &d);
         if (nr == VMR_CLI_NUM_RANGE) {
             snprintf(err, errlen, "%s.%s = %s is out of range [%g, %g]", section, key, value, k->lo, k->hi);
             return -1;
