@@ -46,6 +46,10 @@ LIMV="ulimit -v 4000000;"
 [ "${VMR_SANITIZE_BUILD:-0}" = 1 ] && LIMV=
 expect_status 2 $T bash -c "$LIMV exec '$V' export /dev/zero --cells '$D/c.csv'"
 has "/dev/zero is a character device, not a regular file"
+truncate -s 13G "$D/big.state" # sparse: no disk space used
+expect_status 2 $T "$V" export "$D/big.state" --cells "$D/c.csv"
+has "big.state: 13958643712 bytes, more than the 12867108864 bytes"
+rm -f "$D/big.state"
 truncate -s 2M "$D/big.ini"
 expect_status 2 $T "$V" config "$D/big.ini"
 has "big.ini: 2097152 bytes, more than the 1048576 bytes"
