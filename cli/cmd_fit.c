@@ -365,8 +365,8 @@ static size_t add_fit_pair(vmr_plot_series *ser, size_t ns, const double *x, con
                            size_t n, const char *label, const double *fx, const double *fy,
                            size_t nf, int col)
 {
-    ser[ns++] = (vmr_plot_series){x, y, NULL, n, label, VMR_PLOT_POINTS, col, 0};
-    ser[ns++] = (vmr_plot_series){fx, fy, NULL, nf, NULL, VMR_PLOT_LINE, col, 0};
+    ser[ns++] = (vmr_plot_series){x, y, NULL, n, label, VMR_PLOT_POINTS, col, 0, NULL};
+    ser[ns++] = (vmr_plot_series){fx, fy, NULL, nf, NULL, VMR_PLOT_LINE, col, 0, NULL};
     return ns;
 }
 
@@ -438,8 +438,8 @@ static int plot_powerlaw(const fit_ctx *c, const double *p0, const double *y, co
             fy[i] = r->par[0] * pow(fx[i], -r->par[1]);
     }
     vmr_plot_series ser[2] = {
-        {ex, y, yerr, n, plabel, VMR_PLOT_POINTS, 0, 0},
-        {fx, fy, NULL, okr ? 64 : 0, flabel, VMR_PLOT_LINE, 0, 0},
+        {ex, y, yerr, n, plabel, VMR_PLOT_POINTS, 0, 0, NULL},
+        {fx, fy, NULL, okr ? 64 : 0, flabel, VMR_PLOT_LINE, 0, 0, NULL},
     };
     vmr_plot_spec sp;
     vmr_cli_model_spec(&sp, 1, 1, "p\xe2\x82\x80 - p\xe2\x82\x80\xe1\xb5\x90", ylabel, title,
@@ -1131,8 +1131,8 @@ static int step_pstar(fit_ctx *c, const char *file)
         for (int i = 0; i < 64; i++)
             fy[i] = vmr_model_pstar(&c->p, fx[i]);
         vmr_plot_series ser[2] = {
-            {T, ps, perr, n, "p0* from the yield lines", VMR_PLOT_POINTS, 0, 0},
-            {fx, fy, NULL, 64, "c [1 - a ln(1 + b T)]", VMR_PLOT_LINE, 0, 0},
+            {T, ps, perr, n, "p0* from the yield lines", VMR_PLOT_POINTS, 0, 0, NULL},
+            {fx, fy, NULL, 64, "c [1 - a ln(1 + b T)]", VMR_PLOT_LINE, 0, 0, NULL},
         };
         vmr_plot_spec sp;
         vmr_cli_model_spec(&sp, 1, 0, "T", "p\xe2\x82\x80*", "p0*(T)", VMR_PLOT_LEGEND_BOTTOM_LEFT);

@@ -225,8 +225,10 @@ int vmr_cli_flowcurve(int argc, char **argv)
             }
             status[i] = rc == VMR_EXIT_OK ? 2 : rc == VMR_EXIT_INTERRUPTED ? 1 : 3;
             if (rc == VMR_EXIT_OK && !o.quiet)
-                fprintf(stderr, "point %d/%d (%s %g): sigma = %.5g +- %.2g, gdot = %.5g%s\n", i + 1, n, dirs[i],
-                        vals[i], res[i].sigma, res[i].sigma_err, res[i].gdot, res[i].steady ? "" : " (not steady)");
+                fprintf(stderr, "point %d/%d (%s %g): sigma = %.5g +- %.2g, gdot = %.5g +- %.2g%s%s\n", i + 1, n,
+                        dirs[i], vals[i], res[i].sigma, res[i].sigma_err, res[i].gdot, res[i].gdot_err,
+                        res[i].steady ? "" : " (not steady)",
+                        vmr_cli_point_precise(&res[i]) ? "" : " (imprecise: error above 20 %, precise=0)");
         }
         free(pdir);
         free(pres);

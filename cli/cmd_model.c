@@ -190,8 +190,14 @@ static int cmd_flowcurve(int argc, char **argv)
         }
         vmr_cli_model_curve_label(labels[k], sizeof labels[k], p0s[k], Ts[nT == 1 ? 0 : k]);
         ser[ns++] = (vmr_plot_series){gx + k * npts, sy + k * npts, NULL, npts, labels[k],
-                                      VMR_PLOT_LINE, 0, 0};
+                                      VMR_PLOT_LINE, 0, 0, NULL};
     }
+    /* The plotted rates: where the curves differ (vmr_model_gdot_window,
+     * one decade below the first flowing rate), not down to the 1e-131 of an
+     * unstable branch; the CSV keeps every point. */
+    double wlo = NAN, whi = NAN;
+    if (vmr_model_gdot_window(pts, ncurve, npts, 1.0, &wlo, &whi) != VMR_OK)
+        wlo = whi = NAN;
     if (ncurve == 1) {
         /* The two branches show between which limits the curve turns. */
         double T = Ts[0], glo = INFINITY, ghi = 0;
@@ -202,6 +208,8 @@ static int cmd_flowcurve(int argc, char **argv)
             if (g > ghi)
                 ghi = g;
         }
+        if (isfinite(wlo) && wlo > glo)
+            glo = wlo;
         double *bx = sig; /* the stress grid is no longer needed */
         if (ghi > glo)
             vmr_model_log_grid(glo, ghi, npts, bx);
@@ -213,14 +221,16 @@ static int cmd_flowcurve(int argc, char **argv)
             bl[npts + i] = vmr_model_sigma_solid(&p, p0s[0], T, bx[i]);
         }
         ser[ns++] = (vmr_plot_series){bx, bl, NULL, npts, "liquid branch \xcf\x83\xe2\x82\x97",
-                                      VMR_PLOT_DASHED, 9, 0};
+                                      VMR_PLOT_DASHED, 9, 0, NULL};
         ser[ns++] = (vmr_plot_series){bx, bl + npts, NULL, npts, "solid branch \xcf\x83\xe2\x82\x9b",
-                                      VMR_PLOT_DASHED, 10, 0};
+                                      VMR_PLOT_DASHED, 10, 0, NULL};
     }
     vmr_plot_spec sp;
     vmr_cli_model_flow_spec(&sp, "model flow curve (stress control)");
     sp.ymin = smin;
     sp.ymax = smax;
+    sp.xmin = wlo;
+    sp.xmax = whi;
     ret = plot_out(&c, "", &sp, ser, ns);
 done:
     free(sig);
@@ -324,10 +334,10 @@ static int cmd_ratecurve(int argc, char **argv)
                 }
             }
         vmr_plot_series ser[4] = {
-            {g, rcv->sigma_up, NULL, npts, "increasing rate ramp", VMR_PLOT_LINE, 3, 0},
-            {g, rcv->sigma_down, NULL, npts, "decreasing rate ramp", VMR_PLOT_DASHED, 2, 0},
-            {gs, st, NULL, nst, "stable solutions", VMR_PLOT_POINTS, 1, 5},
-            {gu, un, NULL, nun, "unstable solutions", VMR_PLOT_POINTS, 9, 8},
+            {g, rcv->sigma_up, NULL, npts, "increasing rate ramp", VMR_PLOT_LINE, 3, 0, NULL},
+            {g, rcv->sigma_down, NULL, npts, "decreasing rate ramp", VMR_PLOT_DASHED, 2, 0, NULL},
+            {gs, st, NULL, nst, "stable solutions", VMR_PLOT_POINTS, 1, 5, NULL},
+            {gu, un, NULL, nun, "unstable solutions", VMR_PLOT_POINTS, 9, 8, NULL},
         };
         vmr_plot_spec sp;
         vmr_cli_model_flow_spec(&sp, "model flow curve (rate control)");
@@ -436,8 +446,8 @@ static int cmd_dst(int argc, char **argv)
         }
         npts = k;
         vmr_plot_series ser[2] = {
-            {x, lo, NULL, npts, "\xcf\x83_lo (end of the liquid branch)", VMR_PLOT_LINE, 0, 0},
-            {x, hi, NULL, npts, "\xcf\x83_hi (start of the solid branch)", VMR_PLOT_LINE, 0, 0},
+            {x, lo, NULL, npts, "\xcf\x83_lo (end of the liquid branch)", VMR_PLOT_LINE, 0, 0, NULL},
+            {x, hi, NULL, npts, "\xcf\x83_hi (start of the solid branch)", VMR_PLOT_LINE, 0, 0, NULL},
         };
         vmr_plot_spec sp;
         vmr_cli_model_spec(&sp, 0, 1, "p\xe2\x82\x80", "turning stress \xcf\x83",
@@ -445,8 +455,8 @@ static int cmd_dst(int argc, char **argv)
         ret = plot_out(&c, "", &sp, ser, 2);
         if (ret == 0) {
             vmr_plot_series s2[2] = {
-                {x, ju, NULL, npts, "\xce\x94\xcf\x83, increasing rate ramp", VMR_PLOT_LINE, 0, 0},
-                {x, jd, NULL, npts, "\xce\x94\xcf\x83, decreasing rate ramp", VMR_PLOT_DASHED, 0, 0},
+                {x, ju, NULL, npts, "\xce\x94\xcf\x83, increasing rate ramp", VMR_PLOT_LINE, 0, 0, NULL},
+                {x, jd, NULL, npts, "\xce\x94\xcf\x83, decreasing rate ramp", VMR_PLOT_DASHED, 0, 0, NULL},
             };
             sp.ylog = 0;
             sp.ylabel = "stress jump \xce\x94\xcf\x83";
@@ -538,9 +548,9 @@ static int cmd_phase(int argc, char **argv)
         tcx[1] = spec.p0_max;
         tcy[0] = tcy[1] = ph->Tc;
         vmr_plot_series lines[3] = {
-            {pd, tt, NULL, nT, "DST-CST", VMR_PLOT_DASHED, 4, 0},
-            {pc, tt, NULL, nT, "CST-Newtonian", VMR_PLOT_LINE, 1, 0},
-            {tcx, tcy, NULL, isfinite(ph->Tc) ? 2 : 0, "T\xe1\xb6\x9c", VMR_PLOT_DASHED, 3, 0},
+            {pd, tt, NULL, nT, "DST-CST", VMR_PLOT_DASHED, 4, 0, NULL},
+            {pc, tt, NULL, nT, "CST-Newtonian", VMR_PLOT_LINE, 1, 0, NULL},
+            {tcx, tcy, NULL, isfinite(ph->Tc) ? 2 : 0, "T\xe1\xb6\x9c", VMR_PLOT_DASHED, 3, 0, NULL},
         };
         vmr_plot_map map = {ph->p0, ph->T, ph->G_max, ph->np0, ph->nT, 0.3, 100.0, 1,
                             "G_max (DST: top colour)"};

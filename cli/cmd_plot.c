@@ -603,7 +603,7 @@ int vmr_cli_plot(int argc, char **argv)
             if (isfinite(bs[s].x[i]) && isfinite(bs[s].y[i]))
                 npoints++;
         ser[s] = (vmr_plot_series){bs[s].x, bs[s].y, any_err ? bs[s].e : NULL, bs[s].n,
-                                   bs[s].label, bs[s].style, bs[s].color, bs[s].symbol};
+                                   bs[s].label, bs[s].style, bs[s].color, bs[s].symbol, NULL};
     }
     if (npoints == 0) {
         free(ser);

@@ -179,7 +179,7 @@ int vmr_cli_relax(int argc, char **argv)
             snprintf(lab[a], sizeof lab[a], "p#d0#u = %g", p0s.v[a]);
             /* lag 0 is off a log axis: start at the first positive time */
             vmr_plot_series x = {tt + (size_t)a * L + 1, qm + (size_t)a * L + 1, NULL, (size_t)(nl[a] - 1), lab[a],
-                                 VMR_PLOT_LINE | VMR_PLOT_POINTS, 0, 0};
+                                 VMR_PLOT_LINE | VMR_PLOT_POINTS, 0, 0, NULL};
             sq[a] = x;
             x.y = mm + (size_t)a * L + 1;
             sm[a] = x;

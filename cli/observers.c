@@ -391,8 +391,8 @@ int vmr_cli_observers_write(vmr_cli_observers *ob, const char *title)
         x[nb + i] = 0.5 * (lo + hi);
         y[nb + i] = vmr_orient_hist_mean_aspect_ratio(ob->orient, i);
     }
-    vmr_plot_series a = {x, y, NULL, (size_t)nb, "", VMR_PLOT_LINE | VMR_PLOT_POINTS, 1, 1};
-    vmr_plot_series b = {x + nb, y + nb, NULL, (size_t)no, "", VMR_PLOT_LINE | VMR_PLOT_POINTS, 2, 2};
+    vmr_plot_series a = {x, y, NULL, (size_t)nb, "", VMR_PLOT_LINE | VMR_PLOT_POINTS, 1, 1, NULL};
+    vmr_plot_series b = {x + nb, y + nb, NULL, (size_t)no, "", VMR_PLOT_LINE | VMR_PLOT_POINTS, 2, 2, NULL};
     vmr_plot_spec sp;
     vmr_plot_spec_default(&sp);
     sp.title = title;

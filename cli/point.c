@@ -245,15 +245,15 @@ int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n)
         return VMR_ERR_NOMEM;
     fprintf(f, "point,control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,"
                "steps,steady,reason,n_blocks,plateau,drift,t1_rate,frac_solid_perimeter,frac_solid_perimeter_err,"
-               "frac_solid_stress,frac_solid_stress_err\n");
+               "frac_solid_stress,frac_solid_stress_err,precise\n");
     for (int i = 0; i < n; i++) {
         const vmr_point_result *x = r + i;
-        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g\n",
+        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g,%d\n",
                 i, x->control ? "stress" : "rate", x->direction[0] ? x->direction : "-", x->target, x->p0, x->T,
                 (unsigned long long)x->seed, x->sigma, x->sigma_err, x->gdot, x->gdot_err, x->eta, x->eta_err,
                 x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
                 x->n_blocks, x->plateau, x->drift, x->t1_rate, x->fsolid_p, x->fsolid_p_err, x->fsolid_s,
-                x->fsolid_s_err);
+                x->fsolid_s_err, vmr_cli_point_precise(x));
     }
     fclose(f);
     int st = vmr_write_file_atomic(path, buf, len);
@@ -261,39 +261,62 @@ int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n)
     return st;
 }
 
+int vmr_cli_point_precise(const vmr_point_result *r)
+{
+    /* the measured response: the rate under stress control, else the stress */
+    double v = r->control ? r->gdot : r->sigma, e = r->control ? r->gdot_err : r->sigma_err;
+    return isfinite(v) && isfinite(e) && v != 0 && fabs(e) <= VMR_CLI_PRECISE_REL * fabs(v);
+}
+
 int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, const char *title)
 {
-    /* up to four series: {steady, unsteady} x {up, down} */
-    double *x = malloc(4 * (size_t)(n + 1) * sizeof *x), *ys = malloc(4 * (size_t)(n + 1) * sizeof *ys);
-    double *ye = malloc(4 * (size_t)(n + 1) * sizeof *ye), *es = malloc(4 * (size_t)(n + 1) * sizeof *es);
-    double *ee = malloc(4 * (size_t)(n + 1) * sizeof *ee);
-    if (!x || !ys || !ye || !es || !ee) {
+    /* up to six series: {steady and precise, imprecise, unsteady} x {up, down};
+     * lines join only the steady, precise points, so that noise does not
+     * draw an S-curve; stress control has error bars in the rate too */
+    enum { NG = 6 };
+    size_t cap = NG * (size_t)(n + 1);
+    double *x = malloc(cap * sizeof *x), *ys = malloc(cap * sizeof *ys);
+    double *ye = malloc(cap * sizeof *ye), *es = malloc(cap * sizeof *es);
+    double *ee = malloc(cap * sizeof *ee), *xe = malloc(cap * sizeof *xe);
+    if (!x || !ys || !ye || !es || !ee || !xe) {
         free(x);
         free(ys);
         free(ye);
         free(es);
         free(ee);
+        free(xe);
         return VMR_ERR_NOMEM;
     }
-    size_t cnt[4] = {0};
-    static const char *labels[4] = {"ramp up", "ramp down", "not steady (up)", "not steady (down)"};
+    size_t cnt[NG] = {0};
+    char lab_imp[2][96];
+    for (int d = 0; d < 2; d++)
+        snprintf(lab_imp[d], sizeof lab_imp[d], "imprecise (%s): error > %.0f %%", d ? "down" : "up",
+                 100 * VMR_CLI_PRECISE_REL);
+    const char *labels[NG] = {"ramp up", "ramp down", lab_imp[0], lab_imp[1], "not steady (up)",
+                              "not steady (down)"};
+    static const int colors[NG] = {1, 2, 1, 2, 3, 4}, symbols[NG] = {1, 2, 5, 6, 3, 4};
+    int any_xerr = 0;
     for (int i = 0; i < n; i++) {
-        int g = (strcmp(r[i].direction, "down") == 0) + 2 * !r[i].steady;
+        int state = !r[i].steady ? 2 : !vmr_cli_point_precise(&r[i]);
+        int g = (strcmp(r[i].direction, "down") == 0) + 2 * state;
         size_t k = (size_t)g * (n + 1) + cnt[g]++;
         x[k] = r[i].gdot;
+        xe[k] = r[i].control ? r[i].gdot_err : 0.0;
+        any_xerr |= r[i].control;
         ys[k] = r[i].sigma;
         ye[k] = r[i].sigma_err;
         es[k] = r[i].eta;
         ee[k] = r[i].eta_err;
     }
-    vmr_plot_series sig[4], eta[4];
+    vmr_plot_series sig[NG], eta[NG];
     size_t ns = 0;
-    for (int g = 0; g < 4; g++) {
+    for (int g = 0; g < NG; g++) {
         if (!cnt[g])
             continue;
         size_t o = (size_t)g * (n + 1);
         vmr_plot_series a = {x + o, ys + o, ye + o, cnt[g], labels[g],
-                             g < 2 ? VMR_PLOT_LINE | VMR_PLOT_POINTS : VMR_PLOT_POINTS, g + 1, g + 1};
+                             g < 2 ? VMR_PLOT_LINE | VMR_PLOT_POINTS : VMR_PLOT_POINTS, colors[g], symbols[g],
+                             any_xerr ? xe + o : NULL};
         vmr_plot_series b = a;
         b.y = es + o;
         b.yerr = ee + o;
@@ -327,5 +350,6 @@ int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, cons
     free(ye);
     free(es);
     free(ee);
+    free(xe);
     return st;
 }

@@ -31,6 +31,12 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
                       const char *label, vmr_point_result *r);
 int vmr_cli_point_write(const char *path, const vmr_point_result *r);
 int vmr_cli_point_read(const char *path, vmr_point_result *r);
+/* Largest relative error of a point's measured response (the rate under
+ * stress control, the stress under rate control) for which the point counts
+ * as precise: column `precise` of flowcurve.csv and sweep.csv (docs/formats.md). */
+#define VMR_CLI_PRECISE_REL 0.2
+/* 1 when the response's error is at most VMR_CLI_PRECISE_REL of its value. */
+int vmr_cli_point_precise(const vmr_point_result *r);
 /* CSV of results, written atomically to path. */
 int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n);
 /* log-log plots of sigma and eta against gdot: base_sigma.{png,svg}, base_eta.{png,svg}. */

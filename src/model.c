@@ -824,6 +824,41 @@ int vmr_model_log_grid(double lo, double hi, size_t n, double *out)
     return VMR_OK;
 }
 
+int vmr_model_gdot_window(const vmr_model_point *pts, size_t ncurve, size_t npts,
+                          double decades, double *gmin, double *gmax)
+{
+    if (!pts || !gmin || !gmax || ncurve == 0 || npts == 0 || !(decades >= 0))
+        return vmr_fail(VMR_ERR_INVALID, "gdot window: no curves");
+    /* In log10 gdot through log_gdot, since gdot itself can underflow. */
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t k = 0; k < ncurve; k++) {
+        const vmr_model_point *c = pts + k * npts;
+        double smin = INFINITY, start = NAN;
+        for (size_t i = 0; i < npts; i++) {
+            double lg = c[i].log_gdot / log(10.0);
+            if (!(c[i].gdot > 0) || !isfinite(lg))
+                continue;
+            if (c[i].sigma < smin) {
+                smin = c[i].sigma;
+                start = lg;
+            }
+            if (lg > hi)
+                hi = lg;
+        }
+        if (isfinite(start) && start < lo)
+            lo = start;
+    }
+    if (!isfinite(lo) || !isfinite(hi))
+        return vmr_fail(VMR_ERR_INVALID, "gdot window: no curve flows");
+    lo -= decades;
+    hi += 0.1 * decades;
+    if (!(hi > lo))
+        hi = lo + 1.0;
+    *gmin = pow(10.0, lo);
+    *gmax = pow(10.0, hi);
+    return VMR_OK;
+}
+
 /* ------------------------------------------------------------------ */
 /* Scanning a curve: slopes, turning points, classification            */
 /* ------------------------------------------------------------------ */

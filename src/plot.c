@@ -137,6 +137,15 @@ static void plot_series_ranges(const vmr_plot_spec *spec, const vmr_plot_series 
                 continue;
             range_add(rx, X);
             range_add(ry, Y);
+            /* Error bars are data too: a range that cut them would hide how
+             * uncertain a point is. */
+            if (s[k].xerr && isfinite(s[k].xerr[i])) {
+                double e = fabs(s[k].xerr[i]);
+                if (plot_coord(s[k].x[i] + e, spec->xlog, &X))
+                    range_add(rx, X);
+                if (plot_coord(s[k].x[i] - e, spec->xlog, &X))
+                    range_add(rx, X);
+            }
             if (s[k].yerr && isfinite(s[k].yerr[i])) {
                 double e = fabs(s[k].yerr[i]);
                 if (plot_coord(s[k].y[i] + e, spec->ylog, &Y))
@@ -224,12 +233,26 @@ static void draw_series(const vmr_plot_spec *spec, const vmr_plot_series *s, siz
             plerry(1, &x, &lo, &hi);
         }
     }
+    if (s->xerr) {
+        plwidth(1.0);
+        for (size_t i = 0; i < s->n; i++) {
+            double x, y, lo, hi, e = s->xerr[i];
+            if (!isfinite(e) || e <= 0.0 || !plot_coord(s->x[i], spec->xlog, &x) ||
+                !plot_coord(s->y[i], spec->ylog, &y))
+                continue;
+            if (!plot_coord(s->x[i] + e, spec->xlog, &hi))
+                continue;
+            if (!plot_coord(s->x[i] - e, spec->xlog, &lo))
+                lo = x - (hi - x) * 10.0; /* bar reaching below the log axis: to its edge */
+            plerrx(1, &lo, &hi, &y);
+        }
+    }
     plwidth(1.0);
 }
 
-static void draw_legend(const vmr_plot_spec *spec, const vmr_plot_series *s, size_t n)
+static void draw_legend(int place, const vmr_plot_series *s, size_t n)
 {
-    if (spec->legend == VMR_PLOT_LEGEND_NONE)
+    if (place == VMR_PLOT_LEGEND_NONE)
         return;
     PLINT nl = 0;
     for (size_t k = 0; k < n; k++)
@@ -269,8 +292,10 @@ static void draw_legend(const vmr_plot_spec *spec, const vmr_plot_series *s, siz
         sym[j] = series_symbol(&s[k], k);
         j++;
     }
-    PLINT pos = PL_POSITION_INSIDE | PL_POSITION_VIEWPORT;
-    switch (spec->legend) {
+    PLINT pos = PL_POSITION_VIEWPORT |
+                (place == VMR_PLOT_LEGEND_OUTSIDE ? PL_POSITION_OUTSIDE : PL_POSITION_INSIDE);
+    switch (place) {
+    case VMR_PLOT_LEGEND_OUTSIDE: pos |= PL_POSITION_RIGHT; break; /* centred on the right side */
     case VMR_PLOT_LEGEND_TOP_RIGHT: pos |= PL_POSITION_TOP | PL_POSITION_RIGHT; break;
     case VMR_PLOT_LEGEND_BOTTOM_LEFT: pos |= PL_POSITION_BOTTOM | PL_POSITION_LEFT; break;
     case VMR_PLOT_LEGEND_BOTTOM_RIGHT: pos |= PL_POSITION_BOTTOM | PL_POSITION_RIGHT; break;
@@ -293,6 +318,348 @@ out:
     free(snum);
     free(text);
     free(sym);
+}
+
+
+/* ---- Ticks of logarithmic axes ------------------------------------------
+ * PLplot's "l" option labels every decade (131 labels on an axis of 131
+ * decades run into a black bar) and labels nothing but the one decade inside
+ * an axis spanning less than a decade; the ticks of log axes are therefore
+ * chosen here and drawn by draw_log_axis. */
+
+static int tick_push(vmr_plot_tick *t, size_t cap, size_t *n, double pos, int major,
+                     const char *label)
+{
+    if (*n >= cap)
+        return 0;
+    t[*n].pos = pos;
+    t[*n].major = major;
+    snprintf(t[*n].label, sizeof t[*n].label, "%s", label ? label : "");
+    (*n)++;
+    return 1;
+}
+
+int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks, size_t cap,
+                       size_t *n)
+{
+    if (!ticks || !n || !(isfinite(lo) && isfinite(hi) && lo < hi) || maxlabels < 2)
+        return vmr_fail(VMR_ERR_INVALID, "vmr_plot_log_ticks: need finite lo < hi, maxlabels >= 2");
+    *n = 0;
+    double d0 = ceil(lo - 1e-9), d1 = floor(hi + 1e-9);
+    if (d1 - d0 >= 1.0) {
+        /* Two or more decades inside: the smallest step of 1, 2, 5 x 10^k
+         * decades that keeps the labels within maxlabels. */
+        double step = 1.0;
+        for (int k = 0;; k++) {
+            static const double m[3] = {1.0, 2.0, 5.0};
+            step = m[k % 3] * pow(10.0, (double)(k / 3));
+            double first = ceil(lo / step - 1e-9) * step;
+            double count = floor((hi - first) / step + 1e-9) + 1.0;
+            if (count <= maxlabels || step > 1e6)
+                break;
+        }
+        /* minor ticks: 2..9 x 10^k for a step of one decade, else every
+         * decade (step <= 5) or every step/5 decades */
+        double minor = step <= 5.0 ? 1.0 : step / 5.0;
+        for (double d = floor(lo); d <= hi + 1e-9; d += minor) {
+            if (d >= lo - 1e-9) {
+                double q = d / step;
+                int major = fabs(q - nearbyint(q)) < 1e-6;
+                char lab[32];
+                snprintf(lab, sizeof lab, "10#u%.0f#d", d);
+                if (!tick_push(ticks, cap, n, d, major, major ? lab : ""))
+                    return VMR_OK;
+            }
+            if (step == 1.0)
+                for (int j = 2; j <= 9; j++) {
+                    double v = d + log10((double)j);
+                    if (v > lo && v < hi && !tick_push(ticks, cap, n, v, 0, ""))
+                        return VMR_OK;
+                }
+        }
+        return VMR_OK;
+    }
+    /* Less than two decades inside: round values of a linear step in the
+     * values themselves, 1, 2 or 5 x 10^k, at least two of them inside. */
+    double vlo = pow(10.0, lo), vhi = pow(10.0, hi);
+    double raw = (vhi - vlo) / 4.0, e = pow(10.0, floor(log10(raw))), step = e;
+    if (raw >= 5 * e)
+        step = 5 * e;
+    else if (raw >= 2 * e)
+        step = 2 * e;
+    /* On a log axis the values crowd at the top: keep at most maxlabels by
+     * widening the step, but never below two labels. */
+    for (;;) {
+        double first = ceil(vlo / step - 1e-9) * step;
+        double count = floor((vhi - first) / step + 1e-9) + 1.0;
+        if (count <= maxlabels || count <= 2)
+            break;
+        step *= 2.0;
+    }
+    for (double v = ceil(vlo / step - 1e-9) * step; v <= vhi * (1 + 1e-12); v += step) {
+        if (!(v > 0))
+            continue;
+        char lab[32];
+        /* the value rounded to the step, so that 0.30000000000000004 reads 0.3 */
+        double r = nearbyint(v / step) * step;
+        snprintf(lab, sizeof lab, "%.6g", r);
+        if (!tick_push(ticks, cap, n, log10(r), 1, lab))
+            break;
+    }
+    return VMR_OK;
+}
+
+#define PLOT_MAX_TICKS 512
+
+/* Draw a log axis (x: which = 0, y: 1) with the ticks of vmr_plot_log_ticks:
+ * ticks on both sides of the box, labels on the bottom (left) side. */
+static void draw_log_axis(const plot_range *rx, const plot_range *ry, int which)
+{
+    PLFLT sx0, sx1, sy0, sy1, vx0, vx1, vy0, vy1;
+    plgspa(&sx0, &sx1, &sy0, &sy1); /* subpage in mm */
+    plgvpd(&vx0, &vx1, &vy0, &vy1); /* viewport in subpage fractions */
+    double wmm = (vx1 - vx0) * (sx1 - sx0), hmm = (vy1 - vy0) * (sy1 - sy0);
+    const plot_range *r = which ? ry : rx;
+    /* labels "10^-130" need about 20 mm side by side, horizontal y labels 12 mm above each other */
+    int maxl = which ? (int)(hmm / 12.0) : (int)(wmm / 20.0);
+    if (maxl < 2)
+        maxl = 2;
+    vmr_plot_tick t[PLOT_MAX_TICKS];
+    size_t n = 0;
+    if (vmr_plot_log_ticks(r->lo, r->hi, maxl, t, PLOT_MAX_TICKS, &n) != VMR_OK)
+        return;
+    double span = r->hi - r->lo;
+    for (size_t i = 0; i < n; i++) {
+        double len = t[i].major ? 3.0 : 1.5; /* mm, as PLplot's default ticks */
+        PLFLT a[2], b[2];
+        if (which == 0) {
+            double l = len / hmm * (ry->hi - ry->lo);
+            a[0] = a[1] = t[i].pos;
+            b[0] = ry->lo;
+            b[1] = ry->lo + l;
+            plline(2, a, b);
+            b[0] = ry->hi;
+            b[1] = ry->hi - l;
+            plline(2, a, b);
+            if (t[i].major)
+                plmtex("b", 1.6, (t[i].pos - r->lo) / span, 0.5, t[i].label);
+        } else {
+            double l = len / wmm * (rx->hi - rx->lo);
+            a[0] = rx->lo;
+            a[1] = rx->lo + l;
+            b[0] = b[1] = t[i].pos;
+            plline(2, a, b);
+            a[0] = rx->hi;
+            a[1] = rx->hi - l;
+            plline(2, a, b);
+            if (t[i].major)
+                plmtex("lv", 0.6, (t[i].pos - r->lo) / span, 1.0, t[i].label);
+        }
+    }
+}
+
+/* ---- Legend placement ---------------------------------------------------- */
+
+/* 1 when the segment (x0,y0)-(x1,y1) meets the box [bx0,bx1] x [by0,by1]
+ * (Liang-Barsky clipping). */
+static int segment_meets_box(double x0, double y0, double x1, double y1, const double b[4])
+{
+    double t0 = 0.0, t1 = 1.0, dx = x1 - x0, dy = y1 - y0;
+    double p[4] = {-dx, dx, -dy, dy};
+    double q[4] = {x0 - b[0], b[1] - x0, y0 - b[2], b[3] - y0};
+    for (int k = 0; k < 4; k++) {
+        if (p[k] == 0.0) {
+            if (q[k] < 0.0)
+                return 0;
+        } else {
+            double t = q[k] / p[k];
+            if (p[k] < 0.0) {
+                if (t > t1)
+                    return 0;
+                if (t > t0)
+                    t0 = t;
+            } else {
+                if (t < t0)
+                    return 0;
+                if (t < t1)
+                    t1 = t;
+            }
+        }
+    }
+    return 1;
+}
+
+/* A value in plot-area fractions (0..1 inside the axes). */
+static double frac(const plot_range *r, double v)
+{
+    return (v - r->lo) / (r->hi - r->lo);
+}
+
+/* 1 when something of the series is drawn inside box (plot-area fractions). */
+static int series_meet_box(const vmr_plot_spec *spec, const vmr_plot_series *s, size_t n,
+                           const plot_range *rx, const plot_range *ry, const double box[4])
+{
+    for (size_t k = 0; k < n; k++) {
+        int style = series_style(&s[k]);
+        int lines = (style & (VMR_PLOT_LINE | VMR_PLOT_DASHED)) != 0;
+        double px = 0, py = 0;
+        int have = 0;
+        for (size_t i = 0; i < s[k].n; i++) {
+            double X, Y;
+            if (!plot_coord(s[k].x[i], spec->xlog, &X) || !plot_coord(s[k].y[i], spec->ylog, &Y)) {
+                have = 0;
+                continue;
+            }
+            double fx = frac(rx, X), fy = frac(ry, Y);
+            /* a symbol is about 2 % of the plot area wide */
+            double sb[4] = {box[0] - 0.015, box[1] + 0.015, box[2] - 0.02, box[3] + 0.02};
+            if (segment_meets_box(fx, fy, fx, fy, sb))
+                return 1;
+            if (lines && have && segment_meets_box(px, py, fx, fy, box))
+                return 1;
+            if (s[k].yerr && isfinite(s[k].yerr[i]) && s[k].yerr[i] > 0) {
+                double hi, lo;
+                if (plot_coord(s[k].y[i] + fabs(s[k].yerr[i]), spec->ylog, &hi)) {
+                    if (!plot_coord(s[k].y[i] - fabs(s[k].yerr[i]), spec->ylog, &lo))
+                        lo = ry->lo;
+                    if (segment_meets_box(fx, frac(ry, lo), fx, frac(ry, hi), box))
+                        return 1;
+                }
+            }
+            if (s[k].xerr && isfinite(s[k].xerr[i]) && s[k].xerr[i] > 0) {
+                double hi, lo;
+                if (plot_coord(s[k].x[i] + fabs(s[k].xerr[i]), spec->xlog, &hi)) {
+                    if (!plot_coord(s[k].x[i] - fabs(s[k].xerr[i]), spec->xlog, &lo))
+                        lo = rx->lo;
+                    if (segment_meets_box(frac(rx, lo), fy, frac(rx, hi), fy, box))
+                        return 1;
+                }
+            }
+            px = fx;
+            py = fy;
+            have = 1;
+        }
+    }
+    return 0;
+}
+
+/* The box of a corner, 0.02 in from the axes as draw_legend puts it. */
+static void corner_box(int corner, double bw, double bh, double b[4])
+{
+    int right = corner == VMR_PLOT_LEGEND_TOP_RIGHT || corner == VMR_PLOT_LEGEND_BOTTOM_RIGHT;
+    int bottom = corner == VMR_PLOT_LEGEND_BOTTOM_LEFT || corner == VMR_PLOT_LEGEND_BOTTOM_RIGHT;
+    b[0] = right ? 0.98 - bw : 0.02;
+    b[1] = right ? 0.98 : 0.02 + bw;
+    b[2] = bottom ? 0.02 : 0.98 - bh;
+    b[3] = bottom ? 0.02 + bh : 0.98;
+}
+
+static int legend_place(const vmr_plot_spec *spec, const vmr_plot_series *s, size_t n,
+                        const plot_range *rx, const plot_range *ry, double bw, double bh,
+                        int outside_ok, double box[4])
+{
+    int want = spec->legend;
+    if (want == VMR_PLOT_LEGEND_NONE || want == VMR_PLOT_LEGEND_OUTSIDE)
+        return want == VMR_PLOT_LEGEND_OUTSIDE && !outside_ok ? VMR_PLOT_LEGEND_TOP_LEFT : want;
+    if (want < 0 || want > 3)
+        want = VMR_PLOT_LEGEND_TOP_LEFT;
+    int order[5] = {want, 0, 1, 2, 3};
+    double b[4];
+    if (bw < 0.96 && bh < 0.96)
+        for (int k = 0; k < 5; k++) {
+            corner_box(order[k], bw, bh, b);
+            if (!series_meet_box(spec, s, n, rx, ry, b)) {
+                if (box)
+                    memcpy(box, b, sizeof b);
+                return order[k];
+            }
+        }
+    if (outside_ok)
+        return VMR_PLOT_LEGEND_OUTSIDE;
+    if (box)
+        corner_box(want, bw, bh, box);
+    return want;
+}
+
+static void xy_ranges(const vmr_plot_spec *spec, const vmr_plot_series *s, size_t n,
+                      plot_range *rx, plot_range *ry)
+{
+    memset(rx, 0, sizeof *rx);
+    memset(ry, 0, sizeof *ry);
+    plot_series_ranges(spec, s, n, rx, ry);
+    range_finish(rx, spec->xmin, spec->xmax, spec->xlog);
+    range_finish(ry, spec->ymin, spec->ymax, spec->ylog);
+}
+
+int vmr_plot_ranges(const vmr_plot_spec *spec, const vmr_plot_series *series, size_t n,
+                    double range[4])
+{
+    if (!spec || !range || (n > 0 && !series))
+        return vmr_fail(VMR_ERR_INVALID, "vmr_plot_ranges: NULL argument");
+    plot_range rx, ry;
+    xy_ranges(spec, series, n, &rx, &ry);
+    range[0] = rx.lo;
+    range[1] = rx.hi;
+    range[2] = ry.lo;
+    range[3] = ry.hi;
+    return VMR_OK;
+}
+
+int vmr_plot_legend_place(const vmr_plot_spec *spec, const vmr_plot_series *series, size_t n,
+                          double bw, double bh, double box[4])
+{
+    if (!spec || (n > 0 && !series))
+        return VMR_PLOT_LEGEND_NONE;
+    plot_range rx, ry;
+    xy_ranges(spec, series, n, &rx, &ry);
+    return legend_place(spec, series, n, &rx, &ry, bw, bh, 1, box);
+}
+
+/* Glyphs of a PLplot text: UTF-8 continuation bytes and the escapes #u, #d
+ * take no width, #gX is one Greek letter. (PLplot has no public call that
+ * measures a string, so the legend's width is estimated from this at about
+ * 0.62 character heights a glyph, a sans-serif average.) */
+static double text_glyphs(const char *t)
+{
+    double g = 0;
+    for (const unsigned char *p = (const unsigned char *)t; *p; p++) {
+        if ((*p & 0xc0) == 0x80)
+            continue;
+        if (p[0] == '#' && (p[1] == 'u' || p[1] == 'd')) {
+            p++;
+            continue;
+        }
+        if (p[0] == '#' && p[1] == 'g' && p[2]) {
+            p += 2;
+            g += 1;
+            continue;
+        }
+        g += 1;
+    }
+    return g;
+}
+
+/* Size of the legend box of pllegend below, in fractions of the viewport
+ * (vw x vh mm): rows of 1.6 character heights, a sample line of 0.08 of the
+ * width, the longest text, margins; 10 % added for safety. */
+static void legend_size(const vmr_plot_series *s, size_t n, double vw, double vh, double *bw,
+                        double *bh)
+{
+    PLFLT def, ht;
+    plschr(0.0, 0.8);
+    plgchr(&def, &ht);
+    double tw = 0;
+    size_t nl = 0;
+    for (size_t k = 0; k < n; k++)
+        if (s[k].label && s[k].label[0]) {
+            double l = text_glyphs(s[k].label) * 0.62 * ht;
+            if (l > tw)
+                tw = l;
+            nl++;
+        }
+    plschr(0.0, 1.0);
+    *bw = 1.1 * (0.08 + (tw + 3.0 * ht) / vw);
+    *bh = 1.1 * ((double)nl * 1.6 * ht + 1.0 * ht) / vh;
 }
 
 static void axis_opts(char *buf, int lg, int y)
@@ -333,10 +700,25 @@ static void draw_job(plot_job *job)
     axis_opts(xo, spec->xlog, 0);
     axis_opts(yo, spec->ylog, 1);
     pladv(0);
-    if (job->map)
-        plvpor(0.12, 0.80, 0.12, 0.90);
-    else
-        plvpor(0.12, 0.95, 0.12, 0.90);
+    double vx1 = job->map ? 0.80 : 0.95;
+    plvpor(0.12, vx1, 0.12, 0.90);
+    /* The legend's place: a corner free of data, else outside on the right,
+     * where the plot area gives up the legend's width. */
+    int place = spec->legend;
+    if (place != VMR_PLOT_LEGEND_NONE) {
+        PLFLT sx0, sx1, sy0, sy1;
+        plgspa(&sx0, &sx1, &sy0, &sy1);
+        double vw = (vx1 - 0.12) * (sx1 - sx0), vh = 0.78 * (sy1 - sy0), bw, bh;
+        legend_size(job->series, job->nseries, vw, vh, &bw, &bh);
+        place = legend_place(spec, job->series, job->nseries, &job->rx, &job->ry, bw, bh,
+                             job->map == NULL, NULL);
+        if (place == VMR_PLOT_LEGEND_OUTSIDE) {
+            double right = vx1 - bw * (vx1 - 0.12) - 0.02;
+            if (right < 0.45)
+                right = 0.45;
+            plvpor(0.12, right, 0.12, 0.90);
+        }
+    }
     plwind(job->rx.lo, job->rx.hi, job->ry.lo, job->ry.hi);
     if (job->map) {
         const vmr_plot_map *m = job->map;
@@ -353,12 +735,17 @@ static void draw_job(plot_job *job)
     }
     plcol0(1);
     plwidth(1.0);
-    plbox(xo, 0.0, 0, yo, 0.0, 0);
+    /* Log axes get their ticks from vmr_plot_log_ticks (see there). */
+    plbox(spec->xlog ? "bc" : xo, 0.0, 0, spec->ylog ? "bc" : yo, 0.0, 0);
+    if (spec->xlog)
+        draw_log_axis(&job->rx, &job->ry, 0);
+    if (spec->ylog)
+        draw_log_axis(&job->rx, &job->ry, 1);
     pllab(spec->xlabel ? spec->xlabel : "", spec->ylabel ? spec->ylabel : "",
           spec->title ? spec->title : "");
     for (size_t k = 0; k < job->nseries; k++)
         draw_series(spec, &job->series[k], k, job->scratch);
-    draw_legend(spec, job->series, job->nseries);
+    draw_legend(place, job->series, job->nseries);
     if (job->map) {
         const vmr_plot_map *m = job->map;
         PLFLT cw, ch;
@@ -478,9 +865,7 @@ int vmr_plot_xy(const vmr_plot_spec *spec, const vmr_plot_series *series, size_t
     int rc = job_start(&job, spec, series, n, "vmr_plot_xy");
     if (rc)
         return rc;
-    plot_series_ranges(spec, series, n, &job.rx, &job.ry);
-    range_finish(&job.rx, spec->xmin, spec->xmax, spec->xlog);
-    range_finish(&job.ry, spec->ymin, spec->ymax, spec->ylog);
+    xy_ranges(spec, series, n, &job.rx, &job.ry);
     rc = render(&job, base);
     free(job.scratch);
     return rc;

@@ -138,6 +138,16 @@ VMR_API int vmr_model_gdot(const vmr_model_params *p, double p0, double T, doubl
 VMR_API int vmr_model_flowcurve_stress(const vmr_model_params *p, double p0, double T,
                                        const double *sigma, size_t n, vmr_model_point *out);
 
+/* The shear rates worth plotting of ncurve flow curves of npts points each
+ * (curve k at pts[k*npts ...]): from `decades` below the smallest rate at
+ * which a curve starts to flow (its rate at its lowest flowing stress) to
+ * 0.1 `decades` above the largest rate. The unstable middle branch of an S-shaped
+ * curve turns back to rates like 1e-131, where all curves are flat and equal
+ * to the eye; a plot to there squeezes the liquid branches, where the curves
+ * differ, into a sliver. VMR_ERR_INVALID if no curve flows. */
+VMR_API int vmr_model_gdot_window(const vmr_model_point *pts, size_t ncurve, size_t npts,
+                                  double decades, double *gmin, double *gmax);
+
 /* n values spaced evenly in log between lo and hi (n = 1 gives lo). */
 VMR_API int vmr_model_log_grid(double lo, double hi, size_t n, double *out);
 

@@ -24,8 +24,14 @@ enum {
     VMR_PLOT_LEGEND_TOP_LEFT = 0,
     VMR_PLOT_LEGEND_TOP_RIGHT = 1,
     VMR_PLOT_LEGEND_BOTTOM_LEFT = 2,
-    VMR_PLOT_LEGEND_BOTTOM_RIGHT = 3
+    VMR_PLOT_LEGEND_BOTTOM_RIGHT = 3,
+    VMR_PLOT_LEGEND_OUTSIDE = 4 /* right of the plot area */
 };
+/* A legend is kept off the data: the corner asked for is used when its box
+ * holds no point, line or error bar of a series (in plotted coordinates);
+ * else the first such corner of top-left, top-right, bottom-left,
+ * bottom-right; else the legend goes outside, right of the plot area (of
+ * a heat map, whose colour bar is there: the corner asked for). */
 
 /* One data series. Points with a non-finite coordinate, or a non-positive
  * one on a log axis, are skipped (a line is broken there). */
@@ -37,6 +43,8 @@ typedef struct vmr_plot_series {
     int style;          /* VMR_PLOT_LINE | VMR_PLOT_POINTS | VMR_PLOT_DASHED; 0 = line */
     int color;          /* 0 = next colour of the palette, k >= 1 = palette colour k */
     int symbol;         /* 0 = next symbol, k >= 1 = symbol k of a fixed list */
+    const double *xerr; /* symmetric error bars in x, or NULL (last, so that positional
+                         * initialisers of the fields above stay valid) */
 } vmr_plot_series;
 
 /* Axes and page of an x-y plot or a heat map. Ranges that are NaN (or have
@@ -60,6 +68,39 @@ typedef struct vmr_plot_map {
     int zlog;          /* colour by log10(z) (non-positive cells stay blank) */
     const char *zlabel;
 } vmr_plot_map;
+
+/* One tick of a logarithmic axis, in plotted coordinates (log10 of the value). */
+typedef struct vmr_plot_tick {
+    double pos;
+    int major;      /* 1: a labelled tick, 0: a minor (unlabelled) one */
+    char label[32]; /* PLplot text: "10#u-20#d" or a plain number such as "0.5" */
+} vmr_plot_tick;
+
+/* Ticks of a logarithmic axis from 10^lo to 10^hi (lo < hi in log10). At
+ * most maxlabels (>= 2) major ticks: with two or more decades inside the
+ * axis, decades every 1, 2, 5, 10, 20, 50, ... decades (the smallest step that
+ * keeps within maxlabels), minor ticks at 2..9 x 10^k when the step is one
+ * decade, else at every decade or every step/5 decades; spanning less than
+ * that, at least two labelled ticks at round values (1, 2, 5 x 10^k steps in
+ * the values), e.g. 0.2, 0.4, 0.6 between 0.15 and 0.7. Returns VMR_OK and the
+ * number of ticks written into ticks[0..cap) in *n. */
+VMR_API int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks,
+                               size_t cap, size_t *n);
+
+/* The axis ranges vmr_plot_xy draws, in plotted coordinates (log10 on log
+ * axes): range[0..3] = xlo, xhi, ylo, yhi. They hold every point with its
+ * error bars in x and y (an error bar reaching below 0 on a log axis is cut at
+ * the axis), or the ranges the spec fixes. */
+VMR_API int vmr_plot_ranges(const vmr_plot_spec *spec, const vmr_plot_series *series, size_t n,
+                            double range[4]);
+
+/* Where vmr_plot_xy puts a legend box of bw x bh (fractions of the plot
+ * area's width and height): a VMR_PLOT_LEGEND_* corner or
+ * VMR_PLOT_LEGEND_OUTSIDE (see above); VMR_PLOT_LEGEND_NONE if spec asks for none.
+ * box (may be NULL) receives the box in plot-area fractions x0, x1, y0, y1 (y up)
+ * for a corner. */
+VMR_API int vmr_plot_legend_place(const vmr_plot_spec *spec, const vmr_plot_series *series,
+                                  size_t n, double bw, double bh, double box[4]);
 
 /* Fill spec with the defaults (automatic ranges, linear axes, legend top left, both formats). */
 VMR_API void vmr_plot_spec_default(vmr_plot_spec *spec);
