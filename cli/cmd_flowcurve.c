@@ -228,7 +228,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
                 fprintf(stderr, "point %d/%d (%s %g): sigma = %.5g +- %.2g, gdot = %.5g +- %.2g%s%s\n", i + 1, n,
                         dirs[i], vals[i], res[i].sigma, res[i].sigma_err, res[i].gdot, res[i].gdot_err,
                         res[i].steady ? "" : " (not steady)",
-                        vmr_cli_point_precise(&res[i]) ? "" : " (imprecise: error above 20 %, precise=0)");
+                        vmr_cli_point_precise(&res[i]) ? "" : " (imprecise: precise=0, see docs/formats.md)");
         }
         free(pdir);
         free(pres);

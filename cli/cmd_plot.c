@@ -44,9 +44,9 @@ typedef struct plot_opts {
     size_t nlabels;
     int styles[PLOT_MAX_FILES];
     size_t nstyles;
-    plot_colspec x, y[PLOT_MAX_Y], yerr[PLOT_MAX_Y];
+    plot_colspec x, y[PLOT_MAX_Y], yerr[PLOT_MAX_Y], xerr;
     size_t ny, nyerr;
-    int have_x;
+    int have_x, have_xerr;
     const char *group;
     plot_where where[PLOT_MAX_WHERE];
     size_t nwhere;
@@ -58,7 +58,7 @@ typedef struct plot_opts {
 
 /* One series being built. */
 typedef struct plot_build {
-    double *x, *y, *e;
+    double *x, *y, *e, *xe;
     size_t n, cap;
     char label[256];
     int color, symbol, style;
@@ -75,6 +75,8 @@ static void plot_help(void)
         "  --x COL               column of the x axis (required)\n"
         "  --y COL[,COL...]      column(s) of the y axis, one series each (required, at most %d)\n"
         "  --yerr COL[,COL...]   error-bar column(s), one per --y column\n"
+        "  --xerr COL            error bars in x (e.g. gdot_err of a stress-controlled flow\n"
+        "                        curve, where the rate is the measured quantity)\n"
         "  --group COL           one series per distinct value of COL (e.g. p0, T, seed); the\n"
         "                        same value has the same colour in every file\n"
         "  --where COL=V[,V...]  keep only the rows where COL equals one of the values (numbers\n"
@@ -90,8 +92,10 @@ static void plot_help(void)
         "  --logx, --logy        logarithmic axes\n"
         "  --xmin X, --xmax X, --ymin Y, --ymax Y   axis ranges (default: from the data)\n"
         "  --title T, --xlabel T, --ylabel T        texts (defaults: the column names)\n"
-        "  --legend top-left|top-right|bottom-left|bottom-right|none\n"
-        "                        legend place (default top-left)\n"
+        "  --legend top-left|top-right|bottom-left|bottom-right|outside|none\n"
+        "                        preferred legend place (default top-left); a corner whose\n"
+        "                        box would cover data gives way to an empty corner, else\n"
+        "                        the legend goes outside, right of the plot\n"
         "  --width PX, --height PX                  size of the PNG (default 800 x 600)\n"
         "  --out BASE            output base name (required): BASE.png and BASE.svg\n"
         "  -h, --help            show this help\n"
@@ -162,7 +166,7 @@ static int plot_parse_legend(const char *text, int *legend)
     } lg[] = {
         {"top-left", VMR_PLOT_LEGEND_TOP_LEFT},       {"top-right", VMR_PLOT_LEGEND_TOP_RIGHT},
         {"bottom-left", VMR_PLOT_LEGEND_BOTTOM_LEFT}, {"bottom-right", VMR_PLOT_LEGEND_BOTTOM_RIGHT},
-        {"none", VMR_PLOT_LEGEND_NONE},
+        {"outside", VMR_PLOT_LEGEND_OUTSIDE}, {"none", VMR_PLOT_LEGEND_NONE},
     };
     for (size_t k = 0; k < sizeof lg / sizeof lg[0]; k++)
         if (strcmp(text, lg[k].name) == 0) {
@@ -170,7 +174,7 @@ static int plot_parse_legend(const char *text, int *legend)
             return 0;
         }
     return vmr_cli_model_usage(plot_cmd, "--legend: '%s' is not top-left, top-right, "
-                               "bottom-left, bottom-right or none", text);
+                               "bottom-left, bottom-right, outside or none", text);
 }
 
 static int plot_parse_args(plot_opts *o, int argc, char **argv)
@@ -215,6 +219,15 @@ static int plot_parse_args(plot_opts *o, int argc, char **argv)
         if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--yerr", &v)) != 0) {
             if (r < 0 || plot_parse_cols("--yerr", v, o->yerr, &o->nyerr))
                 return 2;
+            continue;
+        }
+        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--xerr", &v)) != 0) {
+            if (r < 0 || plot_parse_col(v, &o->xerr))
+                return 2;
+            if (o->xerr.inverse)
+                return vmr_cli_model_usage(plot_cmd, "--xerr takes a column, not 1/COL (the "
+                                           "error of --x 1/COL is propagated by itself)");
+            o->have_xerr = 1;
             continue;
         }
         if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--group", &v)) != 0) {
@@ -370,7 +383,7 @@ static int plot_where_match(const char *values, const char *key)
     }
 }
 
-static int plot_append(plot_build *b, double x, double y, double e)
+static int plot_append(plot_build *b, double x, double y, double e, double xe)
 {
     if (b->n == b->cap) {
         size_t nc = b->cap ? 2 * b->cap : 64;
@@ -386,17 +399,22 @@ static int plot_append(plot_build *b, double x, double y, double e)
         if (!ne)
             return 1;
         b->e = ne;
+        double *nxe = realloc(b->xe, nc * sizeof *nxe);
+        if (!nxe)
+            return 1;
+        b->xe = nxe;
         b->cap = nc;
     }
     b->x[b->n] = x;
     b->y[b->n] = y;
     b->e[b->n] = e;
+    b->xe[b->n] = xe;
     b->n++;
     return 0;
 }
 
 typedef struct plot_pt {
-    double x, y, e;
+    double x, y, e, xe;
 } plot_pt;
 
 static int plot_pt_cmp(const void *a, const void *b)
@@ -419,7 +437,7 @@ static int plot_finish(plot_build *b, int average)
     size_t np = 0;
     for (size_t i = 0; i < b->n; i++)
         if (isfinite(b->x[i]) && isfinite(b->y[i]))
-            p[np++] = (plot_pt){b->x[i], b->y[i], b->e[i]};
+            p[np++] = (plot_pt){b->x[i], b->y[i], b->e[i], b->xe[i]};
     qsort(p, np, sizeof *p, plot_pt_cmp);
     size_t m = 0;
     for (size_t i = 0; i < np;) {
@@ -431,11 +449,15 @@ static int plot_finish(plot_build *b, int average)
             b->x[m] = p[i].x;
             b->y[m] = p[i].y;
             b->e[m] = p[i].e;
+            b->xe[m] = p[i].xe;
         } else {
-            double s = 0, s2 = 0;
+            double s = 0, s2 = 0, sx = 0;
             size_t k = j - i;
-            for (size_t q = i; q < j; q++)
+            for (size_t q = i; q < j; q++) {
                 s += p[q].y;
+                sx += p[q].xe; /* the x error of the mean x: the mean of the x errors */
+            }
+            b->xe[m] = sx / (double)k;
             double mean = s / (double)k;
             for (size_t q = i; q < j; q++)
                 s2 += (p[q].y - mean) * (p[q].y - mean);
@@ -498,9 +520,10 @@ int vmr_cli_plot(int argc, char **argv)
             goto done;
         }
         int cx = plot_column(t, o.x.name, "--x"), cy[PLOT_MAX_Y], ce[PLOT_MAX_Y];
+        int cxe = o.have_xerr ? plot_column(t, o.xerr.name, "--xerr") : -1;
         int cg = o.group ? plot_column(t, o.group, "--group") : -1;
         int cw[PLOT_MAX_WHERE];
-        int bad = cx < 0 || (o.group && cg < 0);
+        int bad = cx < 0 || (o.group && cg < 0) || (o.have_xerr && cxe < 0);
         for (size_t k = 0; k < o.ny; k++) {
             cy[k] = plot_column(t, o.y[k].name, "--y");
             ce[k] = o.nyerr ? plot_column(t, o.yerr[k].name, "--yerr") : -1;
@@ -533,11 +556,14 @@ int vmr_cli_plot(int argc, char **argv)
             }
             if (!keep)
                 continue;
-            double x;
-            if (plot_cell(t, row, cx, o.x.inverse, &x)) {
+            double x, xe = NAN;
+            if (plot_cell(t, row, cx, o.x.inverse, &x) ||
+                (cxe >= 0 && plot_cell(t, row, cxe, 0, &xe))) {
                 ret = VMR_EXIT_USAGE;
                 goto done;
             }
+            if (o.x.inverse)
+                xe *= x * x; /* error of 1/COL: err / COL^2 */
             key[0] = '\0';
             if (cg >= 0)
                 plot_key(vmr_fit_table_text(t, row, cg), key, sizeof key);
@@ -576,7 +602,7 @@ int vmr_cli_plot(int argc, char **argv)
                     b->symbol = 1 + (int)(o.nfiles > 1 ? f : k) % 8;
                     b->style = style;
                 }
-                if (plot_append(&bs[s], x, y, e)) {
+                if (plot_append(&bs[s], x, y, e, xe)) {
                     vmr_cli_error("plot: out of memory");
                     ret = VMR_EXIT_FAIL;
                     goto done;
@@ -603,7 +629,8 @@ int vmr_cli_plot(int argc, char **argv)
             if (isfinite(bs[s].x[i]) && isfinite(bs[s].y[i]))
                 npoints++;
         ser[s] = (vmr_plot_series){bs[s].x, bs[s].y, any_err ? bs[s].e : NULL, bs[s].n,
-                                   bs[s].label, bs[s].style, bs[s].color, bs[s].symbol, NULL};
+                                   bs[s].label, bs[s].style, bs[s].color, bs[s].symbol,
+                                   o.have_xerr ? bs[s].xe : NULL};
     }
     if (npoints == 0) {
         free(ser);
@@ -643,6 +670,7 @@ done:
             free(bs[s].x);
             free(bs[s].y);
             free(bs[s].e);
+            free(bs[s].xe);
         }
     free(bs);
     free(keys);

@@ -361,7 +361,8 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
         /* minor ticks: 2..9 x 10^k for a step of one decade, else every
          * decade (step <= 5) or every step/5 decades */
         double minor = step <= 5.0 ? 1.0 : step / 5.0;
-        for (double d = floor(lo); d <= hi + 1e-9; d += minor) {
+        /* from a multiple of the minor step, so that the major ticks are hit */
+        for (double d = floor(lo / minor) * minor; d <= hi + 1e-9; d += minor) {
             if (d >= lo - 1e-9) {
                 double q = d / step;
                 int major = fabs(q - nearbyint(q)) < 1e-6;

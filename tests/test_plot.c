@@ -5,9 +5,11 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
+#include "vmrheo/model.h"
 #include "vmrheo/plot.h"
 
 /* Under -fsanitize=address, fontconfig and cairo (used by PLplot's cairo
@@ -191,12 +193,211 @@ static void test_errors(void **state)
     assert_figure(base, 0, 0, -1);
 }
 
+/* Ticks of log axes: 131 decades thinned to at most maxlabels labels at a
+ * regular step; an axis of less than a decade still gets two or more labels
+ * inside it (PLplot's own "l" axis gave 131 labels and one, respectively). */
+static void test_log_ticks(void **state)
+{
+    (void)state;
+    vmr_plot_tick t[512];
+    size_t n = 0;
+    assert_int_equal(vmr_plot_log_ticks(-131.0, 0.5, 9, t, 512, &n), VMR_OK);
+    size_t nmaj = 0;
+    double prev = NAN, step = NAN;
+    for (size_t i = 0; i < n; i++) {
+        assert_true(t[i].pos >= -131.0 && t[i].pos <= 0.5);
+        if (!t[i].major)
+            continue;
+        assert_non_null(strstr(t[i].label, "10#u"));
+        if (nmaj >= 1) {
+            if (nmaj == 1)
+                step = t[i].pos - prev;
+            else
+                assert_true(fabs(t[i].pos - prev - step) < 1e-9); /* one step throughout */
+        }
+        prev = t[i].pos;
+        nmaj++;
+    }
+    assert_true(nmaj >= 2 && nmaj <= 9);
+    assert_true(n < 200); /* minor ticks thinned too: no black bar */
+    /* a few decades: every decade labelled, minor ticks at 2..9 */
+    assert_int_equal(vmr_plot_log_ticks(-4.2, 0.3, 9, t, 512, &n), VMR_OK);
+    nmaj = 0;
+    for (size_t i = 0; i < n; i++)
+        nmaj += (size_t)t[i].major;
+    assert_int_equal(nmaj, 5);
+    assert_true(n > 30);
+    /* sub-decade axes: 0.15 .. 0.7, 1.2 .. 3.5, and one holding no decade at all */
+    static const double ranges[3][2] = {{0.15, 0.7}, {1.2, 3.5}, {0.0031, 0.0039}};
+    for (int r = 0; r < 3; r++) {
+        double lo = log10(ranges[r][0]), hi = log10(ranges[r][1]);
+        assert_int_equal(vmr_plot_log_ticks(lo, hi, 9, t, 512, &n), VMR_OK);
+        nmaj = 0;
+        for (size_t i = 0; i < n; i++) {
+            assert_true(t[i].pos >= lo - 1e-12 && t[i].pos <= hi + 1e-12);
+            if (t[i].major) {
+                /* a plain number equal to the tick's value */
+                double v = strtod(t[i].label, NULL);
+                assert_true(fabs(log10(v) - t[i].pos) < 1e-9);
+                nmaj++;
+            }
+        }
+        assert_true(nmaj >= 2 && nmaj <= 9);
+    }
+    assert_int_equal(vmr_plot_log_ticks(1.0, 1.0, 9, t, 512, &n), VMR_ERR_INVALID);
+}
+
+/* Error bars in x widen the x range (as those in y widen the y range), and
+ * a plot with them draws more than the same plot without. */
+static void test_xerr(void **state)
+{
+    (void)state;
+    double x[3] = {1e-3, 1e-2, 1e-1}, y[3] = {0.01, 0.02, 0.05}, xe[3] = {5e-4, 3e-2, 1e-2};
+    vmr_plot_series s = {x, y, NULL, 3, "a", VMR_PLOT_POINTS, 0, 0, NULL};
+    vmr_plot_spec sp;
+    vmr_plot_spec_default(&sp);
+    sp.xlog = sp.ylog = 1;
+    double r0[4], r1[4];
+    assert_int_equal(vmr_plot_ranges(&sp, &s, 1, r0), VMR_OK);
+    s.xerr = xe;
+    assert_int_equal(vmr_plot_ranges(&sp, &s, 1, r1), VMR_OK);
+    /* 1e-2 + 3e-2 = 4e-2 < 1e-1 + 1e-2: the upper end is that of the last bar;
+     * the bar of 1e-2 reaches below 0 and is cut at the axis, the lower end
+     * comes from 1e-3 - 5e-4 */
+    assert_true(r1[1] > r0[1] && fabs(r1[1] - r1[0] - 1.08 * (log10(0.11) - log10(5e-4))) < 1e-9);
+    assert_true(r1[0] < r0[0]);
+    assert_true(r1[2] == r0[2] && r1[3] == r0[3]);
+    /* drawn: the SVG with x error bars has more paths than the one without */
+    char *dir = vmr_test_tmpdir("plot");
+    char base[1100], path[1200];
+    sp.formats = VMR_PLOT_SVG;
+    int paths[2];
+    for (int k = 0; k < 2; k++) {
+        s.xerr = k ? xe : NULL;
+        snprintf(base, sizeof base, "%s/xerr%d", dir, k);
+        assert_int_equal(vmr_plot_xy(&sp, &s, 1, base), VMR_OK);
+        snprintf(path, sizeof path, "%s.svg", base);
+        paths[k] = vmr_test_system("test $(grep -o '<path' %s | wc -l) -gt 0", path) == 0;
+        assert_true(paths[k]);
+    }
+    assert_int_equal(vmr_test_system("test $(grep -o '<path' %s/xerr1.svg | wc -l) -gt "
+                                     "$(grep -o '<path' %s/xerr0.svg | wc -l)", dir, dir), 0);
+}
+
+/* 1 when some point of the n points lies in box (plot-area fractions) of an x-y plot with ranges r. */
+static int point_in_box(const double *x, const double *y, size_t n, const double r[4],
+                        const double box[4])
+{
+    for (size_t i = 0; i < n; i++) {
+        double fx = (x[i] - r[0]) / (r[1] - r[0]), fy = (y[i] - r[2]) / (r[3] - r[2]);
+        if (fx >= box[0] && fx <= box[1] && fy >= box[2] && fy <= box[3])
+            return 1;
+    }
+    return 0;
+}
+
+/* The legend goes to a corner without data, else outside the plot area. */
+static void test_legend_place(void **state)
+{
+    (void)state;
+    enum { N = 40 };
+    double x[N], y[N];
+    /* points filling the top-left, top-right and bottom-left corners (an L
+     * upside down), the bottom right empty; axes fixed to [0, 1] */
+    for (int i = 0; i < N; i++) {
+        double t = 0.1 + 0.8 * (double)(i % (N / 2)) / (N / 2 - 1);
+        x[i] = i < N / 2 ? t : 0.1;
+        y[i] = i < N / 2 ? 0.9 : t;
+    }
+    vmr_plot_series s = {x, y, NULL, N, "data", VMR_PLOT_POINTS, 0, 0, NULL};
+    vmr_plot_spec sp;
+    vmr_plot_spec_default(&sp);
+    sp.xmin = sp.ymin = 0.0;
+    sp.xmax = sp.ymax = 1.0;
+    double r[4], box[4];
+    assert_int_equal(vmr_plot_ranges(&sp, &s, 1, r), VMR_OK);
+    for (int want = 0; want < 4; want++) {
+        sp.legend = want;
+        int at = vmr_plot_legend_place(&sp, &s, 1, 0.3, 0.3, box);
+        assert_int_equal(at, VMR_PLOT_LEGEND_BOTTOM_RIGHT);
+        assert_false(point_in_box(x, y, N, r, box));
+    }
+    /* a line through the empty corner whose points lie outside it: outside */
+    double lx[2] = {0.5, 0.95}, ly[2] = {0.05, 0.5};
+    vmr_plot_series both[2] = {s, {lx, ly, NULL, 2, "line", VMR_PLOT_LINE, 0, 0, NULL}};
+    sp.legend = VMR_PLOT_LEGEND_TOP_LEFT;
+    assert_int_equal(vmr_plot_legend_place(&sp, both, 2, 0.3, 0.3, box), VMR_PLOT_LEGEND_OUTSIDE);
+    /* the same as points only: the corner is free */
+    both[1].style = VMR_PLOT_POINTS;
+    assert_int_equal(vmr_plot_legend_place(&sp, both, 2, 0.3, 0.3, box),
+                     VMR_PLOT_LEGEND_BOTTOM_RIGHT);
+    /* an error bar (in y, then in x) into the free corner: outside */
+    double bx[1] = {0.8}, by[1] = {0.5}, be[1] = {0.4}, bx2[1] = {0.5}, by2[1] = {0.2};
+    vmr_plot_series bars[2] = {s, {bx, by, be, 1, "bar", VMR_PLOT_POINTS, 0, 0, NULL}};
+    assert_int_equal(vmr_plot_legend_place(&sp, bars, 2, 0.3, 0.3, box), VMR_PLOT_LEGEND_OUTSIDE);
+    bars[1] = (vmr_plot_series){bx2, by2, NULL, 1, "bar", VMR_PLOT_POINTS, 0, 0, be};
+    assert_int_equal(vmr_plot_legend_place(&sp, bars, 2, 0.3, 0.3, box), VMR_PLOT_LEGEND_OUTSIDE);
+    bars[1].xerr = NULL;
+    assert_int_equal(vmr_plot_legend_place(&sp, bars, 2, 0.3, 0.3, box),
+                     VMR_PLOT_LEGEND_BOTTOM_RIGHT);
+    /* an empty corner is kept when it is the one asked for, left when not */
+    double ex[2] = {0.0, 1.0}, ey[2] = {0.1, 0.1};
+    vmr_plot_series low = {ex, ey, NULL, 2, "low", VMR_PLOT_LINE, 0, 0, NULL};
+    sp.legend = VMR_PLOT_LEGEND_TOP_RIGHT;
+    assert_int_equal(vmr_plot_legend_place(&sp, &low, 1, 0.3, 0.3, box), VMR_PLOT_LEGEND_TOP_RIGHT);
+    sp.legend = VMR_PLOT_LEGEND_BOTTOM_RIGHT;
+    assert_int_equal(vmr_plot_legend_place(&sp, &low, 1, 0.3, 0.3, box), VMR_PLOT_LEGEND_TOP_LEFT);
+    sp.legend = VMR_PLOT_LEGEND_NONE;
+    assert_int_equal(vmr_plot_legend_place(&sp, &low, 1, 0.3, 0.3, box), VMR_PLOT_LEGEND_NONE);
+}
+
+/* The plotted rates of model flow curves: the S-curve of T = 1e-5 turns back
+ * to gdot ~ 1e-131; the window stops a decade below where the curves start
+ * to flow, and keeps every curve's start and the largest rate. */
+static void test_model_window(void **state)
+{
+    (void)state;
+    vmr_model_params p;
+    vmr_model_params_default(&p);
+    enum { NP = 100 };
+    double sig[NP], Ts[3] = {1e-5, 2e-4, 1e-2};
+    static vmr_model_point pts[3 * NP];
+    assert_int_equal(vmr_model_log_grid(1e-4, 0.3, NP, sig), VMR_OK);
+    double gsmall = INFINITY, gbig = 0;
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(vmr_model_flowcurve_stress(&p, 3.88, Ts[k], sig, NP, pts + k * NP), VMR_OK);
+        for (int i = 0; i < NP; i++) {
+            double g = pts[k * NP + i].gdot;
+            if (g > 0 && g < gsmall)
+                gsmall = g;
+            if (g > gbig)
+                gbig = g;
+        }
+    }
+    assert_true(gsmall < 1e-100); /* the case of the issue */
+    double lo, hi;
+    assert_int_equal(vmr_model_gdot_window(pts, 3, NP, 1.0, &lo, &hi), VMR_OK);
+    assert_true(lo > 1e-12 && hi >= gbig && hi < 10 * gbig);
+    for (int k = 0; k < 3; k++) {
+        const vmr_model_point *c = pts + k * NP;
+        int i = 0;
+        while (i < NP && !(c[i].gdot > 0))
+            i++;
+        assert_true(i < NP && c[i].gdot >= 10 * lo * (1 - 1e-9)); /* one decade below every start */
+    }
+    assert_int_equal(vmr_model_gdot_window(pts, 0, NP, 1.0, &lo, &hi), VMR_ERR_INVALID);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_xy),
         cmocka_unit_test(test_heatmap),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_log_ticks),
+        cmocka_unit_test(test_xerr),
+        cmocka_unit_test(test_legend_place),
+        cmocka_unit_test(test_model_window),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

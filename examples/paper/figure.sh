@@ -188,6 +188,17 @@ closest_point() {
         END { print pt }' "$1"
 }
 
+# "--vmin A --vmax B": the range of column COL over several CSV tables (for
+# snapshots of a series that share one colour scale); empty if no finite value.
+common_range() {
+    local col=$1
+    shift
+    awk -F, -v col="$col" 'FNR == 1 { delete c; for (i = 1; i <= NF; i++) c[$i] = i; next }
+        (col in c) && $c[col] != "" && $c[col] != "nan" && $c[col] != "inf" {
+            v = $c[col] + 0; if (n++ == 0 || v < lo) lo = v; if (n == 1 || v > hi) hi = v }
+        END { if (n > 0) printf "--vmin %.10g --vmax %.10g\n", lo, hi }' "$@"
+}
+
 # Value of column COL in the row of point PT.
 point_value() {
     awk -F, -v col="$2" -v pt="$3" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -229,9 +240,17 @@ fig1() {
         cmds+=("'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.90 --from '$d/a_p3.90/prepared.state' --set run.strain=$g --set observe.from_strain=$w --out '$d/b_gamma$g' --quiet")
     done
     parallel "${cmds[@]}"
+    # The snapshots of a series share one colour scale: the range of the
+    # aspect ratio over all its states (from their cell tables), so that one
+    # colour means one aspect ratio in every panel.
+    local vr
     for g in $strains; do
-        V snapshot "$d/b_gamma$g/final.state" --field aspect_ratio --out "$d/fig1b_gamma$g"
         V export "$d/b_gamma$g/final.state" --cells "$d/fig1b_gamma${g}_cells.csv"
+    done
+    vr=$(common_range aspect_ratio "$d"/fig1b_gamma*_cells.csv)
+    for g in $strains; do
+        # shellcheck disable=SC2086 # vr is "--vmin A --vmax B" or empty
+        V snapshot "$d/b_gamma$g/final.state" --field aspect_ratio $vr --out "$d/fig1b_gamma$g"
         files+=("$d/b_gamma$g/orientation.csv")
         labels+=(--label "strain $g")
     done
@@ -314,9 +333,17 @@ fig2() {
         files+=("$d/c_p$p/flowcurve.csv")
     done
     parallel "${cmds[@]}"
-    P "${files[@]}" --where steady=1 --x gdot --y sigma --group p0 --logx --logy --style linespoints \
-        --legend bottom-right --title "Fig. 2(c): stress control, T = 2e-4, N = $( [ "$scale" = smoke ] && echo 16 || echo 400)" \
+    # Under stress control the rate is the measured quantity: error bars in x
+    # (gdot_err), and the imprecise points (precise = 0: gdot_err above 20 %
+    # of gdot) apart as open symbols, not joined into an S-curve.
+    P "${files[@]}" --where steady=1 --where precise=1 --x gdot --xerr gdot_err --y sigma --yerr sigma_err \
+        --group p0 --logx --logy --style linespoints \
+        --legend bottom-right --title "Fig. 2(c): stress control, T = 2e-4, N = $( [ "$scale" = smoke ] && echo 16 || echo 400) (precise points)" \
         --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$d/fig2c_stress_control"
+    P "${files[@]}" --where steady=1 --x gdot --xerr gdot_err --y sigma --yerr sigma_err \
+        --group precise --logx --logy --style points \
+        --legend bottom-right --title "Fig. 2(c): all steady points; precise = 0: rate error above 20 %" \
+        --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$d/fig2c_stress_control_all"
     P "${files[@]}" --where steady=1 --x gdot --y eta --group p0 --logx --logy --legend top-right \
         --title "Fig. 2(d): viscosity, stress control, T = 2e-4" \
         --xlabel "shear rate" --ylabel "viscosity #gy" --out "$d/fig2d_viscosity"
@@ -361,7 +388,10 @@ fig3() {
             --out "$d/fig3${pl%%:*}_perimeter_class"
         V export "$fc/points/$(printf 'p%03d' "$ps")/final.state" --cells "$d/fig3${pl%%:*}_cells.csv"
     done
-    P "$fc/flowcurve.csv" "$d/fig3bcd_points.csv" --x gdot --y sigma --logx --logy \
+    # The states of (b-d) have no rate error column: 0 (their bars are those of the curve).
+    awk -F, 'NR == 1 { print $0 ",gdot_err"; next } { print $0 ",0" }' "$d/fig3bcd_points.csv" > "$d/fig3bcd_points_err.csv"
+    mv "$d/fig3bcd_points_err.csv" "$d/fig3bcd_points.csv"
+    P "$fc/flowcurve.csv" "$d/fig3bcd_points.csv" --x gdot --xerr gdot_err --y sigma --logx --logy \
         --label "stress control" --label "states of (b), (c), (d)" --style linespoints --style points \
         --legend bottom-right --title "Fig. 3(a): stress control, p0 = 3.90, T = 2e-4" \
         --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$d/fig3a_flowcurve"
