@@ -6,6 +6,7 @@
 set -u
 V=$1
 B=$2
+S=$3
 NAME=cli_plot
 . "$(dirname "${BASH_SOURCE[0]}")/clilib.sh"
 png_ok() { # BASE WIDTH HEIGHT: PNG signature and IHDR size, non-empty SVG
@@ -61,4 +62,39 @@ expect_status 2 "$V" plot "$D/t.csv" "$D/t.csv" --x gdot --y sigma --label one -
 expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --where p0=4.5 --out "$D/e1"
 expect_status 2 "$V" plot "$D/t.csv" --x gdot --y sigma --width 5 --out "$D/e1"
 [ ! -e "$D/e1.png" ] || fail "a plot despite the errors"
+# Error bars in x (the measured rate of stress control): drawn (the SVG has
+# more paths than without them), an unknown column is exit 2 naming it.
+cat >"$D/s.csv" <<'CSV'
+gdot,gdot_err,sigma,sigma_err
+1e-3,5e-4,0.01,0.001
+1e-2,3e-2,0.02,0.001
+1e-1,1e-2,0.05,0.002
+CSV
+expect_status 0 "$V" plot "$D/s.csv" --x gdot --y sigma --yerr sigma_err --logx --logy --style points --out "$D/x0"
+expect_status 0 "$V" plot "$D/s.csv" --x gdot --xerr gdot_err --y sigma --yerr sigma_err --logx --logy \
+    --style points --legend outside --out "$D/x1"
+png_ok "$D/x1" 800 600
+[ "$(grep -o '<path' "$D/x1.svg" | wc -l)" -gt "$(grep -o '<path' "$D/x0.svg" | wc -l)" ] ||
+    fail "--xerr drew no error bars"
+expect_status 0 "$V" plot "$D/s.csv" --x 1/gdot --xerr gdot_err --y sigma --out "$D/x2"
+expect_status 2 "$V" plot "$D/s.csv" --x gdot --xerr nosuch --y sigma --out "$D/e2"
+grep -q "no column 'nosuch' (--xerr)" "$D/err" || fail "--xerr message: $(cat "$D/err")"
+expect_status 2 "$V" plot "$D/s.csv" --x gdot --xerr 1/gdot_err --y sigma --out "$D/e2"
+expect_status 2 "$V" plot "$D/s.csv" --x gdot --y sigma --legend middle --out "$D/e2"
+[ ! -e "$D/e2.png" ] || fail "a plot despite the --xerr errors"
+
+# A stress-controlled flow curve of a short run at N = 16 is noisy: its table
+# says for every point whether the measured rate is precise (precise = 1 when
+# gdot_err <= 0.2 |gdot|, last column) instead of calling every steady point ok.
+# (Fig. 2(c)'s configuration at the smoke scale of examples/paper/figure.sh.)
+expect_status 0 "$V" flowcurve "$S/examples/paper/fig2cd_stress_control.ini" --set tissue.N=16 \
+    --set flowcurve.points=3 --set flowcurve.point_steps=2000 --set flowcurve.min_blocks=4 --out "$D/fc"
+head -n 1 "$D/fc/flowcurve.csv" | grep -q ',precise$' || fail "flowcurve.csv has no last column precise"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    { e = $c["gdot_err"]; g = $c["gdot"]; if (g < 0) g = -g
+      want = (e <= 0.2 * g) ? 1 : 0; if ($c["precise"] != want) bad++; if (want == 0) imp++ }
+    END { exit !(NR == 4 && bad == 0 && imp >= 1) }' "$D/fc/flowcurve.csv" ||
+    fail "precise does not follow gdot_err/gdot <= 0.2, or no imprecise point: $(cat "$D/fc/flowcurve.csv")"
+grep -q 'imprecise' "$D/err" || fail "no imprecise point reported: $(cat "$D/err")"
+png_ok "$D/fc/flowcurve_sigma" 800 600
 echo "cli_plot: ok"
