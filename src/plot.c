@@ -412,9 +412,12 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
 
 #define PLOT_MAX_TICKS 512
 
+static double text_glyphs(const char *t);
+
 /* Draw a log axis (x: which = 0, y: 1) with the ticks of vmr_plot_log_ticks:
- * ticks on both sides of the box, labels on the bottom (left) side. */
-static void draw_log_axis(const plot_range *rx, const plot_range *ry, int which)
+ * ticks on both sides of the box, labels on the bottom (left) side. Returns
+ * the glyphs of the longest label (for the place of the axis title). */
+static double draw_log_axis(const plot_range *rx, const plot_range *ry, int which)
 {
     PLFLT sx0, sx1, sy0, sy1, vx0, vx1, vy0, vy1;
     plgspa(&sx0, &sx1, &sy0, &sy1); /* subpage in mm */
@@ -428,8 +431,8 @@ static void draw_log_axis(const plot_range *rx, const plot_range *ry, int which)
     vmr_plot_tick t[PLOT_MAX_TICKS];
     size_t n = 0;
     if (vmr_plot_log_ticks(r->lo, r->hi, maxl, t, PLOT_MAX_TICKS, &n) != VMR_OK)
-        return;
-    double span = r->hi - r->lo;
+        return 0;
+    double span = r->hi - r->lo, longest = 0;
     for (size_t i = 0; i < n; i++) {
         double len = t[i].major ? 3.0 : 1.5; /* mm, as PLplot's default ticks */
         PLFLT a[2], b[2];
@@ -453,10 +456,15 @@ static void draw_log_axis(const plot_range *rx, const plot_range *ry, int which)
             a[0] = rx->hi;
             a[1] = rx->hi - l;
             plline(2, a, b);
-            if (t[i].major)
+            if (t[i].major) {
                 plmtex("lv", 0.6, (t[i].pos - r->lo) / span, 1.0, t[i].label);
+                double g = text_glyphs(t[i].label);
+                if (g > longest)
+                    longest = g;
+            }
         }
     }
+    return longest;
 }
 
 /* ---- Legend placement ---------------------------------------------------- */
@@ -738,12 +746,18 @@ static void draw_job(plot_job *job)
     plwidth(1.0);
     /* Log axes get their ticks from vmr_plot_log_ticks (see there). */
     plbox(spec->xlog ? "bc" : xo, 0.0, 0, spec->ylog ? "bc" : yo, 0.0, 0);
+    double ylong = 0;
     if (spec->xlog)
         draw_log_axis(&job->rx, &job->ry, 0);
     if (spec->ylog)
-        draw_log_axis(&job->rx, &job->ry, 1);
-    pllab(spec->xlabel ? spec->xlabel : "", spec->ylabel ? spec->ylabel : "",
-          spec->title ? spec->title : "");
+        ylong = draw_log_axis(&job->rx, &job->ry, 1);
+    /* The y title as pllab puts it (5 character heights out), or further out
+     * when the labels of a log axis are longer (0.0011 reaches 4.3). */
+    double ydisp = 0.6 + 0.7 * ylong + 1.6;
+    if (ydisp < 5.0)
+        ydisp = 5.0;
+    pllab(spec->xlabel ? spec->xlabel : "", "", spec->title ? spec->title : "");
+    plmtex("l", ydisp, 0.5, 0.5, spec->ylabel ? spec->ylabel : "");
     for (size_t k = 0; k < job->nseries; k++)
         draw_series(spec, &job->series[k], k, job->scratch);
     draw_legend(place, job->series, job->nseries);
