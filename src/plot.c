@@ -383,7 +383,17 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
     /* Less than two decades inside: round values of a linear step in the
      * values themselves, 1, 2 or 5 x 10^k, at least two of them inside. */
     double vlo = pow(10.0, lo), vhi = pow(10.0, hi);
-    double raw = (vhi - vlo) / 4.0, e = pow(10.0, floor(log10(raw))), step = e;
+    double raw = (vhi - vlo) / 4.0;
+    if (!(raw > 0) || !isfinite(raw)) {
+        /* an axis too narrow for a double's resolution: its two ends */
+        char lab[32];
+        snprintf(lab, sizeof lab, "%.6g", vlo);
+        tick_push(ticks, cap, n, lo, 1, lab);
+        snprintf(lab, sizeof lab, "%.6g", vhi);
+        tick_push(ticks, cap, n, hi, 1, lab);
+        return VMR_OK;
+    }
+    double e = pow(10.0, floor(log10(raw))), step = e;
     if (raw >= 5 * e)
         step = 5 * e;
     else if (raw >= 2 * e)

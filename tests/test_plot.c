@@ -245,6 +245,12 @@ static void test_log_ticks(void **state)
         assert_true(nmaj >= 2 && nmaj <= 9);
     }
     assert_int_equal(vmr_plot_log_ticks(1.0, 1.0, 9, t, 512, &n), VMR_ERR_INVALID);
+    /* an axis narrower than a double resolves, and the ends of the double range, end */
+    assert_int_equal(vmr_plot_log_ticks(1.0, nextafter(1.0, 2.0), 9, t, 512, &n), VMR_OK);
+    assert_true(n >= 1);
+    assert_int_equal(vmr_plot_log_ticks(-323.5, -323.2, 9, t, 512, &n), VMR_OK);
+    assert_int_equal(vmr_plot_log_ticks(-320.0, 308.0, 9, t, 512, &n), VMR_OK);
+    assert_true(n >= 2 && n < 512);
 }
 
 /* Error bars in x widen the x range (as those in y widen the y range), and
