@@ -288,16 +288,15 @@ int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, cons
         return VMR_ERR_NOMEM;
     }
     size_t cnt[NG] = {0};
-    char lab_imp[2][96];
-    for (int d = 0; d < 2; d++)
-        snprintf(lab_imp[d], sizeof lab_imp[d], "imprecise (%s): error > %.0f %%", d ? "down" : "up",
-                 100 * VMR_CLI_PRECISE_REL);
-    const char *labels[NG] = {"ramp up", "ramp down", lab_imp[0], lab_imp[1], "not steady (up)",
-                              "not steady (down)"};
+    /* short legend texts (a long legend finds no free corner); the title says what imprecise is */
+    const char *labels[NG] = {"ramp up",         "ramp down",      "imprecise (up)", "imprecise (down)",
+                              "not steady (up)", "not steady (down)"};
+    int any_imprecise = 0;
     static const int colors[NG] = {1, 2, 1, 2, 3, 4}, symbols[NG] = {1, 2, 5, 6, 3, 4};
     int any_xerr = 0;
     for (int i = 0; i < n; i++) {
         int state = !r[i].steady ? 2 : !vmr_cli_point_precise(&r[i]);
+        any_imprecise |= state == 1;
         int g = (strcmp(r[i].direction, "down") == 0) + 2 * state;
         size_t k = (size_t)g * (n + 1) + cnt[g]++;
         x[k] = r[i].gdot;
@@ -327,7 +326,10 @@ int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, cons
     vmr_plot_spec sp;
     vmr_plot_spec_default(&sp);
     sp.xlog = sp.ylog = 1;
-    sp.title = title;
+    char tbuf[256];
+    snprintf(tbuf, sizeof tbuf, "%s (imprecise: error > %.0f %%)", title ? title : "",
+             100 * VMR_CLI_PRECISE_REL);
+    sp.title = any_imprecise ? tbuf : title;
     sp.xlabel = "shear rate #gg#u#(729)#d";
     sp.ylabel = "shear stress #gs";
     size_t bl = strlen(base) + 16;
