@@ -177,7 +177,8 @@ static int series_style(const vmr_plot_series *s)
 }
 
 /* Draw one series; buf holds 2*n doubles of scratch. */
-static void draw_series(const vmr_plot_spec *spec, const vmr_plot_series *s, size_t k, double *buf)
+static void draw_series(const vmr_plot_spec *spec, const vmr_plot_series *s, size_t k, double *buf,
+                        const plot_range *rx, const plot_range *ry)
 {
     double *X = buf, *Y = buf + s->n;
     int style = series_style(s);
@@ -228,8 +229,8 @@ static void draw_series(const vmr_plot_spec *spec, const vmr_plot_series *s, siz
                 continue;
             if (!plot_coord(s->y[i] + e, spec->ylog, &hi))
                 continue;
-            if (!plot_coord(s->y[i] - e, spec->ylog, &lo))
-                lo = y - (hi - y) * 10.0; /* bar reaching below the log axis */
+            if (!plot_coord(s->y[i] - e, spec->ylog, &lo) || lo < ry->lo)
+                lo = ry->lo; /* a bar reaching below the (log) axis: to its edge */
             plerry(1, &x, &lo, &hi);
         }
     }
@@ -242,8 +243,8 @@ static void draw_series(const vmr_plot_spec *spec, const vmr_plot_series *s, siz
                 continue;
             if (!plot_coord(s->x[i] + e, spec->xlog, &hi))
                 continue;
-            if (!plot_coord(s->x[i] - e, spec->xlog, &lo))
-                lo = x - (hi - x) * 10.0; /* bar reaching below the log axis: to its edge */
+            if (!plot_coord(s->x[i] - e, spec->xlog, &lo) || lo < rx->lo)
+                lo = rx->lo; /* a bar reaching below the (log) axis: to its edge */
             plerrx(1, &lo, &hi, &y);
         }
     }
@@ -769,7 +770,7 @@ static void draw_job(plot_job *job)
     pllab(spec->xlabel ? spec->xlabel : "", "", spec->title ? spec->title : "");
     plmtex("l", ydisp, 0.5, 0.5, spec->ylabel ? spec->ylabel : "");
     for (size_t k = 0; k < job->nseries; k++)
-        draw_series(spec, &job->series[k], k, job->scratch);
+        draw_series(spec, &job->series[k], k, job->scratch, &job->rx, &job->ry);
     draw_legend(place, job->series, job->nseries);
     if (job->map) {
         const vmr_plot_map *m = job->map;
