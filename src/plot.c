@@ -347,7 +347,7 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
         return vmr_fail(VMR_ERR_INVALID, "vmr_plot_log_ticks: need finite lo < hi, maxlabels >= 2");
     *n = 0;
     double d0 = ceil(lo - 1e-9), d1 = floor(hi + 1e-9);
-    if (d1 - d0 >= 1.0) {
+    if (d1 - d0 >= 2.0) {
         /* Two or more decades inside: the smallest step of 1, 2, 5 x 10^k
          * decades that keeps the labels within maxlabels. */
         double step = 1.0;
@@ -381,8 +381,46 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
         }
         return VMR_OK;
     }
-    /* Less than two decades inside: round values of a linear step in the
-     * values themselves, 1, 2 or 5 x 10^k, at least two of them inside. */
+    /* Fewer than three decades inside: the labels 1, 2, 5 x 10^k, else 1, 2,
+     * 3, 5 x 10^k, else 1..9 x 10^k, the first of these that puts three or
+     * more labels on the axis, no two closer than span / maxlabels (so none
+     * collide), with minor ticks at the other 1..9 x 10^k. */
+    double span = hi - lo, mingap = span / maxlabels;
+    static const int sets[3][9] = {{1, 2, 5}, {1, 2, 3, 5}, {1, 2, 3, 4, 5, 6, 7, 8, 9}};
+    static const int nset[3] = {3, 4, 9};
+    for (int k = 0; k < 3; k++) {
+        double pos[64];
+        int cnt = 0, ok = 1;
+        for (double d = floor(lo); d <= hi && ok; d += 1.0)
+            for (int j = 0; j < nset[k]; j++) {
+                double v = d + log10((double)sets[k][j]);
+                if (v < lo - 1e-12 || v > hi + 1e-12)
+                    continue;
+                if (cnt >= 64 || (cnt > 0 && v - pos[cnt - 1] < mingap)) {
+                    ok = 0;
+                    break;
+                }
+                pos[cnt++] = v;
+            }
+        if (!ok || cnt < 3 || cnt > maxlabels)
+            continue;
+        for (double d = floor(lo); d <= hi; d += 1.0)
+            for (int m = 1; m <= 9; m++) {
+                double v = d + log10((double)m);
+                if (v < lo - 1e-12 || v > hi + 1e-12)
+                    continue;
+                int major = 0;
+                for (int j = 0; j < nset[k]; j++)
+                    major |= sets[k][j] == m;
+                char lab[32];
+                snprintf(lab, sizeof lab, "%.6g", (double)m * pow(10.0, d));
+                if (!tick_push(ticks, cap, n, v, major, major ? lab : ""))
+                    return VMR_OK;
+            }
+        return VMR_OK;
+    }
+    /* Narrower still: round values of a linear step in the values
+     * themselves, 1, 2 or 5 x 10^k, at least two of them inside. */
     double vlo = pow(10.0, lo), vhi = pow(10.0, hi);
     double raw = (vhi - vlo) / 4.0;
     if (!(raw > 0) || !isfinite(raw)) {
@@ -399,12 +437,15 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
         step = 5 * e;
     else if (raw >= 2 * e)
         step = 2 * e;
-    /* On a log axis the values crowd at the top: keep at most maxlabels by
-     * widening the step, but never below two labels. */
+    /* On a log axis the values crowd at the top: keep at most maxlabels,
+     * the top two no closer than span / maxlabels, by widening the step,
+     * but never below two labels. */
     for (;;) {
         double first = ceil(vlo / step - 1e-9) * step;
         double count = floor((vhi - first) / step + 1e-9) + 1.0;
-        if (count <= maxlabels || count <= 2)
+        double last = first + (count - 1.0) * step;
+        int crowded = count >= 2 && last - step > 0 && log10(last / (last - step)) < mingap;
+        if ((count <= maxlabels && !crowded) || count <= 2)
             break;
         step *= 2.0;
     }

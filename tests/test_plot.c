@@ -227,22 +227,27 @@ static void test_log_ticks(void **state)
         nmaj += (size_t)t[i].major;
     assert_int_equal(nmaj, 5);
     assert_true(n > 30);
-    /* sub-decade axes: 0.15 .. 0.7, 1.2 .. 3.5, and one holding no decade at all */
-    static const double ranges[3][2] = {{0.15, 0.7}, {1.2, 3.5}, {0.0031, 0.0039}};
-    for (int r = 0; r < 3; r++) {
-        double lo = log10(ranges[r][0]), hi = log10(ranges[r][1]);
+    /* axes of less than two decades: 0.15 .. 0.7, 1.2 .. 3.5, one holding no
+     * decade at all, and two of 1.7 and 1.9 decades (Fig. 3(a): PLplot gave
+     * 10^-2 alone, a linear step 0.01 .. 0.07 crowds at the top) */
+    static const double ranges[5][3] = {{0.15, 0.7, 2},      {1.2, 3.5, 2}, {0.0031, 0.0039, 2},
+                                        {0.0015, 0.075, 3}, {0.0015, 0.11, 3}};
+    for (int r = 0; r < 5; r++) {
+        double lo = log10(ranges[r][0]), hi = log10(ranges[r][1]), last = -INFINITY;
         assert_int_equal(vmr_plot_log_ticks(lo, hi, 9, t, 512, &n), VMR_OK);
         nmaj = 0;
         for (size_t i = 0; i < n; i++) {
             assert_true(t[i].pos >= lo - 1e-12 && t[i].pos <= hi + 1e-12);
             if (t[i].major) {
-                /* a plain number equal to the tick's value */
+                /* a plain number equal to the tick's value, none crowding the one before */
                 double v = strtod(t[i].label, NULL);
                 assert_true(fabs(log10(v) - t[i].pos) < 1e-9);
+                assert_true(t[i].pos - last >= (hi - lo) / 9 - 1e-12);
+                last = t[i].pos;
                 nmaj++;
             }
         }
-        assert_true(nmaj >= 2 && nmaj <= 9);
+        assert_true(nmaj >= (size_t)ranges[r][2] && nmaj <= 9);
     }
     assert_int_equal(vmr_plot_log_ticks(1.0, 1.0, 9, t, 512, &n), VMR_ERR_INVALID);
     /* an axis narrower than a double resolves, and the ends of the double range, end */

@@ -77,13 +77,16 @@ typedef struct vmr_plot_tick {
 } vmr_plot_tick;
 
 /* Ticks of a logarithmic axis from 10^lo to 10^hi (lo < hi in log10). At
- * most maxlabels (>= 2) major ticks: with two or more decades inside the
+ * most maxlabels (>= 2) major ticks: with three or more decades inside the
  * axis, decades every 1, 2, 5, 10, 20, 50, ... decades (the smallest step that
  * keeps within maxlabels), minor ticks at 2..9 x 10^k when the step is one
- * decade, else at every decade or every step/5 decades; spanning less than
- * that, at least two labelled ticks at round values (1, 2, 5 x 10^k steps in
- * the values), e.g. 0.2, 0.4, 0.6 between 0.15 and 0.7. Returns VMR_OK and the
- * number of ticks written into ticks[0..cap) in *n. */
+ * decade, else at every decade or every step/5 decades. With fewer, labels at
+ * 1, 2, 5 x 10^k (else 1, 2, 3, 5, else 1..9), the first set giving three or
+ * more labels none closer than (hi - lo) / maxlabels, minor ticks at the other
+ * 1..9 x 10^k; narrower axes get at least two labels at round values of a
+ * linear step of 1, 2, 5 x 10^k in the values, e.g. 0.0032, 0.0034, 0.0036,
+ * 0.0038 between 0.0031 and 0.0039. Returns VMR_OK and the number of ticks
+ * written into ticks[0..cap) in *n. */
 VMR_API int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks,
                                size_t cap, size_t *n);
 
