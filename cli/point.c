@@ -291,12 +291,13 @@ int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, cons
     /* short legend texts (a long legend finds no free corner); the title says what imprecise is */
     const char *labels[NG] = {"ramp up",         "ramp down",      "imprecise (up)", "imprecise (down)",
                               "not steady (up)", "not steady (down)"};
-    int any_imprecise = 0;
+    int any_imprecise = 0, hidden = 0;
     static const int colors[NG] = {1, 2, 1, 2, 3, 4}, symbols[NG] = {1, 2, 5, 6, 3, 4};
     int any_xerr = 0;
     for (int i = 0; i < n; i++) {
         int state = !r[i].steady ? 2 : !vmr_cli_point_precise(&r[i]);
         any_imprecise |= state == 1;
+        hidden += !(r[i].gdot > 0 && r[i].sigma > 0); /* not drawable on log axes */
         int g = (strcmp(r[i].direction, "down") == 0) + 2 * state;
         size_t k = (size_t)g * (n + 1) + cnt[g]++;
         x[k] = r[i].gdot;
@@ -326,10 +327,16 @@ int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, cons
     vmr_plot_spec sp;
     vmr_plot_spec_default(&sp);
     sp.xlog = sp.ylog = 1;
-    char tbuf[256];
-    snprintf(tbuf, sizeof tbuf, "%s (imprecise: error > %.0f %%)", title ? title : "",
-             100 * VMR_CLI_PRECISE_REL);
-    sp.title = any_imprecise ? tbuf : title;
+    /* The title says what imprecise means and how many points a log plot
+     * cannot show (a rate <= 0 measured under stress control). */
+    char tbuf[256], ibuf[64] = "", hbuf[64] = "";
+    if (any_imprecise)
+        snprintf(ibuf, sizeof ibuf, "open: error > %.0f %%", 100 * VMR_CLI_PRECISE_REL);
+    if (hidden)
+        snprintf(hbuf, sizeof hbuf, "%d not shown, <= 0", hidden);
+    snprintf(tbuf, sizeof tbuf, "%s%s%s%s%s%s", title ? title : "", ibuf[0] || hbuf[0] ? " (" : "", ibuf,
+             ibuf[0] && hbuf[0] ? "; " : "", hbuf, ibuf[0] || hbuf[0] ? ")" : "");
+    sp.title = tbuf;
     sp.xlabel = "shear rate #gg#u#(729)#d";
     sp.ylabel = "shear stress #gs";
     size_t bl = strlen(base) + 16;
