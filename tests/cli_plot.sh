@@ -85,11 +85,11 @@ expect_status 2 "$V" plot "$D/s.csv" --x gdot --y sigma --legend middle --out "$
 
 # A stress-controlled flow curve of a short run at N = 16 is noisy: its table
 # says for every point whether the measured rate is precise (precise = 1 when
-# gdot_err <= 0.2 |gdot|, last column) instead of calling every steady point ok.
+# gdot_err <= 0.2 |gdot|) instead of calling every steady point ok.
 # (Fig. 2(c)'s configuration at the smoke scale of examples/paper/figure.sh.)
 expect_status 0 "$V" flowcurve "$S/examples/paper/fig2cd_stress_control.ini" --set tissue.N=16 \
     --set flowcurve.points=3 --set flowcurve.point_steps=2000 --set flowcurve.min_blocks=4 --out "$D/fc"
-head -n 1 "$D/fc/flowcurve.csv" | grep -q ',precise$' || fail "flowcurve.csv has no last column precise"
+head -n 1 "$D/fc/flowcurve.csv" | tr , '\n' | grep -qx precise || fail "flowcurve.csv has no column precise"
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
     { e = $c["gdot_err"]; g = $c["gdot"]; if (g < 0) g = -g
       want = (e <= 0.2 * g) ? 1 : 0; if ($c["precise"] != want) bad++; if (want == 0) imp++ }
