@@ -11,6 +11,7 @@
 #include "cli.h"
 #include "internal.h"
 #include "point.h"
+#include "outdir.h"
 #include "runcommon.h"
 
 /* The control values in the order they are run, with their ramp direction. */
@@ -98,12 +99,14 @@ static void flowcurve_help(void)
            "Steady-state flow curve: shear at each value of [flowcurve] (rates, or stresses\n"
            "with flowcurve.control = stress), average after the transient, and write\n"
            "flowcurve.csv with flowcurve_sigma.{png,svg} and flowcurve_eta.{png,svg} into DIR.\n"
-           "Running the same command again continues an interrupted flow curve.\n"
+           "Running the same command again continues an interrupted flow curve; --force\n"
+           "starts it over.\n"
            "\n"
            "options:\n"
            "  --set SECTION.KEY=VALUE  override one configuration key (repeatable)\n"
            "  --out DIR                output directory (default: vmrheo_out)\n"
            "  --from STATE             start from a saved state (skips the preparation)\n"
+           "  --force                  delete vmrheo's earlier outputs in DIR first (docs/cli.md)\n"
            "  --quiet                  no progress line\n"
            "  --help                   this text\n");
 }
@@ -140,13 +143,17 @@ int vmr_cli_flowcurve(int argc, char **argv)
             vmr_cli_error("flowcurve.values must be positive (got %g)", vals[i]);
             return VMR_EXIT_USAGE;
         }
-    if ((r = vmr_cli_open_out(&o)) != 0)
+    /* running the command again continues: DIR may hold its own outputs */
+    static const char *const own[] = {"flowcurve.json", "flowcurve.csv", "flowcurve_sigma.png", "flowcurve_sigma.svg",
+                                      "flowcurve_eta.png", "flowcurve_eta.svg", "prepared.state", "points", NULL};
+    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_CONTINUE, own)) != 0)
         return r;
     char *cfgtext = vmr_cli_config_text(c);
     char *man = vmr_cli_path(o.out, "flowcurve.json");
     int same = check_manifest(man, cfgtext);
     if (same < 0) {
-        vmr_cli_error("%s holds a flow curve with another configuration; choose another --out", o.out);
+        vmr_cli_error("%s holds a flow curve with another configuration; nothing was changed. Choose "
+                      "another --out, or --force to delete it and start over", o.out);
         free(cfgtext);
         free(man);
         return VMR_EXIT_USAGE;

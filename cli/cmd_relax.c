@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include "cli.h"
 #include "internal.h"
+#include "outdir.h"
 #include "runcommon.h"
 #include "vmrheo/plot.h"
 #include "vmrheo/relax.h"
@@ -26,6 +27,7 @@ static void relax_help(void)
            "options:\n"
            "  --set SECTION.KEY=VALUE  override one configuration key (repeatable)\n"
            "  --out DIR                output directory (default: vmrheo_out)\n"
+           "  --force                  delete vmrheo's earlier outputs in DIR first (docs/cli.md)\n"
            "  --quiet                  no progress lines\n"
            "  --help                   this text\n");
 }
@@ -88,7 +90,7 @@ int vmr_cli_relax(int argc, char **argv)
     int r = vmr_cli_opts_parse(argc, argv, &o, 0);
     if (r >= 0)
         return r;
-    if ((r = vmr_cli_open_out(&o)) != 0)
+    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)
         return r;
     const vmr_cli_config *c = &o.cfg;
     vmr_cli_list p0s = c->rx_p0;

@@ -12,6 +12,7 @@
 #include "segment.h"
 #include "runcommon.h"
 #include "observers.h"
+#include "outdir.h"
 #include "internal.h"
 #include "vmrheo/sim.h"
 
@@ -28,6 +29,7 @@ void vmr_cli_run_help(FILE *f, const char *cmd)
             "  --set SECTION.KEY=VALUE  override one configuration key (repeatable)\n"
             "  --out DIR                output directory (default: vmrheo_out)\n"
             "%s"
+            "  --force                  delete vmrheo's earlier outputs in DIR first (docs/cli.md)\n"
             "  --quiet                  no progress line\n"
             "  --help                   this text\n"
             "\n"
@@ -103,6 +105,8 @@ int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from)
             i++;
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             o->quiet = 1;
+        } else if (strcmp(a, "--force") == 0) {
+            o->force = 1;
         } else if (a[0] == '-') {
             vmr_cli_error("unknown option '%s' for '%s' (try 'vmrheo %s --help')", a, argv[0], argv[0]);
             return VMR_EXIT_USAGE;
@@ -115,6 +119,10 @@ int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from)
     }
     if (o->from && o->resume) {
         vmr_cli_error("--from and --resume exclude each other");
+        return VMR_EXIT_USAGE;
+    }
+    if (o->force && o->resume) {
+        vmr_cli_error("--force and --resume exclude each other (--force deletes what --resume continues)");
         return VMR_EXIT_USAGE;
     }
     if (o->resume) {
@@ -293,17 +301,9 @@ void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi)
     cJSON_AddNumberToObject(p, "wall_seconds", pi->wall);
 }
 
-int vmr_cli_open_out(const run_opts *o)
+int vmr_cli_open_out(const run_opts *o, int mode, const char *const *own)
 {
-    if (vmr_cli_mkdirs(o->out) != 0) {
-        vmr_cli_error("cannot create output directory %s: %s", o->out, strerror(errno));
-        return VMR_EXIT_FAIL;
-    }
-    if (access(o->out, W_OK) != 0) {
-        vmr_cli_error("output directory %s is not writable: %s", o->out, strerror(errno));
-        return VMR_EXIT_FAIL;
-    }
-    return 0;
+    return vmr_cli_outdir_open(o->out, mode, o->force, own, o->argc, o->argv);
 }
 
 int vmr_cli_prepare(int argc, char **argv)
@@ -312,7 +312,7 @@ int vmr_cli_prepare(int argc, char **argv)
     int r = vmr_cli_opts_parse(argc, argv, &o, 0);
     if (r >= 0)
         return r;
-    if ((r = vmr_cli_open_out(&o)) != 0)
+    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)
         return r;
     vmr_sim *s = NULL;
     prep_info pi;
@@ -425,7 +425,7 @@ int vmr_cli_run(int argc, char **argv)
         vmr_sim_free(&s);
         /* the directory exists (it holds a checkpoint): refuse to continue
          * in it when nothing can be written there, before any work */
-        if ((r = vmr_cli_open_out(&o)) != 0) {
+        if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_RESUME, NULL)) != 0) {
             free(stored);
             return r;
         }
@@ -443,12 +443,12 @@ int vmr_cli_run(int argc, char **argv)
     } else if (o.from) {
         if ((r = vmr_cli_load_from(&o, &s)) != 0)
             return r;
-        if ((r = vmr_cli_open_out(&o)) != 0) {
+        if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0) {
             vmr_sim_free(&s);
             return r;
         }
     } else {
-        if ((r = vmr_cli_open_out(&o)) != 0)
+        if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)
             return r;
         if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
             return VMR_EXIT_FAIL;
@@ -616,14 +616,16 @@ int vmr_cli_config_cmd(int argc, char **argv)
 int vmr_cli_demo(int argc, char **argv)
 {
     const char *out = "demo_out";
-    int quiet = 0;
+    int quiet = 0, force = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
             out = argv[++i];
         else if (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0)
             quiet = 1;
+        else if (strcmp(argv[i], "--force") == 0)
+            force = 1;
         else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            printf("usage: vmrheo demo [--out DIR] [--quiet]\n"
+            printf("usage: vmrheo demo [--out DIR] [--force] [--quiet]\n"
                    "\n"
                    "Run the embedded default job: prepare a tissue of 100 cells (p0 = 3.9) and shear it\n"
                    "to strain 1 at gdot = 1e-3, T = 2e-4 (DIR/run), then a rate-controlled flow curve of\n"
@@ -631,6 +633,7 @@ int vmr_cli_demo(int argc, char **argv)
                    "\n"
                    "options:\n"
                    "  --out DIR   output directory (default: demo_out)\n"
+                   "  --force     delete the outputs of an earlier demo in DIR first\n"
                    "  --quiet     no progress lines\n"
                    "  --help      this text\n");
             return VMR_EXIT_OK;
@@ -640,12 +643,21 @@ int vmr_cli_demo(int argc, char **argv)
         }
     }
     char *rdir = path_in(out, "run"), *fdir = path_in(out, "flowcurve"), *prep = path_in(rdir, "prepared.state");
-    char *a1[] = {"run", "--out", rdir, quiet ? "--quiet" : NULL, NULL};
-    int rc = vmr_cli_run(quiet ? 4 : 3, a1);
-    if (rc == VMR_EXIT_OK) {
-        char *a2[] = {"flowcurve", "--from", prep, "--out", fdir, quiet ? "--quiet" : NULL, NULL};
-        rc = vmr_cli_flowcurve(quiet ? 6 : 5, a2);
+    /* the commands' own rule applies to DIR/run and DIR/flowcurve: a second
+     * demo into DIR is refused unless --force */
+    char *a1[6] = {"run", "--out", rdir}, *a2[8] = {"flowcurve", "--from", prep, "--out", fdir};
+    int n1 = 3, n2 = 5;
+    if (force) {
+        a1[n1++] = "--force";
+        a2[n2++] = "--force";
     }
+    if (quiet) {
+        a1[n1++] = "--quiet";
+        a2[n2++] = "--quiet";
+    }
+    int rc = vmr_cli_run(n1, a1);
+    if (rc == VMR_EXIT_OK)
+        rc = vmr_cli_flowcurve(n2, a2);
     if (rc == VMR_EXIT_OK)
         fprintf(stderr, "demo finished: sheared run in %s/ (timeseries.csv, run.json), flow curve in %s/ "
                         "(flowcurve.csv, flowcurve_sigma.png, flowcurve_eta.png)\n", rdir, fdir);

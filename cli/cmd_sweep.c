@@ -12,7 +12,9 @@
 #include <unistd.h>
 #include "cli.h"
 #include "internal.h"
+#include "outdir.h"
 #include "point.h"
+#include "pool.h"
 #include "runcommon.h"
 #ifdef VMR_HAVE_MPI
 #include <mpi.h>
@@ -68,6 +70,17 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
                 }
     *out = pts;
     return n;
+}
+
+/* A point's expected cost in steps, for the ETA: flowcurve.point_steps,
+ * or point_strain / (rate dt) under rate control when that comes first,
+ * as the segment stops at whichever is reached first. */
+static double point_cost(const vmr_cli_config *c, const sweep_point *pt)
+{
+    double steps = c->fc_point_steps > 0 ? (double)c->fc_point_steps : INFINITY;
+    if (c->fc_control == 0 && c->fc_point_strain > 0 && pt->value > 0)
+        steps = fmin(steps, ceil(c->fc_point_strain / (pt->value * c->p.dt)));
+    return isfinite(steps) && steps > 0 ? steps : 1.0;
 }
 
 static char *point_dir(const char *out, int index)
@@ -138,9 +151,37 @@ static int run_point(const run_opts *base, const sweep_point *pt)
     return rc;
 }
 
+/* The configuration that defines the points, for the rerun check: all of
+ * it except sweep.workers, which only says how many run at once. */
+static char *points_config_text(const vmr_cli_config *c)
+{
+    vmr_cli_config k = *c;
+    k.sw_workers = 0;
+    return vmr_cli_config_text(&k);
+}
+
+/* set once the pool size is known; written into every manifest */
+static int manifest_workers, manifest_affinity, manifest_quota, manifest_mpi;
+
 static int write_manifest(const run_opts *o, const sweep_point *pts, const int *state, int n)
 {
     cJSON *root = vmr_cli_json_header(o, "sweep");
+    char *ct = points_config_text(&o->cfg);
+    if (ct)
+        cJSON_AddStringToObject(root, "config_text", ct);
+    free(ct);
+    if (manifest_workers > 0) {
+        cJSON *w = cJSON_AddObjectToObject(root, "workers");
+        cJSON_AddNumberToObject(w, "count", manifest_workers);
+        cJSON_AddStringToObject(w, "kind", manifest_mpi ? "mpi_ranks" : "local_processes");
+        if (!manifest_mpi) {
+            cJSON_AddNumberToObject(w, "cpus_affinity", manifest_affinity);
+            if (manifest_quota > 0)
+                cJSON_AddNumberToObject(w, "cpus_cgroup_quota", manifest_quota);
+            else
+                cJSON_AddNullToObject(w, "cpus_cgroup_quota");
+        }
+    }
     cJSON *arr = cJSON_AddArrayToObject(root, "points");
     int counts[4] = {0};
     for (int i = 0; i < n; i++) {
@@ -189,14 +230,14 @@ static int merge(const run_opts *o, int n, int *state)
     return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
-static void summary(int n, const int *state, double t0, int done_now, int tty)
+static void summary(int n, const int *state, const double *cost, const unsigned char *done_now, double t0, int tty)
 {
     int c[4] = {0};
     for (int i = 0; i < n; i++)
         c[state[i]]++;
-    double el = vmr_cli_now() - t0;
-    int left = c[ST_PENDING] + c[ST_RUNNING];
-    double eta = done_now > 0 ? el / done_now * left : -1;
+    /* weighted by each point's expected steps: points of one sweep differ
+     * in cost by the ratio of their rates */
+    double eta = vmr_cli_sweep_eta(cost, state, done_now, n, vmr_cli_now() - t0);
     char e[32] = "--:--:--";
     if (eta >= 0) {
         long t = (long)(eta + 0.5);
@@ -209,7 +250,18 @@ static void summary(int n, const int *state, double t0, int done_now, int tty)
 static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int n, int workers)
 {
     pid_t *pid = calloc((size_t)n, sizeof *pid);
-    int running = 0, next = 0, done_now = 0, rc = VMR_EXIT_OK;
+    unsigned char *done_now = calloc((size_t)(n > 0 ? n : 1), 1);
+    double *cost = malloc((size_t)(n > 0 ? n : 1) * sizeof *cost);
+    if (!pid || !done_now || !cost) {
+        free(pid);
+        free(done_now);
+        free(cost);
+        vmr_cli_error("out of memory");
+        return VMR_EXIT_FAIL;
+    }
+    for (int i = 0; i < n; i++)
+        cost[i] = point_cost(&o->cfg, &pts[i]);
+    int running = 0, next = 0, rc = VMR_EXIT_OK;
     int tty = !o->quiet && isatty(2);
     double t0 = vmr_cli_now(), last = 0;
     for (;;) {
@@ -251,19 +303,21 @@ static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int
                 int code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + (WIFSIGNALED(wst) ? WTERMSIG(wst) : 0);
                 state[i] = code == 0 ? ST_DONE : code == VMR_EXIT_INTERRUPTED ? ST_PENDING : ST_FAILED;
                 if (code == 0)
-                    done_now++;
+                    done_now[i] = 1;
                 running--;
                 break;
             }
         write_manifest(o, pts, state, n);
         if (!o->quiet && (!tty || vmr_cli_now() - last > 0.2 || running == 0)) {
-            summary(n, state, t0, done_now, tty);
+            summary(n, state, cost, done_now, t0, tty);
             last = vmr_cli_now();
         }
     }
     if (tty)
         fputc('\n', stderr);
     free(pid);
+    free(done_now);
+    free(cost);
     if (vmr_cli_stop_signal)
         rc = VMR_EXIT_INTERRUPTED;
     return rc;
@@ -361,13 +415,15 @@ static void sweep_help(void)
            "Run every combination of [sweep] p0, T, seeds and values (rates, or stresses with\n"
            "flowcurve.control = stress) as a steady-state point, each in DIR/points/ptNNNN.\n"
            "manifest.json records each point's state; sweep.csv merges the results. Running the\n"
-           "same command again skips the points that are done and retries the failed ones.\n"
+           "same command again skips the points that are done and retries the failed ones;\n"
+           "--force starts the sweep over.\n"
            "Under mpirun the points are spread over the ranks with dynamic load balancing.\n"
            "\n"
            "options:\n"
            "  --set SECTION.KEY=VALUE  override one configuration key (repeatable)\n"
            "  --out DIR                output directory (default: vmrheo_out)\n"
-           "  --workers K              local worker processes (default sweep.workers, 0 = cores)\n"
+           "  --workers K              local worker processes (default sweep.workers, 0 = usable CPUs)\n"
+           "  --force                  delete vmrheo's earlier outputs in DIR first (docs/cli.md)\n"
            "  --quiet                  no progress lines\n"
            "  --help                   this text\n");
 }
@@ -422,7 +478,32 @@ int vmr_cli_sweep(int argc, char **argv)
         MPI_Comm_size(MPI_COMM_WORLD, &size);
     }
 #endif
-    if (rank == 0 && (r = vmr_cli_open_out(&o)) != 0) {
+    /* rank 0 (or the pool's parent) holds the lock on DIR for the whole
+     * sweep; workers and other ranks write only in their points/ptNNNN and
+     * prepared/ under it, so they take no lock. Rerunning continues: DIR
+     * may hold the sweep's own outputs, with the same configuration. */
+    static const char *const own[] = {"manifest.json", "sweep.csv", "points", "prepared", NULL};
+    if (rank == 0 && (r = vmr_cli_open_out(&o, VMR_OUTDIR_CONTINUE, own)) == 0) {
+        char *mp = vmr_cli_path(o.out, "manifest.json"), *ct = points_config_text(c);
+        unsigned char *buf = NULL;
+        size_t len = 0;
+        if (mp && ct && vmr_cli_file_exists(mp) && vmr_read_file(mp, &buf, &len) == 0) {
+            cJSON *m = cJSON_ParseWithLength((const char *)buf, len);
+            const cJSON *t = m ? cJSON_GetObjectItemCaseSensitive(m, "config_text") : NULL;
+            /* a manifest of an earlier version has no config_text: nothing to compare */
+            if (!m || (t && (!cJSON_IsString(t) || strcmp(t->valuestring, ct) != 0))) {
+                vmr_cli_error("%s holds a sweep with another configuration%s; nothing was changed. Choose "
+                              "another --out, or --force to delete it and start over",
+                              o.out, m ? "" : " (unreadable manifest.json)");
+                r = VMR_EXIT_USAGE;
+            }
+            cJSON_Delete(m);
+        }
+        free(buf);
+        free(mp);
+        free(ct);
+    }
+    if (rank == 0 && r != 0) {
         free(args);
 #ifdef VMR_HAVE_MPI
         if (use_mpi)
@@ -430,6 +511,12 @@ int vmr_cli_sweep(int argc, char **argv)
 #endif
         return r;
     }
+#ifdef VMR_HAVE_MPI
+    /* the other ranks read DIR only after rank 0 has locked it (and, with
+     * --force, cleared it) */
+    if (use_mpi)
+        MPI_Barrier(MPI_COMM_WORLD);
+#endif
     sweep_point *pts = NULL;
     int n = make_points(c, &pts);
     int *state = calloc((size_t)(n > 0 ? n : 1), sizeof *state);
@@ -450,14 +537,26 @@ int vmr_cli_sweep(int argc, char **argv)
     int rc, workers = size;
 #ifdef VMR_HAVE_MPI
     if (use_mpi) {
+        manifest_workers = size;
+        manifest_mpi = 1;
         rc = mpi_sweep(&o, pts, state, n, rank, size);
     } else
 #endif
     {
         workers = workers_opt >= 0 ? workers_opt : c->sw_workers;
-        if (workers <= 0) {
-            long nc = sysconf(_SC_NPROCESSORS_ONLN);
-            workers = nc > 0 ? (int)nc : 1;
+        /* not the machine's CPUs but those this process may use: under
+         * taskset, a cpuset, or a SLURM allocation of 4 CPUs on a 64-core
+         * node, the affinity mask and the cgroup's CPU quota say how many */
+        int usable = vmr_cli_usable_cpus(&manifest_affinity, &manifest_quota);
+        if (workers <= 0)
+            workers = usable;
+        manifest_workers = workers;
+        if (!o.quiet) {
+            char q[32] = "none";
+            if (manifest_quota > 0)
+                snprintf(q, sizeof q, "%d CPUs", manifest_quota);
+            fprintf(stderr, "sweep: %d points, %d local worker%s (usable CPUs: %d in the affinity mask, cgroup quota %s)\n",
+                    n, workers, workers == 1 ? "" : "s", manifest_affinity, q);
         }
         rc = local_pool(&o, pts, state, n, workers);
     }

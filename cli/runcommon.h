@@ -14,6 +14,7 @@ typedef struct {
     const char *from;
     const char *resume;
     int quiet;
+    int force; /* --force: delete vmrheo's earlier outputs in out first */
     int argc;
     char **argv;
 } run_opts;
@@ -25,14 +26,16 @@ typedef struct {
     long t1_events;
 } prep_info;
 
-/* [CONFIG] --set --out --from --resume --quiet --help; -1 when the command
+/* [CONFIG] --set --out --from --resume --force --quiet --help; -1 when the command
  * should go on, else its exit status. allow_from also allows --resume. */
 int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from);
 /* Apply CONFIG and the --set overrides over o->cfg and validate. */
 int vmr_cli_opts_resolve(run_opts *o);
 void vmr_cli_run_help(FILE *f, const char *cmd);
-/* Create the output directory and check it is writable (0 or exit status). */
-int vmr_cli_open_out(const run_opts *o);
+/* Create and lock the output directory and apply the previous-outputs rule
+ * (cli/outdir.h: mode VMR_OUTDIR_NEW, _RESUME or _CONTINUE with the
+ * command's own names); 0 or an exit status. */
+int vmr_cli_open_out(const run_opts *o, int mode, const char *const *own);
 /* Start a production run from s: the configuration's parameters, the clock
  * at 0 and noise stream 1 (0 or a vmr_status, reported). */
 int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p);
