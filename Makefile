@@ -23,7 +23,7 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
-	$(BUILD)/vmrheo demo --out $(DEMO_OUT)
+	$(BUILD)/vmrheo demo --force --out $(DEMO_OUT)
 	@echo "demo: outputs are in $(DEMO_OUT)/run (timeseries.csv, run.json, final.state) and $(DEMO_OUT)/flowcurve (flowcurve.csv and its plots)"
 
 test: build

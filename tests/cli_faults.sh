@@ -170,7 +170,8 @@ after_failure() { # label rc errtext dir
   else
     out=$("$V" run --resume "$d" --quiet 2>&1); rc=$?
     check "$lab: no checkpoint yet: --resume exits 2" "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no checkpoint\|no valid checkpoint'"
-    "$V" run "${RUNARGS[@]}" --from "$P" --out "$d"; rc=$?
+    # the failed run's partial outputs are there: start over with --force
+    "$V" run "${RUNARGS[@]}" --from "$P" --out "$d" --force 2>/dev/null; rc=$?
     HOW=restarted
     check "$lab: rerun after freeing space exits 0" "[ $rc -eq 0 ]"
   fi

@@ -132,9 +132,10 @@ for i in $(seq 1 "$NRUN"); do
     check "run $i ($ph): nothing to resume only when killed before the first checkpoint" "[[ \$ph == 1_* ]]"
     check "run $i ($ph): --resume without a checkpoint exits 2, 'no valid checkpoint'" \
       "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no valid checkpoint'"
-    # nothing to resume: the same command from scratch
+    # nothing to resume: the same command from scratch (--force: the
+    # directory holds the killed run's partial outputs)
     n_restart=$((n_restart + 1))
-    "$V" run "${COMMON[@]}" --from "$P" --out "$D"; rc=$?
+    "$V" run "${COMMON[@]}" --from "$P" --out "$D" --force 2>/dev/null; rc=$?
     check "run $i ($ph, ${KILL_MS} ms): restart from scratch exits 0" "[ $rc -eq 0 ]"
   else
     n_resumed=$((n_resumed + 1))
@@ -153,16 +154,21 @@ echo "      $n_done_at_kill needed nothing (killed while exiting after the last 
 echo "      right after the kill $n_tmp_left had a stale *.tmp.* file (removed by the continuation)"
 for k in "${!PHASE[@]}"; do echo "      phase reached at the first kill: $k ${PHASE[$k]}"; done | sort
 
-# A fresh run into a directory holding an earlier run's checkpoints, killed
-# before checkpointing itself: --resume must not splice the earlier run's
-# checkpoint onto the new series.
+# A fresh run into a directory holding an earlier run's checkpoints is
+# refused (exit 2, checkpoints untouched); with --force they are deleted
+# first, so when the new run is killed before checkpointing itself,
+# --resume cannot splice the earlier run's checkpoint onto the new series.
 D="$T/stale"
 "$V" run "${COMMON[@]}" --from "$P" --set shear.rate=0.02 --set run.steps=200000 --out "$D" &
 BGPID=$!
 for k in $(seq 1 500); do [ -e "$D/checkpoint.prev.state" ] && break; sleep 0.01; done
 kill -9 $BGPID 2>/dev/null; wait $BGPID 2>/dev/null; BGPID=
 check "stale: the earlier run left checkpoints" "has_ckpt '$D'"
-"$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=0 --out "$D" &
+ck=$(cat "$D"/checkpoint*.state | cksum)
+out=$("$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=0 --out "$D" 2>&1); rc=$?
+check "stale: a new run into it is refused (exit $rc) and keeps the checkpoints" \
+  "[ $rc -eq 2 ] && echo \"\$out\" | grep -q -- '--resume' && [ \"\$(cat '$D'/checkpoint*.state | cksum)\" = '$ck' ]"
+"$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=0 --out "$D" --force 2>/dev/null &
 BGPID=$!
 for k in $(seq 1 500); do [ -s "$D/timeseries.csv.partial" ] && break; sleep 0.01; done
 sleep 0.2
