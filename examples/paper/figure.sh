@@ -11,7 +11,9 @@
 # prepare, flowcurve, sweep, relax, snapshot, export, model, fit, plot); the
 # script only chooses parameters, picks points out of the tables (awk) and
 # copies files. Running a figure again reuses what is done (sweeps and flow
-# curves continue where they stopped); delete its directory to start afresh.
+# curves continue where they stopped; the single runs and relax start over,
+# --force); delete its directory to start afresh, and for another --scale
+# (a sweep or flow curve with another configuration is refused, exit 2).
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -216,8 +218,8 @@ fig1() {
           strains="0.05 0.5 5" ;;
     esac
     log 1 "(a) stress-strain runs"
-    parallel "'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.70 --out '$d/a_p3.70' --quiet" \
-             "'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.90 --out '$d/a_p3.90' --quiet"
+    parallel "'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.70 --out '$d/a_p3.70' --force --quiet" \
+             "'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.90 --out '$d/a_p3.90' --force --quiet"
     # (b, c): the p0 = 3.90 run of (a) again from its prepared state, once up
     # to each of the strains; at T = 0 the dynamics is deterministic, so these
     # runs follow the curve of (a). Each one's histograms cover its last 0.02
@@ -226,7 +228,7 @@ fig1() {
     local g w files=() labels=() cmds=()
     for g in $strains; do
         w=$(awk -v s="$g" 'BEGIN { w = s - 0.02; if (w < 0.5 * s) w = 0.5 * s; printf "%.10g", w }')
-        cmds+=("'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.90 --from '$d/a_p3.90/prepared.state' --set run.strain=$g --set observe.from_strain=$w --out '$d/b_gamma$g' --quiet")
+        cmds+=("'$vm' run '$here/fig1a_stress_strain.ini' ${ra[*]:-} --set tissue.p0=3.90 --from '$d/a_p3.90/prepared.state' --set run.strain=$g --set observe.from_strain=$w --out '$d/b_gamma$g' --force --quiet")
     done
     parallel "${cmds[@]}"
     for g in $strains; do
@@ -371,8 +373,8 @@ fig3() {
     [ "$scale" != smoke ] || p0s="3.88,4.00"
     half1=$(echo "$p0s" | awk -F, '{ for (i = 1; i <= NF; i += 2) printf "%s%s", (i > 1 ? "," : ""), $i }')
     half2=$(echo "$p0s" | awk -F, '{ for (i = 2; i <= NF; i += 2) printf "%s%s", (i > 2 ? "," : ""), $i }')
-    local cmds=("'$vm' relax '$here/fig3_relax.ini' ${rl[*]} --set relax.p0=$half1 --out '$d/relax1' --quiet")
-    [ -z "$half2" ] || cmds+=("'$vm' relax '$here/fig3_relax.ini' ${rl[*]} --set relax.p0=$half2 --out '$d/relax2' --quiet")
+    local cmds=("'$vm' relax '$here/fig3_relax.ini' ${rl[*]} --set relax.p0=$half1 --out '$d/relax1' --force --quiet")
+    [ -z "$half2" ] || cmds+=("'$vm' relax '$here/fig3_relax.ini' ${rl[*]} --set relax.p0=$half2 --out '$d/relax2' --force --quiet")
     parallel "${cmds[@]}"
     # The two halves merged, in increasing p0 (and t).
     { head -n 1 "$d/relax1/relax.csv"; { tail -n +2 "$d/relax1/relax.csv"
