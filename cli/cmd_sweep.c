@@ -72,7 +72,7 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
     return n;
 }
 
-/* A point's expected cost in steps, for the ETA: flowcurve.point_steps,
+/* A point's expected length in steps, for the ETA: flowcurve.point_steps,
  * or point_strain / (rate dt) under rate control when that comes first,
  * as the segment stops at whichever is reached first. */
 static double point_cost(const vmr_cli_config *c, const sweep_point *pt)
@@ -230,14 +230,16 @@ static int merge(const run_opts *o, int n, int *state)
     return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
-static void summary(int n, const int *state, const double *cost, const unsigned char *done_now, double t0, int tty)
+static void summary(int n, const int *state, vmr_cli_eta_point *ep, int workers, int tty)
 {
     int c[4] = {0};
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < n; i++) {
         c[state[i]]++;
+        ep[i].state = state[i];
+    }
     /* weighted by each point's expected steps: points of one sweep differ
      * in cost by the ratio of their rates */
-    double eta = vmr_cli_sweep_eta(cost, state, done_now, n, vmr_cli_now() - t0);
+    double eta = vmr_cli_sweep_eta(ep, n, workers, vmr_cli_now());
     char e[32] = "--:--:--";
     if (eta >= 0) {
         long t = (long)(eta + 0.5);
@@ -250,20 +252,18 @@ static void summary(int n, const int *state, const double *cost, const unsigned 
 static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int n, int workers)
 {
     pid_t *pid = calloc((size_t)n, sizeof *pid);
-    unsigned char *done_now = calloc((size_t)(n > 0 ? n : 1), 1);
-    double *cost = malloc((size_t)(n > 0 ? n : 1) * sizeof *cost);
-    if (!pid || !done_now || !cost) {
+    vmr_cli_eta_point *ep = calloc((size_t)(n > 0 ? n : 1), sizeof *ep);
+    if (!pid || !ep) {
         free(pid);
-        free(done_now);
-        free(cost);
+        free(ep);
         vmr_cli_error("out of memory");
         return VMR_EXIT_FAIL;
     }
     for (int i = 0; i < n; i++)
-        cost[i] = point_cost(&o->cfg, &pts[i]);
+        ep[i].steps = point_cost(&o->cfg, &pts[i]);
     int running = 0, next = 0, rc = VMR_EXIT_OK;
     int tty = !o->quiet && isatty(2);
-    double t0 = vmr_cli_now(), last = 0;
+    double last = 0;
     for (;;) {
         while (!vmr_cli_stop_signal && running < workers && next < n) {
             if (state[next] != ST_PENDING) {
@@ -279,6 +279,7 @@ static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int
             if (p == 0)
                 _exit(run_point(o, &pts[next]));
             pid[next] = p;
+            ep[next].start = vmr_cli_now();
             state[next] = ST_RUNNING;
             running++;
             next++;
@@ -302,22 +303,23 @@ static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int
             if (state[i] == ST_RUNNING && pid[i] == p) {
                 int code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + (WIFSIGNALED(wst) ? WTERMSIG(wst) : 0);
                 state[i] = code == 0 ? ST_DONE : code == VMR_EXIT_INTERRUPTED ? ST_PENDING : ST_FAILED;
-                if (code == 0)
-                    done_now[i] = 1;
+                if (code == 0) {
+                    ep[i].finished_now = 1;
+                    ep[i].end = vmr_cli_now();
+                }
                 running--;
                 break;
             }
         write_manifest(o, pts, state, n);
         if (!o->quiet && (!tty || vmr_cli_now() - last > 0.2 || running == 0)) {
-            summary(n, state, cost, done_now, t0, tty);
+            summary(n, state, ep, workers, tty);
             last = vmr_cli_now();
         }
     }
     if (tty)
         fputc('\n', stderr);
     free(pid);
-    free(done_now);
-    free(cost);
+    free(ep);
     if (vmr_cli_stop_signal)
         rc = VMR_EXIT_INTERRUPTED;
     return rc;

@@ -168,17 +168,44 @@ int vmr_cli_usable_cpus(int *affinity, int *quota)
     return n > 0 ? n : 1;
 }
 
-double vmr_cli_sweep_eta(const double *cost, const int *state, const unsigned char *finished_now, int n,
-                         double elapsed)
+double vmr_cli_sweep_eta(const vmr_cli_eta_point *pts, int n, int workers, double now)
 {
-    double done = 0, left = 0;
-    for (int i = 0; i < n; i++) {
-        if (finished_now[i])
-            done += cost[i];
-        else if (state[i] == 0 || state[i] == 1)
-            left += cost[i];
-    }
-    if (!(done > 0))
+    /* least squares of the finished points' wall times d = a + b s */
+    double k = 0, ss = 0, sd = 0, sss = 0, ssd = 0;
+    for (int i = 0; i < n; i++)
+        if (pts[i].finished_now) {
+            double s = pts[i].steps, d = pts[i].end - pts[i].start;
+            k++;
+            ss += s;
+            sd += d;
+            sss += s * s;
+            ssd += s * d;
+        }
+    if (k == 0)
         return -1;
-    return elapsed / done * left;
+    double a = 0, b = 0, var = k * sss - ss * ss;
+    if (var > 1e-9 * k * sss) {
+        b = (k * ssd - ss * sd) / var;
+        a = (sd - b * ss) / k;
+    }
+    if (!(var > 1e-9 * k * sss) || a < 0) { /* one step count seen, or no overhead: time per step */
+        a = 0;
+        b = sss > 0 ? ssd / sss : 0;
+    } else if (b < 0) { /* cost does not grow with steps: time per point */
+        b = 0;
+        a = sd / k;
+    }
+    double left = 0, longest = 0;
+    for (int i = 0; i < n; i++) {
+        if (pts[i].state != 0 && pts[i].state != 1)
+            continue;
+        double t = a + b * pts[i].steps;
+        if (pts[i].state == 1)
+            t = t > now - pts[i].start ? t - (now - pts[i].start) : 0;
+        left += t;
+        if (t > longest)
+            longest = t;
+    }
+    double eta = left / (workers > 0 ? workers : 1);
+    return eta > longest ? eta : longest;
 }

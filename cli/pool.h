@@ -22,11 +22,21 @@ int vmr_cli_cgroup_cpus(const char *root, const char *proc_cgroup);
  * led to it go into affinity and quota (0: no quota). */
 int vmr_cli_usable_cpus(int *affinity, int *quota);
 
-/* Sweep ETA in seconds, or -1 when no point has finished yet: the time so
- * far per unit of cost of the points finished in this invocation
- * (finished_now[i] != 0) times the cost of the points still to run
- * (state pending 0 or running 1). cost[i] is point i's expected steps, so
- * that points of different lengths weigh what they cost. */
-double vmr_cli_sweep_eta(const double *cost, const int *state, const unsigned char *finished_now, int n,
-                         double elapsed);
+/* One point of a sweep as the ETA sees it. */
+typedef struct {
+    double steps;      /* expected steps (flowcurve.point_steps or point_strain / (rate dt)) */
+    int state;         /* 0 pending, 1 running, 2 done, 3 failed */
+    int finished_now;  /* done by this invocation: start and end are its wall times */
+    double start, end; /* wall clock at its start (running or finished_now) and end */
+} vmr_cli_eta_point;
+
+/* Sweep ETA in seconds at wall time `now`, or -1 before any point of this
+ * invocation has finished. The wall time of a point is modelled as
+ * a + b * steps, fitted (least squares, a, b >= 0; a = 0 while only one
+ * step count has been seen) to the points finished in this invocation, so
+ * that points of different lengths weigh what they cost and a per-point
+ * overhead (preparation, plots) is not mistaken for steps. The work left is
+ * the model's time of every pending point plus what is left of each running
+ * one's, spread over `workers`, and at least the longest single piece. */
+double vmr_cli_sweep_eta(const vmr_cli_eta_point *pts, int n, int workers, double now);
 #endif

@@ -63,56 +63,83 @@ static void test_cgroup_tree(void **state)
     assert_int_equal(vmr_test_system("rm -rf '%s'", root), 0);
 }
 
-/* Points whose costs differ 300x (the rates of a flow curve): with one
- * worker and time proportional to cost, elapsed + ETA is the whole
- * sweep's time at every point, running the cheap or the dear ones first.
- * Counting points instead gives an ETA off by up to the cost ratio. */
+/* One worker runs N points in order; point i takes a + b * steps_i
+ * seconds. At the end of each point ETA is asked with the next point just
+ * started. Returns the worst ratio of (elapsed + ETA) to the true total
+ * from the second point on, and in *first that after the first point. */
+static double one_worker(const double *steps, int n, double a, double b, int unweighted, double *first)
+{
+    vmr_cli_eta_point p[16];
+    double total = 0;
+    for (int i = 0; i < n; i++) {
+        p[i] = (vmr_cli_eta_point){steps[i], 0, 0, 0, 0};
+        total += a + b * steps[i];
+    }
+    double now = 0, worst = 1;
+    p[0].state = 1;
+    p[0].start = 0;
+    assert_true(vmr_cli_sweep_eta(p, n, 1, 0.0) < 0);
+    for (int k = 0; k < n; k++) {
+        now += a + b * steps[k];
+        p[k].state = 2;
+        p[k].finished_now = 1;
+        p[k].end = now;
+        if (k + 1 < n) {
+            p[k + 1].state = 1;
+            p[k + 1].start = now;
+        }
+        double eta = unweighted ? now / (k + 1) * (n - k - 1) : vmr_cli_sweep_eta(p, n, 1, now);
+        double r = (now + eta) / total;
+        r = r > 1 ? r : 1 / r;
+        if (k == 0)
+            *first = r;
+        else if (r > worst)
+            worst = r;
+    }
+    return worst;
+}
+
+/* Points whose lengths differ 300x (the rates of a flow curve, dearest
+ * first or last), with and without a per-point overhead: once two step
+ * counts have been seen the ETA is exact; without overhead it is from the
+ * first point on. Counting points (what the ETA did before) is off by more
+ * than 3x. */
 static void test_eta_weighted(void **state)
 {
     (void)state;
     enum { N = 6 };
-    const double rate[N] = {1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2};
-    for (int order = 0; order < 2; order++) {
-        double cost[N], total = 0;
-        for (int i = 0; i < N; i++) {
-            cost[i] = 1.0 / rate[order ? N - 1 - i : i];
-            total += cost[i];
-        }
-        int st[N];
-        unsigned char fin[N];
-        for (int i = 0; i < N; i++) {
-            st[i] = 0;
-            fin[i] = 0;
-        }
-        assert_true(vmr_cli_sweep_eta(cost, st, fin, N, 0.0) < 0);
-        double elapsed = 0, worst_unweighted = 0;
-        for (int k = 0; k < N; k++) {
-            st[k] = 1;
-            if (k > 0) {
-                double eta = vmr_cli_sweep_eta(cost, st, fin, N, elapsed);
-                assert_true(fabs(elapsed + eta - total) <= 1e-12 * total);
-                double unweighted = elapsed / k * (N - k);
-                double r = (elapsed + unweighted) / total;
-                worst_unweighted = fmax(worst_unweighted, fmax(r, 1 / r));
-            }
-            elapsed += cost[k];
-            st[k] = 2;
-            fin[k] = 1;
-        }
-        assert_true(vmr_cli_sweep_eta(cost, st, fin, N, elapsed) == 0.0);
-        assert_true(worst_unweighted > 3); /* what the ETA did before */
+    const double up[N] = {50000, 16667, 5000, 1667, 500, 167};
+    double down[N];
+    for (int i = 0; i < N; i++)
+        down[i] = up[N - 1 - i];
+    const double *orders[2] = {up, down};
+    for (int o = 0; o < 2; o++) {
+        double first;
+        assert_true(one_worker(orders[o], N, 0.0, 1e-4, 0, &first) < 1 + 1e-12);
+        assert_true(first < 1 + 1e-12);
+        assert_true(one_worker(orders[o], N, 0.5, 1e-4, 0, &first) < 1 + 1e-12);
+        double bad = one_worker(orders[o], N, 0.0, 1e-4, 1, &first);
+        assert_true(fmax(bad, first) > 3);
     }
 }
 
-/* Points done by an earlier invocation took no time of this one: they count
- * neither as work done nor as work left; failed points are not left. */
-static void test_eta_resumed(void **state)
+/* Several workers: the work left is shared, but never less than the
+ * longest remaining point; points done by an earlier invocation took no
+ * time of this one and failed points are not left to do. */
+static void test_eta_pool(void **state)
 {
     (void)state;
-    double cost[4] = {100, 100, 10, 10};
-    int st[4] = {2, 3, 2, 0};
-    unsigned char fin[4] = {0, 0, 1, 0};
-    assert_true(fabs(vmr_cli_sweep_eta(cost, st, fin, 4, 5.0) - 5.0) < 1e-12);
+    vmr_cli_eta_point p[5] = {
+        {1000, 2, 1, 0.0, 1.0},   /* finished now: 1 s for 1000 steps */
+        {1000, 2, 0, 0.0, 0.0},   /* done earlier: ignored */
+        {4000, 3, 0, 0.0, 0.0},   /* failed: not left */
+        {3000, 1, 0, 0.5, 0.0},   /* running since 0.5: 3 s, 2.5 s left at now = 1 */
+        {1000, 0, 0, 0.0, 0.0},   /* pending: 1 s */
+    };
+    assert_true(fabs(vmr_cli_sweep_eta(p, 5, 1, 1.0) - 3.5) < 1e-12);
+    assert_true(fabs(vmr_cli_sweep_eta(p, 5, 2, 1.0) - 2.5) < 1e-12); /* the running point's 2.5 s */
+    p[3].start = -5.0; /* running longer than expected: nothing negative is left */
+    assert_true(fabs(vmr_cli_sweep_eta(p, 5, 1, 1.0) - 1.0) < 1e-12);
 }
 
 int main(void)
@@ -121,7 +148,7 @@ int main(void)
         cmocka_unit_test(test_cpu_max),
         cmocka_unit_test(test_cgroup_tree),
         cmocka_unit_test(test_eta_weighted),
-        cmocka_unit_test(test_eta_resumed),
+        cmocka_unit_test(test_eta_pool),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
