@@ -143,6 +143,12 @@ int vmr_cli_flowcurve(int argc, char **argv)
             vmr_cli_error("flowcurve.values must be positive (got %g)", vals[i]);
             return VMR_EXIT_USAGE;
         }
+    /* the state is read after the directory is opened: --force must not delete it first */
+    if (o.force && o.from && vmr_cli_outdir_holds(o.out, o.from)) {
+        vmr_cli_error("--from %s is among the outputs that --force deletes from %s; copy it elsewhere first",
+                      o.from, o.out);
+        return VMR_EXIT_USAGE;
+    }
     /* running the command again continues: DIR may hold its own outputs */
     static const char *const own[] = {"flowcurve.json", "flowcurve.csv", "flowcurve_sigma.png", "flowcurve_sigma.svg",
                                       "flowcurve_eta.png", "flowcurve_eta.svg", "prepared.state", "points", NULL};

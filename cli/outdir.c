@@ -92,6 +92,40 @@ int vmr_cli_outdir_known(const char *name)
     return 0;
 }
 
+static char *join(const char *a, const char *b);
+
+int vmr_cli_outdir_holds(const char *dir, const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    if (!match_file(top_files, base))
+        return 0;
+    char *parent = slash ? strndup(path, (size_t)(slash - path)) : strdup(".");
+    if (parent && !parent[0]) {
+        free(parent);
+        parent = strdup("/");
+    }
+    struct stat a, b;
+    int same = parent && stat(parent, &a) == 0 && stat(dir, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+    if (!same && parent) {
+        /* DIR/points/NAME/file */
+        const char *s2 = strrchr(parent, '/');
+        const char *pname = s2 ? s2 + 1 : parent;
+        if (match(point_dirs, pname)) {
+            char *up = s2 ? strndup(parent, (size_t)(s2 - parent)) : strdup(".");
+            const char *s3 = up ? strrchr(up, '/') : NULL;
+            if (up && !strcmp(s3 ? s3 + 1 : up, "points")) {
+                char *top = s3 ? strndup(up, (size_t)(s3 - up)) : strdup(".");
+                same = top && stat(top, &a) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+                free(top);
+            }
+            free(up);
+        }
+    }
+    free(parent);
+    return same;
+}
+
 static char *join(const char *a, const char *b)
 {
     size_t la = strlen(a), lb = strlen(b);

@@ -35,6 +35,10 @@ int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const 
  * (errno) when a known file could not be removed. */
 int vmr_cli_outdir_clear(const char *dir, long *removed, long *kept, char *first_kept, size_t kept_len);
 
+/* Whether PATH is one of the files vmr_cli_outdir_clear would remove from
+ * DIR (in DIR itself or one of its point directories), compared by inode. */
+int vmr_cli_outdir_holds(const char *dir, const char *path);
+
 /* Whether NAME (an entry of an output directory) is one of vmrheo's outputs,
  * a temporary of one, or one of its output subdirectories. */
 int vmr_cli_outdir_known(const char *name);

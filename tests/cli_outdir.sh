@@ -96,6 +96,8 @@ check "--force removed the old frames, trajectory, plots, temporaries and prepar
 check "--force kept the user's files" "[ -s '$D/f/my_notes.txt' ] && [ -s '$D/f/frames/mine.txt' ]"
 check "the forced run wrote its outputs" "[ -s '$D/f/final.state' ] && grep -q '\"from\"' '$D/f/run.json'"
 check "--force says what it removed and kept" "grep -q 'removed [0-9]* earlier output files' '$D/err' && grep -q 'kept 2 files' '$D/err'"
+expect_status 2 "$V" flowcurve "$D/r.ini" --from "$D/f/final.state" --out "$D/f" --force --quiet
+check "--force does not delete the --from state of the command itself" "[ -s '$D/f/final.state' ] && grep -q 'among the outputs that --force deletes' '$D/err'"
 
 # --- an interrupted run: its checkpoint is kept, --resume continues it
 setsid "$V" run "$D/r.ini" --out "$D/int" --quiet --set run.strain=0 --set run.steps=40000 --set run.checkpoint_every=100 2>/dev/null &
