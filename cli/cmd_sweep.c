@@ -251,7 +251,7 @@ static void summary(int n, const int *state, vmr_cli_eta_point *ep, int workers,
 
 static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int n, int workers)
 {
-    pid_t *pid = calloc((size_t)n, sizeof *pid);
+    pid_t *pid = calloc((size_t)(n > 0 ? n : 1), sizeof *pid);
     vmr_cli_eta_point *ep = calloc((size_t)(n > 0 ? n : 1), sizeof *ep);
     if (!pid || !ep) {
         free(pid);
