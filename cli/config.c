@@ -122,7 +122,7 @@ static const cfg_key keys[] = {
      "seeds (comma list of integers; empty: tissue.seed)", NULL},
     {"sweep", "values", K_LIST, C(sw_values), -1e6, 1e6,
      "control values (comma list; empty: those of [flowcurve])", NULL},
-    {"sweep", "workers", K_INT, C(sw_workers), 0, 4096, "local worker processes (0: one per core)", NULL},
+    {"sweep", "workers", K_INT, C(sw_workers), 0, 4096, "local worker processes (0: one per usable CPU, docs/cluster.md)", NULL},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
 
