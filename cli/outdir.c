@@ -299,9 +299,25 @@ static int take_lock(const char *dir, int argc, char **argv)
     }
     if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
         int e = errno;
+        if (e == ENOSYS || e == EOPNOTSUPP || e == ENOLCK || e == EINVAL) {
+            /* e.g. Lustre mounted without -o flock: refusing would make the
+             * directory unusable, so go on and say what is not guarded */
+            fprintf(stderr, "vmrheo: warning: cannot lock %s (%s): a second command writing into %s at the "
+                            "same time will not be detected\n", lp, strerror(e), dir);
+            close(fd);
+            free(lp);
+            return 0;
+        }
         char who[1024] = "";
-        ssize_t k = e == EWOULDBLOCK ? pread(fd, who, sizeof who - 1, 0) : -1;
-        who[k > 0 ? k : 0] = '\0';
+        /* the holder writes its line right after taking the lock: give it a moment */
+        for (int tries = 0; e == EWOULDBLOCK && tries < 20; tries++) {
+            ssize_t k = pread(fd, who, sizeof who - 1, 0);
+            who[k > 0 ? k : 0] = '\0';
+            if (k > 0 && who[k - 1] == '\n')
+                break;
+            struct timespec ts = {0, 10000000};
+            nanosleep(&ts, NULL);
+        }
         size_t wl = strlen(who);
         while (wl && (who[wl - 1] == '\n' || who[wl - 1] == ' '))
             who[--wl] = '\0';
@@ -309,7 +325,7 @@ static int take_lock(const char *dir, int argc, char **argv)
         if (e == EWOULDBLOCK)
             vmr_cli_error("%s is in use by another vmrheo process (%s); one directory has one writer: wait "
                           "for it to finish or choose another --out",
-                          dir, wl ? who : "holder not yet recorded");
+                          dir, wl ? who : "holder not recorded");
         else
             vmr_cli_error("cannot lock %s: %s", lp, strerror(e));
         free(lp);
@@ -329,7 +345,8 @@ static int take_lock(const char *dir, int argc, char **argv)
     if (len < 0 || (size_t)len >= sizeof rec - 1)
         len = (int)sizeof rec - 2;
     rec[len++] = '\n';
-    if (ftruncate(fd, 0) != 0 || pwrite(fd, rec, (size_t)len, 0) != len) {
+    /* overwrite, then cut to length: the file is never empty in between */
+    if (pwrite(fd, rec, (size_t)len, 0) != len || ftruncate(fd, len) != 0) {
         /* only the message to a second writer would lack the holder */
     }
     if (nlock < (int)(sizeof lock_fds / sizeof lock_fds[0]))
