@@ -411,8 +411,9 @@ int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const 
                       "another --out, or --force to delete vmrheo's outputs there and start over",
                       dir, found);
     else
-        vmr_cli_error("%s holds the outputs of an earlier vmrheo run (%s); nothing was changed. %s"
+        vmr_cli_error("%s holds the outputs of an earlier vmrheo run (%s); nothing was changed. %s%s%s"
                       "--force deletes vmrheo's outputs there and starts over, or choose another --out",
-                      dir, found, ckpt ? "To continue the interrupted run use --resume DIR; " : "");
+                      dir, found, ckpt ? "To continue its interrupted run: vmrheo run --resume " : "",
+                      ckpt ? dir : "", ckpt ? "; " : "");
     return VMR_EXIT_USAGE;
 }
