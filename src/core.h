@@ -20,6 +20,12 @@
  * wrap converts multiples of the box to int, so beyond this a value is left
  * as it is for the invariant check to report. */
 #define VMR_BOX_MAX_IMAGES 1e9
+/* Largest periodic image count an edge may hold: the box arithmetic adds to
+ * them in 64 bits and refuses a result beyond this, so no int overflows. */
+#define VMR_BOX_MAX_COUNT 1000000000L
+/* Largest strain per step |gdot| dt: refused in the parameters (rate
+ * control), a blow-up during a run (stress control). */
+#define VMR_MAX_STEP_STRAIN 1.0
 
 typedef struct vmr_mesh {
     int nv, ne, nc;
@@ -111,11 +117,14 @@ static inline int vmr_he_end(const vmr_mesh *m, int h)
 
 /* box.c */
 VMR_INTERNAL void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx, double *dy);
-VMR_INTERNAL void vmr_box_set_shift(vmr_mesh *m, int e, double dx, double dy);
-VMR_INTERNAL void vmr_box_move_image(vmr_mesh *m, int v, int ix, int iy);
-VMR_INTERNAL void vmr_box_wrap_vertex(vmr_mesh *m, int v);
-VMR_INTERNAL void vmr_box_wrap_all(vmr_mesh *m);
-VMR_INTERNAL void vmr_box_add_offset(vmr_mesh *m, double doff);
+/* The int image counts never overflow: every change is summed in 64 bits
+ * and refused (-1, nothing changed) beyond VMR_BOX_MAX_COUNT; wrap_all
+ * returns 1 + the first vertex it could not wrap, or 0. */
+VMR_INTERNAL int vmr_box_set_shift(vmr_mesh *m, int e, double dx, double dy);
+VMR_INTERNAL int vmr_box_move_image(vmr_mesh *m, int v, int ix, int iy);
+VMR_INTERNAL int vmr_box_wrap_vertex(vmr_mesh *m, int v);
+VMR_INTERNAL int vmr_box_wrap_all(vmr_mesh *m);
+VMR_INTERNAL int vmr_box_add_offset(vmr_mesh *m, double doff);
 
 /* energy.c */
 VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
@@ -174,11 +183,16 @@ VMR_INTERNAL double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t cou
 VMR_INTERNAL double vmr_rng_log(double u);
 enum { VMR_STREAM_NOISE = 1, VMR_STREAM_INIT = 2 };
 
+/* params.c: stiffness estimate lambda (overdamped Euler stable for
+ * dt lambda / xi < 2) and the likely cause of a blow-up, for messages */
+VMR_INTERNAL double vmr_params_stiffness(const vmr_params *p);
+VMR_INTERNAL void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n);
+
 /* integrator.c */
 VMR_INTERNAL extern const vmr_integrator vmr_integrator_euler_maruyama;
 
 /* shear.c */
-VMR_INTERNAL void vmr_shear_advance(struct vmr_sim *s);
+VMR_INTERNAL int vmr_shear_advance(struct vmr_sim *s);
 VMR_INTERNAL double vmr_shear_sigma_xy(struct vmr_sim *s, int convention);
 
 /* t1.c */

@@ -3,40 +3,75 @@
 #include <math.h>
 #include "core.h"
 
-/* One Euler-Maruyama move of n vertices (amp = 0: no noise, gx, gy unread);
- * returns whether a vertex left [0, Lx) x [0, Ly). */
+/* One Euler-Maruyama move of n vertices (amp = 0: no noise, gx, gy unread).
+ * Returns bit 0: a vertex left [0, Lx) x [0, Ly); bit 1: the blow-up guard,
+ * a force displacement mob |F| beyond dmax in x or y, or a non-finite one
+ * (NaN fails every comparison). The guard reuses the products of the move and
+ * costs a compare per coordinate in the vectorised loop; it does not change
+ * the numbers of the move. */
 VMR_ALWAYS_INLINE long em_move_body(int n, double *restrict x, double *restrict y, const double *restrict fx,
                                     const double *restrict fy, const double *restrict gx,
                                     const double *restrict gy, double mob, double gdt, double amp, double Lx,
-                                    double Ly)
+                                    double Ly, double dmax)
 {
-    long out = 0; /* 64-bit like the doubles, so the test vectorises */
+    long out = 0, bad = 0; /* 64-bit like the doubles, so the tests vectorise */
     if (amp > 0.0) {
         for (int v = 0; v < n; v++) {
-            double yv = y[v];
-            double xn = x[v] + mob * fx[v] + gdt * yv + amp * gx[v];
-            double yn = yv + mob * fy[v] + amp * gy[v];
+            double yv = y[v], ux = mob * fx[v], uy = mob * fy[v];
+            double xn = x[v] + ux + gdt * yv + amp * gx[v];
+            double yn = yv + uy + amp * gy[v];
             x[v] = xn;
             y[v] = yn;
             out |= (long)(xn < 0.0) | (long)(xn >= Lx) | (long)(yn < 0.0) | (long)(yn >= Ly);
+            bad |= (long)!(fabs(ux) <= dmax) | (long)!(fabs(uy) <= dmax);
         }
     } else {
         for (int v = 0; v < n; v++) {
-            double yv = y[v];
-            double xn = x[v] + mob * fx[v] + gdt * yv;
-            double yn = yv + mob * fy[v];
+            double yv = y[v], ux = mob * fx[v], uy = mob * fy[v];
+            double xn = x[v] + ux + gdt * yv;
+            double yn = yv + uy;
             x[v] = xn;
             y[v] = yn;
             out |= (long)(xn < 0.0) | (long)(xn >= Lx) | (long)(yn < 0.0) | (long)(yn >= Ly);
+            bad |= (long)!(fabs(ux) <= dmax) | (long)!(fabs(uy) <= dmax);
         }
     }
-    return out;
+    return out | (bad << 1);
 }
 VMR_SIMD_KERNEL(long, em_move,
                 (int n, double *restrict x, double *restrict y, const double *restrict fx, const double *restrict fy,
                  const double *restrict gx, const double *restrict gy, double mob, double gdt, double amp,
-                 double Lx, double Ly),
-                (n, x, y, fx, fy, gx, gy, mob, gdt, amp, Lx, Ly))
+                 double Lx, double Ly, double dmax),
+                (n, x, y, fx, fy, gx, gy, mob, gdt, amp, Lx, Ly, dmax))
+
+/* Largest displacement by the forces in one step that a stable run can make:
+ * the size of the largest cell, sqrt(max A0). A stable overdamped step moves
+ * a vertex by at most about twice its distance from the local minimum
+ * (dt lambda / xi < 2), which is far below a cell size except in a blow-up;
+ * the noise is not counted (it is bounded by construction). */
+static double move_bound(const vmr_params *p)
+{
+    double amax = p->A0[0];
+    for (int i = 1; i < p->n_species; i++)
+        amax = p->A0[i] > amax ? p->A0[i] : amax;
+    return sqrt(amax);
+}
+
+/* The first vertex the guard flagged, with its step, force and cause. */
+static int blowup(struct vmr_sim *s, double mob, double dmax)
+{
+    const vmr_mesh *m = &s->m;
+    int v = 0;
+    while (v < m->nv - 1 && fabs(mob * m->fx[v]) <= dmax && fabs(mob * m->fy[v]) <= dmax)
+        v++;
+    char cause[512];
+    vmr_params_blowup_cause(&s->p, cause, sizeof cause);
+    return vmr_fail(VMR_ERR_BLOWUP,
+                    "numerical blow-up at step %ld (time %g): the force on vertex %d is (%g, %g) and would move it "
+                    "by %g in one step (bound: a cell size, %g). Likely cause: %s",
+                    s->step + 1, s->time + s->p.dt, v, m->fx[v], m->fy[v],
+                    mob * sqrt(m->fx[v] * m->fx[v] + m->fy[v] * m->fy[v]), dmax, cause);
+}
 
 /* xi (dr/dt - gdot y e_x) = F + f, <f f> = 2 xi T delta: D = T / xi.
  * Explicit Euler-Maruyama; y is the stored coordinate in [0, Ly), which with
@@ -52,7 +87,11 @@ static int euler_maruyama_step(struct vmr_sim *s)
         amp = sqrt(2.0 * s->p.T * dt / s->p.xi);
     }
     /* the wrap stage only scans the vertices when one has left the box */
-    s->needs_wrap = em_move(m->nv, m->x, m->y, m->fx, m->fy, s->gx, s->gy, mob, gdt, amp, m->Lx, m->Ly) != 0;
+    const double dmax = move_bound(&s->p);
+    long r = em_move(m->nv, m->x, m->y, m->fx, m->fy, s->gx, s->gy, mob, gdt, amp, m->Lx, m->Ly, dmax);
+    s->needs_wrap = (r & 1) != 0;
+    if (r & 2)
+        return blowup(s, mob, dmax);
     return VMR_OK;
 }
 

@@ -31,7 +31,9 @@ int vmr_sim_minimize(vmr_sim *s, double ftol, long maxit, long *iters)
             vv += vx[v] * vx[v] + vy[v] * vy[v];
             ff += f2;
         }
-        if (!isfinite(fmax2)) {
+        /* the sum, not the maximum: a NaN force fails every comparison, so
+         * the maximum skips it and a NaN state would read as converged */
+        if (!isfinite(ff) || !isfinite(fmax2)) {
             st = vmr_fail(VMR_ERR_NUMERIC, "FIRE: non-finite forces at iteration %ld", it);
             break;
         }

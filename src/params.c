@@ -1,5 +1,6 @@
 /* Parameters: the paper's defaults and the sanity checks. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include "core.h"
 
@@ -24,6 +25,46 @@ void vmr_params_default(vmr_params *p)
     p->stress = 0.01;
     p->B = 1.0;
     p->stress_convention = VMR_STRESS_PAPER;
+}
+
+/* Largest relaxation rate of the area-perimeter forces times the friction,
+ * lambda in F ~ -lambda dr: overdamped Euler is stable for dt lambda / xi < 2.
+ * Fit to the measured stability limit of prepared tissues (p0 = 3.9,
+ * A0 = 0.8/1.2; KA, KP from 1 to 100; docs/physics.md "Stability of the
+ * time step"): lambda = 5 KA max(A0) + 16 KP. */
+double vmr_params_stiffness(const vmr_params *p)
+{
+    double amax = p->A0[0];
+    for (int i = 1; i < p->n_species && i < VMR_MAX_SPECIES; i++)
+        amax = p->A0[i] > amax ? p->A0[i] : amax;
+    return 5.0 * p->KA * amax + 16.0 * p->KP;
+}
+
+void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n)
+{
+    double r = p->dt * vmr_params_stiffness(p) / p->xi;
+    double amin = p->A0[0];
+    for (int i = 1; i < p->n_species && i < VMR_MAX_SPECIES; i++)
+        amin = p->A0[i] < amin ? p->A0[i] : amin;
+    double noise = sqrt(2.0 * p->T * p->dt / p->xi) / sqrt(amin);
+    if (r > 1.5)
+        snprintf(buf, n, "dynamics.dt = %g is too large for tissue.KA = %g, tissue.KP = %g and dynamics.xi = %g "
+                 "(dt (5 KA A0 + 16 KP) / xi = %.3g; overdamped Euler is stable below about 2)", p->dt, p->KA,
+                 p->KP, p->xi, r);
+    else if (noise > 0.1)
+        snprintf(buf, n, "dynamics.T = %g is too high for dynamics.dt = %g (the noise moves a vertex by %.3g "
+                 "cell sizes per step)", p->T, p->dt, noise);
+    else if (p->shear_mode == VMR_SHEAR_STRESS && p->B * p->dt * p->xi > 10.0)
+        snprintf(buf, n, "the stress feedback is unstable: shear.B = %g is too large for dynamics.dt = %g and "
+                 "dynamics.xi = %g (B dt xi = %.3g; it diverges from about 100)", p->B, p->dt, p->xi,
+                 p->B * p->dt * p->xi);
+    else if (p->shear_mode == VMR_SHEAR_STRESS)
+        snprintf(buf, n, "the stress feedback is unstable: shear.B = %g is too large for dynamics.dt = %g "
+                 "(or shear.stress = %g too large for the tissue)", p->B, p->dt, p->stress);
+    else
+        snprintf(buf, n, "the forces are too stiff for the time step: dynamics.dt = %g, tissue.KA = %g, "
+                 "tissue.KP = %g, tissue.p0 = %g, dynamics.xi = %g, dynamics.T = %g", p->dt, p->KA, p->KP, p->p0,
+                 p->xi, p->T);
 }
 
 #define REQUIRE(cond, ...)                                                                         \
@@ -62,6 +103,28 @@ int vmr_params_check(const vmr_params *p)
     REQUIRE(isfinite(p->rate), "shear.rate must be finite");
     REQUIRE(isfinite(p->stress), "shear.stress must be finite");
     REQUIRE(isfinite(p->B) && p->B >= 0, "shear.B must be >= 0 (got %g)", p->B);
+    /* combinations that are unstable for certain (docs/physics.md "Stability
+     * of the time step"), at twice the measured limit so that nothing that
+     * might run is refused; closer to the limit the in-run guard of
+     * vmr_sim_step stops the blow-up at once */
+    double lam = vmr_params_stiffness(p);
+    REQUIRE(p->dt * lam / p->xi <= 4.0,
+            "dynamics.dt = %g is unstable for tissue.KA = %g, tissue.KP = %g, dynamics.xi = %g: "
+            "dt (5 KA max(A0) + 16 KP) / xi = %.3g, overdamped Euler needs about 2 or less; "
+            "use dynamics.dt <= %.3g", p->dt, p->KA, p->KP, p->xi, p->dt * lam / p->xi, 2.0 * p->xi / lam);
+    /* the box arithmetic (src/box.c) and the affine flow assume a small
+     * strain per step; beyond 1 per step nothing of the tissue is left */
+    REQUIRE(fabs(p->rate) * p->dt <= VMR_MAX_STEP_STRAIN,
+            "shear.rate = %g with dynamics.dt = %g shears the tissue by %g per step (at most %g); lower "
+            "shear.rate or dynamics.dt", p->rate, p->dt, fabs(p->rate) * p->dt, VMR_MAX_STEP_STRAIN);
+    /* the stress feedback d gdot/dt = B (sigma0 - sigma) against the
+     * tissue's viscous response sigma ~ eta gdot, eta ~ xi: explicit steps of
+     * it are stable for B dt eta < 2; measured unstable from B dt xi ~ 100
+     * (docs/physics.md), refused from ten times that */
+    REQUIRE(p->shear_mode != VMR_SHEAR_STRESS || p->B * p->dt * p->xi <= 1000.0,
+            "shear.B = %g is unstable with dynamics.dt = %g and dynamics.xi = %g: B dt xi = %g (the stress "
+            "feedback diverges from about 100); use shear.B <= %.3g", p->B, p->dt, p->xi, p->B * p->dt * p->xi,
+            100.0 / (p->dt * p->xi));
     REQUIRE(p->stress_convention == VMR_STRESS_PAPER || p->stress_convention == VMR_STRESS_VIRIAL,
             "stress.convention must be paper or virial");
     return VMR_OK;

@@ -1,4 +1,5 @@
 /* Shear protocol: Lees-Edwards offset and strain, rate or stress control. */
+#include <math.h>
 #include "core.h"
 
 /* Tissue shear stress sigma_xy from the virial sums of the last force
@@ -12,14 +13,32 @@ double vmr_shear_sigma_xy(struct vmr_sim *s, int convention)
 }
 
 /* Advance the clock by dt. Under stress control the rate obeys
- * d gdot/dt = B (sigma0 - sigma(t)) with sigma from this step's forces. */
-void vmr_shear_advance(struct vmr_sim *s)
+ * d gdot/dt = B (sigma0 - sigma(t)) with sigma from this step's forces.
+ * A rate that shears the tissue by more than VMR_MAX_STEP_STRAIN in a step
+ * (or is not finite) is a blow-up of the feedback: VMR_ERR_BLOWUP, which also
+ * keeps the Lees-Edwards offset and the image counts in range (src/box.c). */
+int vmr_shear_advance(struct vmr_sim *s)
 {
     const double dt = s->p.dt;
-    vmr_box_add_offset(&s->m, s->gdot * s->m.Ly * dt);
+    char cause[512];
+    if (vmr_box_add_offset(&s->m, s->gdot * s->m.Ly * dt) != 0) {
+        vmr_params_blowup_cause(&s->p, cause, sizeof cause);
+        return vmr_fail(VMR_ERR_BLOWUP,
+                        "numerical blow-up at step %ld (time %g): the Lees-Edwards offset cannot move by %g "
+                        "(shear rate %g). Likely cause: %s", s->step + 1, s->time + dt, s->gdot * s->m.Ly * dt,
+                        s->gdot, cause);
+    }
     s->strain += s->gdot * dt;
     if (s->p.shear_mode == VMR_SHEAR_STRESS) {
         double sig = vmr_shear_sigma_xy(s, s->p.stress_convention);
         s->gdot += dt * s->p.B * (s->p.stress - sig);
+        if (!(fabs(s->gdot) * dt <= VMR_MAX_STEP_STRAIN)) {
+            vmr_params_blowup_cause(&s->p, cause, sizeof cause);
+            return vmr_fail(VMR_ERR_BLOWUP,
+                            "numerical blow-up at step %ld (time %g): the shear rate is %g (sigma_xy = %g), a "
+                            "strain of %g per step (at most %g). Likely cause: %s", s->step + 1, s->time + dt,
+                            s->gdot, sig, fabs(s->gdot) * dt, VMR_MAX_STEP_STRAIN, cause);
+        }
     }
+    return VMR_OK;
 }

@@ -192,16 +192,29 @@ void vmr_sim_set_observer(struct vmr_sim *s, vmr_observer_fn fn, void *user)
 }
 
 /* The whole step, in order: forces -> integrate -> shear clock and feedback
- * -> Lees-Edwards wrap -> topology (T1) -> observables. */
+ * -> Lees-Edwards wrap -> topology (T1) -> observables. A blow-up (a force
+ * displacement beyond a cell size or not finite, a strain per step beyond
+ * VMR_MAX_STEP_STRAIN, a vertex or offset the box cannot reduce) returns
+ * VMR_ERR_BLOWUP at once with the step, the quantity and the likely cause;
+ * the state is then not to be used (the step is not counted). */
 int vmr_sim_step(vmr_sim *s)
 {
     vmr_sim_compute_forces(s);
     int st = s->integrator->step(s);
     if (st)
         return st;
-    vmr_shear_advance(s);
-    if (s->needs_wrap)
-        vmr_box_wrap_all(&s->m);
+    st = vmr_shear_advance(s);
+    if (st)
+        return st;
+    int bad = s->needs_wrap ? vmr_box_wrap_all(&s->m) : 0;
+    if (bad) {
+        char cause[512];
+        vmr_params_blowup_cause(&s->p, cause, sizeof cause);
+        return vmr_fail(VMR_ERR_BLOWUP,
+                        "numerical blow-up at step %ld (time %g): vertex %d at (%g, %g) cannot be brought back "
+                        "into the box. Likely cause: %s", s->step + 1, s->time + s->p.dt, bad - 1,
+                        s->m.x[bad - 1], s->m.y[bad - 1], cause);
+    }
     vmr_mesh_t1_apply(s);
     s->step++;
     s->time += s->p.dt;
@@ -239,8 +252,10 @@ double vmr_sim_max_force(vmr_sim *s)
     double mx = 0.0;
     for (int v = 0; v < s->m.nv; v++) {
         double f2 = s->m.fx[v] * s->m.fx[v] + s->m.fy[v] * s->m.fy[v];
-        if (f2 > mx)
+        if (!(f2 <= mx)) /* NaN too: a NaN force must not read as zero */
             mx = f2;
+        if (isnan(mx))
+            break;
     }
     return sqrt(mx);
 }

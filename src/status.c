@@ -20,6 +20,7 @@ static const char *const vmr_status_names[] = {
     "no convergence",
     "interrupted",
     "not found",
+    "numerical blow-up",
 };
 
 const char *vmr_strerror(int status)
