@@ -16,6 +16,8 @@ int vmr_cli_config_cmd(int argc, char **argv);
 
 /* Print "vmrheo: error: ..." on stderr. */
 void vmr_cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* The first error printed by this command ("" if none), for run.json. */
+const char *vmr_cli_first_error(void);
 /* Print the library's status and detail as an error. */
 void vmr_cli_lib_error(const char *what, int status);
 /* mkdir -p; returns 0 or -1 with errno set. */

@@ -271,6 +271,15 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     pi->max_force = vmr_sim_max_force(s);
     pi->energy = vmr_sim_energy(s);
     pi->t1_events = vmr_sim_t1_count(s);
+    /* a prepared state must be finite to be used or written (the state writer
+     * refuses it too): a NaN energy must not pass as "converged" */
+    if (!isfinite(pi->max_force) || !isfinite(pi->energy)) {
+        vmr_cli_error("numerical blow-up in the preparation: the prepared tissue has energy %g and max |F| = %g; "
+                      "nothing is written. Likely cause: dynamics.dt = %g too large for the hot run at "
+                      "prepare.T_hot = %g", pi->energy, pi->max_force, hot.dt, hot.T);
+        vmr_sim_free(&s);
+        return VMR_ERR_BLOWUP;
+    }
     st = vmr_cli_sim_start(s, &o->cfg.p);
     if (st) {
         vmr_sim_free(&s);
@@ -502,6 +511,11 @@ int vmr_cli_run(int argc, char **argv)
     cJSON_AddStringToObject(root, "status", rc == VMR_EXIT_OK            ? "completed"
                                             : rc == VMR_EXIT_INTERRUPTED ? "interrupted"
                                                                          : "failed");
+    /* why a run failed: its first error message (null otherwise) */
+    if (rc != VMR_EXIT_OK && rc != VMR_EXIT_INTERRUPTED && vmr_cli_first_error()[0])
+        cJSON_AddStringToObject(root, "reason", vmr_cli_first_error());
+    else
+        cJSON_AddNullToObject(root, "reason");
     cJSON_AddNumberToObject(root, "wall_seconds", vmr_cli_now() - wall0);
     cJSON_AddNumberToObject(root, "dynamics_wall_seconds", res.wall_dyn);
     cJSON_AddNumberToObject(root, "steps", (double)res.steps);

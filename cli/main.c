@@ -14,14 +14,21 @@
 /* cmd_plot.c */
 int vmr_cli_plot(int argc, char **argv);
 
+/* the first error of the command, for run.json's "reason" */
+static char first_error[2048];
+
+const char *vmr_cli_first_error(void) { return first_error; }
+
 void vmr_cli_error(const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    fputs("vmrheo: error: ", stderr);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
+    char msg[2048];
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    fprintf(stderr, "vmrheo: error: %s\n", msg);
+    if (!first_error[0])
+        snprintf(first_error, sizeof first_error, "%s", msg);
 }
 
 void vmr_cli_lib_error(const char *what, int status)

@@ -99,6 +99,13 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
         vmr_cli_lib_error("steady-state estimate", st);
         return VMR_EXIT_FAIL;
     }
+    /* the rows are finite (cli/segment.c), so a non-finite average is a
+     * blow-up of its own: it must not reach result.json or sweep.csv */
+    if (!isfinite(rs.mean) || (control && !isfinite(rg.mean)) || !isfinite(rp.mean) || !isfinite(rq.mean)) {
+        vmr_cli_error("numerical blow-up: non-finite steady average (sigma_xy %g, shear rate %g, solid fractions "
+                      "%g, %g) in %s", rs.mean, control ? rg.mean : p->rate, rp.mean, rq.mean, pdir);
+        return VMR_EXIT_FAIL;
+    }
     r->sigma = rs.mean;
     r->sigma_err = rs.err;
     r->n_blocks = rs.n_blocks;

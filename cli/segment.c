@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <cjson/cJSON.h>
 #include "cli.h"
+#include "internal.h"
 
 volatile sig_atomic_t vmr_cli_stop_signal = 0;
 
@@ -78,7 +79,9 @@ static const char *TS_HEADER = "step,time,strain,shear_rate,sigma_xy,sigma_xx,si
 
 /* Write one row; out receives (strain, sigma_xy, shear_rate, the two solid
  * fractions) as printed, so that the averages depend only on the file (and a
- * resumed run, which reads them back, averages exactly the same numbers). */
+ * resumed run, which reads them back, averages exactly the same numbers).
+ * A row with a non-finite number is not written: -2, after naming the step
+ * and the quantity (the run has blown up; docs/reliability.md). */
 static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vmr_class_opts *co,
                      vmr_observables *ob, double out[5])
 {
@@ -86,6 +89,18 @@ static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vm
     double fp = 0, fs = 0;
     if (vmr_sim_cell_classes(s, co, NULL, NULL, &fp, &fs) != 0)
         fp = fs = NAN;
+    const char *names[] = {"time", "strain", "shear_rate", "sigma_xy", "sigma_xx", "sigma_yy", "energy",
+                           "mean_shape_index", "frac_solid_perimeter", "frac_solid_stress"};
+    const double vals[] = {vmr_sim_time(s) - r->time0, vmr_sim_strain(s) - r->strain0, vmr_sim_shear_rate(s),
+                           ob->sigma_xy, ob->sigma_xx, ob->sigma_yy, ob->energy, ob->mean_shape_index, fp, fs};
+    for (size_t k = 0; k < sizeof vals / sizeof vals[0]; k++)
+        if (!isfinite(vals[k])) {
+            char cause[512];
+            vmr_params_blowup_cause(vmr_sim_params(s), cause, sizeof cause);
+            vmr_cli_error("numerical blow-up at step %ld (time %g): %s = %g in the time-series row. Likely "
+                          "cause: %s", vmr_sim_step_count(s), vmr_sim_time(s), names[k], vals[k], cause);
+            return -2;
+        }
     char a[32], b[32], g[32], c[32], d[32];
     snprintf(a, sizeof a, "%.10g", vmr_sim_strain(s) - r->strain0);
     snprintf(b, sizeof b, "%.10g", ob->sigma_xy);
@@ -403,8 +418,10 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     const vmr_segment_hooks *hk = o->hooks;
     if (!resume) {
         double v[5];
-        if (write_row(ts, s, r, o->classes, &ob, v) != 0 || push(r, v) != 0) {
-            vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
+        int wr = write_row(ts, s, r, o->classes, &ob, v);
+        if (wr != 0 || push(r, v) != 0) {
+            if (wr != -2)
+                vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
             goto out;
         }
         if (hk && hk->on_row && hk->on_row(s, v[0], hk->user) != 0)
@@ -449,6 +466,15 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
                 break;
             }
         }
+        if (st == VMR_ERR_BLOWUP) {
+            /* the library's detail names the step, the quantity and the cause */
+            char *ck = vmr_cli_path(dir, "checkpoint.state");
+            int have = ck && vmr_cli_file_exists(ck);
+            free(ck);
+            vmr_cli_error("%s; the state is not saved%s", vmr_error_detail(),
+                          have ? ", the last good checkpoint is kept" : "");
+            break;
+        }
         if (st) {
             if (st != VMR_ERR_NUMERIC && st != VMR_ERR_TOPOLOGY)
                 vmr_cli_lib_error("during the run", st);
@@ -459,7 +485,17 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         int last = (o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9));
         if (step % o->output_every == 0 || last) {
             double v[5];
-            if (write_row(ts, s, r, o->classes, &ob, v) != 0 || push(r, v) != 0) {
+            int wr = write_row(ts, s, r, o->classes, &ob, v);
+            if (wr != 0 || push(r, v) != 0) {
+                if (wr == -2) {
+                    st = VMR_ERR_BLOWUP;
+                    char *ck = vmr_cli_path(dir, "checkpoint.state");
+                    int have = ck && vmr_cli_file_exists(ck);
+                    free(ck);
+                    fprintf(stderr, "vmrheo: the state is not saved%s\n",
+                            have ? ", the last good checkpoint is kept" : "");
+                    break;
+                }
                 vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
                 st = VMR_ERR_IO;
                 break;

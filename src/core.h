@@ -184,9 +184,8 @@ VMR_INTERNAL double vmr_rng_log(double u);
 enum { VMR_STREAM_NOISE = 1, VMR_STREAM_INIT = 2 };
 
 /* params.c: stiffness estimate lambda (overdamped Euler stable for
- * dt lambda / xi < 2) and the likely cause of a blow-up, for messages */
+ * dt lambda / xi < 2); vmr_params_blowup_cause is in internal.h */
 VMR_INTERNAL double vmr_params_stiffness(const vmr_params *p);
-VMR_INTERNAL void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n);
 
 /* integrator.c */
 VMR_INTERNAL extern const vmr_integrator vmr_integrator_euler_maruyama;

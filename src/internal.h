@@ -11,6 +11,11 @@
 #else
 #define VMR_INTERNAL
 #define VMR_PRINTF(a, b)
+/* params.c: the likely cause of a blow-up under parameters p, naming the
+ * keys, for messages (also used by the CLI's time-series checks). */
+struct vmr_params;
+VMR_INTERNAL void vmr_params_blowup_cause(const struct vmr_params *p, char *buf, size_t n);
+
 #endif
 
 /* Record a detail message for vmr_error_detail() and return status. */
@@ -23,5 +28,10 @@ VMR_INTERNAL void vmr_log(int level, const char *fmt, ...) VMR_PRINTF(2, 3);
 VMR_INTERNAL int vmr_write_file_atomic(const char *path, const void *data, size_t len);
 /* Read a whole file into a malloc'd buffer. */
 VMR_INTERNAL int vmr_read_file(const char *path, unsigned char **data, size_t *len);
+
+/* params.c: the likely cause of a blow-up under parameters p, naming the
+ * keys, for messages (also used by the CLI's time-series checks). */
+struct vmr_params;
+VMR_INTERNAL void vmr_params_blowup_cause(const struct vmr_params *p, char *buf, size_t n);
 
 #endif

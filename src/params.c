@@ -47,11 +47,11 @@ void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n)
     for (int i = 1; i < p->n_species && i < VMR_MAX_SPECIES; i++)
         amin = p->A0[i] < amin ? p->A0[i] : amin;
     double noise = sqrt(2.0 * p->T * p->dt / p->xi) / sqrt(amin);
-    if (r > 1.5)
+    if (r > 0.8)
         snprintf(buf, n, "dynamics.dt = %g is too large for tissue.KA = %g, tissue.KP = %g and dynamics.xi = %g "
-                 "(dt (5 KA A0 + 16 KP) / xi = %.3g; overdamped Euler is stable below about 2)", p->dt, p->KA,
-                 p->KP, p->xi, r);
-    else if (noise > 0.1)
+                 "(dt (5 KA max(A0) + 16 KP) / xi = %.3g; overdamped Euler is stable below about 2 near "
+                 "equilibrium, less in a hot or freshly tessellated tissue)", p->dt, p->KA, p->KP, p->xi, r);
+    else if (noise > 0.3)
         snprintf(buf, n, "dynamics.T = %g is too high for dynamics.dt = %g (the noise moves a vertex by %.3g "
                  "cell sizes per step)", p->T, p->dt, noise);
     else if (p->shear_mode == VMR_SHEAR_STRESS && p->B * p->dt * p->xi > 10.0)
@@ -111,7 +111,7 @@ int vmr_params_check(const vmr_params *p)
     REQUIRE(p->dt * lam / p->xi <= 4.0,
             "dynamics.dt = %g is unstable for tissue.KA = %g, tissue.KP = %g, dynamics.xi = %g: "
             "dt (5 KA max(A0) + 16 KP) / xi = %.3g, overdamped Euler needs about 2 or less; "
-            "use dynamics.dt <= %.3g", p->dt, p->KA, p->KP, p->xi, p->dt * lam / p->xi, 2.0 * p->xi / lam);
+            "use dynamics.dt <= %.3g", p->dt, p->KA, p->KP, p->xi, p->dt * lam / p->xi, p->xi / lam);
     /* the box arithmetic (src/box.c) and the affine flow assume a small
      * strain per step; beyond 1 per step nothing of the tissue is left */
     REQUIRE(fabs(p->rate) * p->dt <= VMR_MAX_STEP_STRAIN,
@@ -124,7 +124,7 @@ int vmr_params_check(const vmr_params *p)
     REQUIRE(p->shear_mode != VMR_SHEAR_STRESS || p->B * p->dt * p->xi <= 1000.0,
             "shear.B = %g is unstable with dynamics.dt = %g and dynamics.xi = %g: B dt xi = %g (the stress "
             "feedback diverges from about 100); use shear.B <= %.3g", p->B, p->dt, p->xi, p->B * p->dt * p->xi,
-            100.0 / (p->dt * p->xi));
+            10.0 / (p->dt * p->xi));
     REQUIRE(p->stress_convention == VMR_STRESS_PAPER || p->stress_convention == VMR_STRESS_VIRIAL,
             "stress.convention must be paper or virial");
     return VMR_OK;

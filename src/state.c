@@ -92,8 +92,29 @@ static const scalar_desc scalars[] = {
 };
 #define NSCALARS (sizeof scalars / sizeof scalars[0])
 
+/* A state with a non-finite number cannot be read back (the reader refuses
+ * it): no writer may put one under any name (docs/reliability.md
+ * "Numerical blow-up"). O(vertices), negligible against the write. */
+static int state_finite(const vmr_sim *s)
+{
+    const vmr_mesh *m = &s->m;
+    if (!(isfinite(s->time) && isfinite(s->strain) && isfinite(s->gdot) && isfinite(m->Lx) && isfinite(m->Ly) &&
+          isfinite(m->off)))
+        return vmr_fail(VMR_ERR_BLOWUP, "refusing to write a non-finite state (step %ld: time %g, strain %g, "
+                        "shear rate %g, box %g x %g, offset %g)", s->step, s->time, s->strain, s->gdot, m->Lx,
+                        m->Ly, m->off);
+    for (int v = 0; v < m->nv; v++)
+        if (!(isfinite(m->x[v]) && isfinite(m->y[v])))
+            return vmr_fail(VMR_ERR_BLOWUP, "refusing to write a non-finite state (step %ld: vertex %d at "
+                            "(%g, %g))", s->step, v, m->x[v], m->y[v]);
+    return VMR_OK;
+}
+
 static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, size_t *outlen)
 {
+    int fst = state_finite(s);
+    if (fst)
+        return fst;
     wbuf w = {0};
     unsigned char hdr[VMR_HDR] = {0};
     wput(&w, hdr, VMR_HDR);

@@ -85,44 +85,44 @@ check "config file with dt < 0: exit 2, dynamics.dt named" "[ $rc -eq 2 ] && ech
 err=$("$V" run "${COMMON[@]}" --from "$P" --set dynamics.T=-1 --out "$T/unphys" 2>&1); rc=$?
 check "--from with T < 0: exit 2, dynamics.T named" "[ $rc -eq 2 ] && echo \"\$err\" | grep -q 'dynamics.T' && [ ! -e '$T/unphys' ]"
 
-# ------------------------------------------------ numerical blow-up (invariant check)
-# An absurd dt blows the dynamics up at once; a dt just above the explicit
-# Euler stability limit blows it up after a few hundred steps, once
-# checkpoints exist. The run must stop at the check with a message giving the
-# step, what broke and the likely cause, exit 1, leave nothing under a final
-# name, and keep the last good checkpoint: it loads (checksum and invariant
-# checks of the reader), and resuming it repeats the same failure at the same
-# step, so it is the run's own state, not a damaged one.
+# ------------------------------------------------ numerical blow-up
+# An absurd dt is refused before the run (exit 2, the keys named; the bound is
+# docs/physics.md "Stability of the time step"); a dt just above the explicit
+# Euler stability limit blows the dynamics up after tens to thousands of
+# steps, and the guard of vmr_sim_step stops it at once, also once
+# checkpoints exist. The run must stop with a message giving the step, what
+# broke and the likely cause, exit 1, leave nothing under a final name, and
+# keep the last good checkpoint: it loads (checksum and invariant checks of
+# the reader), and resuming it repeats the same failure at the same step, so
+# it is the run's own state, not a damaged one. tests/cli_blowup.sh covers
+# the other triggers.
 NUM=(--set run.check_every=10 --set run.checkpoint_every=50 --set run.steps=3000)
 err=$("$V" run "${COMMON[@]}" "${NUM[@]}" --set dynamics.dt=1 --from "$P" --out "$T/num1" 2>&1); rc=$?
-check "absurd dt: exit 1" "[ $rc -eq 1 ]"
-check "absurd dt: message gives step, what broke and the cause" \
-  "echo \"\$err\" | grep -q 'invariant violated at step 10 (time 10): vertex [0-9]* has a non-finite position.*Likely cause: a time step too large for the forces (dynamics.dt = 1)'"
-check "absurd dt: nothing under a final name, run.json says failed" \
-  "[ ! -e '$T/num1/final.state' ] && [ ! -e '$T/num1/timeseries.csv' ] && no_tmp '$T/num1' && grep -q '\"status\":[[:space:]]*\"failed\"' '$T/num1/run.json'"
+check "absurd dt: refused, exit 2, the keys named, nothing written" \
+  "[ $rc -eq 2 ] && echo \"\$err\" | grep -q 'dynamics.dt = 1 is unstable for tissue.KA = 1, tissue.KP = 1, dynamics.xi = 1' && [ ! -e '$T/num1' ]"
 # the stability limit depends on the prepared tissue: take the first dt of the
-# scan that fails at the check after a checkpoint was written
+# scan that blows up after a checkpoint was written
 D=
-for dt in 0.095 0.0945 0.0955 0.094 0.096 0.0935 0.093; do
+for dt in 0.0945 0.094 0.095 0.0955 0.0935 0.093; do
   rm -rf "$T/num2"
   err=$("$V" run "${COMMON[@]}" "${NUM[@]}" --set dynamics.dt=$dt --from "$P" --out "$T/num2" 2>&1); rc=$?
-  if [ $rc -eq 1 ] && [ -e "$T/num2/checkpoint.state" ] && echo "$err" | grep -q 'invariant violated'; then D=$dt; break; fi
+  if [ $rc -eq 1 ] && [ -e "$T/num2/checkpoint.state" ] && echo "$err" | grep -q 'numerical blow-up'; then D=$dt; break; fi
 done
-check "dt near the stability limit: a dt that fails at the check after a checkpoint (dt = ${D:-none})" "[ -n '$D' ]"
+check "dt near the stability limit: a dt that blows up after a checkpoint (dt = ${D:-none})" "[ -n '$D' ]"
 if [ -n "$D" ]; then
-  nstep=$(echo "$err" | sed -n 's/.*invariant violated at step \([0-9]*\) .*/\1/p')
-  echo "note: dt = $D: invariant violated at step $nstep: $(echo "$err" | sed 's/.*): \([^;]*\);.*/\1/')"
+  nstep=$(echo "$err" | sed -n 's/.*numerical blow-up at step \([0-9]*\) .*/\1/p')
+  echo "note: dt = $D: numerical blow-up at step $nstep: $(echo "$err" | sed 's/.*): \([^.]*\)\..*/\1/')"
   check "dt = $D: message gives step, what broke and the cause, names the kept checkpoint" \
-    "echo \"\$err\" | grep -q 'invariant violated at step [0-9]* (time [0-9.e+-]*): \(vertex\|edge\|cell\) [0-9]* .*the last good checkpoint is kept. Likely cause: a time step too large for the forces (dynamics.dt = $D)'"
-  check "dt = $D: nothing under a final name, no temporary file, run.json says failed" \
-    "[ ! -e '$T/num2/final.state' ] && [ ! -e '$T/num2/timeseries.csv' ] && no_tmp '$T/num2' && grep -q '\"status\":[[:space:]]*\"failed\"' '$T/num2/run.json'"
+    "echo \"\$err\" | grep -q 'numerical blow-up at step [0-9]* (time [0-9.e+-]*): the force on vertex [0-9]* is .*Likely cause: dynamics.dt = $D is too large.*the last good checkpoint is kept'"
+  check "dt = $D: nothing under a final name, no temporary file, run.json says failed with the reason" \
+    "[ ! -e '$T/num2/final.state' ] && [ ! -e '$T/num2/timeseries.csv' ] && no_tmp '$T/num2' && grep -q '\"status\":[[:space:]]*\"failed\"' '$T/num2/run.json' && grep -q '\"reason\":[[:space:]]*\"numerical blow-up at step $nstep ' '$T/num2/run.json'"
   for c in checkpoint.state checkpoint.prev.state; do
     check "dt = $D: $c loads" "'$V' export '$T/num2/$c' --cells '$T/num_cells.csv' >/dev/null 2>&1"
   done
   cp -r "$T/num2" "$T/num3"
   err3=$("$V" run --resume "$T/num3" --quiet 2>&1); rc=$?
   check "dt = $D: resuming the kept checkpoint fails the same way at step $nstep" \
-    "[ $rc -eq 1 ] && echo \"\$err3\" | grep -q 'invariant violated at step $nstep '"
+    "[ $rc -eq 1 ] && echo \"\$err3\" | grep -q 'numerical blow-up at step $nstep '"
 fi
 
 # ------------------------------------------------ mounts
