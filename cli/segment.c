@@ -119,12 +119,33 @@ static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vm
                : 0;
 }
 
+/* After vmr_sim_check failed: the step, what broke, the likely cause. */
+static void report_invariant(vmr_sim *s, const char *dir)
+{
+    char d[900];
+    snprintf(d, sizeof d, "%s", vmr_error_detail());
+    char *ck = vmr_cli_path(dir, "checkpoint.state");
+    int have = ck && vmr_cli_file_exists(ck);
+    free(ck);
+    vmr_cli_error("invariant violated at step %ld (time %g): %s; the state is not saved%s. "
+                  "Likely cause: a time step too large for the forces (dynamics.dt = %g) or a "
+                  "temperature too high for the T1 threshold",
+                  vmr_sim_step_count(s), vmr_sim_time(s), d, have ? ", the last good checkpoint is kept" : "",
+                  vmr_sim_params(s)->dt);
+}
+
 /* Checkpoint: flush and sync the time series, then save the state with the
  * series length and the segment origin; the previous checkpoint is kept as
  * checkpoint.prev.state. */
 static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_segment_result *r,
                             const char *user_meta, const vmr_segment_hooks *hk)
 {
+    /* a state the reader would refuse (vmr_sim_check) must not become the
+     * checkpoint a resume falls back to: -2, the run stops */
+    if (vmr_sim_check(s) != 0) {
+        report_invariant(s, dir);
+        return -2;
+    }
     if (fflush(ts) != 0 || fsync(fileno(ts)) != 0) {
         vmr_cli_error("cannot sync the time series %s/timeseries.csv.partial: %s", dir, strerror(errno));
         return -1;
@@ -452,17 +473,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
                     r->bowtie_max = nb;
             }
             if (st) {
-                char d[900];
-                snprintf(d, sizeof d, "%s", vmr_error_detail());
-                char *ck = vmr_cli_path(dir, "checkpoint.state");
-                int have = ck && vmr_cli_file_exists(ck);
-                free(ck);
-                vmr_cli_error("invariant violated at step %ld (time %g): %s; the state is not saved%s. "
-                              "Likely cause: a time step too large for the forces (dynamics.dt = %g) or a "
-                              "temperature too high for the T1 threshold",
-                              vmr_sim_step_count(s), vmr_sim_time(s), d,
-                              have ? ", the last good checkpoint is kept" : "",
-                              vmr_sim_params(s)->dt);
+                report_invariant(s, dir);
                 break;
             }
         }
@@ -507,8 +518,9 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
             double now = vmr_cli_now();
             if (!last && ((o->ckpt_steps > 0 && since_ckpt >= o->ckpt_steps) ||
                           (o->ckpt_wall > 0 && now - last_ckpt >= o->ckpt_wall))) {
-                if (write_checkpoint(s, dir, ts, r, o->meta, hk) != 0) {
-                    st = VMR_ERR_IO;
+                int wc = write_checkpoint(s, dir, ts, r, o->meta, hk);
+                if (wc != 0) {
+                    st = wc == -2 ? VMR_ERR_NUMERIC : VMR_ERR_IO;
                     break;
                 }
                 since_ckpt = 0;
@@ -559,6 +571,12 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     int ok = fflush(ts) == 0 && fsync(fileno(ts)) == 0;
     ok = fclose(ts) == 0 && ok;
     ts = NULL;
+    /* the final state must read back (vmr_sim_check is the reader's check),
+     * and the series is complete only with it */
+    if (ok && vmr_sim_check(s) != 0) {
+        report_invariant(s, dir);
+        goto out;
+    }
     if (!ok || rename(tsq, tsp) != 0) {
         vmr_cli_error("cannot complete %s: %s", tsp, strerror(errno));
         goto out;

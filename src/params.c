@@ -54,6 +54,9 @@ void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n)
     else if (noise > 0.3)
         snprintf(buf, n, "dynamics.T = %g is too high for dynamics.dt = %g (the noise moves a vertex by %.3g "
                  "cell sizes per step)", p->T, p->dt, noise);
+    else if (p->shear_mode == VMR_SHEAR_RATE && fabs(p->rate) * p->dt > 0.05)
+        snprintf(buf, n, "shear.rate = %g is too high for dynamics.dt = %g (a strain of %.3g per step)", p->rate,
+                 p->dt, fabs(p->rate) * p->dt);
     else if (p->shear_mode == VMR_SHEAR_STRESS && p->B * p->dt * p->xi > 10.0)
         snprintf(buf, n, "the stress feedback is unstable: shear.B = %g is too large for dynamics.dt = %g and "
                  "dynamics.xi = %g (B dt xi = %.3g; it diverges from about 100)", p->B, p->dt, p->xi,

@@ -1,5 +1,6 @@
 /* Dynamics: free diffusion, affine flow, reproducibility and run splitting. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "testutil.h"
@@ -147,12 +148,86 @@ static void test_reproducible(void **state)
     vmr_sim_free(&e);
 }
 
+
+/* A blow-up is a status of its own, never a silent NaN (docs/reliability.md
+ * "Numerical blow-up"): clearly unstable parameters are refused; a dt above
+ * the stability limit but not refused stops vmr_sim_run within steps with
+ * VMR_ERR_BLOWUP and a detail naming the step, the quantity and the cause; a
+ * non-finite state cannot be written under any name, does not read as
+ * minimised, and absurd moves of the box or of a vertex leave the int image
+ * counts in range (UBSan in the sanitizer build). */
+static void test_blowup(void **state)
+{
+    (void)state;
+    assert_string_equal(vmr_strerror(VMR_ERR_BLOWUP), "numerical blow-up");
+    vmr_params p;
+    vmr_params_default(&p);
+    p.N = 36;
+    p.dt = 0.2; /* dt (5 KA max A0 + 16 KP) / xi = 4.4 */
+    assert_int_equal(vmr_params_check(&p), VMR_ERR_INVALID);
+    assert_non_null(strstr(vmr_error_detail(), "dynamics.dt = 0.2 is unstable for tissue.KA = 1, tissue.KP = 1"));
+    p.dt = 0.01;
+    p.shear_mode = VMR_SHEAR_STRESS;
+    p.B = 1e9;
+    assert_int_equal(vmr_params_check(&p), VMR_ERR_INVALID);
+    assert_non_null(strstr(vmr_error_detail(), "shear.B = 1e+09 is unstable"));
+    p.shear_mode = VMR_SHEAR_RATE;
+    p.rate = 1e3;
+    assert_int_equal(vmr_params_check(&p), VMR_ERR_INVALID);
+    assert_non_null(strstr(vmr_error_detail(), "shear.rate = 1000"));
+    p.rate = 1e-3;
+    p.dt = 0.15; /* above the limit (about 0.09), below the refusal */
+    p.T = 0;
+    assert_int_equal(vmr_params_check(&p), VMR_OK);
+    vmr_sim *s;
+    assert_int_equal(vmr_sim_create(&p, &s), 0);
+    assert_int_equal(vmr_sim_run(s, 1000), VMR_ERR_BLOWUP);
+    print_message("%s\n", vmr_error_detail());
+    assert_true(vmr_sim_step_count(s) < 50);
+    assert_non_null(strstr(vmr_error_detail(), "numerical blow-up at step "));
+    assert_non_null(strstr(vmr_error_detail(), "the force on vertex "));
+    assert_non_null(strstr(vmr_error_detail(), "Likely cause: dynamics.dt = 0.15 is too large"));
+    vmr_sim_free(&s);
+
+    /* a NaN vertex: not written, not minimised, stepping reports it */
+    p.dt = 0.01;
+    assert_int_equal(vmr_sim_create(&p, &s), 0);
+    char *dir = vmr_test_tmpdir("blowup");
+    char path[600];
+    snprintf(path, sizeof path, "%s/nan.state", dir);
+    vmr_sim_move_vertex(s, 3, NAN, 0.5);
+    assert_true(isnan(vmr_sim_x(s)[3]));
+    assert_int_equal(vmr_sim_save(s, path), VMR_ERR_BLOWUP);
+    assert_non_null(strstr(vmr_error_detail(), "refusing to write a non-finite state"));
+    assert_int_equal(vmr_test_system("test ! -e '%s' && ! ls '%s' | grep -q tmp", path, dir), 0);
+    assert_true(isnan(vmr_sim_max_force(s)));
+    long it = 0;
+    assert_int_not_equal(vmr_sim_minimize(s, 1e-8, 100, &it), VMR_OK);
+    assert_int_equal(vmr_sim_step(s), VMR_ERR_BLOWUP);
+    assert_non_null(strstr(vmr_error_detail(), "numerical blow-up at step 1 "));
+    vmr_sim_free(&s);
+
+    /* absurd offsets and vertex moves: the image counts stay in range */
+    assert_int_equal(vmr_sim_create(&p, &s), 0);
+    double Lx, Ly, off0, off;
+    vmr_sim_box(s, &Lx, &Ly, &off0);
+    vmr_sim_affine_shear(s, 1e300 / Ly);
+    vmr_sim_box(s, NULL, NULL, &off);
+    assert_true(off == off0); /* refused, not reduced */
+    vmr_sim_affine_shear(s, -1e300 / Ly);
+    for (int k = 0; k < 6; k++) /* 5e8 box lengths each: the counts would pass 2^31 */
+        vmr_sim_move_vertex(s, 0, vmr_sim_x(s)[0] + 5e8 * Lx, vmr_sim_y(s)[0]);
+    assert_int_equal(vmr_sim_step(s), VMR_ERR_BLOWUP);
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_free_diffusion),
         cmocka_unit_test(test_affine_flow),
         cmocka_unit_test(test_reproducible),
+        cmocka_unit_test(test_blowup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
