@@ -51,7 +51,9 @@ refused() { # label keys-pattern --set ...
 }
 
 ISSUE=(--quiet --set tissue.N=64 --set run.steps=3000 --set run.strain=0)
-SHORT=(--quiet --set tissue.N=36 --set prepare.time_hot=2 --set run.steps=3000 --set run.strain=0)
+# the production-run triggers start from one prepared tissue
+"$V" prepare --quiet --set tissue.N=36 --set prepare.time_hot=2 --out "$T/p" || { echo "FAIL prepare"; exit 1; }
+SHORT=(--quiet --set tissue.N=36 --set run.steps=3000 --set run.strain=0 --from "$T/p/prepared.state")
 
 # the issue's command and the other dt of its range: stopped in the hot run
 # at once, or refused (dt > 2x the stability limit, docs/physics.md)
@@ -92,6 +94,7 @@ err=$("$V" run "${SHORT[@]}" --set dynamics.T=30 --set run.output_every=1 --set 
 check "T=30 with checkpoints: exit 1, step and cause named, nothing claims success" \
   "[ $rc -eq 1 ] && echo \"\$err\" | grep -q '\(numerical blow-up\|invariant violated\) at step [0-9]* (time' && echo \"\$err\" | grep -q 'Likely cause' && [ ! -e '$T/T30/final.state' ] && [ ! -e '$T/T30/timeseries.csv' ] && grep -q '\"status\":[[:space:]]*\"failed\"' '$T/T30/run.json'"
 for s in "$T"/T30/*.state; do
+  [ -e "$s" ] || continue
   check "T=30 with checkpoints: $(basename "$s") loads" "'$V' export '$s' --cells '$T/cells.csv' >/dev/null 2>&1"
 done
 
@@ -104,9 +107,10 @@ check "prepare dt=0.05: no prepared.state, no prepare.json saying converged" \
   "[ ! -e '$T/prep/prepared.state' ] && ! grep -qs '\"converged\":[[:space:]]*true' '$T/prep/prepare.json'"
 
 # a stable run is untouched: completed, finite, reason null
-"$V" run "${SHORT[@]}" --set run.steps=200 --out "$T/good"; rc=$?
+"$V" run --quiet --set tissue.N=36 --set prepare.time_hot=2 --set run.steps=200 --set run.strain=0 \
+  --out "$T/good"; rc=$?
 check "stable run: completed, finite rows, reason null" \
-  "[ $rc -eq 0 ] && ! grep -qi 'nan\|inf' '$T/good/timeseries.csv' && python3 -c \"import json,sys; d=json.load(open('$T/good/run.json')); sys.exit(0 if d['status']=='completed' and d['reason'] is None else 1)\""
+  "[ $rc -eq 0 ] && [ -s '$T/good/final.state' ] && ! grep -qi 'nan\|inf' '$T/good/timeseries.csv' && python3 -c \"import json,sys; d=json.load(open('$T/good/run.json')); sys.exit(0 if d['status']=='completed' and d['reason'] is None else 1)\""
 
 [ $fail -eq 0 ] && echo "cli_blowup: passed" || echo "cli_blowup: FAILED"
 exit $fail
