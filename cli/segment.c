@@ -127,11 +127,12 @@ static void report_invariant(vmr_sim *s, const char *dir)
     char *ck = vmr_cli_path(dir, "checkpoint.state");
     int have = ck && vmr_cli_file_exists(ck);
     free(ck);
+    char cause[512];
+    vmr_params_blowup_cause(vmr_sim_params(s), cause, sizeof cause);
     vmr_cli_error("invariant violated at step %ld (time %g): %s; the state is not saved%s. "
-                  "Likely cause: a time step too large for the forces (dynamics.dt = %g) or a "
-                  "temperature too high for the T1 threshold",
+                  "Likely cause: %s, or a temperature too high for the T1 threshold",
                   vmr_sim_step_count(s), vmr_sim_time(s), d, have ? ", the last good checkpoint is kept" : "",
-                  vmr_sim_params(s)->dt);
+                  cause);
 }
 
 /* Checkpoint: flush and sync the time series, then save the state with the
