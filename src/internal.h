@@ -12,6 +12,11 @@
 #else
 #define VMR_INTERNAL
 #define VMR_PRINTF(a, b)
+/* params.c: the likely cause of a blow-up under parameters p, naming the
+ * keys, for messages (also used by the CLI's time-series checks). */
+struct vmr_params;
+VMR_INTERNAL void vmr_params_blowup_cause(const struct vmr_params *p, char *buf, size_t n);
+
 #endif
 
 /* Record a detail message for vmr_error_detail() and return status. */
@@ -40,5 +45,10 @@ VMR_INTERNAL const char *vmr_file_kind(mode_t mode);
  * vmr_params_check accepts, plus 64 MiB for the records of parameters and
  * the metadata of a checkpoint. */
 #define VMR_READ_MAX_STATE ((size_t)256 * 50000000 + ((size_t)64 << 20))
+
+/* params.c: the likely cause of a blow-up under parameters p, naming the
+ * keys, for messages (also used by the CLI's time-series checks). */
+struct vmr_params;
+VMR_INTERNAL void vmr_params_blowup_cause(const struct vmr_params *p, char *buf, size_t n);
 
 #endif
