@@ -210,6 +210,14 @@ int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p)
     return VMR_OK;
 }
 
+/* --from continues the saved state's clock: its step is the counter of the
+ * thermal noise (Philox keyed by seed, stream, step), so restarting it at 0
+ * would draw the first segment's random numbers again. The state keeps its
+ * step, time, strain, T1 counters and noise stream; under stress control its
+ * shear rate carries on (vmr_sim_set_params). A prepared state's clock is 0,
+ * so a run from it is unchanged; a run of n steps continued by --from for n
+ * more ends in the state of a run of 2n steps, bit for bit. The time series
+ * of every segment counts step, time and strain from the segment's start. */
 int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
 {
     vmr_sim *s = NULL;
@@ -224,12 +232,33 @@ int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
         vmr_sim_free(&s);
         return VMR_EXIT_USAGE;
     }
-    if (vmr_cli_sim_start(s, &o->cfg.p) != 0) {
+    st = vmr_sim_set_params(s, &o->cfg.p);
+    if (st) {
+        vmr_cli_lib_error("parameters", st);
         vmr_sim_free(&s);
         return VMR_EXIT_USAGE;
     }
     *out = s;
     return VMR_EXIT_OK;
+}
+
+/* vmr run and vmr prepare stop their preparation at SIGINT / SIGTERM (exit
+ * 130 with a message, nothing saved); the other commands let it finish and
+ * stop at the first step of the segment, with a checkpoint. */
+static int prep_stops_on_signal = 0;
+
+static int stop_poll(void *user)
+{
+    (void)user;
+    return vmr_cli_stop_signal != 0;
+}
+
+/* A preparation stopped by a signal: the message, and the exit status. */
+static int prep_interrupted(const char *phase)
+{
+    vmr_cli_error("interrupted by signal %d during the preparation (%s: %s); nothing was saved, run the same "
+                  "command again to start over", (int)vmr_cli_stop_signal, phase, vmr_error_detail());
+    return VMR_EXIT_INTERRUPTED;
 }
 
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
@@ -249,11 +278,18 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     /* the hot run draws from its own noise stream: the production run starts
      * again at step 0 and must not reuse its random numbers */
     vmr_sim_set_noise_stream(s, 3);
+    if (prep_stops_on_signal)
+        vmr_sim_set_stop_callback(s, stop_poll, NULL);
     pi->hot_steps = (long)llround(o->cfg.time_hot / hot.dt);
     if (!o->quiet && isatty(2))
         fprintf(stderr, "preparing: %d cells, hot run of %ld steps at T = %g, then FIRE\n", hot.N,
                 pi->hot_steps, hot.T);
     st = vmr_sim_run(s, pi->hot_steps);
+    if (st == VMR_ERR_INTERRUPTED) {
+        prep_interrupted("hot run");
+        vmr_sim_free(&s);
+        return st;
+    }
     if (st) {
         vmr_cli_lib_error("hot run", st);
         vmr_sim_free(&s);
@@ -261,6 +297,12 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     }
     st = vmr_sim_minimize(s, o->cfg.force_tol, o->cfg.max_iter, &pi->fire_iterations);
     pi->converged = st == VMR_OK;
+    if (st == VMR_ERR_INTERRUPTED) {
+        prep_interrupted("FIRE");
+        vmr_sim_free(&s);
+        return st;
+    }
+    vmr_sim_set_stop_callback(s, NULL, NULL);
     if (st && st != VMR_ERR_NOCONV) {
         vmr_cli_lib_error("minimisation", st);
         vmr_sim_free(&s);
@@ -316,8 +358,10 @@ int vmr_cli_prepare(int argc, char **argv)
         return r;
     vmr_sim *s = NULL;
     prep_info pi;
-    if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
-        return VMR_EXIT_FAIL;
+    vmr_cli_install_signals();
+    prep_stops_on_signal = 1;
+    if ((r = vmr_cli_prepare_sim(&o, &s, &pi)) != 0)
+        return r == VMR_ERR_INTERRUPTED ? VMR_EXIT_INTERRUPTED : VMR_EXIT_FAIL;
     char *sp = path_in(o.out, "prepared.state"), *jp = path_in(o.out, "prepare.json");
     int st = vmr_sim_save(s, sp);
     if (st)
@@ -450,8 +494,12 @@ int vmr_cli_run(int argc, char **argv)
     } else {
         if ((r = vmr_cli_open_out(&o)) != 0)
             return r;
-        if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
-            return VMR_EXIT_FAIL;
+        vmr_cli_install_signals();
+        prep_stops_on_signal = 1;
+        r = vmr_cli_prepare_sim(&o, &s, &pi);
+        prep_stops_on_signal = 0;
+        if (r != 0)
+            return r == VMR_ERR_INTERRUPTED ? VMR_EXIT_INTERRUPTED : VMR_EXIT_FAIL;
         have_prep = 1;
         char *sp = path_in(o.out, "prepared.state");
         int st = vmr_sim_save(s, sp);
@@ -516,6 +564,7 @@ int vmr_cli_run(int argc, char **argv)
         cJSON_AddNumberToObject(fin, "strain", vmr_sim_strain(s) - res.strain0);
         cJSON_AddNumberToObject(fin, "shear_rate", vmr_sim_shear_rate(s));
         cJSON_AddNumberToObject(fin, "t1_events", (double)(vmr_sim_t1_count(s) - res.t1_0));
+        cJSON_AddNumberToObject(fin, "t1_refused", (double)(vmr_sim_t1_refused(s) - res.t1r_0));
         cJSON_AddNumberToObject(fin, "sigma_xy", res.last.sigma_xy);
     }
     cJSON *chk = cJSON_AddObjectToObject(root, "checks");

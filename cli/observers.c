@@ -238,7 +238,35 @@ static int on_row(vmr_sim *s, double strain, void *user)
     return st ? -1 : 0;
 }
 
-/* The accumulators' exact state as JSON (17 significant digits), for checkpoints. */
+/* Doubles go into checkpoints as text with 17 significant digits, which reads
+ * back to the same double; never as JSON numbers: cJSON prints 15 digits
+ * whenever they read back within an ulp, which is not exact (a resumed
+ * orientation histogram then differed in its last digit). */
+static cJSON *exact_number(double x)
+{
+    char buf[40];
+    snprintf(buf, sizeof buf, "%.17g", x);
+    return cJSON_CreateString(buf);
+}
+
+static cJSON *exact_array(const double *x, int n)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int i = 0; a && i < n; i++)
+        cJSON_AddItemToArray(a, exact_number(x[i]));
+    return a;
+}
+
+static int exact_value(const cJSON *e, double *out)
+{
+    if (!cJSON_IsString(e) || !e->valuestring[0])
+        return -1;
+    char *end;
+    *out = strtod(e->valuestring, &end);
+    return *end ? -1 : 0;
+}
+
+/* The accumulators' exact state as JSON, for checkpoints. */
 static char *save_state(void *user)
 {
     vmr_cli_observers *ob = user;
@@ -250,13 +278,13 @@ static char *save_state(void *user)
     if (b && oc && oa && !vmr_hist_get_state(ob->hist, b, &under, &over, &total, &n) &&
         !vmr_orient_hist_get_state(ob->orient, oc, oa, &on)) {
         cJSON *j = cJSON_CreateObject();
-        cJSON_AddItemToObject(j, "bins", cJSON_CreateDoubleArray(b, nb));
-        cJSON_AddNumberToObject(j, "under", under);
-        cJSON_AddNumberToObject(j, "over", over);
-        cJSON_AddNumberToObject(j, "total", total);
+        cJSON_AddItemToObject(j, "bins", exact_array(b, nb));
+        cJSON_AddItemToObject(j, "under", exact_number(under));
+        cJSON_AddItemToObject(j, "over", exact_number(over));
+        cJSON_AddItemToObject(j, "total", exact_number(total));
         cJSON_AddNumberToObject(j, "n", (double)n);
-        cJSON_AddItemToObject(j, "ocount", cJSON_CreateDoubleArray(oc, no));
-        cJSON_AddItemToObject(j, "oar", cJSON_CreateDoubleArray(oa, no));
+        cJSON_AddItemToObject(j, "ocount", exact_array(oc, no));
+        cJSON_AddItemToObject(j, "oar", exact_array(oa, no));
         cJSON_AddNumberToObject(j, "on", (double)on);
         cJSON_AddNumberToObject(j, "next_frame", (double)ob->next_frame);
         txt = cJSON_PrintUnformatted(j);
@@ -277,11 +305,18 @@ static int read_array(const cJSON *j, const char *k, double *out, int n)
     const cJSON *e;
     cJSON_ArrayForEach(e, a)
     {
-        if (!cJSON_IsNumber(e))
+        if (exact_value(e, &out[i++]) != 0)
             return -1;
-        out[i++] = e->valuedouble;
     }
     return 0;
+}
+
+static double exact_of(const cJSON *j, const char *k, int *ok)
+{
+    double x = 0;
+    if (exact_value(cJSON_GetObjectItemCaseSensitive(j, k), &x) != 0)
+        *ok = 0;
+    return x;
 }
 
 static double num_of(const cJSON *j, const char *k, int *ok)
@@ -302,7 +337,7 @@ static int load_state(void *user, const char *text)
     double *b = malloc((size_t)nb * sizeof *b), *oc = malloc((size_t)no * sizeof *oc), *oa = malloc((size_t)no * sizeof *oa);
     ok = b && oc && oa && read_array(j, "bins", b, nb) == 0 && read_array(j, "ocount", oc, no) == 0 &&
          read_array(j, "oar", oa, no) == 0;
-    double under = num_of(j, "under", &ok), over = num_of(j, "over", &ok), total = num_of(j, "total", &ok);
+    double under = exact_of(j, "under", &ok), over = exact_of(j, "over", &ok), total = exact_of(j, "total", &ok);
     long n = (long)num_of(j, "n", &ok), on = (long)num_of(j, "on", &ok);
     long nf = (long)num_of(j, "next_frame", &ok);
     if (ok) {

@@ -9,9 +9,12 @@
 #include <dirent.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <fcntl.h>
 #include <unistd.h>
 #include <cjson/cJSON.h>
+#include <zlib.h>
 #include "cli.h"
+#include "vmrheo/model.h"
 
 volatile sig_atomic_t vmr_cli_stop_signal = 0;
 
@@ -74,7 +77,7 @@ static int push(vmr_segment_result *r, const double v[5])
 }
 
 static const char *TS_HEADER = "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,"
-                               "t1_events,frac_solid_perimeter,frac_solid_stress\n";
+                               "t1_events,frac_solid_perimeter,frac_solid_stress,t1_refused\n";
 
 /* Write one row; out receives (strain, sigma_xy, shear_rate, the two solid
  * fractions) as printed, so that the averages depend only on the file (and a
@@ -97,17 +100,52 @@ static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vm
     out[2] = strtod(g, NULL);
     out[3] = strtod(c, NULL);
     out[4] = strtod(d, NULL);
-    return fprintf(ts, "%ld,%.10g,%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%ld,%s,%s\n", vmr_sim_step_count(s) - r->step0,
+    return fprintf(ts, "%ld,%.10g,%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%ld,%s,%s,%ld\n", vmr_sim_step_count(s) - r->step0,
                    vmr_sim_time(s) - r->time0, a, g, b, ob->sigma_xx, ob->sigma_yy, ob->energy,
-                   ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0, c, d) < 0
+                   ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0, c, d,
+                   vmr_sim_t1_refused(s) - r->t1r_0) < 0
                ? -1
                : 0;
 }
 
+/* Version of the checkpoint metadata. 2: the time series' CRC32, the refused
+ * T1 origin, and every double of the observers as exact text. Earlier
+ * checkpoints are refused: their histogram sums went through cJSON's number
+ * printing, which keeps 15 digits whenever they read back within an ulp, so
+ * they cannot be resumed exactly. */
+#define CKPT_FORMAT 2
+
+/* CRC32 (zlib) of bytes [from, to) of the open file fd, continuing crc. */
+static int crc_range(int fd, long from, long to, uLong *crc)
+{
+    unsigned char buf[65536];
+    while (from < to) {
+        size_t want = (size_t)(to - from) < sizeof buf ? (size_t)(to - from) : sizeof buf;
+        ssize_t got = pread(fd, buf, want, (off_t)from);
+        if (got <= 0) {
+            if (got < 0 && errno == EINTR)
+                continue;
+            if (got == 0)
+                errno = EIO;
+            return -1;
+        }
+        *crc = crc32(*crc, buf, (uInt)got);
+        from += got;
+    }
+    return 0;
+}
+
+/* The CRC32 of the series written so far, brought up to date incrementally
+ * at each checkpoint (each byte is read back once). */
+typedef struct ts_sum {
+    long bytes;
+    uLong crc;
+} ts_sum;
+
 /* Checkpoint: flush and sync the time series, then save the state with the
- * series length and the segment origin; the previous checkpoint is kept as
- * checkpoint.prev.state. */
-static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_segment_result *r,
+ * series length and CRC32 and the segment origin; the previous checkpoint is
+ * kept as checkpoint.prev.state. */
+static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, ts_sum *sum, const vmr_segment_result *r,
                             const char *user_meta, const vmr_segment_hooks *hk)
 {
     if (fflush(ts) != 0 || fsync(fileno(ts)) != 0) {
@@ -115,10 +153,18 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_seg
         return -1;
     }
     long bytes = ftell(ts);
+    if (bytes < sum->bytes || crc_range(fileno(ts), sum->bytes, bytes, &sum->crc) != 0) {
+        vmr_cli_error("cannot read back the time series %s/timeseries.csv.partial: %s", dir, strerror(errno));
+        return -1;
+    }
+    sum->bytes = bytes;
     cJSON *m = cJSON_CreateObject();
+    cJSON_AddNumberToObject(m, "format", CKPT_FORMAT);
     cJSON_AddNumberToObject(m, "ts_bytes", (double)bytes);
+    cJSON_AddNumberToObject(m, "ts_crc32", (double)sum->crc);
     cJSON_AddNumberToObject(m, "step0", (double)r->step0);
     cJSON_AddNumberToObject(m, "t1_0", (double)r->t1_0);
+    cJSON_AddNumberToObject(m, "t1_refused_0", (double)r->t1r_0);
     /* doubles as text with 17 digits: exact */
     char buf[64];
     snprintf(buf, sizeof buf, "%.17g", r->strain0);
@@ -155,7 +201,8 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, const vmr_seg
     return rc;
 }
 
-static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, char **user, char **hooks)
+/* 0, -1 (missing or malformed) or -2 (an earlier format, see CKPT_FORMAT). */
+static int parse_meta(const char *meta, ts_sum *sum, vmr_segment_result *r, char **user, char **hooks)
 {
     cJSON *m = cJSON_Parse(meta ? meta : "");
     if (!m)
@@ -163,10 +210,20 @@ static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, c
     cJSON *a = cJSON_GetObjectItem(m, "ts_bytes"), *b = cJSON_GetObjectItem(m, "step0");
     cJSON *c = cJSON_GetObjectItem(m, "strain0"), *d = cJSON_GetObjectItem(m, "time0");
     cJSON *e = cJSON_GetObjectItem(m, "t1_0"), *u = cJSON_GetObjectItem(m, "user");
+    cJSON *fm = cJSON_GetObjectItem(m, "format"), *x = cJSON_GetObjectItem(m, "ts_crc32");
+    cJSON *rf = cJSON_GetObjectItem(m, "t1_refused_0");
     int ok = cJSON_IsNumber(a) && cJSON_IsNumber(b) && cJSON_IsString(c) && cJSON_IsString(d) &&
              cJSON_IsNumber(e) && cJSON_IsString(u);
+    if (ok && !(cJSON_IsNumber(fm) && fm->valuedouble == CKPT_FORMAT)) {
+        cJSON_Delete(m);
+        return -2;
+    }
+    ok = ok && cJSON_IsNumber(x) && x->valuedouble >= 0 && x->valuedouble <= 4294967295.0 &&
+         cJSON_IsNumber(rf) && a->valuedouble >= 0;
     if (ok) {
-        *ts_bytes = (long)a->valuedouble;
+        sum->bytes = (long)a->valuedouble;
+        sum->crc = (uLong)x->valuedouble;
+        r->t1r_0 = (long)rf->valuedouble;
         r->step0 = (long)b->valuedouble;
         r->strain0 = strtod(c->valuestring, NULL);
         r->time0 = strtod(d->valuestring, NULL);
@@ -182,7 +239,7 @@ static int parse_meta(const char *meta, long *ts_bytes, vmr_segment_result *r, c
 }
 
 /* Newest valid checkpoint, else the previous one; messages say why. */
-static int load_ckpt(const char *dir, vmr_sim **s, long *ts_bytes, vmr_segment_result *r, char **user,
+static int load_ckpt(const char *dir, vmr_sim **s, ts_sum *sum, vmr_segment_result *r, char **user,
                      char **hooks, int quiet)
 {
     const char *names[2] = {"checkpoint.state", "checkpoint.prev.state"};
@@ -198,8 +255,14 @@ static int load_ckpt(const char *dir, vmr_sim **s, long *ts_bytes, vmr_segment_r
         int st = vmr_sim_load_meta(p, s, &meta);
         if (st) {
             vmr_cli_lib_error("refusing checkpoint", st);
-        } else if (parse_meta(meta, ts_bytes, r, user, hooks) != 0) {
-            vmr_cli_error("refusing checkpoint %s: its run metadata is missing or malformed", p);
+        } else if ((st = parse_meta(meta, sum, r, user, hooks)) != 0) {
+            if (st == -2)
+                vmr_cli_error("refusing checkpoint %s: written by an earlier vmrheo (checkpoint format < %d: no "
+                              "checksum of the time series, histogram sums not stored exactly), so it cannot be "
+                              "resumed exactly; continue it with that version, or start a new run from it with "
+                              "'vmrheo run --from %s'", p, CKPT_FORMAT, p);
+            else
+                vmr_cli_error("refusing checkpoint %s: its run metadata is missing or malformed", p);
             vmr_sim_free(s);
         } else {
             if (i == 1 && !quiet)
@@ -218,40 +281,74 @@ int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, 
 {
     vmr_segment_result r;
     memset(&r, 0, sizeof r);
-    long b;
+    ts_sum b;
     return load_ckpt(dir, s, &b, &r, user_meta, NULL, quiet);
 }
 
-/* Re-read the kept rows of the time series for the steady-state estimator. */
+/* Re-read the kept rows of the time series for the steady-state estimator,
+ * by column name (the library's CSV table reader): a column added to the
+ * series must not shift the others. */
 static int reload_series(const char *path, vmr_segment_result *r)
 {
-    FILE *f = fopen(path, "r");
-    if (!f)
+    static const char *names[5] = {"strain", "sigma_xy", "shear_rate", "frac_solid_perimeter",
+                                   "frac_solid_stress"};
+    vmr_fit_table *t = NULL;
+    int st = vmr_fit_table_read(path, &t);
+    if (st) {
+        vmr_cli_lib_error("re-reading the time series", st);
         return -1;
-    char line[1024];
-    int first = 1;
-    while (fgets(line, sizeof line, f)) {
-        if (first) {
-            first = 0;
-            continue;
-        }
-        double v[12];
-        char *p = line, *end;
-        int k = 0;
-        for (; k < 12; k++) {
-            v[k] = strtod(p, &end);
-            if (end == p)
-                break;
-            p = end + (*end == ',');
-        }
-        const double row[5] = {v[2], v[4], v[3], v[10], v[11]};
-        if (k == 12 && push(r, row) != 0) {
-            fclose(f);
+    }
+    int col[5];
+    for (int k = 0; k < 5; k++)
+        if ((col[k] = vmr_fit_table_column(t, names[k])) < 0) {
+            vmr_cli_error("%s has no column '%s'", path, names[k]);
+            vmr_fit_table_free(&t);
             return -1;
         }
+    size_t n = vmr_fit_table_rows(t);
+    for (size_t i = 0; i < n && !st; i++) {
+        double row[5];
+        /* the solid fractions are "nan" where the classes were undefined */
+        for (int k = 0; k < 5 && !st; k++)
+            st = vmr_fit_table_number(t, i, col[k], k >= 3, &row[k]);
+        if (st)
+            vmr_cli_lib_error("re-reading the time series", st);
+        else if (push(r, row) != 0)
+            st = VMR_ERR_NOMEM;
     }
-    fclose(f);
-    return 0;
+    vmr_fit_table_free(&t);
+    return st ? -1 : 0;
+}
+
+/* The series a checkpoint continues must hold at least the bytes it counted,
+ * with the same CRC32; else rows were lost or changed (truncate() would pad a
+ * short file with NUL bytes). 0, or an exit status after the message; the
+ * file is not touched. */
+static int verify_series(const char *path, const char *dir, const ts_sum *sum)
+{
+    int fd = open(path, O_RDONLY);
+    if (fd < 0) {
+        vmr_cli_error("cannot resume in %s: cannot read the time series %s: %s", dir, path, strerror(errno));
+        return VMR_EXIT_USAGE;
+    }
+    struct stat st;
+    uLong crc = crc32(0L, Z_NULL, 0);
+    int rc = 0;
+    if (fstat(fd, &st) != 0 || crc_range(fd, 0, st.st_size < sum->bytes ? 0 : sum->bytes, &crc) != 0) {
+        vmr_cli_error("cannot read the time series %s: %s", path, strerror(errno));
+        rc = VMR_EXIT_FAIL;
+    } else if ((long)st.st_size < sum->bytes) {
+        vmr_cli_error("refusing to resume in %s: the time series %s has %ld bytes but the checkpoint counted %ld: "
+                      "rows were lost; the file is left as it is", dir, path, (long)st.st_size, sum->bytes);
+        rc = VMR_EXIT_USAGE;
+    } else if (crc != sum->crc) {
+        vmr_cli_error("refusing to resume in %s: the first %ld bytes of the time series %s have CRC32 %08lx, the "
+                      "checkpoint recorded %08lx: the file was changed; it is left as it is", dir, sum->bytes, path,
+                      (unsigned long)crc, (unsigned long)sum->crc);
+        rc = VMR_EXIT_USAGE;
+    }
+    close(fd);
+    return rc;
 }
 
 static void fmt_eta(double s, char *buf, size_t n)
@@ -344,10 +441,10 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     if (!tsp || !tsq || !fin)
         goto out;
     vmr_segment_remove_stale_temps(dir);
+    ts_sum sum = {0, crc32(0L, Z_NULL, 0)};
     if (resume) {
-        long bytes = 0;
         char *htxt = NULL;
-        if (load_ckpt(dir, sp, &bytes, r, &user, &htxt, !o->show_progress) != 0) {
+        if (load_ckpt(dir, sp, &sum, r, &user, &htxt, !o->show_progress) != 0) {
             vmr_cli_error("no valid checkpoint to resume in %s", dir);
             rc = VMR_EXIT_USAGE;
             goto out;
@@ -363,11 +460,17 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         /* stopped after the complete series was renamed but before the
          * checkpoints were removed: that series starts with the checkpoint's
          * bytes, so take it back and rewind it like the partial one */
-        if (!vmr_cli_file_exists(tsq) && vmr_cli_file_exists(tsp) && rename(tsp, tsq) != 0) {
+        int complete = !vmr_cli_file_exists(tsq) && vmr_cli_file_exists(tsp);
+        int bad = verify_series(complete ? tsp : tsq, dir, &sum);
+        if (bad) {
+            rc = bad;
+            goto out;
+        }
+        if (complete && rename(tsp, tsq) != 0) {
             vmr_cli_error("cannot reopen %s to resume: %s", tsp, strerror(errno));
             goto out;
         }
-        if (truncate(tsq, bytes) != 0) {
+        if (truncate(tsq, sum.bytes) != 0) {
             vmr_cli_error("cannot rewind %s to the checkpoint: %s", tsq, strerror(errno));
             goto out;
         }
@@ -375,17 +478,23 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
             vmr_cli_error("cannot read %s", tsq);
             goto out;
         }
-        ts = fopen(tsq, "a");
+        /* read and write: each checkpoint reads the new rows back for the CRC32 */
+        ts = fopen(tsq, "a+");
+        if (ts && fseek(ts, 0, SEEK_END) != 0) {
+            fclose(ts);
+            ts = NULL;
+        }
     } else {
         r->step0 = vmr_sim_step_count(*sp);
         r->strain0 = vmr_sim_strain(*sp);
         r->time0 = vmr_sim_time(*sp);
         r->t1_0 = vmr_sim_t1_count(*sp);
+        r->t1r_0 = vmr_sim_t1_refused(*sp);
         /* checkpoints left in dir by an earlier, unfinished run describe a
          * series that "w" is about to truncate: resuming one of them later
          * would splice that run onto this one */
         vmr_segment_remove_checkpoints(dir);
-        ts = fopen(tsq, "w");
+        ts = fopen(tsq, "w+");
         if (ts)
             fputs(TS_HEADER, ts);
     }
@@ -471,7 +580,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
             double now = vmr_cli_now();
             if (!last && ((o->ckpt_steps > 0 && since_ckpt >= o->ckpt_steps) ||
                           (o->ckpt_wall > 0 && now - last_ckpt >= o->ckpt_wall))) {
-                if (write_checkpoint(s, dir, ts, r, o->meta, hk) != 0) {
+                if (write_checkpoint(s, dir, ts, &sum, r, o->meta, hk) != 0) {
                     st = VMR_ERR_IO;
                     break;
                 }
@@ -510,7 +619,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     }
     if (r->interrupted) {
         /* the last row may be mid-interval: the checkpoint records the series up to here */
-        if (write_checkpoint(s, dir, ts, r, o->meta, hk) != 0) {
+        if (write_checkpoint(s, dir, ts, &sum, r, o->meta, hk) != 0) {
             fclose(ts);
             ts = NULL;
             goto out;

@@ -38,6 +38,7 @@ typedef struct vmr_segment_result {
     long step0;            /* absolute step at the segment start */
     double strain0, time0;
     long t1_0;
+    long t1r_0;            /* refused T1s at the segment start */
     int n, cap;            /* the time series, for the steady-state estimator */
     double *strain, *sigma, *gdot;
     double *fperim, *fstress; /* fractions of solid-like cells (perimeter, stress) */

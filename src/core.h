@@ -73,6 +73,8 @@ struct vmr_sim {
     long step;
     double time, strain, gdot;
     long t1_count;
+    long t1_refused;                    /* T1 attempts refused (an edge below the threshold whose flip
+                                         * would leave a cell with < 3 or > VMR_MAX_SIDES sides) */
     uint32_t noise_stream;              /* Philox stream of the thermal noise */
     double vir_p;                       /* sum_c aA_c A_c (on demand) */
     double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */
@@ -86,6 +88,8 @@ struct vmr_sim {
     double *gx, *gy;                    /* noise buffer */
     vmr_observer_fn observer;
     void *observer_user;
+    int (*stop_fn)(void *user);         /* polled by vmr_sim_run and FIRE: nonzero stops them */
+    void *stop_user;
 };
 
 /* mesh.c */

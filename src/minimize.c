@@ -22,6 +22,10 @@ int vmr_sim_minimize(vmr_sim *s, double ftol, long maxit, long *iters)
     int st = VMR_ERR_NOCONV;
     const double new_len = s->p.t1_new_length * s->p.t1_threshold;
     for (it = 0; it < maxit; it++) {
+        if (s->stop_fn && s->stop_fn(s->stop_user)) {
+            st = vmr_fail(VMR_ERR_INTERRUPTED, "FIRE stopped at iteration %ld", it);
+            break;
+        }
         vmr_sim_compute_forces(s);
         double fmax2 = 0, P = 0, vv = 0, ff = 0;
         for (int v = 0; v < nv; v++) {

@@ -156,6 +156,8 @@ int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
         return vmr_fail(VMR_ERR_NOMEM, "simulation copy");
     *s = *src;
     s->gx = s->gy = NULL;
+    s->stop_fn = NULL; /* a callback belongs to the caller of the original */
+    s->stop_user = NULL;
     int st = vmr_mesh_copy(&s->m, &src->m);
     if (st) {
         free(s);
@@ -213,6 +215,8 @@ int vmr_sim_step(vmr_sim *s)
 int vmr_sim_run(vmr_sim *s, long n)
 {
     for (long i = 0; i < n; i++) {
+        if (s->stop_fn && s->stop_fn(s->stop_user))
+            return vmr_fail(VMR_ERR_INTERRUPTED, "stopped at step %ld of %ld", i, n);
         int st = vmr_sim_step(s);
         if (st)
             return st;
@@ -359,6 +363,7 @@ double vmr_sim_time(const vmr_sim *s) { return s->time; }
 double vmr_sim_strain(const vmr_sim *s) { return s->strain; }
 double vmr_sim_shear_rate(const vmr_sim *s) { return s->gdot; }
 long vmr_sim_t1_count(const vmr_sim *s) { return s->t1_count; }
+long vmr_sim_t1_refused(const vmr_sim *s) { return s->t1_refused; }
 int vmr_sim_cell_species(const vmr_sim *s, int c) { return s->m.species[c]; }
 double vmr_sim_cell_A0(const vmr_sim *s, int c) { return s->m.A0[c]; }
 const char *vmr_sim_integrator_name(const vmr_sim *s) { return s->integrator->name; }
@@ -379,7 +384,14 @@ void vmr_sim_reset_clock(vmr_sim *s)
     s->time = 0.0;
     s->strain = 0.0;
     s->t1_count = 0;
+    s->t1_refused = 0;
     s->gdot = s->p.rate;
+}
+
+void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *user)
+{
+    s->stop_fn = fn;
+    s->stop_user = user;
 }
 
 int vmr_sim_cell_polygon(vmr_sim *s, int c, double *px, double *py, int max)

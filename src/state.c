@@ -89,6 +89,7 @@ static const scalar_desc scalars[] = {
     SD("time", T_F64, time), SD("strain", T_F64, strain), SD("gdot", T_F64, gdot),
     SD("t1_count", T_I64, t1_count), SD("Lx", T_F64, m.Lx), SD("Ly", T_F64, m.Ly),
     SD("offset", T_F64, m.off), SD_OPT("noise_stream", T_I32, noise_stream),
+    SD_OPT("t1_refused", T_I64, t1_refused),
 };
 #define NSCALARS (sizeof scalars / sizeof scalars[0])
 

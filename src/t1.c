@@ -197,21 +197,32 @@ int vmr_mesh_t1_apply(struct vmr_sim *s)
     const double *el = m->el;
     int done = 0, e = 0;
     int te[5 * MAXLOCAL], tc[4 * MAXLOCAL];
+    long refused = 0;
     for (; e < m->ne && done == 0; e++)
-        if (el[e] < thr && vmr_mesh_t1_flip(m, e, new_len, te, tc) == 0)
-            done++;
+        if (el[e] < thr) {
+            if (vmr_mesh_t1_flip(m, e, new_len, te, tc) == 0)
+                done++;
+            else
+                refused++;
+        }
     for (; e < m->ne; e++) {
         double sy = (double)m->esy[e];
         double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
         double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
         int k = done < MAXLOCAL ? done : MAXLOCAL - 1;
-        if (sqrt(dx * dx + dy * dy) < thr && vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0)
-            done++;
+        if (sqrt(dx * dx + dy * dy) < thr) {
+            if (vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0)
+                done++;
+            else
+                refused++;
+        }
     }
     if (done > 0 && done < MAXLOCAL)
         vmr_energy_geometry_local(s, te, 5 * done, tc, 4 * done);
     else if (done > 0)
         vmr_energy_geometry(s);
     s->t1_count += done;
+    /* counted, so that a run can show it had none (run.json, time series) */
+    s->t1_refused += refused;
     return done;
 }

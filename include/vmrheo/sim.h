@@ -123,6 +123,11 @@ VMR_API double vmr_sim_time(const vmr_sim *s);
 VMR_API double vmr_sim_strain(const vmr_sim *s);
 VMR_API double vmr_sim_shear_rate(const vmr_sim *s);
 VMR_API long vmr_sim_t1_count(const vmr_sim *s);
+/* T1 attempts refused since the clock was last reset: an edge below the
+ * threshold whose flip would leave a cell with fewer than 3 (or more than
+ * VMR_MAX_SIDES) sides or join a cell to itself; counted once per step the
+ * edge is found short. Saved with the state. */
+VMR_API long vmr_sim_t1_refused(const vmr_sim *s);
 VMR_API int vmr_sim_cell_species(const vmr_sim *s, int c);
 /* Vertices of cell c in counter-clockwise order, unwrapped around the first
  * one: writes up to max points, returns the number of sides. */
@@ -131,7 +136,10 @@ VMR_API double vmr_sim_cell_area(vmr_sim *s, int c);
 VMR_API double vmr_sim_cell_perimeter(vmr_sim *s, int c);
 VMR_API double vmr_sim_cell_A0(const vmr_sim *s, int c);
 
-/* Set the clock (step, time, strain, rate) e.g. after preparation. */
+/* Set the clock (step, time, strain, rate, T1 counters) to zero, e.g. after
+ * preparation. The step is the counter of the thermal noise: a run continued
+ * from a saved state must keep it (or change the noise stream or seed), else
+ * it draws the same random numbers again. */
 VMR_API void vmr_sim_reset_clock(vmr_sim *s);
 
 /* Save the state (geometry, topology, parameters, clock) atomically to path:
@@ -159,6 +167,12 @@ VMR_API void vmr_sim_observe(vmr_sim *s, vmr_observables *o);
  * other streams. Saved with the state. */
 VMR_API int vmr_sim_set_noise_stream(vmr_sim *s, uint32_t stream);
 VMR_API uint32_t vmr_sim_noise_stream(const vmr_sim *s);
+
+/* A stop callback, polled before every step of vmr_sim_run and every FIRE
+ * iteration of vmr_sim_minimize: when it returns nonzero they stop and return
+ * VMR_ERR_INTERRUPTED (the state is consistent, between two steps). NULL
+ * removes it. Not copied by vmr_sim_copy, not saved. */
+VMR_API void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *user);
 
 /* Save with an attached metadata text (e.g. JSON: a checkpoint's run
  * progress); vmr_sim_load_meta returns it (malloc'd, NUL-terminated, or NULL
