@@ -298,7 +298,7 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     st = vmr_sim_minimize(s, o->cfg.force_tol, o->cfg.max_iter, &pi->fire_iterations);
     pi->converged = st == VMR_OK;
     if (st == VMR_ERR_INTERRUPTED) {
-        prep_interrupted("FIRE");
+        prep_interrupted("FIRE minimisation");
         vmr_sim_free(&s);
         return st;
     }

@@ -23,7 +23,7 @@ int vmr_sim_minimize(vmr_sim *s, double ftol, long maxit, long *iters)
     const double new_len = s->p.t1_new_length * s->p.t1_threshold;
     for (it = 0; it < maxit; it++) {
         if (s->stop_fn && s->stop_fn(s->stop_user)) {
-            st = vmr_fail(VMR_ERR_INTERRUPTED, "FIRE stopped at iteration %ld", it);
+            st = vmr_fail(VMR_ERR_INTERRUPTED, "stopped at iteration %ld", it);
             break;
         }
         vmr_sim_compute_forces(s);
