@@ -52,7 +52,8 @@ kill_at_random() { # lo_ms hi_ms cmd...
 # ---------------------------------------------------------------- runs
 COMMON=(--set tissue.N=64 --set prepare.time_hot=2 --set prepare.max_iter=20000 --set run.strain=0
         --set run.steps=5000 --set run.output_every=100 --set run.checkpoint_every=500
-        --set run.checkpoint_wall=0 --set shear.rate=0.01 --set dynamics.T=1e-3 --quiet)
+        --set run.checkpoint_wall=0 --set shear.rate=0.01 --set dynamics.T=1e-3 --quiet
+        --set observe.from_strain=0.05) # non-empty histograms: their sums go through the checkpoints
 "$V" prepare "${COMMON[@]}" --out "$T/prep" || { echo "FAIL prepare"; exit 1; }
 P="$T/prep/prepared.state"
 "$V" run "${COMMON[@]}" --from "$P" --out "$T/ref"; rc=$?
@@ -65,7 +66,9 @@ for k in 1 2 3; do
 done
 [ $RUN_MS -lt 20 ] && RUN_MS=20
 echo "reference run: 5000 steps, 9 checkpoints, ${RUN_MS} ms"
-REF_OUT=(final.state timeseries.csv stress_hist.csv orientation.csv)
+# every output file, byte for byte (run.json holds wall-clock times: its final block)
+mapfile -t REF_OUT < <(cd "$T/ref" && ls | grep -v '^run\.json$')
+final_of() { python3 -c "import json,sys; print(json.dumps(json.load(open(sys.argv[1]))['final'], sort_keys=True))" "$1" 2>/dev/null; }
 
 # What a kill left behind (the phase it reached) and whether it is sound.
 has_ckpt() { [ -e "$1/checkpoint.state" ] || [ -e "$1/checkpoint.prev.state" ]; }
@@ -95,8 +98,10 @@ for i in $(seq 1 "$NRUN"); do
   # duration estimate shrinks (fsync times vary a lot from disk to disk)
   for attempt in 1 2 3 4 5 6; do
     # every third trial aims at the last fifth of the run: completion and outputs
-    if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); else lo=0; fi
-    kill_at_random $lo "$RUN_MS" "$V" run "${COMMON[@]}" --from "$P" --out "$D"
+    # (the others at the first 3/5, the dynamics: the plots of the histograms
+    # take the last third or so of a run)
+    if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); hi=$RUN_MS; else lo=0; hi=$((RUN_MS * 3 / 5)); fi
+    kill_at_random $lo "$hi" "$V" run "${COMMON[@]}" --from "$P" --out "$D"
     [ $KILLED -eq 1 ] && { RUN_MS=$((RUN_MS * 21 / 20)); break; }
     n_finished_first=$((n_finished_first + 1))
     for f in "${REF_OUT[@]}"; do check "run $i (not killed): $f" "cmp -s '$T/ref/$f' '$D/$f'"; done
@@ -143,6 +148,7 @@ for i in $(seq 1 "$NRUN"); do
   fi
   for f in "${REF_OUT[@]}"; do check "run $i ($ph): $f equals the reference" "cmp -s '$T/ref/$f' '$D/$f'"; done
   check "run $i: run.json completed" "grep -q '\"status\":[[:space:]]*\"completed\"' '$D/run.json'"
+  check "run $i: run.json final block equals the reference" "[ \"\$(final_of '$T/ref/run.json')\" = \"\$(final_of '$D/run.json')\" ]"
   check "run $i: checkpoints and partial series removed" "! has_ckpt '$D' && [ ! -e '$D/timeseries.csv.partial' ]"
   check "run $i: no stale temporary file" "no_tmp '$D'"
   rm -rf "$D"
@@ -214,8 +220,9 @@ for i in $(seq 1 "$NSWEEP"); do
   check "sweep $i: sweep.csv equals the reference" "cmp -s '$T/swref/sweep.csv' '$D/sweep.csv'"
   for p in "$T"/swref/points/*; do
     q="$D/points/$(basename "$p")"
-    check "sweep $i: $(basename "$p") final.state equals the reference" "cmp -s '$p/final.state' '$q/final.state'"
-    check "sweep $i: $(basename "$p") timeseries.csv equals the reference" "cmp -s '$p/timeseries.csv' '$q/timeseries.csv'"
+    for f in $(cd "$p" && ls); do
+      check "sweep $i: $(basename "$p") $f equals the reference" "cmp -s '$p/$f' '$q/$f'"
+    done
   done
   check "sweep $i: no checkpoint left in the points" "! ls '$D'/points/*/checkpoint*.state >/dev/null 2>&1"
   check "sweep $i: no stale temporary file" "! find '$D' -name '*.tmp.*' | grep -q ."
