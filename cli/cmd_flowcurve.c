@@ -206,9 +206,14 @@ int vmr_cli_flowcurve(int argc, char **argv)
             } else if (c->fc_start == 1 || !cur) {
                 vmr_sim_free(&cur);
                 vmr_sim_copy(base, &cur);
-                vmr_sim_reset_clock(cur);
+                /* a --from state with a running clock (a run's final.state)
+                 * keeps it: restarting its noise counter would replay the
+                 * noise that run drew (docs/physics.md, "Continuing a run") */
+                if (vmr_sim_step_count(cur) == 0)
+                    vmr_sim_reset_clock(cur);
                 /* independent points draw independent noise */
-                vmr_sim_set_noise_stream(cur, c->fc_start == 1 ? 16u + (uint32_t)i : 1u);
+                if (c->fc_start == 1 || vmr_sim_step_count(cur) == 0)
+                    vmr_sim_set_noise_stream(cur, c->fc_start == 1 ? 16u + (uint32_t)i : 1u);
             }
             status[i] = 1;
             write_manifest(man, &o, cfgtext, vals, dirs, status, n);

@@ -11,7 +11,7 @@ check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
   --set observe.from_strain=0.5 --set observe.frame_every_strain=0.5 --set observe.frame_field=perimeter_class \
   --set observe.trajectory_every=2500 --out "$T/r"; rc=$?
 check "run with observers exits 0" "[ $rc -eq 0 ]"
-check "time series has the solid fractions" "head -1 '$T/r/timeseries.csv' | grep -q 'frac_solid_perimeter,frac_solid_stress$'"
+check "time series has the solid fractions" "head -1 '$T/r/timeseries.csv' | grep -q 'frac_solid_perimeter,frac_solid_stress\(,\|$\)'"
 check "fractions lie in [0, 1]" "awk -F, 'NR>1 && (\$11<0 || \$11>1 || \$12<0 || \$12>1) {bad=1} END {exit bad}' '$T/r/timeseries.csv'"
 check "four frames (strain 0, 0.5, 1, 1.5)" "[ \$(ls '$T/r/frames/'*.png | wc -l) -eq 4 ]"
 check "frames are PNG" "head -c 8 '$T/r/frames/frame_00000.png' | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a'"
