@@ -2,8 +2,9 @@
 # Kill trials: runs and sweeps are SIGKILLed at random moments (bash $RANDOM,
 # seeded deterministically), then continued ('vmrheo run --resume DIR'; for a
 # sweep the same command again). Every continuation must complete and give the
-# uninterrupted reference byte for byte: final.state, timeseries.csv and the
-# histograms of runs, sweep.csv of sweeps. Right after each kill, no file under
+# uninterrupted reference byte for byte: every output file of runs (run.json:
+# its final block; odd trials accumulate non-empty histograms and plot them),
+# sweep.csv and every file of every point of sweeps. Right after each kill, no file under
 # a final name may be half-written (final.state and timeseries.csv, when
 # present, already equal the reference; run.json, manifest.json parse).
 # A run killed before its first checkpoint has nothing to resume: --resume
@@ -52,12 +53,16 @@ kill_at_random() { # lo_ms hi_ms cmd...
 # ---------------------------------------------------------------- runs
 COMMON=(--set tissue.N=64 --set prepare.time_hot=2 --set prepare.max_iter=20000 --set run.strain=0
         --set run.steps=5000 --set run.output_every=100 --set run.checkpoint_every=500
-        --set run.checkpoint_wall=0 --set shear.rate=0.01 --set dynamics.T=1e-3 --quiet
-        --set observe.from_strain=0.05) # non-empty histograms: their sums go through the checkpoints
+        --set run.checkpoint_wall=0 --set shear.rate=0.01 --set dynamics.T=1e-3 --quiet)
+# odd trials: non-empty histograms, whose sums go through the checkpoints (and
+# whose plots, written after final.state, take longer than the dynamics)
+HIST=(--set observe.from_strain=0.05)
 "$V" prepare "${COMMON[@]}" --out "$T/prep" || { echo "FAIL prepare"; exit 1; }
 P="$T/prep/prepared.state"
 "$V" run "${COMMON[@]}" --from "$P" --out "$T/ref"; rc=$?
 [ $rc -eq 0 ] && [ -s "$T/ref/final.state" ] || { echo "FAIL reference run (exit $rc)"; exit 1; }
+"$V" run "${COMMON[@]}" "${HIST[@]}" --from "$P" --out "$T/refh"; rc=$?
+[ $rc -eq 0 ] && [ -s "$T/refh/orientation.png" ] || { echo "FAIL reference run with histograms (exit $rc)"; exit 1; }
 # duration of a run (fsync-bound, so noisy): the shortest of three
 RUN_MS=1000000
 for k in 1 2 3; do
@@ -67,7 +72,9 @@ done
 [ $RUN_MS -lt 20 ] && RUN_MS=20
 echo "reference run: 5000 steps, 9 checkpoints, ${RUN_MS} ms"
 # every output file, byte for byte (run.json holds wall-clock times: its final block)
-mapfile -t REF_OUT < <(cd "$T/ref" && ls | grep -v '^run\.json$')
+mapfile -t OUT_PLAIN < <(cd "$T/ref" && ls | grep -v '^run\.json$')
+mapfile -t OUT_HIST < <(cd "$T/refh" && ls | grep -v '^run\.json$')
+R="$T/ref"; REF_OUT=("${OUT_PLAIN[@]}"); ARGS=("${COMMON[@]}")
 final_of() { python3 -c "import json,sys; print(json.dumps(json.load(open(sys.argv[1]))['final'], sort_keys=True))" "$1" 2>/dev/null; }
 
 # What a kill left behind (the phase it reached) and whether it is sound.
@@ -75,7 +82,7 @@ has_ckpt() { [ -e "$1/checkpoint.state" ] || [ -e "$1/checkpoint.prev.state" ]; 
 inspect_run() { # dir -> prints the phase; returns 1 on a half-written file under a final name
   local d=$1 ok=0 ph
   for f in "${REF_OUT[@]}"; do
-    if [ -e "$d/$f" ] && ! cmp -s "$d/$f" "$T/ref/$f"; then echo "FAIL $d/$f exists but differs from the reference" >&2; ok=1; fi
+    if [ -e "$d/$f" ] && ! cmp -s "$d/$f" "$R/$f"; then echo "FAIL $d/$f exists but differs from the reference" >&2; ok=1; fi
   done
   if [ -e "$d/run.json" ] && ! json_ok "$d/run.json"; then echo "FAIL $d/run.json does not parse" >&2; ok=1; fi
   if [ -e "$d/run.json" ]; then has_ckpt "$d" && ph=7_run_json_written || ph=8_completed
@@ -94,17 +101,19 @@ declare -A PHASE
 n_kill=0 n_resumed=0 n_restart=0 n_finished_first=0 n_double=0 n_tmp_left=0 n_done_at_kill=0
 for i in $(seq 1 "$NRUN"); do
   D="$T/run$i"
+  if [ $((i % 2)) -eq 1 ]; then R="$T/refh"; REF_OUT=("${OUT_HIST[@]}"); ARGS=("${COMMON[@]}" "${HIST[@]}")
+  else R="$T/ref"; REF_OUT=("${OUT_PLAIN[@]}"); ARGS=("${COMMON[@]}"); fi
   # up to 6 attempts: a run that finishes before its kill is checked, and the
   # duration estimate shrinks (fsync times vary a lot from disk to disk)
   for attempt in 1 2 3 4 5 6; do
     # every third trial aims at the last fifth of the run: completion and outputs
-    # (the others at the first 3/5, the dynamics: the plots of the histograms
-    # take the last third or so of a run)
-    if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); hi=$RUN_MS; else lo=0; hi=$((RUN_MS * 3 / 5)); fi
-    kill_at_random $lo "$hi" "$V" run "${COMMON[@]}" --from "$P" --out "$D"
+    # (RUN_MS is the duration of a run without plots: the dynamics and outputs
+    # of a run with histograms too, before its plots)
+    if [ $((i % 3)) -eq 0 ]; then lo=$((RUN_MS * 4 / 5)); else lo=0; fi
+    kill_at_random $lo "$RUN_MS" "$V" run "${ARGS[@]}" --from "$P" --out "$D"
     [ $KILLED -eq 1 ] && { RUN_MS=$((RUN_MS * 21 / 20)); break; }
     n_finished_first=$((n_finished_first + 1))
-    for f in "${REF_OUT[@]}"; do check "run $i (not killed): $f" "cmp -s '$T/ref/$f' '$D/$f'"; done
+    for f in "${REF_OUT[@]}"; do check "run $i (not killed): $f" "cmp -s '$R/$f' '$D/$f'"; done
     rm -rf "$D"
     RUN_MS=$((RUN_MS * 3 / 4)); [ $RUN_MS -lt 20 ] && RUN_MS=20
   done
@@ -139,16 +148,16 @@ for i in $(seq 1 "$NRUN"); do
       "[ $rc -eq 2 ] && echo \"\$out\" | grep -q 'no valid checkpoint'"
     # nothing to resume: the same command from scratch
     n_restart=$((n_restart + 1))
-    "$V" run "${COMMON[@]}" --from "$P" --out "$D"; rc=$?
+    "$V" run "${ARGS[@]}" --from "$P" --out "$D"; rc=$?
     check "run $i ($ph, ${KILL_MS} ms): restart from scratch exits 0" "[ $rc -eq 0 ]"
   else
     n_resumed=$((n_resumed + 1))
     out=$("$V" run --resume "$D" --quiet 2>&1); rc=$?
     check "run $i ($ph, ${KILL_MS} ms): resume exits 0" "[ $rc -eq 0 ] || { echo \"exit $rc: \$out\"; false; }"
   fi
-  for f in "${REF_OUT[@]}"; do check "run $i ($ph): $f equals the reference" "cmp -s '$T/ref/$f' '$D/$f'"; done
+  for f in "${REF_OUT[@]}"; do check "run $i ($ph): $f equals the reference" "cmp -s '$R/$f' '$D/$f'"; done
   check "run $i: run.json completed" "grep -q '\"status\":[[:space:]]*\"completed\"' '$D/run.json'"
-  check "run $i: run.json final block equals the reference" "[ \"\$(final_of '$T/ref/run.json')\" = \"\$(final_of '$D/run.json')\" ]"
+  check "run $i: run.json final block equals the reference" "[ \"\$(final_of '$R/run.json')\" = \"\$(final_of '$D/run.json')\" ]"
   check "run $i: checkpoints and partial series removed" "! has_ckpt '$D' && [ ! -e '$D/timeseries.csv.partial' ]"
   check "run $i: no stale temporary file" "no_tmp '$D'"
   rm -rf "$D"
