@@ -147,12 +147,44 @@ static void test_reproducible(void **state)
     vmr_sim_free(&e);
 }
 
+/* The stop callback ends vmr_sim_run and FIRE between two steps with
+ * VMR_ERR_INTERRUPTED. */
+static int stop_after(void *user)
+{
+    int *n = user;
+    return (*n)-- <= 0;
+}
+
+static void test_stop_callback(void **state)
+{
+    vmr_sim *s = vmr_test_sim(36, 3.9, 2);
+    assert_non_null(s);
+    long step0 = vmr_sim_step_count(s);
+    int n = 5;
+    vmr_sim_set_stop_callback(s, stop_after, &n);
+    assert_int_equal(vmr_sim_run(s, 100), VMR_ERR_INTERRUPTED);
+    assert_int_equal(vmr_sim_step_count(s) - step0, 5);
+    n = 3;
+    long it = -1;
+    assert_int_equal(vmr_sim_minimize(s, 1e-14, 1000000, &it), VMR_ERR_INTERRUPTED);
+    assert_int_equal(it, 3);
+    vmr_sim *c = NULL;
+    assert_int_equal(vmr_sim_copy(s, &c), 0);
+    n = 0;
+    assert_int_equal(vmr_sim_run(c, 10), VMR_OK); /* a copy has no callback */
+    vmr_sim_set_stop_callback(s, NULL, NULL);
+    assert_int_equal(vmr_sim_run(s, 10), VMR_OK);
+    vmr_sim_free(&c);
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_free_diffusion),
         cmocka_unit_test(test_affine_flow),
         cmocka_unit_test(test_reproducible),
+        cmocka_unit_test(test_stop_callback),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

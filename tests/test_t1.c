@@ -90,6 +90,50 @@ static void test_triangle_refused(void **state)
     vmr_sim_free(&s);
 }
 
+/* A refused T1 is counted (vmr_sim_t1_refused), saved with the state and
+ * reset with the clock. */
+static void test_refused_counted(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 6);
+    vmr_mesh *m = &s->m;
+    int tri = -1;
+    for (int it = 0; it < 200 && tri < 0; it++)
+        for (int c = 0; c < m->nc && tri < 0; c++) {
+            if (m->cn[c] == 3)
+                tri = c;
+            else if (m->cn[c] == 4)
+                vmr_mesh_t1_flip(m, m->che[c * VMR_MS] >> 1, 0.06, NULL, NULL);
+        }
+    assert_true(tri >= 0);
+    assert_int_equal(vmr_sim_t1_refused(s), 0);
+    /* shorten one side of the triangle below the threshold: its flip is refused */
+    int e = m->che[tri * VMR_MS] >> 1;
+    double dx, dy;
+    vmr_box_edge_vector(m, e, &dx, &dy);
+    vmr_sim_move_vertex(s, m->eb[e], m->x[m->eb[e]] - (1 - 1e-5) * dx, m->y[m->eb[e]] - (1 - 1e-5) * dy);
+    /* a threshold just above that side: the only edge tried */
+    s->p.t1_threshold = 1.5e-5 * hypot(dx, dy);
+    long t1 = vmr_sim_t1_count(s);
+    s->geom_fresh = 0;
+    vmr_mesh_t1_apply(s);
+    long refused = vmr_sim_t1_refused(s);
+    print_message("%ld refused, %ld done\n", refused, vmr_sim_t1_count(s) - t1);
+    assert_int_equal(refused, 1);
+    assert_int_equal(vmr_sim_t1_count(s), t1);
+    assert_int_equal(m->cn[tri], 3);
+    unsigned char *buf;
+    size_t len;
+    assert_int_equal(vmr_sim_serialize(s, &buf, &len), 0);
+    vmr_sim *r = NULL;
+    assert_int_equal(vmr_sim_deserialize(buf, len, &r), 0);
+    assert_int_equal(vmr_sim_t1_refused(r), refused);
+    vmr_sim_reset_clock(r);
+    assert_int_equal(vmr_sim_t1_refused(r), 0);
+    free(buf);
+    vmr_sim_free(&r);
+    vmr_sim_free(&s);
+}
+
 /* Thousands of T1s in a sheared thermal run: invariants and the area sum. */
 static void test_sheared_invariants(void **state)
 {
@@ -206,6 +250,7 @@ int main(void)
         cmocka_unit_test(test_voronoi_counts),
         cmocka_unit_test(test_single_flip),
         cmocka_unit_test(test_triangle_refused),
+        cmocka_unit_test(test_refused_counted),
         cmocka_unit_test(test_sheared_invariants),
         cmocka_unit_test(test_local_geometry_update),
         cmocka_unit_test(test_self_intersecting),
