@@ -452,6 +452,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         if (o->hooks && o->hooks->load && o->hooks->load(o->hooks->user, htxt ? htxt : "") != 0) {
             vmr_cli_error("cannot restore the accumulated observables of the checkpoint in %s", dir);
             free(htxt);
+            vmr_sim_free(sp);
             rc = VMR_EXIT_USAGE;
             goto out;
         }
@@ -464,6 +465,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         int bad = verify_series(complete ? tsp : tsq, dir, &sum);
         if (bad) {
             rc = bad;
+            vmr_sim_free(sp); /* refused: the caller gets no simulation */
             goto out;
         }
         if (complete && rename(tsp, tsq) != 0) {
