@@ -183,6 +183,8 @@ int vmr_cli_flowcurve(int argc, char **argv)
             goto out;
         }
     }
+    if ((rc = vmr_cli_check_prepared(&o, base, "the starting state (prepared.state)")) != 0)
+        goto out;
     for (int i = 0; i < n; i++) {
         char sub[32];
         snprintf(sub, sizeof sub, "points/p%03d", i);

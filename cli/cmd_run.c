@@ -232,6 +232,10 @@ int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
     return VMR_EXIT_OK;
 }
 
+/* The preparation protocol (docs/physics.md): tessellation, hot run at
+ * T_hot, instantaneous quench to T = 0, minimisation with T1s (the
+ * [prepare] keys). A minimisation that does not converge still returns the
+ * state, marked VMR_PREP_UNCONVERGED (vmr_cli_check_prepared decides). */
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
 {
     double t0 = vmr_cli_now();
@@ -259,16 +263,32 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
         vmr_sim_free(&s);
         return st;
     }
-    st = vmr_sim_minimize(s, o->cfg.force_tol, o->cfg.max_iter, &pi->fire_iterations);
+    vmr_minimize_opts mo;
+    vmr_minimize_opts_default(&mo);
+    mo.algorithm = o->cfg.prep_minimizer == 1 ? VMR_MIN_FIRE2 : VMR_MIN_FIRE;
+    mo.ftol = o->cfg.force_tol;
+    mo.max_iter = o->cfg.max_iter;
+    mo.t1_max_per_edge = o->cfg.prep_t1_max_per_edge;
+    mo.t1_rounds = o->cfg.prep_t1_rounds;
+    vmr_minimize_stats ms;
+    st = vmr_sim_minimize_opts(s, &mo, &ms);
+    pi->fire_iterations = ms.iterations;
+    pi->fire_t1_events = ms.t1_events;
+    pi->fire_t1_refused = ms.t1_refused;
+    pi->fire_rounds = ms.rounds;
+    pi->short_edges = ms.short_edges;
     pi->converged = st == VMR_OK;
     if (st && st != VMR_ERR_NOCONV) {
         vmr_cli_lib_error("minimisation", st);
         vmr_sim_free(&s);
         return st;
     }
-    if (st == VMR_ERR_NOCONV)
-        fprintf(stderr, "vmrheo: warning: %s; continuing from the last state\n", vmr_error_detail());
-    pi->max_force = vmr_sim_max_force(s);
+    if (st == VMR_ERR_NOCONV && !o->quiet)
+        fprintf(stderr, "vmrheo: warning: %s (max|F| = %.3g, %ld T1s during the minimisation); the prepared "
+                        "state is marked as not converged\n", vmr_error_detail(), ms.max_force, ms.t1_events);
+    pi->fourfold = ms.fourfold;
+    pi->max_force = ms.max_force;
+    pi->max_force_vertex = vmr_sim_max_force(s);
     pi->energy = vmr_sim_energy(s);
     pi->t1_events = vmr_sim_t1_count(s);
     st = vmr_cli_sim_start(s, &o->cfg.p);
@@ -281,6 +301,23 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     return VMR_OK;
 }
 
+int vmr_cli_check_prepared(const run_opts *o, const vmr_sim *s, const char *what)
+{
+    if (vmr_sim_prep_status(s) != VMR_PREP_UNCONVERGED)
+        return 0;
+    if (o->cfg.prep_allow_unconverged) {
+        if (!o->quiet)
+            fprintf(stderr, "vmrheo: warning: %s did not converge in its minimisation; going on because "
+                            "prepare.allow_unconverged = 1 (flagged: prepared_converged = 0)\n", what);
+        return 0;
+    }
+    vmr_cli_error("%s did not converge in its minimisation (prepare.max_iter = %ld, prepare.force_tol = %g): "
+                  "refusing to shear an unminimised tissue; raise prepare.max_iter, or set "
+                  "prepare.allow_unconverged = 1 to go on with it flagged",
+                  what, o->cfg.max_iter, o->cfg.force_tol);
+    return VMR_EXIT_USAGE;
+}
+
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi)
 {
     cJSON *p = cJSON_AddObjectToObject(root, "prepare");
@@ -290,6 +327,12 @@ void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi)
     cJSON_AddNumberToObject(p, "max_force", pi->max_force);
     cJSON_AddNumberToObject(p, "energy", pi->energy);
     cJSON_AddNumberToObject(p, "t1_events", (double)pi->t1_events);
+    cJSON_AddNumberToObject(p, "fire_t1_events", (double)pi->fire_t1_events);
+    cJSON_AddNumberToObject(p, "fire_t1_refused", (double)pi->fire_t1_refused);
+    cJSON_AddNumberToObject(p, "fire_rounds", pi->fire_rounds);
+    cJSON_AddNumberToObject(p, "short_edges", pi->short_edges);
+    cJSON_AddNumberToObject(p, "fourfold_vertices", pi->fourfold);
+    cJSON_AddNumberToObject(p, "max_force_vertex", pi->max_force_vertex);
     cJSON_AddNumberToObject(p, "wall_seconds", pi->wall);
 }
 
@@ -329,10 +372,17 @@ int vmr_cli_prepare(int argc, char **argv)
     cJSON_Delete(root);
     if (!st && !o.quiet)
         fprintf(stderr, "prepared state written to %s\n", sp);
+    /* not converged: the state is kept for inspection, marked, and the
+     * command fails unless the user allows it */
+    int unconv = !st && !pi.converged && !o.cfg.prep_allow_unconverged;
+    if (unconv)
+        vmr_cli_error("the minimisation did not converge (max|F| = %.3g >= prepare.force_tol = %g after %ld "
+                      "iterations); %s is marked as not converged and run, flowcurve and sweep refuse it unless "
+                      "prepare.allow_unconverged = 1", pi.max_force, o.cfg.force_tol, pi.fire_iterations, sp);
     free(sp);
     free(jp);
     vmr_sim_free(&s);
-    return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+    return st || unconv ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
 vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
@@ -443,6 +493,10 @@ int vmr_cli_run(int argc, char **argv)
     } else if (o.from) {
         if ((r = vmr_cli_load_from(&o, &s)) != 0)
             return r;
+        if ((r = vmr_cli_check_prepared(&o, s, o.from)) != 0) {
+            vmr_sim_free(&s);
+            return r;
+        }
         if ((r = vmr_cli_open_out(&o)) != 0) {
             vmr_sim_free(&s);
             return r;
@@ -460,6 +514,10 @@ int vmr_cli_run(int argc, char **argv)
             vmr_cli_lib_error("saving the prepared state", st);
             vmr_sim_free(&s);
             return VMR_EXIT_FAIL;
+        }
+        if ((r = vmr_cli_check_prepared(&o, s, "the prepared state")) != 0) {
+            vmr_sim_free(&s);
+            return r;
         }
     }
     char *meta = vmr_cli_config_text(&o.cfg);

@@ -116,6 +116,12 @@ static int run_point(const run_opts *base, const sweep_point *pt)
         }
         free(pp);
         if (rc == VMR_EXIT_OK) {
+            char what[160];
+            snprintf(what, sizeof what, "the prepared state of p0 = %.10g, seed %llu", pt->p0,
+                     (unsigned long long)pt->seed);
+            rc = vmr_cli_check_prepared(&o, s, what);
+        }
+        if (rc == VMR_EXIT_OK) {
             vmr_sim_set_params(s, &o.cfg.p);
             vmr_sim_reset_clock(s);
             /* every point draws its own noise */

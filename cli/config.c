@@ -35,6 +35,14 @@ static const cfg_key keys[] = {
     {"prepare", "time_hot", K_DBL, C(time_hot), 0, 1e9, "duration of the hot run (time units)", NULL},
     {"prepare", "force_tol", K_DBL, C(force_tol), 1e-14, 1e3, "FIRE stops when max |F| is below this", NULL},
     {"prepare", "max_iter", K_LONG, C(max_iter), 1, 1e12, "FIRE iteration limit", NULL},
+    {"prepare", "minimizer", K_CHOICE, C(prep_minimizer), 0, 0,
+     "fire: FIRE of Bitzek et al. 2006; fire2: FIRE 2.0 of Guenole et al. 2020", "fire|fire2"},
+    {"prepare", "t1_max_per_edge", K_INT, C(prep_t1_max_per_edge), 0, 1e6,
+     "flips of one edge per minimisation round; stops T1 cycles (0: no limit)", NULL},
+    {"prepare", "t1_rounds", K_INT, C(prep_t1_rounds), 1, 1e6,
+     "minimisation rounds: a converged state with a frozen edge below the T1 threshold starts another", NULL},
+    {"prepare", "allow_unconverged", K_INT, C(prep_allow_unconverged), 0, 1,
+     "1: go on from a prepared state that did not converge (flagged); 0: refuse (exit 2)", NULL},
     {"dynamics", "T", K_DBL, P(T), 0, 1e3, "temperature: <f f> = 2 xi T delta", NULL},
     {"dynamics", "dt", K_DBL, P(dt), 1e-12, 10, "time step", NULL},
     {"dynamics", "xi", K_DBL, P(xi), 1e-12, 1e12, "friction coefficient", NULL},
@@ -139,6 +147,10 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->time_hot = 100.0;
     c->force_tol = 1e-8;
     c->max_iter = 1000000;
+    c->prep_minimizer = VMR_MIN_FIRE;
+    c->prep_t1_max_per_edge = 10;
+    c->prep_t1_rounds = 1;
+    c->prep_allow_unconverged = 0;
     c->steps = 0;
     c->strain = 1.0;
     c->output_every = 100;

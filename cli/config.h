@@ -17,6 +17,7 @@ typedef struct vmr_cli_config {
     /* [prepare] */
     double T_hot, time_hot, force_tol;
     long max_iter;
+    int prep_minimizer, prep_t1_max_per_edge, prep_t1_rounds, prep_allow_unconverged;
     /* [run] */
     long steps;
     double strain;

@@ -23,6 +23,10 @@ typedef struct {
     int converged;
     double max_force, energy, wall;
     long t1_events;
+    /* the minimisation alone (vmr_minimize_stats) */
+    long fire_t1_events, fire_t1_refused;
+    int fire_rounds, short_edges, fourfold;
+    double max_force_vertex; /* max |F| over single vertices (a fourfold vertex's pair carries its edge's tension) */
 } prep_info;
 
 /* [CONFIG] --set --out --from --resume --quiet --help; -1 when the command
@@ -40,6 +44,9 @@ int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p);
 int vmr_cli_load_from(const run_opts *o, vmr_sim **out);
 /* The preparation protocol: tessellation, hot run, quench, FIRE. */
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi);
+/* Refuse to start from s when its preparation did not converge, unless
+ * prepare.allow_unconverged = 1 (then a warning): 0 or VMR_EXIT_USAGE. */
+int vmr_cli_check_prepared(const run_opts *o, const vmr_sim *s, const char *what);
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 /* Write a JSON document atomically (0 or a vmr_status). */

@@ -86,6 +86,7 @@ struct vmr_sim {
     double *gx, *gy;                    /* noise buffer */
     vmr_observer_fn observer;
     void *observer_user;
+    int prep_status;                    /* VMR_PREP_*: how the last minimisation ended */
 };
 
 /* mesh.c */

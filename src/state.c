@@ -117,6 +117,9 @@ static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, si
     wrec(&w, "cn", T_I32, (uint64_t)nc, m->cn);
     wrec(&w, "che", T_I32, (uint64_t)nc * VMR_MS, m->che);
     wrec(&w, "species", T_I32, (uint64_t)nc, m->species);
+    /* how the last minimisation ended (prepare); absent: not recorded */
+    if (s->prep_status)
+        wrec(&w, "prep_status", T_I32, 1, &s->prep_status);
     if (meta)
         wrec(&w, "meta", T_BYTES, (uint64_t)strlen(meta), meta);
     uint32_t crc_placeholder = 0;
@@ -276,6 +279,11 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
                       nv, ne, nc);
         goto fail;
     }
+    if (find(r, nrec, "prep_status") && (st = get(r, nrec, "prep_status", T_I32, 1, &s->prep_status)) == 0 &&
+        (s->prep_status < 0 || s->prep_status > 2))
+        st = vmr_fail(VMR_ERR_FORMAT, "state file: invalid prep_status %d", s->prep_status);
+    if (st)
+        goto fail;
     st = vmr_params_check(&s->p);
     if (st) {
         st = bad_content("invalid parameters");

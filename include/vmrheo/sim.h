@@ -77,8 +77,50 @@ VMR_API int vmr_sim_step(vmr_sim *s);
 VMR_API int vmr_sim_run(vmr_sim *s, long n);
 
 /* FIRE minimisation at T = 0 with T1s enabled, until max |F| < ftol or
- * maxit iterations (VMR_ERR_NOCONV then). *iters receives the iterations. */
+ * maxit iterations (VMR_ERR_NOCONV then). *iters receives the iterations.
+ * Uses the defaults of vmr_minimize_opts_default for everything else. */
 VMR_API int vmr_sim_minimize(vmr_sim *s, double ftol, long maxit, long *iters);
+
+/* Minimisers (docs/physics.md, "Initial state and preparation"). */
+enum { VMR_MIN_FIRE = 0, VMR_MIN_FIRE2 = 1 };
+
+typedef struct vmr_minimize_opts {
+    int algorithm;       /* VMR_MIN_FIRE: Bitzek et al. 2006; VMR_MIN_FIRE2: FIRE 2.0 of
+                          * Guenole et al. 2020 (semi-implicit Euler, N_delay, dt_min,
+                          * half-step back-off when the power turns negative) */
+    double ftol;         /* converged when max |F| < ftol (and the state is finite) */
+    long max_iter;       /* iteration limit over all rounds */
+    int t1_max_per_edge; /* an edge flips at most this often in a round (0: no limit): an
+                          * edge whose two topologies both shrink it would flip back and
+                          * forth for ever (a T1 cycle) and the minimisation never ends */
+    int t1_rounds;       /* rounds: after convergence with an edge still below the T1
+                          * threshold (a frozen edge), reset the counts and go on, at most
+                          * this many rounds in all */
+} vmr_minimize_opts;
+
+typedef struct vmr_minimize_stats {
+    long iterations;     /* iterations of all rounds */
+    long t1_events;      /* T1s during the minimisation */
+    long t1_refused;     /* flips not done because the edge had reached t1_max_per_edge */
+    int rounds;          /* rounds run */
+    int short_edges;     /* edges below the T1 threshold in the final state */
+    int fourfold;        /* collapsed frozen edges held as fourfold vertices (final round) */
+    double max_force;    /* max |F| of the final state */
+    int converged;       /* max |F| < ftol and finite */
+} vmr_minimize_stats;
+
+/* The defaults: FIRE, at most 10 flips per edge and round, 1 round, ftol
+ * 1e-8, 1e6 iterations. */
+VMR_API void vmr_minimize_opts_default(vmr_minimize_opts *o);
+/* Minimise with options; st (may be NULL) receives the statistics, also on
+ * failure. Returns 0, VMR_ERR_NOCONV, VMR_ERR_NUMERIC or VMR_ERR_NOMEM. */
+VMR_API int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_stats *st);
+
+/* How the last minimisation of a state ended; saved with the state, kept by
+ * copies and by dynamics (a state sheared from an unconverged preparation
+ * stays marked). */
+enum { VMR_PREP_UNKNOWN = 0, VMR_PREP_CONVERGED = 1, VMR_PREP_UNCONVERGED = 2 };
+VMR_API int vmr_sim_prep_status(const vmr_sim *s);
 
 /* Geometry and forces of the current state. */
 VMR_API double vmr_sim_energy(vmr_sim *s);
