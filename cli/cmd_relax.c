@@ -43,6 +43,11 @@ static int one_run(const run_opts *o, double p0, uint64_t seed, double *t, doubl
     prep_info pi;
     if (vmr_cli_prepare_sim(&ro, &s, &pi) != 0)
         return VMR_EXIT_FAIL;
+    int rc = vmr_cli_check_prepared(&ro, s, "a prepared tissue");
+    if (rc) {
+        vmr_sim_free(&s);
+        return rc;
+    }
     const vmr_cli_config *c = &ro.cfg;
     long eq = (long)llround(c->rx_equilibrate / c->p.dt), steps = (long)llround(c->rx_time / c->p.dt);
     long every = c->rx_sample_every;

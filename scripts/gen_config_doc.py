@@ -36,6 +36,10 @@ UNITS = {
     "prepare.time_hot": "time",
     "prepare.force_tol": "energy / length",
     "prepare.max_iter": "iterations",
+    "prepare.minimizer": "-",
+    "prepare.t1_max_per_edge": "T1s",
+    "prepare.t1_rounds": "-",
+    "prepare.allow_unconverged": "-",
     "dynamics.T": "energy",
     "dynamics.dt": "time",
     "dynamics.xi": "energy time / length^2",
@@ -102,6 +106,11 @@ NOTES = {
     "t1.threshold": "0 disables T1s. Must be below 0.3 sqrt(min A0) (typical edges are "
                     "0.62 sqrt(A0)).",
     "t1.new_length": "Strictly between 1 and 20.",
+    "prepare.t1_max_per_edge": "A frozen edge that collapses below 0.5 t1.threshold is held as a "
+                               "fourfold vertex (docs/physics.md).",
+    "prepare.allow_unconverged": "Without it `prepare` exits 1 and `run`, `flowcurve` and `sweep` refuse "
+                                 "(exit 2) a state whose minimisation did not converge; with it they go on "
+                                 "and the tables say `prepared_converged = 0`.",
     "shear.mode": "See docs/physics.md.",
     "stress.convention": "See docs/physics.md.",
     "run.steps": "`run.steps` and `run.strain` must not both be 0.",

@@ -5,6 +5,7 @@
 # continues where it stopped.
 #
 #   scripts/prep_campaign.sh [CSV]
+#   scripts/prep_campaign.sh --summary [CSV]   # the markdown table of docs/validation.md
 #   env: VMRHEO (binary, default build/vmrheo), NS ("400 1600"), P0S ("3.80 3.88 4.05"),
 #        SEEDS ("1 ... 20"), JOBS (parallel preparations, default 1), NICE (default 5),
 #        EXTRA (more --set options, e.g. "--set prepare.minimizer=fire2"), TAG (a label column)
@@ -38,6 +39,24 @@ EOF
     rm -rf "$d" "$d.err"
 }
 
+if [ "${1:-}" = --summary ]; then # the table of docs/validation.md from a campaign CSV
+    python3 - "${2:-docs/data/prep_campaign.csv}" <<'EOF'
+import csv, statistics, sys
+from collections import defaultdict
+g = defaultdict(list)
+for r in csv.DictReader(open(sys.argv[1])):
+    g[(r["tag"], int(r["N"]), r["p0"])].append(r)
+print("| tag | N | p0 | converged | iterations median / max | T1s in FIRE median / max | fourfold median / max | wall s median / max |")
+print("|---|---|---|---|---|---|---|---|")
+for (tag, N, p0), rs in sorted(g.items()):
+    ok = [r for r in rs if r["converged"] == "1"]
+    col = lambda k, f=int: [f(r[k]) for r in rs if r[k] != ""]
+    mm = lambda v, fmt="%d": (fmt % statistics.median(v)) + " / " + (fmt % max(v)) if v else "-"
+    print(f"| {tag} | {N} | {p0} | {len(ok)} of {len(rs)} | {mm(col('iterations'))} | {mm(col('fire_t1_events'))} "
+          f"| {mm(col('fourfold_vertices'))} | {mm(col('wall_seconds', float), '%.1f')} |")
+EOF
+    exit 0
+fi
 if [ "${1:-}" = --one ]; then # a worker of the parallel mode (WORK set by the parent)
     shift
     one "$@"
