@@ -209,9 +209,9 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
         goto done;
     }
     const int fire2 = o->algorithm == VMR_MIN_FIRE2;
-    /* FIRE (2006): the parameters of Bitzek et al. FIRE 2.0: those of
-     * Guenole et al. (alpha0 = 0.25, N_delay = 20, dt_min = 0.02 dt0), the
-     * same dt0 and dt_max = 10 dt0 as FIRE. */
+    /* FIRE (2006): the parameters of Bitzek et al.; FIRE 2.0: those of
+     * Guenole et al. (alpha0 = 0.25, N_delay = 20, dt_min = 0.02 dt0) with
+     * the same dt0 and dt_max = 10 dt0 as FIRE. */
     const double dt0 = 0.02, dtmax = 0.2, finc = 1.1, fdec = 0.5, fa = 0.99;
     const double a0 = fire2 ? 0.25 : 0.1, dtmin = 0.02 * dt0;
     const int nmin = fire2 ? 20 : 5;
