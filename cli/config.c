@@ -149,7 +149,7 @@ void vmr_cli_config_default(vmr_cli_config *c)
     c->max_iter = 1000000;
     c->prep_minimizer = VMR_MIN_FIRE;
     c->prep_t1_max_per_edge = 10;
-    c->prep_t1_rounds = 1;
+    c->prep_t1_rounds = 3;
     c->prep_allow_unconverged = 0;
     c->steps = 0;
     c->strain = 1.0;

@@ -36,7 +36,7 @@ void vmr_minimize_opts_default(vmr_minimize_opts *o)
     o->ftol = 1e-8;
     o->max_iter = 1000000;
     o->t1_max_per_edge = 10;
-    o->t1_rounds = 1;
+    o->t1_rounds = 3;
 }
 
 /* Edge vector length squared, the same arithmetic as the T1 sweep. */

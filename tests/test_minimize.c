@@ -27,7 +27,7 @@ static vmr_sim *hot_tissue(int N, double p0, uint64_t seed)
 
 /* N = 64, p0 = 3.88, seed 14: today's FIRE (no T1 budget) needs 565603
  * iterations (edges flip back and forth and every flip restarts the
- * inertia); with the per-edge budget it converges in about 8000. */
+ * inertia); with the per-edge budget it converges in 13259 (3 rounds). */
 static void test_t1_cycles_converge(void **state)
 {
     (void)state;

@@ -109,7 +109,7 @@ typedef struct vmr_minimize_stats {
     int converged;       /* max |F| < ftol and finite */
 } vmr_minimize_stats;
 
-/* The defaults: FIRE, at most 10 flips per edge and round, 1 round, ftol
+/* The defaults: FIRE, at most 10 flips per edge and round, 3 rounds, ftol
  * 1e-8, 1e6 iterations. */
 VMR_API void vmr_minimize_opts_default(vmr_minimize_opts *o);
 /* Minimise with options; st (may be NULL) receives the statistics, also on
