@@ -22,7 +22,7 @@ N = 100
 [prepare]
 time_hot = 5
 max_iter = 20000
-# p0 = 4.0, seed 1 needs 99097 iterations; this test is about the pool, not the preparation
+# p0 = 4.0, seed 1 needs 107961 iterations; this test is about the pool, not the preparation
 allow_unconverged = 1
 [sweep]
 p0 = 3.8, 4.0
