@@ -96,6 +96,7 @@ struct vmr_sim {
     void *observer_user;
     int (*stop_fn)(void *user);         /* polled by vmr_sim_run and FIRE: nonzero stops them */
     void *stop_user;
+    int prep_status;                    /* VMR_PREP_*: how the last minimisation ended */
 };
 
 /* mesh.c */

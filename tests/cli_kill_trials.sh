@@ -183,10 +183,16 @@ ck=$(cat "$D"/checkpoint*.state | cksum)
 out=$("$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=0 --out "$D" 2>&1); rc=$?
 check "stale: a new run into it is refused (exit $rc) and keeps the checkpoints" \
   "[ $rc -eq 2 ] && echo \"\$out\" | grep -q -- '--resume' && [ \"\$(cat '$D'/checkpoint*.state | cksum)\" = '$ck' ]"
-"$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=0 --out "$D" --force 2>/dev/null &
+# (wait until --force has cleared the earlier run's files and the new run
+# has written rows: the earlier run's partial series is there from the start;
+# the run is long enough that the kill comes before it ends, even unloaded)
+"$V" run "${COMMON[@]}" --from "$P" --set run.steps=5000000 --set run.checkpoint_every=0 --out "$D" --force 2>/dev/null &
 BGPID=$!
-for k in $(seq 1 500); do [ -s "$D/timeseries.csv.partial" ] && break; sleep 0.01; done
-sleep 0.2
+for k in $(seq 1 1000); do
+  [ ! -e "$D/checkpoint.state" ] && [ ! -e "$D/checkpoint.prev.state" ] && [ -s "$D/timeseries.csv.partial" ] && break
+  sleep 0.01
+done
+sleep 0.1
 kill -9 $BGPID 2>/dev/null; wait $BGPID 2>/dev/null; BGPID=
 out=$("$V" run --resume "$D" --quiet 2>&1); rc=$?
 check "stale: the earlier run's checkpoint is not resumed over the new series (exit $rc)" \
