@@ -387,6 +387,105 @@ static void test_classify(void **state)
     }
 }
 
+/* Weighted straight line y = a + b x by hand (the textbook normal equations,
+ * independent of GSL): the unscaled covariance (J^T W J)^-1 gives var a =
+ * Sxx / D, var b = S / D, and chi2 of the solution. */
+static void line_by_hand(const double *x, const double *y, const double *e, int n, double *a,
+                         double *b, double *sa, double *sb, double *chi2)
+{
+    double S = 0, Sx = 0, Sy = 0, Sxx = 0, Sxy = 0;
+    for (int i = 0; i < n; i++) {
+        double w = e ? 1.0 / (e[i] * e[i]) : 1.0;
+        S += w;
+        Sx += w * x[i];
+        Sy += w * y[i];
+        Sxx += w * x[i] * x[i];
+        Sxy += w * x[i] * y[i];
+    }
+    double D = S * Sxx - Sx * Sx;
+    *b = (S * Sxy - Sx * Sy) / D;
+    *a = (Sxx * Sy - Sx * Sxy) / D;
+    *sa = sqrt(Sxx / D);
+    *sb = sqrt(S / D);
+    *chi2 = 0;
+    for (int i = 0; i < n; i++) {
+        double w = e ? 1.0 / (e[i] * e[i]) : 1.0, r = y[i] - *a - *b * x[i];
+        *chi2 += w * r * r;
+    }
+}
+
+/* src/fit.c scales the covariance of a weighted fit by max(1, chi2/dof), so
+ * that data errors that understate the scatter do not give overconfident
+ * parameters, and that of an unweighted one by chi2/dof. Scatter 10x the
+ * stated errors: the errors are the unscaled ones times sqrt(chi2/dof);
+ * scatter below the stated errors: the unscaled ones. Removing the scaling
+ * (or applying it always) fails here. */
+static void test_error_scaling(void **state)
+{
+    (void)state;
+    enum { N = 12 };
+    double x[N], y[N], e[N], big[N], small[N];
+    for (int i = 0; i < N; i++) {
+        x[i] = 0.5 * i;
+        e[i] = 0.01 * (1.0 + 0.1 * i); /* unequal weights */
+        /* deterministic scatter of zero mean, +-1 and +-0.5 alternating */
+        double z = (i % 2 ? 1.0 : -1.0) * (i % 3 ? 1.0 : 0.5);
+        big[i] = 1.0 + 2.0 * x[i] + 10.0 * e[i] * z;
+        small[i] = 1.0 + 2.0 * x[i] + 0.2 * e[i] * z;
+    }
+    for (int k = 0; k < 3; k++) {
+        const double *yy = k == 1 ? small : big;
+        const double *ee = k == 2 ? NULL : e;
+        memcpy(y, yy, sizeof y);
+        double a, b, sa, sb, chi2;
+        line_by_hand(x, y, ee, N, &a, &b, &sa, &sb, &chi2);
+        double r = chi2 / (N - 2);
+        /* weighted: max(1, chi2/dof); unweighted: chi2/dof */
+        double f = ee ? sqrt(r > 1 ? r : 1) : sqrt(r);
+        vmr_fit_result fr;
+        assert_int_equal(vmr_fit_line(x, y, ee, N, &fr), VMR_OK);
+        print_message("case %d: chi2/dof %.4g, slope err %.6g (unscaled %.6g, expected %.6g)\n", k,
+                      r, fr.err[VMR_LINE_SLOPE], sb, f * sb);
+        assert_int_equal(fr.weighted, ee != NULL);
+        assert_int_equal(fr.dof, N - 2);
+        assert_true(vmr_test_reldiff(fr.chi2, chi2, 0) < 1e-9);
+        if (k == 0)
+            assert_true(r > 50); /* the case is what it claims */
+        if (k == 1)
+            assert_true(r < 0.1);
+        assert_true(vmr_test_reldiff(fr.par[VMR_LINE_INTERCEPT], a, 0) < 1e-9);
+        assert_true(vmr_test_reldiff(fr.par[VMR_LINE_SLOPE], b, 0) < 1e-9);
+        assert_true(vmr_test_reldiff(fr.err[VMR_LINE_INTERCEPT], f * sa, 0) < 1e-9);
+        assert_true(vmr_test_reldiff(fr.err[VMR_LINE_SLOPE], f * sb, 0) < 1e-9);
+        assert_true(vmr_test_reldiff(fr.cov[1][1], f * f * sb * sb, 0) < 1e-9);
+    }
+
+    /* A nonlinear fit (Herschel-Bulkley) goes through the same scaling: with
+     * scatter far above the stated errors, stating errors twice as large
+     * changes neither the parameters nor their errors (chi2/dof falls 4x but
+     * stays above 1); without the scaling the errors would double. */
+    enum { M = 20 };
+    double g[M], s[M], e1[M], e2[M];
+    for (int i = 0; i < M; i++) {
+        g[i] = pow(10.0, -3.0 + 3.0 * i / (M - 1));
+        double t = 0.05 + 0.16 * pow(g[i], 0.4);
+        e1[i] = 1e-4 * t;
+        e2[i] = 2e-4 * t;
+        s[i] = t * (1.0 + 0.02 * gsl_ran_gaussian(rng, 1.0));
+    }
+    vmr_fit_result r1, r2;
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, e1, M, &r1), VMR_OK);
+    assert_int_equal(vmr_fit_herschel_bulkley(g, s, e2, M, &r2), VMR_OK);
+    print_message("HB: chi2/dof %.4g and %.4g, n err %.6g and %.6g\n", r1.chi2 / r1.dof,
+                  r2.chi2 / r2.dof, r1.err[VMR_HB_N], r2.err[VMR_HB_N]);
+    assert_true(r2.chi2 / r2.dof > 10);
+    assert_true(vmr_test_reldiff(r1.chi2, 4 * r2.chi2, 0) < 1e-6);
+    for (int j = 0; j < 3; j++) {
+        assert_true(vmr_test_reldiff(r1.par[j], r2.par[j], 0) < 1e-6);
+        assert_true(vmr_test_reldiff(r1.err[j], r2.err[j], 0) < 1e-4);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -394,6 +493,7 @@ int main(void)
         cmocka_unit_test(test_pstar_T), cmocka_unit_test(test_liquid),
         cmocka_unit_test(test_tau),    cmocka_unit_test(test_fstar_kappa),
         cmocka_unit_test(test_jump_rate), cmocka_unit_test(test_classify),
+        cmocka_unit_test(test_error_scaling),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
