@@ -118,6 +118,9 @@ def compare_csv(rel, pa, pb, rep):
     ib = {}
     for j, name in enumerate(hb):
         ib.setdefault(name, j)
+    extra = [c for c in hb if c not in ha]
+    if extra:
+        print("added in B: %s: column(s) %s" % (rel, ", ".join(extra)))
     missing = [c for c in ha if c not in ib]
     for c in missing:
         rep.fail(rel, "column %r of A is missing in B" % c)

@@ -82,6 +82,7 @@ open(d + "/out/run_stress/new_output.csv", "w").write("a\n1\n")
 EOF
 bash "$G" compare "$D/a" "$D/e" >"$D/cmp.log" 2>&1; rc=$?
 check "added column, key and file pass" "[ $rc -eq 0 ] && grep -q 'added in B: out/run_stress/new_output.csv' '$D/cmp.log'"
+check "added column listed" "grep -q 'added in B: out/sweep/sweep.csv: column(s) extra' '$D/cmp.log'"
 [ $rc -eq 0 ] || cat "$D/cmp.log"
 
 # removals and changes fail: a column, an exit status, a JSON number, a state byte
