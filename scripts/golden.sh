@@ -8,9 +8,9 @@
 #   scripts/golden.sh compare DIR_A DIR_B [--allow-state-format]
 #                                           B must reproduce A (rules: docs/redesign.md)
 #
-# record runs about 35 commands (run and flowcurve in rate and stress control
-# with T1s, a 3-point flow curve, a 4-point sweep, relax, export, model, fit)
-# on N = 36 tissues in well under a minute on one core, writes their outputs
+# record runs about 60 commands (run and flowcurve in rate and stress control
+# with T1s, flow curves of 3-4 points, a 4-point sweep, relax, export, model,
+# fit) on N = 36 tissues in 11-15 s on one core, writes their outputs
 # to DIR/out/, each command's stdout/stderr/exit status to DIR/log/, the
 # per-cell fields and vertices of every saved state to DIR/states/ (through
 # `vmrheo export`), and DIR/MANIFEST (sha256 of every file) last. DIR must
