@@ -143,6 +143,10 @@ int vmr_cli_flowcurve(int argc, char **argv)
             vmr_cli_error("flowcurve.values must be positive (got %g)", vals[i]);
             return VMR_EXIT_USAGE;
         }
+    /* every point's parameters, before any work (e.g. shear.rate dt <= 1) */
+    for (int i = 0; i < n; i++)
+        if ((r = vmr_cli_point_check(&c->p, c->fc_control, vals[i], "flowcurve")) != 0)
+            return r;
     /* the state is read after the directory is opened: --force must not delete it first */
     if (o.force && o.from && vmr_cli_outdir_holds(o.out, o.from)) {
         vmr_cli_error("--from %s is among the outputs that --force deletes from %s; copy it elsewhere first",

@@ -476,6 +476,24 @@ int vmr_cli_sweep(int argc, char **argv)
         free(args);
         return VMR_EXIT_USAGE;
     }
+    /* every point's parameters, before any work: a point refused by
+     * vmr_params_check (e.g. shear.rate dt > 1) would fail only when run */
+    {
+        sweep_point *chk = NULL;
+        int nchk = make_points(c, &chk);
+        r = nchk < 0 ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+        for (int i = 0; i < nchk && r == VMR_EXIT_OK; i++) {
+            vmr_params p = c->p;
+            p.p0 = chk[i].p0;
+            p.T = chk[i].T;
+            r = vmr_cli_point_check(&p, c->fc_control, chk[i].value, "sweep");
+        }
+        free(chk);
+        if (r) {
+            free(args);
+            return r;
+        }
+    }
     int rank = 0, size = 1;
 #ifdef VMR_HAVE_MPI
     int use_mpi = getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_RANK") || getenv("PMIX_RANK");

@@ -13,6 +13,26 @@
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"
 
+void vmr_cli_point_params(vmr_params *p, int control, double value)
+{
+    p->shear_mode = control ? VMR_SHEAR_STRESS : VMR_SHEAR_RATE;
+    if (control)
+        p->stress = value;
+    else
+        p->rate = value;
+}
+
+int vmr_cli_point_check(const vmr_params *base, int control, double value, const char *cmd)
+{
+    vmr_params p = *base;
+    vmr_cli_point_params(&p, control, value);
+    int st = vmr_params_check(&p);
+    if (st)
+        vmr_cli_error("%s: the point at %s = %g is refused: %s; no point was run", cmd,
+                      control ? "shear.stress" : "shear.rate", value, vmr_error_detail());
+    return st ? VMR_EXIT_USAGE : VMR_EXIT_OK;
+}
+
 int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int control, double value, int resume,
                       const char *label, vmr_point_result *r)
 {
@@ -23,11 +43,7 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
     }
     if (!resume) {
         vmr_params p = *vmr_sim_params(*s);
-        p.shear_mode = control ? VMR_SHEAR_STRESS : VMR_SHEAR_RATE;
-        if (control)
-            p.stress = value;
-        else
-            p.rate = value;
+        vmr_cli_point_params(&p, control, value);
         int st = vmr_sim_set_params(*s, &p);
         if (st) {
             vmr_cli_lib_error("point parameters", st);

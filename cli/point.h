@@ -25,6 +25,12 @@ typedef struct vmr_point_result {
                                  * self-intersecting cells (-1: not recorded, older result.json) */
 } vmr_point_result;
 
+/* The parameters of one point: p with the control (0 rate, 1 stress) and its value. */
+void vmr_cli_point_params(vmr_params *p, int control, double value);
+/* Check a point's parameters (base with the control value) before any work,
+ * so that a flow curve or sweep is not refused at its last point: 0, or 2
+ * after a message naming the command, the value and the key. */
+int vmr_cli_point_check(const vmr_params *base, int control, double value, const char *cmd);
 /* Shear *s in pdir at one control value (resume: from pdir's checkpoint,
  * *s is then replaced) and average it; returns an exit status. */
 int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int control, double value, int resume,

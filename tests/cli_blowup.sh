@@ -106,6 +106,17 @@ check "prepare dt=0.05: exit 1, step and cause named" \
 check "prepare dt=0.05: no prepared.state, no prepare.json saying converged" \
   "[ ! -e '$T/prep/prepared.state' ] && ! grep -qs '\"converged\":[[:space:]]*true' '$T/prep/prepare.json'"
 
+# a flow curve or sweep whose last point would be refused (shear.rate dt > 1)
+# is refused before any work: exit 2, the key and value named, nothing run
+# (main ran the first points, then exited 2 at the refused one)
+for cmd in flowcurve sweep; do
+  err=$("$V" $cmd --quiet --set tissue.N=16 --set prepare.time_hot=0.1 --set flowcurve.min=1 \
+    --set flowcurve.max=200 --set flowcurve.points=2 --set flowcurve.point_strain=0.5 \
+    --set flowcurve.transient_strain=0.1 --out "$T/late_$cmd" 2>&1); rc=$?
+  check "$cmd with a refused last point: exit 2 before any work, shear.rate = 200 named" \
+    "[ $rc -eq 2 ] && echo \"\$err\" | grep -q 'point at shear.rate = 200 is refused' && [ ! -e '$T/late_$cmd' ]"
+done
+
 # a stable run is untouched: completed, finite, reason null
 "$V" run --quiet --set tissue.N=36 --set prepare.time_hot=2 --set run.steps=200 --set run.strain=0 \
   --out "$T/good"; rc=$?
