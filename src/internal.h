@@ -12,11 +12,6 @@
 #else
 #define VMR_INTERNAL
 #define VMR_PRINTF(a, b)
-/* params.c: the likely cause of a blow-up under parameters p, naming the
- * keys, for messages (also used by the CLI's time-series checks). */
-struct vmr_params;
-VMR_INTERNAL void vmr_params_blowup_cause(const struct vmr_params *p, char *buf, size_t n);
-
 #endif
 
 /* Record a detail message for vmr_error_detail() and return status. */
