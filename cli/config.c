@@ -519,25 +519,39 @@ int vmr_cli_ini_text_check(const char *what, const unsigned char *data, size_t l
     return 0;
 }
 
-int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
+int vmr_cli_ini_read(const char *path, char **out, char *err, size_t errlen)
 {
     unsigned char *data = NULL;
     size_t len = 0;
+    *out = NULL;
     /* bounded reader of regular files: a directory, a FIFO or /dev/zero is
      * refused instead of read as empty, waited on or read forever */
     if (vmr_read_file_max(path, VMR_READ_MAX_CONFIG, &data, &len) != 0) {
-        snprintf(err, errlen, "config file: %s", vmr_error_detail());
+        snprintf(err, errlen, "%s", vmr_error_detail());
         return -1;
     }
     char *text = realloc(data, len + 1);
     if (!text) {
         free(data);
         snprintf(err, errlen, "out of memory reading %s", path);
-        return -1;
+        return -2;
     }
     text[len] = '\0';
     if (vmr_cli_ini_text_check(path, (const unsigned char *)text, len, err, errlen) != 0) {
         free(text);
+        return -3;
+    }
+    *out = text;
+    return 0;
+}
+
+int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
+{
+    char *text = NULL;
+    char rerr[1024];
+    int rr = vmr_cli_ini_read(path, &text, rerr, sizeof rerr);
+    if (rr != 0) {
+        snprintf(err, errlen, "%s%s", rr == -1 ? "config file: " : "", rerr);
         return -1;
     }
     char msg[512] = "";

@@ -95,6 +95,13 @@ int vmr_cli_ini_check_key(vmr_cli_ini_seen *s, const char *section, const char *
                           char *msg, size_t len);
 void vmr_cli_ini_seen_free(vmr_cli_ini_seen *s);
 
+/* Read the INI file path (a regular file of at most VMR_READ_MAX_CONFIG
+ * bytes, no NUL byte) into a malloc'd NUL-terminated *out, for the
+ * configuration and the model's parameter files: 0, or with err -1 (cannot
+ * be read: vmr_error_detail, naming the path), -2 (out of memory), -3 (a NUL
+ * byte: "path:LINE: ..."). */
+int vmr_cli_ini_read(const char *path, char **out, char *err, size_t errlen);
+
 /* -1 with err "what:LINE: a NUL byte..." if data holds a NUL byte. */
 int vmr_cli_ini_text_check(const char *what, const unsigned char *data, size_t len, char *err, size_t errlen);
 

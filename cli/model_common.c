@@ -278,25 +278,11 @@ static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
 
 int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_params *p)
 {
-    unsigned char *data = NULL;
-    size_t len = 0;
-    /* regular files only, at most the size of a configuration (io.c) */
-    if (vmr_read_file_max(path, VMR_READ_MAX_CONFIG, &data, &len) != 0) {
-        fprintf(stderr, "vmrheo %s: %s\n", cmd, vmr_error_detail());
-        return 2;
-    }
-    char *text = realloc(data, len + 1);
-    if (!text) {
-        free(data);
-        fprintf(stderr, "vmrheo %s: %s: out of memory\n", cmd, path);
-        return 1;
-    }
-    text[len] = '\0';
-    char err[512];
-    if (vmr_cli_ini_text_check(path, (const unsigned char *)text, len, err, sizeof err) != 0) {
-        free(text);
+    char *text = NULL, err[1024];
+    int rr = vmr_cli_ini_read(path, &text, err, sizeof err);
+    if (rr != 0) {
         fprintf(stderr, "vmrheo %s: %s\n", cmd, err);
-        return 2;
+        return rr == -2 ? 1 : 2;
     }
     ini_ctx c = {.p = p, .file = path};
     int r = model_parse(&c, text);
