@@ -94,8 +94,12 @@ int vmr_cli_outdir_known(const char *name)
 
 static char *join(const char *a, const char *b);
 
-int vmr_cli_outdir_holds(const char *dir, const char *path)
+int vmr_cli_outdir_holds(const char *dir, const char *given)
 {
+    /* the file itself, not a symbolic link to it elsewhere (nor a path
+     * through one): --force would delete what the link points to */
+    char *real = realpath(given, NULL);
+    const char *path = real ? real : given;
     const char *slash = strrchr(path, '/');
     const char *base = slash ? slash + 1 : path;
     if (!match_file(top_files, base))
@@ -123,6 +127,7 @@ int vmr_cli_outdir_holds(const char *dir, const char *path)
         }
     }
     free(parent);
+    free(real);
     return same;
 }
 

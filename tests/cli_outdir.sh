@@ -98,6 +98,10 @@ check "the forced run wrote its outputs" "[ -s '$D/f/final.state' ] && grep -q '
 check "--force says what it removed and kept" "grep -q 'removed [0-9]* earlier output files' '$D/err' && grep -q 'kept 2 files' '$D/err'"
 expect_status 2 "$V" flowcurve "$D/r.ini" --from "$D/f/final.state" --out "$D/f" --force --quiet
 check "--force does not delete the --from state of the command itself" "[ -s '$D/f/final.state' ] && grep -q 'among the outputs that --force deletes' '$D/err'"
+# nor through a symbolic link to it elsewhere (the link's own name is not an output)
+ln -s "$(cd "$D/f" && pwd)/final.state" "$D/link.state"
+expect_status 2 "$V" flowcurve "$D/r.ini" --from "$D/link.state" --out "$D/f" --force --quiet
+check "--force does not delete the --from state reached through a symbolic link" "[ -s '$D/f/final.state' ] && grep -q 'among the outputs that --force deletes' '$D/err'"
 
 # --- an interrupted run: its checkpoint is kept, --resume continues it
 setsid "$V" run "$D/r.ini" --out "$D/int" --quiet --set run.strain=0 --set run.steps=40000 --set run.checkpoint_every=100 2>/dev/null &
