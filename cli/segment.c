@@ -123,20 +123,26 @@ static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vm
                : 0;
 }
 
+/* The end of the message of a run stopped by a bad state: whether a
+ * checkpoint to fall back to is there. */
+static const char *kept_note(const char *dir)
+{
+    char *ck = vmr_cli_path(dir, "checkpoint.state");
+    int have = ck && vmr_cli_file_exists(ck);
+    free(ck);
+    return have ? "; the state is not saved, the last good checkpoint is kept" : "; the state is not saved";
+}
+
 /* After vmr_sim_check failed: the step, what broke, the likely cause. */
 static void report_invariant(vmr_sim *s, const char *dir)
 {
     char d[900];
     snprintf(d, sizeof d, "%s", vmr_error_detail());
-    char *ck = vmr_cli_path(dir, "checkpoint.state");
-    int have = ck && vmr_cli_file_exists(ck);
-    free(ck);
     char cause[512];
     vmr_params_blowup_cause(vmr_sim_params(s), cause, sizeof cause);
-    vmr_cli_error("invariant violated at step %ld (time %g): %s; the state is not saved%s. "
+    vmr_cli_error("invariant violated at step %ld (time %g): %s%s. "
                   "Likely cause: %s, or a temperature too high for the T1 threshold",
-                  vmr_sim_step_count(s), vmr_sim_time(s), d, have ? ", the last good checkpoint is kept" : "",
-                  cause);
+                  vmr_sim_step_count(s), vmr_sim_time(s), d, kept_note(dir), cause);
 }
 
 
@@ -592,11 +598,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
         }
         if (st == VMR_ERR_BLOWUP) {
             /* the library's detail names the step, the quantity and the cause */
-            char *ck = vmr_cli_path(dir, "checkpoint.state");
-            int have = ck && vmr_cli_file_exists(ck);
-            free(ck);
-            vmr_cli_error("%s; the state is not saved%s", vmr_error_detail(),
-                          have ? ", the last good checkpoint is kept" : "");
+            vmr_cli_error("%s%s", vmr_error_detail(), kept_note(dir));
             break;
         }
         if (st) {
@@ -613,11 +615,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
             if (wr != 0 || push(r, v) != 0) {
                 if (wr == -2) {
                     st = VMR_ERR_BLOWUP;
-                    char *ck = vmr_cli_path(dir, "checkpoint.state");
-                    int have = ck && vmr_cli_file_exists(ck);
-                    free(ck);
-                    fprintf(stderr, "vmrheo: the state is not saved%s\n",
-                            have ? ", the last good checkpoint is kept" : "");
+                    fprintf(stderr, "vmrheo: %s\n", kept_note(dir) + 2);
                     break;
                 }
                 vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
