@@ -168,6 +168,30 @@ static void unlink_counted(clear_ctx *c, const char *path)
 
 static void clear_level(const char *dir, const char *const *files, clear_ctx *c);
 
+/* The entries of d but . and .. (and .lock with skip_lock), then closedir:
+ * collected first, as removing while reading a directory may skip entries. */
+static char **read_names(DIR *d, int skip_lock, size_t *count)
+{
+    char **names = NULL;
+    size_t n = 0, cap = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || (skip_lock && !strcmp(e->d_name, ".lock")))
+            continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            char **nn = realloc(names, cap * sizeof *nn);
+            if (!nn)
+                break;
+            names = nn;
+        }
+        if ((names[n] = strdup(e->d_name)) != NULL)
+            n++;
+    }
+    closedir(d);
+    *count = n;
+    return names;
+}
+
 /* A known subdirectory: its known files (or, for points/, its point
  * directories), then the directory itself if nothing else is left in it. */
 static void clear_subdir(const char *path, int k, clear_ctx *c)
@@ -183,23 +207,8 @@ static void clear_subdir(const char *path, int k, clear_ctx *c)
         keep(c, path);
         return;
     }
-    /* collect first: removing while reading a directory may skip entries */
-    char **names = NULL;
-    size_t n = 0, cap = 0;
-    for (struct dirent *e; (e = readdir(d)) != NULL;) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
-            continue;
-        if (n == cap) {
-            cap = cap ? 2 * cap : 64;
-            char **nn = realloc(names, cap * sizeof *nn);
-            if (!nn)
-                break;
-            names = nn;
-        }
-        if ((names[n] = strdup(e->d_name)) != NULL)
-            n++;
-    }
-    closedir(d);
+    size_t n = 0;
+    char **names = read_names(d, 0, &n);
     for (size_t i = 0; i < n; i++) {
         char *p = join(path, names[i]);
         if (p && subdirs[k].files) {
@@ -229,22 +238,8 @@ static void clear_level(const char *dir, const char *const *files, clear_ctx *c)
             c->err = errno;
         return;
     }
-    char **names = NULL;
-    size_t n = 0, cap = 0;
-    for (struct dirent *e; (e = readdir(d)) != NULL;) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || !strcmp(e->d_name, ".lock"))
-            continue;
-        if (n == cap) {
-            cap = cap ? 2 * cap : 64;
-            char **nn = realloc(names, cap * sizeof *nn);
-            if (!nn)
-                break;
-            names = nn;
-        }
-        if ((names[n] = strdup(e->d_name)) != NULL)
-            n++;
-    }
-    closedir(d);
+    size_t n = 0;
+    char **names = read_names(d, 1, &n);
     for (size_t i = 0; i < n; i++) {
         char *p = join(dir, names[i]);
         struct stat sb;
