@@ -47,7 +47,6 @@ for ck in 250 500 750 1000; do
   "$V" run "${COMMON[@]}" --from "$P" --set run.checkpoint_every=$ck --out "$D" &
   kill_when $! 3000 "$D/checkpoint.state"
   [ -e "$D/checkpoint.state" ] || { echo "note: checkpoint_every=$ck: the run ended before the kill"; continue; }
-  [ $ck -eq 500 ] && cp -r "$D" "$T/kept"
   "$V" run --resume "$D" --quiet; rc=$?
   resumed=$((resumed + 1))
   check "checkpoint every $ck, SIGKILL, resume: exit 0" "[ $rc -eq 0 ]"
@@ -58,7 +57,14 @@ for ck in 250 500 750 1000; do
 done
 check "at least 3 of 4 kills resumed" "[ $resumed -ge 3 ]"
 
-# ---- a damaged time series: refused, exit 2 naming the file, nothing touched
+# ---- a damaged time series: refused, exit 2 naming the file, nothing touched.
+# The interrupted run for these checks is a long one killed at its first
+# checkpoint, far from its end: the 3000-step runs above last about 50 ms, so
+# under load their kill often lands after final.state, while the histogram
+# plots are drawn and the checkpoints are still kept (no partial series left).
+"$V" run "${COMMON[@]}" --from "$P" --set run.steps=200000 --set run.checkpoint_every=500 --out "$T/kept" &
+kill_when $! 3000 "$T/kept/checkpoint.state"
+[ -e "$T/kept/timeseries.csv.partial" ] && [ ! -e "$T/kept/final.state" ] || rm -rf "$T/kept"
 if [ -d "$T/kept" ]; then
   for kind in short changed complete; do
     E="$T/$kind"; cp -r "$T/kept" "$E"
