@@ -225,21 +225,13 @@ int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p)
 }
 
 
-/* Shortest of %.15g / %.17g that reads back as d. */
-static void num_text(double d, char *buf, size_t n)
-{
-    snprintf(buf, n, "%.15g", d);
-    if (strtod(buf, NULL) != d)
-        snprintf(buf, n, "%.17g", d);
-}
-
 static void a0_text(const vmr_params *p, char *buf, size_t n)
 {
     size_t used = 0;
     buf[0] = '\0';
     for (int i = 0; i < p->n_species && used < n; i++) {
         char t[40];
-        num_text(p->A0[i], t, sizeof t);
+        vmr_cli_fmt_double(p->A0[i], t, sizeof t);
         used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
     }
 }
@@ -268,8 +260,8 @@ static void note_tissue_changes(const char *from, const vmr_params *st, const vm
         cJSON_AddNumberToObject(e, "state", num[k].a);
         cJSON_AddNumberToObject(e, "config", num[k].b);
         char ta[40], tb[40];
-        num_text(num[k].a, ta, sizeof ta);
-        num_text(num[k].b, tb, sizeof tb);
+        vmr_cli_fmt_double(num[k].a, ta, sizeof ta);
+        vmr_cli_fmt_double(num[k].b, tb, sizeof tb);
         used += (size_t)snprintf(msg + used, sizeof msg - used, "%s%s = %s in the state, %s now",
                                  used ? "; " : "", num[k].key, ta, tb);
     }

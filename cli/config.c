@@ -712,8 +712,7 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
     return 0;
 }
 
-/* Shortest of %.15g / %.17g that reads back as the same double. */
-static void fmt_double(double d, char *buf, size_t n)
+void vmr_cli_fmt_double(double d, char *buf, size_t n)
 {
     snprintf(buf, n, "%.15g", d);
     if (strtod(buf, NULL) != d)
@@ -731,7 +730,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         snprintf(buf, n, "%ld", *(const long *)base);
         break;
     case K_DBL:
-        fmt_double(*(const double *)base, buf, n);
+        vmr_cli_fmt_double(*(const double *)base, buf, n);
         break;
     case K_U64:
         snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)base);
@@ -741,7 +740,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         buf[0] = 0;
         for (int i = 0; i < c->p.n_species; i++) {
             char t[64];
-            fmt_double(c->p.A0[i], t, sizeof t);
+            vmr_cli_fmt_double(c->p.A0[i], t, sizeof t);
             used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
         }
         break;
@@ -752,7 +751,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         buf[0] = 0;
         for (int i = 0; i < l->n && used < n; i++) {
             char t[64];
-            fmt_double(l->v[i], t, sizeof t);
+            vmr_cli_fmt_double(l->v[i], t, sizeof t);
             used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
         }
         break;

@@ -95,6 +95,10 @@ int vmr_cli_ini_check_key(vmr_cli_ini_seen *s, const char *section, const char *
                           char *msg, size_t len);
 void vmr_cli_ini_seen_free(vmr_cli_ini_seen *s);
 
+/* Shortest of %.15g / %.17g that reads back as the same double (the text of
+ * a value in the resolved configuration and in messages). */
+void vmr_cli_fmt_double(double d, char *buf, size_t n);
+
 /* Read the INI file path (a regular file of at most VMR_READ_MAX_CONFIG
  * bytes, no NUL byte) into a malloc'd NUL-terminated *out, for the
  * configuration and the model's parameter files: 0, or with err -1 (cannot
