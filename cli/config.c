@@ -531,25 +531,39 @@ int vmr_cli_ini_text_check(const char *what, const unsigned char *data, size_t l
     return 0;
 }
 
-int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
+int vmr_cli_ini_read(const char *path, char **out, char *err, size_t errlen)
 {
     unsigned char *data = NULL;
     size_t len = 0;
+    *out = NULL;
     /* bounded reader of regular files: a directory, a FIFO or /dev/zero is
      * refused instead of read as empty, waited on or read forever */
     if (vmr_read_file_max(path, VMR_READ_MAX_CONFIG, &data, &len) != 0) {
-        snprintf(err, errlen, "config file: %s", vmr_error_detail());
+        snprintf(err, errlen, "%s", vmr_error_detail());
         return -1;
     }
     char *text = realloc(data, len + 1);
     if (!text) {
         free(data);
         snprintf(err, errlen, "out of memory reading %s", path);
-        return -1;
+        return -2;
     }
     text[len] = '\0';
     if (vmr_cli_ini_text_check(path, (const unsigned char *)text, len, err, errlen) != 0) {
         free(text);
+        return -3;
+    }
+    *out = text;
+    return 0;
+}
+
+int vmr_cli_config_load(vmr_cli_config *c, const char *path, char *err, size_t errlen)
+{
+    char *text = NULL;
+    char rerr[1024];
+    int rr = vmr_cli_ini_read(path, &text, rerr, sizeof rerr);
+    if (rr != 0) {
+        snprintf(err, errlen, "%s%s", rr == -1 ? "config file: " : "", rerr);
         return -1;
     }
     char msg[512] = "";
@@ -710,8 +724,7 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
     return 0;
 }
 
-/* Shortest of %.15g / %.17g that reads back as the same double. */
-static void fmt_double(double d, char *buf, size_t n)
+void vmr_cli_fmt_double(double d, char *buf, size_t n)
 {
     snprintf(buf, n, "%.15g", d);
     if (strtod(buf, NULL) != d)
@@ -729,7 +742,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         snprintf(buf, n, "%ld", *(const long *)base);
         break;
     case K_DBL:
-        fmt_double(*(const double *)base, buf, n);
+        vmr_cli_fmt_double(*(const double *)base, buf, n);
         break;
     case K_U64:
         snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)base);
@@ -739,7 +752,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         buf[0] = 0;
         for (int i = 0; i < c->p.n_species; i++) {
             char t[64];
-            fmt_double(c->p.A0[i], t, sizeof t);
+            vmr_cli_fmt_double(c->p.A0[i], t, sizeof t);
             used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
         }
         break;
@@ -750,7 +763,7 @@ static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, siz
         buf[0] = 0;
         for (int i = 0; i < l->n && used < n; i++) {
             char t[64];
-            fmt_double(l->v[i], t, sizeof t);
+            vmr_cli_fmt_double(l->v[i], t, sizeof t);
             used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
         }
         break;
