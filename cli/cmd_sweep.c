@@ -78,8 +78,10 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
 static double point_cost(const vmr_cli_config *c, const sweep_point *pt)
 {
     double steps = c->fc_point_steps > 0 ? (double)c->fc_point_steps : INFINITY;
-    if (c->fc_control == 0 && c->fc_point_strain > 0 && pt->value > 0)
-        steps = fmin(steps, ceil(c->fc_point_strain / (pt->value * c->p.dt)));
+    /* a rate-controlled point stops at point_strain = |rate| t (a negative
+     * rate shears the other way, at the same cost) */
+    if (c->fc_control == 0 && c->fc_point_strain > 0 && pt->value != 0)
+        steps = fmin(steps, ceil(c->fc_point_strain / (fabs(pt->value) * c->p.dt)));
     return isfinite(steps) && steps > 0 ? steps : 1.0;
 }
 
