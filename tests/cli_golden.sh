@@ -25,8 +25,11 @@ check "record B exits 0" "[ $rc -eq 0 ]"
 # the recording is what docs/redesign.md says it is
 check "manifest: a sha256 for every file" \
   "[ \$(grep -cE '^[0-9a-f]{64}  ' '$D/a/MANIFEST') -eq \$(cd '$D/a' && find . -type f ! -name MANIFEST | wc -l) ]"
+# (the fits of the tiny N = 36 tables may legitimately fail, e.g. no
+# liquid-branch point: their exit statuses are recorded and compared, not
+# required to be 0)
 check "every simulation command succeeded" \
-  "awk -F'\t' '\$1 ~ /^(prepare|run_|fc_|sweep|relax|export|model_flowcurve|model_phase|fit_hb_model|fit_liquid|fit_tau)/ && \$2 != 0 {bad=1} END {exit bad}' '$D/a/log/commands.tsv'"
+  "awk -F'\t' '\$1 ~ /^(prepare|run_|fc_|sweep|relax|export|model_flowcurve|model_phase|fit_hb_model)/ && \$2 != 0 {bad=1} END {exit bad}' '$D/a/log/commands.tsv'"
 check "T1s under rate control" "[ \$(tail -1 '$D/a/out/run_rate/timeseries.csv' | cut -d, -f10) -gt 0 ]"
 check "T1s under stress control, the rate driven from 0" \
   "tail -1 '$D/a/out/run_stress/timeseries.csv' | awk -F, '\$10 > 0 && \$4 > 0 {ok=1} END {exit !ok}'"
