@@ -30,6 +30,7 @@ UNITS = {
     "tissue.p0": "-",
     "tissue.KA": "energy / length^4",
     "tissue.KP": "energy / length^2",
+    "tissue.line_tension": "energy / length",
     "tissue.A0": "length^2",
     "tissue.seed": "-",
     "prepare.T_hot": "energy",
@@ -169,7 +170,7 @@ def read_key_table():
     if not m:
         sys.exit("gen_config_doc: cannot find the key table in cli/config.c")
     table = {}
-    entry = re.compile(r'\{\s*"(\w+)",\s*"(\w+)",\s*(K_\w+),\s*[PC]\(\w+\),\s*([^,]+),\s*([^,]+),'
+    entry = re.compile(r'\{\s*"(\w+)",\s*"(\w+)",\s*(K_\w+),\s*[PC]\([\w\[\]]+\),\s*([^,]+),\s*([^,]+),'
                        r'\s*((?:"(?:[^"\\]|\\.)*"\s*)+),\s*(NULL|(?:"(?:[^"\\]|\\.)*"\s*)+)\s*\}', re.S)
     for e in entry.finditer(m.group(1)):
         sec, key, typ, lo, hi, _doc, choices = e.groups()

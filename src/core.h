@@ -13,6 +13,7 @@
 #define VMRHEO_CORE_H
 
 #include "vmrheo/sim.h"
+#include "vmrheo/force.h"
 #include "internal.h"
 
 #define VMR_MS VMR_MAX_SIDES
@@ -54,24 +55,11 @@ typedef struct vmr_mesh {
 
 struct vmr_sim;
 
-/* A force term adds its forces to m.fx/fy from the current geometry; on
- * demand, from the same evaluation, it returns its energy and adds its
- * virial sums (vir_t; vir_p too unless shear_only). The dynamics calls only
- * add_forces, so nothing in the hot path is summed in order. */
-typedef struct vmr_force_term {
-    const char *name;
-    void (*add_forces)(struct vmr_sim *s);
-    double (*energy)(struct vmr_sim *s);
-    void (*add_virial)(struct vmr_sim *s, int shear_only);
-} vmr_force_term;
-
 /* An integrator moves the vertices from the forces in m.fx/fy. */
 typedef struct vmr_integrator {
     const char *name;
     int (*step)(struct vmr_sim *s);
 } vmr_integrator;
-
-typedef void (*vmr_observer_fn)(struct vmr_sim *s, void *user);
 
 struct vmr_sim {
     vmr_params p;
@@ -89,11 +77,9 @@ struct vmr_sim {
     int geom_fresh;                     /* scratch geometry matches the positions */
     int short_edge;                     /* the last full geometry pass saw an edge below the T1 threshold */
     const vmr_integrator *integrator;
-    const vmr_force_term *terms[4];
+    const vmr_force_term *terms[VMR_MAX_FORCE_TERMS]; /* active terms, summed in this order */
     int nterms;
     double *gx, *gy;                    /* noise buffer */
-    vmr_observer_fn observer;
-    void *observer_user;
     int (*stop_fn)(void *user);         /* polled by vmr_sim_run and FIRE: nonzero stops them */
     void *stop_user;
 };
@@ -130,13 +116,21 @@ VMR_INTERNAL int vmr_box_wrap_vertex(vmr_mesh *m, int v);
 VMR_INTERNAL int vmr_box_wrap_all(vmr_mesh *m);
 VMR_INTERNAL int vmr_box_add_offset(vmr_mesh *m, double doff);
 
-/* energy.c */
+/* geometry.c: the geometry pass */
 VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
-VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
-VMR_INTERNAL void vmr_sim_compute_forces(struct vmr_sim *s);
 VMR_INTERNAL void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, const int *cells, int nc);
+
+/* forces.c: the force-term registry (the built-in terms are in
+ * force_NAME.c), the active list and the sums over it */
+VMR_INTERNAL void vmr_sim_compute_forces(struct vmr_sim *s);
 VMR_INTERNAL void vmr_sim_virial(struct vmr_sim *s, int shear_only);
 VMR_INTERNAL double vmr_sim_terms_energy(struct vmr_sim *s);
+/* the default list: every registered term whose enabled hook says so */
+VMR_INTERNAL void vmr_force_default_terms(struct vmr_sim *s);
+/* after new parameters: terms with an enabled hook follow it, the others stay */
+VMR_INTERNAL void vmr_force_update_terms(struct vmr_sim *s);
+/* every registered term's parameter check */
+VMR_INTERNAL int vmr_force_params_check(const vmr_params *p);
 
 /* cpu.c: SIMD level of the hot kernels (VMR_SIMD may lower it). */
 enum { VMR_SIMD_GENERIC = 0, VMR_SIMD_AVX2 = 1, VMR_SIMD_AVX512 = 2 };
@@ -212,6 +206,5 @@ VMR_INTERNAL void vmr_stress_tissue(struct vmr_sim *s, int convention, double si
 
 /* sim.c */
 VMR_INTERNAL int vmr_sim_alloc_buffers(struct vmr_sim *s);
-VMR_INTERNAL void vmr_sim_set_observer(struct vmr_sim *s, vmr_observer_fn fn, void *user);
 
 #endif

@@ -130,5 +130,5 @@ int vmr_params_check(const vmr_params *p)
             10.0 / (p->dt * p->xi));
     REQUIRE(p->stress_convention == VMR_STRESS_PAPER || p->stress_convention == VMR_STRESS_VIRIAL,
             "stress.convention must be paper or virial");
-    return VMR_OK;
+    return vmr_force_params_check(p);
 }

@@ -12,8 +12,6 @@ int vmr_sim_alloc_buffers(struct vmr_sim *s)
     if (!s->gx || !s->gy)
         return vmr_fail(VMR_ERR_NOMEM, "noise buffers for %d vertices", nv);
     s->integrator = &vmr_integrator_euler_maruyama;
-    s->terms[0] = &vmr_force_area_perimeter;
-    s->nterms = 1;
     return VMR_OK;
 }
 
@@ -21,6 +19,7 @@ static int sim_from_mesh(const vmr_params *p, vmr_sim **out)
 {
     vmr_sim *s = *out;
     vmr_mesh_set_targets(&s->m, p);
+    vmr_force_default_terms(s);
     int st = vmr_sim_alloc_buffers(s);
     if (st) {
         vmr_sim_free(out);
@@ -180,6 +179,7 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
     s->p = *p;
     s->p.N = N;
     vmr_mesh_set_targets(&s->m, &s->p);
+    vmr_force_update_terms(s);
     if (s->p.shear_mode == VMR_SHEAR_RATE)
         s->gdot = p->rate;
     return VMR_OK;
@@ -187,14 +187,8 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
 
 const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
 
-void vmr_sim_set_observer(struct vmr_sim *s, vmr_observer_fn fn, void *user)
-{
-    s->observer = fn;
-    s->observer_user = user;
-}
-
 /* The whole step, in order: forces -> integrate -> shear clock and feedback
- * -> Lees-Edwards wrap -> topology (T1) -> observables. A blow-up (a force
+ * -> Lees-Edwards wrap -> topology (T1). A blow-up (a force
  * displacement beyond a cell size or not finite, a strain per step beyond
  * VMR_MAX_STEP_STRAIN, a vertex or offset the box cannot reduce) returns
  * VMR_ERR_BLOWUP at once with the step, the quantity and the likely cause;
@@ -220,8 +214,6 @@ int vmr_sim_step(vmr_sim *s)
     vmr_mesh_t1_apply(s);
     s->step++;
     s->time += s->p.dt;
-    if (s->observer)
-        s->observer(s, s->observer_user);
     return VMR_OK;
 }
 

@@ -122,6 +122,10 @@ static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, si
     for (size_t i = 0; i < NSCALARS; i++)
         wrec(&w, scalars[i].name, scalars[i].type, 1, (const char *)s + scalars[i].offset);
     wrec(&w, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
+    wrec(&w, "force_param", T_F64, VMR_MAX_FORCE_PARAMS, s->p.force_param);
+    char terms[VMR_MAX_FORCE_TERMS * (VMR_FORCE_NAME_MAX + 1) + 1];
+    vmr_sim_force_terms(s, terms, sizeof terms);
+    wrec(&w, "terms", T_BYTES, (uint64_t)strlen(terms), terms);
     const vmr_mesh *m = &s->m;
     int nv = m->nv, ne = m->ne, nc = m->nc;
     wrec(&w, "counts", T_I32, 1, &nv);
@@ -284,6 +288,9 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     }
     if (!st)
         st = get(r, nrec, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
+    /* added later within version 1: absent means no parameters (zeros) */
+    if (!st && find(r, nrec, "force_param"))
+        st = get(r, nrec, "force_param", T_F64, VMR_MAX_FORCE_PARAMS, s->p.force_param);
     int nv = 0, ne = 0, nc = 0;
     if (!st)
         st = get(r, nrec, "counts", T_I32, 1, &nv);
@@ -302,6 +309,26 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     if (st) {
         st = bad_content("invalid parameters");
         goto fail;
+    }
+    /* the active force terms, by name; a state from before the record has
+     * the default list of its parameters (area_perimeter) */
+    const rec *tr = find(r, nrec, "terms");
+    if (tr) {
+        char names[VMR_MAX_FORCE_TERMS * (VMR_FORCE_NAME_MAX + 1) + 1];
+        if (tr->type != T_BYTES || tr->count >= sizeof names) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state record 'terms' has type %u and %llu values (expected a list of "
+                          "force term names)", tr->type, (unsigned long long)tr->count);
+            goto fail;
+        }
+        memcpy(names, tr->data, (size_t)tr->count);
+        names[tr->count] = '\0';
+        st = vmr_sim_set_force_terms(s, names);
+        if (st) {
+            st = bad_content("force terms this library does not have");
+            goto fail;
+        }
+    } else {
+        vmr_force_default_terms(s);
     }
     if (!(isfinite(s->m.Lx) && s->m.Lx > 0 && isfinite(s->m.Ly) && s->m.Ly > 0 && isfinite(s->m.off))) {
         st = vmr_fail(VMR_ERR_FORMAT, "state file has an invalid box");

@@ -3,7 +3,8 @@
  * A vmr_sim holds one periodic tissue (vertices, edges, cells), its
  * Lees-Edwards box and the parameters of the dynamics. One call to
  * vmr_sim_step() advances it by dt through the fixed pipeline
- * forces -> integrate -> Lees-Edwards wrap -> T1 -> observables.
+ * forces (every active force term, vmrheo/force.h) -> integrate -> shear
+ * clock -> Lees-Edwards wrap -> T1.
  */
 #ifndef VMRHEO_SIM_H
 #define VMRHEO_SIM_H
@@ -17,6 +18,8 @@ extern "C" {
 
 #define VMR_MAX_SPECIES 8
 #define VMR_MAX_SIDES 24
+/* Parameter slots of the force terms beyond area-perimeter (vmrheo/force.h). */
+#define VMR_MAX_FORCE_PARAMS 8
 
 enum vmr_shear_mode { VMR_SHEAR_RATE = 0, VMR_SHEAR_STRESS = 1 };
 /* PAPER: cell's own tension (shear part is half the virial); VIRIAL: both cells. */
@@ -40,6 +43,9 @@ typedef struct vmr_params {
     double stress;               /* target shear stress sigma0 (stress control) */
     double B;                    /* feedback gain: d gdot/dt = B (sigma0 - sigma) */
     int stress_convention;       /* enum vmr_stress_convention */
+    /* parameters of the registered force terms, one slot each (0: the line
+     * tension Lambda of "line_tension"); 0 by default, saved with the state */
+    double force_param[VMR_MAX_FORCE_PARAMS];
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...). */

@@ -3,6 +3,7 @@
 #define VMRHEO_VMRHEO_H
 #include "vmrheo/status.h"
 #include "vmrheo/sim.h"
+#include "vmrheo/force.h"
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"

@@ -1,0 +1,153 @@
+/* The area-perimeter force term "area_perimeter":
+ * H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2 (docs/physics.md).
+ * Its forces are the hot loop of the dynamics (SIMD kernels, src/core.h). */
+#include "core.h"
+
+/* The gather loop of the area-perimeter forces: one pass over the vertices,
+ * reading their three outgoing edges and three cells, writing only their own
+ * force. */
+VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m)
+{
+    const int nv = m->nv;
+    const int *restrict vhe = m->vhe, *restrict vc = m->vc;
+    const double *restrict vhs = m->vhs;
+    const double *restrict ex = m->ex, *restrict ey = m->ey;
+    const double *restrict ew = m->ew, *restrict aA = m->aA;
+    double *restrict fx = m->fx, *restrict fy = m->fy;
+    for (int v = 0; v < nv; v++) {
+        int e0 = vhe[3 * v], e1 = vhe[3 * v + 1], e2 = vhe[3 * v + 2];
+        double s0 = vhs[3 * v], s1 = vhs[3 * v + 1], s2 = vhs[3 * v + 2];
+        double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
+        double d0 = s0 * (0.5 * (a0 - a2)), d1 = s1 * (0.5 * (a1 - a0)), d2 = s2 * (0.5 * (a2 - a1));
+        double w0 = s0 * ew[e0], w1 = s1 * ew[e1], w2 = s2 * ew[e2];
+        double x0 = ex[e0], x1 = ex[e1], x2 = ex[e2], y0 = ey[e0], y1 = ey[e1], y2 = ey[e2];
+        fx[v] += (w0 * x0 + w1 * x1 + w2 * x2) - (d0 * y0 + d1 * y1 + d2 * y2);
+        fy[v] += (w0 * y0 + w1 * y1 + w2 * y2) + (d0 * x0 + d1 * x1 + d2 * x2);
+    }
+    return 0;
+}
+VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m), (m))
+
+/* H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2.
+ * Forces are gathered vertex by vertex (no scattered writes, so the loop
+ * vectorises): with E_k the outgoing edge vectors of v in counter-clockwise
+ * order, u_k their unit vectors, T_k the edge tensions (aP of both cells) and
+ * c_k the cell between E_k and E_{k+1},
+ *   F = sum_k (T_k / l_k) E_k + (1/2) sum_k (aA_{c_k} - aA_{c_{k-1}}) (-E_k.y, E_k.x). */
+/* The per-cell prefactors 2 KA (A - A0) and 2 KP (P - P0), contiguous. */
+VMR_ALWAYS_INLINE int cell_prefactors_body(int nc, const double *restrict area, const double *restrict perim,
+                                           const double *restrict A0, const double *restrict P0, double KA,
+                                           double KP, double *restrict aA, double *restrict aP)
+{
+    for (int c = 0; c < nc; c++) {
+        aA[c] = 2.0 * KA * (area[c] - A0[c]);
+        aP[c] = 2.0 * KP * (perim[c] - P0[c]);
+    }
+    return 0;
+}
+VMR_SIMD_KERNEL(int, cell_prefactors,
+                (int nc, const double *restrict area, const double *restrict perim, const double *restrict A0,
+                 const double *restrict P0, double KA, double KP, double *restrict aA, double *restrict aP),
+                (nc, area, perim, A0, P0, KA, KP, aA, aP))
+
+/* Edge tension over length, (aP(left) + aP(right)) / l. */
+VMR_ALWAYS_INLINE int edge_tensions_body(vmr_mesh *m)
+{
+    const int ne = m->ne;
+    const int *restrict ecl = m->ecl, *restrict ecr = m->ecr;
+    const double *restrict aP = m->aP, *restrict eil = m->eil;
+    double *restrict ew = m->ew;
+    for (int e = 0; e < ne; e++)
+        ew[e] = (aP[ecl[e]] + aP[ecr[e]]) * eil[e];
+    return 0;
+}
+VMR_SIMD_KERNEL(int, edge_tensions, (vmr_mesh * m), (m))
+
+static void area_perimeter_forces(vmr_sim *s)
+{
+    vmr_mesh *m = &s->m;
+    cell_prefactors(m->nc, m->area, m->perim, m->A0, m->P0, s->p.KA, s->p.KP, m->aA, m->aP);
+    edge_tensions(m);
+    vertex_forces(m);
+}
+
+/* H from the geometry of the last force evaluation. On demand only: an
+ * ordered sum does not vectorise, and the dynamics never needs H. */
+static double area_perimeter_energy(vmr_sim *s)
+{
+    const vmr_mesh *m = &s->m;
+    const double KA = s->p.KA, KP = s->p.KP;
+    double energy = 0.0;
+    for (int c = 0; c < m->nc; c++) {
+        double da = m->area[c] - m->A0[c], dp = m->perim[c] - m->P0[c];
+        energy += KA * da * da + KP * dp * dp;
+    }
+    return energy;
+}
+
+/* Virial sums from the last force evaluation, on demand (a stress was asked
+ * for): the tension part sum_e T_e l_e l_e^T / |l_e| and, unless shear_only,
+ * the pressure part sum_c aA_c A_c. */
+static void area_perimeter_virial(vmr_sim *s, int shear_only, double vir_t[3], double *vir_p)
+{
+    const vmr_mesh *m = &s->m;
+    const int ne = m->ne;
+    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict ew = m->ew;
+    double txx = 0.0, txy = 0.0, tyy = 0.0;
+    if (shear_only) {
+        for (int e = 0; e < ne; e++)
+            txy += ew[e] * ex[e] * ey[e];
+    } else {
+        for (int e = 0; e < ne; e++) {
+            double tx = ew[e] * ex[e], ty = ew[e] * ey[e];
+            txx += tx * ex[e];
+            txy += tx * ey[e];
+            tyy += ty * ey[e];
+        }
+        double virp = 0.0;
+        for (int c = 0; c < m->nc; c++)
+            virp += m->aA[c] * m->area[c];
+        *vir_p += virp;
+    }
+    vir_t[0] += txx;
+    vir_t[1] += txy;
+    vir_t[2] += tyy;
+}
+
+/* Per-cell stress (the paper's formula):
+ * sigma_i = -Pi_i I + 1/(2 A_i) sum_{e in i} T_e l_e (x) l_e / |l_e|,
+ * Pi_i = -2 KA (A_i - A0_i). In the PAPER convention T_e = 2 KP (P_i - P0_i),
+ * the cell's own tension; in the VIRIAL convention T_e adds the tensions of
+ * both cells sharing e. */
+static void area_perimeter_cell_stress(vmr_sim *s, int convention, double *sigma)
+{
+    const vmr_mesh *m = &s->m;
+    for (int c = 0; c < m->nc; c++) {
+        const int *h = m->che + c * VMR_MS;
+        double sxx = 0, sxy = 0, syy = 0;
+        for (int k = 0; k < m->cn[c]; k++) {
+            int e = h[k] >> 1;
+            double t = m->aP[c];
+            if (convention == VMR_STRESS_VIRIAL)
+                t = m->aP[m->ecl[e]] + m->aP[m->ecr[e]];
+            double w = t / m->el[e];
+            sxx += w * m->ex[e] * m->ex[e];
+            sxy += w * m->ex[e] * m->ey[e];
+            syy += w * m->ey[e] * m->ey[e];
+        }
+        double ia = 0.5 / m->area[c];
+        sigma[3 * c + 0] += m->aA[c] + ia * sxx;
+        sigma[3 * c + 1] += ia * sxy;
+        sigma[3 * c + 2] += m->aA[c] + ia * syy;
+    }
+}
+
+static int area_perimeter_on(const vmr_params *p)
+{
+    (void)p;
+    return 1;
+}
+
+VMR_INTERNAL const vmr_force_term vmr_force_area_perimeter = {
+    "area_perimeter", area_perimeter_forces, area_perimeter_energy, area_perimeter_virial,
+    area_perimeter_cell_stress, NULL, area_perimeter_on};
