@@ -1,13 +1,7 @@
-/* Periodic box with Lees-Edwards offset: edge vectors, image counts, wrapping. */
+/* Periodic box with Lees-Edwards offset: image counts, wrapping (the edge
+ * vector is vmr_box_edge_vector in src/core.h). */
 #include <math.h>
 #include "core.h"
-
-void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx, double *dy)
-{
-    int a = m->ea[e], b = m->eb[e];
-    *dx = m->x[b] - m->x[a] + m->esx[e] * m->Lx + m->esy[e] * m->off;
-    *dy = m->y[b] - m->y[a] + m->esy[e] * m->Ly;
-}
 
 /* A periodic image count that fits: |c| <= VMR_BOX_MAX_COUNT, so that sums
  * of a few of them never overflow an int. */

@@ -105,8 +105,7 @@ static inline int vmr_he_end(const vmr_mesh *m, int h)
     return (h & 1) ? m->ea[h >> 1] : m->eb[h >> 1];
 }
 
-/* box.c */
-VMR_INTERNAL void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx, double *dy);
+/* box.c (the edge vector itself is vmr_box_edge_vector, below) */
 /* The int image counts never overflow: every change is summed in 64 bits
  * and refused (-1, nothing changed) beyond VMR_BOX_MAX_COUNT; wrap_all
  * returns 1 + the first vertex it could not wrap, or 0. */
@@ -168,6 +167,26 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
     static RET NAME PARAMS { return NAME##_body ARGS; }
 #define VMR_ALWAYS_INLINE static inline
 #endif
+
+/* The vector of an edge a -> b with image counts (sx, sy) across the
+ * Lees-Edwards box: (x[b] - x[a] + sx Lx + sy off, y[b] - y[a] + sy Ly).
+ * This is the only place the expression is written: the geometry pass, its
+ * SIMD kernel, the T1 stage and every other edge vector use it, so that they
+ * all give the same bits (the order of the operations is part of the
+ * reproducibility contract; do not reorder). */
+VMR_ALWAYS_INLINE void vmr_edge_vector_of(const double *restrict x, const double *restrict y, int a, int b, int sx,
+                                          int sy, double Lx, double Ly, double off, double *dx, double *dy)
+{
+    double syd = (double)sy;
+    *dx = x[b] - x[a] + (double)sx * Lx + syd * off;
+    *dy = y[b] - y[a] + syd * Ly;
+}
+
+/* The vector of edge e of m. */
+VMR_ALWAYS_INLINE void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx, double *dy)
+{
+    vmr_edge_vector_of(m->x, m->y, m->ea[e], m->eb[e], m->esx[e], m->esy[e], m->Lx, m->Ly, m->off, dx, dy);
+}
 
 /* rng.c */
 VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,

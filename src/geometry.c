@@ -9,9 +9,8 @@
  * update after a T1 share it, so both give the same bits. */
 static inline void edge_geometry(vmr_mesh *restrict m, int e)
 {
-    double sy = (double)m->esy[e];
-    double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * m->Lx + sy * m->off;
-    double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * m->Ly;
+    double dx, dy;
+    vmr_box_edge_vector(m, e, &dx, &dy);
     double l = sqrt(dx * dx + dy * dy);
     m->ex[e] = dx;
     m->ey[e] = dy;
@@ -70,8 +69,8 @@ VMR_SIMD_KERNEL(long, edge_lengths,
                  double *restrict eil, double thr),
                 (ne, ex, ey, el, eil, thr))
 
-/* Edge vectors across the Lees-Edwards images: the arithmetic of
- * edge_geometry without the lengths, which edge_lengths computes on
+/* Edge vectors across the Lees-Edwards images (vmr_edge_vector_of, as
+ * edge_geometry) without the lengths, which edge_lengths computes on
  * contiguous arrays at the CPU's SIMD width. The gathers keep the compiler
  * from vectorising this loop (AVX2 and AVX-512 hardware gathers measured no
  * faster), but the AVX2 encoding of the scalar code is still quicker. */
@@ -82,11 +81,8 @@ VMR_ALWAYS_INLINE int edge_vectors_body(vmr_mesh *m)
     const double *restrict x = m->x, *restrict y = m->y;
     const int *restrict ea = m->ea, *restrict eb = m->eb, *restrict esx = m->esx, *restrict esy = m->esy;
     double *restrict ex = m->ex, *restrict ey = m->ey;
-    for (int e = 0; e < ne; e++) {
-        double sy = (double)esy[e];
-        ex[e] = x[eb[e]] - x[ea[e]] + (double)esx[e] * Lx + sy * off;
-        ey[e] = y[eb[e]] - y[ea[e]] + sy * Ly;
-    }
+    for (int e = 0; e < ne; e++)
+        vmr_edge_vector_of(x, y, ea[e], eb[e], esx[e], esy[e], Lx, Ly, off, &ex[e], &ey[e]);
     return 0;
 }
 VMR_SIMD_KERNEL(int, edge_vectors, (vmr_mesh * m), (m))

@@ -188,7 +188,7 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
 const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
 
 /* The whole step, in order: forces -> integrate -> shear clock and feedback
- * -> Lees-Edwards wrap -> topology (T1). A blow-up (a force
+ * -> Lees-Edwards wrap -> geometry -> topology (T1). A blow-up (a force
  * displacement beyond a cell size or not finite, a strain per step beyond
  * VMR_MAX_STEP_STRAIN, a vertex or offset the box cannot reduce) returns
  * VMR_ERR_BLOWUP at once with the step, the quantity and the likely cause;
@@ -211,6 +211,9 @@ int vmr_sim_step(vmr_sim *s)
                         "into the box. Likely cause: %s", s->step + 1, s->time + s->p.dt, bad - 1,
                         s->m.x[bad - 1], s->m.y[bad - 1], cause);
     }
+    /* geometry of the new positions: the T1 stage reads it, and the next
+     * force evaluation reuses it (updated locally after flips) */
+    vmr_energy_geometry(s);
     vmr_mesh_t1_apply(s);
     s->step++;
     s->time += s->p.dt;

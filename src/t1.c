@@ -167,21 +167,19 @@ int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len, int touched_edges[5], i
 int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len)
 {
     const double thr2 = thr * thr;
-    const double Lx = m->Lx, Ly = m->Ly;
     int done = 0;
     for (int e = 0; e < m->ne; e++) {
-        double sy = (double)m->esy[e];
-        double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
-        double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
+        double dx, dy;
+        vmr_box_edge_vector(m, e, &dx, &dy);
         if (dx * dx + dy * dy < thr2 && vmr_mesh_t1_flip(m, e, new_len, NULL, NULL) == 0)
             done++;
     }
     return done;
 }
 
-/* Topology stage of the pipeline. It computes the geometry of the new
- * positions, which the next force evaluation reuses, and flips edges shorter
- * than the threshold in edge order. Once a flip has moved vertices, lengths
+/* Topology stage of the pipeline: from the geometry of the current
+ * positions (the step's geometry stage; computed here if stale), flips edges
+ * shorter than the threshold in edge order. Once a flip has moved vertices, lengths
  * are measured afresh on the positions (same arithmetic as the geometry
  * pass); afterwards only the edges and cells the flips touched are
  * recomputed (a full pass when there were many). */
@@ -189,11 +187,11 @@ int vmr_mesh_t1_apply(struct vmr_sim *s)
 {
     enum { MAXLOCAL = 32 };
     vmr_mesh *m = &s->m;
-    vmr_energy_geometry(s);
+    if (!s->geom_fresh)
+        vmr_energy_geometry(s);
     if (!s->short_edge)
         return 0;
     const double thr = s->p.t1_threshold, new_len = s->p.t1_new_length * thr;
-    const double Lx = m->Lx, Ly = m->Ly;
     const double *el = m->el;
     int done = 0, e = 0;
     int te[5 * MAXLOCAL], tc[4 * MAXLOCAL];
@@ -206,9 +204,8 @@ int vmr_mesh_t1_apply(struct vmr_sim *s)
                 refused++;
         }
     for (; e < m->ne; e++) {
-        double sy = (double)m->esy[e];
-        double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * Lx + sy * m->off;
-        double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * Ly;
+        double dx, dy;
+        vmr_box_edge_vector(m, e, &dx, &dy);
         int k = done < MAXLOCAL ? done : MAXLOCAL - 1;
         if (sqrt(dx * dx + dy * dy) < thr) {
             if (vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0)
