@@ -206,6 +206,8 @@ VMR_INTERNAL double vmr_params_stiffness(const vmr_params *p);
 
 /* integrator.c */
 VMR_INTERNAL extern const vmr_integrator vmr_integrator_euler_maruyama;
+/* the registered integrator of that name, or NULL */
+VMR_INTERNAL const vmr_integrator *vmr_integrator_find(const char *name);
 
 /* shear.c */
 VMR_INTERNAL int vmr_shear_advance(struct vmr_sim *s);

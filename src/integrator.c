@@ -1,6 +1,8 @@
 /* Integrators: overdamped Euler-Maruyama with affine shear flow. The FIRE
  * minimiser lives in minimize.c. */
 #include <math.h>
+#include <stdio.h>
+#include <string.h>
 #include "core.h"
 
 /* One Euler-Maruyama move of n vertices (amp = 0: no noise, gx, gy unread).
@@ -96,3 +98,30 @@ static int euler_maruyama_step(struct vmr_sim *s)
 }
 
 const vmr_integrator vmr_integrator_euler_maruyama = {"euler_maruyama", euler_maruyama_step};
+
+/* The integrators by name; a state file records the name of its own. */
+static const vmr_integrator *const integrators[] = {&vmr_integrator_euler_maruyama};
+#define NINTEGRATORS ((int)(sizeof integrators / sizeof integrators[0]))
+
+const vmr_integrator *vmr_integrator_find(const char *name)
+{
+    for (int i = 0; i < NINTEGRATORS; i++)
+        if (strcmp(integrators[i]->name, name) == 0)
+            return integrators[i];
+    return NULL;
+}
+
+int vmr_sim_set_integrator(vmr_sim *s, const char *name)
+{
+    const vmr_integrator *t = vmr_integrator_find(name ? name : "");
+    if (!t) {
+        char known[256];
+        size_t len = 0;
+        known[0] = '\0';
+        for (int i = 0; i < NINTEGRATORS && len < sizeof known; i++)
+            len += (size_t)snprintf(known + len, sizeof known - len, "%s%s", i ? ", " : "", integrators[i]->name);
+        return vmr_fail(VMR_ERR_INVALID, "unknown integrator '%s' (known: %s)", name ? name : "", known);
+    }
+    s->integrator = t;
+    return VMR_OK;
+}

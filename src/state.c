@@ -126,6 +126,7 @@ static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, si
     char terms[VMR_MAX_FORCE_TERMS * (VMR_FORCE_NAME_MAX + 1) + 1];
     vmr_sim_force_terms(s, terms, sizeof terms);
     wrec(&w, "terms", T_BYTES, (uint64_t)strlen(terms), terms);
+    wrec(&w, "integrator", T_BYTES, (uint64_t)strlen(s->integrator->name), s->integrator->name);
     const vmr_mesh *m = &s->m;
     int nv = m->nv, ne = m->ne, nc = m->nc;
     wrec(&w, "counts", T_I32, 1, &nv);
@@ -421,6 +422,23 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     st = vmr_sim_alloc_buffers(s);
     if (st)
         goto fail;
+    /* the integrator by name; absent (older files): the default */
+    const rec *ir = find(r, nrec, "integrator");
+    if (ir) {
+        char name[64];
+        if (ir->type != T_BYTES || ir->count >= sizeof name) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state record 'integrator' has type %u and %llu values (expected an "
+                          "integrator name)", ir->type, (unsigned long long)ir->count);
+            goto fail;
+        }
+        memcpy(name, ir->data, (size_t)ir->count);
+        name[ir->count] = '\0';
+        st = vmr_sim_set_integrator(s, name);
+        if (st) {
+            st = bad_content("an integrator this library does not have");
+            goto fail;
+        }
+    }
     if (meta) {
         const rec *mr = find(r, nrec, "meta");
         if (mr && mr->type == T_BYTES) {

@@ -5,7 +5,7 @@
  * (1/A) dH/d(strain) of affine deformations, and the per-cell stresses
  * summing (area-weighted) to the tissue stress in both conventions; then
  * the term list itself: chosen by name, recorded in the state file, an
- * unknown name refused. */
+ * unknown name refused (and likewise the integrator). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -289,11 +289,28 @@ static void test_state_terms(void **state)
     print_message("refused: %s\n", vmr_error_detail());
     assert_non_null(strstr(vmr_error_detail(), "unknown force term 'test_sprinG'"));
     free(b);
+    /* the integrator is recorded by name too, and checked */
+    assert_string_equal(vmr_sim_integrator_name(s), "euler_maruyama");
+    assert_int_equal(vmr_sim_set_integrator(s, "leapfrog"), VMR_ERR_INVALID);
+    assert_non_null(strstr(vmr_error_detail(), "unknown integrator 'leapfrog' (known: euler_maruyama)"));
+    assert_int_equal(vmr_sim_serialize(s, &b, &len), 0);
+    hit = NULL;
+    for (size_t i = 0; i + 14 <= len && !hit; i++)
+        if (memcmp(b + i, "euler_maruyama", 14) == 0)
+            hit = b + i;
+    assert_non_null(hit);
+    hit[0] = 'E';
+    crc = (uint32_t)crc32(0L, b, (uInt)(len - 4));
+    memcpy(b + len - 4, &crc, 4);
+    assert_int_equal(vmr_sim_deserialize(b, len, &t), VMR_ERR_FORMAT);
+    assert_non_null(strstr(vmr_error_detail(), "unknown integrator 'Euler_maruyama'"));
+    free(b);
     vmr_sim_free(&s);
-    /* committed state written before the record existed */
+    /* committed state written before the records existed */
     assert_int_equal(vmr_sim_load(VMR_SOURCE_DIR "/tests/data/good.state", &t), 0);
     vmr_sim_force_terms(t, buf, sizeof buf);
     assert_string_equal(buf, "area_perimeter");
+    assert_string_equal(vmr_sim_integrator_name(t), "euler_maruyama");
     vmr_sim_free(&t);
 }
 
