@@ -87,8 +87,10 @@ VMR_API const vmr_force_term *vmr_force_term_at(int i);
 VMR_API const vmr_force_term *vmr_force_term_find(const char *name);
 
 /* Set the active terms of s by name: a comma-separated list ("area_perimeter,line_tension"),
- * each registered, none twice. An unknown name is refused with VMR_ERR_INVALID and a detail
- * listing the known names; s is then unchanged. */
+ * each registered, none twice; they are summed in this order. An unknown name is refused with
+ * VMR_ERR_INVALID and a detail listing the known names; s is then unchanged. vmr_sim_create
+ * starts from the default list (the terms whose enabled hook is true); vmr_sim_set_params
+ * re-applies the enabled hooks (a term with one follows its parameters, a term without stays). */
 VMR_API int vmr_sim_set_force_terms(vmr_sim *s, const char *names);
 /* The active terms as a comma-separated list into buf (size n); returns its length. */
 VMR_API int vmr_sim_force_terms(const vmr_sim *s, char *buf, size_t n);
