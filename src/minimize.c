@@ -42,9 +42,8 @@ void vmr_minimize_opts_default(vmr_minimize_opts *o)
 /* Edge vector length squared, the same arithmetic as the T1 sweep. */
 static double edge_len2(const vmr_mesh *m, int e)
 {
-    double sy = (double)m->esy[e];
-    double dx = m->x[m->eb[e]] - m->x[m->ea[e]] + (double)m->esx[e] * m->Lx + sy * m->off;
-    double dy = m->y[m->eb[e]] - m->y[m->ea[e]] + sy * m->Ly;
+    double dx, dy;
+    vmr_box_edge_vector(m, e, &dx, &dy);
     return dx * dx + dy * dy;
 }
 
