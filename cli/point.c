@@ -92,6 +92,7 @@ int vmr_cli_point_run(vmr_sim **s, const char *pdir, const run_opts *o, int cont
     r->prep_converged = ps == VMR_PREP_CONVERGED ? 1 : ps == VMR_PREP_UNCONVERGED ? 0 : -1;
     r->strain = vmr_sim_strain(*s) - sr.strain0;
     double dt = vmr_sim_time(*s) - sr.time0;
+    r->t1_refused = vmr_sim_t1_refused(*s) - sr.t1r_0;
     r->t1_rate = dt > 0 ? (double)(vmr_sim_t1_count(*s) - sr.t1_0) / (vmr_sim_ncells(*s) * dt) : 0.0;
     vmr_steady_opts so2;
     vmr_steady_opts_default(&so2);
@@ -210,6 +211,10 @@ int vmr_cli_point_write(const char *path, const vmr_point_result *r)
     cJSON_AddStringToObject(o, "seed", seed);
     cJSON_AddNumberToObject(o, "checks", (double)r->checks);
     cJSON_AddNumberToObject(o, "checks_with_self_intersecting_cells", (double)r->bowtie_checks);
+    if (r->t1_refused >= 0)
+        cJSON_AddNumberToObject(o, "t1_refused", (double)r->t1_refused);
+    else
+        cJSON_AddNullToObject(o, "t1_refused");
     if (r->prep_converged >= 0)
         cJSON_AddBoolToObject(o, "prepared_converged", r->prep_converged);
     else
@@ -261,6 +266,8 @@ int vmr_cli_point_read(const char *path, vmr_point_result *r)
     const cJSON *bt = cJSON_GetObjectItemCaseSensitive(o, "checks_with_self_intersecting_cells");
     r->checks = cJSON_IsNumber(ck) ? (long)ck->valuedouble : -1;
     r->bowtie_checks = cJSON_IsNumber(bt) ? (long)bt->valuedouble : -1;
+    const cJSON *tr = cJSON_GetObjectItemCaseSensitive(o, "t1_refused");
+    r->t1_refused = cJSON_IsNumber(tr) ? (long)tr->valuedouble : -1;
     const cJSON *pc = cJSON_GetObjectItemCaseSensitive(o, "prepared_converged");
     r->prep_converged = cJSON_IsBool(pc) ? cJSON_IsTrue(pc) : -1;
     cJSON_Delete(o);
@@ -276,15 +283,15 @@ int vmr_cli_points_csv(const char *path, const vmr_point_result *r, int n)
         return VMR_ERR_NOMEM;
     fprintf(f, "point,control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,"
                "steps,steady,reason,n_blocks,plateau,drift,t1_rate,frac_solid_perimeter,frac_solid_perimeter_err,"
-               "frac_solid_stress,frac_solid_stress_err,precise,prepared_converged\n");
+               "frac_solid_stress,frac_solid_stress_err,precise,prepared_converged,t1_refused\n");
     for (int i = 0; i < n; i++) {
         const vmr_point_result *x = r + i;
-        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g,%d,%d\n",
+        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g,%d,%d,%ld\n",
                 i, x->control ? "stress" : "rate", x->direction[0] ? x->direction : "-", x->target, x->p0, x->T,
                 (unsigned long long)x->seed, x->sigma, x->sigma_err, x->gdot, x->gdot_err, x->eta, x->eta_err,
                 x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
                 x->n_blocks, x->plateau, x->drift, x->t1_rate, x->fsolid_p, x->fsolid_p_err, x->fsolid_s,
-                x->fsolid_s_err, vmr_cli_point_precise(x), x->prep_converged);
+                x->fsolid_s_err, vmr_cli_point_precise(x), x->prep_converged, x->t1_refused);
     }
     fclose(f);
     int st = vmr_write_file_atomic(path, buf, len);

@@ -23,6 +23,8 @@ typedef struct vmr_point_result {
     uint64_t seed;
     long checks, bowtie_checks; /* invariant checks of the last invocation, those that saw
                                  * self-intersecting cells (-1: not recorded, older result.json) */
+    long t1_refused;        /* T1 flips refused over the point (a cell would keep < 3 sides);
+                             * -1: not recorded (older result.json) */
     int prep_converged;     /* the minimisation of the starting state converged: 1, 0, -1 unknown
                              * (a state that does not record it, older result.json) */
 } vmr_point_result;

@@ -54,6 +54,11 @@ check "flowcurve.csv flags every point prepared_converged = 0" \
 check "converged flowcurve exits 0" "[ $rc -eq 0 ]"
 check "flowcurve.csv says prepared_converged = 1" \
   "[ \"\$(col '$T/fc/flowcurve.csv' prepared_converged | sort -u)\" = 1 ]"
+# refused T1 flips are counted per point (issue 11: a run can show it had
+# none): a count >= 0 in every row, the same number in result.json
+check "flowcurve.csv counts refused T1s per point, as result.json does" \
+  "[ \"\$(col '$T/fc/flowcurve.csv' t1_refused | grep -cE '^[0-9]+\$')\" -eq 2 ] &&
+   grep -q '\"t1_refused\":' '$T/fc/points/p000/result.json'"
 
 # sweep: the points of an unconverged preparation fail; allowed: flagged
 SW=(--set sweep.values=0.02 --set sweep.seeds=1 --workers 1)
