@@ -86,11 +86,13 @@ static void ff_rebuild(fourfold *g, const vmr_mesh *m)
     }
 }
 
-/* Replace the forces of grouped vertices by the group mean; returns the
- * largest |sum of the forces of a group|^2 (the convergence test). */
-static double ff_forces(fourfold *g, vmr_mesh *m, double *sx, double *sy, int *cnt)
+/* Replace the values (ax, ay) of grouped vertices by their group's mean;
+ * returns the largest |sum over a group|^2. For the forces that sum is the
+ * convergence test of a fourfold vertex; for the velocities the mean makes
+ * the pair move as one. */
+static double ff_mean(fourfold *g, double *ax, double *ay, double *sx, double *sy, int *cnt)
 {
-    double fmax2 = 0;
+    double max2 = 0;
     for (int i = 0; i < g->nvert; i++) {
         int v = g->vert[i];
         sx[v] = sy[v] = 0.0;
@@ -98,60 +100,31 @@ static double ff_forces(fourfold *g, vmr_mesh *m, double *sx, double *sy, int *c
     }
     for (int i = 0; i < g->nvert; i++) {
         int v = g->vert[i], r = ff_find(g->root, v);
-        sx[r] += m->fx[v];
-        sy[r] += m->fy[v];
+        sx[r] += ax[v];
+        sy[r] += ay[v];
         cnt[r]++;
     }
     for (int i = 0; i < g->nvert; i++) {
         int v = g->vert[i], r = ff_find(g->root, v);
-        double f2 = sx[r] * sx[r] + sy[r] * sy[r];
-        fmax2 = f2 > fmax2 ? f2 : fmax2;
+        double s2 = sx[r] * sx[r] + sy[r] * sy[r];
+        max2 = s2 > max2 ? s2 : max2;
     }
+    /* the members first, the roots last: a root's sums are read by its members */
     for (int i = 0; i < g->nvert; i++) {
         int v = g->vert[i], r = ff_find(g->root, v);
         if (v != r) {
-            m->fx[v] = sx[r] / cnt[r];
-            m->fy[v] = sy[r] / cnt[r];
+            ax[v] = sx[r] / cnt[r];
+            ay[v] = sy[r] / cnt[r];
         }
     }
     for (int i = 0; i < g->nvert; i++) {
         int r = g->vert[i];
         if (ff_find(g->root, r) == r) {
-            m->fx[r] = sx[r] / cnt[r];
-            m->fy[r] = sy[r] / cnt[r];
+            ax[r] = sx[r] / cnt[r];
+            ay[r] = sy[r] / cnt[r];
         }
     }
-    return fmax2;
-}
-
-/* Equal velocities within each group (the mean), so that the pair moves as one. */
-static void ff_velocities(fourfold *g, double *vx, double *vy, double *sx, double *sy, int *cnt)
-{
-    for (int i = 0; i < g->nvert; i++) {
-        int v = g->vert[i];
-        sx[v] = sy[v] = 0.0;
-        cnt[v] = 0;
-    }
-    for (int i = 0; i < g->nvert; i++) {
-        int v = g->vert[i], r = ff_find(g->root, v);
-        sx[r] += vx[v];
-        sy[r] += vy[v];
-        cnt[r]++;
-    }
-    for (int i = 0; i < g->nvert; i++) {
-        int v = g->vert[i], r = ff_find(g->root, v);
-        if (v != r) {
-            vx[v] = sx[r] / cnt[r];
-            vy[v] = sy[r] / cnt[r];
-        }
-    }
-    for (int i = 0; i < g->nvert; i++) {
-        int r = g->vert[i];
-        if (ff_find(g->root, r) == r) {
-            vx[r] = sx[r] / cnt[r];
-            vy[r] = sy[r] / cnt[r];
-        }
-    }
+    return max2;
 }
 
 static int t1_sweep_limited(vmr_mesh *m, double thr, double new_len, int *count, int limit, long *refused,
@@ -227,7 +200,7 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
         vmr_sim_compute_forces(s);
         double fmax2 = 0, P = 0, vv = 0, ff = 0, gmax2 = 0;
         if (g.n > 0)
-            gmax2 = ff_forces(&g, m, sx, sy, cnt);
+            gmax2 = ff_mean(&g, m->fx, m->fy, sx, sy, cnt);
         for (int v = 0; v < nv; v++) {
             double f2 = m->fx[v] * m->fx[v] + m->fy[v] * m->fy[v];
             fmax2 = f2 > fmax2 ? f2 : fmax2;
@@ -351,7 +324,7 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
         }
         if (changed) {
             ff_rebuild(&g, m);
-            ff_velocities(&g, vx, vy, sx, sy, cnt);
+            (void)ff_mean(&g, vx, vy, sx, sy, cnt);
         }
     }
     s->t1_count += t1;
