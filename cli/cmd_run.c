@@ -569,6 +569,21 @@ static int check_resume_overrides(const char *stored, const vmr_cli_config *now,
     return rc;
 }
 
+/* The origin of a run for run.json: "from" (the state or null), with --from
+ * "from_changes", and "prepare" when the run prepared its tissue. */
+static void add_origin(cJSON *root, const run_opts *o, const prep_info *pi)
+{
+    if (o->from) {
+        cJSON_AddStringToObject(root, "from", o->from);
+        if (from_changes)
+            cJSON_AddItemToObject(root, "from_changes", cJSON_Duplicate(from_changes, 1));
+    } else {
+        cJSON_AddNullToObject(root, "from");
+    }
+    if (pi)
+        vmr_cli_add_prep_json(root, pi);
+}
+
 int vmr_cli_run(int argc, char **argv)
 {
     run_opts o;
@@ -579,10 +594,14 @@ int vmr_cli_run(int argc, char **argv)
     vmr_sim *s = NULL;
     prep_info pi;
     int have_prep = 0;
+    /* where the run came from (its --from state and tissue changes, its
+     * preparation): stored with every checkpoint, so that the run.json of a
+     * resumed run says the same as an uninterrupted one */
+    char *origin_txt = NULL;
     if (o.resume) {
         /* the configuration stored in the checkpoint, then CONFIG and --set over it */
         char *stored = NULL;
-        if (vmr_segment_load_checkpoint(o.resume, &s, &stored, 1) != 0) {
+        if (vmr_segment_load_checkpoint(o.resume, &s, &stored, &origin_txt, 1) != 0) {
             char *fj = path_in(o.resume, "run.json");
             int done = fj && vmr_cli_file_exists(fj);
             free(fj);
@@ -598,16 +617,19 @@ int vmr_cli_run(int argc, char **argv)
          * in it when nothing can be written there, before any work */
         if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_RESUME, NULL)) != 0) {
             free(stored);
+            free(origin_txt);
             return r;
         }
         char err[1024];
         if (vmr_cli_config_load_string(&o.cfg, stored, "checkpoint config", err, sizeof err) != 0) {
             vmr_cli_error("%s", err);
             free(stored);
+            free(origin_txt);
             return VMR_EXIT_USAGE;
         }
         if ((r = vmr_cli_opts_resolve(&o)) >= 0 || (r = check_resume_overrides(stored, &o.cfg, o.resume)) != 0) {
             free(stored);
+            free(origin_txt);
             return r;
         }
         free(stored);
@@ -645,11 +667,19 @@ int vmr_cli_run(int argc, char **argv)
             return r;
         }
     }
+    if (!o.resume) {
+        cJSON *og = cJSON_CreateObject();
+        add_origin(og, &o, have_prep ? &pi : NULL);
+        origin_txt = cJSON_PrintUnformatted(og);
+        cJSON_Delete(og);
+    }
     char *meta = vmr_cli_config_text(&o.cfg);
     vmr_segment_opts so = vmr_cli_segment_opts(&o, meta);
+    so.origin = origin_txt;
     vmr_cli_observers obs;
     if ((r = vmr_cli_observers_init(&obs, &o.cfg, o.out, o.cfg.ob_from_strain, 1)) != 0) {
         free(meta);
+        free(origin_txt);
         vmr_sim_free(&s);
         return r;
     }
@@ -662,6 +692,7 @@ int vmr_cli_run(int argc, char **argv)
     vmr_segment_keep_checkpoints = 0;
     free(meta);
     if (rc == VMR_EXIT_USAGE) {
+        free(origin_txt);
         vmr_cli_observers_free(&obs);
         vmr_segment_result_free(&res);
         return rc;
@@ -675,13 +706,18 @@ int vmr_cli_run(int argc, char **argv)
     }
     vmr_cli_observers_free(&obs);
     cJSON *root = vmr_cli_json_header(&o, "run");
-    if (o.from)
-        cJSON_AddStringToObject(root, "from", o.from);
-    else
+    cJSON *og = origin_txt ? cJSON_Parse(origin_txt) : NULL;
+    free(origin_txt);
+    if (og) {
+        for (cJSON *it = og->child; it; it = it->next)
+            if (!cJSON_GetObjectItemCaseSensitive(root, it->string))
+                cJSON_AddItemToObject(root, it->string, cJSON_Duplicate(it, 1));
+        cJSON_Delete(og);
+    } else {
+        /* a checkpoint of an earlier version: its origin is unknown */
         cJSON_AddNullToObject(root, "from");
+    }
     cJSON_AddBoolToObject(root, "resumed", o.resume != NULL);
-    if (have_prep)
-        vmr_cli_add_prep_json(root, &pi);
     cJSON_AddStringToObject(root, "status", rc == VMR_EXIT_OK            ? "completed"
                                             : rc == VMR_EXIT_INTERRUPTED ? "interrupted"
                                                                          : "failed");

@@ -184,7 +184,7 @@ typedef struct ts_sum {
  * series length and CRC32 and the segment origin; the previous checkpoint is
  * kept as checkpoint.prev.state. */
 static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, ts_sum *sum, const vmr_segment_result *r,
-                            const char *user_meta, const vmr_segment_hooks *hk)
+                            const char *user_meta, const char *origin, const vmr_segment_hooks *hk)
 {
     /* a state the reader would refuse (vmr_sim_check) must not become the
      * checkpoint a resume falls back to: -2, the run stops */
@@ -216,6 +216,8 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, ts_sum *sum, 
     snprintf(buf, sizeof buf, "%.17g", r->time0);
     cJSON_AddStringToObject(m, "time0", buf);
     cJSON_AddStringToObject(m, "user", user_meta ? user_meta : "");
+    if (origin)
+        cJSON_AddStringToObject(m, "origin", origin);
     if (hk && hk->save) {
         char *h = hk->save(hk->user);
         cJSON_AddStringToObject(m, "hooks", h ? h : "");
@@ -246,7 +248,8 @@ static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, ts_sum *sum, 
 }
 
 /* 0, -1 (missing or malformed) or -2 (an earlier format, see CKPT_FORMAT). */
-static int parse_meta(const char *meta, ts_sum *sum, vmr_segment_result *r, char **user, char **hooks)
+static int parse_meta(const char *meta, ts_sum *sum, vmr_segment_result *r, char **user, char **hooks,
+                      char **origin)
 {
     cJSON *m = cJSON_Parse(meta ? meta : "");
     if (!m)
@@ -277,6 +280,9 @@ static int parse_meta(const char *meta, ts_sum *sum, vmr_segment_result *r, char
         cJSON *h = cJSON_GetObjectItem(m, "hooks");
         if (hooks)
             *hooks = cJSON_IsString(h) ? strdup(h->valuestring) : NULL;
+        cJSON *og = cJSON_GetObjectItem(m, "origin"); /* optional */
+        if (origin)
+            *origin = cJSON_IsString(og) ? strdup(og->valuestring) : NULL;
     }
     cJSON_Delete(m);
     return ok ? 0 : -1;
@@ -284,7 +290,7 @@ static int parse_meta(const char *meta, ts_sum *sum, vmr_segment_result *r, char
 
 /* Newest valid checkpoint, else the previous one; messages say why. */
 static int load_ckpt(const char *dir, vmr_sim **s, ts_sum *sum, vmr_segment_result *r, char **user,
-                     char **hooks, int quiet)
+                     char **hooks, char **origin, int quiet)
 {
     const char *names[2] = {"checkpoint.state", "checkpoint.prev.state"};
     for (int i = 0; i < 2; i++) {
@@ -299,7 +305,7 @@ static int load_ckpt(const char *dir, vmr_sim **s, ts_sum *sum, vmr_segment_resu
         int st = vmr_sim_load_meta(p, s, &meta);
         if (st) {
             vmr_cli_lib_error("refusing checkpoint", st);
-        } else if ((st = parse_meta(meta, sum, r, user, hooks)) != 0) {
+        } else if ((st = parse_meta(meta, sum, r, user, hooks, origin)) != 0) {
             if (st == -2)
                 vmr_cli_error("refusing checkpoint %s: written by an earlier vmrheo (checkpoint format < %d: no "
                               "checksum of the time series, histogram sums not stored exactly), so it cannot be "
@@ -321,12 +327,12 @@ static int load_ckpt(const char *dir, vmr_sim **s, ts_sum *sum, vmr_segment_resu
     return -1;
 }
 
-int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, int quiet)
+int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, char **origin, int quiet)
 {
     vmr_segment_result r;
     memset(&r, 0, sizeof r);
     ts_sum b;
-    return load_ckpt(dir, s, &b, &r, user_meta, NULL, quiet);
+    return load_ckpt(dir, s, &b, &r, user_meta, NULL, origin, quiet);
 }
 
 /* Re-read the kept rows of the time series for the steady-state estimator,
@@ -488,7 +494,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     ts_sum sum = {0, crc32(0L, Z_NULL, 0)};
     if (resume) {
         char *htxt = NULL;
-        if (load_ckpt(dir, sp, &sum, r, &user, &htxt, !o->show_progress) != 0) {
+        if (load_ckpt(dir, sp, &sum, r, &user, &htxt, NULL, !o->show_progress) != 0) {
             vmr_cli_error("no valid checkpoint to resume in %s", dir);
             rc = VMR_EXIT_USAGE;
             goto out;
@@ -629,7 +635,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
             double now = vmr_cli_now();
             if (!last && ((o->ckpt_steps > 0 && since_ckpt >= o->ckpt_steps) ||
                           (o->ckpt_wall > 0 && now - last_ckpt >= o->ckpt_wall))) {
-                int wc = write_checkpoint(s, dir, ts, &sum, r, o->meta, hk);
+                int wc = write_checkpoint(s, dir, ts, &sum, r, o->meta, o->origin, hk);
                 if (wc != 0) {
                     st = wc == -2 ? VMR_ERR_NUMERIC : VMR_ERR_IO;
                     break;
@@ -669,7 +675,7 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
     }
     if (r->interrupted) {
         /* the last row may be mid-interval: the checkpoint records the series up to here */
-        if (write_checkpoint(s, dir, ts, &sum, r, o->meta, hk) != 0) {
+        if (write_checkpoint(s, dir, ts, &sum, r, o->meta, o->origin, hk) != 0) {
             fclose(ts);
             ts = NULL;
             goto out;

@@ -26,6 +26,8 @@ typedef struct vmr_segment_opts {
     int show_progress;
     const char *label;     /* progress line prefix (may be NULL) */
     const char *meta;      /* text stored with every checkpoint (the resolved config) */
+    const char *origin;    /* JSON text stored with every checkpoint: where the run came from
+                            * (its --from state, preparation), for the run.json of a resume; may be NULL */
     const vmr_class_opts *classes; /* cell classes of the solid fractions (NULL: defaults) */
     const vmr_segment_hooks *hooks; /* may be NULL */
 } vmr_segment_opts;
@@ -60,8 +62,9 @@ void vmr_cli_install_signals(void);
 int vmr_segment_run(vmr_sim **s, const char *dir, const vmr_segment_opts *o, int resume, char **meta_out,
                     vmr_segment_result *r);
 
-/* Load dir's newest valid checkpoint (or the previous one) without running. */
-int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, int quiet);
+/* Load dir's newest valid checkpoint (or the previous one) without running;
+ * *origin (if not NULL) receives its origin text (NULL when it has none). */
+int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, char **origin, int quiet);
 
 void vmr_segment_result_free(vmr_segment_result *r);
 

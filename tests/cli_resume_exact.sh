@@ -124,5 +124,23 @@ check "time series: last column t1_refused" "head -1 '$R/timeseries.csv' | grep 
 check "time series: its last row equals run.json" "[ \"\$(tail -1 '$R/timeseries.csv' | awk -F, '{print \$NF}')\" = '$n' ]"
 echo "note: refused T1s in the soft-tissue run: $n"
 
+# ---- a resumed run says where it came from: run.json of a --from run with a
+# changed tissue, killed after a checkpoint and resumed, names the state and
+# the changed keys as the uninterrupted run does
+OG="$T/origin"
+"$V" run "${COMMON[@]}" --set tissue.p0=3.95 --set run.steps=400000 --set run.checkpoint_every=200 \
+  --from "$P" --out "$OG" --quiet 2>/dev/null &
+kill_when $! 3000 "$OG/checkpoint.state"
+"$V" run --resume "$OG" --set run.steps=1000 --quiet 2>/dev/null; rc=$?
+check "resumed --from run: exit 0" "[ $rc -eq 0 ]"
+check "resumed --from run: run.json names the state and the changed tissue key" \
+  "python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j[\"resumed\"] and j[\"from\"] == sys.argv[2] and set(j[\"from_changes\"]) == {\"tissue.p0\"}, j' '$OG/run.json' '$P'"
+PR="$T/origin_prep"
+"$V" run "${COMMON[@]}" --set run.steps=400000 --set run.checkpoint_every=200 --out "$PR" --quiet 2>/dev/null &
+kill_when $! 3000 "$PR/checkpoint.state"
+"$V" run --resume "$PR" --set run.steps=1000 --quiet 2>/dev/null; rc=$?
+check "resumed run with its own preparation: run.json keeps the preparation's record" \
+  "[ $rc -eq 0 ] && python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j[\"from\"] is None and j[\"prepare\"][\"converged\"] is True, j' '$PR/run.json'"
+
 [ $fail -eq 0 ] && echo "cli_resume_exact: all passed" || echo "cli_resume_exact: FAILED"
 exit $fail
