@@ -125,7 +125,10 @@ static void test_ramp_and_continue(void **state)
     assert_string_equal(vmr_fit_table_text(t, 3, dc), "down");
     assert_true(col(t, 2, "gdot") > col(t, 3, "gdot"));
     vmr_fit_table_free(&t);
-    /* interrupted run: SIGTERM once the second point has a checkpoint */
+    /* interrupted run: SIGTERM once the second point has started (its
+     * directory exists). The signal stops whichever point runs then, with a
+     * checkpoint; waiting for the second point's checkpoint instead raced
+     * with its end (a few ms of life) on a loaded machine. */
     pid_t pid = fork();
     if (pid == 0) {
         char cmd[2048];
@@ -133,7 +136,7 @@ static void test_ramp_and_continue(void **state)
         execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
         _exit(127);
     }
-    snprintf(q, sizeof q, "%s/points/p001/checkpoint.state", b);
+    snprintf(q, sizeof q, "%s/points/p001", b);
     for (int i = 0; i < 6000 && access(q, F_OK) != 0; i++)
         usleep(5000);
     kill(pid, SIGTERM);
