@@ -9,7 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "cli.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "point.h"
 #include "outdir.h"
 #include "runcommon.h"

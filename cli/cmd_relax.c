@@ -8,7 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "cli.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "outdir.h"
 #include "runcommon.h"
 #include "vmrheo/plot.h"

@@ -13,7 +13,7 @@
 #include "runcommon.h"
 #include "observers.h"
 #include "outdir.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "vmrheo/sim.h"
 
 

@@ -11,7 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include "cli.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "outdir.h"
 #include "point.h"
 #include "pool.h"

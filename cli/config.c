@@ -3,7 +3,7 @@
  * are all driven by it. */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include <errno.h>
 #include <ini.h>
 #include <math.h>

@@ -13,7 +13,7 @@
 
 #include "cli_model.h"
 #include "config.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 
 int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
 {

@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "vmrheo/export.h"
 #include "vmrheo/model.h"
 #include "vmrheo/picture.h"

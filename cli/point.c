@@ -9,7 +9,7 @@
 #include <unistd.h>
 #include "cli.h"
 #include "observers.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"
 

@@ -14,7 +14,7 @@
 #include <cjson/cJSON.h>
 #include <zlib.h>
 #include "cli.h"
-#include "internal.h"
+#include "vmrheo/io.h"
 #include "vmrheo/model.h"
 
 volatile sig_atomic_t vmr_cli_stop_signal = 0;

@@ -53,6 +53,10 @@ VMR_API void vmr_params_default(vmr_params *p);
 
 /* Check p for values that make no sense; on failure the detail names the key. */
 VMR_API int vmr_params_check(const vmr_params *p);
+/* The likely cause of a numerical blow-up under parameters p, naming the
+ * configuration keys (dt against the moduli, the noise, B dt, the strain per
+ * step), into buf of n bytes: for the messages of programs that detect one. */
+VMR_API void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n);
 
 typedef struct vmr_sim vmr_sim;
 

@@ -11,4 +11,5 @@
 #include "vmrheo/observe.h"
 #include "vmrheo/picture.h"
 #include "vmrheo/export.h"
+#include "vmrheo/io.h"
 #endif
