@@ -4,41 +4,12 @@
 #include "testutil.h"
 #include "core.h"
 
-/* max_v |F_v - F_fd| / max_v |F_v| for central differences of the energy */
-static double force_fd_error(vmr_sim *s, double h)
-{
-    int nv = vmr_sim_nverts(s);
-    double *fx = malloc(nv * sizeof *fx), *fy = malloc(nv * sizeof *fy);
-    vmr_sim_forces(s, fx, fy);
-    double fmax = 0, err = 0;
-    for (int v = 0; v < nv; v++) {
-        double x0 = vmr_sim_x(s)[v], y0 = vmr_sim_y(s)[v];
-        double g[2];
-        for (int d = 0; d < 2; d++) {
-            double dx = d == 0 ? h : 0, dy = d == 1 ? h : 0;
-            vmr_sim_move_vertex(s, v, x0 + dx, y0 + dy);
-            double ep = vmr_sim_energy(s);
-            vmr_sim_move_vertex(s, v, x0 - dx, y0 - dy);
-            double em = vmr_sim_energy(s);
-            vmr_sim_move_vertex(s, v, x0, y0);
-            g[d] = -(ep - em) / (2 * h);
-        }
-        double f = hypot(fx[v], fy[v]);
-        fmax = f > fmax ? f : fmax;
-        double e = hypot(fx[v] - g[0], fy[v] - g[1]);
-        err = e > err ? e : err;
-    }
-    free(fx);
-    free(fy);
-    return err / fmax;
-}
-
 static void test_forces_unsheared(void **state)
 {
     for (uint64_t seed = 1; seed <= 3; seed++) {
         vmr_sim *s = vmr_test_sim(64, 3.6 + 0.15 * seed, seed);
         assert_non_null(s);
-        double err = force_fd_error(s, 1e-6);
+        double err = vmr_test_force_fd_error(s, 1e-6);
         print_message("seed %llu: force FD relative error %.3g\n", (unsigned long long)seed, err);
         assert_true(err < 1e-6);
         vmr_sim_free(&s);
@@ -57,7 +28,7 @@ static void test_forces_sheared(void **state)
     double off;
     vmr_sim_box(s, NULL, NULL, &off);
     assert_true(off > 0.1);
-    double err = force_fd_error(s, 1e-6);
+    double err = vmr_test_force_fd_error(s, 1e-6);
     print_message("sheared: force FD relative error %.3g (offset %.3g)\n", err, off);
     assert_true(err < 1e-6);
     vmr_sim_free(&s);

@@ -86,32 +86,6 @@ static vmr_sim *term_state(const char *name)
     return s;
 }
 
-/* max_v |F_v - F_fd| / max_v |F_v|, central differences of the energy */
-static double force_fd_error(vmr_sim *s, double h)
-{
-    int nv = vmr_sim_nverts(s);
-    double *fx = malloc(nv * sizeof *fx), *fy = malloc(nv * sizeof *fy);
-    vmr_sim_forces(s, fx, fy);
-    double fmax = 0, err = 0;
-    for (int v = 0; v < nv; v++) {
-        double x0 = vmr_sim_x(s)[v], y0 = vmr_sim_y(s)[v], g[2];
-        for (int d = 0; d < 2; d++) {
-            double dx = d == 0 ? h : 0, dy = d == 1 ? h : 0;
-            vmr_sim_move_vertex(s, v, x0 + dx, y0 + dy);
-            double ep = vmr_sim_energy(s);
-            vmr_sim_move_vertex(s, v, x0 - dx, y0 - dy);
-            double em = vmr_sim_energy(s);
-            vmr_sim_move_vertex(s, v, x0, y0);
-            g[d] = -(ep - em) / (2 * h);
-        }
-        fmax = fmax > hypot(fx[v], fy[v]) ? fmax : hypot(fx[v], fy[v]);
-        double e = hypot(fx[v] - g[0], fy[v] - g[1]);
-        err = e > err ? e : err;
-    }
-    free(fx);
-    free(fy);
-    return fmax > 0 ? err / fmax : err;
-}
 
 static void test_forces_fd(void **state)
 {
@@ -119,7 +93,7 @@ static void test_forces_fd(void **state)
     for (int i = 0; i < vmr_force_term_count(); i++) {
         const char *name = vmr_force_term_at(i)->name;
         vmr_sim *s = term_state(name);
-        double err = force_fd_error(s, 1e-6);
+        double err = vmr_test_force_fd_error(s, 1e-6);
         print_message("%-16s force FD relative error %.3g\n", name, err);
         assert_true(err < 1e-6);
         vmr_sim_free(&s);

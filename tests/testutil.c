@@ -77,3 +77,31 @@ vmr_sim *vmr_test_hex_tissue(double p0, int nx, int ny, double a)
     free(y);
     return s;
 }
+
+/* max_v |F_v - F_fd| / max_v |F_v| with central differences of the energy
+ * (step h), the test every force term must pass. */
+double vmr_test_force_fd_error(vmr_sim *s, double h)
+{
+    int nv = vmr_sim_nverts(s);
+    double *fx = malloc(nv * sizeof *fx), *fy = malloc(nv * sizeof *fy);
+    vmr_sim_forces(s, fx, fy);
+    double fmax = 0, err = 0;
+    for (int v = 0; v < nv; v++) {
+        double x0 = vmr_sim_x(s)[v], y0 = vmr_sim_y(s)[v], g[2];
+        for (int d = 0; d < 2; d++) {
+            double dx = d == 0 ? h : 0, dy = d == 1 ? h : 0;
+            vmr_sim_move_vertex(s, v, x0 + dx, y0 + dy);
+            double ep = vmr_sim_energy(s);
+            vmr_sim_move_vertex(s, v, x0 - dx, y0 - dy);
+            double em = vmr_sim_energy(s);
+            vmr_sim_move_vertex(s, v, x0, y0);
+            g[d] = -(ep - em) / (2 * h);
+        }
+        fmax = fmax > hypot(fx[v], fy[v]) ? fmax : hypot(fx[v], fy[v]);
+        double e = hypot(fx[v] - g[0], fy[v] - g[1]);
+        err = e > err ? e : err;
+    }
+    free(fx);
+    free(fy);
+    return fmax > 0 ? err / fmax : err;
+}

@@ -17,6 +17,9 @@ double vmr_test_reldiff(double a, double b, double floor);
 /* Regular hexagons: periodic Voronoi tessellation of a triangular lattice of
  * nx x ny points with spacing a (ny even), one species of A0 = 1. */
 vmr_sim *vmr_test_hex_tissue(double p0, int nx, int ny, double a);
+/* Largest error of the forces against central finite differences (step h)
+ * of the energy, relative to the largest force. */
+double vmr_test_force_fd_error(vmr_sim *s, double h);
 #endif
 
 /* A disordered tissue of N cells with the paper's defaults, p0 and seed set. */
