@@ -14,8 +14,15 @@ int vmr_cli_sweep(int argc, char **argv);
 int vmr_cli_relax(int argc, char **argv);
 int vmr_cli_config_cmd(int argc, char **argv);
 
-/* Print "vmrheo: error: ..." on stderr. */
+/* The program's one message format, on stderr: "vmrheo CMD: error: ...",
+ * "vmrheo CMD: warning: ..." and "vmrheo CMD: ..." (a note), CMD being the
+ * command set by main (vmr_cli_set_command). */
 void vmr_cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void vmr_cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void vmr_cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+void vmr_cli_set_command(const char *cmd);
+/* The command set by vmr_cli_set_command (NULL before). */
+const char *vmr_cli_command(void);
 /* The first error printed by this command ("" if none), for run.json. */
 const char *vmr_cli_first_error(void);
 /* Print the library's status and detail as an error. */

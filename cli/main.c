@@ -16,19 +16,50 @@ int vmr_cli_plot(int argc, char **argv);
 
 /* the first error of the command, for run.json's "reason" */
 static char first_error[2048];
+/* the command running, for the prefix of every message ("vmrheo run: ...") */
+static const char *current_command = NULL;
 
 const char *vmr_cli_first_error(void) { return first_error; }
+
+void vmr_cli_set_command(const char *cmd) { current_command = cmd; }
+
+const char *vmr_cli_command(void) { return current_command; }
+
+/* the one message format of the program: "vmrheo CMD: KIND: text" */
+static void vmessage(const char *kind, const char *fmt, va_list ap)
+{
+    char msg[2048];
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    if (current_command)
+        fprintf(stderr, "vmrheo %s: %s%s%s\n", current_command, kind ? kind : "", kind ? ": " : "", msg);
+    else
+        fprintf(stderr, "vmrheo: %s%s%s\n", kind ? kind : "", kind ? ": " : "", msg);
+    if (kind && strcmp(kind, "error") == 0 && !first_error[0])
+        snprintf(first_error, sizeof first_error, "%s", msg);
+}
 
 void vmr_cli_error(const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    char msg[2048];
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    vmessage("error", fmt, ap);
     va_end(ap);
-    fprintf(stderr, "vmrheo: error: %s\n", msg);
-    if (!first_error[0])
-        snprintf(first_error, sizeof first_error, "%s", msg);
+}
+
+void vmr_cli_warn(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vmessage("warning", fmt, ap);
+    va_end(ap);
+}
+
+void vmr_cli_note(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vmessage(NULL, fmt, ap);
+    va_end(ap);
 }
 
 void vmr_cli_lib_error(const char *what, int status)
@@ -105,6 +136,7 @@ int main(int argc, char **argv)
         return VMR_EXIT_USAGE;
     }
     const char *cmd = argv[1];
+    vmr_cli_set_command(cmd);
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
         usage(stdout);
         return VMR_EXIT_OK;
@@ -137,6 +169,7 @@ int main(int argc, char **argv)
         return vmr_cli_fit(argc - 1, argv + 1);
     if (strcmp(cmd, "plot") == 0)
         return vmr_cli_plot(argc - 1, argv + 1);
+    vmr_cli_set_command(NULL);
     vmr_cli_error("unknown command '%s' (try 'vmrheo --help')", cmd);
     return VMR_EXIT_USAGE;
 }
