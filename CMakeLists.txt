@@ -61,10 +61,10 @@ target_include_directories(vmrheo_obj PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM12
 target_compile_options(vmrheo_obj PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O3)
 target_compile_definitions(vmrheo_obj PRIVATE VMR_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(vmrheo_obj PRIVATE PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB
-  PkgConfig::CAIRO PkgConfig::PLPLOT PkgConfig::HDF5)
+  PkgConfig::CAIRO PkgConfig::PLPLOT PkgConfig::HDF5 PkgConfig::CJSON)
 
 set(VMR_PRIVATE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB PkgConfig::CAIRO PkgConfig::PLPLOT
-  PkgConfig::HDF5 m)
+  PkgConfig::HDF5 PkgConfig::CJSON m)
 add_library(vmrheo SHARED $<TARGET_OBJECTS:vmrheo_obj>)
 add_library(vmrheo_static STATIC $<TARGET_OBJECTS:vmrheo_obj>)
 set_target_properties(vmrheo_static PROPERTIES OUTPUT_NAME vmrheo)

@@ -10,48 +10,10 @@
 #include <unistd.h>
 #include "cli.h"
 #include "vmrheo/io.h"
+#include "vmrheo/flowcurve.h"
 #include "point.h"
 #include "outdir.h"
 #include "runcommon.h"
-
-/* The control values in the order they are run, with their ramp direction. */
-int vmr_cli_flowcurve_values(const vmr_cli_config *c, double *vals, char (*dir)[8], int max)
-{
-    double base[VMR_CLI_MAXLIST];
-    int n = 0;
-    if (c->fc_values.n > 0) {
-        n = c->fc_values.n;
-        memcpy(base, c->fc_values.v, (size_t)n * sizeof *base);
-        /* sorted increasing, so that "up" means increasing */
-        for (int i = 1; i < n; i++)
-            for (int j = i; j > 0 && base[j] < base[j - 1]; j--) {
-                double t = base[j];
-                base[j] = base[j - 1];
-                base[j - 1] = t;
-            }
-    } else {
-        n = c->fc_points;
-        for (int i = 0; i < n; i++)
-            base[i] = n == 1 ? c->fc_min : c->fc_min * pow(c->fc_max / c->fc_min, (double)i / (n - 1));
-    }
-    int k = 0;
-    if (c->fc_ramp == 0 || c->fc_ramp == 2)
-        for (int i = 0; i < n && k < max; i++) {
-            vals[k] = base[i];
-            snprintf(dir[k++], 8, "up");
-        }
-    if (c->fc_ramp == 1)
-        for (int i = n - 1; i >= 0 && k < max; i--) {
-            vals[k] = base[i];
-            snprintf(dir[k++], 8, "down");
-        }
-    if (c->fc_ramp == 2)
-        for (int i = n - 2; i >= 0 && k < max; i--) {
-            vals[k] = base[i];
-            snprintf(dir[k++], 8, "down");
-        }
-    return k;
-}
 
 static int check_manifest(const char *path, const char *cfgtext)
 {
@@ -70,7 +32,7 @@ static int check_manifest(const char *path, const char *cfgtext)
 }
 
 static int write_manifest(const char *path, const run_opts *o, const char *cfgtext, const double *vals,
-                          char (*dir)[8], const int *status, int n)
+                          const enum vmr_point_direction *dir, const int *status, int n)
 {
     cJSON *root = vmr_cli_json_header(o, "flowcurve");
     cJSON_AddStringToObject(root, "config_text", cfgtext);
@@ -81,7 +43,7 @@ static int write_manifest(const char *path, const run_opts *o, const char *cfgte
         char d[32];
         snprintf(d, sizeof d, "points/p%03d", i);
         cJSON_AddNumberToObject(p, "index", i);
-        cJSON_AddStringToObject(p, "direction", dir[i]);
+        cJSON_AddStringToObject(p, "direction", vmr_point_direction_name(dir[i]));
         cJSON_AddNumberToObject(p, "value", vals[i]);
         cJSON_AddStringToObject(p, "dir", d);
         cJSON_AddStringToObject(p, "state", names[status[i]]);
@@ -111,20 +73,53 @@ static void flowcurve_help(void)
            "  --help                   this text\n");
 }
 
+/* The manifest is brought up to date before each point runs. */
+typedef struct manifest_ctx {
+    const char *path;
+    const run_opts *o;
+    const char *cfgtext;
+    const double *vals;
+    const enum vmr_point_direction *dirs;
+    const int *status;
+    int n;
+} manifest_ctx;
+
+static void manifest_now(void *user)
+{
+    const manifest_ctx *m = user;
+    write_manifest(m->path, m->o, m->cfgtext, m->vals, m->dirs, m->status, m->n);
+}
+
+/* After each point that ran: its line on stderr. */
+typedef struct point_report {
+    vmr_cli_point_ctx pc;
+    const run_opts *o;
+} point_report;
+
+static void point_done(int i, const char *pdir, int status, const vmr_point_result *r, void *user)
+{
+    point_report *pr = user;
+    vmr_cli_point_end(i, pdir, status, r, &pr->pc);
+    if (status == VMR_OK && !pr->o->quiet)
+        vmr_cli_note("point %d/%d (%s %g): sigma = %.5g +- %.2g, gdot = %.5g +- %.2g%s%s", i + 1, pr->pc.n,
+                     vmr_point_direction_name(pr->pc.dirs[i]), pr->pc.vals[i], r->sigma, r->sigma_err, r->gdot,
+                     r->gdot_err, r->steady ? "" : " (not steady)",
+                     vmr_point_precise(r) ? "" : " (imprecise: precise=0, see docs/formats.md)");
+}
+
+static int point_begin(int i, const char *pdir, vmr_point_opts *po, void *user)
+{
+    point_report *pr = user;
+    return vmr_cli_point_begin(i, pdir, po, &pr->pc);
+}
+
 int vmr_cli_flowcurve(int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++)
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            flowcurve_help();
-            return VMR_EXIT_OK;
-        } else if (strcmp(argv[i], "--resume") == 0) {
-            vmr_cli_error("flowcurve has no --resume: run the same command again to continue");
-            return VMR_EXIT_USAGE;
-        }
     run_opts o;
-    int r = vmr_cli_opts_parse(argc, argv, &o, 1);
+    int r = vmr_cli_opts_parse(argc, argv, &o, VMR_CLI_OPT_FROM, flowcurve_help);
     if (r >= 0)
         return r;
+    vmr_cli_install_log(o.quiet);
     const vmr_cli_config *c = &o.cfg;
     if (c->fc_control == 1 && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control (the strain of a point is "
@@ -135,30 +130,38 @@ int vmr_cli_flowcurve(int argc, char **argv)
         vmr_cli_error("flowcurve.point_strain and flowcurve.point_steps are both 0: set one");
         return VMR_EXIT_USAGE;
     }
+    char *cfgtext = vmr_cli_config_text(c);
+    vmr_flowcurve_opts fo;
+    vmr_cli_flowcurve_opts(&o, cfgtext, &fo);
     double vals[2 * VMR_CLI_MAXLIST];
-    char dirs[2 * VMR_CLI_MAXLIST][8];
-    int n = vmr_cli_flowcurve_values(c, vals, dirs, 2 * VMR_CLI_MAXLIST);
+    enum vmr_point_direction dirs[2 * VMR_CLI_MAXLIST];
+    int n = vmr_flowcurve_values(&fo, vals, dirs, 2 * VMR_CLI_MAXLIST);
     for (int i = 0; i < n; i++)
         if (!(vals[i] > 0)) {
             vmr_cli_error("flowcurve.values must be positive (got %g)", vals[i]);
+            free(cfgtext);
             return VMR_EXIT_USAGE;
         }
     /* every point's parameters, before any work (e.g. shear.rate dt <= 1) */
     for (int i = 0; i < n; i++)
-        if ((r = vmr_cli_point_check(&c->p, c->fc_control, vals[i], "flowcurve")) != 0)
+        if ((r = vmr_cli_point_check(&c->p, c->fc_control, vals[i], "flowcurve")) != 0) {
+            free(cfgtext);
             return r;
+        }
     /* the state is read after the directory is opened: --force must not delete it first */
     if (o.force && o.from && vmr_cli_outdir_holds(o.out, o.from)) {
         vmr_cli_error("--from %s is among the outputs that --force deletes from %s; copy it elsewhere first",
                       o.from, o.out);
+        free(cfgtext);
         return VMR_EXIT_USAGE;
     }
     /* running the command again continues: DIR may hold its own outputs */
     static const char *const own[] = {"flowcurve.json", "flowcurve.csv", "flowcurve_sigma.png", "flowcurve_sigma.svg",
                                       "flowcurve_eta.png", "flowcurve_eta.svg", "prepared.state", "points", NULL};
-    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_CONTINUE, own)) != 0)
+    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_CONTINUE, own)) != 0) {
+        free(cfgtext);
         return r;
-    char *cfgtext = vmr_cli_config_text(c);
+    }
     char *man = vmr_cli_path(o.out, "flowcurve.json");
     int same = check_manifest(man, cfgtext);
     if (same < 0) {
@@ -168,10 +171,10 @@ int vmr_cli_flowcurve(int argc, char **argv)
         free(man);
         return VMR_EXIT_USAGE;
     }
-    int *status = calloc((size_t)n, sizeof *status);
-    vmr_point_result *res = calloc((size_t)n, sizeof *res);
+    int *status = calloc((size_t)(n > 0 ? n : 1), sizeof *status);
+    vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
     char *prep = vmr_cli_path(o.out, "prepared.state");
-    vmr_sim *base = NULL, *cur = NULL;
+    vmr_sim *base = NULL;
     int rc = VMR_EXIT_OK;
     vmr_cli_install_signals();
     /* the starting state: from an earlier invocation, --from, or prepared now */
@@ -202,70 +205,29 @@ int vmr_cli_flowcurve(int argc, char **argv)
     }
     if ((rc = vmr_cli_check_prepared(&o, base, "the starting state (prepared.state)")) != 0)
         goto out;
-    for (int i = 0; i < n; i++) {
-        char sub[32];
-        snprintf(sub, sizeof sub, "points/p%03d", i);
-        char *pdir = vmr_cli_path(o.out, sub);
-        char *pres = vmr_cli_path(pdir, "result.json"), *pfin = vmr_cli_path(pdir, "final.state");
-        char *pck = vmr_cli_path(pdir, "checkpoint.state"), *pck2 = vmr_cli_path(pdir, "checkpoint.prev.state");
-        int done = vmr_cli_file_exists(pres) && vmr_cli_point_read(pres, &res[i]) == 0;
-        if (done) {
-            status[i] = 2;
-            if (c->fc_start == 0) {
-                vmr_sim_free(&cur);
-                if (vmr_sim_load(pfin, &cur) != 0) {
-                    vmr_cli_lib_error("cannot continue from the finished point", VMR_ERR_IO);
-                    rc = VMR_EXIT_FAIL;
-                }
-            }
-        } else {
-            int resume = vmr_cli_file_exists(pck) || vmr_cli_file_exists(pck2);
-            if (resume) {
-                vmr_sim_free(&cur);
-            } else if (c->fc_start == 1 || !cur) {
-                vmr_sim_free(&cur);
-                vmr_sim_copy(base, &cur);
-                /* a --from state with a running clock (a run's final.state)
-                 * keeps it: restarting its noise counter would replay the
-                 * noise that run drew (docs/physics.md, "Continuing a run") */
-                if (vmr_sim_step_count(cur) == 0)
-                    vmr_sim_reset_clock(cur);
-                /* independent points draw independent noise */
-                if (c->fc_start == 1 || vmr_sim_step_count(cur) == 0)
-                    vmr_sim_set_noise_stream(cur, c->fc_start == 1 ? 16u + (uint32_t)i : 1u);
-            }
-            status[i] = 1;
-            write_manifest(man, &o, cfgtext, vals, dirs, status, n);
-            char label[64];
-            snprintf(label, sizeof label, "[point %d/%d %s %.3g]", i + 1, n, dirs[i], vals[i]);
-            rc = vmr_cli_point_run(&cur, pdir, &o, c->fc_control, vals[i], resume, label, &res[i]);
-            if (rc == VMR_EXIT_OK) {
-                snprintf(res[i].direction, sizeof res[i].direction, "%s", dirs[i]);
-                int st = vmr_cli_point_write(pres, &res[i]);
-                if (st) {
-                    vmr_cli_lib_error("writing a point result", st);
-                    rc = VMR_EXIT_FAIL;
-                }
-            }
-            status[i] = rc == VMR_EXIT_OK ? 2 : rc == VMR_EXIT_INTERRUPTED ? 1 : 3;
-            if (rc == VMR_EXIT_OK && !o.quiet)
-                fprintf(stderr, "point %d/%d (%s %g): sigma = %.5g +- %.2g, gdot = %.5g +- %.2g%s%s\n", i + 1, n,
-                        dirs[i], vals[i], res[i].sigma, res[i].sigma_err, res[i].gdot, res[i].gdot_err,
-                        res[i].steady ? "" : " (not steady)",
-                        vmr_cli_point_precise(&res[i]) ? "" : " (imprecise: precise=0, see docs/formats.md)");
-        }
-        free(pdir);
-        free(pres);
-        free(pfin);
-        free(pck);
-        free(pck2);
-        if (rc != VMR_EXIT_OK)
-            break;
-    }
+    manifest_ctx mc = {man, &o, cfgtext, vals, dirs, status, n};
+    point_report pr;
+    memset(&pr, 0, sizeof pr);
+    pr.o = &o;
+    pr.pc.o = &o;
+    pr.pc.n = n;
+    pr.pc.vals = vals;
+    pr.pc.dirs = dirs;
+    pr.pc.show_progress = vmr_cli_show_progress(&o);
+    pr.pc.on_begin = manifest_now;
+    pr.pc.on_begin_user = &mc;
+    fo.hooks.begin = point_begin;
+    fo.hooks.end = point_done;
+    fo.hooks.user = &pr;
+    int st = vmr_flowcurve_run(base, o.out, &fo, res, status, n);
+    int refused = 0;
+    for (int i = 0; i < n; i++)
+        refused |= res[i].refused;
+    rc = vmr_cli_segment_status(st, refused);
     write_manifest(man, &o, cfgtext, vals, dirs, status, n);
     if (rc == VMR_EXIT_OK) {
         char *csv = vmr_cli_path(o.out, "flowcurve.csv"), *pb = vmr_cli_path(o.out, "flowcurve");
-        int st = vmr_cli_points_csv(csv, res, n);
+        st = vmr_points_csv(csv, res, n);
         if (st)
             vmr_cli_lib_error("writing flowcurve.csv", st);
         char title[128];
@@ -275,16 +237,15 @@ int vmr_cli_flowcurve(int argc, char **argv)
         if (st)
             rc = VMR_EXIT_FAIL;
         else if (!o.quiet)
-            fprintf(stderr, "flow curve of %d points written to %s/flowcurve.csv (plots: flowcurve_sigma.png, "
-                            "flowcurve_eta.png)\n", n, o.out);
+            vmr_cli_note("flow curve of %d points written to %s/flowcurve.csv (plots: flowcurve_sigma.png, "
+                         "flowcurve_eta.png)", n, o.out);
         free(csv);
         free(pb);
     } else if (rc == VMR_EXIT_INTERRUPTED) {
-        fprintf(stderr, "vmrheo: interrupted; run the same command again to continue\n");
+        vmr_cli_note("interrupted; run the same command again to continue");
     }
 out:
     vmr_sim_free(&base);
-    vmr_sim_free(&cur);
     free(status);
     free(res);
     free(prep);

@@ -92,7 +92,7 @@ int vmr_cli_relax(int argc, char **argv)
             return VMR_EXIT_USAGE;
         }
     run_opts o;
-    int r = vmr_cli_opts_parse(argc, argv, &o, 0);
+    int r = vmr_cli_opts_parse(argc, argv, &o, 0, NULL);
     if (r >= 0)
         return r;
     if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)

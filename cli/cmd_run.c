@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <getopt.h>
 #include <unistd.h>
 #include <cjson/cJSON.h>
 #include "cli.h"
@@ -55,16 +56,11 @@ int vmr_cli_opts_resolve(run_opts *o)
         vmr_cli_error("%s", err);
         return VMR_EXIT_USAGE;
     }
-    for (int i = 1; i < o->argc; i++)
-        if (strcmp(o->argv[i], "--set") == 0) {
-            if (vmr_cli_config_override(&o->cfg, o->argv[i + 1], err, sizeof err) != 0) {
-                vmr_cli_error("%s", err);
-                return VMR_EXIT_USAGE;
-            }
-            i++;
-        } else if (strcmp(o->argv[i], "--out") == 0 || strcmp(o->argv[i], "--from") == 0 ||
-                   strcmp(o->argv[i], "--resume") == 0)
-            i++;
+    for (int i = 0; i < o->nsets; i++)
+        if (vmr_cli_config_override(&o->cfg, o->sets[i], err, sizeof err) != 0) {
+            vmr_cli_error("%s", err);
+            return VMR_EXIT_USAGE;
+        }
     if (vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0) {
         vmr_cli_error("%s", err);
         return VMR_EXIT_USAGE;
@@ -74,46 +70,94 @@ int vmr_cli_opts_resolve(run_opts *o)
 
 /* Parse [CONFIG] and options; returns -1 on success, else an exit status.
  * With --resume the configuration is resolved later, over the checkpoint's. */
-int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from)
+int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow, void (*help)(void))
 {
+    enum { O_SET = 256, O_OUT, O_FROM, O_RESUME, O_FORCE, O_WORKERS };
+    static const struct option longopts[] = {
+        {"set", required_argument, NULL, O_SET},       {"out", required_argument, NULL, O_OUT},
+        {"from", required_argument, NULL, O_FROM},     {"resume", required_argument, NULL, O_RESUME},
+        {"workers", required_argument, NULL, O_WORKERS}, {"force", no_argument, NULL, O_FORCE},
+        {"quiet", no_argument, NULL, 'q'},             {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     vmr_cli_config_default(&o->cfg);
     o->out = "vmrheo_out";
+    o->workers = -1;
     o->argc = argc;
     o->argv = argv;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            vmr_cli_run_help(stdout, argv[0]);
+    const char *cmd = argv[0];
+    /* "-": operands come back in order (code 1) and argv is not permuted
+     * (the lock of the output directory records the command line); ":" a
+     * missing value is reported here, not by getopt */
+    optind = 0;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, "-:qh", longopts, NULL)) != -1) {
+        const char *given = argv[optind - 1];
+        switch (c) {
+        case 'h':
+            if (help)
+                help();
+            else
+                vmr_cli_run_help(stdout, cmd);
             return VMR_EXIT_OK;
-        } else if (strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--from") == 0 ||
-                   strcmp(a, "--resume") == 0) {
-            if (i + 1 >= argc) {
-                vmr_cli_error("%s needs a value", a);
-                return VMR_EXIT_USAGE;
-            }
-            if ((strcmp(a, "--from") == 0 || strcmp(a, "--resume") == 0) && !allow_from) {
-                vmr_cli_error("unknown option '%s' for '%s'", a, argv[0]);
-                return VMR_EXIT_USAGE;
-            }
-            if (strcmp(a, "--from") == 0)
-                o->from = argv[i + 1];
-            if (strcmp(a, "--resume") == 0)
-                o->resume = argv[i + 1];
-            if (strcmp(a, "--out") == 0)
-                o->out = argv[i + 1];
-            i++;
-        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+        case 'q':
             o->quiet = 1;
-        } else if (strcmp(a, "--force") == 0) {
+            break;
+        case O_FORCE:
             o->force = 1;
-        } else if (a[0] == '-') {
-            vmr_cli_error("unknown option '%s' for '%s' (try 'vmrheo %s --help')", a, argv[0], argv[0]);
+            break;
+        case O_SET:
+            if (o->nsets == VMR_CLI_MAX_SETS) {
+                vmr_cli_error("more than %d --set options", VMR_CLI_MAX_SETS);
+                return VMR_EXIT_USAGE;
+            }
+            o->sets[o->nsets++] = optarg;
+            break;
+        case O_OUT:
+            o->out = optarg;
+            break;
+        case O_FROM:
+        case O_RESUME:
+        case O_WORKERS: {
+            int need = c == O_FROM ? VMR_CLI_OPT_FROM : c == O_RESUME ? VMR_CLI_OPT_RESUME : VMR_CLI_OPT_WORKERS;
+            if (!(allow & need)) {
+                if (strcmp(cmd, "flowcurve") == 0 && c == O_RESUME)
+                    vmr_cli_error("flowcurve has no --resume: run the same command again to continue");
+                else if (strcmp(cmd, "sweep") == 0 && c != O_WORKERS)
+                    vmr_cli_error("unknown option '--%s' for 'sweep' (run the same command again to continue)",
+                                  c == O_FROM ? "from" : "resume");
+                else
+                    vmr_cli_error("unknown option '%s' for '%s'", c == O_FROM ? "--from" : c == O_RESUME ? "--resume" : "--workers", cmd);
+                return VMR_EXIT_USAGE;
+            }
+            if (c == O_FROM) {
+                o->from = optarg;
+            } else if (c == O_RESUME) {
+                o->resume = optarg;
+            } else {
+                long w;
+                if (vmr_cli_option_integer(cmd, "--workers", optarg, 0, 4096, &w))
+                    return VMR_EXIT_USAGE;
+                o->workers = (int)w;
+            }
+            break;
+        }
+        case 1:
+            if (o->config_path) {
+                vmr_cli_error("more than one config file given ('%s' and '%s')", o->config_path, optarg);
+                return VMR_EXIT_USAGE;
+            }
+            o->config_path = optarg;
+            break;
+        case ':':
+            if (optopt == O_WORKERS)
+                vmr_cli_error("--workers needs a non-negative integer");
+            else
+                vmr_cli_error("%s needs a value", given);
             return VMR_EXIT_USAGE;
-        } else if (!o->config_path) {
-            o->config_path = a;
-        } else {
-            vmr_cli_error("more than one config file given ('%s' and '%s')", o->config_path, a);
+        default:
+            vmr_cli_error("unknown option '%s' for '%s' (try 'vmrheo %s --help')", given, cmd, cmd);
             return VMR_EXIT_USAGE;
         }
     }
@@ -134,10 +178,6 @@ int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from)
 
 #define path_in vmr_cli_path
 
-/* cli/segment.c: keep a completed segment's checkpoints until run.json is
- * written, so that a run stopped while writing its outputs still resumes */
-extern int vmr_segment_keep_checkpoints;
-void vmr_segment_remove_checkpoints(const char *dir);
 
 int vmr_cli_write_json(const char *path, cJSON *root)
 {
@@ -211,19 +251,13 @@ cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
 
 
 
-/* The paper's protocol: hot run at T_hot, instantaneous quench, FIRE. */
 int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p)
 {
-    int st = vmr_sim_set_params(s, p);
-    if (st) {
+    int st = vmr_prepare_start_run(s, p);
+    if (st)
         vmr_cli_lib_error("parameters", st);
-        return st;
-    }
-    vmr_sim_reset_clock(s);
-    vmr_sim_set_noise_stream(s, 1);
-    return VMR_OK;
+    return st;
 }
-
 
 static void a0_text(const vmr_params *p, char *buf, size_t n)
 {
@@ -279,10 +313,8 @@ static void note_tissue_changes(const char *from, const vmr_params *st, const vm
                                  used ? "; " : "", ta, tb);
     }
     if (used)
-        fprintf(stderr,
-                "vmrheo: warning: --from %s: the configuration changes the tissue: %s. The run uses the "
-                "configuration's values; set them to the state's to continue the same tissue\n",
-                from, msg);
+        vmr_cli_warn("--from %s: the configuration changes the tissue: %s. The run uses the configuration's "
+                     "values; set them to the state's to continue the same tissue", from, msg);
 }
 
 /* --from continues the saved state's clock: its step is the counter of the
@@ -323,120 +355,63 @@ int vmr_cli_load_from(const run_opts *o, vmr_sim **out)
  * stop at the first step of the segment, with a checkpoint. */
 static int prep_stops_on_signal = 0;
 
-static int stop_poll(void *user)
+void vmr_cli_prepare_opts(const vmr_cli_config *c, vmr_prepare_opts *po)
 {
-    (void)user;
-    return vmr_cli_stop_signal != 0;
+    vmr_prepare_opts_default(po);
+    po->T_hot = c->T_hot;
+    po->time_hot = c->time_hot;
+    po->minimize.algorithm = c->prep_minimizer == 1 ? VMR_MIN_FIRE2 : VMR_MIN_FIRE;
+    po->minimize.ftol = c->force_tol;
+    po->minimize.max_iter = c->max_iter;
+    po->minimize.t1_max_per_edge = c->prep_t1_max_per_edge;
+    po->minimize.t1_rounds = c->prep_t1_rounds;
 }
 
-/* A preparation stopped by a signal: the message, and the exit status. */
-static int prep_interrupted(const char *phase)
-{
-    vmr_cli_error("interrupted by signal %d during the preparation (%s: %s); nothing was saved, run the same "
-                  "command again to start over", (int)vmr_cli_stop_signal, phase, vmr_error_detail());
-    return VMR_EXIT_INTERRUPTED;
-}
-
-/* The preparation protocol (docs/physics.md): tessellation, hot run at
- * T_hot, instantaneous quench to T = 0, minimisation with T1s (the
+/* The preparation protocol (vmr_prepare, docs/physics.md): tessellation, hot
+ * run at T_hot, instantaneous quench to T = 0, minimisation with T1s (the
  * [prepare] keys). A minimisation that does not converge still returns the
  * state, marked VMR_PREP_UNCONVERGED (vmr_cli_check_prepared decides). */
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
 {
-    double t0 = vmr_cli_now();
-    memset(pi, 0, sizeof *pi);
-    vmr_params hot = o->cfg.p;
-    hot.T = o->cfg.T_hot;
-    hot.rate = 0.0;
-    hot.shear_mode = VMR_SHEAR_RATE;
-    vmr_sim *s = NULL;
-    int st = vmr_sim_create(&hot, &s);
-    if (st) {
-        vmr_cli_lib_error("building the initial tessellation", st);
-        return st;
-    }
-    /* the hot run draws from its own noise stream: the production run starts
-     * again at step 0 and must not reuse its random numbers */
-    vmr_sim_set_noise_stream(s, 3);
+    vmr_prepare_opts po;
+    vmr_cli_prepare_opts(&o->cfg, &po);
     if (prep_stops_on_signal)
-        vmr_sim_set_stop_callback(s, stop_poll, NULL);
-    pi->hot_steps = (long)llround(o->cfg.time_hot / hot.dt);
+        po.stop = vmr_cli_stop_requested;
     if (!o->quiet && isatty(2))
-        fprintf(stderr, "preparing: %d cells, hot run of %ld steps at T = %g, then FIRE\n", hot.N,
-                pi->hot_steps, hot.T);
-    st = vmr_sim_run(s, pi->hot_steps);
+        vmr_cli_note("preparing: %d cells, hot run of %ld steps at T = %g, then FIRE", o->cfg.p.N,
+                     (long)llround(po.time_hot / o->cfg.p.dt), po.T_hot);
+    int st = vmr_prepare(&o->cfg.p, &po, out, pi);
     if (st == VMR_ERR_INTERRUPTED) {
-        prep_interrupted("hot run");
-        vmr_sim_free(&s);
+        vmr_cli_error("interrupted by signal %d during the preparation (%s: %s); nothing was saved, run the same "
+                      "command again to start over", (int)vmr_cli_stop_signal, pi->phase, vmr_error_detail());
         return st;
     }
     if (st) {
-        vmr_cli_lib_error("hot run", st);
-        vmr_sim_free(&s);
+        if (st == VMR_ERR_BLOWUP && strcmp(pi->phase, "FIRE minimisation") == 0)
+            vmr_cli_error("%s", vmr_error_detail());
+        else
+            vmr_cli_lib_error(strcmp(pi->phase, "tessellation") == 0        ? "building the initial tessellation"
+                              : strcmp(pi->phase, "FIRE minimisation") == 0 ? "minimisation"
+                              : strcmp(pi->phase, "production start") == 0  ? "parameters"
+                                                                            : pi->phase,
+                              st);
         return st;
     }
-    vmr_minimize_opts mo;
-    vmr_minimize_opts_default(&mo);
-    mo.algorithm = o->cfg.prep_minimizer == 1 ? VMR_MIN_FIRE2 : VMR_MIN_FIRE;
-    mo.ftol = o->cfg.force_tol;
-    mo.max_iter = o->cfg.max_iter;
-    mo.t1_max_per_edge = o->cfg.prep_t1_max_per_edge;
-    mo.t1_rounds = o->cfg.prep_t1_rounds;
-    vmr_minimize_stats ms;
-    st = vmr_sim_minimize_opts(s, &mo, &ms);
-    pi->fire_iterations = ms.iterations;
-    pi->fire_t1_events = ms.t1_events;
-    pi->fire_t1_refused = ms.t1_refused;
-    pi->fire_rounds = ms.rounds;
-    pi->short_edges = ms.short_edges;
-    pi->converged = st == VMR_OK;
-    if (st == VMR_ERR_INTERRUPTED) {
-        prep_interrupted("FIRE minimisation");
-        vmr_sim_free(&s);
-        return st;
-    }
-    vmr_sim_set_stop_callback(s, NULL, NULL);
-    if (st && st != VMR_ERR_NOCONV) {
-        vmr_cli_lib_error("minimisation", st);
-        vmr_sim_free(&s);
-        return st;
-    }
-    if (st == VMR_ERR_NOCONV && !o->quiet)
-        fprintf(stderr, "vmrheo: warning: %s (max|F| = %.3g, %ld T1s during the minimisation); the prepared "
-                        "state is marked as not converged\n", vmr_error_detail(), ms.max_force, ms.t1_events);
-    pi->fourfold = ms.fourfold;
-    pi->max_force = ms.max_force;
-    pi->max_force_vertex = vmr_sim_max_force(s);
-    pi->energy = vmr_sim_energy(s);
-    pi->t1_events = vmr_sim_t1_count(s);
-    /* a prepared state must be finite to be used or written (the state writer
-     * refuses it too): a NaN energy must not pass as "converged" */
-    if (!isfinite(pi->max_force) || !isfinite(pi->energy)) {
-        vmr_cli_error("numerical blow-up in the preparation: the prepared tissue has energy %g and max |F| = %g; "
-                      "nothing is written. Likely cause: dynamics.dt = %g too large for the hot run at "
-                      "prepare.T_hot = %g", pi->energy, pi->max_force, hot.dt, hot.T);
-        vmr_sim_free(&s);
-        return VMR_ERR_BLOWUP;
-    }
-    st = vmr_cli_sim_start(s, &o->cfg.p);
-    if (st) {
-        vmr_sim_free(&s);
-        return st;
-    }
-    pi->wall = vmr_cli_now() - t0;
-    *out = s;
+    if (!pi->converged && !o->quiet)
+        vmr_cli_warn("%s (max|F| = %.3g, %ld T1s during the minimisation); the prepared state is marked as not "
+                     "converged", pi->noconv_detail, pi->max_force, pi->fire_t1_events);
     return VMR_OK;
 }
 
 int vmr_cli_check_prepared(const run_opts *o, const vmr_sim *s, const char *what)
 {
     if (vmr_sim_prep_status(s) != VMR_PREP_UNCONVERGED)
-        return 0;
+        return VMR_EXIT_OK;
     if (o->cfg.prep_allow_unconverged) {
         if (!o->quiet)
-            fprintf(stderr, "vmrheo: warning: %s did not converge in its minimisation; going on because "
-                            "prepare.allow_unconverged = 1 (flagged: prepared_converged = 0)\n", what);
-        return 0;
+            vmr_cli_warn("%s did not converge in its minimisation; going on because prepare.allow_unconverged = "
+                         "1 (flagged: prepared_converged = 0)", what);
+        return VMR_EXIT_OK;
     }
     vmr_cli_error("%s did not converge in its minimisation (prepare.max_iter = %ld, prepare.force_tol = %g): "
                   "refusing to shear an unminimised tissue; raise prepare.max_iter, or set "
@@ -471,9 +446,10 @@ int vmr_cli_open_out(const run_opts *o, int mode, const char *const *own)
 int vmr_cli_prepare(int argc, char **argv)
 {
     run_opts o;
-    int r = vmr_cli_opts_parse(argc, argv, &o, 0);
+    int r = vmr_cli_opts_parse(argc, argv, &o, 0, NULL);
     if (r >= 0)
         return r;
+    vmr_cli_install_log(o.quiet);
     if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)
         return r;
     vmr_sim *s = NULL;
@@ -492,7 +468,7 @@ int vmr_cli_prepare(int argc, char **argv)
         vmr_cli_lib_error("writing prepare.json", st);
     cJSON_Delete(root);
     if (!st && !o.quiet)
-        fprintf(stderr, "prepared state written to %s\n", sp);
+        vmr_cli_note("prepared state written to %s", sp);
     /* not converged: the state is kept for inspection, marked, and the
      * command fails unless the user allows it */
     int unconv = !st && !pi.converged && !o.cfg.prep_allow_unconverged;
@@ -509,18 +485,19 @@ int vmr_cli_prepare(int argc, char **argv)
 vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
 {
     vmr_segment_opts so;
-    memset(&so, 0, sizeof so);
+    vmr_segment_opts_default(&so);
     so.steps = o->cfg.steps;
     so.strain = o->cfg.strain;
     so.output_every = o->cfg.output_every;
-    so.ckpt_steps = o->cfg.checkpoint_every;
-    so.ckpt_wall = o->cfg.checkpoint_wall;
+    so.checkpoint_steps = o->cfg.checkpoint_every;
+    so.checkpoint_wall = o->cfg.checkpoint_wall;
     so.check_every = o->cfg.check_every;
     so.progress_every = o->cfg.progress_every;
-    so.show_progress = !o->quiet && isatty(2);
     so.meta = meta;
     return so;
 }
+
+int vmr_cli_show_progress(const run_opts *o) { return !o->quiet && isatty(2); }
 
 /* A resumed run continues the checkpoint's physics: its state carries the
  * parameters it was run with, and a changed key would only be written into
@@ -587,9 +564,10 @@ static void add_origin(cJSON *root, const run_opts *o, const prep_info *pi)
 int vmr_cli_run(int argc, char **argv)
 {
     run_opts o;
-    int r = vmr_cli_opts_parse(argc, argv, &o, 1);
+    int r = vmr_cli_opts_parse(argc, argv, &o, VMR_CLI_OPT_FROM | VMR_CLI_OPT_RESUME, NULL);
     if (r >= 0)
         return r;
+    vmr_cli_install_log(o.quiet);
     double wall0 = vmr_cli_now();
     vmr_sim *s = NULL;
     prep_info pi;
@@ -601,15 +579,18 @@ int vmr_cli_run(int argc, char **argv)
     if (o.resume) {
         /* the configuration stored in the checkpoint, then CONFIG and --set over it */
         char *stored = NULL;
-        if (vmr_segment_load_checkpoint(o.resume, &s, &stored, &origin_txt, 1) != 0) {
+        vmr_set_log_handler(NULL, NULL); /* the resume below says it again */
+        int lst = vmr_segment_load_checkpoint(o.resume, &s, &stored, &origin_txt);
+        vmr_cli_install_log(o.quiet);
+        if (lst != 0) {
             char *fj = path_in(o.resume, "run.json");
-            int done = fj && vmr_cli_file_exists(fj);
+            int done = fj && vmr_cli_file_exists(fj) && !vmr_segment_has_checkpoint(o.resume);
             free(fj);
             if (done)
                 vmr_cli_error("%s has no checkpoint to resume (the run there is complete or never "
                               "checkpointed)", o.resume);
             else
-                vmr_cli_error("no valid checkpoint to resume in %s", o.resume);
+                vmr_cli_error("%s", vmr_error_detail());
             return VMR_EXIT_USAGE;
         }
         vmr_sim_free(&s);
@@ -687,9 +668,10 @@ int vmr_cli_run(int argc, char **argv)
     so.hooks = &obs.hooks;
     vmr_segment_result res;
     vmr_cli_install_signals();
-    vmr_segment_keep_checkpoints = 1;
-    int rc = vmr_segment_run(&s, o.out, &so, o.resume != NULL, NULL, &res);
-    vmr_segment_keep_checkpoints = 0;
+    /* the checkpoints stay until run.json is written, so that a run stopped
+     * while writing its outputs still resumes */
+    so.keep_checkpoints = 1;
+    int rc = vmr_cli_segment_run(&s, o.out, &so, vmr_cli_show_progress(&o), NULL, o.resume != NULL, NULL, &res);
     free(meta);
     if (rc == VMR_EXIT_USAGE) {
         free(origin_txt);
@@ -769,14 +751,14 @@ int vmr_cli_run(int argc, char **argv)
     if (rc == VMR_EXIT_OK)
         vmr_segment_remove_checkpoints(o.out);
     if (rc == VMR_EXIT_OK && !o.quiet)
-        fprintf(stderr, "run finished: %ld steps, %.3g steps/s; outputs in %s/\n", res.steps, sps, o.out);
+        vmr_cli_note("run finished: %ld steps, %.3g steps/s; outputs in %s/", res.steps, sps, o.out);
     if (res.bowtie_checks > 0 && !o.quiet)
-        fprintf(stderr, "vmrheo: note: %ld of %ld invariant checks saw self-intersecting cells (at most %d, first "
-                        "at step %ld); the model allows them, see docs/physics.md (run.json: checks)\n",
-                res.bowtie_checks, res.checks, res.bowtie_max, res.bowtie_first_step);
+        vmr_cli_note("%ld of %ld invariant checks saw self-intersecting cells (at most %d, first at step %ld); the "
+                     "model allows them, see docs/physics.md (run.json: checks)",
+                     res.bowtie_checks, res.checks, res.bowtie_max, res.bowtie_first_step);
     if (rc == VMR_EXIT_INTERRUPTED)
-        fprintf(stderr, "vmrheo: interrupted by signal %d; checkpoint written, continue with "
-                        "'vmrheo run --resume %s'\n", (int)vmr_cli_stop_signal, o.out);
+        vmr_cli_note("interrupted by signal %d; checkpoint written, continue with 'vmrheo run --resume %s'",
+                     (int)vmr_cli_stop_signal, o.out);
     free(jp);
     vmr_segment_result_free(&res);
     vmr_sim_free(&s);
@@ -842,14 +824,26 @@ int vmr_cli_demo(int argc, char **argv)
 {
     const char *out = "demo_out";
     int quiet = 0, force = 0;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
-            out = argv[++i];
-        else if (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0)
+    static const struct option longopts[] = {{"out", required_argument, NULL, 'o'},
+                                             {"force", no_argument, NULL, 'f'},
+                                             {"quiet", no_argument, NULL, 'q'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {NULL, 0, NULL, 0}};
+    optind = 0;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, "-:qh", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o':
+            out = optarg;
+            break;
+        case 'q':
             quiet = 1;
-        else if (strcmp(argv[i], "--force") == 0)
+            break;
+        case 'f':
             force = 1;
-        else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            break;
+        case 'h':
             printf("usage: vmrheo demo [--out DIR] [--force] [--quiet]\n"
                    "\n"
                    "Run the embedded default job: prepare a tissue of 100 cells (p0 = 3.9) and shear it\n"
@@ -862,8 +856,14 @@ int vmr_cli_demo(int argc, char **argv)
                    "  --quiet     no progress lines\n"
                    "  --help      this text\n");
             return VMR_EXIT_OK;
-        } else {
-            vmr_cli_error("unknown option '%s' for 'demo'", argv[i]);
+        case ':':
+            vmr_cli_error("%s needs a value", argv[optind - 1]);
+            return VMR_EXIT_USAGE;
+        case 1:
+            vmr_cli_error("unknown option '%s' for 'demo'", optarg);
+            return VMR_EXIT_USAGE;
+        default:
+            vmr_cli_error("unknown option '%s' for 'demo'", argv[optind - 1]);
             return VMR_EXIT_USAGE;
         }
     }
@@ -884,8 +884,8 @@ int vmr_cli_demo(int argc, char **argv)
     if (rc == VMR_EXIT_OK)
         rc = vmr_cli_flowcurve(n2, a2);
     if (rc == VMR_EXIT_OK)
-        fprintf(stderr, "demo finished: sheared run in %s/ (timeseries.csv, run.json), flow curve in %s/ "
-                        "(flowcurve.csv, flowcurve_sigma.png, flowcurve_eta.png)\n", rdir, fdir);
+        vmr_cli_note("demo finished: sheared run in %s/ (timeseries.csv, run.json), flow curve in %s/ "
+                     "(flowcurve.csv, flowcurve_sigma.png, flowcurve_eta.png)", rdir, fdir);
     free(rdir);
     free(fdir);
     free(prep);

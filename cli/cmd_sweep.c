@@ -14,23 +14,18 @@
 #include "vmrheo/io.h"
 #include "outdir.h"
 #include "point.h"
+#include "vmrheo/flowcurve.h"
 #include "pool.h"
 #include "runcommon.h"
 #ifdef VMR_HAVE_MPI
 #include <mpi.h>
 #endif
 
-typedef struct {
-    int index;
-    double p0, T, value;
-    uint64_t seed;
-} sweep_point;
+typedef vmr_sweep_point sweep_point;
 
-enum { ST_PENDING = 0, ST_RUNNING = 1, ST_DONE = 2, ST_FAILED = 3 };
+enum { ST_PENDING = VMR_POINT_PENDING, ST_RUNNING = VMR_POINT_RUNNING, ST_DONE = VMR_POINT_DONE,
+       ST_FAILED = VMR_POINT_FAILED };
 static const char *state_names[] = {"pending", "running", "done", "failed"};
-
-/* cli/segment.c: remove NAME.tmp.PID files left by killed writers */
-void vmr_segment_remove_stale_temps(const char *dir);
 
 static int make_points(const vmr_cli_config *c, sweep_point **out)
 {
@@ -48,10 +43,16 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
         seeds.v[0] = (double)c->p.seed;
     }
     if (vals.n == 0) {
-        char dirs[2 * VMR_CLI_MAXLIST][8];
-        vmr_cli_config up = *c;
-        up.fc_ramp = 0;
-        vals.n = vmr_cli_flowcurve_values(&up, vals.v, dirs, VMR_CLI_MAXLIST);
+        /* the flow curve's values, increasing */
+        vmr_flowcurve_opts fo;
+        vmr_flowcurve_opts_default(&fo);
+        fo.values = c->fc_values.n > 0 ? c->fc_values.v : NULL;
+        fo.n_values = c->fc_values.n;
+        fo.min = c->fc_min;
+        fo.max = c->fc_max;
+        fo.points = c->fc_points;
+        fo.ramp = VMR_FLOWCURVE_UP;
+        vals.n = vmr_flowcurve_values(&fo, vals.v, NULL, VMR_CLI_MAXLIST);
     }
     int n = p0.n * T.n * seeds.n * vals.n;
     sweep_point *pts = calloc((size_t)n, sizeof *pts);
@@ -94,15 +95,20 @@ static char *point_dir(const char *out, int index)
 
 static int point_done(const char *out, int index, vmr_point_result *r)
 {
-    char *d = point_dir(out, index), *p = vmr_cli_path(d, "result.json");
-    vmr_point_result tmp;
-    int ok = vmr_cli_file_exists(p) && vmr_cli_point_read(p, r ? r : &tmp) == 0;
-    free(d);
-    free(p);
-    return ok;
+    return vmr_sweep_point_done(out, index, r);
 }
 
-/* Run one point in this process; returns an exit status. */
+static int begin_point(int index, const char *pdir, vmr_point_opts *po, void *user)
+{
+    return vmr_cli_point_begin(index, pdir, po, user);
+}
+
+static void end_point(int index, const char *pdir, int status, const vmr_point_result *r, void *user)
+{
+    vmr_cli_point_end(index, pdir, status, r, user);
+}
+
+/* Run one point in this process (vmr_sweep_point_run); returns an exit status. */
 static int run_point(const run_opts *base, const sweep_point *pt)
 {
     run_opts o = *base;
@@ -110,53 +116,25 @@ static int run_point(const run_opts *base, const sweep_point *pt)
     o.cfg.p.T = pt->T;
     o.cfg.p.seed = pt->seed;
     o.quiet = 1;
-    char *pdir = point_dir(base->out, pt->index);
-    char *ck = vmr_cli_path(pdir, "checkpoint.state"), *ck2 = vmr_cli_path(pdir, "checkpoint.prev.state");
-    int resume = vmr_cli_file_exists(ck) || vmr_cli_file_exists(ck2);
-    free(ck);
-    free(ck2);
-    vmr_sim *s = NULL;
-    int rc = VMR_EXIT_OK;
-    if (!resume) {
-        /* tissues are prepared once per (p0, seed) and shared by the points */
-        char name[128];
-        snprintf(name, sizeof name, "prepared/p0_%.10g_seed_%llu.state", pt->p0, (unsigned long long)pt->seed);
-        char *pp = vmr_cli_path(base->out, name);
-        if (!vmr_cli_file_exists(pp) || vmr_sim_load(pp, &s) != 0) {
-            prep_info pi;
-            if (vmr_cli_prepare_sim(&o, &s, &pi) != 0)
-                rc = VMR_EXIT_FAIL;
-            else if (vmr_sim_save(s, pp) != 0)
-                vmr_cli_lib_error("saving a prepared state", VMR_ERR_IO);
-        }
-        free(pp);
-        if (rc == VMR_EXIT_OK) {
-            char what[160];
-            snprintf(what, sizeof what, "the prepared state of p0 = %.10g, seed %llu", pt->p0,
-                     (unsigned long long)pt->seed);
-            rc = vmr_cli_check_prepared(&o, s, what);
-        }
-        if (rc == VMR_EXIT_OK) {
-            vmr_sim_set_params(s, &o.cfg.p);
-            vmr_sim_reset_clock(s);
-            /* every point draws its own noise */
-            vmr_sim_set_noise_stream(s, 16u + (uint32_t)pt->index);
-        }
-    }
+    /* the meta text of the point's checkpoints: the configuration with the
+     * point's p0, T and seed */
+    char *meta = vmr_cli_config_text(&o.cfg);
+    vmr_sweep_opts so;
+    memset(&so, 0, sizeof so);
+    so.params = o.cfg.p;
+    vmr_cli_prepare_opts(&o.cfg, &so.prepare);
+    so.allow_unconverged = o.cfg.prep_allow_unconverged;
+    vmr_cli_point_opts(&o, pt->value, meta, &so.point);
+    vmr_cli_point_ctx pc;
+    memset(&pc, 0, sizeof pc);
+    pc.o = &o;
+    so.hooks.begin = begin_point;
+    so.hooks.end = end_point;
+    so.hooks.user = &pc;
     vmr_point_result r;
-    if (rc == VMR_EXIT_OK)
-        rc = vmr_cli_point_run(&s, pdir, &o, o.cfg.fc_control, pt->value, resume, NULL, &r);
-    if (rc == VMR_EXIT_OK) {
-        char *rp = vmr_cli_path(pdir, "result.json");
-        if (vmr_cli_point_write(rp, &r) != 0) {
-            vmr_cli_lib_error("writing a point result", VMR_ERR_IO);
-            rc = VMR_EXIT_FAIL;
-        }
-        free(rp);
-    }
-    vmr_sim_free(&s);
-    free(pdir);
-    return rc;
+    int st = vmr_sweep_point_run(o.out, pt, &so, &r);
+    free(meta);
+    return vmr_cli_segment_status(st, r.refused);
 }
 
 /* The configuration that defines the points, for the rerun check: all of
@@ -230,7 +208,7 @@ static int merge(const run_opts *o, int n, int *state)
             k++;
         }
     char *csv = vmr_cli_path(o->out, "sweep.csv");
-    int st = vmr_cli_points_csv(csv, res, k);
+    int st = vmr_points_csv(csv, res, k);
     if (st)
         vmr_cli_lib_error("writing sweep.csv", st);
     free(csv);
@@ -395,7 +373,7 @@ static int mpi_sweep(const run_opts *o, const sweep_point *pts, int *state, int 
         int rc = run_point(o, &pts[pending[k]]);
         mine++;
         if (!o->quiet)
-            fprintf(stderr, "sweep: rank %d finished point %d (%s)\n", rank, pending[k],
+            vmr_cli_note("sweep: rank %d finished point %d (%s)", rank, pending[k],
                     rc == 0 ? "done" : rc == VMR_EXIT_INTERRUPTED ? "interrupted" : "failed");
         if (rc == VMR_EXIT_INTERRUPTED) {
             interrupted = 1;
@@ -440,48 +418,15 @@ static void sweep_help(void)
 
 int vmr_cli_sweep(int argc, char **argv)
 {
-    int workers_opt = -1;
-    char **args = malloc((size_t)(argc + 1) * sizeof *args);
-    int na = 0;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            sweep_help();
-            free(args);
-            return VMR_EXIT_OK;
-        }
-        if (strcmp(argv[i], "--workers") == 0) {
-            long w;
-            if (i + 1 >= argc) {
-                vmr_cli_error("--workers needs a non-negative integer");
-                free(args);
-                return VMR_EXIT_USAGE;
-            }
-            if (vmr_cli_option_integer("sweep", "--workers", argv[i + 1], 0, 4096, &w)) {
-                free(args);
-                return VMR_EXIT_USAGE;
-            }
-            workers_opt = (int)w;
-            i++;
-            continue;
-        }
-        if (strcmp(argv[i], "--from") == 0 || strcmp(argv[i], "--resume") == 0) {
-            vmr_cli_error("unknown option '%s' for 'sweep' (run the same command again to continue)", argv[i]);
-            free(args);
-            return VMR_EXIT_USAGE;
-        }
-        args[na++] = argv[i];
-    }
-    args[na] = NULL;
     run_opts o;
-    int r = vmr_cli_opts_parse(na, args, &o, 0);
-    if (r >= 0) {
-        free(args);
+    int r = vmr_cli_opts_parse(argc, argv, &o, VMR_CLI_OPT_WORKERS, sweep_help);
+    if (r >= 0)
         return r;
-    }
+    vmr_cli_install_log(o.quiet);
+    int workers_opt = o.workers;
     const vmr_cli_config *c = &o.cfg;
     if (c->fc_control == 1 && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control");
-        free(args);
         return VMR_EXIT_USAGE;
     }
     /* every point's parameters, before any work: a point refused by
@@ -498,8 +443,7 @@ int vmr_cli_sweep(int argc, char **argv)
         }
         free(chk);
         if (r) {
-            free(args);
-            return r;
+                        return r;
         }
     }
     int rank = 0, size = 1;
@@ -537,8 +481,7 @@ int vmr_cli_sweep(int argc, char **argv)
         free(ct);
     }
     if (rank == 0 && r != 0) {
-        free(args);
-#ifdef VMR_HAVE_MPI
+        #ifdef VMR_HAVE_MPI
         if (use_mpi)
             MPI_Abort(MPI_COMM_WORLD, r);
 #endif
@@ -588,7 +531,7 @@ int vmr_cli_sweep(int argc, char **argv)
             char q[32] = "none";
             if (manifest_quota > 0)
                 snprintf(q, sizeof q, "%d CPUs", manifest_quota);
-            fprintf(stderr, "sweep: %d points, %d local worker%s (usable CPUs: %d in the affinity mask, cgroup quota %s)\n",
+            vmr_cli_note("sweep: %d points, %d local worker%s (usable CPUs: %d in the affinity mask, cgroup quota %s)",
                     n, workers, workers == 1 ? "" : "s", manifest_affinity, q);
         }
         rc = local_pool(&o, pts, state, n, workers);
@@ -602,12 +545,12 @@ int vmr_cli_sweep(int argc, char **argv)
             done += state[i] == ST_DONE;
         }
         if (!o.quiet)
-            fprintf(stderr, "sweep: %d of %d points done, %d failed, in %.1f s on %d %s; table %s/sweep.csv\n",
+            vmr_cli_note("sweep: %d of %d points done, %d failed, in %.1f s on %d %s; table %s/sweep.csv",
                     done, n, failed, vmr_cli_now() - t0, workers, size > 1 ? "MPI ranks" : "local workers", o.out);
         if (rc == VMR_EXIT_OK && (failed || mrc))
             rc = VMR_EXIT_FAIL;
         if (rc == VMR_EXIT_INTERRUPTED)
-            fprintf(stderr, "vmrheo: sweep interrupted; run the same command again to continue\n");
+            vmr_cli_note("sweep interrupted; run the same command again to continue");
     }
 #ifdef VMR_HAVE_MPI
     if (use_mpi) {
@@ -617,6 +560,5 @@ int vmr_cli_sweep(int argc, char **argv)
 #endif
     free(pts);
     free(state);
-    free(args);
-    return rc;
+        return rc;
 }

@@ -6,6 +6,11 @@
 #include <cjson/cJSON.h>
 #include "config.h"
 #include "segment.h"
+#include "vmrheo/prepare.h"
+#include "vmrheo/point.h"
+
+/* Most --set options of one command. */
+#define VMR_CLI_MAX_SETS 512
 
 typedef struct {
     vmr_cli_config cfg;
@@ -15,24 +20,24 @@ typedef struct {
     const char *resume;
     int quiet;
     int force; /* --force: delete vmrheo's earlier outputs in out first */
+    int workers; /* --workers K (sweep), -1 when not given */
+    int nsets;   /* the --set overrides, in the order given */
+    const char *sets[VMR_CLI_MAX_SETS];
     int argc;
     char **argv;
 } run_opts;
 
-typedef struct {
-    long hot_steps, fire_iterations;
-    int converged;
-    double max_force, energy, wall;
-    long t1_events;
-    /* the minimisation alone (vmr_minimize_stats) */
-    long fire_t1_events, fire_t1_refused;
-    int fire_rounds, short_edges, fourfold;
-    double max_force_vertex; /* max |F| over single vertices (a fourfold vertex's pair carries its edge's tension) */
-} prep_info;
+/* Options a command accepts besides [CONFIG] --set --out --force --quiet --help. */
+enum { VMR_CLI_OPT_FROM = 1, VMR_CLI_OPT_RESUME = 2, VMR_CLI_OPT_WORKERS = 4 };
 
-/* [CONFIG] --set --out --from --resume --force --quiet --help; -1 when the command
- * should go on, else its exit status. allow_from also allows --resume. */
-int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow_from);
+/* What the preparation did (vmrheo/prepare.h), for prepare.json and run.json. */
+typedef vmr_prepare_stats prep_info;
+
+/* [CONFIG] --set --out --force --quiet --help and the options of allow (an
+ * OR of VMR_CLI_OPT_*) with getopt_long; -1 when the command should go on,
+ * else its exit status. help prints the command's usage (NULL: the run /
+ * prepare text). */
+int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow, void (*help)(void));
 /* Apply CONFIG and the --set overrides over o->cfg and validate. */
 int vmr_cli_opts_resolve(run_opts *o);
 void vmr_cli_run_help(FILE *f, const char *cmd);
@@ -40,12 +45,15 @@ void vmr_cli_run_help(FILE *f, const char *cmd);
  * (cli/outdir.h: mode VMR_OUTDIR_NEW, _RESUME or _CONTINUE with the
  * command's own names); 0 or an exit status. */
 int vmr_cli_open_out(const run_opts *o, int mode, const char *const *own);
-/* Start a production run from s: the configuration's parameters, the clock
- * at 0 and noise stream 1 (0 or a vmr_status, reported). */
+/* Start a production run from s (vmr_prepare_start_run: the configuration's
+ * parameters, the clock at 0, VMR_STREAM_RUN); 0 or a vmr_status, reported. */
 int vmr_cli_sim_start(vmr_sim *s, const vmr_params *p);
 /* Load --from STATE, check tissue.N and start it (0 or an exit status). */
 int vmr_cli_load_from(const run_opts *o, vmr_sim **out);
-/* The preparation protocol: tessellation, hot run, quench, FIRE. */
+/* The [prepare] keys as the library's preparation options. */
+void vmr_cli_prepare_opts(const vmr_cli_config *c, vmr_prepare_opts *po);
+/* The preparation protocol (vmr_prepare) with the configuration's options,
+ * its messages printed: 0 or a vmr_status. */
 int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi);
 /* Refuse to start from s when its preparation did not converge, unless
  * prepare.allow_unconverged = 1 (then a warning): 0 or VMR_EXIT_USAGE. */
@@ -54,5 +62,12 @@ cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 /* Write a JSON document atomically (0 or a vmr_status). */
 int vmr_cli_write_json(const char *path, cJSON *root);
+/* The [run] keys as the library's segment options, meta stored with every
+ * checkpoint. */
 vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta);
+/* The progress line is shown: not --quiet and stderr is a terminal. */
+int vmr_cli_show_progress(const run_opts *o);
+/* The [flowcurve] point keys (control, length, averaging) as the library's
+ * point options for the control value (segment options of the run's keys). */
+void vmr_cli_point_opts(const run_opts *o, double value, const char *meta, vmr_point_opts *po);
 #endif

@@ -1,21 +1,12 @@
-/* Run segments with streamed time series, checkpoints and bitwise resume. */
+/* Signals, progress line and messages of the program's run segments. */
 #define _POSIX_C_SOURCE 200809L
 #include "segment.h"
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <dirent.h>
 #include <sys/stat.h>
-#include <sys/types.h>
-#include <fcntl.h>
-#include <unistd.h>
-#include <cjson/cJSON.h>
-#include <zlib.h>
 #include "cli.h"
-#include "vmrheo/io.h"
-#include "vmrheo/model.h"
 
 volatile sig_atomic_t vmr_cli_stop_signal = 0;
 
@@ -29,6 +20,29 @@ void vmr_cli_install_signals(void)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+}
+
+int vmr_cli_stop_requested(void *user)
+{
+    (void)user;
+    return vmr_cli_stop_signal != 0;
+}
+
+static int log_quiet;
+
+static void on_log(int level, const char *message, void *user)
+{
+    (void)user;
+    if (level <= VMR_LOG_WARN)
+        vmr_cli_warn("%s", message);
+    else if (level == VMR_LOG_INFO && !log_quiet)
+        vmr_cli_note("%s", message);
+}
+
+void vmr_cli_install_log(int quiet)
+{
+    log_quiet = quiet;
+    vmr_set_log_handler(on_log, NULL);
 }
 
 char *vmr_cli_path(const char *dir, const char *name)
@@ -46,360 +60,11 @@ int vmr_cli_file_exists(const char *path)
     return stat(path, &st) == 0;
 }
 
-void vmr_segment_result_free(vmr_segment_result *r)
-{
-    free(r->strain);
-    free(r->sigma);
-    free(r->gdot);
-    free(r->fperim);
-    free(r->fstress);
-    r->strain = r->sigma = r->gdot = r->fperim = r->fstress = NULL;
-    r->n = r->cap = 0;
-}
-
-/* Append one row's (strain, sigma, gdot, fperim, fstress). */
-static int push(vmr_segment_result *r, const double v[5])
-{
-    double **cols[5] = {&r->strain, &r->sigma, &r->gdot, &r->fperim, &r->fstress};
-    if (r->n == r->cap) {
-        int nc = r->cap ? 2 * r->cap : 1024;
-        for (int k = 0; k < 5; k++) {
-            double *a = realloc(*cols[k], (size_t)nc * sizeof *a);
-            if (!a)
-                return -1;
-            *cols[k] = a;
-        }
-        r->cap = nc;
-    }
-    for (int k = 0; k < 5; k++)
-        (*cols[k])[r->n] = v[k];
-    r->n++;
-    return 0;
-}
-
-static const char *TS_HEADER = "step,time,strain,shear_rate,sigma_xy,sigma_xx,sigma_yy,energy,mean_shape_index,"
-                               "t1_events,frac_solid_perimeter,frac_solid_stress,t1_refused\n";
-
-/* Write one row; out receives (strain, sigma_xy, shear_rate, the two solid
- * fractions) as printed, so that the averages depend only on the file (and a
- * resumed run, which reads them back, averages exactly the same numbers).
- * A row with a non-finite number is not written: -2, after naming the step
- * and the quantity (the run has blown up; docs/reliability.md). */
-static int write_row(FILE *ts, vmr_sim *s, const vmr_segment_result *r, const vmr_class_opts *co,
-                     vmr_observables *ob, double out[5])
-{
-    vmr_sim_observe(s, ob);
-    double fp = 0, fs = 0;
-    if (vmr_sim_cell_classes(s, co, NULL, NULL, &fp, &fs) != 0)
-        fp = fs = NAN;
-    const char *names[] = {"time", "strain", "shear_rate", "sigma_xy", "sigma_xx", "sigma_yy", "energy",
-                           "mean_shape_index", "frac_solid_perimeter", "frac_solid_stress"};
-    const double vals[] = {vmr_sim_time(s) - r->time0, vmr_sim_strain(s) - r->strain0, vmr_sim_shear_rate(s),
-                           ob->sigma_xy, ob->sigma_xx, ob->sigma_yy, ob->energy, ob->mean_shape_index, fp, fs};
-    for (size_t k = 0; k < sizeof vals / sizeof vals[0]; k++)
-        if (!isfinite(vals[k])) {
-            char cause[512];
-            vmr_params_blowup_cause(vmr_sim_params(s), cause, sizeof cause);
-            vmr_cli_error("numerical blow-up at step %ld (time %g): %s = %g in the time-series row. Likely "
-                          "cause: %s", vmr_sim_step_count(s), vmr_sim_time(s), names[k], vals[k], cause);
-            return -2;
-        }
-    char a[32], b[32], g[32], c[32], d[32];
-    snprintf(a, sizeof a, "%.10g", vmr_sim_strain(s) - r->strain0);
-    snprintf(b, sizeof b, "%.10g", ob->sigma_xy);
-    snprintf(g, sizeof g, "%.10g", vmr_sim_shear_rate(s));
-    snprintf(c, sizeof c, "%.10g", fp);
-    snprintf(d, sizeof d, "%.10g", fs);
-    out[0] = strtod(a, NULL);
-    out[1] = strtod(b, NULL);
-    out[2] = strtod(g, NULL);
-    out[3] = strtod(c, NULL);
-    out[4] = strtod(d, NULL);
-    return fprintf(ts, "%ld,%.10g,%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%ld,%s,%s,%ld\n", vmr_sim_step_count(s) - r->step0,
-                   vmr_sim_time(s) - r->time0, a, g, b, ob->sigma_xx, ob->sigma_yy, ob->energy,
-                   ob->mean_shape_index, vmr_sim_t1_count(s) - r->t1_0, c, d,
-                   vmr_sim_t1_refused(s) - r->t1r_0) < 0
-               ? -1
-               : 0;
-}
-
-/* The end of the message of a run stopped by a bad state: whether a
- * checkpoint to fall back to is there. */
-static const char *kept_note(const char *dir)
-{
-    char *ck = vmr_cli_path(dir, "checkpoint.state");
-    int have = ck && vmr_cli_file_exists(ck);
-    free(ck);
-    return have ? "; the state is not saved, the last good checkpoint is kept" : "; the state is not saved";
-}
-
-/* After vmr_sim_check failed: the step, what broke, the likely cause. */
-static void report_invariant(vmr_sim *s, const char *dir)
-{
-    char d[900];
-    snprintf(d, sizeof d, "%s", vmr_error_detail());
-    char cause[512];
-    vmr_params_blowup_cause(vmr_sim_params(s), cause, sizeof cause);
-    vmr_cli_error("invariant violated at step %ld (time %g): %s%s. "
-                  "Likely cause: %s, or a temperature too high for the T1 threshold",
-                  vmr_sim_step_count(s), vmr_sim_time(s), d, kept_note(dir), cause);
-}
-
-
-/* Version of the checkpoint metadata. 2: the time series' CRC32, the refused
- * T1 origin, and every double of the observers as exact text. Earlier
- * checkpoints are refused: their histogram sums went through cJSON's number
- * printing, which keeps 15 digits whenever they read back within an ulp, so
- * they cannot be resumed exactly. */
-#define CKPT_FORMAT 2
-
-/* CRC32 (zlib) of bytes [from, to) of the open file fd, continuing crc. */
-static int crc_range(int fd, long from, long to, uLong *crc)
-{
-    unsigned char buf[65536];
-    while (from < to) {
-        size_t want = (size_t)(to - from) < sizeof buf ? (size_t)(to - from) : sizeof buf;
-        ssize_t got = pread(fd, buf, want, (off_t)from);
-        if (got <= 0) {
-            if (got < 0 && errno == EINTR)
-                continue;
-            if (got == 0)
-                errno = EIO;
-            return -1;
-        }
-        *crc = crc32(*crc, buf, (uInt)got);
-        from += got;
-    }
-    return 0;
-}
-
-/* The CRC32 of the series written so far, brought up to date incrementally
- * at each checkpoint (each byte is read back once). */
-typedef struct ts_sum {
-    long bytes;
-    uLong crc;
-} ts_sum;
-
-/* Checkpoint: flush and sync the time series, then save the state with the
- * series length and CRC32 and the segment origin; the previous checkpoint is
- * kept as checkpoint.prev.state. */
-static int write_checkpoint(vmr_sim *s, const char *dir, FILE *ts, ts_sum *sum, const vmr_segment_result *r,
-                            const char *user_meta, const char *origin, const vmr_segment_hooks *hk)
-{
-    /* a state the reader would refuse (vmr_sim_check) must not become the
-     * checkpoint a resume falls back to: -2, the run stops */
-    if (vmr_sim_check(s) != 0) {
-        report_invariant(s, dir);
-        return -2;
-    }
-    if (fflush(ts) != 0 || fsync(fileno(ts)) != 0) {
-        vmr_cli_error("cannot sync the time series %s/timeseries.csv.partial: %s", dir, strerror(errno));
-        return -1;
-    }
-    long bytes = ftell(ts);
-    if (bytes < sum->bytes || crc_range(fileno(ts), sum->bytes, bytes, &sum->crc) != 0) {
-        vmr_cli_error("cannot read back the time series %s/timeseries.csv.partial: %s", dir, strerror(errno));
-        return -1;
-    }
-    sum->bytes = bytes;
-    cJSON *m = cJSON_CreateObject();
-    cJSON_AddNumberToObject(m, "format", CKPT_FORMAT);
-    cJSON_AddNumberToObject(m, "ts_bytes", (double)bytes);
-    cJSON_AddNumberToObject(m, "ts_crc32", (double)sum->crc);
-    cJSON_AddNumberToObject(m, "step0", (double)r->step0);
-    cJSON_AddNumberToObject(m, "t1_0", (double)r->t1_0);
-    cJSON_AddNumberToObject(m, "t1_refused_0", (double)r->t1r_0);
-    /* doubles as text with 17 digits: exact */
-    char buf[64];
-    snprintf(buf, sizeof buf, "%.17g", r->strain0);
-    cJSON_AddStringToObject(m, "strain0", buf);
-    snprintf(buf, sizeof buf, "%.17g", r->time0);
-    cJSON_AddStringToObject(m, "time0", buf);
-    cJSON_AddStringToObject(m, "user", user_meta ? user_meta : "");
-    if (origin)
-        cJSON_AddStringToObject(m, "origin", origin);
-    if (hk && hk->save) {
-        char *h = hk->save(hk->user);
-        cJSON_AddStringToObject(m, "hooks", h ? h : "");
-        free(h);
-    }
-    char *txt = cJSON_PrintUnformatted(m);
-    cJSON_Delete(m);
-    char *cur = vmr_cli_path(dir, "checkpoint.state"), *prev = vmr_cli_path(dir, "checkpoint.prev.state");
-    int rc = 0;
-    if (!txt || !cur || !prev) {
-        rc = -1;
-    } else {
-        if (vmr_cli_file_exists(cur) && rename(cur, prev) != 0) {
-            vmr_cli_error("cannot keep the previous checkpoint %s: %s", prev, strerror(errno));
-            rc = -1;
-        } else {
-            int st = vmr_sim_save_meta(s, cur, txt);
-            if (st) {
-                vmr_cli_lib_error("writing a checkpoint", st);
-                rc = -1;
-            }
-        }
-    }
-    free(txt);
-    free(cur);
-    free(prev);
-    return rc;
-}
-
-/* 0, -1 (missing or malformed) or -2 (an earlier format, see CKPT_FORMAT). */
-static int parse_meta(const char *meta, ts_sum *sum, vmr_segment_result *r, char **user, char **hooks,
-                      char **origin)
-{
-    cJSON *m = cJSON_Parse(meta ? meta : "");
-    if (!m)
-        return -1;
-    cJSON *a = cJSON_GetObjectItem(m, "ts_bytes"), *b = cJSON_GetObjectItem(m, "step0");
-    cJSON *c = cJSON_GetObjectItem(m, "strain0"), *d = cJSON_GetObjectItem(m, "time0");
-    cJSON *e = cJSON_GetObjectItem(m, "t1_0"), *u = cJSON_GetObjectItem(m, "user");
-    cJSON *fm = cJSON_GetObjectItem(m, "format"), *x = cJSON_GetObjectItem(m, "ts_crc32");
-    cJSON *rf = cJSON_GetObjectItem(m, "t1_refused_0");
-    int ok = cJSON_IsNumber(a) && cJSON_IsNumber(b) && cJSON_IsString(c) && cJSON_IsString(d) &&
-             cJSON_IsNumber(e) && cJSON_IsString(u);
-    if (ok && !(cJSON_IsNumber(fm) && fm->valuedouble == CKPT_FORMAT)) {
-        cJSON_Delete(m);
-        return -2;
-    }
-    ok = ok && cJSON_IsNumber(x) && x->valuedouble >= 0 && x->valuedouble <= 4294967295.0 &&
-         cJSON_IsNumber(rf) && a->valuedouble >= 0;
-    if (ok) {
-        sum->bytes = (long)a->valuedouble;
-        sum->crc = (uLong)x->valuedouble;
-        r->t1r_0 = (long)rf->valuedouble;
-        r->step0 = (long)b->valuedouble;
-        r->strain0 = strtod(c->valuestring, NULL);
-        r->time0 = strtod(d->valuestring, NULL);
-        r->t1_0 = (long)e->valuedouble;
-        if (user)
-            *user = strdup(u->valuestring);
-        cJSON *h = cJSON_GetObjectItem(m, "hooks");
-        if (hooks)
-            *hooks = cJSON_IsString(h) ? strdup(h->valuestring) : NULL;
-        cJSON *og = cJSON_GetObjectItem(m, "origin"); /* optional */
-        if (origin)
-            *origin = cJSON_IsString(og) ? strdup(og->valuestring) : NULL;
-    }
-    cJSON_Delete(m);
-    return ok ? 0 : -1;
-}
-
-/* Newest valid checkpoint, else the previous one; messages say why. */
-static int load_ckpt(const char *dir, vmr_sim **s, ts_sum *sum, vmr_segment_result *r, char **user,
-                     char **hooks, char **origin, int quiet)
-{
-    const char *names[2] = {"checkpoint.state", "checkpoint.prev.state"};
-    for (int i = 0; i < 2; i++) {
-        char *p = vmr_cli_path(dir, names[i]);
-        if (!p)
-            return -1;
-        if (!vmr_cli_file_exists(p)) {
-            free(p);
-            continue;
-        }
-        char *meta = NULL;
-        int st = vmr_sim_load_meta(p, s, &meta);
-        if (st) {
-            vmr_cli_lib_error("refusing checkpoint", st);
-        } else if ((st = parse_meta(meta, sum, r, user, hooks, origin)) != 0) {
-            if (st == -2)
-                vmr_cli_error("refusing checkpoint %s: written by an earlier vmrheo (checkpoint format < %d: no "
-                              "checksum of the time series, histogram sums not stored exactly), so it cannot be "
-                              "resumed exactly; continue it with that version, or start a new run from it with "
-                              "'vmrheo run --from %s'", p, CKPT_FORMAT, p);
-            else
-                vmr_cli_error("refusing checkpoint %s: its run metadata is missing or malformed", p);
-            vmr_sim_free(s);
-        } else {
-            if (i == 1 && !quiet)
-                fprintf(stderr, "vmrheo: resuming from the previous checkpoint %s\n", p);
-            free(meta);
-            free(p);
-            return 0;
-        }
-        free(meta);
-        free(p);
-    }
-    return -1;
-}
-
-int vmr_segment_load_checkpoint(const char *dir, vmr_sim **s, char **user_meta, char **origin, int quiet)
-{
-    vmr_segment_result r;
-    memset(&r, 0, sizeof r);
-    ts_sum b;
-    return load_ckpt(dir, s, &b, &r, user_meta, NULL, origin, quiet);
-}
-
-/* Re-read the kept rows of the time series for the steady-state estimator,
- * by column name (the library's CSV table reader): a column added to the
- * series must not shift the others. */
-static int reload_series(const char *path, vmr_segment_result *r)
-{
-    static const char *names[5] = {"strain", "sigma_xy", "shear_rate", "frac_solid_perimeter",
-                                   "frac_solid_stress"};
-    vmr_fit_table *t = NULL;
-    int st = vmr_fit_table_read(path, &t);
-    if (st) {
-        vmr_cli_lib_error("re-reading the time series", st);
-        return -1;
-    }
-    int col[5];
-    for (int k = 0; k < 5; k++)
-        if ((col[k] = vmr_fit_table_column(t, names[k])) < 0) {
-            vmr_cli_error("%s has no column '%s'", path, names[k]);
-            vmr_fit_table_free(&t);
-            return -1;
-        }
-    size_t n = vmr_fit_table_rows(t);
-    for (size_t i = 0; i < n && !st; i++) {
-        double row[5];
-        /* the solid fractions are "nan" where the classes were undefined */
-        for (int k = 0; k < 5 && !st; k++)
-            st = vmr_fit_table_number(t, i, col[k], k >= 3, &row[k]);
-        if (st)
-            vmr_cli_lib_error("re-reading the time series", st);
-        else if (push(r, row) != 0)
-            st = VMR_ERR_NOMEM;
-    }
-    vmr_fit_table_free(&t);
-    return st ? -1 : 0;
-}
-
-/* The series a checkpoint continues must hold at least the bytes it counted,
- * with the same CRC32; else rows were lost or changed (truncate() would pad a
- * short file with NUL bytes). 0, or an exit status after the message; the
- * file is not touched. */
-static int verify_series(const char *path, const char *dir, const ts_sum *sum)
-{
-    int fd = open(path, O_RDONLY);
-    if (fd < 0) {
-        vmr_cli_error("cannot resume in %s: cannot read the time series %s: %s", dir, path, strerror(errno));
-        return VMR_EXIT_USAGE;
-    }
-    struct stat st;
-    uLong crc = crc32(0L, Z_NULL, 0);
-    int rc = 0;
-    if (fstat(fd, &st) != 0 || crc_range(fd, 0, st.st_size < sum->bytes ? 0 : sum->bytes, &crc) != 0) {
-        vmr_cli_error("cannot read the time series %s: %s", path, strerror(errno));
-        rc = VMR_EXIT_FAIL;
-    } else if ((long)st.st_size < sum->bytes) {
-        vmr_cli_error("refusing to resume in %s: the time series %s has %ld bytes but the checkpoint counted %ld: "
-                      "rows were lost; the file is left as it is", dir, path, (long)st.st_size, sum->bytes);
-        rc = VMR_EXIT_USAGE;
-    } else if (crc != sum->crc) {
-        vmr_cli_error("refusing to resume in %s: the first %ld bytes of the time series %s have CRC32 %08lx, the "
-                      "checkpoint recorded %08lx: the file was changed; it is left as it is", dir, sum->bytes, path,
-                      (unsigned long)crc, (unsigned long)sum->crc);
-        rc = VMR_EXIT_USAGE;
-    }
-    close(fd);
-    return rc;
-}
+typedef struct progress_line {
+    const char *label;
+    long steps;
+    double strain;
+} progress_line;
 
 static void fmt_eta(double s, char *buf, size_t n)
 {
@@ -411,314 +76,51 @@ static void fmt_eta(double s, char *buf, size_t n)
     snprintf(buf, n, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
 }
 
-/* Callers that write outputs of their own after a completed segment (vmr run:
- * histograms, run.json) set this, so that a kill before those are written can
- * still resume: the checkpoints then stay until the caller has finished and
- * calls vmr_segment_remove_checkpoints(). Declared here, not in segment.h,
- * pending a field in vmr_segment_opts. */
-int vmr_segment_keep_checkpoints = 0;
-void vmr_segment_remove_checkpoints(const char *dir);
-
-void vmr_segment_remove_checkpoints(const char *dir)
+static void on_progress(const vmr_segment_progress *p, void *user)
 {
-    char *c1 = vmr_cli_path(dir, "checkpoint.state"), *c2 = vmr_cli_path(dir, "checkpoint.prev.state");
-    if (c1)
-        unlink(c1);
-    if (c2)
-        unlink(c2);
-    free(c1);
-    free(c2);
+    const progress_line *pl = user;
+    char target[96] = "", eta[32];
+    if (p->by_strain)
+        snprintf(target, sizeof target, "strain %.4g/%.4g", p->strain, pl->strain);
+    else if (pl->steps > 0)
+        snprintf(target, sizeof target, "step %ld/%ld", p->step, pl->steps);
+    fmt_eta(p->eta_seconds, eta, sizeof eta);
+    fprintf(stderr, "\r%s%s%s | %.3g steps/s | T1 %ld | ETA %s   ", pl->label ? pl->label : "",
+            pl->label ? " " : "", target, p->steps_per_second, p->t1_events, eta);
 }
 
-/* Temporary files NAME.tmp.PID (src/io.c) and NAME.tmp.PID.N (src/plot.c) of
- * writers killed mid-write are never read again, but a stale checkpoint can be
- * as large as the state and repeated kills would pile them up: remove those
- * whose process is gone. */
-static int writer_gone(long pid)
+/* one segment runs at a time in a process: its progress line */
+static progress_line the_line;
+static char the_label[128];
+
+void vmr_cli_segment_callbacks(vmr_segment_opts *o, int show_progress, const char *label)
 {
-    if (kill((pid_t)pid, 0) != 0)
-        return errno == ESRCH;
-    /* a writer killed together with its parent stays a zombie until init
-     * reaps it, which can take a while */
-    char path[64], buf[512];
-    snprintf(path, sizeof path, "/proc/%ld/stat", pid);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return 0;
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = '\0';
-    const char *rp = strrchr(buf, ')');
-    return rp && rp[1] == ' ' && (rp[2] == 'Z' || rp[2] == 'X');
+    snprintf(the_label, sizeof the_label, "%s", label ? label : "");
+    the_line.label = label ? the_label : NULL;
+    the_line.steps = o->steps;
+    the_line.strain = o->strain;
+    o->stop = vmr_cli_stop_requested;
+    o->stop_user = NULL;
+    o->progress = show_progress ? on_progress : NULL;
+    o->progress_user = &the_line;
 }
 
-void vmr_segment_remove_stale_temps(const char *dir);
-
-void vmr_segment_remove_stale_temps(const char *dir)
+int vmr_cli_segment_status(int st, int refused)
 {
-    DIR *d = opendir(dir);
-    if (!d)
-        return;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        const char *t = strstr(e->d_name, ".tmp.");
-        if (!t || !t[5])
-            continue;
-        char *end;
-        long pid = strtol(t + 5, &end, 10);
-        if (*end == '.' && end[1] >= '0' && end[1] <= '9')
-            strtol(end + 1, &end, 10);
-        if (*end || pid <= 0 || pid == (long)getpid() || !writer_gone(pid))
-            continue;
-        char *p = vmr_cli_path(dir, e->d_name);
-        if (p)
-            unlink(p);
-        free(p);
-    }
-    closedir(d);
+    if (st == VMR_OK)
+        return VMR_EXIT_OK;
+    if (st == VMR_ERR_INTERRUPTED)
+        return VMR_EXIT_INTERRUPTED;
+    vmr_cli_error("%s", vmr_error_detail());
+    return refused ? VMR_EXIT_USAGE : VMR_EXIT_FAIL;
 }
 
-int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, int resume, char **meta_out,
-                    vmr_segment_result *r)
+int vmr_cli_segment_run(vmr_sim **s, const char *dir, vmr_segment_opts *o, int show_progress, const char *label,
+                        int resume, char **meta_out, vmr_segment_result *r)
 {
-    memset(r, 0, sizeof *r);
-    r->bowtie_first_step = -1;
-    char *tsp = vmr_cli_path(dir, "timeseries.csv"), *tsq = vmr_cli_path(dir, "timeseries.csv.partial");
-    char *fin = vmr_cli_path(dir, "final.state");
-    FILE *ts = NULL;
-    int rc = VMR_EXIT_FAIL;
-    char *user = NULL;
-    if (!tsp || !tsq || !fin)
-        goto out;
-    vmr_segment_remove_stale_temps(dir);
-    ts_sum sum = {0, crc32(0L, Z_NULL, 0)};
-    if (resume) {
-        char *htxt = NULL;
-        if (load_ckpt(dir, sp, &sum, r, &user, &htxt, NULL, !o->show_progress) != 0) {
-            vmr_cli_error("no valid checkpoint to resume in %s", dir);
-            rc = VMR_EXIT_USAGE;
-            goto out;
-        }
-        if (o->hooks && o->hooks->load && o->hooks->load(o->hooks->user, htxt ? htxt : "") != 0) {
-            vmr_cli_error("cannot restore the accumulated observables of the checkpoint in %s", dir);
-            free(htxt);
-            vmr_sim_free(sp);
-            rc = VMR_EXIT_USAGE;
-            goto out;
-        }
-        free(htxt);
-        r->resumed = 1;
-        /* stopped after the complete series was renamed but before the
-         * checkpoints were removed: that series starts with the checkpoint's
-         * bytes, so take it back and rewind it like the partial one */
-        int complete = !vmr_cli_file_exists(tsq) && vmr_cli_file_exists(tsp);
-        int bad = verify_series(complete ? tsp : tsq, dir, &sum);
-        if (bad) {
-            rc = bad;
-            vmr_sim_free(sp); /* refused: the caller gets no simulation */
-            goto out;
-        }
-        if (complete && rename(tsp, tsq) != 0) {
-            vmr_cli_error("cannot reopen %s to resume: %s", tsp, strerror(errno));
-            goto out;
-        }
-        if (truncate(tsq, sum.bytes) != 0) {
-            vmr_cli_error("cannot rewind %s to the checkpoint: %s", tsq, strerror(errno));
-            goto out;
-        }
-        if (reload_series(tsq, r) != 0) {
-            vmr_cli_error("cannot read %s", tsq);
-            goto out;
-        }
-        /* read and write: each checkpoint reads the new rows back for the CRC32 */
-        ts = fopen(tsq, "a+");
-        if (ts && fseek(ts, 0, SEEK_END) != 0) {
-            fclose(ts);
-            ts = NULL;
-        }
-    } else {
-        r->step0 = vmr_sim_step_count(*sp);
-        r->strain0 = vmr_sim_strain(*sp);
-        r->time0 = vmr_sim_time(*sp);
-        r->t1_0 = vmr_sim_t1_count(*sp);
-        r->t1r_0 = vmr_sim_t1_refused(*sp);
-        /* checkpoints left in dir by an earlier, unfinished run describe a
-         * series that "w" is about to truncate: resuming one of them later
-         * would splice that run onto this one */
-        vmr_segment_remove_checkpoints(dir);
-        ts = fopen(tsq, "w+");
-        if (ts)
-            fputs(TS_HEADER, ts);
-    }
-    if (!ts) {
-        vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
-        goto out;
-    }
-    vmr_sim *s = *sp;
-    vmr_observables ob;
-    memset(&ob, 0, sizeof ob);
-    const double wall0 = vmr_cli_now();
-    double last_prog = wall0, last_ckpt = wall0;
-    long since_ckpt = 0;
-    int st = VMR_OK;
-    const vmr_segment_hooks *hk = o->hooks;
-    if (!resume) {
-        double v[5];
-        int wr = write_row(ts, s, r, o->classes, &ob, v);
-        if (wr != 0 || push(r, v) != 0) {
-            if (wr != -2)
-                vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
-            goto out;
-        }
-        if (hk && hk->on_row && hk->on_row(s, v[0], hk->user) != 0)
-            goto out;
-    }
-    for (;;) {
-        long step = vmr_sim_step_count(s) - r->step0;
-        double strain = fabs(vmr_sim_strain(s) - r->strain0);
-        if ((o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9)))
-            break;
-        if (vmr_cli_stop_signal) {
-            r->interrupted = 1;
-            break;
-        }
-        double t0 = vmr_cli_now();
-        st = vmr_sim_step(s);
-        r->wall_dyn += vmr_cli_now() - t0;
-        r->steps++;
-        since_ckpt++;
-        if (!st && o->check_every > 0 && (step + 1) % o->check_every == 0) {
-            st = vmr_sim_check(s);
-            if (!st) {
-                int nb = vmr_sim_self_intersecting(s, NULL);
-                r->checks++;
-                if (nb > 0 && r->bowtie_checks++ == 0)
-                    r->bowtie_first_step = vmr_sim_step_count(s) - r->step0;
-                if (nb > r->bowtie_max)
-                    r->bowtie_max = nb;
-            }
-            if (st) {
-                report_invariant(s, dir);
-                break;
-            }
-        }
-        if (st == VMR_ERR_BLOWUP) {
-            /* the library's detail names the step, the quantity and the cause */
-            vmr_cli_error("%s%s", vmr_error_detail(), kept_note(dir));
-            break;
-        }
-        if (st) {
-            if (st != VMR_ERR_NUMERIC && st != VMR_ERR_TOPOLOGY)
-                vmr_cli_lib_error("during the run", st);
-            break;
-        }
-        step++;
-        strain = fabs(vmr_sim_strain(s) - r->strain0);
-        int last = (o->steps > 0 && step >= o->steps) || (o->strain > 0 && strain >= o->strain * (1 - 1e-9));
-        if (step % o->output_every == 0 || last) {
-            double v[5];
-            int wr = write_row(ts, s, r, o->classes, &ob, v);
-            if (wr != 0 || push(r, v) != 0) {
-                if (wr == -2) {
-                    st = VMR_ERR_BLOWUP;
-                    fprintf(stderr, "vmrheo: %s\n", kept_note(dir) + 2);
-                    break;
-                }
-                vmr_cli_error("cannot write %s: %s", tsq, strerror(errno));
-                st = VMR_ERR_IO;
-                break;
-            }
-            if (hk && hk->on_row && hk->on_row(s, v[0], hk->user) != 0) {
-                st = VMR_ERR_IO;
-                break;
-            }
-            double now = vmr_cli_now();
-            if (!last && ((o->ckpt_steps > 0 && since_ckpt >= o->ckpt_steps) ||
-                          (o->ckpt_wall > 0 && now - last_ckpt >= o->ckpt_wall))) {
-                int wc = write_checkpoint(s, dir, ts, &sum, r, o->meta, o->origin, hk);
-                if (wc != 0) {
-                    st = wc == -2 ? VMR_ERR_NUMERIC : VMR_ERR_IO;
-                    break;
-                }
-                since_ckpt = 0;
-                last_ckpt = now;
-            }
-            if (o->show_progress && now - last_prog >= o->progress_every) {
-                last_prog = now;
-                double frac = 0;
-                char target[96], eta[32];
-                if (o->strain > 0) {
-                    frac = strain / o->strain;
-                    snprintf(target, sizeof target, "strain %.4g/%.4g", strain, o->strain);
-                }
-                if (o->steps > 0) {
-                    double fs = (double)step / (double)o->steps;
-                    if (fs > frac) {
-                        frac = fs;
-                        snprintf(target, sizeof target, "step %ld/%ld", step, o->steps);
-                    }
-                }
-                fmt_eta(frac > 0 ? (now - wall0) * (1 - frac) / frac : -1, eta, sizeof eta);
-                fprintf(stderr, "\r%s%s%s | %.3g steps/s | T1 %ld | ETA %s   ", o->label ? o->label : "",
-                        o->label ? " " : "", target, r->steps / (r->wall_dyn > 0 ? r->wall_dyn : 1e-9),
-                        vmr_sim_t1_count(s) - r->t1_0, eta);
-            }
-        }
-    }
-    if (o->show_progress)
+    vmr_cli_segment_callbacks(o, show_progress, label);
+    int st = vmr_segment_run(s, dir, o, resume, meta_out, r);
+    if (show_progress)
         fputc('\n', stderr);
-    r->last = ob;
-    if (st) {
-        fclose(ts);
-        ts = NULL;
-        goto out;
-    }
-    if (r->interrupted) {
-        /* the last row may be mid-interval: the checkpoint records the series up to here */
-        if (write_checkpoint(s, dir, ts, &sum, r, o->meta, o->origin, hk) != 0) {
-            fclose(ts);
-            ts = NULL;
-            goto out;
-        }
-        fclose(ts);
-        ts = NULL;
-        rc = VMR_EXIT_INTERRUPTED;
-        goto out;
-    }
-    int ok = fflush(ts) == 0 && fsync(fileno(ts)) == 0;
-    ok = fclose(ts) == 0 && ok;
-    ts = NULL;
-    /* the final state must read back (vmr_sim_check is the reader's check),
-     * and the series is complete only with it */
-    if (ok && vmr_sim_check(s) != 0) {
-        report_invariant(s, dir);
-        goto out;
-    }
-    if (!ok || rename(tsq, tsp) != 0) {
-        vmr_cli_error("cannot complete %s: %s", tsp, strerror(errno));
-        goto out;
-    }
-    st = vmr_sim_save(s, fin);
-    if (st) {
-        vmr_cli_lib_error("saving the final state", st);
-        goto out;
-    }
-    /* again at the end: a writer killed just before this segment started may
-     * have been still exiting then */
-    vmr_segment_remove_stale_temps(dir);
-    /* the run is complete: its checkpoints are no longer needed */
-    if (!vmr_segment_keep_checkpoints)
-        vmr_segment_remove_checkpoints(dir);
-    rc = VMR_EXIT_OK;
-out:
-    if (ts)
-        fclose(ts);
-    if (meta_out)
-        *meta_out = user;
-    else
-        free(user);
-    free(tsp);
-    free(tsq);
-    free(fin);
-    return rc;
+    return vmr_cli_segment_status(st, r->refused);
 }

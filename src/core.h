@@ -199,7 +199,8 @@ VMR_INTERNAL int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_
                                              double *gx, double *gy);
 VMR_INTERNAL double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter);
 VMR_INTERNAL double vmr_rng_log(double u);
-enum { VMR_STREAM_NOISE = 1, VMR_STREAM_INIT = 2 };
+/* the public stream ids (vmrheo/stream.h) under their internal names */
+enum { VMR_STREAM_NOISE = VMR_STREAM_RUN, VMR_STREAM_INIT = VMR_STREAM_TESSELLATION };
 
 /* params.c: stiffness estimate lambda (overdamped Euler stable for
  * dt lambda / xi < 2); vmr_params_blowup_cause is in internal.h */

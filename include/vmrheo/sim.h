@@ -11,6 +11,7 @@
 
 #include <stdint.h>
 #include "vmrheo/status.h"
+#include "vmrheo/stream.h"
 
 #ifdef __cplusplus
 extern "C" {

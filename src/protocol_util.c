@@ -1,0 +1,86 @@
+/* Paths, clock, error details and JSON output of the protocol layer. */
+#define _POSIX_C_SOURCE 200809L
+#include "protocol.h"
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include "vmrheo/status.h"
+
+char *vmr_path_join(const char *dir, const char *name)
+{
+    size_t n = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s/%s", dir, name);
+    return p;
+}
+
+int vmr_path_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+int vmr_mkdirs(const char *path)
+{
+    char buf[4096];
+    size_t n = strlen(path);
+    if (n == 0 || n >= sizeof buf) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    memcpy(buf, path, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] != '/' && buf[i] != '\0')
+            continue;
+        char c = buf[i];
+        buf[i] = '\0';
+        if (mkdir(buf, 0755) != 0 && errno != EEXIST)
+            return -1;
+        buf[i] = c;
+    }
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        errno = ENOTDIR;
+        return -1;
+    }
+    return 0;
+}
+
+double vmr_wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int vmr_fail_prefix(int status, const char *prefix)
+{
+    char d[1024];
+    snprintf(d, sizeof d, "%s", vmr_error_detail());
+    if (d[0])
+        return vmr_fail(status, "%s: %s", prefix, d);
+    return vmr_fail(status, "%s: %s", prefix, vmr_strerror(status));
+}
+
+int vmr_json_write(const char *path, const cJSON *root)
+{
+    char *txt = cJSON_Print(root);
+    if (!txt)
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory formatting JSON", path);
+    size_t n = strlen(txt);
+    char *buf = malloc(n + 2);
+    if (!buf) {
+        free(txt);
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
+    }
+    memcpy(buf, txt, n);
+    buf[n] = '\n';
+    int st = vmr_write_file_atomic(path, buf, n + 1);
+    free(buf);
+    free(txt);
+    return st;
+}
