@@ -1,0 +1,161 @@
+/* Steady-state points through their public API (vmrheo/point.h): stress
+ * control holds the imposed stress within its error and shears forward
+ * (a sign error in the feedback fails here, at library level), result.json
+ * reads back what was written, the precision rule, the parameter check. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "testutil.h"
+#include "vmrheo/prepare.h"
+#include "vmrheo/point.h"
+
+/* a fluid tissue (p0 = 4.2 above the rigidity transition, warm) */
+static vmr_sim *fluid(void)
+{
+    vmr_params p;
+    vmr_params_default(&p);
+    p.N = 36;
+    p.p0 = 4.2;
+    p.T = 2e-2;
+    p.rate = 1e-3;
+    vmr_prepare_opts o;
+    vmr_prepare_opts_default(&o);
+    o.time_hot = 5.0;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_prepare(&p, &o, &s, NULL), 0);
+    return s;
+}
+
+static void test_stress_control(void **state)
+{
+    (void)state;
+    vmr_sim *s = fluid();
+    char *d = vmr_test_tmpdir("pt_stress");
+    const double target = 0.005;
+    vmr_point_opts o;
+    vmr_point_opts_default(&o);
+    o.control = VMR_SHEAR_STRESS;
+    o.value = target;
+    o.segment.steps = 60000;
+    o.segment.output_every = 50;
+    o.steady.transient_strain = 0.5;
+    vmr_point_result r;
+    assert_int_equal(vmr_point_run(&s, d, &o, 0, &r), 0);
+    print_message("sigma %.6g +- %.2g (target %g), gdot %.4g +- %.2g, steady %d\n", r.sigma, r.sigma_err, target,
+                  r.gdot, r.gdot_err, r.steady);
+    assert_int_equal(r.control, VMR_SHEAR_STRESS);
+    assert_true(r.target == target);
+    assert_int_equal(r.steps, 60000);
+    assert_true(r.sigma_err > 0 && r.sigma_err < 0.2 * target);
+    assert_true(fabs(r.sigma - target) <= 2 * r.sigma_err);
+    /* a positive stress shears a fluid forward */
+    assert_true(r.gdot > 0 && r.gdot > 3 * r.gdot_err);
+    assert_true(r.strain > 0);
+    assert_true(fabs(r.eta - r.sigma / r.gdot) <= 1e-12 * fabs(r.eta));
+    vmr_sim_free(&s);
+}
+
+/* Under rate control the rate is the imposed one, exactly, and the stress
+ * of a fluid is positive. */
+static void test_rate_control(void **state)
+{
+    (void)state;
+    vmr_sim *s = fluid();
+    char *d = vmr_test_tmpdir("pt_rate");
+    vmr_point_opts o;
+    vmr_point_opts_default(&o);
+    o.value = 2e-2;
+    o.segment.strain = 2.0;
+    o.segment.output_every = 20;
+    o.steady.transient_strain = 0.5;
+    vmr_point_result r;
+    assert_int_equal(vmr_point_run(&s, d, &o, 0, &r), 0);
+    assert_int_equal(r.control, VMR_SHEAR_RATE);
+    assert_true(r.gdot == 2e-2 && r.gdot_err == 0);
+    assert_true(r.sigma > 0);
+    assert_true(fabs(r.strain - 2.0) < 1e-3);
+    vmr_sim_free(&s);
+}
+
+static void test_result_round_trip(void **state)
+{
+    (void)state;
+    vmr_point_result r, q;
+    memset(&r, 0, sizeof r);
+    r.control = VMR_SHEAR_STRESS;
+    r.direction = VMR_POINT_DOWN;
+    r.target = 0.125;
+    r.sigma = 0.1250000000000001;
+    r.sigma_err = 1e-4;
+    r.gdot = 3.3e-3;
+    r.gdot_err = 1e-4;
+    r.eta = r.sigma / r.gdot;
+    r.eta_err = NAN; /* stored as null, read back as NaN */
+    r.steps = 123456;
+    r.steady = 1;
+    r.n_blocks = 16;
+    r.seed = 18446744073709551615ull;
+    r.checks = 3;
+    r.t1_refused = -1;
+    r.prep_converged = 0;
+    char *d = vmr_test_tmpdir("pt_json");
+    char p[600];
+    snprintf(p, sizeof p, "%s/result.json", d);
+    assert_int_equal(vmr_point_write(p, &r), 0);
+    assert_int_equal(vmr_point_read(p, &q), 0);
+    assert_int_equal(q.control, VMR_SHEAR_STRESS);
+    assert_int_equal(q.direction, VMR_POINT_DOWN);
+    assert_true(q.sigma == r.sigma && q.gdot == r.gdot && q.target == r.target);
+    assert_true(isnan(q.eta_err));
+    assert_int_equal(q.steps, 123456);
+    assert_true(q.seed == r.seed);
+    assert_int_equal(q.t1_refused, -1);
+    assert_int_equal(q.prep_converged, 0);
+    /* not a point result */
+    FILE *f = fopen(p, "w");
+    fputs("{\"control\": 3}\n", f);
+    fclose(f);
+    assert_int_equal(vmr_point_read(p, &q), VMR_ERR_FORMAT);
+}
+
+/* Precise: the measured response's error at most VMR_POINT_PRECISE_REL of it. */
+static void test_precise(void **state)
+{
+    (void)state;
+    vmr_point_result r;
+    memset(&r, 0, sizeof r);
+    r.control = VMR_SHEAR_RATE;
+    r.sigma = 1.0;
+    r.sigma_err = VMR_POINT_PRECISE_REL;
+    r.gdot_err = 100; /* not the response under rate control */
+    assert_int_equal(vmr_point_precise(&r), 1);
+    r.sigma_err = 1.01 * VMR_POINT_PRECISE_REL;
+    assert_int_equal(vmr_point_precise(&r), 0);
+    r.control = VMR_SHEAR_STRESS;
+    r.gdot = -2.0;
+    r.gdot_err = 0.3;
+    assert_int_equal(vmr_point_precise(&r), 1);
+    r.gdot_err = NAN;
+    assert_int_equal(vmr_point_precise(&r), 0);
+}
+
+/* A point whose rate the integrator cannot take is refused before any work. */
+static void test_check(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_params_default(&p);
+    assert_int_equal(vmr_point_check(&p, VMR_SHEAR_RATE, 1e-2), 0);
+    assert_int_not_equal(vmr_point_check(&p, VMR_SHEAR_RATE, 2.0 / p.dt), 0);
+    assert_non_null(strstr(vmr_error_detail(), "shear.rate"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_stress_control), cmocka_unit_test(test_rate_control),
+        cmocka_unit_test(test_result_round_trip), cmocka_unit_test(test_precise), cmocka_unit_test(test_check),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
