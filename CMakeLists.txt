@@ -102,6 +102,11 @@ target_link_libraries(vmr_bench PRIVATE vmrheo_static)
 
 add_executable(vmr_example_shear examples/shear_api.c)
 target_link_libraries(vmr_example_shear PRIVATE vmrheo_static)
+# one program per protocol (vmrheo/prepare.h, segment.h, point.h, flowcurve.h)
+foreach(ex prepare segment steady_point flowcurve)
+  add_executable(vmr_example_${ex} examples/${ex}.c)
+  target_link_libraries(vmr_example_${ex} PRIVATE vmrheo_static)
+endforeach()
 
 # Install: library, headers, pkg-config and CMake package config.
 install(TARGETS vmrheo vmrheo_static vmrheo_cli EXPORT vmrheoTargets
