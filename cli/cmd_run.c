@@ -161,6 +161,14 @@ int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow, void (*hel
             return VMR_EXIT_USAGE;
         }
     }
+    /* operands after "--" */
+    for (; optind < argc; optind++) {
+        if (o->config_path) {
+            vmr_cli_error("more than one config file given ('%s' and '%s')", o->config_path, argv[optind]);
+            return VMR_EXIT_USAGE;
+        }
+        o->config_path = argv[optind];
+    }
     if (o->from && o->resume) {
         vmr_cli_error("--from and --resume exclude each other");
         return VMR_EXIT_USAGE;

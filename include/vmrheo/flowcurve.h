@@ -56,6 +56,8 @@ typedef struct vmr_flowcurve_opts {
     vmr_point_hooks hooks;
 } vmr_flowcurve_opts;
 
+/* The defaults: 7 values from 1e-4 to 1e-1 ramped up, each point from the
+ * previous one, the point defaults (set the point's length). */
 VMR_API void vmr_flowcurve_opts_default(vmr_flowcurve_opts *o);
 
 /* The control values in the order they are run, with their directions

@@ -128,6 +128,7 @@ VMR_API void vmr_segment_remove_checkpoints(const char *dir);
  * whose process is gone (never read again, but as large as a state). */
 VMR_API void vmr_segment_remove_stale_temps(const char *dir);
 
+/* Free the series of r (r itself is the caller's). */
 VMR_API void vmr_segment_result_free(vmr_segment_result *r);
 
 #ifdef __cplusplus
