@@ -201,6 +201,69 @@ static void test_refused(void **state)
     vmr_segment_result_free(&r);
 }
 
+static char logged[2048];
+static int warnings;
+static void on_log(int level, const char *msg, void *user)
+{
+    (void)user;
+    if (level == VMR_LOG_WARN) {
+        warnings++;
+        snprintf(logged, sizeof logged, "%s", msg);
+    }
+}
+
+/* A damaged newest checkpoint: the resume falls back to the previous one,
+ * says so through the log handler, and still ends bit for bit where the
+ * uninterrupted segment ends; keep_checkpoints keeps them at the end. */
+static void test_fallback_to_previous(void **state)
+{
+    (void)state;
+    vmr_sim *base = prepared();
+    char *da = vmr_test_tmpdir("seg_fa"), *db = vmr_test_tmpdir("seg_fb");
+    vmr_segment_opts o;
+    vmr_segment_result r;
+    vmr_sim *a = NULL, *b = NULL;
+    assert_int_equal(vmr_sim_copy(base, &a), 0);
+    opts(&o, NULL);
+    assert_int_equal(vmr_segment_run(&a, da, &o, 0, NULL, &r), 0);
+    vmr_segment_result_free(&r);
+    assert_int_equal(vmr_sim_copy(base, &b), 0);
+    o.stop = stop_cb;
+    polls = 0;
+    stop_at = 1234; /* checkpoints at 500, 1000 and the stop */
+    assert_int_equal(vmr_segment_run(&b, db, &o, 0, NULL, &r), VMR_ERR_INTERRUPTED);
+    vmr_segment_result_free(&r);
+    vmr_sim_free(&b);
+    char p[700];
+    snprintf(p, sizeof p, "%s/checkpoint.state", db);
+    FILE *f = fopen(p, "r+");
+    assert_non_null(f);
+    fseek(f, 300, SEEK_SET);
+    int c = fgetc(f);
+    fseek(f, 300, SEEK_SET);
+    fputc(c ^ 0x55, f);
+    fclose(f);
+    o.stop = NULL;
+    o.keep_checkpoints = 1;
+    warnings = 0;
+    vmr_set_log_handler(on_log, NULL);
+    int st = vmr_segment_run(&b, db, &o, 1, NULL, &r);
+    vmr_set_log_handler(NULL, NULL);
+    assert_int_equal(st, 0);
+    assert_int_equal(warnings, 1);
+    assert_non_null(strstr(logged, "refusing checkpoint"));
+    assert_int_equal(r.steps, 3000 - 1000);
+    assert_true(vmr_segment_has_checkpoint(db));
+    vmr_segment_remove_checkpoints(db);
+    assert_false(vmr_segment_has_checkpoint(db));
+    files_equal(da, db, "final.state");
+    files_equal(da, db, "timeseries.csv");
+    vmr_segment_result_free(&r);
+    vmr_sim_free(&a);
+    vmr_sim_free(&b);
+    vmr_sim_free(&base);
+}
+
 /* A strain target stops the segment at that strain; progress is reported. */
 static int progress_calls;
 static void on_progress(const vmr_segment_progress *p, void *user)
@@ -237,6 +300,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_split_equals_straight),
         cmocka_unit_test(test_refused),
+        cmocka_unit_test(test_fallback_to_previous),
         cmocka_unit_test(test_strain_target),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
