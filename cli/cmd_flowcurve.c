@@ -35,17 +35,17 @@ int vmr_cli_flowcurve_values(const vmr_cli_config *c, double *vals, char (*dir)[
             base[i] = n == 1 ? c->fc_min : c->fc_min * pow(c->fc_max / c->fc_min, (double)i / (n - 1));
     }
     int k = 0;
-    if (c->fc_ramp == 0 || c->fc_ramp == 2)
+    if (c->fc_ramp == VMR_RAMP_UP || c->fc_ramp == VMR_RAMP_UPDOWN)
         for (int i = 0; i < n && k < max; i++) {
             vals[k] = base[i];
             snprintf(dir[k++], 8, "up");
         }
-    if (c->fc_ramp == 1)
+    if (c->fc_ramp == VMR_RAMP_DOWN)
         for (int i = n - 1; i >= 0 && k < max; i--) {
             vals[k] = base[i];
             snprintf(dir[k++], 8, "down");
         }
-    if (c->fc_ramp == 2)
+    if (c->fc_ramp == VMR_RAMP_UPDOWN)
         for (int i = n - 2; i >= 0 && k < max; i--) {
             vals[k] = base[i];
             snprintf(dir[k++], 8, "down");
@@ -126,7 +126,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
     if (r >= 0)
         return r;
     const vmr_cli_config *c = &o.cfg;
-    if (c->fc_control == 1 && c->fc_point_steps <= 0) {
+    if (c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control (the strain of a point is "
                       "not known in advance)");
         return VMR_EXIT_USAGE;
@@ -211,7 +211,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
         int done = vmr_cli_file_exists(pres) && vmr_cli_point_read(pres, &res[i]) == 0;
         if (done) {
             status[i] = 2;
-            if (c->fc_start == 0) {
+            if (c->fc_start == VMR_START_PREVIOUS) {
                 vmr_sim_free(&cur);
                 if (vmr_sim_load(pfin, &cur) != 0) {
                     vmr_cli_lib_error("cannot continue from the finished point", VMR_ERR_IO);
@@ -222,7 +222,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
             int resume = vmr_cli_file_exists(pck) || vmr_cli_file_exists(pck2);
             if (resume) {
                 vmr_sim_free(&cur);
-            } else if (c->fc_start == 1 || !cur) {
+            } else if (c->fc_start == VMR_START_PREPARED || !cur) {
                 vmr_sim_free(&cur);
                 vmr_sim_copy(base, &cur);
                 /* a --from state with a running clock (a run's final.state)
@@ -231,8 +231,8 @@ int vmr_cli_flowcurve(int argc, char **argv)
                 if (vmr_sim_step_count(cur) == 0)
                     vmr_sim_reset_clock(cur);
                 /* independent points draw independent noise */
-                if (c->fc_start == 1 || vmr_sim_step_count(cur) == 0)
-                    vmr_sim_set_noise_stream(cur, c->fc_start == 1 ? 16u + (uint32_t)i : 1u);
+                if (c->fc_start == VMR_START_PREPARED || vmr_sim_step_count(cur) == 0)
+                    vmr_sim_set_noise_stream(cur, c->fc_start == VMR_START_PREPARED ? 16u + (uint32_t)i : 1u);
             }
             status[i] = 1;
             write_manifest(man, &o, cfgtext, vals, dirs, status, n);

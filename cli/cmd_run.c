@@ -1,6 +1,7 @@
 /* vmrheo run / prepare / config: preparation protocol, sheared run, outputs. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -158,33 +159,6 @@ int vmr_cli_write_json(const char *path, cJSON *root)
     return st;
 }
 
-static void json_key(const char *sec, const char *key, const char *val, void *u)
-{
-    cJSON *root = u;
-    cJSON *s = cJSON_GetObjectItemCaseSensitive(root, sec);
-    if (!s)
-        s = cJSON_AddObjectToObject(root, sec);
-    char *end;
-    double d = strtod(val, &end);
-    if (strchr(val, ',')) {
-        cJSON *arr = cJSON_AddArrayToObject(s, key);
-        const char *p = val;
-        while (*p) {
-            double x = strtod(p, &end);
-            if (end == p)
-                break;
-            cJSON_AddItemToArray(arr, cJSON_CreateNumber(x));
-            p = end;
-            while (*p == ',' || *p == ' ')
-                p++;
-        }
-    } else if (end != val && *end == '\0' && strcmp(key, "seed") != 0) {
-        cJSON_AddNumberToObject(s, key, d);
-    } else {
-        cJSON_AddStringToObject(s, key, val);
-    }
-}
-
 /* The tissue keys on which a state given to --from and the configuration
  * differ (filled by vmr_cli_load_from, written into run.json). */
 static cJSON *from_changes;
@@ -197,8 +171,7 @@ cJSON *vmr_cli_json_header(const run_opts *o, const char *command)
     cJSON_AddStringToObject(root, "simd", vmr_simd());
     cJSON_AddStringToObject(root, "command", command);
     cJSON_AddStringToObject(root, "config_file", o->config_path ? o->config_path : "(embedded defaults)");
-    cJSON *cfg = cJSON_AddObjectToObject(root, "config");
-    vmr_cli_config_foreach(&o->cfg, json_key, cfg);
+    cJSON_AddItemToObject(root, "config", vmr_cli_config_json(&o->cfg)); /* typed, from the descriptors */
     char seed[32];
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)o->cfg.p.seed);
     cJSON_AddStringToObject(root, "seed", seed);
@@ -377,7 +350,7 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     }
     vmr_minimize_opts mo;
     vmr_minimize_opts_default(&mo);
-    mo.algorithm = o->cfg.prep_minimizer == 1 ? VMR_MIN_FIRE2 : VMR_MIN_FIRE;
+    mo.algorithm = o->cfg.prep_minimizer;
     mo.ftol = o->cfg.force_tol;
     mo.max_iter = o->cfg.max_iter;
     mo.t1_max_per_edge = o->cfg.prep_t1_max_per_edge;
@@ -785,54 +758,78 @@ int vmr_cli_run(int argc, char **argv)
 
 int vmr_cli_config_cmd(int argc, char **argv)
 {
-    int defaults = 0;
-    const char *path = NULL;
+    enum { OPT_SET = 's', OPT_HELP = 'h', OPT_DEFAULTS = 256, OPT_DOC, OPT_DICT };
+    static const struct option longopts[] = {{"defaults", no_argument, NULL, OPT_DEFAULTS},
+                                             {"doc", no_argument, NULL, OPT_DOC},
+                                             {"dict", no_argument, NULL, OPT_DICT},
+                                             {"set", required_argument, NULL, OPT_SET},
+                                             {"help", no_argument, NULL, OPT_HELP},
+                                             {NULL, 0, NULL, 0}};
+    int defaults = 0, doc = 0, dict = 0, nset = 0;
+    const char **sets = calloc((size_t)argc + 1, sizeof *sets);
+    if (!sets)
+        return VMR_EXIT_FAIL;
     vmr_cli_config c;
     vmr_cli_config_default(&c);
     char err[1024];
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--defaults") == 0)
-            defaults = 1;
-        else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            printf("usage: vmrheo config --defaults | vmrheo config CONFIG [--set SECTION.KEY=VALUE]...\n"
+    int opt, rc = VMR_EXIT_OK;
+    optind = 1;
+    opterr = 0;
+    while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+        switch (opt) {
+        case OPT_DEFAULTS: defaults = 1; break;
+        case OPT_DOC: doc = 1; break;
+        case OPT_DICT: dict = 1; break;
+        case OPT_SET: sets[nset++] = optarg; break;
+        case OPT_HELP:
+            printf("usage: vmrheo config --defaults | --doc | --dict | vmrheo config CONFIG [--set SECTION.KEY=VALUE]...\n"
                    "\n"
                    "Print a complete configuration: the embedded defaults (--defaults), or CONFIG\n"
-                   "with overrides applied, every key resolved.\n"
+                   "with overrides applied, every key resolved; or the reference of every key.\n"
                    "\n"
                    "options:\n"
                    "  --defaults               every key with its default and a comment\n"
+                   "  --doc                    docs/config.md: every key as markdown, from the parameter tables\n"
+                   "  --dict                   tests/fuzz/config.dict: the libFuzzer dictionary of the keys\n"
                    "  --set SECTION.KEY=VALUE  override one key (repeatable)\n"
                    "  --help                   this text\n");
+            free(sets);
             return VMR_EXIT_OK;
-        } else if (strcmp(argv[i], "--set") == 0) {
-            if (i + 1 >= argc) {
+        default:
+            if (optopt == OPT_SET)
                 vmr_cli_error("--set needs a value");
-                return VMR_EXIT_USAGE;
-            }
-            i++;
-        } else if (argv[i][0] == '-') {
-            vmr_cli_error("unknown option '%s' for 'config'", argv[i]);
+            else
+                vmr_cli_error("unknown option '%s' for 'config'", argv[optind - 1]);
+            free(sets);
             return VMR_EXIT_USAGE;
-        } else
-            path = argv[i];
-    }
-    if (!defaults && !path) {
-        vmr_cli_error("config: give --defaults or a CONFIG file");
-        return VMR_EXIT_USAGE;
-    }
-    if (path && vmr_cli_config_load(&c, path, err, sizeof err) != 0) {
-        vmr_cli_error("%s", err);
-        return VMR_EXIT_USAGE;
-    }
-    for (int i = 1; i < argc; i++)
-        if (strcmp(argv[i], "--set") == 0) {
-            if (vmr_cli_config_override(&c, argv[++i], err, sizeof err) != 0) {
-                vmr_cli_error("%s", err);
-                return VMR_EXIT_USAGE;
-            }
         }
-    vmr_cli_config_print(&c, stdout, 1);
-    return VMR_EXIT_OK;
+    }
+    const char *path = optind < argc ? argv[optind] : NULL;
+    if (optind + 1 < argc) {
+        vmr_cli_error("config: one CONFIG file (got '%s' too)", argv[optind + 1]);
+        rc = VMR_EXIT_USAGE;
+    } else if (doc || dict) {
+        if (doc)
+            vmr_cli_config_doc(stdout);
+        else
+            vmr_cli_config_dict(stdout);
+    } else if (!defaults && !path) {
+        vmr_cli_error("config: give --defaults or a CONFIG file");
+        rc = VMR_EXIT_USAGE;
+    } else if (path && vmr_cli_config_load(&c, path, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        rc = VMR_EXIT_USAGE;
+    } else {
+        for (int i = 0; i < nset && rc == VMR_EXIT_OK; i++)
+            if (vmr_cli_config_override(&c, sets[i], err, sizeof err) != 0) {
+                vmr_cli_error("%s", err);
+                rc = VMR_EXIT_USAGE;
+            }
+        if (rc == VMR_EXIT_OK)
+            vmr_cli_config_print(&c, stdout, 1);
+    }
+    free(sets);
+    return rc;
 }
 
 /* The embedded default job: prepare a tissue with the paper's defaults,

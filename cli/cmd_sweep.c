@@ -50,7 +50,7 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
     if (vals.n == 0) {
         char dirs[2 * VMR_CLI_MAXLIST][8];
         vmr_cli_config up = *c;
-        up.fc_ramp = 0;
+        up.fc_ramp = VMR_RAMP_UP;
         vals.n = vmr_cli_flowcurve_values(&up, vals.v, dirs, VMR_CLI_MAXLIST);
     }
     int n = p0.n * T.n * seeds.n * vals.n;
@@ -80,7 +80,7 @@ static double point_cost(const vmr_cli_config *c, const sweep_point *pt)
     double steps = c->fc_point_steps > 0 ? (double)c->fc_point_steps : INFINITY;
     /* a rate-controlled point stops at point_strain = |rate| t (a negative
      * rate shears the other way, at the same cost) */
-    if (c->fc_control == 0 && c->fc_point_strain > 0 && pt->value != 0)
+    if (c->fc_control == VMR_SHEAR_RATE && c->fc_point_strain > 0 && pt->value != 0)
         steps = fmin(steps, ceil(c->fc_point_strain / (fabs(pt->value) * c->p.dt)));
     return isfinite(steps) && steps > 0 ? steps : 1.0;
 }
@@ -479,7 +479,7 @@ int vmr_cli_sweep(int argc, char **argv)
         return r;
     }
     const vmr_cli_config *c = &o.cfg;
-    if (c->fc_control == 1 && c->fc_point_steps <= 0) {
+    if (c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control");
         free(args);
         return VMR_EXIT_USAGE;

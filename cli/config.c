@@ -1,10 +1,15 @@
-/* The CLI's configuration: one table describes every key (type, default,
- * range, documentation); parsing (inih), overrides, printing and run.json
- * are all driven by it. */
+/* The CLI's configuration: every key is a parameter descriptor
+ * (vmrheo/params.h). The physics keys are the library's table of vmr_params
+ * (src/param_table.c); the program's own keys (prepare, run, flowcurve,
+ * relax, observe, sweep) are the table below, of the same type over
+ * vmr_cli_config. Defaults, parsing (inih), overrides, printing, run.json,
+ * docs/config.md and the fuzz dictionary are all driven by the two tables. */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
 #include "vmrheo/io.h"
+#include "vmrheo/force.h"
 #include <errno.h>
+#include <cjson/cJSON.h>
 #include <ini.h>
 #include <math.h>
 #include <stddef.h>
@@ -12,133 +17,223 @@
 #include <string.h>
 #include <strings.h>
 
-typedef enum { K_INT, K_LONG, K_DBL, K_U64, K_A0, K_CHOICE, K_LIST } ktype;
+static const vmr_param_choice minimizers[] = {{"fire", VMR_MIN_FIRE}, {"fire2", VMR_MIN_FIRE2}, {NULL, 0}};
+static const vmr_param_choice controls[] = {{"rate", VMR_SHEAR_RATE}, {"stress", VMR_SHEAR_STRESS}, {NULL, 0}};
+static const vmr_param_choice starts[] = {
+    {"previous", VMR_START_PREVIOUS}, {"prepared", VMR_START_PREPARED}, {NULL, 0}};
+static const vmr_param_choice ramps[] = {
+    {"up", VMR_RAMP_UP}, {"down", VMR_RAMP_DOWN}, {"updown", VMR_RAMP_UPDOWN}, {NULL, 0}};
+static const vmr_param_choice centres[] = {
+    {"vertices", VMR_CENTRE_VERTICES}, {"centroid", VMR_CENTRE_CENTROID}, {NULL, 0}};
+static const vmr_param_choice measures[] = {{"sigma_xy", VMR_CLASS_SIGMA_XY},
+                                            {"shear_magnitude", VMR_CLASS_SHEAR_MAGNITUDE},
+                                            {"deviatoric_norm", VMR_CLASS_DEVIATORIC_NORM},
+                                            {NULL, 0}};
+static const vmr_param_choice frame_fields[] = {
+    {"aspect_ratio", VMR_FRAME_ASPECT_RATIO}, {"perimeter_class", VMR_FRAME_PERIMETER_CLASS},
+    {"stress_class", VMR_FRAME_STRESS_CLASS}, {"shape_index", VMR_FRAME_SHAPE_INDEX},
+    {"sigma_xy", VMR_FRAME_SIGMA_XY},         {"species", VMR_FRAME_SPECIES},
+    {"none", VMR_FRAME_NONE},                 {NULL, 0}};
+static const vmr_param_choice traj_formats[] = {
+    {"h5", VMR_TRAJ_H5}, {"vtp", VMR_TRAJ_VTP}, {"both", VMR_TRAJ_BOTH}, {NULL, 0}};
 
-typedef struct {
-    const char *section, *key;
-    ktype type;
-    size_t off;
-    double lo, hi;       /* inclusive range for numbers (list entries too) */
-    const char *doc;
-    const char *choices; /* K_CHOICE: "a|b|c", stored as the index */
-} cfg_key;
-
-#define P(f) offsetof(vmr_cli_config, p.f)
 #define C(f) offsetof(vmr_cli_config, f)
-static const cfg_key keys[] = {
-    {"tissue", "N", K_INT, P(N), 4, 5e7, "number of cells", NULL},
-    {"tissue", "p0", K_DBL, P(p0), 1e-6, 100, "target shape index P0 / sqrt(A0)", NULL},
-    {"tissue", "KA", K_DBL, P(KA), 0, 1e6, "area modulus (H = KA (A - A0)^2 + KP (P - P0)^2)", NULL},
-    {"tissue", "KP", K_DBL, P(KP), 0, 1e6, "perimeter modulus", NULL},
-    {"tissue", "line_tension", K_DBL, P(force_param[0]), -1e6, 1e6,
-     "uniform tension Lambda of every edge, H += Lambda sum_e l_e (force term line_tension, active when nonzero)",
-     NULL},
-    {"tissue", "A0", K_A0, P(A0), 1e-9, 1e9, "preferred areas of the species, equal shares (comma list)", NULL},
-    {"tissue", "seed", K_U64, P(seed), 0, 0, "seed of the tessellation and of the noise", NULL},
-    {"prepare", "T_hot", K_DBL, C(T_hot), 0, 1e3, "temperature of the hot run before the quench", NULL},
-    {"prepare", "time_hot", K_DBL, C(time_hot), 0, 1e9, "duration of the hot run (time units)", NULL},
-    {"prepare", "force_tol", K_DBL, C(force_tol), 1e-14, 1e3, "FIRE stops when max |F| is below this", NULL},
-    {"prepare", "max_iter", K_LONG, C(max_iter), 1, 1e12, "FIRE iteration limit", NULL},
-    {"prepare", "minimizer", K_CHOICE, C(prep_minimizer), 0, 0,
-     "fire: FIRE of Bitzek et al. 2006; fire2: FIRE 2.0 of Guenole et al. 2020", "fire|fire2"},
-    {"prepare", "t1_max_per_edge", K_INT, C(prep_t1_max_per_edge), 0, 1e6,
-     "flips of one edge per minimisation round; stops T1 cycles (0: no limit)", NULL},
-    {"prepare", "t1_rounds", K_INT, C(prep_t1_rounds), 1, 1e6,
-     "minimisation rounds: a converged state with a frozen edge below the T1 threshold starts another", NULL},
-    {"prepare", "allow_unconverged", K_INT, C(prep_allow_unconverged), 0, 1,
-     "1: go on from a prepared state that did not converge (flagged); 0: refuse (exit 2)", NULL},
-    {"dynamics", "T", K_DBL, P(T), 0, 1e3, "temperature: <f f> = 2 xi T delta", NULL},
-    {"dynamics", "dt", K_DBL, P(dt), 1e-12, 10, "time step", NULL},
-    {"dynamics", "xi", K_DBL, P(xi), 1e-12, 1e12, "friction coefficient", NULL},
-    {"t1", "threshold", K_DBL, P(t1_threshold), 0, 10, "edges shorter than this undergo a T1", NULL},
-    {"t1", "new_length", K_DBL, P(t1_new_length), 1.0000001, 20,
-     "length of the new edge after a T1, in thresholds", NULL},
-    {"shear", "mode", K_CHOICE, P(shear_mode), 0, 0, "rate (constant gdot) or stress (feedback on gdot)",
-     "rate|stress"},
-    {"shear", "rate", K_DBL, P(rate), -1e6, 1e6, "shear rate gdot (initial rate under stress control)", NULL},
-    {"shear", "stress", K_DBL, P(stress), -1e6, 1e6, "target shear stress sigma0 (stress control)", NULL},
-    {"shear", "B", K_DBL, P(B), 0, 1e9, "feedback gain: d gdot/dt = B (sigma0 - sigma)", NULL},
-    {"stress", "convention", K_CHOICE, P(stress_convention), 0, 0,
-     "paper (own-cell tension, half the virial shear) or virial", "paper|virial"},
-    {"run", "steps", K_LONG, C(steps), 0, 1e15, "stop after this many steps (0: not set)", NULL},
-    {"run", "strain", K_DBL, C(strain), 0, 1e9, "stop when |strain| reaches this (0: not set)", NULL},
-    {"run", "output_every", K_LONG, C(output_every), 1, 1e15, "steps between rows of timeseries.csv", NULL},
-    {"run", "progress_every", K_DBL, C(progress_every), 0.05, 1e6, "seconds between progress lines", NULL},
-    {"run", "checkpoint_every", K_LONG, C(checkpoint_every), 0, 1e15,
-     "steps between checkpoints (0: none; checkpoints fall on output rows)", NULL},
-    {"run", "checkpoint_wall", K_DBL, C(checkpoint_wall), 0, 1e9,
-     "seconds between checkpoints (0: none)", NULL},
-    {"run", "check_every", K_LONG, C(check_every), 0, 1e15,
-     "steps between checks of the invariants (finite positions, positive areas summing to the box, "
-     "topology); 0: none", NULL},
-    {"flowcurve", "control", K_CHOICE, C(fc_control), 0, 0, "rate: impose shear rates; stress: impose stresses",
-     "rate|stress"},
-    {"flowcurve", "values", K_LIST, C(fc_values), -1e6, 1e6,
-     "control values (comma list); empty: a log range from min to max", NULL},
-    {"flowcurve", "min", K_DBL, C(fc_min), 1e-12, 1e6, "smallest control value of the log range", NULL},
-    {"flowcurve", "max", K_DBL, C(fc_max), 1e-12, 1e6, "largest control value of the log range", NULL},
-    {"flowcurve", "points", K_INT, C(fc_points), 1, VMR_CLI_MAXLIST, "number of values of the log range", NULL},
-    {"flowcurve", "start", K_CHOICE, C(fc_start), 0, 0,
-     "previous: each point continues from the last one; prepared: each starts afresh", "previous|prepared"},
-    {"flowcurve", "ramp", K_CHOICE, C(fc_ramp), 0, 0, "order of the values: up, down, or up then down",
-     "up|down|updown"},
-    {"flowcurve", "point_strain", K_DBL, C(fc_point_strain), 0, 1e9,
-     "strain run at each point (0: not set)", NULL},
-    {"flowcurve", "point_steps", K_LONG, C(fc_point_steps), 0, 1e15,
-     "steps run at each point (0: not set); needed under stress control", NULL},
-    {"flowcurve", "transient_strain", K_DBL, C(fc_transient), 0, 1e9,
-     "strain cut from the start of each point before averaging", NULL},
-    {"flowcurve", "min_blocks", K_INT, C(fc_min_blocks), 4, 1e6,
-     "fewest independent blocks a steady average needs", NULL},
-    {"flowcurve", "drift_threshold", K_DBL, C(fc_drift), 0, 1e6,
-     "largest |mean(2nd half) - mean(1st half)| / error of a steady point", NULL},
-    {"relax", "p0", K_LIST, C(rx_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
-    {"relax", "runs", K_INT, C(rx_runs), 1, 10000,
-     "independent runs per p0 (seeds tissue.seed, tissue.seed + 1, ...)", NULL},
-    {"relax", "time", K_DBL, C(rx_time), 1e-9, 1e12, "measured time of each run", NULL},
-    {"relax", "equilibrate", K_DBL, C(rx_equilibrate), 0, 1e12,
-     "time at dynamics.T before the measurement starts", NULL},
-    {"relax", "sample_every", K_LONG, C(rx_sample_every), 1, 1e12, "steps between samples of the centres", NULL},
-    {"relax", "samples", K_INT, C(rx_samples), 16, 1e7,
-     "most samples kept per run (the interval grows for long runs)", NULL},
-    {"relax", "cutoff", K_DBL, C(rx_cutoff), 1e-9, 1e6, "overlap cutoff a: w = 1 when |d| < a", NULL},
-    {"relax", "centre", K_CHOICE, C(rx_centre), 0, 0, "cell centre: mean of its vertices, or area centroid",
-     "vertices|centroid"},
-    {"relax", "lags", K_INT, C(rx_lags), 4, 10000, "points of the logarithmic lag grid", NULL},
-    {"relax", "origins", K_INT, C(rx_origins), 1, 1e7, "most time origins averaged per lag", NULL},
-    {"observe", "perimeter_threshold", K_DBL, C(ob_perim_thr), 0, 1e6,
-     "a cell is solid-like when |P/sqrt(A0) - p0| exceeds this", NULL},
-    {"observe", "stress_threshold", K_DBL, C(ob_stress_thr), 0, 1e6,
-     "a cell is solid-like when its stress measure exceeds this in magnitude", NULL},
-    {"observe", "stress_measure", K_CHOICE, C(ob_measure), 0, 0,
-     "cell stress measure of the classes: sigma_xy, shear_magnitude or deviatoric_norm",
-     "sigma_xy|shear_magnitude|deviatoric_norm"},
-    {"observe", "hist_bins", K_INT, C(ob_hist_bins), 1, 100000, "bins of P(sigma_i)", NULL},
-    {"observe", "hist_min", K_DBL, C(ob_hist_min), -1e6, 1e6, "lower end of P(sigma_i)", NULL},
-    {"observe", "hist_max", K_DBL, C(ob_hist_max), -1e6, 1e6, "upper end of P(sigma_i)", NULL},
-    {"observe", "orient_bins", K_INT, C(ob_orient_bins), 1, 3600, "angular bins of the orientation histogram", NULL},
-    {"observe", "from_strain", K_DBL, C(ob_from_strain), 0, 1e9,
-     "run: histograms accumulate from this strain on (flow-curve points: flowcurve.transient_strain)", NULL},
-    {"observe", "frame_every_strain", K_DBL, C(ob_frame_strain), 0, 1e9,
-     "run: a picture of the tissue every this much strain (0: none), in DIR/frames", NULL},
-    {"observe", "frame_field", K_CHOICE, C(ob_frame_field), 0, 0, "field that colours the frames",
-     "aspect_ratio|perimeter_class|stress_class|shape_index|sigma_xy|species|none"},
-    {"observe", "trajectory_every", K_LONG, C(ob_traj_every), 0, 1e15,
-     "run: a trajectory frame every this many steps (0: none), in DIR/trajectory", NULL},
-    {"observe", "trajectory_format", K_CHOICE, C(ob_traj_format), 0, 0,
-     "trajectory frames as HDF5 files, as VTK PolyData with a ParaView collection trajectory.pvd, or both",
-     "h5|vtp|both"},
-    {"sweep", "p0", K_LIST, C(sw_p0), 1e-6, 100, "shape indices (comma list; empty: tissue.p0)", NULL},
-    {"sweep", "T", K_LIST, C(sw_T), 0, 1e3, "temperatures (comma list; empty: dynamics.T)", NULL},
-    {"sweep", "seeds", K_LIST, C(sw_seeds), 0, 9007199254740992.0,
-     "seeds (comma list of integers; empty: tissue.seed)", NULL},
-    {"sweep", "values", K_LIST, C(sw_values), -1e6, 1e6,
-     "control values (comma list; empty: those of [flowcurve])", NULL},
-    {"sweep", "workers", K_INT, C(sw_workers), 0, 4096, "local worker processes (0: one per usable CPU, docs/cluster.md)", NULL},
-};
-#define NKEYS (sizeof keys / sizeof keys[0])
+/* a number: section, key, type, field, default, lo, hi, unit, doc */
+#define N(sec, key, type, f, def, lo, hi, unit, doc)                                                             \
+    {sec, key, type, C(f), def, NULL, lo, hi, 0, unit, doc, NULL, 0, 0, 0, 0, NULL, NULL, NULL, 0}
+#define I(sec, key, f, def, lo, hi, unit, doc) N(sec, key, VMR_PARAM_INT, f, def, lo, hi, unit, doc)
+#define L(sec, key, f, def, lo, hi, unit, doc) N(sec, key, VMR_PARAM_LONG, f, def, lo, hi, unit, doc)
+#define D(sec, key, f, def, lo, hi, unit, doc) N(sec, key, VMR_PARAM_DOUBLE, f, def, lo, hi, unit, doc)
+/* a choice: section, key, field, default value, choices, doc */
+#define CH(sec, key, f, def, ch, doc)                                                                            \
+    {sec, key, VMR_PARAM_CHOICE, C(f), def, NULL, 0, 0, 0, "-", doc, ch, 0, 0, 0, 0, NULL, NULL, NULL, 0}
+/* a list of 0 to VMR_CLI_MAXLIST numbers (empty by default) */
+#define LS(sec, key, f, lo, hi, unit, doc)                                                                       \
+    {sec, key, VMR_PARAM_LIST, C(f.v), 0, "", lo, hi, 0, unit, doc, NULL, C(f.n), 0, VMR_CLI_MAXLIST, 0, NULL,  \
+     NULL, NULL, 0}
 
-static int parse_double(const char *v, double *out);
+static const vmr_param cli_table[] = {
+    D("prepare", "T_hot", T_hot, 0.1, 0, 1e3, "energy", "temperature of the hot run before the quench"),
+    D("prepare", "time_hot", time_hot, 100.0, 0, 1e9, "time", "duration of the hot run (time units)"),
+    D("prepare", "force_tol", force_tol, 1e-8, 1e-14, 1e3, "energy / length", "FIRE stops when max |F| is below this"),
+    L("prepare", "max_iter", max_iter, 1000000, 1, 1e12, "iterations", "FIRE iteration limit"),
+    CH("prepare", "minimizer", prep_minimizer, VMR_MIN_FIRE, minimizers,
+       "fire: FIRE of Bitzek et al. 2006; fire2: FIRE 2.0 of Guenole et al. 2020"),
+    I("prepare", "t1_max_per_edge", prep_t1_max_per_edge, 10, 0, 1e6, "T1s",
+      "flips of one edge per minimisation round; stops T1 cycles (0: no limit). A frozen edge that collapses "
+      "below 0.5 t1.threshold is held as a fourfold vertex (docs/physics.md)."),
+    I("prepare", "t1_rounds", prep_t1_rounds, 3, 1, 1e6, "-",
+      "minimisation rounds: a converged state with a frozen edge below the T1 threshold starts another"),
+    I("prepare", "allow_unconverged", prep_allow_unconverged, 0, 0, 1, "-",
+      "1: go on from a prepared state that did not converge (flagged); 0: refuse (exit 2). Without it `prepare` "
+      "exits 1 and `run`, `flowcurve` and `sweep` refuse (exit 2) a state whose minimisation did not converge; "
+      "with it they go on and the tables say `prepared_converged = 0`."),
+    L("run", "steps", steps, 0, 0, 1e15, "steps",
+      "stop after this many steps (0: not set). `run.steps` and `run.strain` must not both be 0."),
+    D("run", "strain", strain, 1.0, 0, 1e9, "strain",
+      "stop when |strain| reaches this (0: not set). Must not be the only stop when the rate is 0 under rate "
+      "control."),
+    L("run", "output_every", output_every, 100, 1, 1e15, "steps", "steps between rows of timeseries.csv"),
+    D("run", "progress_every", progress_every, 1.0, 0.05, 1e6, "s (wall clock)", "seconds between progress lines"),
+    L("run", "checkpoint_every", checkpoint_every, 0, 0, 1e15, "steps",
+      "steps between checkpoints (0: none; checkpoints fall on output rows)"),
+    D("run", "checkpoint_wall", checkpoint_wall, 600.0, 0, 1e9, "s (wall clock)",
+      "seconds between checkpoints (0: none)"),
+    L("run", "check_every", check_every, 10000, 0, 1e15, "steps",
+      "steps between checks of the invariants (finite positions, positive areas summing to the box, topology); "
+      "0: none"),
+    CH("flowcurve", "control", fc_control, VMR_SHEAR_RATE, controls,
+       "rate: impose shear rates; stress: impose stresses"),
+    LS("flowcurve", "values", fc_values, -1e6, 1e6, "1 / time (rate) or energy / length^2 (stress)",
+       "control values (comma list); empty: a log range from min to max. `vmrheo flowcurve` refuses entries <= 0."),
+    D("flowcurve", "min", fc_min, 1e-4, 1e-12, 1e6, "as flowcurve.values",
+      "smallest control value of the log range. Must not exceed `flowcurve.max`."),
+    D("flowcurve", "max", fc_max, 1e-1, 1e-12, 1e6, "as flowcurve.values", "largest control value of the log range"),
+    I("flowcurve", "points", fc_points, 7, 1, VMR_CLI_MAXLIST, "-", "number of values of the log range"),
+    CH("flowcurve", "start", fc_start, VMR_START_PREVIOUS, starts,
+       "previous: each point continues from the last one; prepared: each starts afresh"),
+    CH("flowcurve", "ramp", fc_ramp, VMR_RAMP_UP, ramps, "order of the values: up, down, or up then down"),
+    D("flowcurve", "point_strain", fc_point_strain, 3.0, 0, 1e9, "strain", "strain run at each point (0: not set)"),
+    L("flowcurve", "point_steps", fc_point_steps, 0, 0, 1e15, "steps",
+      "steps run at each point (0: not set); needed under stress control. `point_strain` and `point_steps` must "
+      "not both be 0."),
+    D("flowcurve", "transient_strain", fc_transient, 1.0, 0, 1e9, "strain",
+      "strain cut from the start of each point before averaging"),
+    I("flowcurve", "min_blocks", fc_min_blocks, 8, 4, 1e6, "blocks", "fewest independent blocks a steady average needs"),
+    D("flowcurve", "drift_threshold", fc_drift, 3.0, 0, 1e6, "standard errors",
+      "largest |mean(2nd half) - mean(1st half)| / error of a steady point"),
+    LS("relax", "p0", rx_p0, 1e-6, 100, "-", "shape indices (comma list; empty: tissue.p0)"),
+    I("relax", "runs", rx_runs, 4, 1, 10000, "runs", "independent runs per p0 (seeds tissue.seed, tissue.seed + 1, ...)"),
+    D("relax", "time", rx_time, 1000, 1e-9, 1e12, "time", "measured time of each run"),
+    D("relax", "equilibrate", rx_equilibrate, 100, 0, 1e12, "time", "time at dynamics.T before the measurement starts"),
+    L("relax", "sample_every", rx_sample_every, 10, 1, 1e12, "steps", "steps between samples of the centres"),
+    I("relax", "samples", rx_samples, 20000, 16, 1e7, "samples",
+      "most samples kept per run (the interval grows for long runs)"),
+    D("relax", "cutoff", rx_cutoff, 0.3, 1e-9, 1e6, "length", "overlap cutoff a: w = 1 when |d| < a"),
+    CH("relax", "centre", rx_centre, VMR_CENTRE_VERTICES, centres,
+       "cell centre: mean of its vertices, or area centroid"),
+    I("relax", "lags", rx_lags, 40, 4, 10000, "-", "points of the logarithmic lag grid"),
+    I("relax", "origins", rx_origins, 64, 1, 1e7, "-", "most time origins averaged per lag"),
+    D("observe", "perimeter_threshold", ob_perim_thr, 0.02, 0, 1e6, "- (shape index)",
+      "a cell is solid-like when |P/sqrt(A0) - p0| exceeds this"),
+    D("observe", "stress_threshold", ob_stress_thr, 0.02, 0, 1e6, "energy / length^2",
+      "a cell is solid-like when its stress measure exceeds this in magnitude"),
+    CH("observe", "stress_measure", ob_measure, VMR_CLASS_SIGMA_XY, measures,
+       "cell stress measure of the classes: sigma_xy, shear_magnitude or deviatoric_norm"),
+    I("observe", "hist_bins", ob_hist_bins, 80, 1, 100000, "-", "bins of P(sigma_i)"),
+    D("observe", "hist_min", ob_hist_min, -0.1, -1e6, 1e6, "energy / length^2",
+      "lower end of P(sigma_i). Must be below `observe.hist_max`."),
+    D("observe", "hist_max", ob_hist_max, 0.3, -1e6, 1e6, "energy / length^2", "upper end of P(sigma_i)"),
+    I("observe", "orient_bins", ob_orient_bins, 18, 1, 3600, "-", "angular bins of the orientation histogram"),
+    D("observe", "from_strain", ob_from_strain, 1.0, 0, 1e9, "strain",
+      "run: histograms accumulate from this strain on (flow-curve points: flowcurve.transient_strain)"),
+    D("observe", "frame_every_strain", ob_frame_strain, 0, 0, 1e9, "strain",
+      "run: a picture of the tissue every this much strain (0: none), in DIR/frames"),
+    CH("observe", "frame_field", ob_frame_field, VMR_FRAME_ASPECT_RATIO, frame_fields,
+       "field that colours the frames"),
+    L("observe", "trajectory_every", ob_traj_every, 0, 0, 1e15, "steps",
+      "run: a trajectory frame every this many steps (0: none), in DIR/trajectory. Must be a multiple of "
+      "`run.output_every`."),
+    CH("observe", "trajectory_format", ob_traj_format, VMR_TRAJ_H5, traj_formats,
+       "trajectory frames as HDF5 files, as VTK PolyData with a ParaView collection trajectory.pvd, or both"),
+    LS("sweep", "p0", sw_p0, 1e-6, 100, "-", "shape indices (comma list; empty: tissue.p0)"),
+    LS("sweep", "T", sw_T, 0, 1e3, "energy", "temperatures (comma list; empty: dynamics.T)"),
+    LS("sweep", "seeds", sw_seeds, 0, 9007199254740992.0, "-",
+       "seeds (comma list of integers; empty: tissue.seed). Entries must be non-negative integers."),
+    LS("sweep", "values", sw_values, -1e6, 1e6, "as flowcurve.values",
+       "control values (comma list; empty: those of [flowcurve])"),
+    I("sweep", "workers", sw_workers, 0, 0, 4096, "processes",
+      "local worker processes (0: one per usable CPU, docs/cluster.md)"),
+};
+#define NCLI ((int)(sizeof cli_table / sizeof cli_table[0]))
+
+/* The sections in the order of the configuration, with what they hold (docs/config.md). */
+static const struct {
+    const char *name, *text;
+} sections[] = {
+    {"tissue", "The tissue and its energy H = sum_i [KA (A_i - A0_i)^2 + KP (P_i - P0_i)^2], P0_i = p0 sqrt(A0_i) "
+               "(docs/physics.md), and the force terms that make it up."},
+    {"prepare", "The preparation protocol: hot run, quench to T = 0, FIRE minimisation (`run`, `prepare`, "
+                "`flowcurve`, `sweep`, `relax`)."},
+    {"dynamics", "Overdamped Langevin dynamics of the vertices."},
+    {"t1", "T1 transitions."},
+    {"shear", "Simple shear with Lees-Edwards boundaries, under rate or stress control (`run`)."},
+    {"stress", "The stress reported in the outputs."},
+    {"run", "Length, output and checkpoints of a run (also of each flow-curve and sweep point)."},
+    {"flowcurve", "The points of `vmrheo flowcurve` (and the values, point length and averaging of `vmrheo "
+                  "sweep`; docs/steady.md)."},
+    {"relax", "`vmrheo relax`: the overlap function Q(t), the MSD and tau."},
+    {"observe", "Observers of runs and flow-curve points: solid-like cell classes, histograms, frames, "
+                "trajectories (docs/observables.md, docs/pictures.md)."},
+    {"sweep", "`vmrheo sweep`: the lists whose product gives the points."},
+};
+#define NSECTIONS ((int)(sizeof sections / sizeof sections[0]))
+
+/* Every key, both tables, ordered by section (a library section the list
+ * lacks comes last, so that a new one is never lost). */
+#define MAXKEYS 256
+static vmr_cli_key all_keys[MAXKEYS];
+static int nall;
+
+static void add_section_keys(const char *sec)
+{
+    int nl;
+    const vmr_param *lt = vmr_params_table(&nl);
+    for (int i = 0; i < nl && nall < MAXKEYS; i++)
+        if (strcmp(lt[i].section, sec) == 0)
+            all_keys[nall++] = (vmr_cli_key){lt + i, 1};
+    for (int i = 0; i < NCLI && nall < MAXKEYS; i++)
+        if (strcmp(cli_table[i].section, sec) == 0)
+            all_keys[nall++] = (vmr_cli_key){cli_table + i, 0};
+}
+
+const vmr_cli_key *vmr_cli_config_keys(int *n)
+{
+    if (!nall) {
+        for (int s = 0; s < NSECTIONS; s++)
+            add_section_keys(sections[s].name);
+        int nl;
+        const vmr_param *lt = vmr_params_table(&nl);
+        for (int i = 0; i < nl; i++) {
+            int known = 0;
+            for (int s = 0; s < NSECTIONS; s++)
+                known |= strcmp(lt[i].section, sections[s].name) == 0;
+            if (!known && nall < MAXKEYS)
+                all_keys[nall++] = (vmr_cli_key){lt + i, 1};
+        }
+    }
+    if (n)
+        *n = nall;
+    return all_keys;
+}
+
+void *vmr_cli_key_base(const vmr_cli_key *k, vmr_cli_config *c) { return k->lib ? (void *)&c->p : (void *)c; }
+
+const void *vmr_cli_key_cbase(const vmr_cli_key *k, const vmr_cli_config *c)
+{
+    return k->lib ? (const void *)&c->p : (const void *)c;
+}
+
+const vmr_cli_key *vmr_cli_config_find(const char *name)
+{
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
+    const char *dot = name ? strchr(name, '.') : NULL;
+    if (!dot)
+        return NULL;
+    size_t ls = (size_t)(dot - name);
+    for (int i = 0; i < n; i++)
+        if (strlen(k[i].d->section) == ls && strncmp(k[i].d->section, name, ls) == 0 &&
+            strcmp(k[i].d->key, dot + 1) == 0)
+            return k + i;
+    return NULL;
+}
+
+const char *vmr_cli_config_choice_name(const char *name, int value)
+{
+    const vmr_cli_key *k = vmr_cli_config_find(name);
+    return k ? vmr_param_choice_name(k->d, value) : NULL;
+}
 
 /* Longest value text: a full list of numbers printed with 17 digits. */
 #define VALUE_TEXT_MAX (VMR_CLI_MAXLIST * 32)
@@ -147,79 +242,7 @@ void vmr_cli_config_default(vmr_cli_config *c)
 {
     memset(c, 0, sizeof *c);
     vmr_params_default(&c->p);
-    c->T_hot = 0.1;
-    c->time_hot = 100.0;
-    c->force_tol = 1e-8;
-    c->max_iter = 1000000;
-    c->prep_minimizer = VMR_MIN_FIRE;
-    c->prep_t1_max_per_edge = 10;
-    c->prep_t1_rounds = 3;
-    c->prep_allow_unconverged = 0;
-    c->steps = 0;
-    c->strain = 1.0;
-    c->output_every = 100;
-    c->progress_every = 1.0;
-    c->checkpoint_every = 0;
-    c->checkpoint_wall = 600.0;
-    c->check_every = 10000;
-    c->fc_control = 0;
-    c->fc_values.n = 0;
-    c->fc_min = 1e-4;
-    c->fc_max = 1e-1;
-    c->fc_points = 7;
-    c->fc_start = 0;
-    c->fc_ramp = 0;
-    c->fc_point_strain = 3.0;
-    c->fc_point_steps = 0;
-    c->fc_transient = 1.0;
-    c->fc_min_blocks = 8;
-    c->fc_drift = 3.0;
-    c->sw_workers = 0;
-    c->ob_perim_thr = 0.02;
-    c->ob_stress_thr = 0.02;
-    c->ob_measure = 0;
-    c->ob_hist_bins = 80;
-    c->ob_hist_min = -0.1;
-    c->ob_hist_max = 0.3;
-    c->ob_orient_bins = 18;
-    c->ob_from_strain = 1.0;
-    c->ob_frame_strain = 0;
-    c->ob_frame_field = 0;
-    c->ob_traj_every = 0;
-    c->ob_traj_format = 0;
-    c->rx_p0.n = 0;
-    c->rx_runs = 4;
-    c->rx_time = 1000;
-    c->rx_equilibrate = 100;
-    c->rx_sample_every = 10;
-    c->rx_samples = 20000;
-    c->rx_cutoff = 0.3;
-    c->rx_centre = 0;
-    c->rx_lags = 40;
-    c->rx_origins = 64;
-}
-
-/* Parse "a, b, c" into at most max finite numbers in [lo, hi]. */
-static int parse_list(const char *value, double lo, double hi, int max, double *vals, int *n)
-{
-    char *copy = strdup(value), *save = NULL;
-    if (!copy)
-        return -1;
-    *n = 0;
-    for (char *t = strtok_r(copy, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-        while (*t == ' ' || *t == '\t')
-            t++;
-        if (*t == '\0')
-            continue;
-        double d;
-        if (*n == max || parse_double(t, &d) != 0 || !isfinite(d) || d < lo || d > hi) {
-            free(copy);
-            return -1;
-        }
-        vals[(*n)++] = d;
-    }
-    free(copy);
-    return 0;
+    vmr_param_table_defaults(cli_table, NCLI, c);
 }
 
 int vmr_cli_strtod(const char *text, double *out)
@@ -290,119 +313,21 @@ int vmr_cli_option_integer(const char *cmd, const char *opt, const char *text, l
     return 0;
 }
 
-static int parse_double(const char *v, double *out)
-{
-    return vmr_cli_strtod(v, out) == VMR_CLI_NUM_OK ? 0 : -1;
-}
-
 int vmr_cli_config_set(vmr_cli_config *c, const char *section, const char *key, const char *value,
                        char *err, size_t errlen)
 {
-    const cfg_key *k = NULL;
-    for (size_t i = 0; i < NKEYS; i++)
-        if (strcmp(keys[i].section, section) == 0 && strcmp(keys[i].key, key) == 0)
-            k = keys + i;
+    char name[160];
+    snprintf(name, sizeof name, "%s.%s", section, key);
+    const vmr_cli_key *k = vmr_cli_config_find(name);
     if (!k) {
         snprintf(err, errlen, "unknown key '%s.%s' (see 'vmrheo config --defaults')", section, key);
         return -1;
     }
-    char *base = (char *)c + k->off;
-    double d;
-    int nr;
-    switch (k->type) {
-    case K_INT:
-    case K_LONG:
-    case K_DBL:
-        nr = vmr_cli_strtod(value, &d);
-        if (nr == VMR_CLI_NUM_RANGE) {
-            snprintf(err, errlen, "%s.%s = %s is out of range [%g, %g]", section, key, value, k->lo, k->hi);
-            return -1;
-        }
-        if (nr != VMR_CLI_NUM_OK) {
-            snprintf(err, errlen, "%s.%s: '%s' %s", section, key, value, vmr_cli_num_problem(nr));
-            return -1;
-        }
-        if (d < k->lo || d > k->hi) {
-            snprintf(err, errlen, "%s.%s = %s is out of range [%g, %g]", section, key, value, k->lo, k->hi);
-            return -1;
-        }
-        if (k->type != K_DBL && d != floor(d)) {
-            snprintf(err, errlen, "%s.%s: '%s' is not an integer", section, key, value);
-            return -1;
-        }
-        if (k->type == K_INT)
-            *(int *)base = (int)d;
-        else if (k->type == K_LONG)
-            *(long *)base = (long)d;
-        else
-            *(double *)base = d;
-        return 0;
-    case K_U64: {
-        char *end;
-        errno = 0;
-        const char *digits = value;
-        while (*digits == ' ' || *digits == '\t')
-            digits++; /* strtoull skips blanks, then takes "-1" as 2^64 - 1 */
-        if (digits[0] == '-') {
-            snprintf(err, errlen, "%s.%s: '%s' must be a non-negative integer", section, key, value);
-            return -1;
-        }
-        unsigned long long u = strtoull(value, &end, 0);
-        if (end != value && *end == '\0' && errno == ERANGE) {
-            snprintf(err, errlen, "%s.%s = %s is out of range [0, %llu]", section, key, value,
-                     (unsigned long long)UINT64_MAX);
-            return -1;
-        }
-        if (end == value || *end != '\0' || errno == ERANGE) {
-            snprintf(err, errlen, "%s.%s: '%s' is not a non-negative integer", section, key, value);
-            return -1;
-        }
-        *(uint64_t *)base = (uint64_t)u;
-        return 0;
-    }
-    case K_A0: {
-        double vals[VMR_MAX_SPECIES];
-        int n = 0;
-        if (parse_list(value, k->lo, k->hi, VMR_MAX_SPECIES, vals, &n) != 0 || n == 0) {
-            snprintf(err, errlen, "%s.%s: '%s' must be a list of 1 to %d positive numbers", section, key, value,
-                     VMR_MAX_SPECIES);
-            return -1;
-        }
-        c->p.n_species = n;
-        for (int i = 0; i < VMR_MAX_SPECIES; i++)
-            c->p.A0[i] = i < n ? vals[i] : 0.0;
-        return 0;
-    }
-    case K_LIST: {
-        vmr_cli_list *l = (vmr_cli_list *)base;
-        int n = 0;
-        if (parse_list(value, k->lo, k->hi, VMR_CLI_MAXLIST, l->v, &n) != 0) {
-            snprintf(err, errlen, "%s.%s: '%s' must be a list of at most %d numbers in [%g, %g]", section, key,
-                     value, VMR_CLI_MAXLIST, k->lo, k->hi);
-            return -1;
-        }
-        l->n = n;
-        return 0;
-    }
-    case K_CHOICE: {
-        const char *ch = k->choices;
-        int idx = 0;
-        size_t vl = strlen(value);
-        while (ch && *ch) {
-            const char *bar = strchr(ch, '|');
-            size_t len = bar ? (size_t)(bar - ch) : strlen(ch);
-            if (len == vl && strncasecmp(ch, value, len) == 0) {
-                *(int *)base = idx;
-                return 0;
-            }
-            idx++;
-            ch = bar ? bar + 1 : NULL;
-        }
-        snprintf(err, errlen, "%s.%s: '%s' must be one of %s", section, key, value, k->choices);
+    if (vmr_param_set_text(k->d, vmr_cli_key_base(k, c), value) != 0) {
+        snprintf(err, errlen, "%s", vmr_error_detail());
         return -1;
     }
-    }
-    return -1;
+    return 0;
 }
 
 /* Lines are read here and handed to inih (ini_parse_stream), which cuts a
@@ -727,72 +652,30 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
     return 0;
 }
 
-void vmr_cli_fmt_double(double d, char *buf, size_t n)
-{
-    snprintf(buf, n, "%.15g", d);
-    if (strtod(buf, NULL) != d)
-        snprintf(buf, n, "%.17g", d);
-}
-
-static void value_text(const vmr_cli_config *c, const cfg_key *k, char *buf, size_t n)
-{
-    const char *base = (const char *)c + k->off;
-    switch (k->type) {
-    case K_INT:
-        snprintf(buf, n, "%d", *(const int *)base);
-        break;
-    case K_LONG:
-        snprintf(buf, n, "%ld", *(const long *)base);
-        break;
-    case K_DBL:
-        vmr_cli_fmt_double(*(const double *)base, buf, n);
-        break;
-    case K_U64:
-        snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)base);
-        break;
-    case K_A0: {
-        size_t used = 0;
-        buf[0] = 0;
-        for (int i = 0; i < c->p.n_species; i++) {
-            char t[64];
-            vmr_cli_fmt_double(c->p.A0[i], t, sizeof t);
-            used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
-        }
-        break;
-    }
-    case K_LIST: {
-        const vmr_cli_list *l = (const vmr_cli_list *)base;
-        size_t used = 0;
-        buf[0] = 0;
-        for (int i = 0; i < l->n && used < n; i++) {
-            char t[64];
-            vmr_cli_fmt_double(l->v[i], t, sizeof t);
-            used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", t);
-        }
-        break;
-    }
-    case K_CHOICE: {
-        int idx = *(const int *)base;
-        const char *ch = k->choices;
-        for (int i = 0; i < idx && ch; i++) {
-            ch = strchr(ch, '|');
-            if (ch)
-                ch++;
-        }
-        const char *bar = ch ? strchr(ch, '|') : NULL;
-        snprintf(buf, n, "%.*s", ch ? (int)(bar ? (size_t)(bar - ch) : strlen(ch)) : 1, ch ? ch : "?");
-        break;
-    }
-    }
-}
+void vmr_cli_fmt_double(double d, char *buf, size_t n) { vmr_param_fmt_double(d, buf, n); }
 
 void vmr_cli_config_foreach(const vmr_cli_config *c,
                             void (*fn)(const char *sec, const char *key, const char *val, void *u), void *user)
 {
     char buf[VALUE_TEXT_MAX];
-    for (size_t i = 0; i < NKEYS; i++) {
-        value_text(c, keys + i, buf, sizeof buf);
-        fn(keys[i].section, keys[i].key, buf, user);
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
+    for (int i = 0; i < n; i++) {
+        vmr_param_get_text(k[i].d, vmr_cli_key_cbase(k + i, c), buf, sizeof buf);
+        fn(k[i].d->section, k[i].d->key, buf, user);
+    }
+}
+
+void vmr_cli_config_visit(const vmr_cli_config *c,
+                          void (*fn)(const char *sec, const vmr_param *d, const vmr_param_value *v, void *u),
+                          void *user)
+{
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
+    for (int i = 0; i < n; i++) {
+        vmr_param_value v;
+        vmr_param_value_of(k[i].d, vmr_cli_key_cbase(k + i, c), &v);
+        fn(k[i].d->section, k[i].d, &v, user);
     }
 }
 
@@ -800,17 +683,215 @@ void vmr_cli_config_print(const vmr_cli_config *c, FILE *f, int with_docs)
 {
     const char *sec = "";
     char buf[VALUE_TEXT_MAX];
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
     if (with_docs)
         fprintf(f, "# vmrheo configuration: every key with its default.\n"
                    "# Override any key on the command line with --set section.key=value.\n");
-    for (size_t i = 0; i < NKEYS; i++) {
-        if (strcmp(sec, keys[i].section) != 0) {
-            sec = keys[i].section;
+    for (int i = 0; i < n; i++) {
+        if (strcmp(sec, k[i].d->section) != 0) {
+            sec = k[i].d->section;
             fprintf(f, "\n[%s]\n", sec);
         }
-        value_text(c, keys + i, buf, sizeof buf);
+        vmr_param_get_text(k[i].d, vmr_cli_key_cbase(k + i, c), buf, sizeof buf);
         if (with_docs)
-            fprintf(f, "# %s\n", keys[i].doc);
-        fprintf(f, "%s = %s\n", keys[i].key, buf);
+            fprintf(f, "# %s\n", k[i].d->doc);
+        fprintf(f, "%s = %s\n", k[i].d->key, buf);
     }
+}
+
+/* ---------------------------------------------------------------- docs/config.md and the fuzz dictionary */
+
+static const char *doc_header[] = {
+    "# Configuration keys",
+    "",
+    "<!-- Generated by the program: `vmrheo config --doc > docs/config.md`, from the parameter",
+    "     descriptors (the library's table of vmr_params in src/param_table.c and the program's",
+    "     table in cli/config.c); do not edit by hand. The test cli_config_doc checks that this",
+    "     page is the program's output. -->",
+    "",
+    "A configuration is an INI file (parsed with inih): `[section]` headers, `key = value`,",
+    "comments on their own lines starting with `#` or `;`. Every key is optional; a missing key",
+    "keeps its default. `--set SECTION.KEY=VALUE` overrides a key after the file. Unknown sections",
+    "or keys, values that are not numbers, NaN, infinities, non-integers for integer keys and",
+    "out-of-range values are rejected with the file, line and key (exit status 2); so are the",
+    "combinations that the notes below exclude, before a run starts. A key may appear once per",
+    "file (a second `key = value` is refused, naming both lines), and a line may not start with a",
+    "blank after a key: inih would take it as a continuation that replaces the key's value, so",
+    "it is refused too (`--set` may repeat a key: the last one wins). Values beyond a double",
+    "(`1e400`, `1e-310`) are \"out of range\". The file must be a regular file of at most 1 MiB.",
+    "Choices are case-insensitive;",
+    "lists are comma-separated and may be empty. `vmrheo config --defaults` prints every key with",
+    "its default and a comment (a valid configuration file), `vmrheo config CONFIG` the resolved",
+    "configuration; `run.json` and checkpoints store the resolved configuration (in run.json",
+    "`config` is typed: numbers are JSON numbers, integers integers, lists arrays, an empty list",
+    "`\"\"` as in earlier versions, choices and names strings, and `tissue.seed` a string of digits,",
+    "since a 64-bit integer does not survive JSON readers that hold numbers as doubles).",
+    "",
+    "Every key is one parameter descriptor (`vmr_param`, include/vmrheo/params.h): key, C type,",
+    "place in its struct, default, range (`[a, b]` inclusive, `(a, b)` exclusive, `inf`",
+    "unbounded), unit, meaning, the names of a choice mapped to enum values, and its record in the",
+    "state file. The physics keys (`tissue`, `dynamics`, `t1`, `shear`, `stress`) are the library's",
+    "table of `vmr_params` (src/param_table.c), whose defaults, ranges and state records C programs",
+    "use too (`vmr_params_table`, `vmr_params_set`, `vmr_params_get`, `vmr_params_visit`); the",
+    "program's own keys are a table of the same type (cli/config.c). A range here is the only range",
+    "of a key; the checks between keys are in the notes.",
+    "",
+    "Units are the simulation units of [physics.md](physics.md): lengths in sqrt(<A0>), time in",
+    "1/(xi KA <A0>), energies (and temperatures, k_B = 1) in KA <A0>^2; stresses are 2D stresses",
+    "(energy / length^2). \"-\" marks numbers, counts and names without units.",
+    "",
+    "`tests/cli_help_docs.sh` checks that this page has exactly the keys, and the defaults, that",
+    "`vmrheo config --defaults` prints.",
+};
+
+static void md_cell(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        if (*s == '|')
+            fputc('\\', f);
+        fputc(*s, f);
+    }
+}
+
+void vmr_cli_config_doc(FILE *f)
+{
+    vmr_cli_config c;
+    vmr_cli_config_default(&c);
+    for (size_t i = 0; i < sizeof doc_header / sizeof doc_header[0]; i++)
+        fprintf(f, "%s\n", doc_header[i]);
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
+    const char *sec = "";
+    char val[VALUE_TEXT_MAX], range[600];
+    for (int i = 0; i < n; i++) {
+        const vmr_param *d = k[i].d;
+        if (strcmp(sec, d->section) != 0) {
+            sec = d->section;
+            fprintf(f, "\n## [%s]\n", sec);
+            for (int s = 0; s < NSECTIONS; s++)
+                if (strcmp(sections[s].name, sec) == 0)
+                    fprintf(f, "%s\n", sections[s].text);
+            fprintf(f, "\n| key | type and allowed values | default | meaning | units |\n|---|---|---|---|---|\n");
+        }
+        vmr_param_get_text(d, vmr_cli_key_cbase(k + i, &c), val, sizeof val);
+        if (d->type == VMR_PARAM_CHOICE) {
+            size_t len = (size_t)snprintf(range, sizeof range, "one of ");
+            for (const vmr_param_choice *ch = d->choices; ch->name && len < sizeof range; ch++)
+                len += (size_t)snprintf(range + len, sizeof range - len, "%s`%s`", ch == d->choices ? "" : ", ",
+                                        ch->name);
+        } else {
+            vmr_param_range_text(d, range, sizeof range);
+        }
+        fprintf(f, "| `%s.%s` | ", d->section, d->key);
+        md_cell(f, range);
+        fprintf(f, " | ");
+        if (val[0]) {
+            fputc('`', f);
+            md_cell(f, val);
+            fputc('`', f);
+        } else {
+            fprintf(f, "(empty)");
+        }
+        fprintf(f, " | ");
+        md_cell(f, d->doc);
+        fprintf(f, " | ");
+        md_cell(f, d->unit ? d->unit : "");
+        fprintf(f, " |\n");
+    }
+}
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(const char *const *)a, *(const char *const *)b); }
+
+void vmr_cli_config_dict(FILE *f)
+{
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
+    fprintf(f, "# libFuzzer dictionary of the INI configuration (tests/fuzz/fuzz_config.c);\n"
+               "# generated by `vmrheo config --dict` from the parameter tables\n");
+    const char *secs[MAXKEYS], *names[MAXKEYS * 4];
+    int ns = 0, nn = 0;
+    for (int i = 0; i < n; i++) {
+        int seen = 0;
+        for (int j = 0; j < ns; j++)
+            seen |= strcmp(secs[j], k[i].d->section) == 0;
+        if (!seen)
+            secs[ns++] = k[i].d->section;
+    }
+    qsort(secs, (size_t)ns, sizeof *secs, cmp_str);
+    for (int j = 0; j < ns; j++)
+        fprintf(f, "sec_%s=\"[%s]\"\n", secs[j], secs[j]);
+    for (int i = 0; i < n; i++) {
+        const vmr_param *d = k[i].d;
+        fprintf(f, "key_%s_%s=\"%s = \"\nset_%s_%s=\"%s.%s=\"\n", d->section, d->key, d->key, d->section, d->key,
+                d->section, d->key);
+        for (const vmr_param_choice *ch = d->choices; ch && ch->name && nn < MAXKEYS * 4; ch++)
+            names[nn++] = ch->name;
+    }
+    qsort(names, (size_t)nn, sizeof *names, cmp_str);
+    for (int j = 0; j < nn; j++)
+        if (j == 0 || strcmp(names[j], names[j - 1]) != 0)
+            fprintf(f, "choice_%s=\"%s\"\n", names[j], names[j]);
+    /* the names of the name keys: the registered force terms, the default integrator */
+    const char *reg[VMR_MAX_FORCE_TERMS + 1];
+    int nr = 0;
+    for (int j = 0; j < vmr_force_term_count() && nr < VMR_MAX_FORCE_TERMS; j++)
+        reg[nr++] = vmr_force_term_at(j)->name;
+    const vmr_param *ig = vmr_params_find("dynamics.integrator");
+    if (ig && ig->def_text && ig->def_text[0])
+        reg[nr++] = ig->def_text;
+    qsort(reg, (size_t)nr, sizeof *reg, cmp_str);
+    for (int j = 0; j < nr; j++)
+        fprintf(f, "name_%s=\"%s\"\n", reg[j], reg[j]);
+    static const char *const toks[] = {"=", ":", ";", "#", ", ", "\\x0d\\x0a", "nan", "inf", "1e308", "0x10", "-0",
+                                       "1.0000001", "\\xef\\xbb\\xbf"};
+    for (size_t j = 0; j < sizeof toks / sizeof toks[0]; j++)
+        fprintf(f, "tok%zu=\"%s\"\n", j, toks[j]);
+}
+
+/* ---------------------------------------------------------------- run.json */
+
+static void json_value(const char *sec, const vmr_param *d, const vmr_param_value *v, void *u)
+{
+    cJSON *root = u;
+    cJSON *s = cJSON_GetObjectItemCaseSensitive(root, sec);
+    if (!s)
+        s = cJSON_AddObjectToObject(root, sec);
+    char t[40];
+    switch (v->type) {
+    case VMR_PARAM_INT:
+    case VMR_PARAM_LONG:
+        cJSON_AddNumberToObject(s, d->key, (double)v->i);
+        break;
+    case VMR_PARAM_DOUBLE:
+        cJSON_AddNumberToObject(s, d->key, v->d);
+        break;
+    case VMR_PARAM_UINT64:
+        /* digits: a JSON reader holding numbers as doubles would change a
+         * seed beyond 2^53 */
+        snprintf(t, sizeof t, "%llu", (unsigned long long)v->u);
+        cJSON_AddStringToObject(s, d->key, t);
+        break;
+    case VMR_PARAM_LIST:
+        if (v->count == 0) {
+            cJSON_AddStringToObject(s, d->key, ""); /* as run.json has always written an empty list */
+        } else {
+            cJSON *arr = cJSON_AddArrayToObject(s, d->key);
+            for (int i = 0; i < v->count; i++)
+                cJSON_AddItemToArray(arr, cJSON_CreateNumber(v->list[i]));
+        }
+        break;
+    case VMR_PARAM_CHOICE:
+    case VMR_PARAM_NAMES:
+        cJSON_AddStringToObject(s, d->key, v->text ? v->text : "?");
+        break;
+    }
+}
+
+cJSON *vmr_cli_config_json(const vmr_cli_config *c)
+{
+    cJSON *cfg = cJSON_CreateObject();
+    if (cfg)
+        vmr_cli_config_visit(c, json_value, cfg);
+    return cfg;
 }

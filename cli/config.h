@@ -4,8 +4,26 @@
 
 #include <stdio.h>
 #include "vmrheo/sim.h"
+#include "vmrheo/params.h"
+#include "vmrheo/observe.h"
+#include "vmrheo/relax.h"
 
 #define VMR_CLI_MAXLIST 64
+
+/* Choices of the program's own keys (the values the configuration maps the
+ * names to; the physics keys' choices are the library's enums). */
+enum vmr_cli_ramp { VMR_RAMP_UP = 0, VMR_RAMP_DOWN = 1, VMR_RAMP_UPDOWN = 2 };        /* flowcurve.ramp */
+enum vmr_cli_start { VMR_START_PREVIOUS = 0, VMR_START_PREPARED = 1 };               /* flowcurve.start */
+enum vmr_cli_traj_format { VMR_TRAJ_H5 = 0, VMR_TRAJ_VTP = 1, VMR_TRAJ_BOTH = 2 };   /* observe.trajectory_format */
+enum vmr_cli_frame_field {                                                          /* observe.frame_field */
+    VMR_FRAME_NONE = -1,
+    VMR_FRAME_ASPECT_RATIO = 0,
+    VMR_FRAME_PERIMETER_CLASS,
+    VMR_FRAME_STRESS_CLASS,
+    VMR_FRAME_SHAPE_INDEX,
+    VMR_FRAME_SIGMA_XY,
+    VMR_FRAME_SPECIES
+};
 
 typedef struct vmr_cli_list {
     int n;
@@ -17,7 +35,8 @@ typedef struct vmr_cli_config {
     /* [prepare] */
     double T_hot, time_hot, force_tol;
     long max_iter;
-    int prep_minimizer, prep_t1_max_per_edge, prep_t1_rounds, prep_allow_unconverged;
+    int prep_minimizer; /* VMR_MIN_FIRE, VMR_MIN_FIRE2 */
+    int prep_t1_max_per_edge, prep_t1_rounds, prep_allow_unconverged;
     /* [run] */
     long steps;
     double strain;
@@ -27,12 +46,12 @@ typedef struct vmr_cli_config {
     double checkpoint_wall; /* seconds between checkpoints (0: none) */
     long check_every;       /* steps between invariant checks (0: none) */
     /* [flowcurve] */
-    int fc_control;         /* 0 rate, 1 stress */
+    int fc_control;         /* VMR_SHEAR_RATE or VMR_SHEAR_STRESS */
     vmr_cli_list fc_values;
     double fc_min, fc_max;
     int fc_points;
-    int fc_start;           /* 0 previous, 1 prepared */
-    int fc_ramp;            /* 0 up, 1 down, 2 updown */
+    int fc_start;           /* enum vmr_cli_start */
+    int fc_ramp;            /* enum vmr_cli_ramp */
     double fc_point_strain;
     long fc_point_steps;
     double fc_transient;
@@ -43,23 +62,57 @@ typedef struct vmr_cli_config {
     int rx_runs;
     double rx_time, rx_equilibrate, rx_cutoff;
     long rx_sample_every;
-    int rx_samples, rx_centre, rx_lags, rx_origins;
+    int rx_samples, rx_centre /* VMR_CENTRE_* */, rx_lags, rx_origins;
     /* [observe] */
     double ob_perim_thr, ob_stress_thr;
-    int ob_measure;
+    int ob_measure;         /* enum vmr_class_measure */
     int ob_hist_bins, ob_orient_bins;
     double ob_hist_min, ob_hist_max, ob_from_strain;
     double ob_frame_strain;
-    int ob_frame_field;     /* index into vmr_cell_field_name, or -1 none */
+    int ob_frame_field;     /* enum vmr_cli_frame_field */
     long ob_traj_every;
-    int ob_traj_format;     /* h5, vtp, both */
+    int ob_traj_format;     /* enum vmr_cli_traj_format */
     /* [sweep] */
     vmr_cli_list sw_p0, sw_T, sw_seeds, sw_values;
     int sw_workers;
 } vmr_cli_config;
 
-/* Fill with the embedded defaults. */
+/* Fill with the defaults: the library's table for the physics (vmr_params),
+ * the program's table (cli/config.c) for the rest. */
 void vmr_cli_config_default(vmr_cli_config *c);
+
+/* Every key of the configuration in order: the library's descriptors (over
+ * c->p) and the program's (over c), by section. *n receives the count. */
+typedef struct vmr_cli_key {
+    const vmr_param *d;
+    int lib; /* 1: a vmr_params key (base &c->p), 0: the program's (base c) */
+} vmr_cli_key;
+const vmr_cli_key *vmr_cli_config_keys(int *n);
+/* The struct a key's offsets are relative to. */
+void *vmr_cli_key_base(const vmr_cli_key *k, vmr_cli_config *c);
+const void *vmr_cli_key_cbase(const vmr_cli_key *k, const vmr_cli_config *c);
+/* The descriptor of "section.key", or NULL. */
+const vmr_cli_key *vmr_cli_config_find(const char *name);
+/* Name of the choice of a choice key for an enum value (NULL if none). */
+const char *vmr_cli_config_choice_name(const char *name, int value);
+
+/* The configuration as a typed JSON object text is built by the caller
+ * from vmr_cli_config_visit: fn(section, descriptor, typed value). */
+void vmr_cli_config_visit(const vmr_cli_config *c,
+                          void (*fn)(const char *sec, const vmr_param *d, const vmr_param_value *v, void *u),
+                          void *user);
+
+/* The configuration as run.json's typed "config" object, by section, from
+ * the descriptors' types: numbers as JSON numbers (integers as integers),
+ * lists as arrays (an empty one as "", as before), choices and names as
+ * strings, a uint64 as a string of digits. NULL when out of memory. */
+struct cJSON;
+struct cJSON *vmr_cli_config_json(const vmr_cli_config *c);
+
+/* docs/config.md (markdown) and tests/fuzz/config.dict (libFuzzer
+ * dictionary), both from the tables. */
+void vmr_cli_config_doc(FILE *f);
+void vmr_cli_config_dict(FILE *f);
 
 /* Apply one key (section.key = value); on failure writes a message to err
  * naming the key and returns non-zero. */

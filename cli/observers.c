@@ -14,8 +14,6 @@
 #include "vmrheo/picture.h"
 #include "vmrheo/plot.h"
 
-static const char *frame_fields[] = {"aspect_ratio", "perimeter_class", "stress_class", "shape_index",
-                                     "sigma_xy", "species"};
 
 void vmr_cli_class_opts(const vmr_cli_config *c, vmr_class_opts *o)
 {
@@ -226,8 +224,10 @@ static int on_row(vmr_sim *s, double strain, void *user)
         char name[64];
         snprintf(name, sizeof name, "frames/frame_%05ld", ob->next_frame);
         char *base = vmr_cli_path(ob->dir, name);
-        st = picture_of(s, &ob->classes, ob->frame_field >= 0 ? frame_fields[ob->frame_field] : NULL, base,
-                        VMR_PICTURE_PNG, 0, NAN, NAN);
+        const char *field = ob->frame_field == VMR_FRAME_NONE
+                                ? NULL
+                                : vmr_cli_config_choice_name("observe.frame_field", ob->frame_field);
+        st = picture_of(s, &ob->classes, field, base, VMR_PICTURE_PNG, 0, NAN, NAN);
         free(base);
         ob->next_frame++;
     }
@@ -360,7 +360,7 @@ int vmr_cli_observers_init(vmr_cli_observers *ob, const vmr_cli_config *c, const
     ob->from_strain = from_strain;
     ob->dir = dir;
     ob->frame_strain = with_frames ? c->ob_frame_strain : 0;
-    ob->frame_field = c->ob_frame_field < 6 ? c->ob_frame_field : -1;
+    ob->frame_field = c->ob_frame_field;
     ob->traj_every = with_frames ? c->ob_traj_every : 0;
     ob->traj_format = c->ob_traj_format;
     if (vmr_hist_create(c->ob_hist_bins, c->ob_hist_min, c->ob_hist_max, &ob->hist) ||

@@ -6,8 +6,6 @@
 #include "runcommon.h"
 #include "vmrheo/observe.h"
 
-enum { VMR_TRAJ_H5 = 0, VMR_TRAJ_VTP = 1, VMR_TRAJ_BOTH = 2 };
-
 typedef struct vmr_cli_observers {
     vmr_class_opts classes;
     vmr_hist *hist;          /* P(sigma_i), from from_strain on */

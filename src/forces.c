@@ -10,7 +10,7 @@
  */
 #include <stdio.h>
 #include <string.h>
-#include "core.h"
+#include "param_table.h"
 
 /* The built-in terms, each in its own file src/force_NAME.c; the order of
  * the table is the summation order. */
@@ -115,11 +115,10 @@ static void known_names(char *buf, size_t n)
         len += (size_t)snprintf(buf + len, n - len, "%s%s", i ? ", " : "", vmr_force_term_at(i)->name);
 }
 
-int vmr_sim_set_force_terms(vmr_sim *s, const char *names)
+int vmr_force_parse_terms(const char *names, const vmr_force_term **list, int *nout)
 {
-    vmr_clear_error();
-    const vmr_force_term *list[VMR_MAX_FORCE_TERMS];
     int n = 0;
+    *nout = 0;
     const char *p = names ? names : "";
     for (;;) {
         while (*p == ' ')
@@ -152,8 +151,33 @@ int vmr_sim_set_force_terms(vmr_sim *s, const char *names)
         return vmr_fail(VMR_ERR_INVALID, "force term list '%s' is not a comma-separated list of names", names);
     if (n == 0)
         return vmr_fail(VMR_ERR_INVALID, "empty force term list");
+    *nout = n;
+    return VMR_OK;
+}
+
+/* Set the list without marking it chosen (the state file's record "terms"). */
+int vmr_force_set_terms(struct vmr_sim *s, const char *names)
+{
+    const vmr_force_term *list[VMR_MAX_FORCE_TERMS];
+    int n;
+    int st = vmr_force_parse_terms(names, list, &n);
+    if (st)
+        return st;
     memcpy(s->terms, list, (size_t)n * sizeof *list);
     s->nterms = n;
+    return VMR_OK;
+}
+
+int vmr_sim_set_force_terms(vmr_sim *s, const char *names)
+{
+    vmr_clear_error();
+    int st = vmr_force_set_terms(s, names);
+    if (st)
+        return st;
+    /* chosen by name: the parameters say so (tissue.forces), and the state file records it */
+    char buf[VMR_PARAMS_NAMES_SIZE];
+    vmr_sim_force_terms(s, buf, sizeof buf);
+    memcpy(s->p.forces, buf, sizeof buf);
     return VMR_OK;
 }
 

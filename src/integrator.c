@@ -3,7 +3,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include "core.h"
+#include "param_table.h"
 
 /* One Euler-Maruyama move of n vertices (amp = 0: no noise, gx, gy unread).
  * Returns bit 0: a vertex left [0, Lx) x [0, Ly); bit 1: the blow-up guard,
@@ -111,17 +111,25 @@ const vmr_integrator *vmr_integrator_find(const char *name)
     return NULL;
 }
 
+int vmr_integrator_check_name(const char *name)
+{
+    if (vmr_integrator_find(name ? name : ""))
+        return VMR_OK;
+    char known[256];
+    size_t len = 0;
+    known[0] = '\0';
+    for (int i = 0; i < NINTEGRATORS && len < sizeof known; i++)
+        len += (size_t)snprintf(known + len, sizeof known - len, "%s%s", i ? ", " : "", integrators[i]->name);
+    return vmr_fail(VMR_ERR_INVALID, "unknown integrator '%s' (known: %s)", name ? name : "", known);
+}
+
 int vmr_sim_set_integrator(vmr_sim *s, const char *name)
 {
-    const vmr_integrator *t = vmr_integrator_find(name ? name : "");
-    if (!t) {
-        char known[256];
-        size_t len = 0;
-        known[0] = '\0';
-        for (int i = 0; i < NINTEGRATORS && len < sizeof known; i++)
-            len += (size_t)snprintf(known + len, sizeof known - len, "%s%s", i ? ", " : "", integrators[i]->name);
-        return vmr_fail(VMR_ERR_INVALID, "unknown integrator '%s' (known: %s)", name ? name : "", known);
-    }
-    s->integrator = t;
+    int st = vmr_integrator_check_name(name);
+    if (st)
+        return st;
+    s->integrator = vmr_integrator_find(name);
+    /* the parameters name it (dynamics.integrator), and the state file records it */
+    snprintf(s->p.integrator, sizeof s->p.integrator, "%s", s->integrator->name);
     return VMR_OK;
 }

@@ -2,7 +2,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "core.h"
+#include "param_table.h"
 
 int vmr_sim_alloc_buffers(struct vmr_sim *s)
 {
@@ -21,6 +21,8 @@ static int sim_from_mesh(const vmr_params *p, vmr_sim **out)
     vmr_mesh_set_targets(&s->m, p);
     vmr_force_default_terms(s);
     int st = vmr_sim_alloc_buffers(s);
+    if (!st)
+        st = vmr_params_apply_names(s, 1); /* dynamics.integrator, tissue.forces */
     if (st) {
         vmr_sim_free(out);
         return st;
@@ -179,7 +181,9 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
     s->p = *p;
     s->p.N = N;
     vmr_mesh_set_targets(&s->m, &s->p);
-    vmr_force_update_terms(s);
+    st = vmr_params_apply_names(s, 0);
+    if (st)
+        return st;
     if (s->p.shear_mode == VMR_SHEAR_RATE)
         s->gdot = p->rate;
     return VMR_OK;

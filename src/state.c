@@ -12,12 +12,13 @@
  * match (truncation), a checksum mismatch, and then any topology the
  * invariant check rejects: a corrupt file never becomes a simulation.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
-#include "core.h"
+#include "param_table.h"
 
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "vmrheo state files are little-endian; add byte swapping for this platform"
@@ -69,7 +70,61 @@ static void wrec(wbuf *w, const char *name, uint32_t type, uint64_t count, const
     w->nrec++;
 }
 
-/* Scalars of the simulation, described once for writing and reading. */
+/* The parameters' records come from the parameter table (vmrheo/params.h,
+ * src/param_table.c: each descriptor names its record), in three groups so
+ * that the bytes stay those of the files written before the table: the
+ * scalar parameters (and the number of entries of a list), then the clock
+ * below, then the parameter arrays (A0_species, force_param), the active
+ * terms, and the names (integrator; forces only when chosen). */
+enum { REC_SCALAR = 1, REC_ARRAY = 2, REC_NAMES = 3 };
+
+static int rec_group(const vmr_param *d)
+{
+    if (!d->record)
+        return 0;
+    if (d->type == VMR_PARAM_NAMES)
+        return REC_NAMES;
+    if (d->type == VMR_PARAM_LIST || d->record_count > 1)
+        return REC_ARRAY;
+    return REC_SCALAR;
+}
+
+static uint32_t rec_type(const vmr_param *d)
+{
+    switch (d->type) {
+    case VMR_PARAM_INT:
+    case VMR_PARAM_CHOICE: return T_I32;
+    case VMR_PARAM_LONG:
+    case VMR_PARAM_UINT64: return T_I64;
+    case VMR_PARAM_NAMES: return T_BYTES;
+    default: return T_F64;
+    }
+}
+
+static void write_params(wbuf *w, const vmr_params *p, int group)
+{
+    int n;
+    const vmr_param *t = vmr_params_table(&n);
+    for (int i = 0; i < n; i++) {
+        const vmr_param *d = t + i;
+        const char *base = (const char *)p;
+        if (group == REC_SCALAR && d->type == VMR_PARAM_LIST && d->count_record)
+            wrec(w, d->count_record, T_I32, 1, base + d->count_offset);
+        if (rec_group(d) != group)
+            continue;
+        if (group == REC_NAMES) {
+            const char *text = base + d->offset;
+            size_t len = strnlen(text, d->size - 1);
+            if ((d->flags & VMR_PARAM_REC_SPARSE) && strcmp(text, d->def_text ? d->def_text : "") == 0)
+                continue;
+            wrec(w, d->record, T_BYTES, (uint64_t)len, text);
+        } else {
+            wrec(w, d->record, rec_type(d), d->record_count > 1 ? (uint64_t)d->record_count : 1, base + d->offset);
+        }
+    }
+}
+
+/* Scalars of the simulation's clock and box. */
 typedef struct {
     const char *name;
     uint32_t type;
@@ -80,13 +135,7 @@ typedef struct {
 #define SD(n, t, f) {n, t, offsetof(struct vmr_sim, f), 0}
 #define SD_OPT(n, t, f) {n, t, offsetof(struct vmr_sim, f), 1}
 static const scalar_desc scalars[] = {
-    SD("N", T_I32, p.N), SD("p0", T_F64, p.p0), SD("KA", T_F64, p.KA), SD("KP", T_F64, p.KP),
-    SD("n_species", T_I32, p.n_species), SD("seed", T_I64, p.seed), SD("T", T_F64, p.T),
-    SD("dt", T_F64, p.dt), SD("xi", T_F64, p.xi), SD("t1_threshold", T_F64, p.t1_threshold),
-    SD("t1_new_length", T_F64, p.t1_new_length), SD("shear_mode", T_I32, p.shear_mode),
-    SD("rate", T_F64, p.rate), SD("stress", T_F64, p.stress), SD("B", T_F64, p.B),
-    SD("stress_conv", T_I32, p.stress_convention), SD("step", T_I64, step),
-    SD("time", T_F64, time), SD("strain", T_F64, strain), SD("gdot", T_F64, gdot),
+    SD("step", T_I64, step), SD("time", T_F64, time), SD("strain", T_F64, strain), SD("gdot", T_F64, gdot),
     SD("t1_count", T_I64, t1_count), SD("Lx", T_F64, m.Lx), SD("Ly", T_F64, m.Ly),
     SD("offset", T_F64, m.off), SD_OPT("noise_stream", T_I32, noise_stream),
     SD_OPT("t1_refused", T_I64, t1_refused),
@@ -119,14 +168,14 @@ static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, si
     wbuf w = {0};
     unsigned char hdr[VMR_HDR] = {0};
     wput(&w, hdr, VMR_HDR);
+    write_params(&w, &s->p, REC_SCALAR);
     for (size_t i = 0; i < NSCALARS; i++)
         wrec(&w, scalars[i].name, scalars[i].type, 1, (const char *)s + scalars[i].offset);
-    wrec(&w, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
-    wrec(&w, "force_param", T_F64, VMR_MAX_FORCE_PARAMS, s->p.force_param);
+    write_params(&w, &s->p, REC_ARRAY);
     char terms[VMR_MAX_FORCE_TERMS * (VMR_FORCE_NAME_MAX + 1) + 1];
     vmr_sim_force_terms(s, terms, sizeof terms);
     wrec(&w, "terms", T_BYTES, (uint64_t)strlen(terms), terms);
-    wrec(&w, "integrator", T_BYTES, (uint64_t)strlen(s->integrator->name), s->integrator->name);
+    write_params(&w, &s->p, REC_NAMES);
     const vmr_mesh *m = &s->m;
     int nv = m->nv, ne = m->ne, nc = m->nc;
     wrec(&w, "counts", T_I32, 1, &nv);
@@ -208,6 +257,46 @@ static int get(const rec *r, uint32_t n, const char *name, uint32_t type, uint64
     return VMR_OK;
 }
 
+/* The parameters' records (write_params): a record marked optional may be
+ * absent (an older file: the default). */
+static int read_params(const rec *r, uint32_t n, vmr_params *p)
+{
+    int nt;
+    const vmr_param *t = vmr_params_table(&nt);
+    for (int i = 0; i < nt; i++) {
+        const vmr_param *d = t + i;
+        char *base = (char *)p;
+        int st = VMR_OK;
+        if (d->type == VMR_PARAM_LIST && d->count_record)
+            st = get(r, n, d->count_record, T_I32, 1, base + d->count_offset);
+        if (st)
+            return st;
+        if (!d->record)
+            continue;
+        const rec *x = find(r, n, d->record);
+        if (!x && (d->flags & VMR_PARAM_REC_OPTIONAL)) {
+            if (d->type != VMR_PARAM_LIST)
+                vmr_param_set_default(d, p);
+            continue;
+        }
+        if (d->type == VMR_PARAM_NAMES) {
+            if (!x)
+                return vmr_fail(VMR_ERR_FORMAT, "state file lacks the record '%s'", d->record);
+            if (x->type != T_BYTES || x->count >= d->size)
+                return vmr_fail(VMR_ERR_FORMAT, "state record '%s' has type %u and %llu values (expected at most "
+                                "%zu characters)", d->record, x->type, (unsigned long long)x->count, d->size - 1);
+            memset(base + d->offset, 0, d->size);
+            memcpy(base + d->offset, x->data, (size_t)x->count);
+            continue;
+        }
+        st = get(r, n, d->record, rec_type(d), d->record_count > 1 ? (uint64_t)d->record_count : 1,
+                 base + d->offset);
+        if (st)
+            return st;
+    }
+    return VMR_OK;
+}
+
 /* A check failed on a loaded state: the file is at fault, so the check's
  * detail is kept under a format error ("state file holds WHAT: detail"). */
 static int bad_content(const char *what)
@@ -285,16 +374,12 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
         goto fail;
     }
     s->noise_stream = VMR_STREAM_NOISE;
+    st = read_params(r, nrec, &s->p);
     for (size_t i = 0; i < NSCALARS && !st; i++) {
         if (scalars[i].optional && !find(r, nrec, scalars[i].name))
             continue;
         st = get(r, nrec, scalars[i].name, scalars[i].type, 1, (char *)s + scalars[i].offset);
     }
-    if (!st)
-        st = get(r, nrec, "A0_species", T_F64, VMR_MAX_SPECIES, s->p.A0);
-    /* added later within version 1: absent means no parameters (zeros) */
-    if (!st && find(r, nrec, "force_param"))
-        st = get(r, nrec, "force_param", T_F64, VMR_MAX_FORCE_PARAMS, s->p.force_param);
     int nv = 0, ne = 0, nc = 0;
     if (!st)
         st = get(r, nrec, "counts", T_I32, 1, &nv);
@@ -331,7 +416,13 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
         }
         memcpy(names, tr->data, (size_t)tr->count);
         names[tr->count] = '\0';
-        st = vmr_sim_set_force_terms(s, names);
+        st = vmr_force_set_terms(s, names); /* the list in force, whether chosen or not */
+        if (st) {
+            st = bad_content("force terms this library does not have");
+            goto fail;
+        }
+    } else if (s->p.forces[0]) {
+        st = vmr_force_set_terms(s, s->p.forces);
         if (st) {
             st = bad_content("force terms this library does not have");
             goto fail;
@@ -430,18 +521,10 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     st = vmr_sim_alloc_buffers(s);
     if (st)
         goto fail;
-    /* the integrator by name; absent (older files): the default */
-    const rec *ir = find(r, nrec, "integrator");
-    if (ir) {
-        char name[64];
-        if (ir->type != T_BYTES || ir->count >= sizeof name) {
-            st = vmr_fail(VMR_ERR_FORMAT, "state record 'integrator' has type %u and %llu values (expected an "
-                          "integrator name)", ir->type, (unsigned long long)ir->count);
-            goto fail;
-        }
-        memcpy(name, ir->data, (size_t)ir->count);
-        name[ir->count] = '\0';
-        st = vmr_sim_set_integrator(s, name);
+    /* the integrator by name (dynamics.integrator, record "integrator",
+     * checked with the parameters); absent (older files): the default */
+    if (s->p.integrator[0]) {
+        st = vmr_sim_set_integrator(s, s->p.integrator);
         if (st) {
             st = bad_content("an integrator this library does not have");
             goto fail;

@@ -366,7 +366,7 @@ for k in sorted(set(printed) & set(documented)):
 
 if problems:
     print(f"cli_help_docs: FAIL: {len(problems)} problem(s) (conventions: top of docs/cli.md; "
-          f"docs/config.md: python3 scripts/gen_config_doc.py VMRHEO)")
+          f"docs/config.md: vmrheo config --doc > docs/config.md)")
     for p in problems:
         print("  " + p)
     sys.exit(1)

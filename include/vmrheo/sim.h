@@ -11,6 +11,7 @@
 
 #include <stdint.h>
 #include "vmrheo/status.h"
+#include "vmrheo/params.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -20,12 +21,18 @@ extern "C" {
 #define VMR_MAX_SIDES 24
 /* Parameter slots of the force terms beyond area-perimeter (vmrheo/force.h). */
 #define VMR_MAX_FORCE_PARAMS 8
+/* Sizes of the name fields of vmr_params (terminator included). */
+#define VMR_PARAMS_NAME_SIZE 32
+#define VMR_PARAMS_NAMES_SIZE 512
 
 enum vmr_shear_mode { VMR_SHEAR_RATE = 0, VMR_SHEAR_STRESS = 1 };
 /* PAPER: cell's own tension (shear part is half the virial); VIRIAL: both cells. */
 enum vmr_stress_convention { VMR_STRESS_PAPER = 0, VMR_STRESS_VIRIAL = 1 };
 
-/* All physical and numerical parameters of a simulation. */
+/* All physical and numerical parameters of a simulation. Each field is
+ * described once, in the library's parameter table (vmrheo/params.h,
+ * src/param_table.c: key, default, range, unit, meaning, state record);
+ * docs/config.md lists them. */
 typedef struct vmr_params {
     int N;                       /* number of cells */
     double p0;                   /* target shape index P0/sqrt(A0) */
@@ -46,12 +53,21 @@ typedef struct vmr_params {
     /* parameters of the registered force terms, one slot each (0: the line
      * tension Lambda of "line_tension"); 0 by default, saved with the state */
     double force_param[VMR_MAX_FORCE_PARAMS];
+    /* the integrator by name (dynamics.integrator; "" keeps the current one) */
+    char integrator[VMR_PARAMS_NAME_SIZE];
+    /* the active force terms, a comma-separated list of names, summed in
+     * this order (tissue.forces); "": the terms that their parameters switch
+     * on (area_perimeter; line_tension when force_param[0] != 0), vmrheo/force.h */
+    char forces[VMR_PARAMS_NAMES_SIZE];
 } vmr_params;
 
-/* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...). */
+/* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
+ * from the parameter table. */
 VMR_API void vmr_params_default(vmr_params *p);
 
-/* Check p for values that make no sense; on failure the detail names the key. */
+/* Check p: every key against its range in the parameter table, then the
+ * combinations (T1 threshold against the cell size, the time step against
+ * the moduli, ...); on failure the detail names the key. */
 VMR_API int vmr_params_check(const vmr_params *p);
 /* The likely cause of a numerical blow-up under parameters p, naming the
  * configuration keys (dt against the moduli, the noise, B dt, the strain per
