@@ -175,7 +175,7 @@ int vmr_sim_set_force_terms(vmr_sim *s, const char *names)
     if (st)
         return st;
     /* chosen by name: the parameters say so (tissue.forces), and the state file records it */
-    char buf[VMR_PARAMS_NAMES_SIZE];
+    char buf[VMR_PARAMS_NAMES_SIZE] = {0}; /* zeros after the text: params compare as bytes */
     vmr_sim_force_terms(s, buf, sizeof buf);
     memcpy(s->p.forces, buf, sizeof buf);
     return VMR_OK;

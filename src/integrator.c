@@ -130,6 +130,7 @@ int vmr_sim_set_integrator(vmr_sim *s, const char *name)
         return st;
     s->integrator = vmr_integrator_find(name);
     /* the parameters name it (dynamics.integrator), and the state file records it */
+    memset(s->p.integrator, 0, sizeof s->p.integrator);
     snprintf(s->p.integrator, sizeof s->p.integrator, "%s", s->integrator->name);
     return VMR_OK;
 }

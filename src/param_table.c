@@ -155,12 +155,13 @@ int vmr_param_choice_value(const vmr_param *d, const char *name, int *v)
 #define CAT(type, base, off) ((const type *)((const char *)(base) + (off)))
 
 /* Parse "a, b, c" into at most max finite numbers in range: the number of
- * entries, -1 (not numbers or out of range) or -2 (too many). */
-static int parse_list(const vmr_param *d, const char *text, double *vals, int max)
+ * entries, or -1 (entry *bad is not a number), -3 (entry *bad is out of
+ * range) or -2 (more than max); the bad entry's text into tok. */
+static int parse_list(const vmr_param *d, const char *text, double *vals, int max, int *bad, char *tok,
+                      size_t ntok)
 {
     int n = 0;
     const char *p = text;
-    char tok[128];
     while (*p) {
         size_t len = strcspn(p, ",");
         const char *t = p, *e = p + len;
@@ -169,15 +170,17 @@ static int parse_list(const vmr_param *d, const char *text, double *vals, int ma
         p = *e ? e + 1 : e;
         if (t == e)
             continue; /* empty entries (", ,") are skipped */
-        if ((size_t)(e - t) >= sizeof tok)
+        snprintf(tok, ntok, "%.*s", (int)(e - t), t);
+        *bad = n + 1;
+        if ((size_t)(e - t) >= ntok)
             return -1;
-        memcpy(tok, t, (size_t)(e - t));
-        tok[e - t] = '\0';
         double x;
         if (n == max)
             return -2;
-        if (parse_number(tok, &x) != NUM_OK || !in_range(d, x))
+        if (parse_number(tok, &x) != NUM_OK)
             return -1;
+        if (!in_range(d, x))
+            return -3;
         vals[n++] = x;
     }
     return n;
@@ -256,10 +259,15 @@ int vmr_param_set_text(const vmr_param *d, void *base, const char *text)
     }
     case VMR_PARAM_LIST: {
         double vals[256];
-        int max = d->max_count < 256 ? d->max_count : 256;
-        int n = parse_list(d, text, vals, max);
+        char tok[128];
+        int max = d->max_count < 256 ? d->max_count : 256, bad = 0;
+        int n = parse_list(d, text, vals, max, &bad, tok, sizeof tok);
+        interval_text(d, iv, sizeof iv);
+        if (n == -1)
+            return vmr_fail(VMR_ERR_INVALID, "%s: entry %d of '%s' is not a number", k, bad, text);
+        if (n == -3)
+            return vmr_fail(VMR_ERR_INVALID, "%s: entry %d of '%s' (%s) is out of range %s", k, bad, text, tok, iv);
         if (n < d->min_count) {
-            interval_text(d, iv, sizeof iv);
             if (d->min_count == d->max_count)
                 return vmr_fail(VMR_ERR_INVALID, "%s: '%s' must be a list of %d numbers in %s", k, text,
                                 d->max_count, iv);
@@ -301,7 +309,8 @@ int vmr_param_set_text(const vmr_param *d, void *base, const char *text)
         if (d->size > sizeof old)
             return vmr_fail(VMR_ERR_INVALID, "%s: name buffer too large", k);
         memcpy(old, dst, d->size);
-        memcpy(dst, text, len + 1);
+        memset(dst, 0, d->size); /* zeros after the text: params compare as bytes */
+        memcpy(dst, text, len);
         int st = hook_check(d, base);
         if (st)
             memcpy(dst, old, d->size);
@@ -366,8 +375,9 @@ void vmr_param_set_default(const vmr_param *d, void *base)
         break;
     case VMR_PARAM_LIST: {
         double vals[256];
-        int max = d->max_count < 256 ? d->max_count : 256;
-        int n = parse_list(d, d->def_text ? d->def_text : "", vals, max);
+        char tok[128];
+        int max = d->max_count < 256 ? d->max_count : 256, bad;
+        int n = parse_list(d, d->def_text ? d->def_text : "", vals, max, &bad, tok, sizeof tok);
         double *v = AT(double, base, d->offset);
         for (int i = 0; i < d->max_count; i++)
             v[i] = i < n ? vals[i] : 0.0;

@@ -112,7 +112,7 @@ int vmr_params_apply_names(struct vmr_sim *s, int fresh)
     if (s->p.integrator[0])
         st = vmr_sim_set_integrator(s, s->p.integrator);
     else
-        snprintf(s->p.integrator, sizeof s->p.integrator, "%s", s->integrator->name);
+        snprintf(s->p.integrator, sizeof s->p.integrator, "%s", s->integrator->name); /* was empty */
     if (st)
         return st;
     if (s->p.forces[0])
