@@ -806,7 +806,7 @@ int vmr_cli_config_cmd(int argc, char **argv)
     }
     const char *path = optind < argc ? argv[optind] : NULL;
     if (optind + 1 < argc) {
-        vmr_cli_error("config: one CONFIG file (got '%s' too)", argv[optind + 1]);
+        vmr_cli_error("one CONFIG file (got '%s' too)", argv[optind + 1]);
         rc = VMR_EXIT_USAGE;
     } else if (doc || dict) {
         if (doc)

@@ -179,8 +179,4 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen);
 /* Print a complete, commented INI file of c (with_docs: comments). */
 void vmr_cli_config_print(const vmr_cli_config *c, FILE *f, int with_docs);
 
-/* Visit every key: fn(section, key, value_as_text, user). */
-void vmr_cli_config_foreach(const vmr_cli_config *c,
-                            void (*fn)(const char *sec, const char *key, const char *val, void *u),
-                            void *user);
 #endif
