@@ -654,6 +654,18 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
 
 void vmr_cli_fmt_double(double d, char *buf, size_t n) { vmr_param_fmt_double(d, buf, n); }
 
+void vmr_cli_config_foreach(const vmr_cli_config *c,
+                            void (*fn)(const char *sec, const char *key, const char *val, void *u), void *user)
+{
+    char buf[VALUE_TEXT_MAX];
+    int n;
+    const vmr_cli_key *k = vmr_cli_config_keys(&n);
+    for (int i = 0; i < n; i++) {
+        vmr_param_get_text(k[i].d, vmr_cli_key_cbase(k + i, c), buf, sizeof buf);
+        fn(k[i].d->section, k[i].d->key, buf, user);
+    }
+}
+
 void vmr_cli_config_visit(const vmr_cli_config *c,
                           void (*fn)(const char *sec, const vmr_param *d, const vmr_param_value *v, void *u),
                           void *user)

@@ -176,6 +176,11 @@ int vmr_cli_config_override(vmr_cli_config *c, const char *assignment, char *err
 /* Cross-key checks after all sources were applied (library checks included). */
 int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen);
 
+/* Visit every key: fn(section, key, value_as_text, user). */
+void vmr_cli_config_foreach(const vmr_cli_config *c,
+                            void (*fn)(const char *sec, const char *key, const char *val, void *u),
+                            void *user);
+
 /* Print a complete, commented INI file of c (with_docs: comments). */
 void vmr_cli_config_print(const vmr_cli_config *c, FILE *f, int with_docs);
 
