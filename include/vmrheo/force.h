@@ -90,7 +90,9 @@ VMR_API const vmr_force_term *vmr_force_term_find(const char *name);
  * each registered, none twice; they are summed in this order. An unknown name is refused with
  * VMR_ERR_INVALID and a detail listing the known names; s is then unchanged. vmr_sim_create
  * starts from the default list (the terms whose enabled hook is true); vmr_sim_set_params
- * re-applies the enabled hooks (a term with one follows its parameters, a term without stays). */
+ * re-applies the enabled hooks (a term with one follows its parameters, a term without stays).
+ * The list is also the parameter tissue.forces (vmr_params.forces, set here): a non-empty
+ * tissue.forces given to vmr_sim_create or vmr_sim_set_params chooses the list the same way. */
 VMR_API int vmr_sim_set_force_terms(vmr_sim *s, const char *names);
 /* The active terms as a comma-separated list into buf (size n); returns its length. */
 VMR_API int vmr_sim_force_terms(const vmr_sim *s, char *buf, size_t n);

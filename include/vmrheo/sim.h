@@ -248,9 +248,11 @@ VMR_API void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *
 VMR_API int vmr_sim_save_meta(const vmr_sim *s, const char *path, const char *meta);
 VMR_API int vmr_sim_load_meta(const char *path, vmr_sim **out, char **meta);
 
-/* The integrator of s by name (saved with the state): today "euler_maruyama"
- * (the default) only; an unknown name is refused with VMR_ERR_INVALID and a
- * detail listing the known ones. The force terms: vmrheo/force.h. */
+/* The integrator of s by name (the parameter dynamics.integrator, which
+ * vmr_sim_create and vmr_sim_set_params apply and this sets; saved with the
+ * state): today "euler_maruyama" (the default) only; an unknown name is
+ * refused with VMR_ERR_INVALID and a detail listing the known ones. The
+ * force terms: vmrheo/force.h and tissue.forces. */
 VMR_API const char *vmr_sim_integrator_name(const vmr_sim *s);
 VMR_API int vmr_sim_set_integrator(vmr_sim *s, const char *name);
 
