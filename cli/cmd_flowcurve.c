@@ -121,7 +121,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
         return r;
     vmr_cli_install_log(o.quiet);
     const vmr_cli_config *c = &o.cfg;
-    if (c->fc_control == 1 && c->fc_point_steps <= 0) {
+    if (c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control (the strain of a point is "
                       "not known in advance)");
         return VMR_EXIT_USAGE;

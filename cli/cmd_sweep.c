@@ -425,7 +425,7 @@ int vmr_cli_sweep(int argc, char **argv)
     vmr_cli_install_log(o.quiet);
     int workers_opt = o.workers;
     const vmr_cli_config *c = &o.cfg;
-    if (c->fc_control == 1 && c->fc_point_steps <= 0) {
+    if (c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control");
         return VMR_EXIT_USAGE;
     }

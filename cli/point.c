@@ -22,7 +22,7 @@ void vmr_cli_point_opts(const run_opts *o, double value, const char *meta, vmr_p
 {
     const vmr_cli_config *c = &o->cfg;
     vmr_point_opts_default(po);
-    po->control = c->fc_control == 1 ? VMR_SHEAR_STRESS : VMR_SHEAR_RATE;
+    po->control = c->fc_control;
     po->value = value;
     po->segment = vmr_cli_segment_opts(o, meta);
     po->segment.steps = c->fc_point_steps;
@@ -41,8 +41,9 @@ void vmr_cli_flowcurve_opts(const run_opts *o, const char *meta, vmr_flowcurve_o
     fo->min = c->fc_min;
     fo->max = c->fc_max;
     fo->points = c->fc_points;
-    fo->ramp = c->fc_ramp == 1 ? VMR_FLOWCURVE_DOWN : c->fc_ramp == 2 ? VMR_FLOWCURVE_UPDOWN : VMR_FLOWCURVE_UP;
-    fo->start = c->fc_start == 1 ? VMR_FLOWCURVE_FROM_PREPARED : VMR_FLOWCURVE_FROM_PREVIOUS;
+    fo->ramp = c->fc_ramp == VMR_RAMP_DOWN ? VMR_FLOWCURVE_DOWN
+               : c->fc_ramp == VMR_RAMP_UPDOWN ? VMR_FLOWCURVE_UPDOWN : VMR_FLOWCURVE_UP;
+    fo->start = c->fc_start == VMR_START_PREPARED ? VMR_FLOWCURVE_FROM_PREPARED : VMR_FLOWCURVE_FROM_PREVIOUS;
     vmr_cli_point_opts(o, 0.0, meta, &fo->point);
 }
 
@@ -51,7 +52,7 @@ static int write_observers(vmr_sim *s, void *user)
 {
     vmr_cli_point_ctx *pc = user;
     const vmr_params *p = vmr_sim_params(s);
-    int control = pc->o->cfg.fc_control == 1;
+    int control = pc->o->cfg.fc_control == VMR_SHEAR_STRESS;
     char title[128];
     snprintf(title, sizeof title, "p#d0#u = %g, T = %g, %s = %g", p->p0, p->T, control ? "#gs#d0#u" : "#gg#u#(729)#d",
              control ? p->stress : p->rate);
