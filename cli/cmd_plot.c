@@ -14,17 +14,17 @@
 #include <string.h>
 
 #include "cli.h"
-#include "cli_model.h"
+#include "options.h"
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
-
-int vmr_cli_plot(int argc, char **argv);
+#include "vmrheo/status.h"
 
 #define PLOT_MAX_FILES 64
 #define PLOT_MAX_Y 8
 #define PLOT_MAX_WHERE 16
 
-static const char plot_cmd[] = "plot";
+/* Report bad input (options, files, cells) and give its exit status. */
+#define PLOT_BAD(...) (vmr_cli_error(__VA_ARGS__), VMR_EXIT_USAGE)
 
 /* A column as asked for: NAME, or 1/NAME for its reciprocal. */
 typedef struct plot_colspec {
@@ -113,9 +113,9 @@ static int plot_parse_col(const char *text, plot_colspec *c)
     }
     size_t n = strlen(text);
     if (n == 0 || n >= sizeof c->name)
-        return vmr_cli_model_usage(plot_cmd, "bad column name '%s'", text);
+        return PLOT_BAD("bad column name '%s'", text);
     memcpy(c->name, text, n + 1);
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 /* Comma-separated columns into cols[], at most PLOT_MAX_Y. */
@@ -123,19 +123,19 @@ static int plot_parse_cols(const char *opt, const char *text, plot_colspec *cols
 {
     char buf[1024];
     if (strlen(text) >= sizeof buf)
-        return vmr_cli_model_usage(plot_cmd, "%s: list too long", opt);
+        return PLOT_BAD("%s: list too long", opt);
     snprintf(buf, sizeof buf, "%s", text);
     *n = 0;
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         if (*n >= PLOT_MAX_Y)
-            return vmr_cli_model_usage(plot_cmd, "%s: at most %d columns", opt, PLOT_MAX_Y);
+            return PLOT_BAD("%s: at most %d columns", opt, PLOT_MAX_Y);
         if (plot_parse_col(tok, &cols[(*n)++]))
-            return 2;
+            return VMR_EXIT_USAGE;
     }
     if (*n == 0)
-        return vmr_cli_model_usage(plot_cmd, "%s: no column given", opt);
-    return 0;
+        return PLOT_BAD("%s: no column given", opt);
+    return VMR_EXIT_OK;
 }
 
 static int plot_parse_style(const char *text, int *style)
@@ -152,10 +152,9 @@ static int plot_parse_style(const char *text, int *style)
     for (size_t k = 0; k < sizeof st / sizeof st[0]; k++)
         if (strcmp(text, st[k].name) == 0) {
             *style = st[k].style;
-            return 0;
+            return VMR_EXIT_OK;
         }
-    return vmr_cli_model_usage(plot_cmd,
-                               "--style: '%s' is not lines, points, linespoints or dashed", text);
+    return PLOT_BAD("--style: '%s' is not lines, points, linespoints or dashed", text);
 }
 
 static int plot_parse_legend(const char *text, int *legend)
@@ -171,163 +170,168 @@ static int plot_parse_legend(const char *text, int *legend)
     for (size_t k = 0; k < sizeof lg / sizeof lg[0]; k++)
         if (strcmp(text, lg[k].name) == 0) {
             *legend = lg[k].legend;
-            return 0;
+            return VMR_EXIT_OK;
         }
-    return vmr_cli_model_usage(plot_cmd, "--legend: '%s' is not top-left, top-right, "
-                               "bottom-left, bottom-right, outside or none", text);
+    return PLOT_BAD("--legend: '%s' is not top-left, top-right, "
+                    "bottom-left, bottom-right, outside or none", text);
 }
+
+enum {
+    OPT_X = VMR_CLI_OPT_LONG, OPT_Y, OPT_YERR, OPT_XERR, OPT_GROUP, OPT_WHERE, OPT_AVERAGE, OPT_SORT, OPT_LABEL,
+    OPT_STYLE, OPT_LOGX, OPT_LOGY, OPT_XMIN, OPT_XMAX, OPT_YMIN, OPT_YMAX, OPT_TITLE, OPT_XLABEL, OPT_YLABEL,
+    OPT_LEGEND, OPT_WIDTH, OPT_HEIGHT, OPT_OUT
+};
+
+static const vmr_cli_option plot_options[] = {
+    {"x", VMR_CLI_VALUE, OPT_X},           {"y", VMR_CLI_VALUE, OPT_Y},
+    {"yerr", VMR_CLI_VALUE, OPT_YERR},     {"xerr", VMR_CLI_VALUE, OPT_XERR},
+    {"group", VMR_CLI_VALUE, OPT_GROUP},   {"where", VMR_CLI_VALUE, OPT_WHERE},
+    {"average", VMR_CLI_FLAG, OPT_AVERAGE}, {"sort", VMR_CLI_FLAG, OPT_SORT},
+    {"label", VMR_CLI_VALUE, OPT_LABEL},   {"style", VMR_CLI_VALUE, OPT_STYLE},
+    {"logx", VMR_CLI_FLAG, OPT_LOGX},      {"logy", VMR_CLI_FLAG, OPT_LOGY},
+    {"xmin", VMR_CLI_VALUE, OPT_XMIN},     {"xmax", VMR_CLI_VALUE, OPT_XMAX},
+    {"ymin", VMR_CLI_VALUE, OPT_YMIN},     {"ymax", VMR_CLI_VALUE, OPT_YMAX},
+    {"title", VMR_CLI_VALUE, OPT_TITLE},   {"xlabel", VMR_CLI_VALUE, OPT_XLABEL},
+    {"ylabel", VMR_CLI_VALUE, OPT_YLABEL}, {"legend", VMR_CLI_VALUE, OPT_LEGEND},
+    {"width", VMR_CLI_VALUE, OPT_WIDTH},   {"height", VMR_CLI_VALUE, OPT_HEIGHT},
+    {"out", VMR_CLI_VALUE, OPT_OUT},       {NULL, 0, 0},
+};
 
 static int plot_parse_args(plot_opts *o, int argc, char **argv)
 {
     vmr_plot_spec_default(&o->spec);
     o->spec.xlabel = o->spec.ylabel = NULL;
     double width = 0, height = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = NULL;
-        int r;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+    vmr_cli_parser p;
+    vmr_cli_parser_init(&p, argc, argv, plot_options);
+    for (int k; (k = vmr_cli_parser_next(&p)) != VMR_CLI_OPT_END;) {
+        const char *v = p.value;
+        switch (k) {
+        case VMR_CLI_OPT_HELP:
             o->help = 1;
-            continue;
-        }
-        if (strcmp(a, "--logx") == 0) {
+            return VMR_EXIT_OK;
+        case VMR_CLI_OPT_BAD:
+            return VMR_EXIT_USAGE;
+        case VMR_CLI_OPT_ARG:
+            if (o->nfiles >= PLOT_MAX_FILES)
+                return PLOT_BAD("at most %d CSV files", PLOT_MAX_FILES);
+            o->files[o->nfiles++] = v;
+            break;
+        case OPT_LOGX:
             o->spec.xlog = 1;
-            continue;
-        }
-        if (strcmp(a, "--logy") == 0) {
+            break;
+        case OPT_LOGY:
             o->spec.ylog = 1;
-            continue;
-        }
-        if (strcmp(a, "--average") == 0) {
+            break;
+        case OPT_AVERAGE:
             o->average = 1;
-            continue;
-        }
-        if (strcmp(a, "--sort") == 0) {
+            break;
+        case OPT_SORT:
             o->sort = 1;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--x", &v)) != 0) {
-            if (r < 0 || plot_parse_col(v, &o->x))
-                return 2;
+            break;
+        case OPT_X:
+            if (plot_parse_col(v, &o->x))
+                return VMR_EXIT_USAGE;
             o->have_x = 1;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--y", &v)) != 0) {
-            if (r < 0 || plot_parse_cols("--y", v, o->y, &o->ny))
-                return 2;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--yerr", &v)) != 0) {
-            if (r < 0 || plot_parse_cols("--yerr", v, o->yerr, &o->nyerr))
-                return 2;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--xerr", &v)) != 0) {
-            if (r < 0 || plot_parse_col(v, &o->xerr))
-                return 2;
+            break;
+        case OPT_Y:
+            if (plot_parse_cols("--y", v, o->y, &o->ny))
+                return VMR_EXIT_USAGE;
+            break;
+        case OPT_YERR:
+            if (plot_parse_cols("--yerr", v, o->yerr, &o->nyerr))
+                return VMR_EXIT_USAGE;
+            break;
+        case OPT_XERR:
+            if (plot_parse_col(v, &o->xerr))
+                return VMR_EXIT_USAGE;
             if (o->xerr.inverse)
-                return vmr_cli_model_usage(plot_cmd, "--xerr takes a column, not 1/COL (the "
-                                           "error of --x 1/COL is propagated by itself)");
+                return PLOT_BAD("--xerr takes a column, not 1/COL (the error of --x 1/COL is propagated by "
+                                "itself)");
             o->have_xerr = 1;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--group", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_GROUP:
             o->group = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--where", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_WHERE: {
             const char *eq = strchr(v, '=');
             if (!eq || eq == v || (size_t)(eq - v) >= sizeof o->where[0].col)
-                return vmr_cli_model_usage(plot_cmd, "--where expects COL=VALUE (got '%s')", v);
+                return PLOT_BAD("--where expects COL=VALUE (got '%s')", v);
             if (o->nwhere >= PLOT_MAX_WHERE)
-                return vmr_cli_model_usage(plot_cmd, "at most %d --where options", PLOT_MAX_WHERE);
+                return PLOT_BAD("at most %d --where options", PLOT_MAX_WHERE);
             plot_where *w = &o->where[o->nwhere++];
             memcpy(w->col, v, (size_t)(eq - v));
             w->col[eq - v] = '\0';
             w->value = eq + 1;
-            continue;
+            break;
         }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--label", &v)) != 0) {
-            if (r < 0)
-                return 2;
+        case OPT_LABEL:
             if (o->nlabels >= PLOT_MAX_FILES)
-                return vmr_cli_model_usage(plot_cmd, "at most %d --label options", PLOT_MAX_FILES);
+                return PLOT_BAD("at most %d --label options", PLOT_MAX_FILES);
             o->labels[o->nlabels++] = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--style", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_STYLE:
             if (o->nstyles >= PLOT_MAX_FILES)
-                return vmr_cli_model_usage(plot_cmd, "at most %d --style options", PLOT_MAX_FILES);
+                return PLOT_BAD("at most %d --style options", PLOT_MAX_FILES);
             if (plot_parse_style(v, &o->styles[o->nstyles++]))
-                return 2;
-            continue;
+                return VMR_EXIT_USAGE;
+            break;
+        case OPT_LEGEND:
+            if (plot_parse_legend(v, &o->spec.legend))
+                return VMR_EXIT_USAGE;
+            break;
+        case OPT_TITLE:
+            o->spec.title = v;
+            break;
+        case OPT_XLABEL:
+            o->spec.xlabel = v;
+            break;
+        case OPT_YLABEL:
+            o->spec.ylabel = v;
+            break;
+        case OPT_OUT:
+            o->out = v;
+            break;
+        case OPT_XMIN:
+        case OPT_XMAX:
+        case OPT_YMIN:
+        case OPT_YMAX:
+        case OPT_WIDTH:
+        case OPT_HEIGHT: {
+            double *dst = k == OPT_XMIN   ? &o->spec.xmin
+                          : k == OPT_XMAX ? &o->spec.xmax
+                          : k == OPT_YMIN ? &o->spec.ymin
+                          : k == OPT_YMAX ? &o->spec.ymax
+                          : k == OPT_WIDTH ? &width
+                                           : &height;
+            if (vmr_cli_parser_number(&p, -HUGE_VAL, HUGE_VAL, dst))
+                return VMR_EXIT_USAGE;
+            break;
         }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--legend", &v)) != 0) {
-            if (r < 0 || plot_parse_legend(v, &o->spec.legend))
-                return 2;
-            continue;
+        default:
+            return VMR_EXIT_USAGE;
         }
-        static const char *const texts[] = {"--title", "--xlabel", "--ylabel", "--out"};
-        const char **tdst[] = {&o->spec.title, &o->spec.xlabel, &o->spec.ylabel, &o->out};
-        int done = 0;
-        for (size_t k = 0; k < 4 && !done; k++)
-            if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, texts[k], &v)) != 0) {
-                if (r < 0)
-                    return 2;
-                *tdst[k] = v;
-                done = 1;
-            }
-        if (done)
-            continue;
-        static const char *const nums[] = {"--xmin", "--xmax", "--ymin", "--ymax", "--width",
-                                           "--height"};
-        double *ndst[] = {&o->spec.xmin, &o->spec.xmax, &o->spec.ymin, &o->spec.ymax, &width,
-                          &height};
-        for (size_t k = 0; k < 6 && !done; k++)
-            if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, nums[k], &v)) != 0) {
-                if (r < 0 || vmr_cli_model_number(plot_cmd, nums[k], v, ndst[k]))
-                    return 2;
-                done = 1;
-            }
-        if (done)
-            continue;
-        if (a[0] == '-' && a[1] != '\0')
-            return vmr_cli_model_usage(plot_cmd, "unknown option '%s' (see vmrheo plot --help)", a);
-        if (o->nfiles >= PLOT_MAX_FILES)
-            return vmr_cli_model_usage(plot_cmd, "at most %d CSV files", PLOT_MAX_FILES);
-        o->files[o->nfiles++] = a;
     }
-    if (o->help)
-        return 0;
     if (o->nfiles == 0)
-        return vmr_cli_model_usage(plot_cmd, "no CSV file given (see vmrheo plot --help)");
+        return PLOT_BAD("no CSV file given (see vmrheo plot --help)");
     if (!o->have_x || o->ny == 0)
-        return vmr_cli_model_usage(plot_cmd, "--x and --y are required");
+        return PLOT_BAD("--x and --y are required");
     if (!o->out || !o->out[0])
-        return vmr_cli_model_usage(plot_cmd, "--out BASE is required");
+        return PLOT_BAD("--out BASE is required");
     if (o->nyerr && o->nyerr != o->ny)
-        return vmr_cli_model_usage(plot_cmd, "--yerr needs one column per --y column (%zu, %zu)",
-                                   o->nyerr, o->ny);
+        return PLOT_BAD("--yerr needs one column per --y column (%zu, %zu)", o->nyerr, o->ny);
     if (o->nlabels && o->nlabels != o->nfiles)
-        return vmr_cli_model_usage(plot_cmd, "give one --label per CSV file (%zu labels, %zu files)",
-                                   o->nlabels, o->nfiles);
+        return PLOT_BAD("give one --label per CSV file (%zu labels, %zu files)", o->nlabels, o->nfiles);
     if (o->nstyles > 1 && o->nstyles != o->nfiles)
-        return vmr_cli_model_usage(plot_cmd,
-                                   "give one --style, or one per CSV file (%zu styles, %zu files)",
-                                   o->nstyles, o->nfiles);
+        return PLOT_BAD("give one --style, or one per CSV file (%zu styles, %zu files)", o->nstyles, o->nfiles);
     /* PNG size: reasonable pixels only (PLplot would happily allocate anything). */
     if (width != 0 && !(width >= 100 && width <= 10000 && width == floor(width)))
-        return vmr_cli_model_usage(plot_cmd, "--width must be an integer in [100, 10000]");
+        return PLOT_BAD("--width must be an integer in [100, 10000]");
     if (height != 0 && !(height >= 100 && height <= 10000 && height == floor(height)))
-        return vmr_cli_model_usage(plot_cmd, "--height must be an integer in [100, 10000]");
+        return PLOT_BAD("--height must be an integer in [100, 10000]");
     o->spec.width = (int)width;
     o->spec.height = (int)height;
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 /* Column index, or -1 after a message naming the column and the file. */
@@ -335,8 +339,7 @@ static int plot_column(const vmr_fit_table *t, const char *name, const char *wha
 {
     int c = vmr_fit_table_column(t, name);
     if (c < 0)
-        fprintf(stderr, "vmrheo plot: %s: no column '%s' (%s) in the header\n",
-                vmr_fit_table_path(t), name, what);
+        vmr_cli_error("%s: no column '%s' (%s) in the header", vmr_fit_table_path(t), name, what);
     return c;
 }
 
@@ -344,10 +347,10 @@ static int plot_column(const vmr_fit_table *t, const char *name, const char *wha
 static int plot_cell(const vmr_fit_table *t, size_t row, int col, int inverse, double *v)
 {
     if (vmr_fit_table_number(t, row, col, 1, v) != VMR_OK)
-        return vmr_cli_model_usage(plot_cmd, "%s", vmr_error_detail());
+        return PLOT_BAD("%s", vmr_error_detail());
     if (inverse)
         *v = (*v != 0 && isfinite(*v)) ? 1.0 / *v : NAN;
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 /* Canonical text of a cell for grouping and --where: numbers in %.10g, so that
@@ -510,13 +513,13 @@ int vmr_cli_plot(int argc, char **argv)
     size_t nb = 0, nkeys = 0, npoints = 0;
     vmr_fit_table *t = NULL;
     if (!bs || !keys) {
-        vmr_cli_error("plot: out of memory");
+        vmr_cli_error("out of memory");
         ret = VMR_EXIT_FAIL;
         goto done;
     }
     for (size_t f = 0; f < o.nfiles; f++) {
         if (vmr_fit_table_read(o.files[f], &t) != VMR_OK) {
-            ret = vmr_cli_model_usage(plot_cmd, "%s", vmr_error_detail());
+            ret = PLOT_BAD("%s", vmr_error_detail());
             goto done;
         }
         int cx = plot_column(t, o.x.name, "--x"), cy[PLOT_MAX_Y], ce[PLOT_MAX_Y];
@@ -587,8 +590,7 @@ int vmr_cli_plot(int argc, char **argv)
                     s++;
                 if (s == nb) {
                     if (nb >= PLOT_MAX_SERIES) {
-                        ret = vmr_cli_model_usage(plot_cmd, "more than %d series",
-                                                  PLOT_MAX_SERIES);
+                        ret = PLOT_BAD("more than %d series", PLOT_MAX_SERIES);
                         goto done;
                     }
                     plot_build *b = &bs[nb++];
@@ -603,7 +605,7 @@ int vmr_cli_plot(int argc, char **argv)
                     b->style = style;
                 }
                 if (plot_append(&bs[s], x, y, e, xe)) {
-                    vmr_cli_error("plot: out of memory");
+                    vmr_cli_error("out of memory");
                     ret = VMR_EXIT_FAIL;
                     goto done;
                 }
@@ -613,7 +615,7 @@ int vmr_cli_plot(int argc, char **argv)
     }
     vmr_plot_series *ser = calloc(nb ? nb : 1, sizeof *ser);
     if (!ser) {
-        vmr_cli_error("plot: out of memory");
+        vmr_cli_error("out of memory");
         ret = VMR_EXIT_FAIL;
         goto done;
     }
@@ -621,7 +623,7 @@ int vmr_cli_plot(int argc, char **argv)
     for (size_t s = 0; s < nb; s++) {
         if ((o.sort || o.average) && plot_finish(&bs[s], o.average)) {
             free(ser);
-            vmr_cli_error("plot: out of memory");
+            vmr_cli_error("out of memory");
             ret = VMR_EXIT_FAIL;
             goto done;
         }
@@ -634,7 +636,7 @@ int vmr_cli_plot(int argc, char **argv)
     }
     if (npoints == 0) {
         free(ser);
-        ret = vmr_cli_model_usage(plot_cmd, "no points to plot (check --where and the columns)");
+        ret = PLOT_BAD("no points to plot (check --where and the columns)");
         goto done;
     }
     char xl[160], yl[1200];
@@ -657,12 +659,11 @@ int vmr_cli_plot(int argc, char **argv)
     int rc = vmr_plot_xy(&sp, ser, nb, o.out);
     free(ser);
     if (rc) {
-        vmr_cli_lib_error("plot", rc);
+        vmr_cli_lib_error("writing the plot", rc);
         ret = VMR_EXIT_FAIL;
         goto done;
     }
-    fprintf(stderr, "vmrheo plot: %zu series, %zu points -> %s.png, %s.svg\n", nb, npoints, o.out,
-            o.out);
+    vmr_cli_note("%zu series, %zu points -> %s.png, %s.svg", nb, npoints, o.out, o.out);
 done:
     vmr_fit_table_free(&t);
     if (bs)

@@ -1,4 +1,5 @@
-/* vmrheo: command-line entry point and subcommand dispatch. */
+/* vmrheo: the program's entry point (the command table is in commands.c)
+ * and what every command shares: the message format, mkdir -p, the clock. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdarg.h>
@@ -7,12 +8,7 @@
 #include <sys/stat.h>
 #include <time.h>
 #include "cli.h"
-#include "cli_model.h"
-#include "observers.h"
 #include "vmrheo/status.h"
-
-/* cmd_plot.c */
-int vmr_cli_plot(int argc, char **argv);
 
 /* the first error of the command, for run.json's "reason" */
 static char first_error[2048];
@@ -104,72 +100,4 @@ double vmr_cli_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: vmrheo COMMAND [options]\n"
-            "\n"
-            "Sheared thermal vertex model of epithelial tissue, and a constitutive model of DST.\n"
-            "\n"
-            "commands:\n"
-            "  demo       the embedded default job (what 'make demo' runs)\n"
-            "  run        prepare (or load) a tissue and shear it; writes timeseries, state, run.json\n"
-            "  flowcurve  steady-state flow curve under rate or stress control, with plots\n"
-            "  sweep      many steady-state points (p0 x T x seeds x values), local pool or MPI\n"
-            "  relax      overlap function Q(t), MSD and relaxation time tau without shear\n"
-            "  snapshot   picture of a saved state (PNG, SVG), cells coloured by a field\n"
-            "  export     a saved state to ParaView (.vtp), HDF5 or a per-cell CSV\n"
-            "  prepare    only prepare a tissue (hot run, quench, FIRE) and save its state\n"
-            "  config     print the configuration (--defaults: every key with its default)\n"
-            "  model      constitutive model of DST: flow curves, DST boundary, phase diagram\n"
-            "  fit        fit the model's parameters to simulation data\n"
-            "  plot       x-y plot (PNG, SVG) of columns of CSV files\n"
-            "  version    print the version\n"
-            "\n"
-            "'vmrheo COMMAND --help' describes each command's options.\n");
-}
-
-int main(int argc, char **argv)
-{
-    if (argc < 2) {
-        usage(stderr);
-        return VMR_EXIT_USAGE;
-    }
-    const char *cmd = argv[1];
-    vmr_cli_set_command(cmd);
-    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
-        usage(stdout);
-        return VMR_EXIT_OK;
-    }
-    if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0) {
-        printf("vmrheo %s (kernels: %s)\n", vmr_version(), vmr_simd());
-        return VMR_EXIT_OK;
-    }
-    if (strcmp(cmd, "run") == 0)
-        return vmr_cli_run(argc - 1, argv + 1);
-    if (strcmp(cmd, "demo") == 0)
-        return vmr_cli_demo(argc - 1, argv + 1);
-    if (strcmp(cmd, "flowcurve") == 0)
-        return vmr_cli_flowcurve(argc - 1, argv + 1);
-    if (strcmp(cmd, "sweep") == 0)
-        return vmr_cli_sweep(argc - 1, argv + 1);
-    if (strcmp(cmd, "relax") == 0)
-        return vmr_cli_relax(argc - 1, argv + 1);
-    if (strcmp(cmd, "snapshot") == 0)
-        return vmr_cli_snapshot(argc - 1, argv + 1);
-    if (strcmp(cmd, "export") == 0)
-        return vmr_cli_export(argc - 1, argv + 1);
-    if (strcmp(cmd, "prepare") == 0)
-        return vmr_cli_prepare(argc - 1, argv + 1);
-    if (strcmp(cmd, "config") == 0)
-        return vmr_cli_config_cmd(argc - 1, argv + 1);
-    if (strcmp(cmd, "model") == 0)
-        return vmr_cli_model(argc - 1, argv + 1);
-    if (strcmp(cmd, "fit") == 0)
-        return vmr_cli_fit(argc - 1, argv + 1);
-    if (strcmp(cmd, "plot") == 0)
-        return vmr_cli_plot(argc - 1, argv + 1);
-    vmr_cli_set_command(NULL);
-    vmr_cli_error("unknown command '%s' (try 'vmrheo --help')", cmd);
-    return VMR_EXIT_USAGE;
-}
+int main(int argc, char **argv) { return vmr_cli_dispatch(argc, argv); }

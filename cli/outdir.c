@@ -283,7 +283,8 @@ int vmr_cli_outdir_clear(const char *dir, long *removed, long *kept, char *first
  * lock is held while any of them still writes. */
 static int lock_fds[8], nlock;
 
-/* Take DIR/.lock; 0, or 2 after naming the holder, or 1. */
+/* Take DIR/.lock: VMR_EXIT_OK, or VMR_EXIT_USAGE after naming the holder,
+ * or VMR_EXIT_FAIL. */
 static int take_lock(const char *dir, int argc, char **argv)
 {
     char *lp = join(dir, ".lock");
@@ -302,11 +303,11 @@ static int take_lock(const char *dir, int argc, char **argv)
         if (e == ENOSYS || e == EOPNOTSUPP || e == ENOLCK || e == EINVAL) {
             /* e.g. Lustre mounted without -o flock: refusing would make the
              * directory unusable, so go on and say what is not guarded */
-            fprintf(stderr, "vmrheo: warning: cannot lock %s (%s): a second command writing into %s at the "
-                            "same time will not be detected\n", lp, strerror(e), dir);
+            vmr_cli_warn("cannot lock %s (%s): a second command writing into %s at the same time will not be "
+                         "detected", lp, strerror(e), dir);
             close(fd);
             free(lp);
-            return 0;
+            return VMR_EXIT_OK;
         }
         char who[1024] = "";
         /* the holder writes its line right after taking the lock: give it a moment */
@@ -352,7 +353,7 @@ static int take_lock(const char *dir, int argc, char **argv)
     if (nlock < (int)(sizeof lock_fds / sizeof lock_fds[0]))
         lock_fds[nlock++] = fd;
     free(lp);
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const *own, int argc, char **argv)
@@ -369,7 +370,7 @@ int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const 
     if (r)
         return r;
     if (mode == VMR_OUTDIR_RESUME)
-        return 0;
+        return VMR_EXIT_OK;
     if (force) {
         long removed = 0, kept = 0;
         char first[1024];
@@ -378,12 +379,12 @@ int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const 
             return VMR_EXIT_FAIL;
         }
         if (removed)
-            fprintf(stderr, "vmrheo: --force: removed %ld earlier output file%s from %s\n", removed,
-                    removed == 1 ? "" : "s", dir);
+            vmr_cli_note("--force: removed %ld earlier output file%s from %s", removed, removed == 1 ? "" : "s",
+                         dir);
         if (kept)
-            fprintf(stderr, "vmrheo: note: kept %ld file%s in %s that vmrheo did not write (e.g. %s)\n", kept,
-                    kept == 1 ? "" : "s", dir, first);
-        return 0;
+            vmr_cli_note("kept %ld file%s in %s that vmrheo did not write (e.g. %s)", kept, kept == 1 ? "" : "s",
+                         dir, first);
+        return VMR_EXIT_OK;
     }
     DIR *d = opendir(dir);
     if (!d) {
@@ -405,7 +406,7 @@ int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const 
     }
     closedir(d);
     if (!nfound)
-        return 0;
+        return VMR_EXIT_OK;
     if (mode == VMR_OUTDIR_CONTINUE)
         vmr_cli_error("%s holds the outputs of another vmrheo command (%s); nothing was changed. Choose "
                       "another --out, or --force to delete vmrheo's outputs there and start over",

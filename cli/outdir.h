@@ -23,9 +23,9 @@ enum {
  * vmrheo's own outputs in DIR are removed first (vmr_cli_outdir_clear).
  * `own` is a NULL-terminated list of top-level names (CONTINUE only).
  * `argc, argv` (the command's) go into DIR/.lock for the message another
- * writer gets. Returns 0 or an exit status, after printing the reason:
- * 2 when DIR is locked by another process or holds earlier outputs, 1 when
- * it cannot be created or written. */
+ * writer gets. Returns VMR_EXIT_OK or, after printing the reason,
+ * VMR_EXIT_USAGE when DIR is locked by another process or holds earlier
+ * outputs, VMR_EXIT_FAIL when it cannot be created or written (cli.h). */
 int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const *own, int argc, char **argv);
 
 /* Remove the files vmrheo writes (the list in docs/cli.md, "Output

@@ -85,16 +85,16 @@ def help_options(text, where):
 
 
 def command_list(text):
-    """Names listed under a 'commands:' line (2-space indent, first word)."""
+    """Names listed under 'commands:' or 'GROUP commands:' lines (2-space indent, first word)."""
     names, inside = [], False
     for line in text.splitlines():
-        if re.fullmatch(r"commands:\s*", line, re.I):
+        if re.fullmatch(r"([a-z]+ )?commands:\s*", line, re.I):
             inside = True
             continue
         if inside:
             if not line.strip() or not line.startswith(" "):
                 if names:
-                    break
+                    inside = False
                 continue
             m = re.match(r"^  ([a-z][a-z0-9_-]*)(\s|$)", line)
             if m:
