@@ -52,7 +52,7 @@ int vmr_cli_plot(int argc, char **argv);      /* cmd_plot.c */
 int vmr_cli_version(int argc, char **argv);   /* commands.c */
 int vmr_cli_help(int argc, char **argv);      /* commands.c */
 
-/* The program's one message format, on stderr: "vmrheo CMD: error: ...",
+/* The program's one message format (messages.c), on stderr: "vmrheo CMD: error: ...",
  * "vmrheo CMD: warning: ..." and "vmrheo CMD: ..." (a note), CMD being the
  * command set by main (vmr_cli_set_command); "vmrheo: ..." before. */
 void vmr_cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -65,8 +65,8 @@ const char *vmr_cli_command(void);
 const char *vmr_cli_first_error(void);
 /* Print the library's status and detail as an error. */
 void vmr_cli_lib_error(const char *what, int status);
-/* mkdir -p; returns 0 or -1 with errno set. */
+/* mkdir -p (outdir.c); returns 0 or -1 with errno set. */
 int vmr_cli_mkdirs(const char *path);
-/* Wall clock in seconds. */
+/* Monotonic wall clock in seconds (clock.c). */
 double vmr_cli_now(void);
 #endif

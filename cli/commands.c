@@ -192,6 +192,10 @@ int vmr_cli_dispatch(int argc, char **argv)
     else if (strcmp(name, "--version") == 0)
         name = "version";
     const vmr_cli_cmd *c = vmr_cli_cmd_find(name);
+    if (!c && name[0] == '-') {
+        vmr_cli_error("unknown option '%s' (a command comes first; 'vmrheo --help' lists them)", name);
+        return VMR_EXIT_USAGE;
+    }
     if (!c) {
         unknown_command(name);
         return VMR_EXIT_USAGE;
