@@ -17,7 +17,11 @@ void vmr_cli_parser_init(vmr_cli_parser *p, int argc, char **argv, const vmr_cli
     p->shortopts[ns++] = '-';
     p->shortopts[ns++] = ':';
     p->shortopts[ns++] = 'h';
-    for (size_t i = 0; opts && opts[i].name && nl < VMR_CLI_MAX_OPTIONS; i++) {
+    for (size_t i = 0; opts && opts[i].name; i++) {
+        if (nl == VMR_CLI_MAX_OPTIONS) {
+            p->too_many = 1;
+            break;
+        }
         p->longopts[nl++] = (struct option){opts[i].name, opts[i].has_value ? required_argument : no_argument,
                                             NULL, opts[i].key};
         int k = opts[i].key;
@@ -85,6 +89,10 @@ static void report_bad(vmr_cli_parser *p, const char *text, int missing)
 int vmr_cli_parser_next(vmr_cli_parser *p)
 {
     p->value = p->name = NULL;
+    if (p->too_many) {
+        vmr_cli_error("internal error: more than %d options (VMR_CLI_MAX_OPTIONS)", VMR_CLI_MAX_OPTIONS);
+        return VMR_CLI_OPT_BAD;
+    }
     if (p->rest) {
         if (p->rest >= p->argc)
             return VMR_CLI_OPT_END;

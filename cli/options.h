@@ -53,7 +53,8 @@ typedef struct vmr_cli_parser {
     /* private */
     int argc;
     char **argv;
-    int rest; /* after "--": the next positional argument */
+    int rest;     /* after "--": the next positional argument */
+    int too_many; /* the table has more than VMR_CLI_MAX_OPTIONS options */
     struct option longopts[VMR_CLI_MAX_OPTIONS + 2];
     char shortopts[3 * VMR_CLI_MAX_OPTIONS + 8];
     char namebuf[128];
