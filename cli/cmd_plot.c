@@ -138,43 +138,15 @@ static int plot_parse_cols(const char *opt, const char *text, plot_colspec *cols
     return VMR_EXIT_OK;
 }
 
-static int plot_parse_style(const char *text, int *style)
-{
-    static const struct {
-        const char *name;
-        int style;
-    } st[] = {
-        {"lines", VMR_PLOT_LINE},
-        {"points", VMR_PLOT_POINTS},
-        {"linespoints", VMR_PLOT_LINE | VMR_PLOT_POINTS},
-        {"dashed", VMR_PLOT_DASHED},
-    };
-    for (size_t k = 0; k < sizeof st / sizeof st[0]; k++)
-        if (strcmp(text, st[k].name) == 0) {
-            *style = st[k].style;
-            return VMR_EXIT_OK;
-        }
-    return PLOT_BAD("--style: '%s' is not lines, points, linespoints or dashed", text);
-}
-
-static int plot_parse_legend(const char *text, int *legend)
-{
-    static const struct {
-        const char *name;
-        int legend;
-    } lg[] = {
-        {"top-left", VMR_PLOT_LEGEND_TOP_LEFT},       {"top-right", VMR_PLOT_LEGEND_TOP_RIGHT},
-        {"bottom-left", VMR_PLOT_LEGEND_BOTTOM_LEFT}, {"bottom-right", VMR_PLOT_LEGEND_BOTTOM_RIGHT},
-        {"outside", VMR_PLOT_LEGEND_OUTSIDE}, {"none", VMR_PLOT_LEGEND_NONE},
-    };
-    for (size_t k = 0; k < sizeof lg / sizeof lg[0]; k++)
-        if (strcmp(text, lg[k].name) == 0) {
-            *legend = lg[k].legend;
-            return VMR_EXIT_OK;
-        }
-    return PLOT_BAD("--legend: '%s' is not top-left, top-right, "
-                    "bottom-left, bottom-right, outside or none", text);
-}
+/* The names of --style and --legend and what they stand for. */
+static const char *const style_names[] = {"lines", "points", "linespoints", "dashed", NULL};
+static const int style_values[] = {VMR_PLOT_LINE, VMR_PLOT_POINTS, VMR_PLOT_LINE | VMR_PLOT_POINTS,
+                                   VMR_PLOT_DASHED};
+static const char *const legend_names[] = {"top-left", "top-right", "bottom-left", "bottom-right",
+                                           "outside",  "none",      NULL};
+static const int legend_values[] = {VMR_PLOT_LEGEND_TOP_LEFT,    VMR_PLOT_LEGEND_TOP_RIGHT,
+                                    VMR_PLOT_LEGEND_BOTTOM_LEFT, VMR_PLOT_LEGEND_BOTTOM_RIGHT,
+                                    VMR_PLOT_LEGEND_OUTSIDE,     VMR_PLOT_LEGEND_NONE};
 
 enum {
     OPT_X = VMR_CLI_OPT_LONG, OPT_Y, OPT_YERR, OPT_XERR, OPT_GROUP, OPT_WHERE, OPT_AVERAGE, OPT_SORT, OPT_LABEL,
@@ -202,6 +174,7 @@ static int plot_parse_args(plot_opts *o, int argc, char **argv)
     vmr_plot_spec_default(&o->spec);
     o->spec.xlabel = o->spec.ylabel = NULL;
     double width = 0, height = 0;
+    int idx;
     vmr_cli_parser p;
     vmr_cli_parser_init(&p, argc, argv, plot_options);
     for (int k; (k = vmr_cli_parser_next(&p)) != VMR_CLI_OPT_END;) {
@@ -273,12 +246,14 @@ static int plot_parse_args(plot_opts *o, int argc, char **argv)
         case OPT_STYLE:
             if (o->nstyles >= PLOT_MAX_FILES)
                 return PLOT_BAD("at most %d --style options", PLOT_MAX_FILES);
-            if (plot_parse_style(v, &o->styles[o->nstyles++]))
+            if (vmr_cli_parser_choice(&p, style_names, &idx))
                 return VMR_EXIT_USAGE;
+            o->styles[o->nstyles++] = style_values[idx];
             break;
         case OPT_LEGEND:
-            if (plot_parse_legend(v, &o->spec.legend))
+            if (vmr_cli_parser_choice(&p, legend_names, &idx))
                 return VMR_EXIT_USAGE;
+            o->spec.legend = legend_values[idx];
             break;
         case OPT_TITLE:
             o->spec.title = v;
@@ -386,25 +361,26 @@ static int plot_where_match(const char *values, const char *key)
     }
 }
 
+/* One point more in the series (VMR_OK or VMR_ERR_NOMEM). */
 static int plot_append(plot_build *b, double x, double y, double e, double xe)
 {
     if (b->n == b->cap) {
         size_t nc = b->cap ? 2 * b->cap : 64;
         double *nx = realloc(b->x, nc * sizeof *nx);
         if (!nx)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->x = nx;
         double *ny = realloc(b->y, nc * sizeof *ny);
         if (!ny)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->y = ny;
         double *ne = realloc(b->e, nc * sizeof *ne);
         if (!ne)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->e = ne;
         double *nxe = realloc(b->xe, nc * sizeof *nxe);
         if (!nxe)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->xe = nxe;
         b->cap = nc;
     }
@@ -413,7 +389,7 @@ static int plot_append(plot_build *b, double x, double y, double e, double xe)
     b->e[b->n] = e;
     b->xe[b->n] = xe;
     b->n++;
-    return 0;
+    return VMR_OK;
 }
 
 typedef struct plot_pt {
@@ -428,14 +404,14 @@ static int plot_pt_cmp(const void *a, const void *b)
 
 /* Sort by x (dropping points that cannot be drawn) and, with average, merge
  * equal x (relative 1e-9) into their mean with the standard error of the mean
- * as error bar. */
+ * as error bar. VMR_OK or VMR_ERR_NOMEM. */
 static int plot_finish(plot_build *b, int average)
 {
     if (b->n == 0)
-        return 0;
+        return VMR_OK;
     plot_pt *p = malloc(b->n * sizeof *p);
     if (!p)
-        return 1;
+        return VMR_ERR_NOMEM;
     /* Points that cannot be drawn would spoil the order and the means. */
     size_t np = 0;
     for (size_t i = 0; i < b->n; i++)
@@ -473,7 +449,7 @@ static int plot_finish(plot_build *b, int average)
     }
     b->n = m;
     free(p);
-    return 0;
+    return VMR_OK;
 }
 
 static const char *plot_basename(const char *path)

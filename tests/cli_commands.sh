@@ -98,6 +98,7 @@ bad plot "option '--out' needs a value" "$D/t.csv" --x a --y b --out
 bad export "option '--cells' needs a value" "$D/nosuch.state" --cells
 bad plot "option '--s' is ambiguous: --sort, --style" "$D/t.csv" --x a --y b --s --out "$D/p"
 bad plot "option '--logx' takes no value" "$D/t.csv" --x a --y b --logx=1 --out "$D/p"
+bad plot "--style: 'wiggly' is not lines, points, linespoints or dashed" "$D/t.csv" --x a --y b --style wiggly --out "$D/p"
 bad snapshot "unexpected argument 'two'" "$D/nosuch.state" two
 bad export "no STATE given" --cells "$D/c.csv"
 # values: "--opt V", "--opt=V", a unique prefix; numbers are strict and negative ones are values
