@@ -10,6 +10,16 @@
 #include "vmrheo/io.h"
 #include "vmrheo/status.h"
 
+enum { OPT_VTP = VMR_CLI_OPT_LONG, OPT_H5, OPT_CELLS, OPT_SET };
+
+static const vmr_cli_option export_options[] = {
+    {"vtp", "FILE", OPT_VTP, "VTK PolyData (.vtp), cell fields as CellData"},
+    {"h5", "FILE", OPT_H5, "HDF5 frame in the trajectory layout of docs/pictures.md"},
+    {"cells", "FILE", OPT_CELLS, "CSV: cell, then one column per field"},
+    {"set", "SECTION.KEY=VALUE", OPT_SET, "e.g. observe.stress_measure=shear_magnitude"},
+    {NULL, NULL, 0, NULL},
+};
+
 static void export_help(void)
 {
     printf("usage: vmrheo export STATE [--vtp FILE] [--h5 FILE] [--cells FILE] [--set SECTION.KEY=VALUE]...\n"
@@ -17,12 +27,8 @@ static void export_help(void)
            "Export a saved tissue with every per-cell field: VTK XML PolyData for ParaView (--vtp),\n"
            "a one-frame HDF5 trajectory (--h5), and/or a CSV with one row per cell (--cells).\n"
            "\n"
-           "options:\n"
-           "  --vtp FILE    VTK PolyData (.vtp), cell fields as CellData\n"
-           "  --h5 FILE     HDF5 frame in the trajectory layout of docs/pictures.md\n"
-           "  --cells FILE  CSV: cell, then one column per field\n"
-           "  --set SECTION.KEY=VALUE  e.g. observe.stress_measure=shear_magnitude\n"
-           "  --help        this text\n");
+           "options:\n");
+    vmr_cli_options_print(stdout, export_options);
 }
 
 /* The CSV of --cells: cell, then one column per field. A vmr_status. */
@@ -47,13 +53,6 @@ static int write_cells_csv(vmr_sim *s, const vmr_field *fl, int nf, const char *
     free(txt);
     return st;
 }
-
-enum { OPT_VTP = VMR_CLI_OPT_LONG, OPT_H5, OPT_CELLS, OPT_SET };
-
-static const vmr_cli_option export_options[] = {
-    {"vtp", VMR_CLI_VALUE, OPT_VTP}, {"h5", VMR_CLI_VALUE, OPT_H5},   {"cells", VMR_CLI_VALUE, OPT_CELLS},
-    {"set", VMR_CLI_VALUE, OPT_SET}, {NULL, 0, 0},
-};
 
 int vmr_cli_export(int argc, char **argv)
 {

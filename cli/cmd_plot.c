@@ -64,44 +64,16 @@ typedef struct plot_build {
     int color, symbol, style;
 } plot_build;
 
-static void plot_help(void)
+static void plot_help(const vmr_cli_option *opts)
 {
-    printf(
-        "usage: vmrheo plot CSV [CSV...] --x COL --y COL[,COL...] --out BASE [options]\n"
-        "x-y plot of columns of CSV files whose first line names the columns (the tables of\n"
-        "run, flowcurve, sweep, relax, model and fit). Writes BASE.png and BASE.svg.\n"
-        "A column is NAME or 1/NAME (its reciprocal). Cells that are empty, 'nan', or not\n"
-        "positive on a log axis are left out (a line is broken there).\n"
-        "  --x COL               column of the x axis (required)\n"
-        "  --y COL[,COL...]      column(s) of the y axis, one series each (required, at most %d)\n"
-        "  --yerr COL[,COL...]   error-bar column(s), one per --y column\n"
-        "  --xerr COL            error bars in x (e.g. gdot_err of a stress-controlled flow\n"
-        "                        curve, where the rate is the measured quantity)\n"
-        "  --group COL           one series per distinct value of COL (e.g. p0, T, seed); the\n"
-        "                        same value has the same colour in every file\n"
-        "  --where COL=V[,V...]  keep only the rows where COL equals one of the values (numbers\n"
-        "                        compared as numbers; repeatable, all must hold)\n"
-        "  --average             rows of a series with the same x become one point: the mean\n"
-        "                        of y, error bar the standard error of the mean (seeds)\n"
-        "  --sort                order each series by x (default: file order)\n"
-        "  --label TEXT          legend text of a file: once per CSV, in their order\n"
-        "                        (default: the file name, when several files and no --group)\n"
-        "  --style lines|points|linespoints|dashed\n"
-        "                        drawing: once for every file, or once per CSV in their order\n"
-        "                        (default linespoints)\n"
-        "  --logx, --logy        logarithmic axes\n"
-        "  --xmin X, --xmax X, --ymin Y, --ymax Y   axis ranges (default: from the data)\n"
-        "  --title T, --xlabel T, --ylabel T        texts (defaults: the column names)\n"
-        "  --legend top-left|top-right|bottom-left|bottom-right|outside|none\n"
-        "                        preferred legend place (default top-left); a corner whose\n"
-        "                        box would cover data gives way to an empty corner, else\n"
-        "                        the legend goes outside, right of the plot\n"
-        "  --width PX, --height PX                  size of the PNG (default 800 x 600)\n"
-        "  --out BASE            output base name (required): BASE.png and BASE.svg\n"
-        "  -h, --help            show this help\n"
-        "Exit status 2 for bad options, unreadable files, unknown columns (the message names\n"
-        "the column and the file) and cells that are not numbers.\n",
-        PLOT_MAX_Y);
+    printf("usage: vmrheo plot CSV [CSV...] --x COL --y COL[,COL...] --out BASE [options]\n"
+           "x-y plot of columns of CSV files whose first line names the columns (the tables of\n"
+           "run, flowcurve, sweep, relax, model and fit). Writes BASE.png and BASE.svg.\n"
+           "A column is NAME or 1/NAME (its reciprocal). Cells that are empty, 'nan', or not\n"
+           "positive on a log axis are left out (a line is broken there).\n");
+    vmr_cli_options_print(stdout, opts);
+    printf("Exit status 2 for bad options, unreadable files, unknown columns (the message names\n"
+           "the column and the file) and cells that are not numbers.\n");
 }
 
 static int plot_parse_col(const char *text, plot_colspec *c)
@@ -154,19 +126,44 @@ enum {
     OPT_LEGEND, OPT_WIDTH, OPT_HEIGHT, OPT_OUT
 };
 
+#define PLOT_STR(x) #x
+#define PLOT_XSTR(x) PLOT_STR(x)
+
 static const vmr_cli_option plot_options[] = {
-    {"x", VMR_CLI_VALUE, OPT_X},           {"y", VMR_CLI_VALUE, OPT_Y},
-    {"yerr", VMR_CLI_VALUE, OPT_YERR},     {"xerr", VMR_CLI_VALUE, OPT_XERR},
-    {"group", VMR_CLI_VALUE, OPT_GROUP},   {"where", VMR_CLI_VALUE, OPT_WHERE},
-    {"average", VMR_CLI_FLAG, OPT_AVERAGE}, {"sort", VMR_CLI_FLAG, OPT_SORT},
-    {"label", VMR_CLI_VALUE, OPT_LABEL},   {"style", VMR_CLI_VALUE, OPT_STYLE},
-    {"logx", VMR_CLI_FLAG, OPT_LOGX},      {"logy", VMR_CLI_FLAG, OPT_LOGY},
-    {"xmin", VMR_CLI_VALUE, OPT_XMIN},     {"xmax", VMR_CLI_VALUE, OPT_XMAX},
-    {"ymin", VMR_CLI_VALUE, OPT_YMIN},     {"ymax", VMR_CLI_VALUE, OPT_YMAX},
-    {"title", VMR_CLI_VALUE, OPT_TITLE},   {"xlabel", VMR_CLI_VALUE, OPT_XLABEL},
-    {"ylabel", VMR_CLI_VALUE, OPT_YLABEL}, {"legend", VMR_CLI_VALUE, OPT_LEGEND},
-    {"width", VMR_CLI_VALUE, OPT_WIDTH},   {"height", VMR_CLI_VALUE, OPT_HEIGHT},
-    {"out", VMR_CLI_VALUE, OPT_OUT},       {NULL, 0, 0},
+    {"x", "COL", OPT_X, "column of the x axis (required)"},
+    {"y", "COL[,COL...]", OPT_Y,
+     "column(s) of the y axis, one series each (required, at most " PLOT_XSTR(PLOT_MAX_Y) ")"},
+    {"yerr", "COL[,COL...]", OPT_YERR, "error-bar column(s), one per --y column"},
+    {"xerr", "COL", OPT_XERR, "error bars in x (e.g. gdot_err of a stress-controlled flow\n"
+                              "curve, where the rate is the measured quantity)"},
+    {"group", "COL", OPT_GROUP, "one series per distinct value of COL (e.g. p0, T, seed); the\n"
+                                "same value has the same colour in every file"},
+    {"where", "COL=V[,V...]", OPT_WHERE, "keep only the rows where COL equals one of the values (numbers\n"
+                                         "compared as numbers; repeatable, all must hold)"},
+    {"average", NULL, OPT_AVERAGE, "rows of a series with the same x become one point: the mean\n"
+                                   "of y, error bar the standard error of the mean (seeds)"},
+    {"sort", NULL, OPT_SORT, "order each series by x (default: file order)"},
+    {"label", "TEXT", OPT_LABEL, "legend text of a file: once per CSV, in their order\n"
+                                 "(default: the file name, when several files and no --group)"},
+    {"style", "lines|points|linespoints|dashed", OPT_STYLE,
+     "drawing: once for every file, or once per CSV in their order\n(default linespoints)"},
+    {"logx", NULL, OPT_LOGX, "logarithmic x axis"},
+    {"logy", NULL, OPT_LOGY, "logarithmic y axis"},
+    {"xmin", "X", OPT_XMIN, "x axis from X (default: from the data)"},
+    {"xmax", "X", OPT_XMAX, "x axis up to X (default: from the data)"},
+    {"ymin", "Y", OPT_YMIN, "y axis from Y (default: from the data)"},
+    {"ymax", "Y", OPT_YMAX, "y axis up to Y (default: from the data)"},
+    {"title", "T", OPT_TITLE, "plot title"},
+    {"xlabel", "T", OPT_XLABEL, "x axis label (default: the column name)"},
+    {"ylabel", "T", OPT_YLABEL, "y axis label (default: the column names)"},
+    {"legend", "top-left|top-right|bottom-left|bottom-right|outside|none", OPT_LEGEND,
+     "preferred legend place (default top-left); a corner whose\n"
+     "box would cover data gives way to an empty corner, else\n"
+     "the legend goes outside, right of the plot"},
+    {"width", "PX", OPT_WIDTH, "width of the PNG (default 800)"},
+    {"height", "PX", OPT_HEIGHT, "height of the PNG (default 600)"},
+    {"out", "BASE", OPT_OUT, "output base name (required): BASE.png and BASE.svg"},
+    {NULL, NULL, 0, NULL},
 };
 
 static int plot_parse_args(plot_opts *o, int argc, char **argv)
@@ -481,7 +478,7 @@ int vmr_cli_plot(int argc, char **argv)
     if (ret)
         return ret;
     if (o.help) {
-        plot_help();
+        plot_help(plot_options);
         return VMR_EXIT_OK;
     }
     plot_build *bs = calloc(PLOT_MAX_SERIES, sizeof *bs);

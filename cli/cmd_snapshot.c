@@ -11,6 +11,21 @@
 #include "vmrheo/picture.h"
 #include "vmrheo/status.h"
 
+enum { OPT_FIELD = VMR_CLI_OPT_LONG, OPT_OUT, OPT_PNG, OPT_SVG, OPT_WIDTH, OPT_VMIN, OPT_VMAX, OPT_SET };
+
+static const vmr_cli_option snapshot_options[] = {
+    {"field", "NAME", OPT_FIELD, "colour by NAME (default aspect_ratio; 'none' for plain cells); classes\n"
+                                 "(perimeter_class, stress_class) in blue (liquid-like) and yellow"},
+    {"out", "BASE", OPT_OUT, "writes BASE.png and BASE.svg (default: STATE without .state)"},
+    {"png", NULL, OPT_PNG, "only the PNG"},
+    {"svg", NULL, OPT_SVG, "only the SVG"},
+    {"width", "PIXELS", OPT_WIDTH, "picture width (default 800)"},
+    {"vmin", "X", OPT_VMIN, "lower end of the colour range (default: the data's)"},
+    {"vmax", "X", OPT_VMAX, "upper end of the colour range (default: the data's)"},
+    {"set", "SECTION.KEY=VALUE", OPT_SET, "e.g. observe.stress_threshold=0.01"},
+    {NULL, NULL, 0, NULL},
+};
+
 static void snapshot_help(void)
 {
     printf("usage: vmrheo snapshot STATE [options]\n"
@@ -18,28 +33,13 @@ static void snapshot_help(void)
            "Picture of a saved tissue (PNG and SVG): cells coloured by a per-cell field, cells crossing\n"
            "the periodic boundary drawn whole under the Lees-Edwards offset, with a caption.\n"
            "\n"
-           "options:\n"
-           "  --field NAME     colour by NAME (default aspect_ratio; 'none' for plain cells); classes\n"
-           "                   (perimeter_class, stress_class) in blue (liquid-like) and yellow\n"
-           "  --out BASE       writes BASE.png and BASE.svg (default: STATE without .state)\n"
-           "  --png | --svg    only one format\n"
-           "  --width PIXELS   picture width (default 800)\n"
-           "  --vmin X --vmax X  colour range (default: the data's)\n"
-           "  --set SECTION.KEY=VALUE  e.g. observe.stress_threshold=0.01\n"
-           "  --help           this text\n"
-           "fields: ");
+           "options:\n");
+    vmr_cli_options_print(stdout, snapshot_options);
+    printf("fields: ");
     for (int i = 0; vmr_cell_field_name(i); i++)
         printf("%s%s", i ? ", " : "", vmr_cell_field_name(i));
     printf("\n");
 }
-
-enum { OPT_FIELD = VMR_CLI_OPT_LONG, OPT_OUT, OPT_PNG, OPT_SVG, OPT_WIDTH, OPT_VMIN, OPT_VMAX, OPT_SET };
-
-static const vmr_cli_option snapshot_options[] = {
-    {"field", VMR_CLI_VALUE, OPT_FIELD}, {"out", VMR_CLI_VALUE, OPT_OUT},   {"png", VMR_CLI_FLAG, OPT_PNG},
-    {"svg", VMR_CLI_FLAG, OPT_SVG},      {"width", VMR_CLI_VALUE, OPT_WIDTH}, {"vmin", VMR_CLI_VALUE, OPT_VMIN},
-    {"vmax", VMR_CLI_VALUE, OPT_VMAX},   {"set", VMR_CLI_VALUE, OPT_SET},     {NULL, 0, 0},
-};
 
 int vmr_cli_snapshot(int argc, char **argv)
 {

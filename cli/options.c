@@ -22,12 +22,12 @@ void vmr_cli_parser_init(vmr_cli_parser *p, int argc, char **argv, const vmr_cli
             p->too_many = 1;
             break;
         }
-        p->longopts[nl++] = (struct option){opts[i].name, opts[i].has_value ? required_argument : no_argument,
+        p->longopts[nl++] = (struct option){opts[i].name, opts[i].arg ? required_argument : no_argument,
                                             NULL, opts[i].key};
         int k = opts[i].key;
         if (k > 0 && k < 128 && k != 'h' && ns + 3 < sizeof p->shortopts) {
             p->shortopts[ns++] = (char)k;
-            if (opts[i].has_value)
+            if (opts[i].arg)
                 p->shortopts[ns++] = ':';
         }
     }
@@ -157,4 +157,37 @@ int vmr_cli_parser_choice(const vmr_cli_parser *p, const char *const *names, int
     }
     vmr_cli_error("%s: '%s' is not %s", p->name, p->value, list);
     return VMR_EXIT_USAGE;
+}
+
+/* Where the help texts of options start. */
+#define HELP_COLUMN 24
+
+/* One entry: the option column, then the help from HELP_COLUMN on (on the next
+ * line when the column is too wide), continuation lines aligned with it. */
+static void print_entry(FILE *f, int key, const char *name, const char *arg, const char *help)
+{
+    char col[256];
+    int n = key > 0 && key < 128 ? snprintf(col, sizeof col, "  -%c, --%s", key, name)
+                                 : snprintf(col, sizeof col, "  --%s", name);
+    if (arg && n > 0 && (size_t)n < sizeof col)
+        n += snprintf(col + n, sizeof col - (size_t)n, " %s", arg);
+    fputs(col, f);
+    /* two blanks at least between the option column and its text */
+    if (n + 2 > HELP_COLUMN)
+        fprintf(f, "\n%*s", HELP_COLUMN, "");
+    else
+        fprintf(f, "%*s", HELP_COLUMN - n, "");
+    for (const char *h = help ? help : ""; *h; h++) {
+        fputc(*h, f);
+        if (*h == '\n')
+            fprintf(f, "%*s", HELP_COLUMN, "");
+    }
+    fputc('\n', f);
+}
+
+void vmr_cli_options_print(FILE *f, const vmr_cli_option *opts)
+{
+    for (size_t i = 0; opts && opts[i].name; i++)
+        print_entry(f, opts[i].key, opts[i].name, opts[i].arg, opts[i].help);
+    print_entry(f, 'h', "help", NULL, "this text");
 }

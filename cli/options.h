@@ -1,18 +1,21 @@
 /* The one option parser of the commands: getopt_long behind a table of the
- * command's options, with the standard -h/--help, the program's message
- * format for unknown options and missing values, and strict numbers.
+ * command's options, which also prints the options part of its --help; the
+ * standard -h/--help, the program's message format for unknown options and
+ * missing values, and strict numbers.
  *
+ *     enum { OPT_OUT = VMR_CLI_OPT_LONG, OPT_PNG };
  *     static const vmr_cli_option opts[] = {
- *         {"out", VMR_CLI_VALUE, 'o'}, {"png", VMR_CLI_FLAG, OPT_PNG}, {NULL, 0, 0}};
+ *         {"out", "BASE", OPT_OUT, "write BASE.png"}, {"png", NULL, OPT_PNG, "only PNG"},
+ *         {NULL, NULL, 0, NULL}};
  *     vmr_cli_parser p;
  *     vmr_cli_parser_init(&p, argc, argv, opts);
  *     for (int k; (k = vmr_cli_parser_next(&p)) != VMR_CLI_OPT_END;)
  *         switch (k) {
- *         case VMR_CLI_OPT_HELP: help(); return VMR_EXIT_OK;
- *         case VMR_CLI_OPT_BAD: return VMR_EXIT_USAGE;
+ *         case VMR_CLI_OPT_HELP: printf("usage: ...\n"); vmr_cli_options_print(stdout, opts); return VMR_EXIT_OK;
  *         case VMR_CLI_OPT_ARG: ... p.value is a positional argument ...
- *         case 'o': out = p.value; break;
+ *         case OPT_OUT: out = p.value; break;
  *         ...
+ *         default: return VMR_EXIT_USAGE; (VMR_CLI_OPT_BAD: already reported)
  *         }
  *
  * Options and positional arguments may come in any order ("--" ends the
@@ -21,9 +24,7 @@
 #ifndef VMR_CLI_OPTIONS_H
 #define VMR_CLI_OPTIONS_H
 #include <getopt.h>
-
-/* Whether an option takes a value. */
-enum { VMR_CLI_FLAG = 0, VMR_CLI_VALUE = 1 };
+#include <stdio.h>
 
 /* What vmr_cli_parser_next returns besides an option's key. */
 enum {
@@ -35,13 +36,15 @@ enum {
     VMR_CLI_OPT_LONG = 256
 };
 
-/* One option: --name, its value, and the key vmr_cli_parser_next returns for
- * it: a letter (then -letter is accepted too) or a code >= VMR_CLI_OPT_LONG.
- * A table ends with a NULL name; help (-h) is added by the parser. */
+/* One option: --name, the name of its value, and the key vmr_cli_parser_next
+ * returns for it: a letter (then -letter is accepted too) or a code >=
+ * VMR_CLI_OPT_LONG. A table ends with a NULL name; help (-h) is added by the
+ * parser and by vmr_cli_options_print. */
 typedef struct vmr_cli_option {
-    const char *name;
-    int has_value; /* VMR_CLI_FLAG or VMR_CLI_VALUE */
+    const char *name; /* without the "--" */
+    const char *arg;  /* the value's name in the help ("FILE", "lines|points"); NULL: a flag */
     int key;
+    const char *help; /* its line in --help; a '\n' starts a continuation line */
 } vmr_cli_option;
 
 #define VMR_CLI_MAX_OPTIONS 64
@@ -71,6 +74,9 @@ int vmr_cli_parser_next(vmr_cli_parser *p);
  * be the number); 0, or VMR_EXIT_USAGE after a message naming the option. */
 int vmr_cli_parser_number(const vmr_cli_parser *p, double lo, double hi, double *out);
 int vmr_cli_parser_integer(const vmr_cli_parser *p, long lo, long hi, long *out);
+/* The options part of a --help text: one "  --name ARG  help" entry per
+ * option of the table, then -h, --help. */
+void vmr_cli_options_print(FILE *f, const vmr_cli_option *opts);
 /* The index of the current option's value in the NULL-terminated names;
  * VMR_EXIT_USAGE after a message listing them when it is none of them. */
 int vmr_cli_parser_choice(const vmr_cli_parser *p, const char *const *names, int *index);
