@@ -1,8 +1,8 @@
 /* Shared pieces of the command-line program: exit statuses, the message
  * format, the command table and a few helpers every command uses.
  *
- * This header includes only <stdio.h>: the commands' own headers include it,
- * never the other way round (docs/architecture.md, "The program"). */
+ * It includes no other header of cli/ and none of them includes it: every .c
+ * file of the program includes it itself (docs/architecture.md, "The program"). */
 #ifndef VMR_CLI_H
 #define VMR_CLI_H
 #include <stdio.h>
