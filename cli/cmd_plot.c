@@ -14,17 +14,17 @@
 #include <string.h>
 
 #include "cli.h"
-#include "cli_model.h"
+#include "options.h"
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
-
-int vmr_cli_plot(int argc, char **argv);
+#include "vmrheo/status.h"
 
 #define PLOT_MAX_FILES 64
 #define PLOT_MAX_Y 8
 #define PLOT_MAX_WHERE 16
 
-static const char plot_cmd[] = "plot";
+/* Report bad input (options, files, cells) and give its exit status. */
+#define PLOT_BAD(...) (vmr_cli_error(__VA_ARGS__), VMR_EXIT_USAGE)
 
 /* A column as asked for: NAME, or 1/NAME for its reciprocal. */
 typedef struct plot_colspec {
@@ -64,44 +64,16 @@ typedef struct plot_build {
     int color, symbol, style;
 } plot_build;
 
-static void plot_help(void)
+static void plot_help(const vmr_cli_option *opts)
 {
-    printf(
-        "usage: vmrheo plot CSV [CSV...] --x COL --y COL[,COL...] --out BASE [options]\n"
-        "x-y plot of columns of CSV files whose first line names the columns (the tables of\n"
-        "run, flowcurve, sweep, relax, model and fit). Writes BASE.png and BASE.svg.\n"
-        "A column is NAME or 1/NAME (its reciprocal). Cells that are empty, 'nan', or not\n"
-        "positive on a log axis are left out (a line is broken there).\n"
-        "  --x COL               column of the x axis (required)\n"
-        "  --y COL[,COL...]      column(s) of the y axis, one series each (required, at most %d)\n"
-        "  --yerr COL[,COL...]   error-bar column(s), one per --y column\n"
-        "  --xerr COL            error bars in x (e.g. gdot_err of a stress-controlled flow\n"
-        "                        curve, where the rate is the measured quantity)\n"
-        "  --group COL           one series per distinct value of COL (e.g. p0, T, seed); the\n"
-        "                        same value has the same colour in every file\n"
-        "  --where COL=V[,V...]  keep only the rows where COL equals one of the values (numbers\n"
-        "                        compared as numbers; repeatable, all must hold)\n"
-        "  --average             rows of a series with the same x become one point: the mean\n"
-        "                        of y, error bar the standard error of the mean (seeds)\n"
-        "  --sort                order each series by x (default: file order)\n"
-        "  --label TEXT          legend text of a file: once per CSV, in their order\n"
-        "                        (default: the file name, when several files and no --group)\n"
-        "  --style lines|points|linespoints|dashed\n"
-        "                        drawing: once for every file, or once per CSV in their order\n"
-        "                        (default linespoints)\n"
-        "  --logx, --logy        logarithmic axes\n"
-        "  --xmin X, --xmax X, --ymin Y, --ymax Y   axis ranges (default: from the data)\n"
-        "  --title T, --xlabel T, --ylabel T        texts (defaults: the column names)\n"
-        "  --legend top-left|top-right|bottom-left|bottom-right|outside|none\n"
-        "                        preferred legend place (default top-left); a corner whose\n"
-        "                        box would cover data gives way to an empty corner, else\n"
-        "                        the legend goes outside, right of the plot\n"
-        "  --width PX, --height PX                  size of the PNG (default 800 x 600)\n"
-        "  --out BASE            output base name (required): BASE.png and BASE.svg\n"
-        "  -h, --help            show this help\n"
-        "Exit status 2 for bad options, unreadable files, unknown columns (the message names\n"
-        "the column and the file) and cells that are not numbers.\n",
-        PLOT_MAX_Y);
+    printf("usage: vmrheo plot CSV [CSV...] --x COL --y COL[,COL...] --out BASE [options]\n"
+           "x-y plot of columns of CSV files whose first line names the columns (the tables of\n"
+           "run, flowcurve, sweep, relax, model and fit). Writes BASE.png and BASE.svg.\n"
+           "A column is NAME or 1/NAME (its reciprocal). Cells that are empty, 'nan', or not\n"
+           "positive on a log axis are left out (a line is broken there).\n");
+    vmr_cli_options_print(stdout, opts);
+    printf("Exit status 2 for bad options, unreadable files, unknown columns (the message names\n"
+           "the column and the file) and cells that are not numbers.\n");
 }
 
 static int plot_parse_col(const char *text, plot_colspec *c)
@@ -113,9 +85,9 @@ static int plot_parse_col(const char *text, plot_colspec *c)
     }
     size_t n = strlen(text);
     if (n == 0 || n >= sizeof c->name)
-        return vmr_cli_model_usage(plot_cmd, "bad column name '%s'", text);
+        return PLOT_BAD("bad column name '%s'", text);
     memcpy(c->name, text, n + 1);
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 /* Comma-separated columns into cols[], at most PLOT_MAX_Y. */
@@ -123,211 +95,215 @@ static int plot_parse_cols(const char *opt, const char *text, plot_colspec *cols
 {
     char buf[1024];
     if (strlen(text) >= sizeof buf)
-        return vmr_cli_model_usage(plot_cmd, "%s: list too long", opt);
+        return PLOT_BAD("%s: list too long", opt);
     snprintf(buf, sizeof buf, "%s", text);
     *n = 0;
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         if (*n >= PLOT_MAX_Y)
-            return vmr_cli_model_usage(plot_cmd, "%s: at most %d columns", opt, PLOT_MAX_Y);
+            return PLOT_BAD("%s: at most %d columns", opt, PLOT_MAX_Y);
         if (plot_parse_col(tok, &cols[(*n)++]))
-            return 2;
+            return VMR_EXIT_USAGE;
     }
     if (*n == 0)
-        return vmr_cli_model_usage(plot_cmd, "%s: no column given", opt);
-    return 0;
+        return PLOT_BAD("%s: no column given", opt);
+    return VMR_EXIT_OK;
 }
 
-static int plot_parse_style(const char *text, int *style)
-{
-    static const struct {
-        const char *name;
-        int style;
-    } st[] = {
-        {"lines", VMR_PLOT_LINE},
-        {"points", VMR_PLOT_POINTS},
-        {"linespoints", VMR_PLOT_LINE | VMR_PLOT_POINTS},
-        {"dashed", VMR_PLOT_DASHED},
-    };
-    for (size_t k = 0; k < sizeof st / sizeof st[0]; k++)
-        if (strcmp(text, st[k].name) == 0) {
-            *style = st[k].style;
-            return 0;
-        }
-    return vmr_cli_model_usage(plot_cmd,
-                               "--style: '%s' is not lines, points, linespoints or dashed", text);
-}
+/* The names of --style and --legend and what they stand for. */
+static const char *const style_names[] = {"lines", "points", "linespoints", "dashed", NULL};
+static const int style_values[] = {VMR_PLOT_LINE, VMR_PLOT_POINTS, VMR_PLOT_LINE | VMR_PLOT_POINTS,
+                                   VMR_PLOT_DASHED};
+static const char *const legend_names[] = {"top-left", "top-right", "bottom-left", "bottom-right",
+                                           "outside",  "none",      NULL};
+static const int legend_values[] = {VMR_PLOT_LEGEND_TOP_LEFT,    VMR_PLOT_LEGEND_TOP_RIGHT,
+                                    VMR_PLOT_LEGEND_BOTTOM_LEFT, VMR_PLOT_LEGEND_BOTTOM_RIGHT,
+                                    VMR_PLOT_LEGEND_OUTSIDE,     VMR_PLOT_LEGEND_NONE};
 
-static int plot_parse_legend(const char *text, int *legend)
-{
-    static const struct {
-        const char *name;
-        int legend;
-    } lg[] = {
-        {"top-left", VMR_PLOT_LEGEND_TOP_LEFT},       {"top-right", VMR_PLOT_LEGEND_TOP_RIGHT},
-        {"bottom-left", VMR_PLOT_LEGEND_BOTTOM_LEFT}, {"bottom-right", VMR_PLOT_LEGEND_BOTTOM_RIGHT},
-        {"outside", VMR_PLOT_LEGEND_OUTSIDE}, {"none", VMR_PLOT_LEGEND_NONE},
-    };
-    for (size_t k = 0; k < sizeof lg / sizeof lg[0]; k++)
-        if (strcmp(text, lg[k].name) == 0) {
-            *legend = lg[k].legend;
-            return 0;
-        }
-    return vmr_cli_model_usage(plot_cmd, "--legend: '%s' is not top-left, top-right, "
-                               "bottom-left, bottom-right, outside or none", text);
-}
+enum {
+    OPT_X = VMR_CLI_OPT_LONG, OPT_Y, OPT_YERR, OPT_XERR, OPT_GROUP, OPT_WHERE, OPT_AVERAGE, OPT_SORT, OPT_LABEL,
+    OPT_STYLE, OPT_LOGX, OPT_LOGY, OPT_XMIN, OPT_XMAX, OPT_YMIN, OPT_YMAX, OPT_TITLE, OPT_XLABEL, OPT_YLABEL,
+    OPT_LEGEND, OPT_WIDTH, OPT_HEIGHT, OPT_OUT
+};
+
+#define PLOT_STR(x) #x
+#define PLOT_XSTR(x) PLOT_STR(x)
+
+static const vmr_cli_option plot_options[] = {
+    {"x", "COL", OPT_X, "column of the x axis (required)"},
+    {"y", "COL[,COL...]", OPT_Y,
+     "column(s) of the y axis, one series each (required, at most " PLOT_XSTR(PLOT_MAX_Y) ")"},
+    {"yerr", "COL[,COL...]", OPT_YERR, "error-bar column(s), one per --y column"},
+    {"xerr", "COL", OPT_XERR, "error bars in x (e.g. gdot_err of a stress-controlled flow\n"
+                              "curve, where the rate is the measured quantity)"},
+    {"group", "COL", OPT_GROUP, "one series per distinct value of COL (e.g. p0, T, seed); the\n"
+                                "same value has the same colour in every file"},
+    {"where", "COL=V[,V...]", OPT_WHERE, "keep only the rows where COL equals one of the values (numbers\n"
+                                         "compared as numbers; repeatable, all must hold)"},
+    {"average", NULL, OPT_AVERAGE, "rows of a series with the same x become one point: the mean\n"
+                                   "of y, error bar the standard error of the mean (seeds)"},
+    {"sort", NULL, OPT_SORT, "order each series by x (default: file order)"},
+    {"label", "TEXT", OPT_LABEL, "legend text of a file: once per CSV, in their order\n"
+                                 "(default: the file name, when several files and no --group)"},
+    {"style", "lines|points|linespoints|dashed", OPT_STYLE,
+     "drawing: once for every file, or once per CSV in their order\n(default linespoints)"},
+    {"logx", NULL, OPT_LOGX, "logarithmic x axis"},
+    {"logy", NULL, OPT_LOGY, "logarithmic y axis"},
+    {"xmin", "X", OPT_XMIN, "x axis from X (default: from the data)"},
+    {"xmax", "X", OPT_XMAX, "x axis up to X (default: from the data)"},
+    {"ymin", "Y", OPT_YMIN, "y axis from Y (default: from the data)"},
+    {"ymax", "Y", OPT_YMAX, "y axis up to Y (default: from the data)"},
+    {"title", "T", OPT_TITLE, "plot title"},
+    {"xlabel", "T", OPT_XLABEL, "x axis label (default: the column name)"},
+    {"ylabel", "T", OPT_YLABEL, "y axis label (default: the column names)"},
+    {"legend", "top-left|top-right|bottom-left|bottom-right|outside|none", OPT_LEGEND,
+     "preferred legend place (default top-left); a corner whose\n"
+     "box would cover data gives way to an empty corner, else\n"
+     "the legend goes outside, right of the plot"},
+    {"width", "PX", OPT_WIDTH, "width of the PNG (default 800)"},
+    {"height", "PX", OPT_HEIGHT, "height of the PNG (default 600)"},
+    {"out", "BASE", OPT_OUT, "output base name (required): BASE.png and BASE.svg"},
+    {NULL, NULL, 0, NULL},
+};
 
 static int plot_parse_args(plot_opts *o, int argc, char **argv)
 {
     vmr_plot_spec_default(&o->spec);
     o->spec.xlabel = o->spec.ylabel = NULL;
     double width = 0, height = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = NULL;
-        int r;
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+    int idx;
+    vmr_cli_parser p;
+    vmr_cli_parser_init(&p, argc, argv, plot_options);
+    for (int k; (k = vmr_cli_parser_next(&p)) != VMR_CLI_OPT_END;) {
+        const char *v = p.value;
+        switch (k) {
+        case VMR_CLI_OPT_HELP:
             o->help = 1;
-            continue;
-        }
-        if (strcmp(a, "--logx") == 0) {
+            return VMR_EXIT_OK;
+        case VMR_CLI_OPT_BAD:
+            return VMR_EXIT_USAGE;
+        case VMR_CLI_OPT_ARG:
+            if (o->nfiles >= PLOT_MAX_FILES)
+                return PLOT_BAD("at most %d CSV files", PLOT_MAX_FILES);
+            o->files[o->nfiles++] = v;
+            break;
+        case OPT_LOGX:
             o->spec.xlog = 1;
-            continue;
-        }
-        if (strcmp(a, "--logy") == 0) {
+            break;
+        case OPT_LOGY:
             o->spec.ylog = 1;
-            continue;
-        }
-        if (strcmp(a, "--average") == 0) {
+            break;
+        case OPT_AVERAGE:
             o->average = 1;
-            continue;
-        }
-        if (strcmp(a, "--sort") == 0) {
+            break;
+        case OPT_SORT:
             o->sort = 1;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--x", &v)) != 0) {
-            if (r < 0 || plot_parse_col(v, &o->x))
-                return 2;
+            break;
+        case OPT_X:
+            if (plot_parse_col(v, &o->x))
+                return VMR_EXIT_USAGE;
             o->have_x = 1;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--y", &v)) != 0) {
-            if (r < 0 || plot_parse_cols("--y", v, o->y, &o->ny))
-                return 2;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--yerr", &v)) != 0) {
-            if (r < 0 || plot_parse_cols("--yerr", v, o->yerr, &o->nyerr))
-                return 2;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--xerr", &v)) != 0) {
-            if (r < 0 || plot_parse_col(v, &o->xerr))
-                return 2;
+            break;
+        case OPT_Y:
+            if (plot_parse_cols("--y", v, o->y, &o->ny))
+                return VMR_EXIT_USAGE;
+            break;
+        case OPT_YERR:
+            if (plot_parse_cols("--yerr", v, o->yerr, &o->nyerr))
+                return VMR_EXIT_USAGE;
+            break;
+        case OPT_XERR:
+            if (plot_parse_col(v, &o->xerr))
+                return VMR_EXIT_USAGE;
             if (o->xerr.inverse)
-                return vmr_cli_model_usage(plot_cmd, "--xerr takes a column, not 1/COL (the "
-                                           "error of --x 1/COL is propagated by itself)");
+                return PLOT_BAD("--xerr takes a column, not 1/COL (the error of --x 1/COL is propagated by "
+                                "itself)");
             o->have_xerr = 1;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--group", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_GROUP:
             o->group = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--where", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_WHERE: {
             const char *eq = strchr(v, '=');
             if (!eq || eq == v || (size_t)(eq - v) >= sizeof o->where[0].col)
-                return vmr_cli_model_usage(plot_cmd, "--where expects COL=VALUE (got '%s')", v);
+                return PLOT_BAD("--where expects COL=VALUE (got '%s')", v);
             if (o->nwhere >= PLOT_MAX_WHERE)
-                return vmr_cli_model_usage(plot_cmd, "at most %d --where options", PLOT_MAX_WHERE);
+                return PLOT_BAD("at most %d --where options", PLOT_MAX_WHERE);
             plot_where *w = &o->where[o->nwhere++];
             memcpy(w->col, v, (size_t)(eq - v));
             w->col[eq - v] = '\0';
             w->value = eq + 1;
-            continue;
+            break;
         }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--label", &v)) != 0) {
-            if (r < 0)
-                return 2;
+        case OPT_LABEL:
             if (o->nlabels >= PLOT_MAX_FILES)
-                return vmr_cli_model_usage(plot_cmd, "at most %d --label options", PLOT_MAX_FILES);
+                return PLOT_BAD("at most %d --label options", PLOT_MAX_FILES);
             o->labels[o->nlabels++] = v;
-            continue;
-        }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--style", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_STYLE:
             if (o->nstyles >= PLOT_MAX_FILES)
-                return vmr_cli_model_usage(plot_cmd, "at most %d --style options", PLOT_MAX_FILES);
-            if (plot_parse_style(v, &o->styles[o->nstyles++]))
-                return 2;
-            continue;
+                return PLOT_BAD("at most %d --style options", PLOT_MAX_FILES);
+            if (vmr_cli_parser_choice(&p, style_names, &idx))
+                return VMR_EXIT_USAGE;
+            o->styles[o->nstyles++] = style_values[idx];
+            break;
+        case OPT_LEGEND:
+            if (vmr_cli_parser_choice(&p, legend_names, &idx))
+                return VMR_EXIT_USAGE;
+            o->spec.legend = legend_values[idx];
+            break;
+        case OPT_TITLE:
+            o->spec.title = v;
+            break;
+        case OPT_XLABEL:
+            o->spec.xlabel = v;
+            break;
+        case OPT_YLABEL:
+            o->spec.ylabel = v;
+            break;
+        case OPT_OUT:
+            o->out = v;
+            break;
+        case OPT_XMIN:
+        case OPT_XMAX:
+        case OPT_YMIN:
+        case OPT_YMAX:
+        case OPT_WIDTH:
+        case OPT_HEIGHT: {
+            double *dst = k == OPT_XMIN   ? &o->spec.xmin
+                          : k == OPT_XMAX ? &o->spec.xmax
+                          : k == OPT_YMIN ? &o->spec.ymin
+                          : k == OPT_YMAX ? &o->spec.ymax
+                          : k == OPT_WIDTH ? &width
+                                           : &height;
+            if (vmr_cli_parser_number(&p, -HUGE_VAL, HUGE_VAL, dst))
+                return VMR_EXIT_USAGE;
+            break;
         }
-        if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, "--legend", &v)) != 0) {
-            if (r < 0 || plot_parse_legend(v, &o->spec.legend))
-                return 2;
-            continue;
+        default:
+            return VMR_EXIT_USAGE;
         }
-        static const char *const texts[] = {"--title", "--xlabel", "--ylabel", "--out"};
-        const char **tdst[] = {&o->spec.title, &o->spec.xlabel, &o->spec.ylabel, &o->out};
-        int done = 0;
-        for (size_t k = 0; k < 4 && !done; k++)
-            if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, texts[k], &v)) != 0) {
-                if (r < 0)
-                    return 2;
-                *tdst[k] = v;
-                done = 1;
-            }
-        if (done)
-            continue;
-        static const char *const nums[] = {"--xmin", "--xmax", "--ymin", "--ymax", "--width",
-                                           "--height"};
-        double *ndst[] = {&o->spec.xmin, &o->spec.xmax, &o->spec.ymin, &o->spec.ymax, &width,
-                          &height};
-        for (size_t k = 0; k < 6 && !done; k++)
-            if ((r = vmr_cli_model_option(plot_cmd, argc, argv, &i, nums[k], &v)) != 0) {
-                if (r < 0 || vmr_cli_model_number(plot_cmd, nums[k], v, ndst[k]))
-                    return 2;
-                done = 1;
-            }
-        if (done)
-            continue;
-        if (a[0] == '-' && a[1] != '\0')
-            return vmr_cli_model_usage(plot_cmd, "unknown option '%s' (see vmrheo plot --help)", a);
-        if (o->nfiles >= PLOT_MAX_FILES)
-            return vmr_cli_model_usage(plot_cmd, "at most %d CSV files", PLOT_MAX_FILES);
-        o->files[o->nfiles++] = a;
     }
-    if (o->help)
-        return 0;
     if (o->nfiles == 0)
-        return vmr_cli_model_usage(plot_cmd, "no CSV file given (see vmrheo plot --help)");
+        return PLOT_BAD("no CSV file given (see vmrheo plot --help)");
     if (!o->have_x || o->ny == 0)
-        return vmr_cli_model_usage(plot_cmd, "--x and --y are required");
+        return PLOT_BAD("--x and --y are required");
     if (!o->out || !o->out[0])
-        return vmr_cli_model_usage(plot_cmd, "--out BASE is required");
+        return PLOT_BAD("--out BASE is required");
     if (o->nyerr && o->nyerr != o->ny)
-        return vmr_cli_model_usage(plot_cmd, "--yerr needs one column per --y column (%zu, %zu)",
-                                   o->nyerr, o->ny);
+        return PLOT_BAD("--yerr needs one column per --y column (%zu, %zu)", o->nyerr, o->ny);
     if (o->nlabels && o->nlabels != o->nfiles)
-        return vmr_cli_model_usage(plot_cmd, "give one --label per CSV file (%zu labels, %zu files)",
-                                   o->nlabels, o->nfiles);
+        return PLOT_BAD("give one --label per CSV file (%zu labels, %zu files)", o->nlabels, o->nfiles);
     if (o->nstyles > 1 && o->nstyles != o->nfiles)
-        return vmr_cli_model_usage(plot_cmd,
-                                   "give one --style, or one per CSV file (%zu styles, %zu files)",
-                                   o->nstyles, o->nfiles);
+        return PLOT_BAD("give one --style, or one per CSV file (%zu styles, %zu files)", o->nstyles, o->nfiles);
     /* PNG size: reasonable pixels only (PLplot would happily allocate anything). */
     if (width != 0 && !(width >= 100 && width <= 10000 && width == floor(width)))
-        return vmr_cli_model_usage(plot_cmd, "--width must be an integer in [100, 10000]");
+        return PLOT_BAD("--width must be an integer in [100, 10000]");
     if (height != 0 && !(height >= 100 && height <= 10000 && height == floor(height)))
-        return vmr_cli_model_usage(plot_cmd, "--height must be an integer in [100, 10000]");
+        return PLOT_BAD("--height must be an integer in [100, 10000]");
     o->spec.width = (int)width;
     o->spec.height = (int)height;
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 /* Column index, or -1 after a message naming the column and the file. */
@@ -335,8 +311,7 @@ static int plot_column(const vmr_fit_table *t, const char *name, const char *wha
 {
     int c = vmr_fit_table_column(t, name);
     if (c < 0)
-        fprintf(stderr, "vmrheo plot: %s: no column '%s' (%s) in the header\n",
-                vmr_fit_table_path(t), name, what);
+        vmr_cli_error("%s: no column '%s' (%s) in the header", vmr_fit_table_path(t), name, what);
     return c;
 }
 
@@ -344,10 +319,10 @@ static int plot_column(const vmr_fit_table *t, const char *name, const char *wha
 static int plot_cell(const vmr_fit_table *t, size_t row, int col, int inverse, double *v)
 {
     if (vmr_fit_table_number(t, row, col, 1, v) != VMR_OK)
-        return vmr_cli_model_usage(plot_cmd, "%s", vmr_error_detail());
+        return PLOT_BAD("%s", vmr_error_detail());
     if (inverse)
         *v = (*v != 0 && isfinite(*v)) ? 1.0 / *v : NAN;
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 /* Canonical text of a cell for grouping and --where: numbers in %.10g, so that
@@ -383,25 +358,26 @@ static int plot_where_match(const char *values, const char *key)
     }
 }
 
+/* One point more in the series (VMR_OK or VMR_ERR_NOMEM). */
 static int plot_append(plot_build *b, double x, double y, double e, double xe)
 {
     if (b->n == b->cap) {
         size_t nc = b->cap ? 2 * b->cap : 64;
         double *nx = realloc(b->x, nc * sizeof *nx);
         if (!nx)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->x = nx;
         double *ny = realloc(b->y, nc * sizeof *ny);
         if (!ny)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->y = ny;
         double *ne = realloc(b->e, nc * sizeof *ne);
         if (!ne)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->e = ne;
         double *nxe = realloc(b->xe, nc * sizeof *nxe);
         if (!nxe)
-            return 1;
+            return VMR_ERR_NOMEM;
         b->xe = nxe;
         b->cap = nc;
     }
@@ -410,7 +386,7 @@ static int plot_append(plot_build *b, double x, double y, double e, double xe)
     b->e[b->n] = e;
     b->xe[b->n] = xe;
     b->n++;
-    return 0;
+    return VMR_OK;
 }
 
 typedef struct plot_pt {
@@ -425,14 +401,14 @@ static int plot_pt_cmp(const void *a, const void *b)
 
 /* Sort by x (dropping points that cannot be drawn) and, with average, merge
  * equal x (relative 1e-9) into their mean with the standard error of the mean
- * as error bar. */
+ * as error bar. VMR_OK or VMR_ERR_NOMEM. */
 static int plot_finish(plot_build *b, int average)
 {
     if (b->n == 0)
-        return 0;
+        return VMR_OK;
     plot_pt *p = malloc(b->n * sizeof *p);
     if (!p)
-        return 1;
+        return VMR_ERR_NOMEM;
     /* Points that cannot be drawn would spoil the order and the means. */
     size_t np = 0;
     for (size_t i = 0; i < b->n; i++)
@@ -470,7 +446,7 @@ static int plot_finish(plot_build *b, int average)
     }
     b->n = m;
     free(p);
-    return 0;
+    return VMR_OK;
 }
 
 static const char *plot_basename(const char *path)
@@ -502,7 +478,7 @@ int vmr_cli_plot(int argc, char **argv)
     if (ret)
         return ret;
     if (o.help) {
-        plot_help();
+        plot_help(plot_options);
         return VMR_EXIT_OK;
     }
     plot_build *bs = calloc(PLOT_MAX_SERIES, sizeof *bs);
@@ -510,13 +486,13 @@ int vmr_cli_plot(int argc, char **argv)
     size_t nb = 0, nkeys = 0, npoints = 0;
     vmr_fit_table *t = NULL;
     if (!bs || !keys) {
-        vmr_cli_error("plot: out of memory");
+        vmr_cli_error("out of memory");
         ret = VMR_EXIT_FAIL;
         goto done;
     }
     for (size_t f = 0; f < o.nfiles; f++) {
         if (vmr_fit_table_read(o.files[f], &t) != VMR_OK) {
-            ret = vmr_cli_model_usage(plot_cmd, "%s", vmr_error_detail());
+            ret = PLOT_BAD("%s", vmr_error_detail());
             goto done;
         }
         int cx = plot_column(t, o.x.name, "--x"), cy[PLOT_MAX_Y], ce[PLOT_MAX_Y];
@@ -587,8 +563,7 @@ int vmr_cli_plot(int argc, char **argv)
                     s++;
                 if (s == nb) {
                     if (nb >= PLOT_MAX_SERIES) {
-                        ret = vmr_cli_model_usage(plot_cmd, "more than %d series",
-                                                  PLOT_MAX_SERIES);
+                        ret = PLOT_BAD("more than %d series", PLOT_MAX_SERIES);
                         goto done;
                     }
                     plot_build *b = &bs[nb++];
@@ -603,7 +578,7 @@ int vmr_cli_plot(int argc, char **argv)
                     b->style = style;
                 }
                 if (plot_append(&bs[s], x, y, e, xe)) {
-                    vmr_cli_error("plot: out of memory");
+                    vmr_cli_error("out of memory");
                     ret = VMR_EXIT_FAIL;
                     goto done;
                 }
@@ -613,7 +588,7 @@ int vmr_cli_plot(int argc, char **argv)
     }
     vmr_plot_series *ser = calloc(nb ? nb : 1, sizeof *ser);
     if (!ser) {
-        vmr_cli_error("plot: out of memory");
+        vmr_cli_error("out of memory");
         ret = VMR_EXIT_FAIL;
         goto done;
     }
@@ -621,7 +596,7 @@ int vmr_cli_plot(int argc, char **argv)
     for (size_t s = 0; s < nb; s++) {
         if ((o.sort || o.average) && plot_finish(&bs[s], o.average)) {
             free(ser);
-            vmr_cli_error("plot: out of memory");
+            vmr_cli_error("out of memory");
             ret = VMR_EXIT_FAIL;
             goto done;
         }
@@ -634,7 +609,7 @@ int vmr_cli_plot(int argc, char **argv)
     }
     if (npoints == 0) {
         free(ser);
-        ret = vmr_cli_model_usage(plot_cmd, "no points to plot (check --where and the columns)");
+        ret = PLOT_BAD("no points to plot (check --where and the columns)");
         goto done;
     }
     char xl[160], yl[1200];
@@ -657,12 +632,11 @@ int vmr_cli_plot(int argc, char **argv)
     int rc = vmr_plot_xy(&sp, ser, nb, o.out);
     free(ser);
     if (rc) {
-        vmr_cli_lib_error("plot", rc);
+        vmr_cli_lib_error("writing the plot", rc);
         ret = VMR_EXIT_FAIL;
         goto done;
     }
-    fprintf(stderr, "vmrheo plot: %zu series, %zu points -> %s.png, %s.svg\n", nb, npoints, o.out,
-            o.out);
+    vmr_cli_note("%zu series, %zu points -> %s.png, %s.svg", nb, npoints, o.out, o.out);
 done:
     vmr_fit_table_free(&t);
     if (bs)
