@@ -6,39 +6,44 @@
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
 
-/* argv[0] is "model"; returns the process exit status (0 ok, 1 failure, 2 bad input). */
+/* argv[0] is "model"; returns a VMR_EXIT_* status (cli/cli.h). */
 int vmr_cli_model(int argc, char **argv);
 
-/* argv[0] is "fit"; returns the process exit status (0 ok, 1 failure, 2 bad input). */
+/* argv[0] is "fit"; returns a VMR_EXIT_* status (cli/cli.h). */
 int vmr_cli_fit(int argc, char **argv);
 
 /* ---- helpers shared by cmd_model.c and cmd_fit.c (defined in model_common.c) ---- */
 
-/* Print "vmrheo CMD: message" (printf-style, bad input) and return the exit status 2. */
+/* Print an error ("vmrheo CMD: error: ...", vmr_cli_error) about bad input
+ * and return VMR_EXIT_USAGE. */
+int vmr_cli_model_bad_input(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+/* ---- former helpers, kept only for cli/cmd_plot.c until it parses with
+ * getopt_long and reports through vmr_cli_error (then delete them) ---- */
+
+/* Print "vmrheo CMD: message" (bad input) and return VMR_EXIT_USAGE. */
 int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
 
-/* 1 when a command group was called without a command or with help (-h, --help, help). */
-int vmr_cli_model_wants_help(int argc, char **argv);
-
 /* If argv[*i] is option name (as "--name V" or "--name=V"), set *val, advance *i
  * past it and return 1; return -1 (after a message) when the value is missing. */
 int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const char *name,
                          const char **val);
 
-/* Finite number from text; prints a message naming cmd and opt on failure (returns 2). */
+/* Finite number from text; a message naming cmd and opt on failure (returns VMR_EXIT_USAGE). */
 int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v);
 
-/* Count >= min from text; prints a message on failure (returns 2). */
-int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size_t min,
-                        size_t *v);
+/* ---- */
 
-/* Comma-separated finite numbers (at most max); prints a message on failure (returns 2). */
-int vmr_cli_model_list(const char *cmd, const char *opt, const char *text, double *v,
-                       size_t max, size_t *n);
+/* 1 when a command group was called without a command or with help (-h, --help, help). */
+int vmr_cli_model_wants_help(int argc, char **argv);
 
 /* Kinds of the options of a table (vmr_cli_model_optdef). */
 enum {
@@ -46,22 +51,25 @@ enum {
     VMR_CLI_MODEL_COUNT,  /* count >= arg into size_t *val */
     VMR_CLI_MODEL_LIST,   /* up to arg numbers into double val[], how many into *n */
     VMR_CLI_MODEL_TEXT,   /* the text itself into const char **val */
-    VMR_CLI_MODEL_FLAG    /* no value: sets int *val to 1 */
+    VMR_CLI_MODEL_FLAG,   /* no value: sets int *val to 1 */
+    VMR_CLI_MODEL_FILES   /* no value: the arguments after it, up to the next option, go to
+                           * the vmr_cli_model_files *val instead of the positional list */
 };
+
+/* A list of file arguments. */
+typedef struct vmr_cli_model_files {
+    const char **v;
+    size_t n, max;
+} vmr_cli_model_files;
 
 /* One option of a command. */
 typedef struct vmr_cli_model_optdef {
-    const char *name; /* "--name" (values also as "--name=V") */
+    const char *name; /* "--name" (values as "--name V" or "--name=V") */
     int kind;         /* VMR_CLI_MODEL_* */
     void *val;
     size_t arg; /* COUNT: smallest value; LIST: capacity of val */
     size_t *n;  /* LIST: number of values read */
 } vmr_cli_model_optdef;
-
-/* If argv[*i] is one of the n options of defs, store its value, advance *i past
- * it and return 1; 0 if it is none of them; -1 after a message for a bad value. */
-int vmr_cli_model_options(const char *cmd, int argc, char **argv, int *i,
-                          const vmr_cli_model_optdef *defs, size_t n);
 
 #define VMR_CLI_MODEL_MAX_PARAMS 8
 #define VMR_CLI_MODEL_MAX_SETS 64
@@ -75,26 +83,28 @@ typedef struct vmr_cli_model_sources {
     size_t nsets;
 } vmr_cli_model_sources;
 
-/* If argv[*i] is --params or --set, record it in src, advance *i and return 1;
- * 0 if it is neither; -1 after a message. */
-int vmr_cli_model_source_option(const char *cmd, int argc, char **argv, int *i,
-                                vmr_cli_model_sources *src);
+/* Parse argv[1..] with getopt_long: the n options of defs, --params and --set
+ * (into src), -h as --help (defs must hold a FLAG named "--help"), and the
+ * other arguments, in order, into positional (NULL: arguments are refused).
+ * Returns 0, or VMR_EXIT_USAGE after a message. */
+int vmr_cli_model_parse(int argc, char **argv, const vmr_cli_model_optdef *defs, size_t n,
+                        vmr_cli_model_sources *src, vmr_cli_model_files *positional);
 
 /* Defaults, then the --params files in order, then every --set in order, then
- * the check of every constant; 0, or 2 after a message. */
-int vmr_cli_model_load(const char *cmd, const vmr_cli_model_sources *src, vmr_model_params *p);
+ * the check of every constant; VMR_EXIT_OK, or another status after a message. */
+int vmr_cli_model_load(const vmr_cli_model_sources *src, vmr_model_params *p);
 
 /* Read the [model] section of an INI file into p (other sections are ignored). */
-int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_params *p);
+int vmr_cli_model_read_params(const char *path, vmr_model_params *p);
 
 /* Apply one --set model.KEY=VALUE. */
-int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_params *p);
+int vmr_cli_model_apply_set(const char *assignment, vmr_model_params *p);
 
-/* Exit status for a library status: 2 for bad input, 1 otherwise. */
+/* Exit status for a library status: VMR_EXIT_USAGE for bad input, VMR_EXIT_FAIL otherwise. */
 int vmr_cli_model_exit(int status);
 
-/* Print "vmrheo CMD: WHAT: detail" for a failed library call; returns the exit status. */
-int vmr_cli_model_report(const char *cmd, const char *what, int status);
+/* Print "vmrheo CMD: error: WHAT: detail" for a failed library call; returns the exit status. */
+int vmr_cli_model_report(const char *what, int status);
 
 /* Base name for plots next to a CSV file (FILE.csv -> FILE). */
 void vmr_cli_model_plot_base(const char *csv, char *base, size_t len);
@@ -110,7 +120,7 @@ void vmr_cli_model_spec(vmr_plot_spec *sp, int xlog, int ylog, const char *xlabe
 void vmr_cli_model_flow_spec(vmr_plot_spec *sp, const char *title);
 
 /* Plot n series to BASE+SUFFIX.png/.svg; returns the exit status (after a message). */
-int vmr_cli_model_plot(const char *cmd, const char *base, const char *suffix,
-                       const vmr_plot_spec *sp, const vmr_plot_series *ser, size_t n);
+int vmr_cli_model_plot(const char *base, const char *suffix, const vmr_plot_spec *sp,
+                       const vmr_plot_series *ser, size_t n);
 
 #endif

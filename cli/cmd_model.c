@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "cli.h"
 #include "cli_model.h"
 #include "vmrheo/model.h"
 #include "vmrheo/plot.h"
@@ -17,44 +18,36 @@
 #define MAX_LIST 64
 
 typedef struct common {
-    const char *cmd;
     vmr_cli_model_sources src;
     const char *out;
     int no_plot;
     int help;
 } common;
 
-/* 1 if consumed, 0 if not a common option, -1 on error. */
-static int common_option(common *c, int argc, char **argv, int *i)
-{
-    const vmr_cli_model_optdef defs[] = {
-        {"--help", VMR_CLI_MODEL_FLAG, &c->help, 0, NULL},
-        {"-h", VMR_CLI_MODEL_FLAG, &c->help, 0, NULL},
-        {"--no-plot", VMR_CLI_MODEL_FLAG, &c->no_plot, 0, NULL},
-        {"--out", VMR_CLI_MODEL_TEXT, &c->out, 0, NULL},
-    };
-    int r = vmr_cli_model_source_option(c->cmd, argc, argv, i, &c->src);
-    return r ? r : vmr_cli_model_options(c->cmd, argc, argv, i, defs, 4);
-}
-
 /* Every argument: a common option or one of the n options of defs. Returns
- * -1 to go on, 0 after printing the help asked for, or 2 after a message. */
+ * -1 to go on, VMR_EXIT_OK after printing the help asked for, or another
+ * status after a message. */
 static int parse_options(common *c, int argc, char **argv, const vmr_cli_model_optdef *defs,
                          size_t n, void (*help)(void))
 {
-    for (int i = 1; i < argc; i++) {
-        int r = common_option(c, argc, argv, &i);
-        if (r == 0)
-            r = vmr_cli_model_options(c->cmd, argc, argv, &i, defs, n);
-        if (r < 0)
-            return 2;
-        if (r == 0)
-            return vmr_cli_model_usage(c->cmd, "unknown option or argument '%s' (see --help)",
-                                       argv[i]);
-    }
+    vmr_cli_model_optdef all[16];
+    const vmr_cli_model_optdef common_defs[] = {
+        {"--help", VMR_CLI_MODEL_FLAG, &c->help, 0, NULL},
+        {"--no-plot", VMR_CLI_MODEL_FLAG, &c->no_plot, 0, NULL},
+        {"--out", VMR_CLI_MODEL_TEXT, &c->out, 0, NULL},
+    };
+    const size_t nc = sizeof common_defs / sizeof common_defs[0];
+    if (n + nc > sizeof all / sizeof all[0])
+        return vmr_cli_model_bad_input("internal: too many options");
+    memcpy(all, common_defs, sizeof common_defs);
+    if (n)
+        memcpy(all + nc, defs, n * sizeof *defs);
+    int r = vmr_cli_model_parse(argc, argv, all, n + nc, &c->src, NULL);
+    if (r != VMR_EXIT_OK)
+        return r;
     if (c->help) {
         help();
-        return 0;
+        return VMR_EXIT_OK;
     }
     return -1;
 }
@@ -65,7 +58,7 @@ static int plot_out(const common *c, const char *suffix, const vmr_plot_spec *sp
 {
     char base[4096];
     vmr_cli_model_plot_base(c->out, base, sizeof base);
-    return vmr_cli_model_plot(c->cmd, base, suffix, sp, ser, n);
+    return vmr_cli_model_plot(base, suffix, sp, ser, n);
 }
 
 static const char common_help[] =
@@ -101,7 +94,7 @@ static void flowcurve_help(void)
 
 static int cmd_flowcurve(int argc, char **argv)
 {
-    common c = {.cmd = "model flowcurve", .out = "model_flowcurve.csv"};
+    common c = {.out = "model_flowcurve.csv"};
     double p0s[MAX_LIST], Ts[MAX_LIST] = {2e-4};
     size_t np0 = 0, nT = 1, npts = 200;
     double smin = 1e-5, smax = 1.0;
@@ -116,15 +109,15 @@ static int cmd_flowcurve(int argc, char **argv)
     if (r >= 0)
         return r;
     if (np0 == 0)
-        return vmr_cli_model_usage(c.cmd, "--p0 is required");
+        return vmr_cli_model_bad_input("--p0 is required");
     if (nT != 1 && nT != np0)
-        return vmr_cli_model_usage(c.cmd, "give one --T or one per p0 (%zu p0, %zu T)", np0,
+        return vmr_cli_model_bad_input("give one --T or one per p0 (%zu p0, %zu T)", np0,
                                    nT);
     if (!(smin > 0 && smax > smin))
-        return vmr_cli_model_usage(c.cmd, "need 0 < --sigma-min < --sigma-max");
+        return vmr_cli_model_bad_input("need 0 < --sigma-min < --sigma-max");
     vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
+    if ((r = vmr_cli_model_load(&c.src, &p)) != VMR_EXIT_OK)
+        return r;
     size_t ncurve = np0;
     double *sig = malloc(npts * sizeof *sig);
     vmr_model_point *pts = malloc(ncurve * npts * sizeof *pts);
@@ -132,10 +125,10 @@ static int cmd_flowcurve(int argc, char **argv)
     double *sy = malloc(ncurve * npts * sizeof *sy);
     double *bl = malloc(2 * npts * sizeof *bl);
     char *txt = NULL;
-    int ret = 0;
+    int ret = VMR_EXIT_OK;
     if (!sig || !pts || !gx || !sy || !bl) {
-        fprintf(stderr, "vmrheo %s: out of memory\n", c.cmd);
-        ret = 1;
+        vmr_cli_error("out of memory");
+        ret = VMR_EXIT_FAIL;
         goto done;
     }
     vmr_model_log_grid(smin, smax, npts, sig);
@@ -143,13 +136,13 @@ static int cmd_flowcurve(int argc, char **argv)
         double T = Ts[nT == 1 ? 0 : k];
         int rc = vmr_model_flowcurve_stress(&p, p0s[k], T, sig, npts, pts + k * npts);
         if (rc) {
-            ret = vmr_cli_model_report(c.cmd, "flow curve", rc);
+            ret = vmr_cli_model_report("flow curve", rc);
             goto done;
         }
         vmr_model_class_info ci;
         rc = vmr_model_classify(&p, p0s[k], T, &ci);
         if (rc) {
-            ret = vmr_cli_model_report(c.cmd, "classification", rc);
+            ret = vmr_cli_model_report("classification", rc);
             goto done;
         }
         if (ncurve > 1)
@@ -160,7 +153,7 @@ static int cmd_flowcurve(int argc, char **argv)
     size_t cap = ncurve * npts * 160 + 128, len = 0;
     txt = malloc(cap);
     if (!txt) {
-        ret = 1;
+        ret = VMR_EXIT_FAIL;
         goto done;
     }
     len += (size_t)snprintf(txt + len, cap - len, "sigma,gdot,eta,f,dlog_gdot_dlog_sigma,p0,T\n");
@@ -175,7 +168,7 @@ static int cmd_flowcurve(int argc, char **argv)
     }
     int rc = vmr_model_write_file(c.out, txt, len);
     if (rc) {
-        ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+        ret = vmr_cli_model_report("writing the CSV", rc);
         goto done;
     }
     if (c.no_plot)
@@ -266,7 +259,7 @@ static void ratecurve_help(void)
 
 static int cmd_ratecurve(int argc, char **argv)
 {
-    common c = {.cmd = "model ratecurve", .out = "model_ratecurve.csv"};
+    common c = {.out = "model_ratecurve.csv"};
     double p0 = NAN, T = 2e-4, gmin = 1e-6, gmax = 1.0;
     size_t npts = 200;
     const vmr_cli_model_optdef defs[] = {
@@ -280,27 +273,27 @@ static int cmd_ratecurve(int argc, char **argv)
     if (r >= 0)
         return r;
     if (isnan(p0))
-        return vmr_cli_model_usage(c.cmd, "--p0 is required");
+        return vmr_cli_model_bad_input("--p0 is required");
     if (!(gmin > 0 && gmax > gmin))
-        return vmr_cli_model_usage(c.cmd, "need 0 < --gdot-min < --gdot-max");
+        return vmr_cli_model_bad_input("need 0 < --gdot-min < --gdot-max");
     vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
+    if ((r = vmr_cli_model_load(&c.src, &p)) != VMR_EXIT_OK)
+        return r;
     double *g = malloc(npts * sizeof *g);
     if (!g)
-        return 1;
+        return VMR_EXIT_FAIL;
     vmr_model_log_grid(gmin, gmax, npts, g);
     vmr_model_ratecurve *rcv = NULL;
     int rc = vmr_model_flowcurve_rate(&p, p0, T, g, npts, &rcv);
     if (rc) {
         free(g);
-        return vmr_cli_model_report(c.cmd, "rate curve", rc);
+        return vmr_cli_model_report("rate curve", rc);
     }
     vmr_model_class_info ci;
     rc = vmr_model_classify(&p, p0, T, &ci);
-    int ret = 0;
+    int ret = VMR_EXIT_OK;
     if (rc) {
-        ret = vmr_cli_model_report(c.cmd, "classification", rc);
+        ret = vmr_cli_model_report("classification", rc);
         goto done;
     }
     printf("class=%s G_max=%.10g n_turn=%zu\n", vmr_model_class_name(ci.cls), ci.G_max,
@@ -309,14 +302,14 @@ static int cmd_ratecurve(int argc, char **argv)
         printf("turn sigma=%.10g gdot=%.10g\n", ci.sigma_turn[k], ci.gdot_turn[k]);
     rc = vmr_model_ratecurve_write_csv(c.out, p0, T, rcv);
     if (rc) {
-        ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+        ret = vmr_cli_model_report("writing the CSV", rc);
         goto done;
     }
     if (!c.no_plot) {
         size_t m = rcv->max_sol;
         double *pbuf = malloc(4 * npts * m * sizeof *pbuf);
         if (!pbuf) {
-            ret = 1;
+            ret = VMR_EXIT_FAIL;
             goto done;
         }
         double *gs = pbuf, *st = pbuf + npts * m, *gu = pbuf + 2 * npts * m,
@@ -373,7 +366,7 @@ static void dst_help(void)
 
 static int cmd_dst(int argc, char **argv)
 {
-    common c = {.cmd = "model dst", .out = "model_dst.csv"};
+    common c = {.out = "model_dst.csv"};
     double T = 2e-4, pmin = NAN, pmax = NAN;
     size_t npts = 100;
     const vmr_cli_model_optdef defs[] = {
@@ -386,29 +379,29 @@ static int cmd_dst(int argc, char **argv)
     if (r >= 0)
         return r;
     vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
+    if ((r = vmr_cli_model_load(&c.src, &p)) != VMR_EXIT_OK)
+        return r;
     if (!(T >= 0))
-        return vmr_cli_model_usage(c.cmd, "--T must be >= 0");
+        return vmr_cli_model_bad_input("--T must be >= 0");
     if (isnan(pmin))
         pmin = p.p0m + 1e-3;
     if (isnan(pmax))
         pmax = vmr_model_pstar(&p, T);
     if (!(pmax > pmin))
-        return vmr_cli_model_usage(c.cmd, "empty p0 range [%g, %g]", pmin, pmax);
+        return vmr_cli_model_bad_input("empty p0 range [%g, %g]", pmin, pmax);
     vmr_model_dst *d = calloc(npts, sizeof *d);
     double *buf = malloc(5 * (npts + 1) * sizeof *buf);
     if (!d || !buf) {
         free(d);
         free(buf);
-        return 1;
+        return VMR_EXIT_FAIL;
     }
-    int ret = 0;
+    int ret = VMR_EXIT_OK;
     for (size_t i = 0; i < npts && ret == 0; i++) {
         double p0 = pmin + (pmax - pmin) * (double)i / (double)(npts - 1);
         int rc = vmr_model_dst_at(&p, p0, T, &d[i]);
         if (rc)
-            ret = vmr_cli_model_report(c.cmd, "DST region", rc);
+            ret = vmr_cli_model_report("DST region", rc);
     }
     double pc = NAN, sc = NAN;
     if (ret == 0) {
@@ -418,12 +411,12 @@ static int cmd_dst(int argc, char **argv)
         else if (rc == VMR_ERR_NOTFOUND)
             printf("p0_c=nan sigma_c=nan\n");
         else
-            ret = vmr_cli_model_report(c.cmd, "DST-CST boundary", rc);
+            ret = vmr_cli_model_report("DST-CST boundary", rc);
     }
     if (ret == 0) {
         int rc = vmr_model_dst_write_csv(c.out, d, npts);
         if (rc)
-            ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+            ret = vmr_cli_model_report("writing the CSV", rc);
     }
     if (ret == 0 && !c.no_plot) {
         size_t m = npts + 1;
@@ -493,7 +486,7 @@ static void phase_help(void)
 
 static int cmd_phase(int argc, char **argv)
 {
-    common c = {.cmd = "model phase", .out = "model_phase.csv"};
+    common c = {.out = "model_phase.csv"};
     vmr_model_phase_spec spec;
     vmr_model_phase_spec_default(&spec);
     const vmr_cli_model_optdef defs[] = {
@@ -508,19 +501,19 @@ static int cmd_phase(int argc, char **argv)
     if (r >= 0)
         return r;
     vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
+    if ((r = vmr_cli_model_load(&c.src, &p)) != VMR_EXIT_OK)
+        return r;
     vmr_model_phase *ph = NULL;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     int rc = vmr_model_phase_diagram(&p, &spec, &ph);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     if (rc)
-        return vmr_cli_model_report(c.cmd, "phase diagram", rc);
+        return vmr_cli_model_report("phase diagram", rc);
     double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     printf("Tc=%.10g\n", ph->Tc);
     printf("time=%.3f s for %zu x %zu points\n", secs, ph->nT, ph->np0);
-    int ret = 0;
+    int ret = VMR_EXIT_OK;
     char base[4096], bpath[4200];
     vmr_cli_model_plot_base(c.out, base, sizeof base);
     snprintf(bpath, sizeof bpath, "%s_boundaries.csv", base);
@@ -528,13 +521,13 @@ static int cmd_phase(int argc, char **argv)
     if (rc == VMR_OK)
         rc = vmr_model_phase_write_boundaries_csv(bpath, ph);
     if (rc)
-        ret = vmr_cli_model_report(c.cmd, "writing the CSV", rc);
+        ret = vmr_cli_model_report("writing the CSV", rc);
     if (ret == 0 && !c.no_plot) {
         size_t nT = ph->nT;
         double *buf = malloc((6 * nT + 4) * sizeof *buf);
         if (!buf) {
             vmr_model_phase_free(&ph);
-            return 1;
+            return VMR_EXIT_FAIL;
         }
         double *pd = buf, *pc = buf + nT, *ps = buf + 2 * nT, *tt = buf + 3 * nT;
         double *tcx = buf + 6 * nT, *tcy = tcx + 2;
@@ -559,7 +552,7 @@ static int cmd_phase(int argc, char **argv)
                            VMR_PLOT_LEGEND_TOP_RIGHT);
         rc = vmr_plot_heatmap(&sp, &map, lines, 3, base);
         if (rc)
-            ret = vmr_cli_model_report(c.cmd, "plot", rc);
+            ret = vmr_cli_model_report("plot", rc);
         free(buf);
     }
     vmr_model_phase_free(&ph);
@@ -571,16 +564,16 @@ static int cmd_phase(int argc, char **argv)
 /* ------------------------------------------------------------------ */
 
 /* The commands with only the common options: parse, load the constants, act. */
-static int run_simple(int argc, char **argv, const char *cmd, void (*help)(void),
+static int run_simple(int argc, char **argv, void (*help)(void),
                       int (*act)(const common *c, const vmr_model_params *p))
 {
-    common c = {.cmd = cmd, .out = NULL};
+    common c = {.out = NULL};
     int r = parse_options(&c, argc, argv, NULL, 0, help);
     if (r >= 0)
         return r;
     vmr_model_params p;
-    if (vmr_cli_model_load(c.cmd, &c.src, &p))
-        return 2;
+    if ((r = vmr_cli_model_load(&c.src, &p)) != VMR_EXIT_OK)
+        return r;
     return act(&c, &p);
 }
 
@@ -596,7 +589,7 @@ static int params_act(const common *c, const vmr_model_params *p)
 {
     if (c->out) {
         int rc = vmr_model_params_write(p, c->out);
-        return rc ? vmr_cli_model_report(c->cmd, "writing", rc) : 0;
+        return rc ? vmr_cli_model_report("writing", rc) : VMR_EXIT_OK;
     }
     printf("[model]\n");
     char val[64];
@@ -604,12 +597,12 @@ static int params_act(const common *c, const vmr_model_params *p)
         vmr_model_params_get(p, vmr_model_param_key(i), val, sizeof val);
         printf("%s = %s\n", vmr_model_param_key(i), val);
     }
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 static int cmd_params(int argc, char **argv)
 {
-    return run_simple(argc, argv, "model params", params_help, params_act);
+    return run_simple(argc, argv, params_help, params_act);
 }
 
 static void tc_help(void)
@@ -624,14 +617,14 @@ static int tc_act(const common *c, const vmr_model_params *p)
     double Tc;
     int rc = vmr_model_Tc(p, &Tc);
     if (rc)
-        return vmr_cli_model_report(c->cmd, "T^c", rc);
+        return vmr_cli_model_report("T^c", rc);
     printf("Tc=%.10g\n", Tc);
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 static int cmd_tc(int argc, char **argv)
 {
-    return run_simple(argc, argv, "model tc", tc_help, tc_act);
+    return run_simple(argc, argv, tc_help, tc_act);
 }
 
 static void model_help(void)
@@ -651,18 +644,25 @@ int vmr_cli_model(int argc, char **argv)
 {
     static const struct {
         const char *name;
+        const char *full; /* the command in messages */
         int (*run)(int argc, char **argv);
     } cmds[] = {
-        {"flowcurve", cmd_flowcurve}, {"ratecurve", cmd_ratecurve}, {"dst", cmd_dst},
-        {"phase", cmd_phase},         {"tc", cmd_tc},               {"params", cmd_params},
+        {"flowcurve", "model flowcurve", cmd_flowcurve},
+        {"ratecurve", "model ratecurve", cmd_ratecurve},
+        {"dst", "model dst", cmd_dst},
+        {"phase", "model phase", cmd_phase},
+        {"tc", "model tc", cmd_tc},
+        {"params", "model params", cmd_params},
     };
     if (vmr_cli_model_wants_help(argc, argv)) {
         model_help();
-        return argc < 2 ? 2 : 0;
+        return argc < 2 ? VMR_EXIT_USAGE : VMR_EXIT_OK;
     }
     for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++)
-        if (strcmp(argv[1], cmds[k].name) == 0)
+        if (strcmp(argv[1], cmds[k].name) == 0) {
+            vmr_cli_set_command(cmds[k].full);
             return cmds[k].run(argc - 1, argv + 1);
-    fprintf(stderr, "vmrheo model: unknown command '%s' (see vmrheo model --help)\n", argv[1]);
-    return 2;
+        }
+    vmr_cli_error("unknown command '%s' (see vmrheo model --help)", argv[1]);
+    return VMR_EXIT_USAGE;
 }

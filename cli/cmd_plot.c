@@ -4,7 +4,7 @@
  * do not (a stress-strain curve from timeseries.csv, P(sigma_i) of several
  * points, tau against 1/gdot_c, ...) from any CSV file whose first line names
  * the columns, so that every figure of the paper can be made by vmrheo itself
- * (examples/paper/). Reading goes through vmr_fit_table_read, drawing through
+ * (examples/paper/). Reading goes through vmr_table_read, drawing through
  * vmr_plot_xy, so the files are written atomically like every other output.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -15,7 +15,7 @@
 
 #include "cli.h"
 #include "cli_model.h"
-#include "vmrheo/model.h"
+#include "vmrheo/table.h"
 #include "vmrheo/plot.h"
 
 int vmr_cli_plot(int argc, char **argv);
@@ -331,19 +331,19 @@ static int plot_parse_args(plot_opts *o, int argc, char **argv)
 }
 
 /* Column index, or -1 after a message naming the column and the file. */
-static int plot_column(const vmr_fit_table *t, const char *name, const char *what)
+static int plot_column(const vmr_table *t, const char *name, const char *what)
 {
-    int c = vmr_fit_table_column(t, name);
+    int c = vmr_table_column(t, name);
     if (c < 0)
         fprintf(stderr, "vmrheo plot: %s: no column '%s' (%s) in the header\n",
-                vmr_fit_table_path(t), name, what);
+                vmr_table_path(t), name, what);
     return c;
 }
 
 /* The value of a cell under a column spec: NaN for missing cells; 2 after a message. */
-static int plot_cell(const vmr_fit_table *t, size_t row, int col, int inverse, double *v)
+static int plot_cell(const vmr_table *t, size_t row, int col, int inverse, double *v)
 {
-    if (vmr_fit_table_number(t, row, col, 1, v) != VMR_OK)
+    if (vmr_table_number(t, row, col, 1, v) != VMR_OK)
         return vmr_cli_model_usage(plot_cmd, "%s", vmr_error_detail());
     if (inverse)
         *v = (*v != 0 && isfinite(*v)) ? 1.0 / *v : NAN;
@@ -508,14 +508,14 @@ int vmr_cli_plot(int argc, char **argv)
     plot_build *bs = calloc(PLOT_MAX_SERIES, sizeof *bs);
     char(*keys)[64] = calloc(PLOT_MAX_KEYS, sizeof *keys);
     size_t nb = 0, nkeys = 0, npoints = 0;
-    vmr_fit_table *t = NULL;
+    vmr_table *t = NULL;
     if (!bs || !keys) {
         vmr_cli_error("plot: out of memory");
         ret = VMR_EXIT_FAIL;
         goto done;
     }
     for (size_t f = 0; f < o.nfiles; f++) {
-        if (vmr_fit_table_read(o.files[f], &t) != VMR_OK) {
+        if (vmr_table_read(o.files[f], &t) != VMR_OK) {
             ret = vmr_cli_model_usage(plot_cmd, "%s", vmr_error_detail());
             goto done;
         }
@@ -547,11 +547,11 @@ int vmr_cli_plot(int argc, char **argv)
                                      : o.styles[f];
         /* Series of this file start here; they are found again by their key. */
         size_t first = nb;
-        for (size_t row = 0; row < vmr_fit_table_rows(t); row++) {
+        for (size_t row = 0; row < vmr_table_rows(t); row++) {
             int keep = 1;
             char key[64];
             for (size_t k = 0; k < o.nwhere && keep; k++) {
-                plot_key(vmr_fit_table_text(t, row, cw[k]), key, sizeof key);
+                plot_key(vmr_table_text(t, row, cw[k]), key, sizeof key);
                 keep = plot_where_match(o.where[k].value, key);
             }
             if (!keep)
@@ -566,7 +566,7 @@ int vmr_cli_plot(int argc, char **argv)
                 xe *= x * x; /* error of 1/COL: err / COL^2 */
             key[0] = '\0';
             if (cg >= 0)
-                plot_key(vmr_fit_table_text(t, row, cg), key, sizeof key);
+                plot_key(vmr_table_text(t, row, cg), key, sizeof key);
             for (size_t k = 0; k < o.ny; k++) {
                 double y, e = NAN;
                 if (plot_cell(t, row, cy[k], o.y[k].inverse, &y) ||
@@ -609,7 +609,7 @@ int vmr_cli_plot(int argc, char **argv)
                 }
             }
         }
-        vmr_fit_table_free(&t);
+        vmr_table_free(&t);
     }
     vmr_plot_series *ser = calloc(nb ? nb : 1, sizeof *ser);
     if (!ser) {
@@ -664,7 +664,7 @@ int vmr_cli_plot(int argc, char **argv)
     fprintf(stderr, "vmrheo plot: %zu series, %zu points -> %s.png, %s.svg\n", nb, npoints, o.out,
             o.out);
 done:
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
     if (bs)
         for (size_t s = 0; s < nb; s++) {
             free(bs[s].x);

@@ -9,11 +9,26 @@
 #include <string.h>
 #include <strings.h>
 
+#include <getopt.h>
 #include <ini.h>
 
+#include "cli.h"
 #include "cli_model.h"
 #include "config.h"
 #include "vmrheo/io.h"
+
+int vmr_cli_model_bad_input(const char *fmt, ...)
+{
+    char msg[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    vmr_cli_error("%s", msg);
+    return VMR_EXIT_USAGE;
+}
+
+/* ---- former helpers, for cli/cmd_plot.c only (cli_model.h) ---- */
 
 int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
 {
@@ -23,13 +38,7 @@ int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
     va_end(ap);
-    return 2;
-}
-
-int vmr_cli_model_wants_help(int argc, char **argv)
-{
-    return argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
-           strcmp(argv[1], "help") == 0;
+    return VMR_EXIT_USAGE;
 }
 
 int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const char *name,
@@ -46,7 +55,7 @@ int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const c
     if (a[n] != '\0')
         return 0;
     if (*i + 1 >= argc) {
-        fprintf(stderr, "vmrheo %s: option %s needs a value\n", cmd, name);
+        vmr_cli_model_usage(cmd, "option %s needs a value", name);
         return -1;
     }
     *i += 1;
@@ -56,132 +65,176 @@ int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const c
 
 int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v)
 {
-    return vmr_cli_option_number(cmd, opt, text, -HUGE_VAL, HUGE_VAL, v);
+    return vmr_cli_option_number(cmd, opt, text, -HUGE_VAL, HUGE_VAL, v) ? VMR_EXIT_USAGE
+                                                                          : VMR_EXIT_OK;
 }
 
-int vmr_cli_model_count(const char *cmd, const char *opt, const char *text, size_t min,
-                        size_t *v)
+/* ---- */
+
+int vmr_cli_model_wants_help(int argc, char **argv)
+{
+    return argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+           strcmp(argv[1], "help") == 0;
+}
+
+static int model_number(const char *opt, const char *text, double *v)
+{
+    return vmr_cli_option_number(vmr_cli_command(), opt, text, -HUGE_VAL, HUGE_VAL, v)
+               ? VMR_EXIT_USAGE
+               : VMR_EXIT_OK;
+}
+
+static int model_count(const char *opt, const char *text, size_t min, size_t *v)
 {
     long x;
-    if (vmr_cli_option_integer(cmd, opt, text, (long)min, 10000000, &x))
-        return 2;
+    if (vmr_cli_option_integer(vmr_cli_command(), opt, text, (long)min, 10000000, &x))
+        return VMR_EXIT_USAGE;
     *v = (size_t)x;
-    return 0;
+    return VMR_EXIT_OK;
 }
 
-int vmr_cli_model_list(const char *cmd, const char *opt, const char *text, double *v,
-                       size_t max, size_t *n)
+static int model_list(const char *opt, const char *text, double *v, size_t max, size_t *n)
 {
     *n = 0;
     char buf[4096];
     if (strlen(text) >= sizeof buf)
-        return vmr_cli_model_usage(cmd, "%s: list too long", opt);
+        return vmr_cli_model_bad_input("%s: list too long", opt);
     strcpy(buf, text);
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         if (*n >= max)
-            return vmr_cli_model_usage(cmd, "%s: at most %zu values", opt, max);
-        if (vmr_cli_model_number(cmd, opt, tok, &v[*n]))
-            return 2;
+            return vmr_cli_model_bad_input("%s: at most %zu values", opt, max);
+        if (model_number(opt, tok, &v[*n]))
+            return VMR_EXIT_USAGE;
         (*n)++;
     }
     if (*n == 0)
-        return vmr_cli_model_usage(cmd, "%s: empty list", opt);
-    return 0;
+        return vmr_cli_model_bad_input("%s: empty list", opt);
+    return VMR_EXIT_OK;
 }
 
-int vmr_cli_model_options(const char *cmd, int argc, char **argv, int *i,
-                          const vmr_cli_model_optdef *defs, size_t n)
+/* Store the value of option d. */
+static int model_store(const vmr_cli_model_optdef *d, const char *v)
 {
+    switch (d->kind) {
+    case VMR_CLI_MODEL_NUMBER: return model_number(d->name, v, d->val);
+    case VMR_CLI_MODEL_COUNT: return model_count(d->name, v, d->arg, d->val);
+    case VMR_CLI_MODEL_LIST: return model_list(d->name, v, d->val, d->arg, d->n);
+    case VMR_CLI_MODEL_TEXT: *(const char **)d->val = v; return VMR_EXIT_OK;
+    default: *(int *)d->val = 1; return VMR_EXIT_OK; /* FLAG */
+    }
+}
+
+static int add_file(vmr_cli_model_files *list, const char *arg)
+{
+    if (!list)
+        return vmr_cli_model_bad_input("unknown option or argument '%s' (see --help)", arg);
+    if (list->n >= list->max)
+        return vmr_cli_model_bad_input("at most %zu files", list->max);
+    list->v[list->n++] = arg;
+    return VMR_EXIT_OK;
+}
+
+/* Values of getopt_long for the options of a table: OPT_BASE + index. */
+enum { OPT_BASE = 256 };
+
+int vmr_cli_model_parse(int argc, char **argv, const vmr_cli_model_optdef *defs, size_t n,
+                        vmr_cli_model_sources *src, vmr_cli_model_files *positional)
+{
+    struct option *lo = calloc(n + 3, sizeof *lo);
+    if (!lo) {
+        vmr_cli_error("out of memory");
+        return VMR_EXIT_FAIL;
+    }
+    int help = -1;
     for (size_t k = 0; k < n; k++) {
-        const vmr_cli_model_optdef *d = &defs[k];
-        if (d->kind == VMR_CLI_MODEL_FLAG) {
-            if (strcmp(argv[*i], d->name) != 0)
-                continue;
-            *(int *)d->val = 1;
-            return 1;
-        }
-        const char *v;
-        int r = vmr_cli_model_option(cmd, argc, argv, i, d->name, &v);
-        if (r < 0)
-            return -1;
-        if (r == 0)
+        int novalue = defs[k].kind == VMR_CLI_MODEL_FLAG || defs[k].kind == VMR_CLI_MODEL_FILES;
+        lo[k] = (struct option){defs[k].name + 2, novalue ? no_argument : required_argument, NULL,
+                                OPT_BASE + (int)k};
+        if (strcmp(defs[k].name, "--help") == 0)
+            help = (int)k;
+    }
+    const int o_params = OPT_BASE + (int)n, o_set = OPT_BASE + (int)n + 1;
+    lo[n] = (struct option){"params", required_argument, NULL, o_params};
+    lo[n + 1] = (struct option){"set", required_argument, NULL, o_set};
+    /* "-": the other arguments come back in order (as 1), so that a FILES
+     * option takes those that follow it; ":": a missing value is reported as ':'. */
+    const char *shortopts = help >= 0 ? "-:h" : "-:";
+    vmr_cli_model_files *files = positional;
+    int ret = VMR_EXIT_OK, ch;
+    optind = 0; /* glibc: start afresh (another command may have parsed before) */
+    opterr = 0;
+    while (ret == VMR_EXIT_OK && (ch = getopt_long(argc, argv, shortopts, lo, NULL)) != -1) {
+        if (ch == 1) {
+            ret = add_file(files, optarg);
             continue;
-        switch (d->kind) {
-        case VMR_CLI_MODEL_NUMBER:
-            r = vmr_cli_model_number(cmd, d->name, v, d->val);
-            break;
-        case VMR_CLI_MODEL_COUNT:
-            r = vmr_cli_model_count(cmd, d->name, v, d->arg, d->val);
-            break;
-        case VMR_CLI_MODEL_LIST:
-            r = vmr_cli_model_list(cmd, d->name, v, d->val, d->arg, d->n);
-            break;
-        default: /* VMR_CLI_MODEL_TEXT */
-            *(const char **)d->val = v;
-            r = 0;
-            break;
         }
-        return r ? -1 : 1;
+        files = positional; /* a FILES list ends at the next option */
+        if (ch == 'h') {
+            *(int *)defs[help].val = 1;
+        } else if (ch == '?') {
+            ret = vmr_cli_model_bad_input("unknown option '%s' (see --help)", argv[optind - 1]);
+        } else if (ch == ':') {
+            const char *name = argv[optind - 1];
+            if (optopt >= OPT_BASE && optopt < OPT_BASE + (int)n)
+                name = defs[optopt - OPT_BASE].name;
+            else if (optopt == o_params)
+                name = "--params";
+            else if (optopt == o_set)
+                name = "--set";
+            ret = vmr_cli_model_bad_input("option %s needs a value", name);
+        } else if (ch == o_params) {
+            if (src->nparams >= VMR_CLI_MODEL_MAX_PARAMS)
+                ret = vmr_cli_model_bad_input("at most %d --params files", VMR_CLI_MODEL_MAX_PARAMS);
+            else
+                src->params[src->nparams++] = optarg;
+        } else if (ch == o_set) {
+            if (src->nsets >= VMR_CLI_MODEL_MAX_SETS)
+                ret = vmr_cli_model_bad_input("at most %d --set options", VMR_CLI_MODEL_MAX_SETS);
+            else
+                src->sets[src->nsets++] = optarg;
+        } else {
+            const vmr_cli_model_optdef *d = &defs[ch - OPT_BASE];
+            if (d->kind == VMR_CLI_MODEL_FILES)
+                files = d->val;
+            else
+                ret = model_store(d, optarg);
+        }
     }
-    return 0;
+    /* after "--", every argument is a file */
+    for (int i = optind; ret == VMR_EXIT_OK && i < argc; i++)
+        ret = add_file(files, argv[i]);
+    free(lo);
+    return ret;
 }
 
-int vmr_cli_model_source_option(const char *cmd, int argc, char **argv, int *i,
-                                vmr_cli_model_sources *src)
+int vmr_cli_model_load(const vmr_cli_model_sources *src, vmr_model_params *p)
 {
-    const char *v;
-    int r;
-    if ((r = vmr_cli_model_option(cmd, argc, argv, i, "--params", &v)) != 0) {
-        if (r < 0)
-            return -1;
-        if (src->nparams >= VMR_CLI_MODEL_MAX_PARAMS) {
-            fprintf(stderr, "vmrheo %s: at most %d --params files\n", cmd,
-                    VMR_CLI_MODEL_MAX_PARAMS);
-            return -1;
-        }
-        src->params[src->nparams++] = v;
-        return 1;
-    }
-    if ((r = vmr_cli_model_option(cmd, argc, argv, i, "--set", &v)) != 0) {
-        if (r < 0)
-            return -1;
-        if (src->nsets >= VMR_CLI_MODEL_MAX_SETS) {
-            fprintf(stderr, "vmrheo %s: at most %d --set options\n", cmd, VMR_CLI_MODEL_MAX_SETS);
-            return -1;
-        }
-        src->sets[src->nsets++] = v;
-        return 1;
-    }
-    return 0;
-}
-
-int vmr_cli_model_load(const char *cmd, const vmr_cli_model_sources *src, vmr_model_params *p)
-{
+    int rc;
     vmr_model_params_default(p);
     for (size_t k = 0; k < src->nparams; k++)
-        if (vmr_cli_model_read_params(cmd, src->params[k], p))
-            return 2;
+        if ((rc = vmr_cli_model_read_params(src->params[k], p)) != VMR_EXIT_OK)
+            return rc;
     for (size_t k = 0; k < src->nsets; k++)
-        if (vmr_cli_model_apply_set(cmd, src->sets[k], p))
-            return 2;
+        if ((rc = vmr_cli_model_apply_set(src->sets[k], p)) != VMR_EXIT_OK)
+            return rc;
     if (vmr_model_params_check(p) != VMR_OK)
-        return vmr_cli_model_usage(cmd, "%s", vmr_error_detail());
-    return 0;
+        return vmr_cli_model_bad_input("%s", vmr_error_detail());
+    return VMR_EXIT_OK;
 }
 
 int vmr_cli_model_exit(int status)
 {
     switch (status) {
-    case VMR_OK: return 0;
+    case VMR_OK: return VMR_EXIT_OK;
     case VMR_ERR_INVALID:
     case VMR_ERR_NOTFOUND:
-    case VMR_ERR_FORMAT: return 2;
-    default: return 1;
+    case VMR_ERR_FORMAT: return VMR_EXIT_USAGE;
+    default: return VMR_EXIT_FAIL;
     }
 }
 
-int vmr_cli_model_report(const char *cmd, const char *what, int status)
+int vmr_cli_model_report(const char *what, int status)
 {
     const char *d = vmr_error_detail();
     if (!d || !*d)
@@ -189,9 +242,9 @@ int vmr_cli_model_report(const char *cmd, const char *what, int status)
     /* the library's details usually start with the same name */
     size_t wl = strlen(what);
     if (strncmp(d, what, wl) == 0 && d[wl] == ':')
-        fprintf(stderr, "vmrheo %s: %s\n", cmd, d);
+        vmr_cli_error("%s", d);
     else
-        fprintf(stderr, "vmrheo %s: %s: %s\n", cmd, what, d);
+        vmr_cli_error("%s: %s", what, d);
     return vmr_cli_model_exit(status);
 }
 
@@ -261,52 +314,54 @@ static int model_parse(ini_ctx *c, const char *text)
     return r;
 }
 
-static int ini_result(const char *cmd, const char *where, int r, ini_ctx *c)
+static int ini_result(const char *where, int r, ini_ctx *c)
 {
     if (r == 0)
-        return 0;
+        return VMR_EXIT_OK;
     if (r == -1)
-        fprintf(stderr, "vmrheo %s: %s: cannot open: %s\n", cmd, where, strerror(errno));
+        vmr_cli_error("%s: cannot open: %s", where, strerror(errno));
     else if (r == -2)
-        fprintf(stderr, "vmrheo %s: %s: out of memory\n", cmd, where);
+        vmr_cli_error("%s: out of memory", where);
     else if (c->msg[0] && c->fail_line == r) /* else the first error was a syntax error */
-        fprintf(stderr, "vmrheo %s: %s:%d: %s\n", cmd, where, r, c->msg);
+        vmr_cli_error("%s:%d: %s", where, r, c->msg);
     else
-        fprintf(stderr, "vmrheo %s: %s:%d: syntax error\n", cmd, where, r);
-    return 2;
+        vmr_cli_error("%s:%d: syntax error", where, r);
+    return VMR_EXIT_USAGE;
 }
 
-int vmr_cli_model_read_params(const char *cmd, const char *path, vmr_model_params *p)
+int vmr_cli_model_read_params(const char *path, vmr_model_params *p)
 {
     char *text = NULL, err[1024];
     int rr = vmr_cli_ini_read(path, &text, err, sizeof err);
     if (rr != 0) {
-        fprintf(stderr, "vmrheo %s: %s\n", cmd, err);
-        return rr == -2 ? 1 : 2;
+        vmr_cli_error("%s", err);
+        return rr == -2 ? VMR_EXIT_FAIL : VMR_EXIT_USAGE;
     }
     ini_ctx c = {.p = p, .file = path};
     int r = model_parse(&c, text);
     free(text);
-    return ini_result(cmd, path, r, &c);
+    return ini_result(path, r, &c);
 }
 
-int vmr_cli_model_apply_set(const char *cmd, const char *assignment, vmr_model_params *p)
+int vmr_cli_model_apply_set(const char *assignment, vmr_model_params *p)
 {
     if (strncmp(assignment, "model.", 6) != 0 || !strchr(assignment, '='))
-        return vmr_cli_model_usage(cmd, "--set expects model.KEY=VALUE (got '%s')", assignment);
+        return vmr_cli_model_bad_input("--set expects model.KEY=VALUE (got '%s')", assignment);
     /* Through inih as a one-line [model] file, so --set and files parse alike. */
     size_t n = strlen(assignment);
     char *buf = malloc(n + 16);
-    if (!buf)
-        return 1;
+    if (!buf) {
+        vmr_cli_error("out of memory");
+        return VMR_EXIT_FAIL;
+    }
     snprintf(buf, n + 16, "[model]\n%s\n", assignment + 6);
     ini_ctx c = {.p = p, .file = "--set"};
     int r = model_parse(&c, buf);
     free(buf);
     if (r != 0)
-        return vmr_cli_model_usage(cmd, "--set %s: %s", assignment,
+        return vmr_cli_model_bad_input("--set %s: %s", assignment,
                                    c.msg[0] ? c.msg : "syntax error");
-    return 0;
+    return VMR_EXIT_OK;
 }
 
 void vmr_cli_model_curve_label(char *buf, size_t len, double p0, double T)
@@ -332,11 +387,11 @@ void vmr_cli_model_flow_spec(vmr_plot_spec *sp, const char *title)
                        VMR_PLOT_LEGEND_TOP_LEFT);
 }
 
-int vmr_cli_model_plot(const char *cmd, const char *base, const char *suffix,
-                       const vmr_plot_spec *sp, const vmr_plot_series *ser, size_t n)
+int vmr_cli_model_plot(const char *base, const char *suffix, const vmr_plot_spec *sp,
+                      const vmr_plot_series *ser, size_t n)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s%s", base, suffix);
     int rc = vmr_plot_xy(sp, ser, n, path);
-    return rc ? vmr_cli_model_report(cmd, "plot", rc) : 0;
+    return rc ? vmr_cli_model_report("plot", rc) : VMR_EXIT_OK;
 }

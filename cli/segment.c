@@ -15,7 +15,7 @@
 #include <zlib.h>
 #include "cli.h"
 #include "vmrheo/io.h"
-#include "vmrheo/model.h"
+#include "vmrheo/table.h"
 
 volatile sig_atomic_t vmr_cli_stop_signal = 0;
 
@@ -342,31 +342,31 @@ static int reload_series(const char *path, vmr_segment_result *r)
 {
     static const char *names[5] = {"strain", "sigma_xy", "shear_rate", "frac_solid_perimeter",
                                    "frac_solid_stress"};
-    vmr_fit_table *t = NULL;
-    int st = vmr_fit_table_read(path, &t);
+    vmr_table *t = NULL;
+    int st = vmr_table_read(path, &t);
     if (st) {
         vmr_cli_lib_error("re-reading the time series", st);
         return -1;
     }
     int col[5];
     for (int k = 0; k < 5; k++)
-        if ((col[k] = vmr_fit_table_column(t, names[k])) < 0) {
+        if ((col[k] = vmr_table_column(t, names[k])) < 0) {
             vmr_cli_error("%s has no column '%s'", path, names[k]);
-            vmr_fit_table_free(&t);
+            vmr_table_free(&t);
             return -1;
         }
-    size_t n = vmr_fit_table_rows(t);
+    size_t n = vmr_table_rows(t);
     for (size_t i = 0; i < n && !st; i++) {
         double row[5];
         /* the solid fractions are "nan" where the classes were undefined */
         for (int k = 0; k < 5 && !st; k++)
-            st = vmr_fit_table_number(t, i, col[k], k >= 3, &row[k]);
+            st = vmr_table_number(t, i, col[k], k >= 3, &row[k]);
         if (st)
             vmr_cli_lib_error("re-reading the time series", st);
         else if (push(r, row) != 0)
             st = VMR_ERR_NOMEM;
     }
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
     return st ? -1 : 0;
 }
 

@@ -7,7 +7,7 @@
  * give overconfident parameters.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "vmrheo/model.h"
+#include "vmrheo/fit.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -20,11 +20,8 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 
+#include "gsl_quiet.h"
 #include "internal.h"
-
-/* GSL's default handler aborts the process; the fits report errors instead. */
-#define GSL_QUIET_BEGIN gsl_error_handler_t *gsl_old_handler_ = gsl_set_error_handler_off()
-#define GSL_QUIET_END gsl_set_error_handler(gsl_old_handler_)
 
 /* Weights 1/err^2; no errors (NULL, or all zero/NaN) means unit weights. */
 static int make_weights(const double *err, const double *scale, size_t n, double *w,
@@ -222,9 +219,9 @@ static int nls_solve(nls_f f, nls_df df, void *data, size_t n, size_t p, double 
 static int nls_run(nls_f f, nls_df df, void *data, size_t n, size_t p, double *x, double *cov,
                    double *chi2, const char *what)
 {
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     int rc = nls_solve(f, df, data, n, p, x, cov, chi2, what);
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     return rc;
 }
 
@@ -380,9 +377,9 @@ int vmr_fit_line(const double *x, const double *y, const double *err, size_t n,
     if (rc)
         return rc;
     double c0, c1, cov[4], chi2;
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     int st = gsl_fit_wlinear(x, 1, w, 1, y, 1, n, &c0, &c1, &cov[0], &cov[1], &cov[3], &chi2);
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     free(w);
     if (st != GSL_SUCCESS || !isfinite(c1))
         return vmr_fail(VMR_ERR_INVALID, "%s: degenerate data (all x equal?)", what);

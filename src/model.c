@@ -22,6 +22,7 @@
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_sf_erf.h>
 
+#include "gsl_quiet.h"
 #include "internal.h"
 
 /* Not every C11 libm header defines these. */
@@ -708,10 +709,6 @@ static int brent_solve(gsl_function *F, double a, double b, int maxit, double ep
     return rc;
 }
 
-/* GSL's default handler aborts the process; the library reports errors instead. */
-#define GSL_QUIET_BEGIN gsl_error_handler_t *gsl_old_handler_ = gsl_set_error_handler_off()
-#define GSL_QUIET_END gsl_set_error_handler(gsl_old_handler_)
-
 int vmr_model_f(const vmr_model_params *p, double p0, double T, double sigma, double *f,
                 double *dfdsigma)
 {
@@ -792,7 +789,7 @@ int vmr_model_flowcurve_stress(const vmr_model_params *p, double p0, double T,
         return rc;
     if (n > 0 && (!sigma || !out))
         return vmr_fail(VMR_ERR_INVALID, "vmr_model_flowcurve_stress: NULL array");
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     for (size_t i = 0; i < n && rc == VMR_OK; i++) {
         if (!(sigma[i] > 0) || !isfinite(sigma[i])) {
             rc = vmr_fail(VMR_ERR_INVALID, "sigma[%zu] must be finite and > 0 (got %g)", i,
@@ -804,7 +801,7 @@ int vmr_model_flowcurve_stress(const vmr_model_params *p, double p0, double T,
         if (rc == VMR_OK)
             point_out(&pt, &out[i]);
     }
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     state_free(&st);
     return rc;
 }
@@ -1126,9 +1123,9 @@ static int run_at(const vmr_model_params *p, double p0, double T, void *out, con
         return rc;
     if (!out)
         return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", who);
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     rc = fn(&st, out);
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     state_free(&st);
     return rc;
 }
@@ -1369,7 +1366,7 @@ int vmr_model_flowcurve_rate(const vmr_model_params *p, double p0, double T,
     vmr_model_ratecurve *r = calloc(1, sizeof *r);
     if (!r)
         return vmr_fail(VMR_ERR_NOMEM, "model: out of memory");
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     vmr_model_class_info ci;
     pieces pc;
     size_t *piece_up = NULL;
@@ -1408,7 +1405,7 @@ int vmr_model_flowcurve_rate(const vmr_model_params *p, double p0, double T,
     rate_ramp(r, piece_up, 0, r->sigma_down);
 done:
     free(piece_up);
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     state_free(&st);
     if (rc)
         vmr_model_ratecurve_free(&r);
@@ -1562,7 +1559,7 @@ int vmr_model_dst_end(const vmr_model_params *p, double T, double p0_lo, double 
     double hi = p0_hi < ps ? p0_hi : ps - 1e-9;
     if (!(lo < hi))
         return vmr_fail(VMR_ERR_NOTFOUND, "model: no DST-CST change in [%g, %g]", p0_lo, p0_hi);
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     pfun w = {p, T, 0, NAN};
     const int K = 64;
     double prev_p = lo, prev = hmin_of_p0(lo, &w);
@@ -1582,7 +1579,7 @@ int vmr_model_dst_end(const vmr_model_params *p, double T, double p0_lo, double 
     else if (rc == VMR_ERR_NOTFOUND)
         rc = vmr_fail(VMR_ERR_NOTFOUND, "model: no DST-CST change in [%g, %g] at T = %g", p0_lo,
                       p0_hi, T);
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     return rc;
 }
 
@@ -1702,7 +1699,7 @@ int vmr_model_phase_diagram(const vmr_model_params *p, const vmr_model_phase_spe
                                                  (double)(np - 1);
     if (vmr_model_Tc(p, &ph->Tc) != VMR_OK)
         ph->Tc = NAN;
-    GSL_QUIET_BEGIN;
+    vmr_gsl_quiet_begin();
     scan_opts opt = {0, 1};
     mstate st;
     memset(&st, 0, sizeof st);
@@ -1764,7 +1761,7 @@ int vmr_model_phase_diagram(const vmr_model_params *p, const vmr_model_phase_spe
         vmr_clear_error();
     }
     state_free(&st);
-    GSL_QUIET_END;
+    vmr_gsl_quiet_end();
     if (rc) {
         vmr_model_phase_free(&ph);
         return rc;

@@ -10,7 +10,7 @@
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
-#include "vmrheo/model.h"
+#include "vmrheo/fit.h"
 
 static gsl_rng *rng;
 

@@ -9,14 +9,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include "testutil.h"
-#include "vmrheo/model.h"
+#include "vmrheo/fit.h"
+#include "vmrheo/table.h"
 
-static double col(vmr_fit_table *t, size_t row, const char *name)
+static double col(vmr_table *t, size_t row, const char *name)
 {
-    int c = vmr_fit_table_column(t, name);
+    int c = vmr_table_column(t, name);
     assert_true(c >= 0);
     double v = NAN;
-    assert_int_equal(vmr_fit_table_number(t, row, c, 1, &v), 0);
+    assert_int_equal(vmr_table_number(t, row, c, 1, &v), 0);
     return v;
 }
 
@@ -38,9 +39,9 @@ static void test_newtonian_slope(void **state)
                      0);
     char p[600];
     snprintf(p, sizeof p, "%s/flowcurve.csv", d);
-    vmr_fit_table *t;
-    assert_int_equal(vmr_fit_table_read(p, &t), 0);
-    size_t n = vmr_fit_table_rows(t);
+    vmr_table *t;
+    assert_int_equal(vmr_table_read(p, &t), 0);
+    size_t n = vmr_table_rows(t);
     assert_int_equal(n, 3);
     double x[3], y[3], e[3];
     for (size_t i = 0; i < n; i++) {
@@ -57,7 +58,7 @@ static void test_newtonian_slope(void **state)
     print_message("slope %.3f +- %.3f\n", f.par[VMR_LINE_SLOPE], f.err[VMR_LINE_SLOPE]);
     assert_true(f.err[VMR_LINE_SLOPE] < 0.2);
     assert_true(fabs(f.par[VMR_LINE_SLOPE] - 1.0) < 3 * f.err[VMR_LINE_SLOPE]);
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
 }
 
 /* Under stress control the time-averaged stress equals the target: the
@@ -74,16 +75,16 @@ static void test_stress_control_target(void **state)
                      0);
     char p[600];
     snprintf(p, sizeof p, "%s/flowcurve.csv", d);
-    vmr_fit_table *t;
-    assert_int_equal(vmr_fit_table_read(p, &t), 0);
-    assert_int_equal(vmr_fit_table_rows(t), 1);
+    vmr_table *t;
+    assert_int_equal(vmr_table_read(p, &t), 0);
+    assert_int_equal(vmr_table_rows(t), 1);
     double s = col(t, 0, "sigma"), se = col(t, 0, "sigma_err"), g = col(t, 0, "gdot");
     print_message("sigma %.6g +- %.2g (target %g), gdot %.4g +- %.2g\n", s, se, target, g, col(t, 0, "gdot_err"));
     assert_true(col(t, 0, "steady") == 1);
     assert_true(fabs(s - target) <= 2 * se);
     assert_true(se < 0.2 * target);
     assert_true(g > 0 && col(t, 0, "gdot_err") > 0);
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
 }
 
 static char *slurp(const char *path)
@@ -117,14 +118,14 @@ static void test_ramp_and_continue(void **state)
     assert_int_equal(vmr_test_system("%s %s --out %s", VMR_CLI, args, a), 0);
     char p[600], q[600];
     snprintf(p, sizeof p, "%s/flowcurve.csv", a);
-    vmr_fit_table *t;
-    assert_int_equal(vmr_fit_table_read(p, &t), 0);
-    assert_int_equal(vmr_fit_table_rows(t), 5);
-    int dc = vmr_fit_table_column(t, "direction");
-    assert_string_equal(vmr_fit_table_text(t, 0, dc), "up");
-    assert_string_equal(vmr_fit_table_text(t, 3, dc), "down");
+    vmr_table *t;
+    assert_int_equal(vmr_table_read(p, &t), 0);
+    assert_int_equal(vmr_table_rows(t), 5);
+    int dc = vmr_table_column(t, "direction");
+    assert_string_equal(vmr_table_text(t, 0, dc), "up");
+    assert_string_equal(vmr_table_text(t, 3, dc), "down");
     assert_true(col(t, 2, "gdot") > col(t, 3, "gdot"));
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
     /* interrupted run: SIGTERM once the second point has started (its
      * directory exists). The signal stops whichever point runs then, with a
      * checkpoint; waiting for the second point's checkpoint instead raced

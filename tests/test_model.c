@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "vmrheo/model.h"
+#include "vmrheo/table.h"
 
 #define T_PAPER 2e-4
 
@@ -562,23 +563,23 @@ static void test_files(void **state)
     assert_int_equal(vmr_model_flowcurve_stress(&p, 3.9, T_PAPER, sig, 50, pt), VMR_OK);
     snprintf(path, sizeof path, "%s/fc.csv", dir);
     assert_int_equal(vmr_model_flowcurve_write_csv(path, 3.9, T_PAPER, pt, 50), VMR_OK);
-    vmr_fit_table *t = NULL;
-    assert_int_equal(vmr_fit_table_read(path, &t), VMR_OK);
-    assert_int_equal((int)vmr_fit_table_rows(t), 50);
+    vmr_table *t = NULL;
+    assert_int_equal(vmr_table_read(path, &t), VMR_OK);
+    assert_int_equal((int)vmr_table_rows(t), 50);
     const char *cols[] = {"sigma", "gdot", "eta", "f", "p0", "T"};
     for (int k = 0; k < 6; k++)
-        assert_true(vmr_fit_table_column(t, cols[k]) >= 0);
-    int cs = vmr_fit_table_column(t, "sigma"), cg = vmr_fit_table_column(t, "gdot");
+        assert_true(vmr_table_column(t, cols[k]) >= 0);
+    int cs = vmr_table_column(t, "sigma"), cg = vmr_table_column(t, "gdot");
     double prev = 0;
     for (size_t i = 0; i < 50; i++) {
         double s, g;
-        assert_int_equal(vmr_fit_table_number(t, i, cs, 0, &s), VMR_OK);
-        assert_int_equal(vmr_fit_table_number(t, i, cg, 0, &g), VMR_OK);
+        assert_int_equal(vmr_table_number(t, i, cs, 0, &s), VMR_OK);
+        assert_int_equal(vmr_table_number(t, i, cg, 0, &g), VMR_OK);
         assert_true(s > prev);
         prev = s;
         assert_true(vmr_test_reldiff(g, pt[i].gdot, 0) < 1e-11);
     }
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
     /* parameter file: every key written, values exact */
     snprintf(path, sizeof path, "%s/params.ini", dir);
     p.delta = 0.612345678901234;
@@ -613,21 +614,21 @@ static void test_files(void **state)
     fp = fopen(path, "w");
     fputs("sigma,gdot\n0.1,0.2\n0.3\n", fp);
     fclose(fp);
-    assert_int_equal(vmr_fit_table_read(path, &t), VMR_ERR_FORMAT);
+    assert_int_equal(vmr_table_read(path, &t), VMR_ERR_FORMAT);
     assert_non_null(strstr(vmr_error_detail(), "bad.csv:3"));
     fp = fopen(path, "w");
     fputs("# comment\nsigma,gdot,extra\n0.1,zz,1\n", fp);
     fclose(fp);
-    assert_int_equal(vmr_fit_table_read(path, &t), VMR_OK);
+    assert_int_equal(vmr_table_read(path, &t), VMR_OK);
     double v;
-    assert_int_equal(vmr_fit_table_number(t, 0, vmr_fit_table_column(t, "gdot"), 0, &v),
+    assert_int_equal(vmr_table_number(t, 0, vmr_table_column(t, "gdot"), 0, &v),
                      VMR_ERR_FORMAT);
     assert_non_null(strstr(vmr_error_detail(), "bad.csv:3"));
     assert_non_null(strstr(vmr_error_detail(), "'gdot'"));
-    assert_int_equal(vmr_fit_table_column(t, "missing"), -1);
-    vmr_fit_table_free(&t);
+    assert_int_equal(vmr_table_column(t, "missing"), -1);
+    vmr_table_free(&t);
     snprintf(path, sizeof path, "%s/none.csv", dir);
-    assert_int_equal(vmr_fit_table_read(path, &t), VMR_ERR_IO);
+    assert_int_equal(vmr_table_read(path, &t), VMR_ERR_IO);
 }
 
 int main(void)

@@ -5,6 +5,8 @@
 #include "vmrheo/sim.h"
 #include "vmrheo/force.h"
 #include "vmrheo/model.h"
+#include "vmrheo/fit.h"
+#include "vmrheo/table.h"
 #include "vmrheo/plot.h"
 #include "vmrheo/steady.h"
 #include "vmrheo/relax.h"

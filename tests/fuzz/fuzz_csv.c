@@ -1,4 +1,4 @@
-/* Fuzz target: the CSV table reader of `vmrheo fit` (vmr_fit_table_read and
+/* Fuzz target: the CSV table reader of `vmrheo fit` (vmr_table_read and
  * the cell accessors, src/model_io.c).
  *
  * The reader takes a path, so the input goes to a scratch file. Every cell is
@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "fuzz.h"
-#include "vmrheo/model.h"
+#include "vmrheo/table.h"
 
 static const char *const columns[] = {
     "sigma", "gdot", "sigma_err", "gdot_err", "control", "steady", "p0", "T", "tau",
@@ -23,30 +23,30 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const char *path = fuzz_scratch_file(data, size);
     if (!path)
         return 0;
-    vmr_fit_table *t = NULL;
-    if (vmr_fit_table_read(path, &t) != VMR_OK) {
+    vmr_table *t = NULL;
+    if (vmr_table_read(path, &t) != VMR_OK) {
         if (t)
-            fuzz_fail("vmr_fit_table_read failed but returned a table");
+            fuzz_fail("vmr_table_read failed but returned a table");
         return 0;
     }
     if (!t)
-        fuzz_fail("vmr_fit_table_read succeeded without a table");
-    size_t rows = vmr_fit_table_rows(t);
+        fuzz_fail("vmr_table_read succeeded without a table");
+    size_t rows = vmr_table_rows(t);
     for (size_t i = 0; i < sizeof columns / sizeof columns[0]; i++) {
-        int c = vmr_fit_table_column(t, columns[i]);
-        if (c >= 0 && rows > 0 && !vmr_fit_table_text(t, 0, c))
+        int c = vmr_table_column(t, columns[i]);
+        if (c >= 0 && rows > 0 && !vmr_table_text(t, 0, c))
             fuzz_fail("a column found by name has no cell");
     }
     for (size_t r = 0; r <= rows; r++) {
-        if (r < rows && vmr_fit_table_line(t, r) == 0)
+        if (r < rows && vmr_table_line(t, r) == 0)
             fuzz_fail("a row has no line number");
         for (int c = -1;; c++) {
-            const char *s = vmr_fit_table_text(t, r, c);
+            const char *s = vmr_table_text(t, r, c);
             double v;
-            int st0 = vmr_fit_table_number(t, r, c, 0, &v);
+            int st0 = vmr_table_number(t, r, c, 0, &v);
             if (st0 == VMR_OK && !isfinite(v))
                 fuzz_fail("a cell read as a non-finite number");
-            int st1 = vmr_fit_table_number(t, r, c, 1, &v);
+            int st1 = vmr_table_number(t, r, c, 1, &v);
             if (st1 == VMR_OK && !isfinite(v) && !isnan(v))
                 fuzz_fail("a cell read as an infinite number");
             if (!s) {
@@ -59,9 +59,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             (void)strlen(s);
         }
     }
-    (void)vmr_fit_table_path(t);
-    vmr_fit_table_free(&t);
+    (void)vmr_table_path(t);
+    vmr_table_free(&t);
     if (t)
-        fuzz_fail("vmr_fit_table_free did not clear the pointer");
+        fuzz_fail("vmr_table_free did not clear the pointer");
     return 0;
 }
