@@ -42,6 +42,14 @@ expect_status 2 "$V" model flowcurve --p0 3.9 --set model.beta=-1 --out "$D/x.cs
 expect_status 2 "$V" model flowcurve --p0 abc --out "$D/x.csv"
 expect_status 2 "$V" model flowcurve --out "$D/x.csv"
 expect_status 2 "$V" model flowcurve --p0 3.9 --frobnicate
+grep -q "^vmrheo model flowcurve: error: unknown option '--frobnicate'" "$D/err" ||
+  fail "unknown option message: $(cat "$D/err")"
+expect_status 2 "$V" model flowcurve --p0
+grep -q "^vmrheo model flowcurve: error: option --p0 needs a value" "$D/err" ||
+  fail "missing value message: $(cat "$D/err")"
+expect_status 2 "$V" model flowcurve --p0 3.9 stray
+grep -q "^vmrheo model flowcurve: error: unknown option or argument 'stray'" "$D/err" ||
+  fail "stray argument message: $(cat "$D/err")"
 expect_status 2 "$V" model nosuchcommand
 printf '[model]\ndelta = -2\n' >"$D/bad.ini"
 expect_status 2 "$V" model flowcurve --p0 3.9 --params "$D/bad.ini" --out "$D/x.csv"
@@ -93,7 +101,7 @@ grep -Eq '^c = 4\.0(59|60)' "$D/params.ini" || fail "fitted c: $(grep '^c ' "$D/
 # them, so those steps are skipped with a warning and the Herschel-Bulkley step
 # still gives its constants
 expect_status 0 "$V" fit all "$D/sweep.csv" --out "$D/all.ini" --no-plot
-grep -q "step 'liquid' skipped" "$D/err" && grep -q "step 'fstar' skipped" "$D/err" || fail "fit all warnings: $(cat "$D/err")"
+grep -q "^vmrheo fit all: warning: step 'liquid' skipped" "$D/err" && grep -q "step 'fstar' skipped" "$D/err" || fail "fit all warnings: $(cat "$D/err")"
 grep -Eq '^C = 0\.5(19|20)' "$D/all.ini" || fail "fit all: C: $(grep '^C ' "$D/all.ini")"
 grep -Eq '^A = 0\.0700*(0|7)?$' "$D/all.ini" || fail "fit all: A should keep its default: $(grep '^A ' "$D/all.ini")"
 expect_status 0 "$V" model flowcurve --p0 3.9 --params "$D/params.ini" --no-plot --out "$D/pred.csv"
@@ -101,7 +109,7 @@ grep -q '^class=' "$D/out" || fail "prediction from fitted parameters"
 # a file without p0/T columns needs --p0/--T
 printf 'sigma,gdot\n0.1,0.001\n0.12,0.01\n0.15,0.1\n0.2,1\n0.3,10\n' >"$D/one.csv"
 expect_status 2 "$V" fit hb "$D/one.csv" --out "$D/one.ini"
-grep -q "no column 'p0'" "$D/err" || fail "missing p0 column message"
+grep -q "^vmrheo fit hb: error: .*no column 'p0'; give --p0" "$D/err" || fail "missing p0 column message: $(cat "$D/err")"
 expect_status 0 "$V" fit hb "$D/one.csv" --p0 3.7 --T 0 --out "$D/one.ini" --no-plot
 printf 'sigma,gdot\n0.1,oops\n' >"$D/bad.csv"
 expect_status 2 "$V" fit hb "$D/bad.csv" --p0 3.7 --T 0 --out "$D/x.ini"
@@ -122,6 +130,9 @@ grep -q '^3.9,0.0002,rate,3,.*,DST,' "$D/rc.csv" && grep -q '^4.1,0.0002,rate,2,
   fail "classify rates: $(cat "$D/rc.csv")"
 expect_status 0 "$V" fit classify "$D/rates.csv" --dst-slope 20 --out "$D/rc2.csv"
 grep -q '^3.9,0.0002,rate,3,.*,CST,' "$D/rc2.csv" || fail "classify --dst-slope 20: $(cat "$D/rc2.csv")"
+# --name=VALUE as well as --name VALUE
+expect_status 0 "$V" fit classify "$D/rates.csv" --dst-slope=20 --out="$D/rc3.csv"
+cmp -s "$D/rc2.csv" "$D/rc3.csv" || fail "--name=VALUE differs from --name VALUE"
 cp "$D/rc.csv" "$D/rc.keep"
 expect_status 2 "$V" fit classify "$D/rates.csv" --dst-slope 1.1 --out "$D/rc.csv"
 grep -q -- '--dst-slope' "$D/err" || fail "bad --dst-slope message: $(cat "$D/err")"
