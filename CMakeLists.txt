@@ -102,6 +102,8 @@ target_link_libraries(vmr_bench PRIVATE vmrheo_static)
 
 add_executable(vmr_example_shear examples/shear_api.c)
 target_link_libraries(vmr_example_shear PRIVATE vmrheo_static)
+add_executable(vmr_example_fit_pipeline examples/fit_pipeline.c)
+target_link_libraries(vmr_example_fit_pipeline PRIVATE vmrheo_static)
 
 # Install: library, headers, pkg-config and CMake package config.
 install(TARGETS vmrheo vmrheo_static vmrheo_cli EXPORT vmrheoTargets
