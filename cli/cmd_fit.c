@@ -334,6 +334,26 @@ static int plot_powerlaw(const fit_ctx *c, const double *p0, const double *y, co
     return ret;
 }
 
+/* The detail of a failed library call, copied before later calls replace it. */
+static void keep_why(char *why, int status)
+{
+    snprintf(why, VMR_FIT_DETAIL_LEN, "%s", status && vmr_error_detail() ? vmr_error_detail() : "");
+}
+
+/* Print "WHAT: detail" (or the detail alone when it starts with WHAT:) for a
+ * failed step, detail as the step left it; returns the exit status. */
+static int step_error(const char *what, int status, const char *detail)
+{
+    if (!detail || !*detail)
+        detail = vmr_strerror(status);
+    size_t wl = strlen(what);
+    if (strncmp(detail, what, wl) == 0 && detail[wl] == ':')
+        vmr_cli_error("%s", detail);
+    else
+        vmr_cli_error("%s: %s", what, detail);
+    return vmr_cli_model_exit(status);
+}
+
 /* ------------------------------------------------------------------ */
 /* Reports of the steps: what each printed, its tables and plots       */
 /* ------------------------------------------------------------------ */
@@ -420,11 +440,11 @@ done:
 
 /* Report of the solid-branch step (status: of vmr_fit_hb_run). */
 static int report_hb(const fit_ctx *c, const vmr_fit_data *d, const vmr_fit_hb_result *h,
-                     int status)
+                     int status, const char *detail)
 {
     const fit_opts *o = c->o;
     if (h->stage < VMR_FIT_HB_CURVES)
-        return vmr_cli_model_report("hb", status);
+        return step_error("hb", status, detail);
     tbuf tb = {0};
     tb_printf(&tb, "p0,T,sigma_y,sigma_y_err,B,B_err,n,n_err,chi2,dof,npoints\n");
     for (size_t k = 0; k < h->ncurves; k++) {
@@ -457,7 +477,7 @@ static int report_hb(const fit_ctx *c, const vmr_fit_data *d, const vmr_fit_hb_r
     if (ret)
         return ret;
     if (h->stage < VMR_FIT_HB_LINES)
-        return vmr_cli_model_report("hb", status);
+        return step_error("hb", status, detail);
     for (size_t j = 0; j < h->ntemps; j++) {
         const vmr_fit_yield_temp *t = &h->temp[j];
         if (t->first_status == VMR_FIT_TOO_FEW)
@@ -477,7 +497,7 @@ static int report_hb(const fit_ctx *c, const vmr_fit_data *d, const vmr_fit_hb_r
     if ((ret = tb_write(c, &tb, "pstar.csv")) != VMR_EXIT_OK)
         return ret;
     if (h->stage < VMR_FIT_HB_PSTAR)
-        return vmr_cli_model_report("p0*(T) fit", status);
+        return step_error("p0*(T) fit", status, detail);
     if (h->pstar_mode == VMR_FIT_PSTAR_T)
         print_pstar_T(&h->pstar_fit, 0);
     else if (h->pstar_mode == VMR_FIT_PSTAR_KEPT)
@@ -487,10 +507,11 @@ static int report_hb(const fit_ctx *c, const vmr_fit_data *d, const vmr_fit_hb_r
 }
 
 /* Report of the liquid-branch step. */
-static int report_liquid(const fit_ctx *c, const vmr_fit_liquid_result *r, int status)
+static int report_liquid(const fit_ctx *c, const vmr_fit_liquid_result *r, int status,
+                         const char *detail)
 {
     if (r->stage < 1)
-        return vmr_cli_model_report("liquid", status);
+        return step_error("liquid", status, detail);
     for (size_t k = 0; k < r->ncurves; k++) {
         const vmr_fit_liquid_curve *lc = &r->curve[k];
         if (lc->status == VMR_FIT_TOO_FEW)
@@ -500,7 +521,7 @@ static int report_liquid(const fit_ctx *c, const vmr_fit_liquid_result *r, int s
             printf("liquid p0=%g T=%g: %zu points\n", lc->p0, lc->T, lc->npoints);
     }
     if (r->stage < 2)
-        return vmr_cli_model_report("liquid-branch fit", status);
+        return step_error("liquid", status, detail);
     print_powerlaw("liquid", "A", &r->fit);
     if (c->o->no_plot)
         return VMR_EXIT_OK;
@@ -554,10 +575,11 @@ static int plot_fstar(const fit_ctx *c, const vmr_fit_fstar_run_result *r)
 }
 
 /* Report of the sigma* step. */
-static int report_fstar(const fit_ctx *c, const vmr_fit_fstar_run_result *r, int status)
+static int report_fstar(const fit_ctx *c, const vmr_fit_fstar_run_result *r, int status,
+                        const char *detail)
 {
     if (r->stage < VMR_FIT_FSTAR_CURVES)
-        return vmr_cli_model_report("fstar", status);
+        return step_error("fstar", status, detail);
     for (size_t k = 0; k < r->ngroups; k++) {
         const vmr_fit_fstar_curve *g = &r->group[k];
         if (g->status != VMR_FIT_USED)
@@ -565,7 +587,7 @@ static int report_fstar(const fit_ctx *c, const vmr_fit_fstar_run_result *r, int
                    g->p0, g->T, c->p.p0m, g->pstar);
     }
     if (r->stage < VMR_FIT_FSTAR_DELTA)
-        return vmr_cli_model_report("sigma*/delta fit", status);
+        return step_error("fstar", status, detail);
     const vmr_fit_fstar_result *fr = &r->fit;
     printf("fstar: delta=%.6g+-%.2g (chi2=%.4g, dof=%d)\n", fr->delta, fr->delta_err, fr->chi2,
            fr->dof);
@@ -581,7 +603,7 @@ static int report_fstar(const fit_ctx *c, const vmr_fit_fstar_run_result *r, int
     if (ret)
         return ret;
     if (r->stage < VMR_FIT_FSTAR_KAPPA)
-        return vmr_cli_model_report("kappa fit", status);
+        return step_error("kappa fit", status, detail);
     if (r->sigma_star_mode == VMR_FIT_SIGMA_STAR_KAPPA)
         printf("fstar: kappa=%.6g+-%.2g (sigma* = kappa T^1.5 (p0 - p0m)^1.5)\n",
                r->kappa.par[0], r->kappa.err[0]);
@@ -591,10 +613,11 @@ static int report_fstar(const fit_ctx *c, const vmr_fit_fstar_run_result *r, int
 }
 
 /* Report of the tau step on the relaxation times rr. */
-static int report_tau(fit_ctx *c, const relax_rows *rr, const vmr_fit_tau_result *r, int status)
+static int report_tau(fit_ctx *c, const relax_rows *rr, const vmr_fit_tau_result *r, int status,
+                      const char *detail)
 {
     if (r->stage < VMR_FIT_TAU_POWERLAW)
-        return vmr_cli_model_report("tau(p0) fit", status);
+        return step_error("tau(p0) fit", status, detail);
     const vmr_fit_result *f = &r->fit;
     print_powerlaw("tau", "tau0", f);
     extra_add(c, "tau0 = %.12g\ntau0_err = %.6g\ntau_alpha = %.12g\ntau_alpha_err = %.6g\n"
@@ -612,7 +635,7 @@ static int report_tau(fit_ctx *c, const relax_rows *rr, const vmr_fit_tau_result
                   l->err[VMR_LINE_SLOPE]);
     }
     if (r->stage < VMR_FIT_TAU_LINE)
-        return vmr_cli_model_report("tau against 1/gdot_c", status);
+        return step_error("tau against 1/gdot_c", status, detail);
     if (r->matched && !r->has_line)
         printf("tau against 1/gdot_c: %zu matching curves, at least 3 needed\n", r->nmatch);
     tbuf tb = {0};
@@ -647,7 +670,9 @@ static int cmd_hb(fit_ctx *c, const vmr_fit_data *d)
     ho.fix_C = o->fix_C;
     vmr_fit_hb_result r;
     int rc = vmr_fit_hb_run(d, &ho, &c->p, &c->err, &r);
-    int ret = report_hb(c, d, &r, rc);
+    char why[VMR_FIT_DETAIL_LEN];
+    keep_why(why, rc);
+    int ret = report_hb(c, d, &r, rc, why);
     vmr_fit_hb_result_free(&r);
     return ret;
 }
@@ -670,7 +695,9 @@ static int cmd_liquid(fit_ctx *c, const vmr_fit_data *d)
     liquid_opts(c->o, &lo);
     vmr_fit_liquid_result r;
     int rc = vmr_fit_liquid_run(d, &lo, &c->p, &c->err, &r);
-    int ret = report_liquid(c, &r, rc);
+    char why[VMR_FIT_DETAIL_LEN];
+    keep_why(why, rc);
+    int ret = report_liquid(c, &r, rc, why);
     vmr_fit_liquid_result_free(&r);
     return ret;
 }
@@ -686,7 +713,9 @@ static int cmd_fstar(fit_ctx *c, const vmr_fit_data *d)
     fo.fix_delta = o->fix_delta;
     vmr_fit_fstar_run_result r;
     int rc = vmr_fit_fstar_run(d, &fo, &c->p, &c->err, &r);
-    int ret = report_fstar(c, &r, rc);
+    char why[VMR_FIT_DETAIL_LEN];
+    keep_why(why, rc);
+    int ret = report_fstar(c, &r, rc, why);
     vmr_fit_fstar_run_result_free(&r);
     return ret;
 }
@@ -710,7 +739,9 @@ static int cmd_tau(fit_ctx *c, const char *relax, const vmr_fit_data *flow)
     tau_opts(c->o, &to);
     vmr_fit_tau_result r;
     int rc = vmr_fit_tau_run(rr.p0, rr.T, rr.tau, rr.te, rr.n, flow, &to, &c->p, &c->err, &r);
-    ret = report_tau(c, &rr, &r, rc);
+    char why[VMR_FIT_DETAIL_LEN];
+    keep_why(why, rc);
+    ret = report_tau(c, &rr, &r, rc, why);
     vmr_fit_tau_result_free(&r);
     relax_free(&rr);
     return ret;
@@ -811,6 +842,8 @@ static int cmd_all(fit_ctx *c, const vmr_fit_data *d)
     vmr_fit_all_result r;
     int rc = vmr_fit_all_run(d, o->relax && relax_ret == VMR_EXIT_OK ? &rd : NULL, &ao, &c->p,
                              &c->err, &r);
+    char why[VMR_FIT_DETAIL_LEN];
+    keep_why(why, rc);
     int ret = VMR_EXIT_OK;
     for (int s = 0; s < VMR_FIT_STEP_COUNT && ret == VMR_EXIT_OK; s++) {
         int st = r.status[s], sr;
@@ -821,16 +854,16 @@ static int cmd_all(fit_ctx *c, const vmr_fit_data *d)
         if (st < 0)
             continue;
         switch (s) {
-        case VMR_FIT_STEP_LIQUID: sr = report_liquid(c, &r.liquid, st); break;
-        case VMR_FIT_STEP_HB: sr = report_hb(c, d, &r.hb, st); break;
-        case VMR_FIT_STEP_FSTAR: sr = report_fstar(c, &r.fstar, st); break;
-        default: sr = report_tau(c, &rr, &r.tau, st); break;
+        case VMR_FIT_STEP_LIQUID: sr = report_liquid(c, &r.liquid, st, r.detail[s]); break;
+        case VMR_FIT_STEP_HB: sr = report_hb(c, d, &r.hb, st, r.detail[s]); break;
+        case VMR_FIT_STEP_FSTAR: sr = report_fstar(c, &r.fstar, st, r.detail[s]); break;
+        default: sr = report_tau(c, &rr, &r.tau, st, r.detail[s]); break;
         }
         ret = all_step(vmr_fit_step_name(s), sr);
     }
     if (ret == VMR_EXIT_OK && rc != VMR_OK)
-        ret = rc == VMR_ERR_INVALID ? vmr_cli_model_bad_input("%s", vmr_error_detail())
-                                    : vmr_cli_model_report("all", rc);
+        ret = rc == VMR_ERR_INVALID ? vmr_cli_model_bad_input("%s", why)
+                                    : step_error("all", rc, why);
     vmr_fit_all_result_free(&r);
     relax_free(&rr);
     return ret;

@@ -837,6 +837,8 @@ int vmr_fit_all_run(const vmr_fit_data *d, const vmr_fit_relax_data *relax,
             break;
         }
         out->status[step] = rc;
+        if (rc != VMR_OK)
+            keep_detail(out->detail[step]);
         if (rc == VMR_OK)
             out->fitted++;
         else if (!vmr_fit_status_skippable(rc))

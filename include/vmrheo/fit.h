@@ -523,6 +523,7 @@ typedef struct vmr_fit_relax_data {
 
 typedef struct vmr_fit_all_result {
     int status[VMR_FIT_STEP_COUNT]; /* VMR_OK, the step's failure, or -1: not run */
+    char detail[VMR_FIT_STEP_COUNT][VMR_FIT_DETAIL_LEN]; /* error detail of a failed step */
     int fitted;                     /* steps that succeeded */
     vmr_fit_liquid_result liquid;
     vmr_fit_hb_result hb;
