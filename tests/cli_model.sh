@@ -111,6 +111,9 @@ printf 'sigma,gdot\n0.1,0.001\n0.12,0.01\n0.15,0.1\n0.2,1\n0.3,10\n' >"$D/one.cs
 expect_status 2 "$V" fit hb "$D/one.csv" --out "$D/one.ini"
 grep -q "^vmrheo fit hb: error: .*no column 'p0'; give --p0" "$D/err" || fail "missing p0 column message: $(cat "$D/err")"
 expect_status 0 "$V" fit hb "$D/one.csv" --p0 3.7 --T 0 --out "$D/one.ini" --no-plot
+# --flowcurves takes the files up to the next option; a file after it is an input again
+expect_status 2 "$V" fit tau "$D/one.csv" --flowcurves "$D/one.csv" "$D/one.csv" --no-plot "$D/one.csv" --out "$D/t.ini"
+grep -q "^vmrheo fit tau: error: exactly one input file expected" "$D/err" || fail "--flowcurves list: $(cat "$D/err")"
 printf 'sigma,gdot\n0.1,oops\n' >"$D/bad.csv"
 expect_status 2 "$V" fit hb "$D/bad.csv" --p0 3.7 --T 0 --out "$D/x.ini"
 grep -q 'bad.csv:2' "$D/err" || fail "bad cell message: $(cat "$D/err")"
