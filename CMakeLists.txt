@@ -107,6 +107,8 @@ foreach(ex prepare segment steady_point flowcurve)
   add_executable(vmr_example_${ex} examples/${ex}.c)
   target_link_libraries(vmr_example_${ex} PRIVATE vmrheo_static)
 endforeach()
+add_executable(vmr_example_fit_pipeline examples/fit_pipeline.c)
+target_link_libraries(vmr_example_fit_pipeline PRIVATE vmrheo_static)
 
 # Install: library, headers, pkg-config and CMake package config.
 install(TARGETS vmrheo vmrheo_static vmrheo_cli EXPORT vmrheoTargets

@@ -13,7 +13,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 #include <zlib.h>
-#include "vmrheo/model.h"
+#include "vmrheo/table.h"
 #include "protocol.h"
 
 void vmr_segment_result_free(vmr_segment_result *r)
@@ -330,28 +330,28 @@ static int reload_series(const char *path, vmr_segment_result *r)
 {
     static const char *names[5] = {"strain", "sigma_xy", "shear_rate", "frac_solid_perimeter",
                                    "frac_solid_stress"};
-    vmr_fit_table *t = NULL;
-    int st = vmr_fit_table_read(path, &t);
+    vmr_table *t = NULL;
+    int st = vmr_table_read(path, &t);
     if (st)
         return vmr_fail_prefix(st, "re-reading the time series");
     int col[5];
     for (int k = 0; k < 5; k++)
-        if ((col[k] = vmr_fit_table_column(t, names[k])) < 0) {
-            vmr_fit_table_free(&t);
+        if ((col[k] = vmr_table_column(t, names[k])) < 0) {
+            vmr_table_free(&t);
             return vmr_fail(VMR_ERR_FORMAT, "%s has no column '%s'", path, names[k]);
         }
-    size_t n = vmr_fit_table_rows(t);
+    size_t n = vmr_table_rows(t);
     for (size_t i = 0; i < n && !st; i++) {
         double row[5];
         /* the solid fractions are "nan" where the classes were undefined */
         for (int k = 0; k < 5 && !st; k++)
-            st = vmr_fit_table_number(t, i, col[k], k >= 3, &row[k]);
+            st = vmr_table_number(t, i, col[k], k >= 3, &row[k]);
         if (st)
             vmr_fail_prefix(st, "re-reading the time series");
         else if (push(r, row) != 0)
             st = vmr_fail(VMR_ERR_NOMEM, "out of memory re-reading the time series %s", path);
     }
-    vmr_fit_table_free(&t);
+    vmr_table_free(&t);
     return st;
 }
 
