@@ -22,25 +22,6 @@ int vmr_cli_model_bad_input(const char *fmt, ...)
 #endif
     ;
 
-/* ---- former helpers, kept only for cli/cmd_plot.c until it parses with
- * getopt_long and reports through vmr_cli_error (then delete them) ---- */
-
-/* Print "vmrheo CMD: message" (bad input) and return VMR_EXIT_USAGE. */
-int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-/* If argv[*i] is option name (as "--name V" or "--name=V"), set *val, advance *i
- * past it and return 1; return -1 (after a message) when the value is missing. */
-int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const char *name,
-                         const char **val);
-
-/* Finite number from text; a message naming cmd and opt on failure (returns VMR_EXIT_USAGE). */
-int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v);
-
-/* ---- */
 
 /* 1 when a command group was called without a command or with help (-h, --help, help). */
 int vmr_cli_model_wants_help(int argc, char **argv);

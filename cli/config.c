@@ -6,6 +6,7 @@
  * docs/config.md and the fuzz dictionary are all driven by the two tables. */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
+#include "cli.h"
 #include "vmrheo/io.h"
 #include "vmrheo/force.h"
 #include <errno.h>
@@ -278,15 +279,16 @@ const char *vmr_cli_num_problem(int code)
 
 int vmr_cli_option_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out)
 {
+    (void)cmd; /* the message names the command set by vmr_cli_set_command */
     double d = 0;
     int r = vmr_cli_strtod(text, &d);
     if (r != VMR_CLI_NUM_OK) {
-        fprintf(stderr, "vmrheo %s: %s: '%s' %s\n", cmd, opt, text, vmr_cli_num_problem(r));
-        return 2;
+        vmr_cli_error("%s: '%s' %s", opt, text, vmr_cli_num_problem(r));
+        return VMR_EXIT_USAGE;
     }
     if (d < lo || d > hi) {
-        fprintf(stderr, "vmrheo %s: %s = %s is out of range [%g, %g]\n", cmd, opt, text, lo, hi);
-        return 2;
+        vmr_cli_error("%s = %s is out of range [%g, %g]", opt, text, lo, hi);
+        return VMR_EXIT_USAGE;
     }
     *out = d;
     return 0;
@@ -294,20 +296,21 @@ int vmr_cli_option_number(const char *cmd, const char *opt, const char *text, do
 
 int vmr_cli_option_integer(const char *cmd, const char *opt, const char *text, long lo, long hi, long *out)
 {
+    (void)cmd;
     char *end;
     errno = 0;
     long long x = strtoll(text, &end, 10);
     if (end == text || *end != '\0') {
         double d;
         if (vmr_cli_strtod(text, &d) == VMR_CLI_NUM_OK)
-            fprintf(stderr, "vmrheo %s: %s: '%s' is not an integer\n", cmd, opt, text);
+            vmr_cli_error("%s: '%s' is not an integer", opt, text);
         else
-            fprintf(stderr, "vmrheo %s: %s: '%s' is not a number\n", cmd, opt, text);
-        return 2;
+            vmr_cli_error("%s: '%s' is not a number", opt, text);
+        return VMR_EXIT_USAGE;
     }
     if (errno == ERANGE || x < lo || x > hi) {
-        fprintf(stderr, "vmrheo %s: %s = %s is out of range [%ld, %ld]\n", cmd, opt, text, lo, hi);
-        return 2;
+        vmr_cli_error("%s = %s is out of range [%ld, %ld]", opt, text, lo, hi);
+        return VMR_EXIT_USAGE;
     }
     *out = (long)x;
     return 0;

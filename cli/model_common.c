@@ -28,48 +28,6 @@ int vmr_cli_model_bad_input(const char *fmt, ...)
     return VMR_EXIT_USAGE;
 }
 
-/* ---- former helpers, for cli/cmd_plot.c only (cli_model.h) ---- */
-
-int vmr_cli_model_usage(const char *cmd, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "vmrheo %s: ", cmd);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
-    va_end(ap);
-    return VMR_EXIT_USAGE;
-}
-
-int vmr_cli_model_option(const char *cmd, int argc, char **argv, int *i, const char *name,
-                         const char **val)
-{
-    const char *a = argv[*i];
-    size_t n = strlen(name);
-    if (strncmp(a, name, n) != 0)
-        return 0;
-    if (a[n] == '=') {
-        *val = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc) {
-        vmr_cli_model_usage(cmd, "option %s needs a value", name);
-        return -1;
-    }
-    *i += 1;
-    *val = argv[*i];
-    return 1;
-}
-
-int vmr_cli_model_number(const char *cmd, const char *opt, const char *text, double *v)
-{
-    return vmr_cli_option_number(cmd, opt, text, -HUGE_VAL, HUGE_VAL, v) ? VMR_EXIT_USAGE
-                                                                          : VMR_EXIT_OK;
-}
-
-/* ---- */
 
 int vmr_cli_model_wants_help(int argc, char **argv)
 {

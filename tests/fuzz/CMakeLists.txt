@@ -10,7 +10,7 @@ set(VMR_FUZZ_SMOKE_ITERATIONS_csv 3000)
 
 function(vmr_fuzz_exe exe target)
   add_executable(${exe} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${target}.c ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_common.c
-    ${CMAKE_SOURCE_DIR}/cli/config.c ${ARGN})
+    ${CMAKE_SOURCE_DIR}/cli/config.c ${CMAKE_SOURCE_DIR}/cli/messages.c ${ARGN})
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cli ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(${exe} PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O2)
   target_link_libraries(${exe} PRIVATE vmrheo_static PkgConfig::INIH PkgConfig::CJSON m)
