@@ -214,10 +214,39 @@ VMR_INTERNAL const vmr_integrator *vmr_integrator_find(const char *name);
 VMR_INTERNAL int vmr_shear_advance(struct vmr_sim *s);
 VMR_INTERNAL double vmr_shear_sigma_xy(struct vmr_sim *s, int convention);
 
-/* t1.c */
-VMR_INTERNAL int vmr_mesh_t1_apply(struct vmr_sim *s);
+/* t1.c: the neighbour exchange of one edge, and the one driver that sweeps
+ * the edges for it, called by the step pipeline (vmr_mesh_t1_apply) and by
+ * the minimiser (with a per-edge budget). */
 VMR_INTERNAL int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len, int touched_edges[5], int touched_cells[4]);
-VMR_INTERNAL int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len);
+/* How an edge's length is compared with the threshold: the step pipeline
+ * has always compared sqrt(l^2) < thr, the minimiser l^2 < thr^2; they
+ * differ for a few l^2 just below thr^2 (t1.c, is_short), so each keeps its own. */
+enum { VMR_T1_LENGTH = 0, VMR_T1_LENGTH2 = 1 };
+typedef struct vmr_t1_opts {
+    double threshold;  /* flip edges shorter than this */
+    double new_length; /* length of the edge after its flip */
+    int compare;       /* VMR_T1_LENGTH or VMR_T1_LENGTH2 */
+    /* per-edge budget (NULL count: none): an edge that has flipped budget times
+     * (budget > 0) is not flipped again but counted in refused_budget; count[e]
+     * is incremented on each flip, and an edge reaching the budget is appended
+     * to frozen[(*nfrozen)++] (frozen may be NULL) */
+    int *count;
+    int budget;
+    int *frozen, *nfrozen;
+} vmr_t1_opts;
+typedef struct vmr_t1_result {
+    int flips;
+    long refused_topology; /* short edges whose flip the topology refused */
+    long refused_budget;   /* short edges skipped for the budget */
+} vmr_t1_result;
+/* threshold and new length from p, the given comparison, no budget */
+VMR_INTERNAL void vmr_t1_opts_init(vmr_t1_opts *o, const vmr_params *p, int compare);
+/* whether edge e of m is below the threshold, in o's comparison */
+VMR_INTERNAL int vmr_t1_edge_short(const vmr_mesh *m, int e, const vmr_t1_opts *o);
+/* flip every short edge in edge order (r may be NULL); returns the flips */
+VMR_INTERNAL int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_result *r);
+/* the step's topology stage: vmr_t1_sweep by length, no budget, the counts added to s */
+VMR_INTERNAL int vmr_mesh_t1_apply(struct vmr_sim *s);
 
 /* voronoi.c */
 VMR_INTERNAL int vmr_voronoi_build(vmr_mesh *m, int n, const double *px, const double *py,

@@ -39,7 +39,7 @@ void vmr_minimize_opts_default(vmr_minimize_opts *o)
     o->t1_rounds = 3;
 }
 
-/* Edge vector length squared, the same arithmetic as the T1 sweep. */
+/* Edge vector length squared (the fourfold-vertex collapse test). */
 static double edge_len2(const vmr_mesh *m, int e)
 {
     double dx, dy;
@@ -47,8 +47,6 @@ static double edge_len2(const vmr_mesh *m, int e)
     return dx * dx + dy * dy;
 }
 
-/* vmr_mesh_t1_sweep with a per-edge budget (the same flips, in the same
- * order, while no edge has used its budget). */
 /* Groups of vertices joined by collapsed edges (fourfold vertices; a vertex
  * on two collapsed edges joins three). Small lists, rebuilt after a change. */
 typedef struct {
@@ -127,27 +125,6 @@ static double ff_mean(fourfold *g, double *ax, double *ay, double *sx, double *s
     return max2;
 }
 
-static int t1_sweep_limited(vmr_mesh *m, double thr, double new_len, int *count, int limit, long *refused,
-                            int *frozen, int *nfrozen)
-{
-    const double thr2 = thr * thr;
-    int done = 0;
-    for (int e = 0; e < m->ne; e++) {
-        if (edge_len2(m, e) >= thr2)
-            continue;
-        if (limit > 0 && count[e] >= limit) {
-            (*refused)++;
-            continue;
-        }
-        if (vmr_mesh_t1_flip(m, e, new_len, NULL, NULL) == 0) {
-            done++;
-            if (++count[e] == limit)
-                frozen[(*nfrozen)++] = e;
-        }
-    }
-    return done;
-}
-
 int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_stats *stats)
 {
     vmr_minimize_stats dummy;
@@ -190,8 +167,15 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
     double dt = dt0, alpha = a0;
     int npos = 0;
     int rounds = 1;
-    const double thr = s->p.t1_threshold, new_len = s->p.t1_new_length * thr;
-    const double l4 = FOURFOLD_LEN * thr;
+    /* the T1 driver (src/t1.c) with the per-edge budget, comparing l^2 < thr^2
+     * as the minimiser always has (not the step's sqrt(l^2) < thr) */
+    vmr_t1_opts t1o;
+    vmr_t1_opts_init(&t1o, &s->p, VMR_T1_LENGTH2);
+    t1o.count = count;
+    t1o.budget = o->t1_max_per_edge;
+    t1o.frozen = frozen;
+    t1o.nfrozen = &nfrozen;
+    const double l4 = FOURFOLD_LEN * s->p.t1_threshold;
     for (it = 0; it < o->max_iter; it++) {
         if (s->stop_fn && s->stop_fn(s->stop_user)) {
             st = vmr_fail(VMR_ERR_INTERRUPTED, "stopped at iteration %ld", it);
@@ -228,7 +212,7 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
             /* a frozen edge below the threshold: another round, if allowed */
             int frozen_short = 0;
             for (int e = 0; e < m->ne && o->t1_max_per_edge > 0; e++)
-                if (count[e] >= o->t1_max_per_edge && edge_len2(m, e) < thr * thr)
+                if (count[e] >= o->t1_max_per_edge && vmr_t1_edge_short(m, e, &t1o))
                     frozen_short++;
             if (frozen_short == 0 || rounds >= o->t1_rounds) {
                 st = VMR_OK;
@@ -302,7 +286,11 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
         }
         s->geom_fresh = 0;
         vmr_box_wrap_all(m);
-        int flips = t1_sweep_limited(m, thr, new_len, count, o->t1_max_per_edge, &S->t1_refused, frozen, &nfrozen);
+        /* only the budget's refusals are counted here (stats.t1_refused), not
+         * the topology's: the minimiser has always reported those alone */
+        vmr_t1_result t1r;
+        int flips = vmr_t1_sweep(s, &t1o, &t1r);
+        S->t1_refused += t1r.refused_budget;
         if (flips > 0) {
             /* restart the inertia: the flipped vertices jumped */
             t1 += flips;
@@ -337,7 +325,7 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
     S->max_force = fmax;
     S->converged = st == VMR_OK;
     for (int e = 0; e < m->ne; e++)
-        if (edge_len2(m, e) < thr * thr)
+        if (vmr_t1_edge_short(m, e, &t1o))
             S->short_edges++;
     S->fourfold = g.n;
 done:

@@ -162,64 +162,106 @@ int vmr_mesh_t1_flip(vmr_mesh *m, int e, double new_len, int touched_edges[5], i
     return 0;
 }
 
-/* Flip every edge shorter than thr, in edge order, measuring lengths on the
- * current positions; returns the number of flips. */
-int vmr_mesh_t1_sweep(vmr_mesh *m, double thr, double new_len)
+/* Whether edge e (vector dx, dy) is below the threshold, in the
+ * comparison the options name. The two are not the same predicate: for an
+ * l2 just below fl(thr * thr), sqrt(l2) can round up to thr itself (sqrt
+ * halves the relative spacing, so several l2 share one root), and then only
+ * the squared comparison flips the edge (tests/test_t1.c builds such an
+ * edge). Each caller keeps the one it has always used, so that its outputs
+ * keep their bits. */
+static int is_short(double dx, double dy, const vmr_t1_opts *o, double thr2)
 {
-    const double thr2 = thr * thr;
-    int done = 0;
-    for (int e = 0; e < m->ne; e++) {
-        double dx, dy;
-        vmr_box_edge_vector(m, e, &dx, &dy);
-        if (dx * dx + dy * dy < thr2 && vmr_mesh_t1_flip(m, e, new_len, NULL, NULL) == 0)
-            done++;
-    }
-    return done;
+    double l2 = dx * dx + dy * dy;
+    return o->compare == VMR_T1_LENGTH2 ? l2 < thr2 : sqrt(l2) < o->threshold;
 }
 
-/* Topology stage of the pipeline: from the geometry of the current
- * positions (the step's geometry stage; computed here if stale), flips edges
- * shorter than the threshold in edge order. Once a flip has moved vertices, lengths
- * are measured afresh on the positions (same arithmetic as the geometry
- * pass); afterwards only the edges and cells the flips touched are
- * recomputed (a full pass when there were many). */
-int vmr_mesh_t1_apply(struct vmr_sim *s)
+int vmr_t1_edge_short(const vmr_mesh *m, int e, const vmr_t1_opts *o)
+{
+    double dx, dy;
+    vmr_box_edge_vector(m, e, &dx, &dy);
+    return is_short(dx, dy, o, o->threshold * o->threshold);
+}
+
+void vmr_t1_opts_init(vmr_t1_opts *o, const vmr_params *p, int compare)
+{
+    *o = (vmr_t1_opts){0};
+    o->threshold = p->t1_threshold;
+    o->new_length = p->t1_new_length * p->t1_threshold;
+    o->compare = compare;
+}
+
+/* The one T1 driver. Edges are tried in edge order, each against the
+ * positions as they are when its turn comes (a flip moves two vertices, and
+ * later edges see that). While no flip has happened and the geometry is
+ * fresh, VMR_T1_LENGTH reads the lengths of the geometry pass (the same
+ * bits as recomputing them: el = sqrt(ex*ex + ey*ey) of the same edge
+ * vector) and skips the scan when that pass saw no short edge. A geometry
+ * that was fresh is kept fresh: the edges and cells the flips touched are
+ * recomputed (a full pass after many flips); a stale one stays stale. */
+int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_result *r)
 {
     enum { MAXLOCAL = 32 };
     vmr_mesh *m = &s->m;
-    if (!s->geom_fresh)
-        vmr_energy_geometry(s);
-    if (!s->short_edge)
+    vmr_t1_result res = {0, 0, 0};
+    const int fresh = s->geom_fresh;
+    const int cached = fresh && o->compare == VMR_T1_LENGTH;
+    if (cached && !s->short_edge) {
+        if (r)
+            *r = res;
         return 0;
-    const double thr = s->p.t1_threshold, new_len = s->p.t1_new_length * thr;
+    }
+    const double thr = o->threshold, thr2 = thr * thr, new_len = o->new_length;
     const double *el = m->el;
-    int done = 0, e = 0;
     int te[5 * MAXLOCAL], tc[4 * MAXLOCAL];
-    long refused = 0;
-    for (; e < m->ne && done == 0; e++)
-        if (el[e] < thr) {
-            if (vmr_mesh_t1_flip(m, e, new_len, te, tc) == 0)
-                done++;
-            else
-                refused++;
+    int done = 0;
+    for (int e = 0; e < m->ne; e++) {
+        int below;
+        if (cached && done == 0) {
+            below = el[e] < thr;
+        } else {
+            double dx, dy;
+            vmr_box_edge_vector(m, e, &dx, &dy);
+            below = is_short(dx, dy, o, thr2);
         }
-    for (; e < m->ne; e++) {
-        double dx, dy;
-        vmr_box_edge_vector(m, e, &dx, &dy);
+        if (!below)
+            continue;
+        if (o->count && o->budget > 0 && o->count[e] >= o->budget) {
+            res.refused_budget++;
+            continue;
+        }
         int k = done < MAXLOCAL ? done : MAXLOCAL - 1;
-        if (sqrt(dx * dx + dy * dy) < thr) {
-            if (vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0)
-                done++;
-            else
-                refused++;
+        if (vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0) {
+            done++;
+            if (o->count && ++o->count[e] == o->budget && o->frozen)
+                o->frozen[(*o->nfrozen)++] = e;
+        } else {
+            res.refused_topology++;
         }
     }
-    if (done > 0 && done < MAXLOCAL)
+    if (fresh && done > 0 && done < MAXLOCAL)
         vmr_energy_geometry_local(s, te, 5 * done, tc, 4 * done);
-    else if (done > 0)
+    else if (fresh && done > 0)
         vmr_energy_geometry(s);
-    s->t1_count += done;
-    /* counted, so that a run can show it had none (run.json, time series) */
-    s->t1_refused += refused;
+    res.flips = done;
+    if (r)
+        *r = res;
     return done;
+}
+
+/* Topology stage of the step pipeline: the driver on the geometry of the
+ * current positions (the step's geometry stage; computed here if stale),
+ * comparing lengths, every flip the topology allows, no budget. Refused
+ * flips are counted, so that a run can show it had none (run.json, time
+ * series). */
+int vmr_mesh_t1_apply(struct vmr_sim *s)
+{
+    if (!s->geom_fresh)
+        vmr_energy_geometry(s);
+    vmr_t1_opts o;
+    vmr_t1_opts_init(&o, &s->p, VMR_T1_LENGTH);
+    vmr_t1_result r;
+    vmr_t1_sweep(s, &o, &r);
+    s->t1_count += r.flips;
+    s->t1_refused += r.refused_topology;
+    return r.flips;
 }

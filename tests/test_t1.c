@@ -244,6 +244,131 @@ static void test_self_intersecting(void **state)
     vmr_sim_free(&s);
 }
 
+/* The one T1 driver (vmr_t1_sweep) and its two comparisons. The shortest
+ * edge is nudged by ulps until fl(sqrt(l2))^2 > l2; with the threshold
+ * thr = sqrt(l2), sqrt(l2) < thr is false and l2 < thr * thr is true: the
+ * step's and the minimiser's predicates differ on it, and each sweep flips
+ * by its own. */
+static int shortest_edge(vmr_mesh *m)
+{
+    int best = 0;
+    double b2 = INFINITY;
+    for (int e = 0; e < m->ne; e++) {
+        double dx, dy;
+        vmr_box_edge_vector(m, e, &dx, &dy);
+        if (dx * dx + dy * dy < b2) {
+            b2 = dx * dx + dy * dy;
+            best = e;
+        }
+    }
+    return best;
+}
+
+static vmr_sim *rounding_edge_sim(int *edge, double *thr)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 7);
+    vmr_mesh *m = &s->m;
+    int e = shortest_edge(m), b = m->eb[e], k;
+    double l2 = 0, t = 0;
+    for (k = 0; k < 200; k++) {
+        double dx, dy;
+        vmr_box_edge_vector(m, e, &dx, &dy);
+        l2 = dx * dx + dy * dy;
+        t = sqrt(l2);
+        if (t * t > l2)
+            break;
+        vmr_sim_move_vertex(s, b, nextafter(m->x[b], INFINITY), m->y[b]);
+    }
+    print_message("edge %d after %d ulp nudges: l2 = %.17g, sqrt(l2)^2 = %.17g\n", e, k, l2, t * t);
+    assert_true(k < 200);
+    assert_int_equal(shortest_edge(m), e);
+    s->p.t1_threshold = t;
+    *edge = e;
+    *thr = t;
+    return s;
+}
+
+static void test_driver_comparisons(void **state)
+{
+    (void)state;
+    int e;
+    double thr;
+    vmr_sim *s = rounding_edge_sim(&e, &thr);
+    vmr_t1_opts len, len2;
+    vmr_t1_opts_init(&len, &s->p, VMR_T1_LENGTH);
+    vmr_t1_opts_init(&len2, &s->p, VMR_T1_LENGTH2);
+    assert_true(len.threshold == thr && len.new_length == s->p.t1_new_length * thr);
+    assert_false(vmr_t1_edge_short(&s->m, e, &len));
+    assert_true(vmr_t1_edge_short(&s->m, e, &len2));
+    vmr_sim *c;
+    assert_int_equal(vmr_sim_copy(s, &c), 0);
+    /* by length: nothing to flip, on stale and on fresh geometry (the cached lengths) */
+    vmr_t1_result r;
+    assert_false(s->geom_fresh);
+    assert_int_equal(vmr_t1_sweep(s, &len, &r), 0);
+    vmr_energy_geometry(s);
+    assert_false(s->short_edge);
+    assert_int_equal(vmr_t1_sweep(s, &len, &r), 0);
+    assert_int_equal(r.flips + r.refused_topology + r.refused_budget, 0);
+    /* by squared length: that edge alone, and the stale geometry stays stale */
+    assert_int_equal(vmr_t1_sweep(c, &len2, &r), 1);
+    assert_int_equal(r.flips, 1);
+    assert_int_equal(r.refused_topology + r.refused_budget, 0);
+    assert_false(c->geom_fresh);
+    double dx, dy;
+    vmr_box_edge_vector(&c->m, e, &dx, &dy);
+    assert_true(fabs(hypot(dx, dy) - len2.new_length) < 1e-12);
+    assert_int_equal(vmr_mesh_check(&c->m), 0);
+    vmr_sim_free(&c);
+    vmr_sim_free(&s);
+}
+
+/* The per-edge budget of the minimiser: an edge at its budget is skipped
+ * and counted; a flip counts, and reaching the budget freezes the edge. */
+static void test_driver_budget(void **state)
+{
+    (void)state;
+    int e;
+    double thr;
+    vmr_sim *s = rounding_edge_sim(&e, &thr), *c;
+    vmr_mesh *m = &s->m;
+    int *count = calloc((size_t)m->ne, sizeof *count), *frozen = calloc((size_t)m->ne, sizeof *frozen);
+    int nfrozen = 0;
+    vmr_t1_opts o;
+    vmr_t1_opts_init(&o, &s->p, VMR_T1_LENGTH2);
+    o.count = count;
+    o.frozen = frozen;
+    o.nfrozen = &nfrozen;
+    o.budget = 1;
+    vmr_t1_result r;
+    assert_int_equal(vmr_sim_copy(s, &c), 0);
+    count[e] = 1; /* used up */
+    assert_int_equal(vmr_t1_sweep(c, &o, &r), 0);
+    assert_int_equal(r.refused_budget, 1);
+    assert_int_equal(r.refused_topology, 0);
+    assert_int_equal(count[e], 1);
+    assert_int_equal(nfrozen, 0);
+    vmr_sim_free(&c);
+    assert_int_equal(vmr_sim_copy(s, &c), 0);
+    count[e] = 0;
+    assert_int_equal(vmr_t1_sweep(c, &o, &r), 1);
+    assert_int_equal(r.refused_budget, 0);
+    assert_int_equal(count[e], 1);
+    assert_int_equal(nfrozen, 1);
+    assert_int_equal(frozen[0], e);
+    vmr_sim_free(&c);
+    /* budget 0: no limit, counted but never frozen */
+    count[e] = 5;
+    nfrozen = 0;
+    o.budget = 0;
+    assert_int_equal(vmr_t1_sweep(s, &o, &r), 1);
+    assert_int_equal(count[e], 6);
+    assert_int_equal(nfrozen, 0);
+    free(count);
+    free(frozen);
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -254,6 +379,8 @@ int main(void)
         cmocka_unit_test(test_sheared_invariants),
         cmocka_unit_test(test_local_geometry_update),
         cmocka_unit_test(test_self_intersecting),
+        cmocka_unit_test(test_driver_comparisons),
+        cmocka_unit_test(test_driver_budget),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
