@@ -16,9 +16,11 @@
  * the table is the summation order. */
 VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
 VMR_INTERNAL extern const vmr_force_term vmr_force_line_tension;
+VMR_INTERNAL extern const vmr_force_term vmr_force_perimeter_contractility;
 static const vmr_force_term *const builtin[] = {
     &vmr_force_area_perimeter,
     &vmr_force_line_tension,
+    &vmr_force_perimeter_contractility,
 };
 #define NBUILTIN ((int)(sizeof builtin / sizeof builtin[0]))
 

@@ -170,19 +170,26 @@ static void test_cell_stress_sum(void **state)
     }
 }
 
-/* All terms together are the sum of the terms alone (energy and forces). */
+/* All registered terms together are the sum of the terms alone (energy and forces). */
 static void test_terms_add(void **state)
 {
     (void)state;
-    vmr_sim *all = term_state("area_perimeter,line_tension,test_spring");
+    char list[VMR_MAX_FORCE_TERMS * (VMR_FORCE_NAME_MAX + 1) + 1] = "";
+    for (int i = 0; i < vmr_force_term_count(); i++) {
+        if (i)
+            strcat(list, ",");
+        strcat(list, vmr_force_term_at(i)->name);
+    }
+    print_message("all terms: %s\n", list);
+    assert_true(vmr_force_term_count() >= 4); /* three built in, test_spring */
+    vmr_sim *all = term_state(list);
     int nv = vmr_sim_nverts(all);
     double *fx = malloc(nv * sizeof *fx), *fy = malloc(nv * sizeof *fy);
     double *gx = calloc(nv, sizeof *gx), *gy = calloc(nv, sizeof *gy);
     vmr_sim_forces(all, fx, fy);
     double e = vmr_sim_energy(all), esum = 0;
-    const char *names[] = {"area_perimeter", "line_tension", "test_spring"};
-    for (int i = 0; i < 3; i++) {
-        assert_int_equal(vmr_sim_set_force_terms(all, names[i]), 0);
+    for (int i = 0; i < vmr_force_term_count(); i++) {
+        assert_int_equal(vmr_sim_set_force_terms(all, vmr_force_term_at(i)->name), 0);
         esum += vmr_sim_energy(all);
         double *hx = malloc(nv * sizeof *hx), *hy = malloc(nv * sizeof *hy);
         vmr_sim_forces(all, hx, hy);

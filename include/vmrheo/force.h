@@ -4,8 +4,10 @@
  * (vmr_force_term) registered under a unique name; a simulation holds a list
  * of active terms, chosen by name, and the state file records that list.
  * Built in: "area_perimeter" (H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2,
- * always active by default) and "line_tension" (H = Lambda sum_e l_e, active
- * when force_param[0] = tissue.line_tension is nonzero).
+ * always active by default), "line_tension" (H = Lambda sum_e l_e, active
+ * when force_param[0] = tissue.line_tension is nonzero) and
+ * "perimeter_contractility" (H = Gamma/2 sum_c P_c^2, active when
+ * force_param[1] is nonzero).
  * docs/architecture.md "How to add a force term" says what a term must give;
  * tests/test_forceterms.c checks every registered term against finite
  * differences of its own energy.
