@@ -320,6 +320,20 @@ static void test_driver_comparisons(void **state)
     assert_true(fabs(hypot(dx, dy) - len2.new_length) < 1e-12);
     assert_int_equal(vmr_mesh_check(&c->m), 0);
     vmr_sim_free(&c);
+    /* each caller keeps its comparison: the step's stage leaves the edge, the
+     * minimiser counts it short (its final count, with no iteration) */
+    vmr_sim *d;
+    assert_int_equal(vmr_sim_copy(s, &d), 0);
+    long t1 = vmr_sim_t1_count(d);
+    assert_int_equal(vmr_mesh_t1_apply(d), 0);
+    assert_int_equal(vmr_sim_t1_count(d), t1);
+    vmr_minimize_opts mo;
+    vmr_minimize_opts_default(&mo);
+    mo.max_iter = 0;
+    vmr_minimize_stats ms;
+    assert_int_equal(vmr_sim_minimize_opts(d, &mo, &ms), VMR_ERR_NOCONV);
+    assert_int_equal(ms.short_edges, 1);
+    vmr_sim_free(&d);
     vmr_sim_free(&s);
 }
 
