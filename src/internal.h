@@ -2,10 +2,6 @@
 #ifndef VMRHEO_INTERNAL_H
 #define VMRHEO_INTERNAL_H
 
-#include <stddef.h>
-#include <stdint.h>
-#include <sys/types.h>
-
 #if defined(__GNUC__)
 #define VMR_INTERNAL __attribute__((visibility("hidden")))
 #define VMR_PRINTF(a, b) __attribute__((format(printf, a, b)))
