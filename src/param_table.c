@@ -536,6 +536,12 @@ static const vmr_param table[] = {
      "energy / length",
      "uniform tension Lambda of every edge, H += Lambda sum_e l_e (force term line_tension, active when nonzero)",
      NULL, 0, 0, 0, 0, NULL, "force_param", NULL, VMR_MAX_FORCE_PARAMS},
+    /* slot 1 of force_param: saved with the record force_param of the line above */
+    {"tissue", "perimeter_contractility", VMR_PARAM_DOUBLE, OFF(force_param[1]), 0, NULL, 0, 1e6, 0,
+     "energy / length^2",
+     "perimeter contractility Gamma, H += Gamma/2 sum_c P_c^2 (force term perimeter_contractility, active when "
+     "nonzero; docs/physics.md)",
+     NULL, 0, 0, 0, 0, NULL, NULL, NULL, 0},
     {"tissue", "forces", VMR_PARAM_NAMES, OFF(forces), 0, "", 0, 0, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
      "-",
      "the active force terms by name, comma-separated, summed in this order (e.g. area_perimeter,line_tension); "

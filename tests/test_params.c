@@ -12,7 +12,7 @@
 #include "vmrheo/force.h"
 #include "vmrheo/params.h"
 
-/* Every field of vmr_params (offset, size). Slots 1.. of force_param are
+/* Every field of vmr_params (offset, size). Slots 2.. of force_param are
  * storage of force terms without a key of their own (they are saved as the
  * record force_param with slot 0). A field added to vmr_params and not
  * here moves an offset or the size and fails test_table_covers_fields. */
@@ -24,7 +24,8 @@ static const struct {
 } fields[] = {
     F(N), F(p0), F(KA), F(KP), F(n_species), F(A0), F(seed), F(T), F(dt), F(xi), F(t1_threshold),
     F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(stress_convention), F(force_param[0]),
-    {"force_param[1..]", offsetof(vmr_params, force_param[1]), (VMR_MAX_FORCE_PARAMS - 1) * sizeof(double), 1},
+    F(force_param[1]),
+    {"force_param[2..]", offsetof(vmr_params, force_param[2]), (VMR_MAX_FORCE_PARAMS - 2) * sizeof(double), 1},
     F(integrator), F(forces),
 };
 #define NFIELDS (sizeof fields / sizeof fields[0])
@@ -88,7 +89,11 @@ static void test_table_covers_fields(void **state)
     for (int i = 0; i < n; i++) {
         assert_non_null(t[i].doc);
         assert_non_null(t[i].unit);
-        assert_non_null(t[i].record);
+        /* no record of its own only for a force-term slot, saved with the
+         * record force_param of slot 0 */
+        if (!t[i].record)
+            assert_true(t[i].offset > offsetof(vmr_params, force_param[0]) &&
+                        t[i].offset < offsetof(vmr_params, force_param[0]) + sizeof(((vmr_params *)0)->force_param));
         char name[96];
         snprintf(name, sizeof name, "%s.%s", t[i].section, t[i].key);
         assert_ptr_equal(vmr_params_find(name), t + i);
@@ -345,7 +350,7 @@ static void test_names(void **state)
     vmr_params p;
     vmr_params_default(&p);
     expect_refused(&p, "dynamics.integrator", "leapfrog", "known: euler_maruyama");
-    expect_refused(&p, "tissue.forces", "area_perimeter,spring", "known: area_perimeter, line_tension");
+    expect_refused(&p, "tissue.forces", "area_perimeter,spring", "known: area_perimeter, line_tension, perimeter_contractility");
     expect_refused(&p, "tissue.forces", "area_perimeter,area_perimeter", "twice");
     p.N = 36;
     assert_int_equal(vmr_params_set(&p, "tissue.forces", "line_tension, area_perimeter"), 0);
@@ -417,7 +422,8 @@ static void test_state_round_trip(void **state)
     static const char *const set[][2] = {
         {"tissue.N", "36"},           {"tissue.p0", "3.8500000000000001"}, {"tissue.KA", "1.25"},
         {"tissue.KP", "0.75"},        {"tissue.A0", "0.9, 1.1, 1.0000000000000002"},
-        {"tissue.line_tension", "0.015"}, {"tissue.forces", "area_perimeter,line_tension"},
+        {"tissue.line_tension", "0.015"}, {"tissue.perimeter_contractility", "0.0625"},
+        {"tissue.forces", "area_perimeter,line_tension"},
         {"tissue.seed", "18446744073709551615"}, {"dynamics.T", "0.0003"}, {"dynamics.dt", "0.005"},
         {"dynamics.xi", "1.5"},       {"dynamics.integrator", "euler_maruyama"}, {"t1.threshold", "0.035"},
         {"t1.new_length", "1.75"},    {"shear.mode", "stress"}, {"shear.rate", "0.0020000000000000005"},
