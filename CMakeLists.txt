@@ -20,9 +20,37 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(QHULL REQUIRED IMPORTED_TARGET qhull_r)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
+# The output backends (docs/architecture.md, "Layers and libraries"): each is
+# used when found, unless switched off; a backend left out makes its functions
+# fail with VMR_ERR_UNSUPPORTED.
+foreach(b PLPLOT CAIRO HDF5)
+  string(TOLOWER ${b} mod)
+  pkg_check_modules(${b} QUIET IMPORTED_TARGET ${mod})
+  if(${b}_FOUND)
+    set(VMR_DEFAULT_${b} ON)
+  else()
+    set(VMR_DEFAULT_${b} OFF)
+  endif()
+endforeach()
+option(VMR_WITH_PLPLOT "Plots (vmrheo/plot.h) through PLplot" ${VMR_DEFAULT_PLPLOT})
+option(VMR_WITH_CAIRO "Pictures of the tissue (vmrheo/picture.h) through cairo" ${VMR_DEFAULT_CAIRO})
+option(VMR_WITH_HDF5 "HDF5 trajectories (vmrheo/trajectory.h)" ${VMR_DEFAULT_HDF5})
+set(VMR_OUTPUT_BACKENDS)
+set(VMR_OUTPUT_PC_REQUIRES)
+foreach(b PLPLOT CAIRO HDF5)
+  string(TOLOWER ${b} mod)
+  if(VMR_WITH_${b})
+    if(NOT ${b}_FOUND)
+      message(FATAL_ERROR "VMR_WITH_${b}=ON but pkg-config finds no ${mod}: install it or pass -DVMR_WITH_${b}=OFF")
+    endif()
+    list(APPEND VMR_OUTPUT_BACKENDS PkgConfig::${b})
+    string(APPEND VMR_OUTPUT_PC_REQUIRES " ${mod}")
+    set(VMR_HAVE_${b} 1)
+  else()
+    set(VMR_HAVE_${b} 0)
+  endif()
+endforeach()
+message(STATUS "vmrheo output backends: PLplot ${VMR_WITH_PLPLOT}, cairo ${VMR_WITH_CAIRO}, HDF5 ${VMR_WITH_HDF5}")
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 # Bitwise reproducibility: no FMA contraction, no fast-math; strict IEEE.
@@ -52,37 +80,68 @@ if(VMR_FUZZ)
 endif()
 # --- end fuzzing ---------------------------------------------------------------
 
+# Two libraries (docs/architecture.md, "Layers and libraries"):
+#   libvmrheo         the core: simulation, protocols, observables, state files,
+#                     VTP and CSV; needs qhull, GSL, zlib and libm only
+#   libvmrheo_output  plots (PLplot), pictures (cairo), HDF5 trajectories; on top
+#                     of the core
+# Every other src/*.c file is core.
+set(VMR_OUTPUT_SOURCES ${CMAKE_SOURCE_DIR}/src/plot.c ${CMAKE_SOURCE_DIR}/src/picture.c
+  ${CMAKE_SOURCE_DIR}/src/export_hdf5.c)
 file(GLOB VMR_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
-add_library(vmrheo_obj OBJECT ${VMR_LIB_SOURCES})
-set_target_properties(vmrheo_obj PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
-target_include_directories(vmrheo_obj PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(vmrheo_obj PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
-target_compile_options(vmrheo_obj PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O3)
-target_compile_definitions(vmrheo_obj PRIVATE VMR_VERSION_STRING="${PROJECT_VERSION}")
-target_link_libraries(vmrheo_obj PRIVATE PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB
-  PkgConfig::CAIRO PkgConfig::PLPLOT PkgConfig::HDF5)
+list(REMOVE_ITEM VMR_LIB_SOURCES ${VMR_OUTPUT_SOURCES})
+foreach(t vmrheo_obj vmrheo_output_obj)
+  if(t STREQUAL "vmrheo_obj")
+    add_library(${t} OBJECT ${VMR_LIB_SOURCES})
+  else()
+    add_library(${t} OBJECT ${VMR_OUTPUT_SOURCES})
+  endif()
+  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
+  target_compile_options(${t} PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O3)
+  target_compile_definitions(${t} PRIVATE VMR_VERSION_STRING="${PROJECT_VERSION}")
+endforeach()
+set(VMR_CORE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB m)
+target_link_libraries(vmrheo_obj PRIVATE ${VMR_CORE_LIBS})
+target_link_libraries(vmrheo_output_obj PRIVATE ${VMR_OUTPUT_BACKENDS})
+target_compile_definitions(vmrheo_output_obj PRIVATE VMR_HAVE_PLPLOT=${VMR_HAVE_PLPLOT}
+  VMR_HAVE_CAIRO=${VMR_HAVE_CAIRO} VMR_HAVE_HDF5=${VMR_HAVE_HDF5})
 
-set(VMR_PRIVATE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB PkgConfig::CAIRO PkgConfig::PLPLOT
-  PkgConfig::HDF5 m)
 add_library(vmrheo SHARED $<TARGET_OBJECTS:vmrheo_obj>)
-add_library(vmrheo_static STATIC $<TARGET_OBJECTS:vmrheo_obj>)
-set_target_properties(vmrheo_static PROPERTIES OUTPUT_NAME vmrheo)
+add_library(vmrheo_output SHARED $<TARGET_OBJECTS:vmrheo_output_obj>)
+# static twins (tests and tools that call internal functions link these);
+# vmrheo_static is both, as before the split
+add_library(vmrheo_core_static STATIC $<TARGET_OBJECTS:vmrheo_obj>)
+add_library(vmrheo_output_static STATIC $<TARGET_OBJECTS:vmrheo_output_obj>)
+add_library(vmrheo_static INTERFACE)
+set_target_properties(vmrheo_core_static PROPERTIES OUTPUT_NAME vmrheo EXPORT_NAME core_static)
+set_target_properties(vmrheo_output_static PROPERTIES OUTPUT_NAME vmrheo_output EXPORT_NAME output_static)
 set_target_properties(vmrheo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-foreach(t vmrheo vmrheo_static)
+set_target_properties(vmrheo_output PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME output INSTALL_RPATH "$ORIGIN")
+foreach(t vmrheo vmrheo_output vmrheo_core_static vmrheo_output_static)
   target_include_directories(${t} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
-target_link_libraries(vmrheo PRIVATE ${VMR_PRIVATE_LIBS})
-target_link_libraries(vmrheo_static PUBLIC ${VMR_PRIVATE_LIBS})
+target_link_libraries(vmrheo PRIVATE ${VMR_CORE_LIBS})
+target_link_libraries(vmrheo_output PUBLIC vmrheo PRIVATE ${VMR_OUTPUT_BACKENDS})
+target_link_libraries(vmrheo_core_static PUBLIC ${VMR_CORE_LIBS})
+target_link_libraries(vmrheo_output_static PUBLIC vmrheo_core_static ${VMR_OUTPUT_BACKENDS})
+target_link_libraries(vmrheo_static INTERFACE vmrheo_output_static vmrheo_core_static)
+# the file the shell tests read to know which backends this build has
+file(WRITE ${CMAKE_BINARY_DIR}/vmrheo-build.env
+  "VMR_WITH_PLPLOT=${VMR_WITH_PLPLOT}\nVMR_WITH_CAIRO=${VMR_WITH_CAIRO}\nVMR_WITH_HDF5=${VMR_WITH_HDF5}\n")
 
 file(GLOB VMR_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
 add_executable(vmrheo_cli ${VMR_CLI_SOURCES})
-set_target_properties(vmrheo_cli PROPERTIES OUTPUT_NAME vmrheo)
-# the program sees only the public headers (and its own)
+set_target_properties(vmrheo_cli PROPERTIES OUTPUT_NAME vmrheo INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# the program sees only the public headers (and its own) and links the shared libraries
 target_include_directories(vmrheo_cli PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 target_compile_options(vmrheo_cli PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O2)
-target_link_libraries(vmrheo_cli PRIVATE vmrheo_static PkgConfig::INIH PkgConfig::CJSON)
+target_link_libraries(vmrheo_cli PRIVATE vmrheo vmrheo_output PkgConfig::INIH PkgConfig::CJSON
+  PkgConfig::ZLIB m)
 target_compile_definitions(vmrheo_cli PRIVATE VMR_VERSION_STRING="${PROJECT_VERSION}")
 if(VMR_MPI)
   find_package(MPI COMPONENTS C)
@@ -98,20 +157,39 @@ endif()
 add_executable(vmr_bench bench/bench_step.c)
 target_include_directories(vmr_bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(vmr_bench PRIVATE ${VMR_FP_FLAGS} -O2)
-target_link_libraries(vmr_bench PRIVATE vmrheo_static)
+target_link_libraries(vmr_bench PRIVATE vmrheo_core_static)
 
-add_executable(vmr_example_shear examples/shear_api.c)
-target_link_libraries(vmr_example_shear PRIVATE vmrheo_static)
+# Every examples/*.c is a program on the installed API (tests/cli_examples.sh
+# builds them again against an installed copy): vmr_example_NAME, linked with
+# the shared core, and with libvmrheo_output when it includes an output header
+# (plot.h, picture.h, trajectory.h) or says "vmrheo-link: output".
+file(GLOB VMR_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.c)
+foreach(ex ${VMR_EXAMPLES})
+  get_filename_component(name ${ex} NAME_WE)
+  if(name STREQUAL "shear_api")
+    set(name shear) # the name docs/install.md gives
+  endif()
+  add_executable(vmr_example_${name} ${ex})
+  file(STRINGS ${ex} vmr_ex_output REGEX "vmrheo-link: output|#include [<\"]vmrheo/(plot|picture|trajectory)\\.h")
+  if(vmr_ex_output)
+    target_link_libraries(vmr_example_${name} PRIVATE vmrheo_output vmrheo)
+  else()
+    target_link_libraries(vmr_example_${name} PRIVATE vmrheo)
+  endif()
+endforeach()
 
-# Install: library, headers, pkg-config and CMake package config.
-install(TARGETS vmrheo vmrheo_static vmrheo_cli EXPORT vmrheoTargets
+# Install: libraries, headers, pkg-config and CMake package config.
+install(TARGETS vmrheo vmrheo_output vmrheo_core_static vmrheo_output_static vmrheo_static vmrheo_cli
+  EXPORT vmrheoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/vmrheo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # prefix relative to the .pc file, so that `cmake --install --prefix P` works
 file(RELATIVE_PATH VMR_PC_REL "/x/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/x")
 configure_file(cmake/vmrheo.pc.in ${CMAKE_BINARY_DIR}/vmrheo.pc @ONLY)
-install(FILES ${CMAKE_BINARY_DIR}/vmrheo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+configure_file(cmake/vmrheo-output.pc.in ${CMAKE_BINARY_DIR}/vmrheo-output.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/vmrheo.pc ${CMAKE_BINARY_DIR}/vmrheo-output.pc
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(EXPORT vmrheoTargets NAMESPACE vmrheo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmrheo)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/vmrheoConfig.cmake.in ${CMAKE_BINARY_DIR}/vmrheoConfig.cmake

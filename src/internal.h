@@ -9,16 +9,20 @@
 #if defined(__GNUC__)
 #define VMR_INTERNAL __attribute__((visibility("hidden")))
 #define VMR_PRINTF(a, b) __attribute__((format(printf, a, b)))
+/* Exported from libvmrheo for libvmrheo_output only (its error details and
+ * buffers); declared in no installed header, no ABI promise. */
+#define VMR_PRIVATE_API __attribute__((visibility("default")))
 #else
+#define VMR_PRIVATE_API
 #define VMR_INTERNAL
 #define VMR_PRINTF(a, b)
 #endif
 
 /* Record a detail message for vmr_error_detail() and return status. */
-VMR_INTERNAL int vmr_fail(int status, const char *fmt, ...) VMR_PRINTF(2, 3);
-VMR_INTERNAL void vmr_clear_error(void);
+VMR_PRIVATE_API int vmr_fail(int status, const char *fmt, ...) VMR_PRINTF(2, 3);
+VMR_PRIVATE_API void vmr_clear_error(void);
 /* Send a message to the installed log handler, if any. */
-VMR_INTERNAL void vmr_log(int level, const char *fmt, ...) VMR_PRINTF(2, 3);
+VMR_PRIVATE_API void vmr_log(int level, const char *fmt, ...) VMR_PRINTF(2, 3);
 
 /* File helpers (vmr_write_file_atomic, vmr_read_file_max, ...): public, vmrheo/io.h. */
 #include "vmrheo/io.h"

@@ -9,6 +9,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include "buf.h"
 #include "internal.h"
 #include "vmrheo/status.h"
 
@@ -113,49 +114,45 @@ int vmr_read_file_max(const char *path, size_t max, unsigned char **data, size_t
         return vmr_fail(VMR_ERR_FORMAT, "%s: %lld bytes, more than the %zu bytes such a file can have", path,
                         (long long)st.st_size, max);
     }
-    size_t cap = (size_t)st.st_size + 1, n = 0;
-    unsigned char *buf = malloc(cap);
-    if (!buf) {
+    /* one byte beyond the size, so that a file that grew is seen at once */
+    vmr_buf b = {0};
+    if (vmr_buf_reserve(&b, (size_t)st.st_size + 1)) {
         close(fd);
         return vmr_fail(VMR_ERR_NOMEM, "%s", path);
     }
     for (;;) {
-        if (n == cap) {
-            if (cap > max) {
-                free(buf);
+        if (b.len == b.cap) {
+            if (b.len > max) {
+                vmr_buf_free(&b);
                 close(fd);
                 return vmr_fail(VMR_ERR_FORMAT, "%s: grew beyond the %zu bytes such a file can have", path, max);
             }
-            size_t ncap = cap > max / 2 ? max + 1 : cap * 2;
-            unsigned char *nb = realloc(buf, ncap);
-            if (!nb) {
-                free(buf);
+            if (vmr_buf_reserve(&b, 1)) {
+                vmr_buf_free(&b);
                 close(fd);
                 return vmr_fail(VMR_ERR_NOMEM, "%s", path);
             }
-            buf = nb;
-            cap = ncap;
         }
-        ssize_t r = read(fd, buf + n, cap - n);
+        ssize_t r = read(fd, b.data + b.len, b.cap - b.len);
         if (r < 0) {
             if (errno == EINTR)
                 continue;
             int err = errno;
-            free(buf);
+            vmr_buf_free(&b);
             close(fd);
             return vmr_fail(VMR_ERR_IO, "error reading %s: %s", path, strerror(err));
         }
         if (r == 0)
             break;
-        n += (size_t)r;
+        b.len += (size_t)r;
     }
     close(fd);
-    if (n > max) {
-        free(buf);
+    if (b.len > max) {
+        vmr_buf_free(&b);
         return vmr_fail(VMR_ERR_FORMAT, "%s: grew beyond the %zu bytes such a file can have", path, max);
     }
-    *data = buf;
-    *len = n;
+    *data = b.data;
+    *len = b.len;
     return VMR_OK;
 }
 

@@ -8,7 +8,9 @@
  * images above and below line up with the offset.
  *
  * Both formats are rendered into memory and handed to vmr_write_file_atomic,
- * so a file under its final name is always a complete picture.
+ * so a file under its final name is always a complete picture. Built
+ * without cairo (VMR_WITH_CAIRO=OFF), vmr_sim_picture fails with
+ * VMR_ERR_UNSUPPORTED; the layout, the caption and the PNG reader work.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "vmrheo/picture.h"
@@ -19,9 +21,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if VMR_HAVE_CAIRO
 #include <cairo.h>
 #include <cairo-svg.h>
+#endif
 
+#include "buf.h"
 #include "internal.h"
 
 #define PIC_MIN_WIDTH 64
@@ -35,6 +40,7 @@ typedef struct rgb {
 /* Viridis sampled at nine equally spaced points; linear interpolation between
  * them stays within a fraction of a percent of the full map, and keeps the
  * lightness monotonic so that the map reads correctly in grey scale too. */
+#if VMR_HAVE_CAIRO
 #define PIC_NMAP 9
 static const unsigned char pic_map[PIC_NMAP][3] = {
     {68, 1, 84},    {72, 40, 120},  {62, 73, 137},   {49, 104, 142}, {38, 130, 142},
@@ -79,6 +85,7 @@ static rgb map_color(double u)
     c.b = ((1.0 - f) * pic_map[k][2] + f * pic_map[k + 1][2]) / 255.0;
     return c;
 }
+#endif
 
 /* Scientific notation without the zero padding of printf ("2e-4", not
  * "2.000000e-04"), which is what a reader expects in a caption. */
@@ -199,6 +206,8 @@ int vmr_picture_get_layout(const vmr_sim *s, const vmr_picture_opts *o, vmr_pict
     *out = g.l;
     return 0;
 }
+
+#if VMR_HAVE_CAIRO
 
 static void set_color(cairo_t *cr, rgb c)
 {
@@ -479,27 +488,9 @@ static int render(cairo_t *cr, vmr_sim *s, const vmr_picture_opts *o, const pic_
     return 0;
 }
 
-typedef struct membuf {
-    unsigned char *d;
-    size_t n, cap;
-} membuf;
-
 static cairo_status_t membuf_write(void *closure, const unsigned char *data, unsigned int len)
 {
-    membuf *b = closure;
-    if (b->n + len > b->cap) {
-        size_t cap = b->cap ? b->cap : 65536;
-        while (cap < b->n + len)
-            cap *= 2;
-        unsigned char *d = realloc(b->d, cap);
-        if (!d)
-            return CAIRO_STATUS_NO_MEMORY;
-        b->d = d;
-        b->cap = cap;
-    }
-    memcpy(b->d + b->n, data, len);
-    b->n += len;
-    return CAIRO_STATUS_SUCCESS;
+    return vmr_buf_append(closure, data, len) ? CAIRO_STATUS_NO_MEMORY : CAIRO_STATUS_SUCCESS;
 }
 
 static char *join_ext(const char *base, const char *ext)
@@ -528,7 +519,7 @@ static int write_png(vmr_sim *s, const vmr_picture_opts *o, const pic_geom *g, c
     cairo_t *cr = cairo_create(sf);
     int st = render(cr, s, o, g);
     cairo_destroy(cr);
-    membuf b = {0};
+    vmr_buf b = {0};
     if (!st) {
         cairo_surface_flush(sf);
         cs = cairo_surface_write_to_png_stream(sf, membuf_write, &b);
@@ -537,20 +528,20 @@ static int write_png(vmr_sim *s, const vmr_picture_opts *o, const pic_geom *g, c
     }
     cairo_surface_destroy(sf);
     if (!st)
-        st = vmr_write_file_atomic(path, b.d, b.n);
-    free(b.d);
+        st = vmr_write_file_atomic(path, b.data, b.len);
+    vmr_buf_free(&b);
     return st;
 }
 
 static int write_svg(vmr_sim *s, const vmr_picture_opts *o, const pic_geom *g, const char *path)
 {
-    membuf b = {0};
+    vmr_buf b = {0};
     cairo_surface_t *sf =
         cairo_svg_surface_create_for_stream(membuf_write, &b, g->l.width, g->l.height);
     cairo_status_t cs = cairo_surface_status(sf);
     if (cs != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(sf);
-        free(b.d);
+        vmr_buf_free(&b);
         return cairo_fail(cs, path);
     }
 #if CAIRO_VERSION >= CAIRO_VERSION_ENCODE(1, 16, 0)
@@ -567,8 +558,8 @@ static int write_svg(vmr_sim *s, const vmr_picture_opts *o, const pic_geom *g, c
         st = cairo_fail(cs, path);
     cairo_surface_destroy(sf);
     if (!st)
-        st = vmr_write_file_atomic(path, b.d, b.n);
-    free(b.d);
+        st = vmr_write_file_atomic(path, b.data, b.len);
+    vmr_buf_free(&b);
     return st;
 }
 
@@ -598,6 +589,16 @@ int vmr_sim_picture(vmr_sim *s, const vmr_picture_opts *o, const char *base)
     }
     return st;
 }
+
+#else /* !VMR_HAVE_CAIRO */
+
+int vmr_sim_picture(vmr_sim *s, const vmr_picture_opts *o, const char *base)
+{
+    return vmr_fail(VMR_ERR_UNSUPPORTED, "picture %s: vmrheo was built without cairo (VMR_WITH_CAIRO=OFF)",
+                    base ? base : "");
+}
+
+#endif
 
 int vmr_picture_png_size(const char *path, int *w, int *h)
 {

@@ -15,10 +15,13 @@
 #include <string.h>
 #include <unistd.h>
 
+#if VMR_HAVE_PLPLOT
 #include <plplot.h>
+#endif
 
 #include "internal.h"
 
+#if VMR_HAVE_PLPLOT
 #define PLOT_NCOLORS 12
 /* White background, black axes, then ten well separated line colours. */
 static const int plot_palette[PLOT_NCOLORS][3] = {
@@ -37,6 +40,7 @@ static const char *const plot_symbols[PLOT_NSYMBOLS] = {
     "\xe2\x96\xb3", /* open triangle */
     "\xc3\x97",     /* times */
 };
+#endif
 
 void vmr_plot_spec_default(vmr_plot_spec *spec)
 {
@@ -45,6 +49,7 @@ void vmr_plot_spec_default(vmr_plot_spec *spec)
     spec->legend = VMR_PLOT_LEGEND_TOP_LEFT;
 }
 
+#if VMR_HAVE_PLPLOT
 static unsigned long plot_counter;
 
 /* PLplot writes to a file of its own; its bytes then go to path through
@@ -62,6 +67,8 @@ static int plot_publish(const char *rendered, const char *path)
 }
 
 /* Axis range in plotted coordinates (log10 on log axes). */
+#endif
+
 typedef struct plot_range {
     double lo, hi;
     int have;
@@ -157,6 +164,12 @@ static void plot_series_ranges(const vmr_plot_spec *spec, const vmr_plot_series 
     }
 }
 
+static int series_style(const vmr_plot_series *s)
+{
+    return s->style ? s->style : VMR_PLOT_LINE;
+}
+
+#if VMR_HAVE_PLPLOT
 static int series_color(const vmr_plot_series *s, size_t k)
 {
     if (s->color >= 1)
@@ -169,11 +182,6 @@ static const char *series_symbol(const vmr_plot_series *s, size_t k)
     if (s->symbol >= 1)
         return plot_symbols[(s->symbol - 1) % PLOT_NSYMBOLS];
     return plot_symbols[k % PLOT_NSYMBOLS];
-}
-
-static int series_style(const vmr_plot_series *s)
-{
-    return s->style ? s->style : VMR_PLOT_LINE;
 }
 
 /* Draw one series; buf holds 2*n doubles of scratch. */
@@ -328,6 +336,8 @@ out:
  * an axis spanning less than a decade; the ticks of log axes are therefore
  * chosen here and drawn by draw_log_axis. */
 
+#endif
+
 static int tick_push(vmr_plot_tick *t, size_t cap, size_t *n, double pos, int major,
                      const char *label)
 {
@@ -462,6 +472,7 @@ int vmr_plot_log_ticks(double lo, double hi, int maxlabels, vmr_plot_tick *ticks
     return VMR_OK;
 }
 
+#if VMR_HAVE_PLPLOT
 #define PLOT_MAX_TICKS 512
 
 static double text_glyphs(const char *t);
@@ -518,6 +529,8 @@ static double draw_log_axis(const plot_range *rx, const plot_range *ry, int whic
     }
     return longest;
 }
+
+#endif
 
 /* ---- Legend placement ---------------------------------------------------- */
 
@@ -676,6 +689,7 @@ int vmr_plot_legend_place(const vmr_plot_spec *spec, const vmr_plot_series *seri
     return legend_place(spec, series, n, &rx, &ry, bw, bh, 1, box);
 }
 
+#if VMR_HAVE_PLPLOT
 /* Glyphs of a PLplot text: UTF-8 continuation bytes and the escapes #u, #d
  * take no width, #gX is one Greek letter. (PLplot has no public call that
  * measures a string, so the legend's width is estimated from this at about
@@ -1056,3 +1070,24 @@ out:
     free(job.scratch);
     return rc;
 }
+
+#else /* !VMR_HAVE_PLPLOT */
+
+static int no_plplot(const char *base)
+{
+    return vmr_fail(VMR_ERR_UNSUPPORTED, "plot %s: vmrheo was built without PLplot (VMR_WITH_PLPLOT=OFF)",
+                    base ? base : "");
+}
+
+int vmr_plot_xy(const vmr_plot_spec *spec, const vmr_plot_series *series, size_t n, const char *base)
+{
+    return no_plplot(base);
+}
+
+int vmr_plot_heatmap(const vmr_plot_spec *spec, const vmr_plot_map *map, const vmr_plot_series *lines,
+                     size_t nlines, const char *base)
+{
+    return no_plplot(base);
+}
+
+#endif

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
+#include "buf.h"
 #include "core.h"
 
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
@@ -29,31 +30,11 @@
 enum { T_F64 = 1, T_I32 = 2, T_I64 = 3, T_BYTES = 4 };
 
 typedef struct {
-    unsigned char *buf;
-    size_t len, cap;
+    vmr_buf b; /* the file being built; errors are sticky (src/buf.h) */
     uint32_t nrec;
-    int err;
 } wbuf;
 
-static void wput(wbuf *w, const void *p, size_t n)
-{
-    if (w->err)
-        return;
-    if (w->len + n > w->cap) {
-        size_t nc = w->cap ? w->cap : 4096;
-        while (nc < w->len + n)
-            nc *= 2;
-        unsigned char *nb = realloc(w->buf, nc);
-        if (!nb) {
-            w->err = 1;
-            return;
-        }
-        w->buf = nb;
-        w->cap = nc;
-    }
-    memcpy(w->buf + w->len, p, n);
-    w->len += n;
-}
+static void wput(wbuf *w, const void *p, size_t n) { vmr_buf_append(&w->b, p, n); }
 
 static void wrec(wbuf *w, const char *name, uint32_t type, uint64_t count, const void *data)
 {
@@ -151,20 +132,20 @@ static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, si
         wrec(&w, "meta", T_BYTES, (uint64_t)strlen(meta), meta);
     uint32_t crc_placeholder = 0;
     wput(&w, &crc_placeholder, 4);
-    if (w.err) {
-        free(w.buf);
+    if (w.b.failed) {
+        vmr_buf_free(&w.b);
         return vmr_fail(VMR_ERR_NOMEM, "serialising a state");
     }
-    memcpy(w.buf, VMR_STATE_MAGIC, 8);
+    memcpy(w.b.data, VMR_STATE_MAGIC, 8);
     uint32_t ver = VMR_STATE_VERSION;
-    memcpy(w.buf + 8, &ver, 4);
-    memcpy(w.buf + 12, &w.nrec, 4);
-    uint64_t total = w.len;
-    memcpy(w.buf + 16, &total, 8);
-    uint32_t crc = (uint32_t)crc32(0L, w.buf, (uInt)(w.len - 4));
-    memcpy(w.buf + w.len - 4, &crc, 4);
-    *out = w.buf;
-    *outlen = w.len;
+    memcpy(w.b.data + 8, &ver, 4);
+    memcpy(w.b.data + 12, &w.nrec, 4);
+    uint64_t total = w.b.len;
+    memcpy(w.b.data + 16, &total, 8);
+    uint32_t crc = (uint32_t)crc32(0L, w.b.data, (uInt)(w.b.len - 4));
+    memcpy(w.b.data + w.b.len - 4, &crc, 4);
+    *out = w.b.data;
+    *outlen = w.b.len;
     return VMR_OK;
 }
 

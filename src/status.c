@@ -21,6 +21,7 @@ static const char *const vmr_status_names[] = {
     "interrupted",
     "not found",
     "numerical blow-up",
+    "not supported by this build",
 };
 
 const char *vmr_strerror(int status)

@@ -30,8 +30,10 @@ typedef enum vmr_status {
     VMR_ERR_NOCONV = 11,    /* an iterative method did not converge */
     VMR_ERR_INTERRUPTED = 12, /* a run was stopped by a callback or a signal */
     VMR_ERR_NOTFOUND = 13,  /* a named item (integrator, form, column) is unknown */
-    VMR_ERR_BLOWUP = 14     /* the dynamics blew up: a non-finite or out-of-bounds move, rate or state
+    VMR_ERR_BLOWUP = 14,    /* the dynamics blew up: a non-finite or out-of-bounds move, rate or state
                              * (the detail names the step, the quantity and the likely cause) */
+    VMR_ERR_UNSUPPORTED = 15 /* this build left the needed backend out (PLplot, cairo or HDF5:
+                              * the CMake options VMR_WITH_*; the detail names it) */
 } vmr_status;
 
 /* Short, static description of a status code. */

@@ -1,276 +1,38 @@
-/* Export of configurations: VTK XML PolyData and HDF5 trajectories.
+/* HDF5 trajectories of configurations, one group per frame (libvmrheo_output).
  *
- * Both formats give every cell its own unwrapped copy of its vertices, so a
- * cell that crosses the periodic boundary is one whole polygon (it sticks out
- * of the box) instead of a polygon with edges across the whole box. The HDF5
- * file also keeps the shared vertex ids and the wrapped positions, which is
- * what a restart or an analysis of the topology needs.
+ * Every cell gets its own unwrapped copy of its vertices (as in the VTP
+ * files), and the file also keeps the shared vertex ids and the wrapped
+ * positions, which is what a restart or an analysis of the topology needs.
  *
  * HDF5 prints its error stack to stderr by default; the library must stay
  * silent, so automatic printing is switched off and the innermost HDF5 error
  * message is copied into the vmr_fail detail instead.
+ *
+ * Built without HDF5 (VMR_WITH_HDF5=OFF) every function fails with
+ * VMR_ERR_UNSUPPORTED.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "vmrheo/export.h"
+#include "vmrheo/trajectory.h"
+
+#include <stdlib.h>
+
+#include "export_cells.h"
+
+#if VMR_HAVE_HDF5
 
 #include <errno.h>
 #include <fcntl.h>
 #include <libgen.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <hdf5.h>
 
-#include "core.h"
-
 #define TRAJ_FORMAT "vmrheo-trajectory"
 #define TRAJ_VERSION 1
-#define FIELD_NAME_MAX 63
-
-/* ---------------------------------------------------------------- helpers */
-
-/* Vertex ids of every cell, CCW, in the order of vmr_sim_cell_polygon. */
-static int cell_lists(vmr_sim *s, int **offsets, int **verts)
-{
-    const vmr_mesh *m = &s->m;
-    int N = m->nc;
-    int *off = malloc((size_t)(N + 1) * sizeof *off);
-    if (!off)
-        return vmr_fail(VMR_ERR_NOMEM, "cell lists of %d cells", N);
-    off[0] = 0;
-    for (int c = 0; c < N; c++)
-        off[c + 1] = off[c] + m->cn[c];
-    int *v = malloc((size_t)(off[N] > 0 ? off[N] : 1) * sizeof *v);
-    if (!v) {
-        free(off);
-        return vmr_fail(VMR_ERR_NOMEM, "cell lists of %d cells", N);
-    }
-    for (int c = 0; c < N; c++)
-        for (int k = 0; k < m->cn[c]; k++)
-            v[off[c] + k] = vmr_he_start(m, m->che[c * VMR_MS + k]);
-    *offsets = off;
-    *verts = v;
-    return 0;
-}
-
-/* Unwrapped polygons of all cells, flattened with the offsets of cell_lists. */
-static int cell_polygons(vmr_sim *s, const int *off, double **px, double **py)
-{
-    int N = vmr_sim_ncells(s);
-    size_t n = (size_t)(off[N] > 0 ? off[N] : 1);
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
-    if (!x || !y) {
-        free(x);
-        free(y);
-        return vmr_fail(VMR_ERR_NOMEM, "polygons of %d cells", N);
-    }
-    for (int c = 0; c < N; c++) {
-        int k = vmr_sim_cell_polygon(s, c, x + off[c], y + off[c], off[c + 1] - off[c]);
-        if (k != off[c + 1] - off[c]) {
-            free(x);
-            free(y);
-            return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: polygon has %d sides, list %d", c, k,
-                            off[c + 1] - off[c]);
-        }
-    }
-    *px = x;
-    *py = y;
-    return 0;
-}
-
-static const char *const builtin_vtp_names[] = {"cell_id", "species", "area", "perimeter"};
-
-/* Names end up as HDF5 link names and XML attributes, so '/' and the
- * relative names are refused rather than silently rewritten. */
-static int check_fields(const vmr_field *fields, int nfields, int vtp)
-{
-    if (nfields < 0 || (nfields > 0 && !fields))
-        return vmr_fail(VMR_ERR_INVALID, "fields: %d fields without an array", nfields);
-    for (int i = 0; i < nfields; i++) {
-        const char *nm = fields[i].name;
-        if (!nm || !nm[0] || strlen(nm) > FIELD_NAME_MAX || strchr(nm, '/') || !strcmp(nm, ".") ||
-            !strcmp(nm, ".."))
-            return vmr_fail(VMR_ERR_INVALID, "field %d: bad name '%s'", i, nm ? nm : "(null)");
-        for (const char *p = nm; *p; p++)
-            if ((unsigned char)*p < 0x20)
-                return vmr_fail(VMR_ERR_INVALID, "field %d: control character in name", i);
-        if (!fields[i].data)
-            return vmr_fail(VMR_ERR_INVALID, "field %s: no data", nm);
-        for (int j = 0; j < i; j++)
-            if (!strcmp(fields[j].name, nm))
-                return vmr_fail(VMR_ERR_INVALID, "field %s given twice", nm);
-        if (vtp)
-            for (size_t j = 0; j < sizeof builtin_vtp_names / sizeof *builtin_vtp_names; j++)
-                if (!strcmp(builtin_vtp_names[j], nm))
-                    return vmr_fail(VMR_ERR_INVALID, "field %s: name is reserved", nm);
-    }
-    return 0;
-}
-
-/* ------------------------------------------------------------------- VTP */
-
-typedef struct strbuf {
-    char *d;
-    size_t n, cap;
-    int oom;
-} strbuf;
-
-static void sb_printf(strbuf *b, const char *fmt, ...) VMR_PRINTF(2, 3);
-static void sb_printf(strbuf *b, const char *fmt, ...)
-{
-    if (b->oom)
-        return;
-    for (;;) {
-        size_t room = b->cap - b->n;
-        va_list ap;
-        va_start(ap, fmt);
-        int k = vsnprintf(b->d ? b->d + b->n : NULL, b->d ? room : 0, fmt, ap);
-        va_end(ap);
-        if (k < 0) {
-            b->oom = 1;
-            return;
-        }
-        if (b->d && (size_t)k < room) {
-            b->n += (size_t)k;
-            return;
-        }
-        size_t cap = b->cap ? b->cap : 1 << 16;
-        while (cap < b->n + (size_t)k + 1)
-            cap *= 2;
-        char *d = realloc(b->d, cap);
-        if (!d) {
-            b->oom = 1;
-            return;
-        }
-        b->d = d;
-        b->cap = cap;
-    }
-}
-
-/* Field names are checked for control characters; the XML specials remain. */
-static void sb_xml_name(strbuf *b, const char *s)
-{
-    for (; *s; s++) {
-        switch (*s) {
-        case '&': sb_printf(b, "&amp;"); break;
-        case '<': sb_printf(b, "&lt;"); break;
-        case '>': sb_printf(b, "&gt;"); break;
-        case '"': sb_printf(b, "&quot;"); break;
-        default: sb_printf(b, "%c", *s);
-        }
-    }
-}
-
-/* Full precision, so that a round trip through the file is exact. */
-static void sb_doubles(strbuf *b, const double *v, int n, int per_line)
-{
-    for (int i = 0; i < n; i++)
-        sb_printf(b, "%.17g%s", v[i], (i + 1) % per_line == 0 || i + 1 == n ? "\n" : " ");
-}
-
-int vmr_sim_write_vtp(vmr_sim *s, const vmr_field *fields, int nfields, const char *path)
-{
-    if (!s || !path || !path[0])
-        return vmr_fail(VMR_ERR_INVALID, "vtp: no simulation or path");
-    int st = check_fields(fields, nfields, 1);
-    if (st)
-        return st;
-    int N = vmr_sim_ncells(s);
-    int *off = NULL, *ids = NULL;
-    double *px = NULL, *py = NULL;
-    st = cell_lists(s, &off, &ids);
-    if (!st)
-        st = cell_polygons(s, off, &px, &py);
-    if (st) {
-        free(off);
-        free(ids);
-        return st;
-    }
-    int P = off[N];
-    double Lx, Ly, sh;
-    vmr_sim_box(s, &Lx, &Ly, &sh);
-    strbuf b = {0};
-    sb_printf(&b, "<?xml version=\"1.0\"?>\n"
-                  "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-                  "<PolyData>\n<FieldData>\n");
-    /* TimeValue is the name ParaView takes as the time of a file */
-    sb_printf(&b, "<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
-                  "format=\"ascii\">%.17g</DataArray>\n", vmr_sim_time(s));
-    sb_printf(&b, "<DataArray type=\"Float64\" Name=\"strain\" NumberOfTuples=\"1\" "
-                  "format=\"ascii\">%.17g</DataArray>\n", vmr_sim_strain(s));
-    sb_printf(&b, "<DataArray type=\"Int64\" Name=\"step\" NumberOfTuples=\"1\" "
-                  "format=\"ascii\">%ld</DataArray>\n", vmr_sim_step_count(s));
-    sb_printf(&b, "<DataArray type=\"Float64\" Name=\"box\" NumberOfComponents=\"3\" "
-                  "NumberOfTuples=\"1\" format=\"ascii\">%.17g %.17g %.17g</DataArray>\n",
-              Lx, Ly, sh);
-    sb_printf(&b, "</FieldData>\n<Piece NumberOfPoints=\"%d\" NumberOfVerts=\"0\" "
-                  "NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"%d\">\n",
-              P, N);
-    sb_printf(&b, "<Points>\n<DataArray type=\"Float64\" Name=\"Points\" "
-                  "NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for (int i = 0; i < P; i++)
-        sb_printf(&b, "%.17g %.17g 0\n", px[i], py[i]);
-    sb_printf(&b, "</DataArray>\n</Points>\n");
-    sb_printf(&b, "<PointData>\n<DataArray type=\"Int32\" Name=\"vertex_id\" format=\"ascii\">\n");
-    for (int i = 0; i < P; i++)
-        sb_printf(&b, "%d%s", ids[i], (i + 1) % 12 == 0 || i + 1 == P ? "\n" : " ");
-    sb_printf(&b, "</DataArray>\n</PointData>\n");
-    /* every polygon owns its points, so connectivity is simply 0 .. P-1 */
-    sb_printf(&b, "<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
-    for (int i = 0; i < P; i++)
-        sb_printf(&b, "%d%s", i, (i + 1) % 12 == 0 || i + 1 == P ? "\n" : " ");
-    sb_printf(&b, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
-    for (int c = 0; c < N; c++)
-        sb_printf(&b, "%d%s", off[c + 1], (c + 1) % 12 == 0 || c + 1 == N ? "\n" : " ");
-    sb_printf(&b, "</DataArray>\n</Polys>\n");
-
-    /* the active scalars are what ParaView colours by when the file opens */
-    sb_printf(&b, "<CellData Scalars=\"");
-    sb_xml_name(&b, nfields > 0 ? fields[0].name : "species");
-    sb_printf(&b, "\">\n");
-    sb_printf(&b, "<DataArray type=\"Int32\" Name=\"cell_id\" format=\"ascii\">\n");
-    for (int c = 0; c < N; c++)
-        sb_printf(&b, "%d%s", c, (c + 1) % 12 == 0 || c + 1 == N ? "\n" : " ");
-    sb_printf(&b, "</DataArray>\n<DataArray type=\"Int32\" Name=\"species\" format=\"ascii\">\n");
-    for (int c = 0; c < N; c++)
-        sb_printf(&b, "%d%s", vmr_sim_cell_species(s, c), (c + 1) % 12 == 0 || c + 1 == N ? "\n" : " ");
-    sb_printf(&b, "</DataArray>\n");
-    static const char *const geo[2] = {"area", "perimeter"};
-    for (int g = 0; g < 2; g++) {
-        sb_printf(&b, "<DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", geo[g]);
-        for (int c = 0; c < N; c++) {
-            double v = g == 0 ? vmr_sim_cell_area(s, c) : vmr_sim_cell_perimeter(s, c);
-            sb_printf(&b, "%.17g%s", v, (c + 1) % 6 == 0 || c + 1 == N ? "\n" : " ");
-        }
-        sb_printf(&b, "</DataArray>\n");
-    }
-    for (int i = 0; i < nfields; i++) {
-        sb_printf(&b, "<DataArray type=\"Float64\" Name=\"");
-        sb_xml_name(&b, fields[i].name);
-        sb_printf(&b, "\" format=\"ascii\">\n");
-        sb_doubles(&b, fields[i].data, N, 6);
-        sb_printf(&b, "</DataArray>\n");
-    }
-    sb_printf(&b, "</CellData>\n</Piece>\n</PolyData>\n</VTKFile>\n");
-    free(off);
-    free(ids);
-    free(px);
-    free(py);
-    if (b.oom) {
-        free(b.d);
-        return vmr_fail(VMR_ERR_NOMEM, "cannot write %s: out of memory", path);
-    }
-    st = vmr_write_file_atomic(path, b.d, b.n);
-    free(b.d);
-    return st;
-}
-
-/* ------------------------------------------------------------------ HDF5 */
 
 struct vmr_traj {
     hid_t file, frames;
@@ -508,7 +270,7 @@ int vmr_traj_append(vmr_traj *t, vmr_sim *s, const vmr_field *fields, int nfield
 {
     if (!t || !s || t->file < 0)
         return vmr_fail(VMR_ERR_INVALID, "trajectory append: no trajectory or simulation");
-    int st = check_fields(fields, nfields, 0);
+    int st = vmr_export_check_fields(fields, nfields, 0);
     if (st)
         return st;
     int N = vmr_sim_ncells(s), nv = vmr_sim_nverts(s);
@@ -518,9 +280,9 @@ int vmr_traj_append(vmr_traj *t, vmr_sim *s, const vmr_field *fields, int nfield
                         t->path, N, nv, t->N, t->nv);
     int *off = NULL, *ids = NULL;
     double *px = NULL, *py = NULL;
-    st = cell_lists(s, &off, &ids);
+    st = vmr_export_cell_lists(s, &off, &ids);
     if (!st)
-        st = cell_polygons(s, off, &px, &py);
+        st = vmr_export_cell_polygons(s, off, &px, &py);
     if (st) {
         free(off);
         free(ids);
@@ -930,7 +692,7 @@ int vmr_traj_read_field(const char *path, int frame, const char *name, double *o
     }
     char link[128];
     snprintf(link, sizeof link, "cells/%s", name);
-    if (strchr(name, '/') || strlen(name) > FIELD_NAME_MAX || H5Lexists(g, "cells", H5P_DEFAULT) <= 0 ||
+    if (strchr(name, '/') || strlen(name) > VMR_EXPORT_FIELD_NAME_MAX || H5Lexists(g, "cells", H5P_DEFAULT) <= 0 ||
         H5Lexists(g, link, H5P_DEFAULT) <= 0) {
         H5Eclear2(H5E_DEFAULT);
         st = vmr_fail(VMR_ERR_NOTFOUND, "%s frame %d: no cell field %s", path, frame, name);
@@ -946,3 +708,64 @@ int vmr_traj_read_field(const char *path, int frame, const char *name, double *o
     H5Fclose(f);
     return st;
 }
+
+#else /* !VMR_HAVE_HDF5 */
+
+#include <string.h>
+
+static int no_hdf5(const char *what)
+{
+    return vmr_fail(VMR_ERR_UNSUPPORTED, "%s: vmrheo was built without HDF5 (VMR_WITH_HDF5=OFF)", what);
+}
+
+int vmr_traj_create(const char *path, vmr_traj **out)
+{
+    if (out)
+        *out = NULL;
+    return no_hdf5(path ? path : "HDF5 trajectory");
+}
+
+int vmr_traj_append(vmr_traj *t, vmr_sim *s, const vmr_field *fields, int nfields)
+{
+    return no_hdf5("HDF5 trajectory");
+}
+
+int vmr_traj_frames(const vmr_traj *t) { return 0; }
+
+int vmr_traj_close(vmr_traj **t)
+{
+    if (t)
+        *t = NULL;
+    return 0;
+}
+
+void vmr_traj_discard(vmr_traj **t)
+{
+    if (t)
+        *t = NULL;
+}
+
+int vmr_traj_info(const char *path, int *nframes, int *ncells, int *nverts)
+{
+    return no_hdf5(path ? path : "HDF5 trajectory");
+}
+
+int vmr_traj_read_frame(const char *path, int frame, vmr_traj_frame *f)
+{
+    if (f)
+        memset(f, 0, sizeof *f);
+    return no_hdf5(path ? path : "HDF5 trajectory");
+}
+
+int vmr_traj_read_field(const char *path, int frame, const char *name, double *out, int ncells)
+{
+    return no_hdf5(path ? path : "HDF5 trajectory");
+}
+
+void vmr_traj_frame_free(vmr_traj_frame *f)
+{
+    if (f)
+        memset(f, 0, sizeof *f);
+}
+
+#endif
