@@ -27,6 +27,9 @@ const char *vmr_cli_command(void);
 const char *vmr_cli_first_error(void);
 /* Print the library's status and detail as an error. */
 void vmr_cli_lib_error(const char *what, int status);
+/* status, or 0 with a warning when it is VMR_ERR_UNSUPPORTED: a by-product
+ * output (what) whose backend this build left out (cli/optional_output.c). */
+int vmr_cli_optional_output(int status, const char *what);
 /* mkdir -p; returns 0 or -1 with errno set. */
 int vmr_cli_mkdirs(const char *path);
 /* Wall clock in seconds. */

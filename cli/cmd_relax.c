@@ -1,14 +1,16 @@
 /* vmrheo relax: overlap function Q(t), mean squared displacement and the
  * relaxation time tau (Q(tau) = 1/3) of unsheared tissues, with errors from
- * independent runs. */
+ * independent runs. The measurement is the library's protocol
+ * (vmr_relax_table_run, vmrheo/relax.h); this file maps the configuration
+ * onto it, prepares each tissue as `vmrheo prepare` does, and writes the
+ * tables and the plots. */
 #define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 #include "cli.h"
-#include "vmrheo/io.h"
 #include "outdir.h"
 #include "runcommon.h"
 #include "vmrheo/plot.h"
@@ -32,165 +34,127 @@ static void relax_help(void)
            "  --help                   this text\n");
 }
 
-/* One run: Q(t) and MSD on the lag grid; returns an exit status. */
-static int one_run(const run_opts *o, double p0, uint64_t seed, double *t, double *Q, double *msd, int *n)
+/* [CONFIG] and the options; -1 when the command goes on, else its exit status. */
+static int relax_parse(int argc, char **argv, run_opts *o)
 {
-    run_opts ro = *o;
-    ro.cfg.p.p0 = p0;
-    ro.cfg.p.seed = seed;
-    ro.cfg.p.rate = 0.0;
-    ro.cfg.p.shear_mode = VMR_SHEAR_RATE;
-    ro.quiet = 1;
-    vmr_sim *s = NULL;
-    prep_info pi;
-    if (vmr_cli_prepare_sim(&ro, &s, &pi) != 0)
+    memset(o, 0, sizeof *o);
+    vmr_cli_config_default(&o->cfg);
+    o->out = "vmrheo_out";
+    o->argc = argc;
+    o->argv = argv;
+    static const struct option longopts[] = {
+        {"set", required_argument, NULL, 's'}, {"out", required_argument, NULL, 'o'},
+        {"force", no_argument, NULL, 'f'},     {"quiet", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},      {NULL, 0, NULL, 0},
+    };
+    const char **sets = calloc((size_t)argc, sizeof *sets);
+    if (!sets) {
+        vmr_cli_error("out of memory");
         return VMR_EXIT_FAIL;
-    int rc = vmr_cli_check_prepared(&ro, s, "a prepared tissue");
-    if (rc) {
-        vmr_sim_free(&s);
-        return rc;
     }
-    const vmr_cli_config *c = &ro.cfg;
-    long eq = (long)llround(c->rx_equilibrate / c->p.dt), steps = (long)llround(c->rx_time / c->p.dt);
-    long every = c->rx_sample_every;
-    if (steps / every + 1 > c->rx_samples)
-        every = (steps + c->rx_samples - 2) / (c->rx_samples - 1);
-    int ns = (int)(steps / every) + 1;
-    vmr_relax *r = NULL;
-    int st = vmr_sim_run(s, eq);
-    if (!st)
-        st = vmr_relax_create(vmr_sim_ncells(s), ns, c->rx_centre, &r);
-    double t0 = vmr_sim_time(s);
-    for (int k = 0; !st && k < ns; k++) {
-        if (k)
-            st = vmr_sim_run(s, every);
-        if (!st)
-            st = vmr_relax_sample(r, s, vmr_sim_time(s) - t0);
-        if (vmr_cli_stop_signal) {
-            vmr_relax_free(&r);
-            vmr_sim_free(&s);
-            return VMR_EXIT_INTERRUPTED;
+    int nsets = 0, rc = -1, c;
+    opterr = 0;
+    optind = 1;
+    while (rc < 0 && (c = getopt_long(argc, argv, ":hq", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'h': relax_help(); rc = VMR_EXIT_OK; break;
+        case 'q': o->quiet = 1; break;
+        case 'f': o->force = 1; break;
+        case 'o': o->out = optarg; break;
+        case 's': sets[nsets++] = optarg; break;
+        case ':': vmr_cli_error("%s needs a value", argv[optind - 1]); rc = VMR_EXIT_USAGE; break;
+        default:
+            vmr_cli_error("unknown option '%s' for 'relax' (try 'vmrheo relax --help')", argv[optind - 1]);
+            rc = VMR_EXIT_USAGE;
         }
     }
-    if (!st)
-        st = vmr_relax_compute(r, c->rx_cutoff, c->rx_lags, c->rx_origins, t, Q, msd, n);
-    if (st)
-        vmr_cli_lib_error("relaxation run", st);
-    vmr_relax_free(&r);
-    vmr_sim_free(&s);
-    return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
+    if (rc < 0 && optind < argc)
+        o->config_path = argv[optind++];
+    if (rc < 0 && optind < argc) {
+        vmr_cli_error("more than one config file given ('%s' and '%s')", o->config_path, argv[optind]);
+        rc = VMR_EXIT_USAGE;
+    }
+    char err[1024];
+    if (rc < 0 && o->config_path && vmr_cli_config_load(&o->cfg, o->config_path, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        rc = VMR_EXIT_USAGE;
+    }
+    for (int i = 0; rc < 0 && i < nsets; i++)
+        if (vmr_cli_config_override(&o->cfg, sets[i], err, sizeof err) != 0) {
+            vmr_cli_error("%s", err);
+            rc = VMR_EXIT_USAGE;
+        }
+    if (rc < 0 && vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0) {
+        vmr_cli_error("%s", err);
+        rc = VMR_EXIT_USAGE;
+    }
+    free(sets);
+    return rc;
 }
 
-int vmr_cli_relax(int argc, char **argv)
+/* What the table's callbacks share. */
+typedef struct relax_ctx {
+    const run_opts *o;
+    int rc; /* exit status of a failed preparation (its message printed) */
+} relax_ctx;
+
+/* The preparation of `vmrheo prepare` (hot run, quench, FIRE) at the run's
+ * p0 and seed; an unconverged tissue is refused unless allowed. */
+static int relax_prepare(const vmr_params *p, vmr_sim **out, void *user)
 {
-    for (int i = 1; i < argc; i++)
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            relax_help();
-            return VMR_EXIT_OK;
-        } else if (strcmp(argv[i], "--from") == 0 || strcmp(argv[i], "--resume") == 0) {
-            vmr_cli_error("unknown option '%s' for 'relax'", argv[i]);
-            return VMR_EXIT_USAGE;
-        }
-    run_opts o;
-    int r = vmr_cli_opts_parse(argc, argv, &o, 0);
-    if (r >= 0)
-        return r;
-    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)
-        return r;
-    const vmr_cli_config *c = &o.cfg;
-    vmr_cli_list p0s = c->rx_p0;
-    if (p0s.n == 0) {
-        p0s.n = 1;
-        p0s.v[0] = c->p.p0;
+    relax_ctx *x = user;
+    run_opts ro = *x->o;
+    ro.cfg.p = *p;
+    ro.quiet = 1;
+    prep_info pi;
+    int st = vmr_cli_prepare_sim(&ro, out, &pi);
+    if (st) {
+        x->rc = st == VMR_ERR_INTERRUPTED ? VMR_EXIT_INTERRUPTED : VMR_EXIT_FAIL;
+        return st;
     }
-    const int L = c->rx_lags, R = c->rx_runs;
-    double *t = malloc((size_t)L * sizeof *t), *q = malloc((size_t)L * R * sizeof *q);
-    double *m = malloc((size_t)L * R * sizeof *m), *tau = malloc((size_t)R * sizeof *tau);
-    double *qm = malloc((size_t)L * p0s.n * sizeof *qm), *qe = malloc((size_t)L * p0s.n * sizeof *qe);
-    double *mm = malloc((size_t)L * p0s.n * sizeof *mm), *me = malloc((size_t)L * p0s.n * sizeof *me);
-    double *tt = malloc((size_t)L * p0s.n * sizeof *tt);
-    int *nl = calloc((size_t)p0s.n, sizeof *nl);
-    char *bo = NULL, *bt = NULL;
-    size_t lo = 0, lt = 0;
-    FILE *fo = open_memstream(&bo, &lo), *ft = open_memstream(&bt, &lt);
-    int rc = VMR_EXIT_OK;
-    fprintf(fo, "p0,T,t,Q,Q_err,msd,msd_err,runs\n");
-    fprintf(ft, "p0,T,tau,tau_err,runs,runs_reached,cutoff,time\n");
-    vmr_cli_install_signals();
-    for (int a = 0; a < p0s.n && rc == VMR_EXIT_OK; a++) {
-        int n = 0, reached = 0;
-        for (int k = 0; k < R && rc == VMR_EXIT_OK; k++) {
-            if (!o.quiet)
-                fprintf(stderr, "relax: p0 = %g, run %d/%d\n", p0s.v[a], k + 1, R);
-            int nk = 0;
-            rc = one_run(&o, p0s.v[a], c->p.seed + (uint64_t)k, t, q + (size_t)k * L, m + (size_t)k * L, &nk);
-            n = k == 0 ? nk : (nk < n ? nk : n);
-            tau[k] = rc == VMR_EXIT_OK ? vmr_relax_tau(t, q + (size_t)k * L, nk, 1.0 / 3.0) : NAN;
-        }
-        if (rc != VMR_EXIT_OK)
-            break;
-        nl[a] = n;
-        for (int j = 0; j < n; j++) {
-            double s1 = 0, s2 = 0, u1 = 0, u2 = 0;
-            for (int k = 0; k < R; k++) {
-                double x = q[(size_t)k * L + j], y = m[(size_t)k * L + j];
-                s1 += x;
-                s2 += x * x;
-                u1 += y;
-                u2 += y * y;
-            }
-            double mq = s1 / R, mu = u1 / R;
-            double eq = R > 1 ? sqrt(fmax(0, (s2 / R - mq * mq) * R / (R - 1)) / R) : NAN;
-            double em = R > 1 ? sqrt(fmax(0, (u2 / R - mu * mu) * R / (R - 1)) / R) : NAN;
-            size_t idx = (size_t)a * L + j;
-            tt[idx] = t[j];
-            qm[idx] = mq;
-            qe[idx] = eq;
-            mm[idx] = mu;
-            me[idx] = em;
-            fprintf(fo, "%.10g,%.10g,%.10g,%.10g,%.6g,%.10g,%.6g,%d\n", p0s.v[a], c->p.T, t[j], mq, eq, mu, em, R);
-        }
-        double ts = 0, ts2 = 0;
-        for (int k = 0; k < R; k++)
-            if (isfinite(tau[k])) {
-                reached++;
-                ts += tau[k];
-                ts2 += tau[k] * tau[k];
-            }
-        double tm = reached ? ts / reached : NAN;
-        double te = reached > 1 ? sqrt(fmax(0, (ts2 / reached - tm * tm) * reached / (reached - 1)) / reached) : NAN;
-        fprintf(ft, "%.10g,%.10g,%.10g,%.6g,%d,%d,%.10g,%.10g\n", p0s.v[a], c->p.T, tm, te, R, reached, c->rx_cutoff,
-                c->rx_time);
-        if (!o.quiet)
-            fprintf(stderr, "relax: p0 = %g: tau = %.5g +- %.2g (%d of %d runs reached Q = 1/3)\n", p0s.v[a], tm, te,
-                    reached, R);
+    int rc = vmr_cli_check_prepared(&ro, *out, "a prepared tissue");
+    if (rc) {
+        vmr_sim_free(out);
+        x->rc = rc;
+        return VMR_ERR_NOCONV;
     }
-    fclose(fo);
-    fclose(ft);
-    if (rc == VMR_EXIT_OK) {
-        char *po = vmr_cli_path(o.out, "overlap.csv"), *pt = vmr_cli_path(o.out, "relax.csv");
-        int st = vmr_write_file_atomic(po, bo, lo);
-        if (!st)
-            st = vmr_write_file_atomic(pt, bt, lt);
-        if (st) {
-            vmr_cli_lib_error("writing the relaxation tables", st);
-            rc = VMR_EXIT_FAIL;
-        }
-        free(po);
-        free(pt);
+    return VMR_OK;
+}
+
+static void relax_progress(int ip0, double p0, int run, int runs, const vmr_relax_row *row, void *user)
+{
+    const relax_ctx *x = user;
+    if (x->o->quiet)
+        return;
+    if (!row)
+        vmr_cli_note("p0 = %g, run %d/%d", p0, run + 1, runs);
+    else
+        vmr_cli_note("p0 = %g: tau = %.5g +- %.2g (%d of %d runs reached Q = 1/3)", p0, row->tau, row->tau_err,
+                     row->runs_reached, runs);
+}
+
+static int relax_stop(void *user) { return vmr_cli_stop_signal != 0; }
+
+/* overlap.{png,svg} and msd.{png,svg}: one curve per p0, from the first positive lag. */
+static int relax_plots(const run_opts *o, const vmr_relax_table *tb)
+{
+    const vmr_cli_config *c = &o->cfg;
+    const size_t n = (size_t)tb->nrows;
+    vmr_plot_series *sq = calloc(n, sizeof *sq), *sm = calloc(n, sizeof *sm);
+    char(*lab)[32] = calloc(n, sizeof *lab);
+    char *b1 = vmr_cli_path(o->out, "overlap"), *b2 = vmr_cli_path(o->out, "msd");
+    int st = sq && sm && lab && b1 && b2 ? VMR_OK : VMR_ERR_NOMEM;
+    for (size_t a = 0; !st && a < n; a++) {
+        const vmr_relax_row *w = &tb->rows[a];
+        snprintf(lab[a], sizeof lab[a], "p#d0#u = %g", w->p0);
+        /* lag 0 is off a log axis: start at the first positive time */
+        vmr_plot_series x = {w->t + 1, w->Q + 1, NULL, (size_t)(w->n - 1), lab[a], VMR_PLOT_LINE | VMR_PLOT_POINTS,
+                             0, 0, NULL};
+        sq[a] = x;
+        x.y = w->msd + 1;
+        sm[a] = x;
     }
-    if (rc == VMR_EXIT_OK) {
-        vmr_plot_series *sq = calloc((size_t)p0s.n, sizeof *sq), *sm = calloc((size_t)p0s.n, sizeof *sm);
-        char(*lab)[32] = calloc((size_t)p0s.n, sizeof *lab);
-        for (int a = 0; a < p0s.n; a++) {
-            snprintf(lab[a], sizeof lab[a], "p#d0#u = %g", p0s.v[a]);
-            /* lag 0 is off a log axis: start at the first positive time */
-            vmr_plot_series x = {tt + (size_t)a * L + 1, qm + (size_t)a * L + 1, NULL, (size_t)(nl[a] - 1), lab[a],
-                                 VMR_PLOT_LINE | VMR_PLOT_POINTS, 0, 0, NULL};
-            sq[a] = x;
-            x.y = mm + (size_t)a * L + 1;
-            sm[a] = x;
-        }
+    if (!st) {
         vmr_plot_spec sp;
         vmr_plot_spec_default(&sp);
         sp.xlog = 1;
@@ -202,37 +166,73 @@ int vmr_cli_relax(int argc, char **argv)
         char title[96];
         snprintf(title, sizeof title, "T = %g, N = %d, cutoff a = %g", c->p.T, c->p.N, c->rx_cutoff);
         sp.title = title;
-        char *b1 = vmr_cli_path(o.out, "overlap"), *b2 = vmr_cli_path(o.out, "msd");
-        int st = vmr_plot_xy(&sp, sq, (size_t)p0s.n, b1);
+        st = vmr_plot_xy(&sp, sq, n, b1);
         if (!st) {
             sp.ylog = 1;
             sp.ymin = sp.ymax = NAN;
             sp.ylabel = "mean squared displacement";
             sp.legend = VMR_PLOT_LEGEND_TOP_LEFT;
-            st = vmr_plot_xy(&sp, sm, (size_t)p0s.n, b2);
+            st = vmr_plot_xy(&sp, sm, n, b2);
         }
+    }
+    free(b1);
+    free(b2);
+    free(sq);
+    free(sm);
+    free(lab);
+    return st;
+}
+
+int vmr_cli_relax(int argc, char **argv)
+{
+    run_opts o;
+    int r = relax_parse(argc, argv, &o);
+    if (r >= 0)
+        return r;
+    if ((r = vmr_cli_open_out(&o, VMR_OUTDIR_NEW, NULL)) != 0)
+        return r;
+    const vmr_cli_config *c = &o.cfg;
+    vmr_relax_opts ro;
+    vmr_relax_opts_default(&ro);
+    ro.equilibrate = c->rx_equilibrate;
+    ro.time = c->rx_time;
+    ro.sample_every = c->rx_sample_every;
+    ro.max_samples = c->rx_samples;
+    ro.cutoff = c->rx_cutoff;
+    ro.centre = c->rx_centre;
+    ro.nlags = c->rx_lags;
+    ro.max_origins = c->rx_origins;
+    ro.stop = relax_stop;
+    relax_ctx x = {&o, VMR_EXIT_OK};
+    vmr_cli_install_signals();
+    vmr_relax_table tb;
+    int st = vmr_relax_table_run(&c->p, c->rx_p0.v, c->rx_p0.n, c->rx_runs, &ro, relax_prepare, relax_progress, &x,
+                                 &tb);
+    if (st) {
+        if (x.rc != VMR_EXIT_OK)
+            return x.rc; /* the preparation said why */
+        if (st == VMR_ERR_INTERRUPTED)
+            return VMR_EXIT_INTERRUPTED;
+        vmr_cli_lib_error("relaxation run", st);
+        return VMR_EXIT_FAIL;
+    }
+    int rc = VMR_EXIT_OK;
+    char *po = vmr_cli_path(o.out, "overlap.csv"), *pt = vmr_cli_path(o.out, "relax.csv");
+    st = po && pt ? vmr_relax_table_write_csv(&tb, po, pt) : VMR_ERR_NOMEM;
+    if (st) {
+        vmr_cli_lib_error("writing the relaxation tables", st);
+        rc = VMR_EXIT_FAIL;
+    }
+    free(po);
+    free(pt);
+    if (rc == VMR_EXIT_OK) {
+        st = vmr_cli_optional_output(relax_plots(&o, &tb), "plots overlap and msd");
         if (st) {
             vmr_cli_lib_error("plotting", st);
             rc = VMR_EXIT_FAIL;
         } else if (!o.quiet)
-            fprintf(stderr, "relax: tables relax.csv and overlap.csv, plots overlap.png and msd.png in %s/\n", o.out);
-        free(b1);
-        free(b2);
-        free(sq);
-        free(sm);
-        free(lab);
+            vmr_cli_note("tables relax.csv and overlap.csv, plots overlap.png and msd.png in %s/", o.out);
     }
-    free(bo);
-    free(bt);
-    free(t);
-    free(q);
-    free(m);
-    free(tau);
-    free(qm);
-    free(qe);
-    free(mm);
-    free(me);
-    free(tt);
-    free(nl);
+    vmr_relax_table_free(&tb);
     return rc;
 }

@@ -441,6 +441,7 @@ int vmr_cli_observers_write(vmr_cli_observers *ob, const char *title)
         sp.ylabel = "mean aspect ratio";
         st = vmr_plot_xy(&sp, &b, 1, b2);
     }
+    st = vmr_cli_optional_output(st, "plots of the histograms");
     if (st)
         vmr_cli_lib_error("plotting the histograms", st);
     free(b1);

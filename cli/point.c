@@ -398,5 +398,5 @@ int vmr_cli_points_plot(const char *base, const vmr_point_result *r, int n, cons
     free(es);
     free(ee);
     free(xe);
-    return st;
+    return vmr_cli_optional_output(st, "plots of the flow curve");
 }

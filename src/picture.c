@@ -37,10 +37,22 @@ typedef struct rgb {
     double r, g, b;
 } rgb;
 
+void vmr_picture_opts_default(vmr_picture_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->mode = VMR_PICTURE_CONTINUOUS;
+    o->vmin = o->vmax = NAN;
+    o->class_labels[0] = "liquid-like";
+    o->class_labels[1] = "solid-like";
+    o->width = 800;
+    o->line_width = 1.0;
+    o->box_outline = 1;
+}
+
+#if VMR_HAVE_CAIRO
 /* Viridis sampled at nine equally spaced points; linear interpolation between
  * them stays within a fraction of a percent of the full map, and keeps the
  * lightness monotonic so that the map reads correctly in grey scale too. */
-#if VMR_HAVE_CAIRO
 #define PIC_NMAP 9
 static const unsigned char pic_map[PIC_NMAP][3] = {
     {68, 1, 84},    {72, 40, 120},  {62, 73, 137},   {49, 104, 142}, {38, 130, 142},
@@ -56,17 +68,6 @@ static const rgb pic_missing = {0.62, 0.62, 0.62}; /* NaN values */
 static const rgb pic_edge = {0.10, 0.10, 0.12};
 static const rgb pic_text = {0.0, 0.0, 0.0};
 
-void vmr_picture_opts_default(vmr_picture_opts *o)
-{
-    memset(o, 0, sizeof *o);
-    o->mode = VMR_PICTURE_CONTINUOUS;
-    o->vmin = o->vmax = NAN;
-    o->class_labels[0] = "liquid-like";
-    o->class_labels[1] = "solid-like";
-    o->width = 800;
-    o->line_width = 1.0;
-    o->box_outline = 1;
-}
 
 static rgb map_color(double u)
 {

@@ -11,6 +11,8 @@
 
 #include "core.h"
 #include "vmrheo/export.h"
+#include "vmrheo/picture.h"
+#include "vmrheo/plot.h"
 
 static int exists(const char *p)
 {
@@ -171,6 +173,7 @@ static void test_vtp(void **state)
     vmr_sim_free(&s);
 }
 
+#if VMR_HAVE_HDF5
 /* Frame f must equal the state of s bit for bit. */
 static void check_frame(const vmr_traj_frame *f, vmr_sim *s)
 {
@@ -342,12 +345,82 @@ static void test_traj_errors(void **state)
     vmr_sim_free(&s);
 }
 
+#endif
+
+/* A backend left out of the build (VMR_WITH_*=OFF) makes its functions fail
+ * with VMR_ERR_UNSUPPORTED and a detail naming the option, and leaves no file;
+ * a backend built in does not answer so. */
+static void test_output_backends(void **state)
+{
+    (void)state;
+    char *dir = vmr_test_tmpdir("export_backends");
+    char base[600], path[640];
+    vmr_sim *s = vmr_test_sim(16, 3.9, 5);
+
+    snprintf(base, sizeof base, "%s/pic", dir);
+    int st = vmr_sim_picture(s, NULL, base);
+    snprintf(path, sizeof path, "%s.png", base);
+    if (VMR_HAVE_CAIRO) {
+        assert_int_equal(st, 0);
+        assert_true(exists(path));
+    } else {
+        assert_int_equal(st, VMR_ERR_UNSUPPORTED);
+        assert_non_null(strstr(vmr_error_detail(), "VMR_WITH_CAIRO=OFF"));
+        assert_false(exists(path));
+    }
+    /* the layout needs no cairo */
+    vmr_picture_layout lay;
+    assert_int_equal(vmr_picture_get_layout(s, NULL, &lay), 0);
+    assert_true(lay.width == 800 && lay.height > 0);
+
+    double x[3] = {1, 2, 3}, y[3] = {1, 4, 9};
+    vmr_plot_series ser = {x, y, NULL, 3, "y", 0, 0, 0, NULL};
+    vmr_plot_spec sp;
+    vmr_plot_spec_default(&sp);
+    snprintf(base, sizeof base, "%s/plot", dir);
+    st = vmr_plot_xy(&sp, &ser, 1, base);
+    snprintf(path, sizeof path, "%s.png", base);
+    if (VMR_HAVE_PLPLOT) {
+        assert_int_equal(st, 0);
+        assert_true(exists(path));
+    } else {
+        assert_int_equal(st, VMR_ERR_UNSUPPORTED);
+        assert_non_null(strstr(vmr_error_detail(), "VMR_WITH_PLPLOT=OFF"));
+        assert_false(exists(path));
+    }
+    /* the ranges need no PLplot */
+    double r[4];
+    assert_int_equal(vmr_plot_ranges(&sp, &ser, 1, r), 0);
+    assert_true(r[0] <= 1 && r[1] >= 3 && r[2] <= 1 && r[3] >= 9);
+
+    vmr_traj *t = NULL;
+    snprintf(path, sizeof path, "%s/t.h5", dir);
+    st = vmr_traj_create(path, &t);
+    if (VMR_HAVE_HDF5) {
+        assert_int_equal(st, 0);
+        assert_int_equal(vmr_traj_close(&t), 0);
+        assert_true(exists(path));
+    } else {
+        assert_int_equal(st, VMR_ERR_UNSUPPORTED);
+        assert_null(t);
+        assert_non_null(strstr(vmr_error_detail(), "VMR_WITH_HDF5=OFF"));
+        assert_string_equal(vmr_strerror(VMR_ERR_UNSUPPORTED), "not supported by this build");
+        int n = -1;
+        assert_int_equal(vmr_traj_info(path, &n, NULL, NULL), VMR_ERR_UNSUPPORTED);
+        assert_false(exists(path));
+    }
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_vtp),
+#if VMR_HAVE_HDF5
         cmocka_unit_test(test_traj_roundtrip),
         cmocka_unit_test(test_traj_errors),
+#endif
+        cmocka_unit_test(test_output_backends),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
