@@ -15,6 +15,11 @@ bad=$(grep -Eio 'lib(plplot|cairo|hdf5|X11|curl|krb5|png|freetype|fontconfig)[^ 
 [ -z "$bad" ] || fail "the core library pulls output libraries: $bad"
 n=$(wc -l <"$D/ldd")
 [ "$n" -le 12 ] || fail "the core library pulls $n shared libraries (at most 12 expected)"
+# the output library exports vmr_ names only, and needs the core's private helpers
+bad=$(nm -D --defined-only "$out" | awk '$2 ~ /[TDBRVWiu]/ {print $3}' | grep -v '^vmr_' | grep -vE '^_(init|fini|edata|end)$|^__bss_start$')
+[ -z "$bad" ] || fail "libvmrheo_output exports symbols without the vmr_ prefix: $bad"
+nm -D --defined-only "$core" | grep -q ' T vmr_fail$' || fail "the core does not export vmr_fail for the output library"
+nm -D --defined-only "$out" | grep -q ' T vmr_fail$' && fail "libvmrheo_output has its own vmr_fail (error details would split)"
 ldd "$V" | grep -q 'libvmrheo.so' || fail "the program does not link the shared core library"
 ldd "$V" | grep -q 'libvmrheo_output.so' || fail "the program does not link the shared output library"
 for b in PLPLOT:plplot CAIRO:cairo HDF5:hdf5; do

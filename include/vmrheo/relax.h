@@ -93,7 +93,6 @@ VMR_API void vmr_relax_curve_free(vmr_relax_curve *c);
  * ready for production (clock at 0). Returns 0 or a vmr_status. */
 typedef int (*vmr_relax_prepare_fn)(const vmr_params *p, vmr_sim **out, void *user);
 
-
 /* The result at one p0: mean and standard error over the runs. */
 typedef struct vmr_relax_row {
     double p0;
