@@ -40,7 +40,7 @@ int main(void)
 C
 pkg-config --libs vmrheo-output | grep -q -- '-lvmrheo_output' || { echo "FAIL vmrheo-output.pc: no -lvmrheo_output"; fail=1; }
 pkg-config --libs vmrheo-output | grep -q -- '-lvmrheo\b' || { echo "FAIL vmrheo-output.pc does not bring -lvmrheo"; fail=1; }
-pkg-config --libs vmrheo | grep -q -- 'output' && { echo "FAIL vmrheo.pc names the output library"; fail=1; }
+pkg-config --libs vmrheo | grep -q -- '-lvmrheo_output' && { echo "FAIL vmrheo.pc names the output library"; fail=1; }
 cc -std=c11 "$T/out.c" $(pkg-config --cflags vmrheo-output) -o "$T/out_pc" $(pkg-config --libs vmrheo-output) \
    -Wl,-rpath,"$(pkg-config --variable=libdir vmrheo)" || { echo "FAIL link vmrheo-output through pkg-config"; fail=1; }
 [ -x "$T/out_pc" ] && { "$T/out_pc" | grep -q ticks || { echo "FAIL output program run"; fail=1; }; }
