@@ -4,7 +4,9 @@
  * `vmrheo relax`, with the library's default preparation).
  * Build: cc relax.c $(pkg-config --cflags --libs vmrheo) */
 #include <stdio.h>
-#include "vmrheo/vmrheo.h"
+#include "vmrheo/relax.h"
+#include "vmrheo/sim.h"
+#include "vmrheo/status.h"
 
 static void progress(int ip0, double p0, int run, int runs, const vmr_relax_row *row, void *user)
 {

@@ -14,6 +14,13 @@ cmake --install "$B" --prefix "$T/prefix" >/dev/null || { echo "install failed";
 for f in include/vmrheo/vmrheo.h include/vmrheo/sim.h; do
   [ -f "$T/prefix/$f" ] || { echo "missing $f"; fail=1; }
 done
+# every installed header compiles on its own
+for h in "$T"/prefix/include/vmrheo/*.h; do
+  echo "#include \"vmrheo/$(basename "$h")\"" | cc -std=c11 -Wall -Werror -fsyntax-only -I"$T/prefix/include" -x c - \
+    || { echo "FAIL $(basename "$h") does not compile alone"; fail=1; }
+done
+[ -f "$T/prefix/include/vmrheo/trajectory.h" ] && [ -f "$T/prefix/include/vmrheo/histogram.h" ] \
+  || { echo "FAIL trajectory.h or histogram.h not installed"; fail=1; }
 pc=$(find "$T/prefix" -name vmrheo.pc | head -n 1)
 [ -n "$pc" ] || { echo "no vmrheo.pc"; exit 1; }
 export PKG_CONFIG_PATH=$(dirname "$pc")
