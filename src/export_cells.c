@@ -8,8 +8,6 @@
 #include "core.h"
 #include "export_cells.h"
 
-
-
 /* Vertex ids of every cell, CCW, in the order of vmr_sim_cell_polygon. */
 int vmr_export_cell_lists(vmr_sim *s, int **offsets, int **verts)
 {
