@@ -64,6 +64,12 @@ void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 int vmr_cli_write_json(const char *path, cJSON *root);
 /* The [run] keys as the library's segment options, meta stored with every
  * checkpoint. */
+/* The tissue keys on which the state of --from and the configuration differ
+ * (set by vmr_cli_load_from; NULL when none), for run.json. */
+const cJSON *vmr_cli_from_changes(void);
+/* 1 while the preparation of run / prepare should stop at SIGINT / SIGTERM
+ * (exit 130, nothing saved); 0: the segment after it stops with a checkpoint. */
+extern int vmr_cli_prep_stops_on_signal;
 vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta);
 /* The progress line is shown: not --quiet and stderr is a terminal. */
 int vmr_cli_show_progress(const run_opts *o);

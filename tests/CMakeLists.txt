@@ -62,6 +62,4 @@ if(VMR_SANITIZE)
 endif()
 
 # tests/cli_dialect.sh greps cli/ for messages, exit statuses and option loops
-# written by hand; it passes once every command is converted (issue 12): until
-# then it is registered but disabled.
-set_tests_properties(cli_dialect PROPERTIES DISABLED TRUE)
+# written by hand (docs/architecture.md, "The program").

@@ -5,8 +5,6 @@
 #  2. exit statuses are the VMR_EXIT_* of cli/cli.h: no literal 'return 2;' or 'return 130;';
 #  3. options go through cli/options.c (getopt_long): no hand-rolled argv loops
 #     (argv[++i], argv[i + 1]) outside it.
-# Registered by the glob of tests/CMakeLists.txt but DISABLED there until every
-# cli/ file is converted (issue 12): then remove the set_tests_properties line.
 # Usage: cli_dialect.sh VMRHEO BUILD_DIR SOURCE_DIR
 set -u
 S=${3:-$(dirname "${BASH_SOURCE[0]}")/..}
