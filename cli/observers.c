@@ -2,6 +2,7 @@
  * cmd_snapshot.c and cmd_export.c). */
 #define _POSIX_C_SOURCE 200809L
 #include "observers.h"
+#include "cellfields.h"
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -23,85 +24,6 @@ void vmr_cli_class_opts(const vmr_cli_config *c, vmr_class_opts *o)
     o->stress_threshold = c->ob_stress_thr;
     o->stress_measure = c->ob_measure;
     o->stress_convention = c->p.stress_convention;
-}
-
-/* Colour the picture by a named cell field: classes in blue/yellow, the rest
- * with a colour bar. */
-static int picture_of(vmr_sim *s, const vmr_class_opts *co, const char *field, const char *base, int formats,
-                      int width, double vmin, double vmax)
-{
-    int n = vmr_sim_ncells(s);
-    double *f = NULL;
-    vmr_picture_opts po;
-    vmr_picture_opts_default(&po);
-    char cap[256];
-    vmr_picture_caption(s, cap, sizeof cap);
-    po.caption = cap;
-    po.formats = formats;
-    if (width > 0)
-        po.width = width;
-    if (field) {
-        f = malloc((size_t)n * sizeof *f);
-        if (!f)
-            return VMR_ERR_NOMEM;
-        int st = vmr_sim_cell_field(s, field, co, f);
-        if (st) {
-            free(f);
-            return st;
-        }
-        po.field = f;
-        po.field_label = field;
-        po.vmin = vmin;
-        po.vmax = vmax;
-        if (strstr(field, "_class"))
-            po.mode = VMR_PICTURE_CLASSES;
-    }
-    int st = vmr_sim_picture(s, &po, base);
-    free(f);
-    return st;
-}
-
-/* Every per-cell field, for the VTP and HDF5 exports. */
-static int all_fields(vmr_sim *s, const vmr_class_opts *co, vmr_field **out, double **store, int *nf)
-{
-    int n = vmr_sim_ncells(s), k = 0;
-    while (vmr_cell_field_name(k))
-        k++;
-    vmr_field *fl = calloc((size_t)k, sizeof *fl);
-    double *buf = malloc((size_t)k * (size_t)n * sizeof *buf);
-    if (!fl || !buf) {
-        free(fl);
-        free(buf);
-        return VMR_ERR_NOMEM;
-    }
-    for (int i = 0; i < k; i++) {
-        fl[i].name = vmr_cell_field_name(i);
-        fl[i].data = buf + (size_t)i * n;
-        int st = vmr_sim_cell_field(s, fl[i].name, co, buf + (size_t)i * n);
-        if (st) {
-            free(fl);
-            free(buf);
-            return st;
-        }
-    }
-    *out = fl;
-    *store = buf;
-    *nf = k;
-    return VMR_OK;
-}
-
-/* One-frame HDF5 file of the state with the fields. */
-static int write_h5_fields(vmr_sim *s, const vmr_field *fl, int nf, const char *path)
-{
-    vmr_traj *t = NULL;
-    int st = vmr_traj_create(path, &t);
-    if (!st)
-        st = vmr_traj_append(t, s, fl, nf);
-    if (!st)
-        st = vmr_traj_close(&t);
-    else if (t)
-        vmr_traj_discard(&t);
-    return st;
 }
 
 static int cmp_names(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
@@ -167,20 +89,6 @@ static int write_pvd(const char *tdir, double dt)
 
 /* The .vtp of the fields, less those the VTP writer adds itself (cell_id,
  * species, area, perimeter). */
-static int write_vtp_fields(vmr_sim *s, const vmr_field *fl, int nf, const char *path)
-{
-    vmr_field *vf = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *vf);
-    if (!vf)
-        return VMR_ERR_NOMEM;
-    int nv = 0;
-    for (int k = 0; k < nf; k++)
-        if (strcmp(fl[k].name, "area") && strcmp(fl[k].name, "perimeter") && strcmp(fl[k].name, "species"))
-            vf[nv++] = fl[k];
-    int st = vmr_sim_write_vtp(s, vf, nv, path);
-    free(vf);
-    return st;
-}
-
 /* A trajectory frame: every cell field, computed once, as HDF5 and/or VTP
  * (then the ParaView collection is brought up to date). */
 static int write_traj_frame(vmr_sim *s, const vmr_cli_observers *ob)
@@ -188,20 +96,20 @@ static int write_traj_frame(vmr_sim *s, const vmr_cli_observers *ob)
     vmr_field *fl;
     double *buf;
     int nf;
-    int st = all_fields(s, &ob->classes, &fl, &buf, &nf);
+    int st = vmr_cli_cell_fields(s, &ob->classes, &fl, &buf, &nf);
     if (st)
         return st;
     char name[64];
     if (ob->traj_format != VMR_TRAJ_VTP) {
         snprintf(name, sizeof name, "trajectory/frame_%010ld.h5", vmr_sim_step_count(s));
         char *path = vmr_cli_path(ob->dir, name);
-        st = path ? write_h5_fields(s, fl, nf, path) : VMR_ERR_NOMEM;
+        st = path ? vmr_cli_cell_fields_h5(s, fl, nf, path) : VMR_ERR_NOMEM;
         free(path);
     }
     if (!st && ob->traj_format != VMR_TRAJ_H5) {
         snprintf(name, sizeof name, "trajectory/frame_%010ld.vtp", vmr_sim_step_count(s));
         char *path = vmr_cli_path(ob->dir, name), *tdir = vmr_cli_path(ob->dir, "trajectory");
-        st = path && tdir ? write_vtp_fields(s, fl, nf, path) : VMR_ERR_NOMEM;
+        st = path && tdir ? vmr_cli_cell_fields_vtp(s, fl, nf, path) : VMR_ERR_NOMEM;
         if (!st)
             st = write_pvd(tdir, vmr_sim_params(s)->dt);
         free(path);
@@ -228,7 +136,7 @@ static int on_row(vmr_sim *s, double strain, void *user)
         const char *field = ob->frame_field == VMR_FRAME_NONE
                                 ? NULL
                                 : vmr_cli_config_choice_name("observe.frame_field", ob->frame_field);
-        st = picture_of(s, &ob->classes, field, base, VMR_PICTURE_PNG, 0, NAN, NAN);
+        st = vmr_cli_cell_picture(s, &ob->classes, field, base, VMR_PICTURE_PNG, 0, NAN, NAN);
         free(base);
         ob->next_frame++;
     }

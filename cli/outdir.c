@@ -14,6 +14,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
+#include "vmrheo/io.h"
 
 /* What vmrheo writes into an output directory (run, prepare, flowcurve,
  * sweep, relax, and the point directories of flowcurve and sweep, which are
@@ -419,28 +420,4 @@ int vmr_cli_outdir_open(const char *dir, int mode, int force, const char *const 
     return VMR_EXIT_USAGE;
 }
 
-int vmr_cli_mkdirs(const char *path)
-{
-    char buf[4096];
-    size_t n = strlen(path);
-    if (n == 0 || n >= sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    memcpy(buf, path, n + 1);
-    for (size_t i = 1; i <= n; i++) {
-        if (buf[i] == '/' || buf[i] == '\0') {
-            char c = buf[i];
-            buf[i] = '\0';
-            if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-                return -1;
-            buf[i] = c;
-        }
-    }
-    struct stat st;
-    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        errno = ENOTDIR;
-        return -1;
-    }
-    return 0;
-}
+int vmr_cli_mkdirs(const char *path) { return vmr_mkdirs(path); }

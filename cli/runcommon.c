@@ -194,16 +194,7 @@ int vmr_cli_write_json(const char *path, cJSON *root)
     char *txt = cJSON_Print(root);
     if (!txt)
         return VMR_ERR_NOMEM;
-    size_t n = strlen(txt);
-    char *buf = malloc(n + 2);
-    if (!buf) {
-        free(txt);
-        return VMR_ERR_NOMEM;
-    }
-    memcpy(buf, txt, n);
-    buf[n] = '\n';
-    int st = vmr_write_file_atomic(path, buf, n + 1);
-    free(buf);
+    int st = vmr_write_text_line_atomic(path, txt);
     free(txt);
     return st;
 }

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include "cli.h"
+#include "vmrheo/io.h"
 
 volatile sig_atomic_t vmr_cli_stop_signal = 0;
 
@@ -45,20 +46,9 @@ void vmr_cli_install_log(int quiet)
     vmr_set_log_handler(on_log, NULL);
 }
 
-char *vmr_cli_path(const char *dir, const char *name)
-{
-    size_t n = strlen(dir) + strlen(name) + 2;
-    char *p = malloc(n);
-    if (p)
-        snprintf(p, n, "%s/%s", dir, name);
-    return p;
-}
+char *vmr_cli_path(const char *dir, const char *name) { return vmr_path_join(dir, name); }
 
-int vmr_cli_file_exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
+int vmr_cli_file_exists(const char *path) { return vmr_path_exists(path); }
 
 typedef struct progress_line {
     const char *label;

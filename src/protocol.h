@@ -1,17 +1,12 @@
 /* Internal helpers shared by the protocol sources (prepare.c, segment.c,
- * point.c, flowcurve.c, sweep_point.c): paths, the wall clock, copies of
+ * point.c, flowcurve.c, sweep_point.c): the wall clock, copies of
  * error details, JSON documents. Not installed. */
 #ifndef VMRHEO_PROTOCOL_H
 #define VMRHEO_PROTOCOL_H
 #include <cjson/cJSON.h>
 #include "internal.h"
+#include "vmrheo/io.h" /* vmr_path_join, vmr_path_exists, vmr_mkdirs */
 
-/* malloc'd "dir/name" (NULL when out of memory). */
-VMR_INTERNAL char *vmr_path_join(const char *dir, const char *name);
-/* 1 when path exists (any kind of file). */
-VMR_INTERNAL int vmr_path_exists(const char *path);
-/* mkdir -p; 0 or -1 with errno set. */
-VMR_INTERNAL int vmr_mkdirs(const char *path);
 /* Monotonic wall clock in seconds. */
 VMR_INTERNAL double vmr_wall_now(void);
 /* vmr_fail(status, "PREFIX: <the current detail>"), the detail copied first

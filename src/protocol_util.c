@@ -1,4 +1,5 @@
-/* Paths, clock, error details and JSON output of the protocol layer. */
+/* Paths and directories (vmrheo/io.h), the clock, error details and JSON
+ * output of the protocol layer. */
 #define _POSIX_C_SOURCE 200809L
 #include "protocol.h"
 #include <errno.h>
@@ -9,7 +10,7 @@
 #include <time.h>
 #include "vmrheo/status.h"
 
-char *vmr_path_join(const char *dir, const char *name)
+VMR_API char *vmr_path_join(const char *dir, const char *name)
 {
     size_t n = strlen(dir) + strlen(name) + 2;
     char *p = malloc(n);
@@ -18,13 +19,13 @@ char *vmr_path_join(const char *dir, const char *name)
     return p;
 }
 
-int vmr_path_exists(const char *path)
+VMR_API int vmr_path_exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
 }
 
-int vmr_mkdirs(const char *path)
+VMR_API int vmr_mkdirs(const char *path)
 {
     char buf[4096];
     size_t n = strlen(path);
@@ -66,21 +67,25 @@ int vmr_fail_prefix(int status, const char *prefix)
     return vmr_fail(status, "%s: %s", prefix, vmr_strerror(status));
 }
 
+VMR_API int vmr_write_text_line_atomic(const char *path, const char *text)
+{
+    size_t n = strlen(text);
+    char *buf = malloc(n + 2);
+    if (!buf)
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
+    memcpy(buf, text, n);
+    buf[n] = '\n';
+    int st = vmr_write_file_atomic(path, buf, n + 1);
+    free(buf);
+    return st;
+}
+
 int vmr_json_write(const char *path, const cJSON *root)
 {
     char *txt = cJSON_Print(root);
     if (!txt)
         return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory formatting JSON", path);
-    size_t n = strlen(txt);
-    char *buf = malloc(n + 2);
-    if (!buf) {
-        free(txt);
-        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
-    }
-    memcpy(buf, txt, n);
-    buf[n] = '\n';
-    int st = vmr_write_file_atomic(path, buf, n + 1);
-    free(buf);
+    int st = vmr_write_text_line_atomic(path, txt);
     free(txt);
     return st;
 }

@@ -51,16 +51,19 @@ max_iter = 3000
 strain = 0.3
 INI
 
-# reference: the run alone in its directory
-"$V" run "$D/r.ini" --out "$D/ref" --quiet 2>/dev/null
+# reference: the run alone in its directory (strain 2, about 1 s: long enough
+# that the first of two runs into one directory is still running, under
+# load, when the second starts)
+LONG="--set run.strain=2"
+"$V" run "$D/r.ini" --out "$D/ref" --quiet $LONG 2>/dev/null
 check "reference run" "[ -s '$D/ref/final.state' ]"
 
 # --- two runs into one directory
-setsid "$V" run "$D/r.ini" --out "$D/two" --quiet 2>"$D/a.err" &
+setsid "$V" run "$D/r.ini" --out "$D/two" --quiet $LONG 2>"$D/a.err" &
 a=$!
 wait_writer "$D/two" $a; locked=$?
 kill -STOP -- -$a 2>/dev/null
-"$V" run "$D/r.ini" --out "$D/two" --quiet >"$D/b.out" 2>"$D/b.err"; rb=$?
+"$V" run "$D/r.ini" --out "$D/two" --quiet $LONG >"$D/b.out" 2>"$D/b.err"; rb=$?
 kill -CONT -- -$a 2>/dev/null
 wait $a; ra=$?
 check "first run took the lock" "[ $locked -eq 0 ]"

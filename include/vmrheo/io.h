@@ -34,6 +34,19 @@ VMR_API int vmr_read_file(const char *path, unsigned char **data, size_t *len);
 /* "a directory", "a FIFO", ... for a message about a non-regular file. */
 VMR_API const char *vmr_file_kind(mode_t mode);
 
+/* Paths and directories, for the protocols' output directories and for
+ * programs that lay out their own. malloc'd "dir/name" (NULL when out of
+ * memory). */
+VMR_API char *vmr_path_join(const char *dir, const char *name);
+/* 1 when path exists (any kind of file), else 0. */
+VMR_API int vmr_path_exists(const char *path);
+/* mkdir -p with mode 0755: 0, or -1 with errno set (ENOTDIR when path ends
+ * in something that is not a directory). */
+VMR_API int vmr_mkdirs(const char *path);
+/* Write text and a final newline atomically (vmr_write_file_atomic): the form
+ * of every JSON document vmrheo writes (0 or a vmr_status). */
+VMR_API int vmr_write_text_line_atomic(const char *path, const char *text);
+
 #ifdef __cplusplus
 }
 #endif
