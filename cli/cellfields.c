@@ -5,9 +5,17 @@
 #include <string.h>
 #include "cli.h"
 #include "config.h"
-#include "observers.h"
 #include "vmrheo/picture.h"
 #include "vmrheo/status.h"
+
+void vmr_cli_class_opts(const vmr_cli_config *c, vmr_class_opts *o)
+{
+    vmr_class_opts_default(o);
+    o->perimeter_threshold = c->ob_perim_thr;
+    o->stress_threshold = c->ob_stress_thr;
+    o->stress_measure = c->ob_measure;
+    o->stress_convention = c->p.stress_convention;
+}
 
 int vmr_cli_cell_state_load(const char *path, struct vmr_cli_config *c, vmr_sim **s, vmr_class_opts *co)
 {

@@ -1,7 +1,6 @@
 /* The per-cell fields of a tissue as the snapshot and export commands write
  * them: a picture coloured by one field, every field into VTP and HDF5.
- * (cli/observers.c has static copies of these for its frames: one set should
- * go, docs/architecture.md "The program".) */
+ * the frames and trajectories of cli/observers.c use the same functions. */
 #ifndef VMR_CLI_CELLFIELDS_H
 #define VMR_CLI_CELLFIELDS_H
 #include "vmrheo/export.h"
@@ -9,6 +8,10 @@
 #include "vmrheo/sim.h"
 
 struct vmr_cli_config;
+
+/* The cell classes of the configuration c (observe.* keys, the run's stress
+ * convention). */
+void vmr_cli_class_opts(const struct vmr_cli_config *c, vmr_class_opts *o);
 
 /* Load the state file at path for snapshot and export: the class options
  * from c (defaults and --set overrides) under the stress convention the

@@ -17,14 +17,6 @@
 #include "vmrheo/plot.h"
 
 
-void vmr_cli_class_opts(const vmr_cli_config *c, vmr_class_opts *o)
-{
-    vmr_class_opts_default(o);
-    o->perimeter_threshold = c->ob_perim_thr;
-    o->stress_threshold = c->ob_stress_thr;
-    o->stress_measure = c->ob_measure;
-    o->stress_convention = c->p.stress_convention;
-}
 
 static int cmp_names(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
 

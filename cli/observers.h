@@ -5,6 +5,7 @@
 #define VMR_CLI_OBSERVERS_H
 #include "runcommon.h"
 #include "vmrheo/observe.h"
+#include "cellfields.h" /* vmr_cli_class_opts */
 
 typedef struct vmr_cli_observers {
     vmr_class_opts classes;
@@ -20,8 +21,6 @@ typedef struct vmr_cli_observers {
     vmr_segment_hooks hooks;
 } vmr_cli_observers;
 
-/* Class options of the configuration (convention: the run's). */
-void vmr_cli_class_opts(const vmr_cli_config *c, vmr_class_opts *o);
 /* Set up the observers of a run or point in dir (frames and trajectory
  * only when with_frames); 0 or an exit status. */
 int vmr_cli_observers_init(vmr_cli_observers *ob, const vmr_cli_config *c, const char *dir, double from_strain,

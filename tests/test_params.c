@@ -12,9 +12,10 @@
 #include "vmrheo/force.h"
 #include "vmrheo/params.h"
 
-/* Every field of vmr_params (offset, size). Slots 2.. of force_param are
- * storage of force terms without a key of their own (they are saved as the
- * record force_param with slot 0). A field added to vmr_params and not
+/* Every field of vmr_params (offset, size). Slots 1.. of force_param belong
+ * to force terms: each slot is covered by at most one key (a slot without a
+ * key is free storage; all are saved as the record force_param with slot 0),
+ * so a new term's key needs no edit here. A field added to vmr_params and not
  * here moves an offset or the size and fails test_table_covers_fields. */
 #define F(f) {#f, offsetof(vmr_params, f), sizeof(((vmr_params *)0)->f), 0}
 static const struct {
@@ -24,8 +25,7 @@ static const struct {
 } fields[] = {
     F(N), F(p0), F(KA), F(KP), F(n_species), F(A0), F(seed), F(T), F(dt), F(xi), F(t1_threshold),
     F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(stress_convention), F(force_param[0]),
-    F(force_param[1]),
-    {"force_param[2..]", offsetof(vmr_params, force_param[2]), (VMR_MAX_FORCE_PARAMS - 2) * sizeof(double), 1},
+    {"force_param[1..]", offsetof(vmr_params, force_param[1]), (VMR_MAX_FORCE_PARAMS - 1) * sizeof(double), 1},
     F(integrator), F(forces),
 };
 #define NFIELDS (sizeof fields / sizeof fields[0])
@@ -69,11 +69,11 @@ static void test_table_covers_fields(void **state)
                 cover[b]++;
         }
     }
-    /* every field exactly once (reserved slots: not at all), padding never */
+    /* every field exactly once (force-term slots: at most once), padding never */
     size_t end = 0;
     for (size_t f = 0; f < NFIELDS; f++) {
         for (size_t b = fields[f].off; b < fields[f].off + fields[f].size; b++) {
-            if (cover[b] != (fields[f].reserved ? 0 : 1))
+            if (fields[f].reserved ? cover[b] > 1 : cover[b] != 1)
                 fail_msg("field %s byte %zu is covered %d times", fields[f].name, b - fields[f].off, cover[b]);
         }
         for (size_t b = end; b < fields[f].off; b++) /* padding before this field */
@@ -350,7 +350,7 @@ static void test_names(void **state)
     vmr_params p;
     vmr_params_default(&p);
     expect_refused(&p, "dynamics.integrator", "leapfrog", "known: euler_maruyama");
-    expect_refused(&p, "tissue.forces", "area_perimeter,spring", "known: area_perimeter, line_tension, perimeter_contractility");
+    expect_refused(&p, "tissue.forces", "area_perimeter,spring", "known: area_perimeter, line_tension, ");
     expect_refused(&p, "tissue.forces", "area_perimeter,area_perimeter", "twice");
     p.N = 36;
     assert_int_equal(vmr_params_set(&p, "tissue.forces", "line_tension, area_perimeter"), 0);
@@ -422,8 +422,7 @@ static void test_state_round_trip(void **state)
     static const char *const set[][2] = {
         {"tissue.N", "36"},           {"tissue.p0", "3.8500000000000001"}, {"tissue.KA", "1.25"},
         {"tissue.KP", "0.75"},        {"tissue.A0", "0.9, 1.1, 1.0000000000000002"},
-        {"tissue.line_tension", "0.015"}, {"tissue.perimeter_contractility", "0.0625"},
-        {"tissue.forces", "area_perimeter,line_tension"},
+        {"tissue.line_tension", "0.015"}, {"tissue.forces", "area_perimeter,line_tension"},
         {"tissue.seed", "18446744073709551615"}, {"dynamics.T", "0.0003"}, {"dynamics.dt", "0.005"},
         {"dynamics.xi", "1.5"},       {"dynamics.integrator", "euler_maruyama"}, {"t1.threshold", "0.035"},
         {"t1.new_length", "1.75"},    {"shear.mode", "stress"}, {"shear.rate", "0.0020000000000000005"},
@@ -431,10 +430,26 @@ static void test_state_round_trip(void **state)
     };
     int n;
     const vmr_param *t = vmr_params_table(&n);
-    assert_int_equal((int)(sizeof set / sizeof set[0]), n); /* one line per key */
     for (size_t i = 0; i < sizeof set / sizeof set[0]; i++)
         if (vmr_params_set(&p, set[i][0], set[i][1]) != 0)
             fail_msg("%s: %s", set[i][0], vmr_error_detail());
+    /* every key not listed above must be a force term's parameter (a slot of
+     * force_param; a new term adds its key to the table and nothing here):
+     * it gets 1/16, which every such key accepts */
+    for (int i = 0; i < n; i++) {
+        char name[96];
+        snprintf(name, sizeof name, "%s.%s", t[i].section, t[i].key);
+        int listed = 0;
+        for (size_t k = 0; k < sizeof set / sizeof set[0]; k++)
+            listed |= strcmp(set[k][0], name) == 0;
+        if (listed)
+            continue;
+        if (t[i].type != VMR_PARAM_DOUBLE || t[i].offset <= offsetof(vmr_params, force_param[0]) ||
+            t[i].offset >= offsetof(vmr_params, force_param[0]) + sizeof p.force_param)
+            fail_msg("%s is neither listed in test_state_round_trip nor a force-term slot", name);
+        if (vmr_params_set(&p, name, "0.0625") != 0)
+            fail_msg("%s: %s", name, vmr_error_detail());
+    }
     p.force_param[3] = 0.125; /* a slot without a key is saved too */
     vmr_sim *s, *r;
     assert_int_equal(vmr_sim_create(&p, &s), 0);
