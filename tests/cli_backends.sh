@@ -13,7 +13,8 @@ out=$(find "$B" -maxdepth 1 -name 'libvmrheo_output.so' | head -n 1)
 ldd "$core" >"$D/ldd" || fail "ldd $core"
 bad=$(grep -Eio 'lib(plplot|cairo|hdf5|X11|curl|krb5|png|freetype|fontconfig)[^ ]*' "$D/ldd" | sort -u | tr '\n' ' ')
 [ -z "$bad" ] || fail "the core library pulls output libraries: $bad"
-n=$(wc -l <"$D/ldd")
+# (a sanitizer build adds its runtimes: libasan, libubsan, libstdc++, libgcc_s; not counted)
+n=$(grep -Evc 'lib(asan|ubsan|stdc\+\+|gcc_s)\.' "$D/ldd")
 [ "$n" -le 12 ] || fail "the core library pulls $n shared libraries (at most 12 expected)"
 # the output library exports vmr_ names only, and needs the core's private helpers
 bad=$(nm -D --defined-only "$out" | awk '$2 ~ /[TDBRVWiu]/ {print $3}' | grep -v '^vmr_' | grep -vE '^_(init|fini|edata|end)$|^__bss_start$')
