@@ -61,6 +61,18 @@ typedef struct vmr_integrator {
     int (*step)(struct vmr_sim *s);
 } vmr_integrator;
 
+/* The state of the active models (src/active.c, docs/physics.md "Active
+ * tissues"), allocated only when active.model is not none. */
+typedef struct vmr_active {
+    int model;                    /* the model the arrays below belong to (VMR_ACTIVE_*) */
+    double *theta;                /* ABP: polarity angle of each cell (state, saved) */
+    double *ex, *ey;              /* AOUP: active force eta of each vertex at the step's start (state, saved) */
+    double *nx, *ny;              /* ABP scratch: cos, sin theta of each cell */
+    /* AOUP: the draws of step cache_step (-1: none) and the force they give over it */
+    double *g1x, *g1y, *fx, *fy;
+    long cache_step;
+} vmr_active;
+
 struct vmr_sim {
     vmr_params p;
     vmr_mesh m;
@@ -83,6 +95,8 @@ struct vmr_sim {
     int (*stop_fn)(void *user);         /* polled by vmr_sim_run and FIRE: nonzero stops them */
     void *stop_user;
     int prep_status;                    /* VMR_PREP_*: how the last minimisation ended */
+    vmr_active act;                     /* active models (src/active.c) */
+    int passive_only;                   /* forces stage skips the active term (the minimiser) */
 };
 
 /* mesh.c */
@@ -258,5 +272,20 @@ VMR_INTERNAL void vmr_stress_tissue(struct vmr_sim *s, int convention, double si
 
 /* sim.c */
 VMR_INTERNAL int vmr_sim_alloc_buffers(struct vmr_sim *s);
+
+/* active.c: the active models. sync: allocate (and initialise from the
+ * seed) or free the state to match s->p.active_model, keeping a state of
+ * the same model; advance: the state-update stage of the step (polarities
+ * and AOUP forces from step k to k + 1), after the integrator; copy: deep
+ * copy of the arrays; release: free them. The force term is
+ * vmr_force_active (registered in forces.c). */
+VMR_INTERNAL int vmr_active_sync(struct vmr_sim *s);
+VMR_INTERNAL void vmr_active_advance(struct vmr_sim *s);
+VMR_INTERNAL int vmr_active_copy(struct vmr_sim *dst, const struct vmr_sim *src);
+VMR_INTERNAL void vmr_active_release(struct vmr_sim *s);
+/* allocate the arrays of s->p.active_model without initialising them (the state file fills them) */
+VMR_INTERNAL int vmr_active_alloc(struct vmr_sim *s);
+/* the extra white-noise temperature the integrator adds to dynamics.T: T_a of AOUP with tau_p = 0 */
+VMR_INTERNAL int vmr_active_white(const vmr_params *p);
 
 #endif

@@ -17,10 +17,12 @@
 VMR_INTERNAL extern const vmr_force_term vmr_force_area_perimeter;
 VMR_INTERNAL extern const vmr_force_term vmr_force_line_tension;
 VMR_INTERNAL extern const vmr_force_term vmr_force_perimeter_contractility;
+VMR_INTERNAL extern const vmr_force_term vmr_force_active;
 static const vmr_force_term *const builtin[] = {
     &vmr_force_area_perimeter,
     &vmr_force_line_tension,
     &vmr_force_perimeter_contractility,
+    &vmr_force_active, /* src/active.c: not conservative, last so the passive sums keep their bits */
 };
 #define NBUILTIN ((int)(sizeof builtin / sizeof builtin[0]))
 

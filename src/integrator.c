@@ -84,9 +84,15 @@ static int euler_maruyama_step(struct vmr_sim *s)
     const double dt = s->p.dt, mob = dt / s->p.xi, gdt = s->gdot * dt;
     double amp = 0.0;
     s->geom_fresh = 0;
-    if (s->p.T > 0.0) {
+    /* the AOUP active force with tau_p = 0 is white noise of temperature
+     * T_a: the same draws as the thermal noise, of temperature T + T_a
+     * (src/active.c); otherwise T itself, untouched */
+    double T = s->p.T;
+    if (vmr_active_white(&s->p))
+        T = T + s->p.active_T;
+    if (T > 0.0) {
         vmr_rng_gauss_pairs(s->p.seed, s->noise_stream, (uint64_t)s->step, m->nv, s->gx, s->gy);
-        amp = sqrt(2.0 * s->p.T * dt / s->p.xi);
+        amp = sqrt(2.0 * T * dt / s->p.xi);
     }
     /* the wrap stage only scans the vertices when one has left the box */
     const double dmax = move_bound(&s->p);

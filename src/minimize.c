@@ -181,7 +181,9 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
             st = vmr_fail(VMR_ERR_INTERRUPTED, "stopped at iteration %ld", it);
             break;
         }
+        s->passive_only = 1; /* the minimiser minimises the energy: no active forces */
         vmr_sim_compute_forces(s);
+        s->passive_only = 0;
         double fmax2 = 0, P = 0, vv = 0, ff = 0, gmax2 = 0;
         if (g.n > 0)
             gmax2 = ff_mean(&g, m->fx, m->fy, sx, sy, cnt);

@@ -511,6 +511,10 @@ static int check_integrator(const vmr_param *d, const void *base)
 }
 
 static const vmr_param_choice shear_modes[] = {{"rate", VMR_SHEAR_RATE}, {"stress", VMR_SHEAR_STRESS}, {NULL, 0}};
+static const vmr_param_choice active_models[] = {
+    {"none", VMR_ACTIVE_NONE}, {"abp", VMR_ACTIVE_ABP}, {"aoup", VMR_ACTIVE_AOUP}, {NULL, 0}};
+static const vmr_param_choice active_distributions[] = {
+    {"cells", VMR_ACTIVE_CELLS}, {"length", VMR_ACTIVE_LENGTH}, {NULL, 0}};
 static const vmr_param_choice conventions[] = {
     {"paper", VMR_STRESS_PAPER}, {"virial", VMR_STRESS_VIRIAL}, {NULL, 0}};
 
@@ -579,6 +583,31 @@ static const vmr_param table[] = {
     {"stress", "convention", VMR_PARAM_CHOICE, OFF(stress_convention), VMR_STRESS_PAPER, NULL, 0, 0, 0, "-",
      "paper (own-cell tension, half the virial shear) or virial. See docs/physics.md.", conventions, 0, 0, 0, 0,
      NULL, "stress_conv", NULL, 0},
+    /* active tissues: records written only when not the default (REC_SPARSE), so that the
+     * state file of a passive run keeps its bytes */
+    {"active", "model", VMR_PARAM_CHOICE, OFF(active_model), VMR_ACTIVE_NONE, NULL, 0, 0,
+     VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "-",
+     "none, abp (self-propelled cells: a polarity angle per cell in rotational diffusion, force term active) or "
+     "aoup (a persistent active force per vertex, an Ornstein-Uhlenbeck process). dynamics.T stays on top. See "
+     "docs/physics.md \"Active tissues\".",
+     active_models, 0, 0, 0, 0, NULL, "active_model", NULL, 0},
+    NUM("active", "v0", VMR_PARAM_DOUBLE, active_v0, 0, 0, 1e3, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
+        "length / time", "self-propulsion speed v0 of a cell (abp): the force xi v0 n_c reaches the vertices as "
+        "active.distribution says", "active_v0"),
+    NUM("active", "Dr", VMR_PARAM_DOUBLE, active_Dr, 0, 0, 1e6, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
+        "1 / time", "rotational diffusion constant of the polarity (abp): d theta = sqrt(2 Dr) dW", "active_Dr"),
+    {"active", "distribution", VMR_PARAM_CHOICE, OFF(active_distribution), VMR_ACTIVE_CELLS, NULL, 0, 0,
+     VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "-",
+     "how the cells' self-propulsion reaches a vertex (abp): cells, v_i = (v0/3) sum of the polarities of its "
+     "three cells (cellGPU); length, the edge-length weights w_ci = l_ci / (12 L_Ti) of Hertaeg et al. (their "
+     "Eq. 5 as read from their text, not checked against their code)",
+     active_distributions, 0, 0, 0, 0, NULL, "active_dist", NULL, 0},
+    NUM("active", "T", VMR_PARAM_DOUBLE, active_T, 0, 0, 1e3, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
+        "energy", "active temperature T_a (aoup): tau_p d eta = -eta dt + sqrt(2 xi T_a) dW per component, "
+        "<eta eta> = xi T_a / tau_p", "active_T"),
+    NUM("active", "tau", VMR_PARAM_DOUBLE, active_tau, 0, 0, 1e9, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
+        "time", "persistence time tau_p of the active force (aoup); 0: white noise, exactly the thermal noise of "
+        "temperature T_a (it is added to dynamics.T)", "active_tau"),
 };
 #define NTABLE ((int)(sizeof table / sizeof table[0]))
 

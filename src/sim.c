@@ -23,6 +23,10 @@ static int sim_from_mesh(const vmr_params *p, vmr_sim **out)
     int st = vmr_sim_alloc_buffers(s);
     if (!st)
         st = vmr_params_apply_names(s, 1); /* dynamics.integrator, tissue.forces */
+    s->noise_stream = VMR_STREAM_NOISE;
+    s->act.cache_step = -1;
+    if (!st)
+        st = vmr_active_sync(s); /* the active state, drawn from the seed (active.model) */
     if (st) {
         vmr_sim_free(out);
         return st;
@@ -143,6 +147,7 @@ void vmr_sim_free(vmr_sim **sp)
         return;
     vmr_sim *s = *sp;
     vmr_mesh_release(&s->m);
+    vmr_active_release(s);
     free(s->gx);
     free(s->gy);
     free(s);
@@ -165,6 +170,13 @@ int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
         return st;
     }
     *out = s;
+    st = vmr_active_copy(s, src);
+    if (st) {
+        vmr_mesh_release(&s->m);
+        free(s);
+        *out = NULL;
+        return st;
+    }
     st = vmr_sim_alloc_buffers(s);
     s->integrator = src->integrator;
     if (st)
@@ -182,6 +194,9 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
     s->p.N = N;
     vmr_mesh_set_targets(&s->m, &s->p);
     st = vmr_params_apply_names(s, 0);
+    if (st)
+        return st;
+    st = vmr_active_sync(s); /* a new model starts from the seed; the same model keeps its state */
     if (st)
         return st;
     if (s->p.shear_mode == VMR_SHEAR_RATE)
@@ -203,6 +218,8 @@ int vmr_sim_step(vmr_sim *s)
     int st = s->integrator->step(s);
     if (st)
         return st;
+    if (s->act.model) /* the active state from step k to k + 1 (src/active.c) */
+        vmr_active_advance(s);
     st = vmr_shear_advance(s);
     if (st)
         return st;
@@ -386,7 +403,10 @@ int vmr_sim_set_noise_stream(vmr_sim *s, uint32_t stream)
 {
     if (stream == VMR_STREAM_INIT)
         return vmr_fail(VMR_ERR_INVALID, "noise stream %u is reserved for the tessellation", stream);
+    if (stream & (uint32_t)VMR_STREAM_ACTIVE_MASK)
+        return vmr_fail(VMR_ERR_INVALID, "noise stream %u is beyond 2^28 (the bits of the active streams)", stream);
     s->noise_stream = stream;
+    s->act.cache_step = -1;
     return VMR_OK;
 }
 
@@ -400,6 +420,7 @@ void vmr_sim_reset_clock(vmr_sim *s)
     s->t1_count = 0;
     s->t1_refused = 0;
     s->gdot = s->p.rate;
+    s->act.cache_step = -1;
 }
 
 void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *user)

@@ -101,6 +101,15 @@ static void write_params(wbuf *w, const vmr_params *p, int group)
                 continue;
             wrec(w, d->record, T_BYTES, (uint64_t)len, text);
         } else {
+            if ((d->flags & VMR_PARAM_REC_SPARSE) && d->type != VMR_PARAM_LIST && d->record_count <= 1) {
+                /* written only when its bytes are not the default's (the [active] keys) */
+                vmr_params def;
+                memset(&def, 0, sizeof def);
+                vmr_param_set_default(d, &def);
+                size_t sz = rec_type(d) == T_I32 ? 4 : 8;
+                if (memcmp(base + d->offset, (const char *)&def + d->offset, sz) == 0)
+                    continue;
+            }
             wrec(w, d->record, rec_type(d), d->record_count > 1 ? (uint64_t)d->record_count : 1, base + d->offset);
         }
     }
@@ -139,6 +148,14 @@ static int state_finite(const vmr_sim *s)
         if (!(isfinite(m->x[v]) && isfinite(m->y[v])))
             return vmr_fail(VMR_ERR_BLOWUP, "refusing to write a non-finite state (step %ld: vertex %d at "
                             "(%g, %g))", s->step, v, m->x[v], m->y[v]);
+    for (int c = 0; s->act.theta && c < m->nc; c++)
+        if (!isfinite(s->act.theta[c]))
+            return vmr_fail(VMR_ERR_BLOWUP, "refusing to write a non-finite state (step %ld: polarity of cell %d "
+                            "is %g)", s->step, c, s->act.theta[c]);
+    for (int v = 0; s->act.ex && v < 2 * m->nv; v++)
+        if (!isfinite(s->act.ex[v]))
+            return vmr_fail(VMR_ERR_BLOWUP, "refusing to write a non-finite state (step %ld: active force of "
+                            "vertex %d is %g)", s->step, v % m->nv, s->act.ex[v]);
     return VMR_OK;
 }
 
@@ -175,6 +192,11 @@ static int serialize(const vmr_sim *s, const char *meta, unsigned char **out, si
     wrec(&w, "cn", T_I32, (uint64_t)nc, m->cn);
     wrec(&w, "che", T_I32, (uint64_t)nc * VMR_MS, m->che);
     wrec(&w, "species", T_I32, (uint64_t)nc, m->species);
+    /* the active state (active.model; absent in a passive state) */
+    if (s->act.model == VMR_ACTIVE_ABP)
+        wrec(&w, "polarity", T_F64, (uint64_t)nc, s->act.theta);
+    else if (s->act.model == VMR_ACTIVE_AOUP)
+        wrec(&w, "active_eta", T_F64, 2 * (uint64_t)nv, s->act.ex);
     /* how the last minimisation ended (prepare); absent: not recorded */
     if (s->prep_status)
         wrec(&w, "prep_status", T_I32, 1, &s->prep_status);
@@ -356,6 +378,7 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
         goto fail;
     }
     s->noise_stream = VMR_STREAM_NOISE;
+    s->act.cache_step = -1;
     st = read_params(r, nrec, &s->p);
     for (size_t i = 0; i < NSCALARS && !st; i++) {
         if (scalars[i].optional && !find(r, nrec, scalars[i].name))
@@ -503,6 +526,29 @@ static int deserialize(const unsigned char *buf, size_t len, vmr_sim **out, char
     st = vmr_sim_alloc_buffers(s);
     if (st)
         goto fail;
+    /* the active state of active.model: its record must be there and finite */
+    if (s->p.active_model != VMR_ACTIVE_NONE) {
+        if (s->noise_stream & (uint32_t)VMR_STREAM_ACTIVE_MASK) {
+            st = vmr_fail(VMR_ERR_FORMAT, "state file: noise stream %u of an active model is beyond 2^28",
+                          s->noise_stream);
+            goto fail;
+        }
+        st = vmr_active_alloc(s);
+        if (st)
+            goto fail;
+        int abp = s->p.active_model == VMR_ACTIVE_ABP;
+        uint64_t cnt = abp ? (uint64_t)nc : 2 * (uint64_t)nv;
+        double *dst = abp ? s->act.theta : s->act.ex;
+        st = get(r, nrec, abp ? "polarity" : "active_eta", T_F64, cnt, dst);
+        if (st)
+            goto fail;
+        for (uint64_t i = 0; i < cnt; i++)
+            if (!isfinite(dst[i])) {
+                st = vmr_fail(VMR_ERR_FORMAT, "state file: %s value %llu is not finite",
+                              abp ? "polarity" : "active_eta", (unsigned long long)i);
+                goto fail;
+            }
+    }
     /* the integrator by name (dynamics.integrator, record "integrator",
      * checked with the parameters); absent (older files): the default */
     if (s->p.integrator[0]) {

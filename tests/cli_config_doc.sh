@@ -41,7 +41,7 @@ refused() { # WHAT EXPECTED ARGS...
 }
 refused "unknown integrator" "dynamics.integrator: unknown integrator 'leapfrog' (known: euler_maruyama)" \
     --set dynamics.integrator=leapfrog
-refused "unknown force term" "tissue.forces: unknown force term 'spring' (known: area_perimeter, line_tension, perimeter_contractility)" \
+refused "unknown force term" "tissue.forces: unknown force term 'spring' (known: area_perimeter, line_tension, perimeter_contractility, active)" \
     --set tissue.forces=area_perimeter,spring
 refused "open range" "t1.new_length = 20 is out of range (1, 20)" --set t1.new_length=20
 refused "choice" "flowcurve.ramp: 'sideways' must be one of up, down, updown" --set flowcurve.ramp=sideways

@@ -65,6 +65,20 @@ static void spring_cell_stress(vmr_sim *s, int convention, double *sigma)
 static const vmr_force_term spring = {"test_spring", spring_forces, spring_energy, spring_virial,
                                       spring_cell_stress, NULL, NULL};
 
+/* The active term (src/active.c) is not conservative: it has no energy,
+ * and the active force enters no stress (docs/physics.md "Active tissues"),
+ * so the energy-based tests below (forces and virial against derivatives of
+ * the energy, cell stresses) do not apply to it and skip it by name; at the
+ * default active.model = none it adds nothing anyway. tests/test_active.c
+ * tests it against the analytic results of free active vertices. */
+static int skip_nonconservative(const char *name)
+{
+    if (strcmp(name, "active") != 0)
+        return 0;
+    print_message("%-16s not conservative: skipped here (tests/test_active.c)\n", name);
+    return 1;
+}
+
 /* A disordered tissue sheared with every term on (every parameter slot
  * nonzero), then given a large Lees-Edwards offset, with only `name` active. */
 static vmr_sim *term_state(const char *name)
@@ -92,6 +106,8 @@ static void test_forces_fd(void **state)
     (void)state;
     for (int i = 0; i < vmr_force_term_count(); i++) {
         const char *name = vmr_force_term_at(i)->name;
+        if (skip_nonconservative(name))
+            continue;
         vmr_sim *s = term_state(name);
         double err = vmr_test_force_fd_error(s, 1e-6);
         print_message("%-16s force FD relative error %.3g\n", name, err);
@@ -120,6 +136,8 @@ static void test_virial_fd(void **state)
     const double h = 1e-6;
     for (int i = 0; i < vmr_force_term_count(); i++) {
         const char *name = vmr_force_term_at(i)->name;
+        if (skip_nonconservative(name))
+            continue;
         vmr_sim *s = term_state(name);
         double Lx, Ly, sv[3], sp[3];
         vmr_sim_box(s, &Lx, &Ly, NULL);
@@ -145,6 +163,8 @@ static void test_cell_stress_sum(void **state)
     (void)state;
     for (int i = 0; i < vmr_force_term_count(); i++) {
         const char *name = vmr_force_term_at(i)->name;
+        if (skip_nonconservative(name))
+            continue;
         vmr_sim *s = term_state(name);
         int n = vmr_sim_ncells(s);
         double *cs = malloc(3 * n * sizeof *cs);
@@ -181,7 +201,7 @@ static void test_terms_add(void **state)
         strcat(list, vmr_force_term_at(i)->name);
     }
     print_message("all terms: %s\n", list);
-    assert_true(vmr_force_term_count() >= 4); /* three built in, test_spring */
+    assert_true(vmr_force_term_count() >= 5); /* four built in, test_spring */
     vmr_sim *all = term_state(list);
     int nv = vmr_sim_nverts(all);
     double *fx = malloc(nv * sizeof *fx), *fy = malloc(nv * sizeof *fy);

@@ -26,7 +26,8 @@ static const struct {
     F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(stress_convention), F(force_param[0]),
     F(force_param[1]),
     {"force_param[2..]", offsetof(vmr_params, force_param[2]), (VMR_MAX_FORCE_PARAMS - 2) * sizeof(double), 1},
-    F(integrator), F(forces),
+    F(integrator), F(forces), F(active_model), F(active_distribution), F(active_v0), F(active_Dr), F(active_T),
+    F(active_tau),
 };
 #define NFIELDS (sizeof fields / sizeof fields[0])
 
@@ -338,7 +339,7 @@ static void test_visit(void **state)
     int n;
     vmr_params_table(&n);
     assert_int_equal(c.n, n);
-    assert_int_equal(c.types[VMR_PARAM_CHOICE], 2);
+    assert_int_equal(c.types[VMR_PARAM_CHOICE], 4); /* shear.mode, stress.convention, active.model, active.distribution */
     assert_int_equal(c.types[VMR_PARAM_LIST], 1);
     assert_int_equal(c.types[VMR_PARAM_NAMES], 2);
 }
@@ -423,11 +424,13 @@ static void test_state_round_trip(void **state)
         {"tissue.N", "36"},           {"tissue.p0", "3.8500000000000001"}, {"tissue.KA", "1.25"},
         {"tissue.KP", "0.75"},        {"tissue.A0", "0.9, 1.1, 1.0000000000000002"},
         {"tissue.line_tension", "0.015"}, {"tissue.perimeter_contractility", "0.0625"},
-        {"tissue.forces", "area_perimeter,line_tension"},
+        {"tissue.forces", "area_perimeter,line_tension,active"},
         {"tissue.seed", "18446744073709551615"}, {"dynamics.T", "0.0003"}, {"dynamics.dt", "0.005"},
         {"dynamics.xi", "1.5"},       {"dynamics.integrator", "euler_maruyama"}, {"t1.threshold", "0.035"},
         {"t1.new_length", "1.75"},    {"shear.mode", "stress"}, {"shear.rate", "0.0020000000000000005"},
         {"shear.stress", "-0.004"},   {"shear.B", "2.5"}, {"stress.convention", "virial"},
+        {"active.model", "abp"},      {"active.v0", "0.125"}, {"active.Dr", "0.75"},
+        {"active.distribution", "length"}, {"active.T", "0.0005"}, {"active.tau", "2.5"},
     };
     int n;
     const vmr_param *t = vmr_params_table(&n);
@@ -471,6 +474,9 @@ static void test_state_round_trip(void **state)
     assert_int_equal(vmr_sim_create(&p, &s), 0);
     assert_int_equal(vmr_sim_serialize(s, &b, &len), 0);
     assert_false(has_bytes(b, len, "forces"));
+    /* nor the [active] keys (sparse records) or an active state: a passive state keeps its bytes */
+    assert_false(has_bytes(b, len, "active_"));
+    assert_false(has_bytes(b, len, "polarity"));
     assert_int_equal(vmr_sim_deserialize(b, len, &r), 0);
     assert_string_equal(vmr_sim_params(r)->forces, "");
     assert_string_equal(vmr_sim_params(r)->integrator, "euler_maruyama");

@@ -29,6 +29,14 @@ extern "C" {
 enum vmr_shear_mode { VMR_SHEAR_RATE = 0, VMR_SHEAR_STRESS = 1 };
 /* PAPER: cell's own tension (shear part is half the virial); VIRIAL: both cells. */
 enum vmr_stress_convention { VMR_STRESS_PAPER = 0, VMR_STRESS_VIRIAL = 1 };
+/* Active tissues (docs/physics.md "Active tissues"): none; active Brownian
+ * polarity per cell (self-propelled cells); active Ornstein-Uhlenbeck force
+ * per vertex (persistent active noise). */
+enum vmr_active_model { VMR_ACTIVE_NONE = 0, VMR_ACTIVE_ABP = 1, VMR_ACTIVE_AOUP = 2 };
+/* How a cell's self-propulsion reaches its vertices (ABP): CELLS, v_i = (v0/3)
+ * sum of the polarities of the vertex's three cells (cellGPU); LENGTH, the
+ * edge-length weights w_ci = l_ci / (12 L_Ti) of Hertaeg et al. */
+enum vmr_active_distribution { VMR_ACTIVE_CELLS = 0, VMR_ACTIVE_LENGTH = 1 };
 
 /* All physical and numerical parameters of a simulation. Each field is
  * described once, in the library's parameter table (vmrheo/params.h,
@@ -60,6 +68,14 @@ typedef struct vmr_params {
      * this order (tissue.forces); "": the terms that their parameters switch
      * on (area_perimeter; line_tension when force_param[0] != 0), vmrheo/force.h */
     char forces[VMR_PARAMS_NAMES_SIZE];
+    /* active tissues ([active], docs/physics.md "Active tissues"); the model
+     * none (the default) leaves every trajectory as without these fields */
+    int active_model;            /* enum vmr_active_model */
+    int active_distribution;     /* enum vmr_active_distribution (ABP) */
+    double active_v0;            /* self-propulsion speed v0 (ABP) */
+    double active_Dr;            /* rotational diffusion constant of the polarity (ABP) */
+    double active_T;             /* active temperature T_a (AOUP) */
+    double active_tau;           /* persistence time tau_p (AOUP; 0: white noise of temperature T_a) */
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
@@ -235,6 +251,8 @@ VMR_API void vmr_sim_observe(vmr_sim *s, vmr_observables *o);
  * steps (the hot preparation run, independent points of a flow curve) use
  * other streams. Saved with the state. */
 VMR_API int vmr_sim_set_noise_stream(vmr_sim *s, uint32_t stream);
+/* (The active draws use the stream ids of vmrheo/stream.h ORed with this
+ * stream, so it must lie below VMR_STREAM_ACTIVE_MASK's lowest bit, 2^28.) */
 VMR_API uint32_t vmr_sim_noise_stream(const vmr_sim *s);
 
 /* A stop callback, polled before every step of vmr_sim_run and every FIRE
@@ -242,6 +260,14 @@ VMR_API uint32_t vmr_sim_noise_stream(const vmr_sim *s);
  * VMR_ERR_INTERRUPTED (the state is consistent, between two steps). NULL
  * removes it. Not copied by vmr_sim_copy, not saved. */
 VMR_API void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *user);
+
+/* Active state (docs/physics.md "Active tissues"): the polarity angles
+ * theta_c of the cells (ABP; vmr_sim_ncells values) and the active forces
+ * eta_i of the vertices (AOUP; x components of every vertex, then y
+ * components: 2 vmr_sim_nverts values); NULL when the model is not that one.
+ * Saved with the state, kept by copies. */
+VMR_API const double *vmr_sim_polarity(const vmr_sim *s);
+VMR_API const double *vmr_sim_active_eta(const vmr_sim *s);
 
 /* Save with an attached metadata text (e.g. JSON: a checkpoint's run
  * progress); vmr_sim_load_meta returns it (malloc'd, NUL-terminated, or NULL

@@ -25,7 +25,16 @@ enum vmr_stream {
     VMR_STREAM_PREPARE = 3,
     /* point i of a sweep, or of a flow curve whose points start from the
      * prepared state, draws from VMR_STREAM_POINT_BASE + i */
-    VMR_STREAM_POINT_BASE = 16
+    VMR_STREAM_POINT_BASE = 16,
+    /* The draws of the active models (docs/physics.md "Active tissues") take
+     * one of these ids ORed with the run's thermal noise stream (which must
+     * therefore stay below 2^28), so that every point of a sweep has active
+     * noise of its own and no active draw meets a thermal one: */
+    VMR_STREAM_ACTIVE_INIT = 0x10000000,  /* initial polarities (uniform) and AOUP forces (stationary) */
+    VMR_STREAM_POLARITY = 0x20000000,     /* the rotational diffusion of the polarities, per step */
+    VMR_STREAM_ACTIVE_NOISE = 0x30000000, /* the AOUP force's own increment, per step */
+    VMR_STREAM_ACTIVE_NOISE2 = 0x40000000, /* the AOUP force's integral over the step, per step */
+    VMR_STREAM_ACTIVE_MASK = 0x70000000   /* the bits the ids above use */
 };
 
 #ifdef __cplusplus

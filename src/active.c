@@ -1,0 +1,289 @@
+/* Active tissues (docs/physics.md "Active tissues"): the force term
+ * "active" and the state-update stage of its polarities and forces.
+ *
+ * ABP (self-propelled cells): each cell c has a polarity angle theta_c,
+ * d theta_c = sqrt(2 Dr) dW, n_c = (cos, sin) theta_c; vertex i is pushed
+ * with the force xi v_i, v_i = (v0/3) sum of n_c over its three cells
+ * (active.distribution = cells, cellGPU's convention) or
+ * v0 sum_c w_ci n_c, w_ci = l_ci / (12 L_Ti) (length: Hertaeg et al. as
+ * read from their text). The integrator then moves the vertex by
+ * (F + xi v_i) dt / xi.
+ *
+ * AOUP (persistent active noise): each vertex has a force eta_i,
+ * tau_p d eta = -eta dt + sqrt(2 xi T_a) dW per component. The step adds
+ * the mean of eta over the step, drawn exactly with eta at the step's end
+ * from their joint Gaussian law, so that a free vertex follows the
+ * continuous process exactly at every dt and tau_p -> 0 is the thermal
+ * noise of temperature T_a. tau_p = 0 itself is that thermal noise: the
+ * integrator adds T_a to dynamics.T and this term adds nothing.
+ *
+ * The term is not conservative: no energy, no virial, no cell stress (the
+ * passive stress convention of docs/physics.md). The forces are a function
+ * of the state and of counter-based draws keyed by (seed, stream, step,
+ * element), so they may be evaluated any number of times in a step, and a
+ * resumed run draws the same numbers.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "param_table.h"
+
+static uint32_t stream_of(const struct vmr_sim *s, uint32_t id) { return id | s->noise_stream; }
+
+int vmr_active_white(const vmr_params *p) { return p->active_model == VMR_ACTIVE_AOUP && p->active_tau == 0.0; }
+
+void vmr_active_release(struct vmr_sim *s)
+{
+    vmr_active *a = &s->act;
+    free(a->theta);
+    free(a->nx);
+    free(a->ny);
+    free(a->ex); /* ey is its second half */
+    free(a->g1x);
+    free(a->g1y);
+    free(a->fx);
+    free(a->fy);
+    memset(a, 0, sizeof *a);
+    a->cache_step = -1;
+}
+
+int vmr_active_alloc(struct vmr_sim *s)
+{
+    vmr_active_release(s);
+    vmr_active *a = &s->act;
+    size_t nc = (size_t)s->m.nc, nv = (size_t)s->m.nv;
+    a->model = s->p.active_model;
+    int bad = 0;
+    if (a->model == VMR_ACTIVE_ABP) {
+        a->theta = calloc(nc, sizeof *a->theta);
+        a->nx = calloc(nc, sizeof *a->nx);
+        a->ny = calloc(nc, sizeof *a->ny);
+        bad = !a->theta || !a->nx || !a->ny;
+    } else if (a->model == VMR_ACTIVE_AOUP) {
+        a->ex = calloc(2 * nv, sizeof *a->ex);
+        a->ey = a->ex ? a->ex + nv : NULL;
+        a->g1x = calloc(nv, sizeof *a->g1x);
+        a->g1y = calloc(nv, sizeof *a->g1y);
+        a->fx = calloc(nv, sizeof *a->fx);
+        a->fy = calloc(nv, sizeof *a->fy);
+        bad = !a->ex || !a->ey || !a->g1x || !a->g1y || !a->fx || !a->fy;
+    }
+    if (bad) {
+        vmr_active_release(s);
+        return vmr_fail(VMR_ERR_NOMEM, "active state of %d cells", s->m.nc);
+    }
+    return VMR_OK;
+}
+
+/* Initial state from (seed, VMR_STREAM_ACTIVE_INIT | noise stream, step):
+ * uniform polarities in [0, 2 pi), AOUP forces from their stationary law
+ * (variance xi T_a / tau_p per component; zero when tau_p = 0, where eta is
+ * not used). */
+static void active_init(struct vmr_sim *s)
+{
+    vmr_active *a = &s->act;
+    uint32_t st = stream_of(s, VMR_STREAM_ACTIVE_INIT);
+    if (a->model == VMR_ACTIVE_ABP) {
+        for (int c = 0; c < s->m.nc; c++)
+            a->theta[c] = 6.283185307179586 * vmr_rng_uniform(s->p.seed, st, ((uint64_t)s->step << 32) | (uint32_t)c);
+    } else if (a->model == VMR_ACTIVE_AOUP) {
+        int nv = s->m.nv;
+        if (s->p.active_tau > 0.0 && s->p.active_T > 0.0) {
+            vmr_rng_gauss_pairs(s->p.seed, st, (uint64_t)s->step, nv, a->ex, a->ey);
+            double sd = sqrt(s->p.xi * s->p.active_T / s->p.active_tau);
+            for (int v = 0; v < nv; v++) {
+                a->ex[v] *= sd;
+                a->ey[v] *= sd;
+            }
+        } else {
+            memset(a->ex, 0, (size_t)nv * sizeof *a->ex);
+            memset(a->ey, 0, (size_t)nv * sizeof *a->ey);
+        }
+    }
+    a->cache_step = -1;
+}
+
+int vmr_active_sync(struct vmr_sim *s)
+{
+    if (s->p.active_model == VMR_ACTIVE_NONE) {
+        vmr_active_release(s);
+        return VMR_OK;
+    }
+    if (s->act.model != s->p.active_model) {
+        int st = vmr_active_alloc(s);
+        if (st)
+            return st;
+        active_init(s);
+    }
+    s->act.cache_step = -1; /* the parameters may have changed */
+    return VMR_OK;
+}
+
+int vmr_active_copy(struct vmr_sim *dst, const struct vmr_sim *src)
+{
+    memset(&dst->act, 0, sizeof dst->act);
+    dst->act.cache_step = -1;
+    if (src->act.model == VMR_ACTIVE_NONE)
+        return VMR_OK;
+    vmr_params keep = dst->p;
+    dst->p.active_model = src->act.model;
+    int st = vmr_active_alloc(dst);
+    dst->p = keep;
+    if (st)
+        return st;
+    size_t nc = (size_t)src->m.nc, nv = (size_t)src->m.nv;
+    if (src->act.theta)
+        memcpy(dst->act.theta, src->act.theta, nc * sizeof *dst->act.theta);
+    if (src->act.ex) {
+        memcpy(dst->act.ex, src->act.ex, 2 * nv * sizeof *dst->act.ex);
+    }
+    return VMR_OK;
+}
+
+/* g(x) = (variance of the step integral of eta given eta at both ends) /
+ * (xi T_a tau_p) at x = dt / tau_p: 2x - 2q - q^2 - q^3 / (2 - q), q = 1 - e^-x;
+ * below x = 0.1 its series (the closed form cancels there). */
+static double aoup_g(double x, double q)
+{
+    if (x < 0.1) {
+        double x2 = x * x;
+        return x * x2 * (1.0 / 6.0 + x2 * (-1.0 / 60.0 + x2 * (17.0 / 10080.0 - x2 * (31.0 / 181440.0))));
+    }
+    double g = 2.0 * x - 2.0 * q - q * q - q * q * q / (2.0 - q);
+    return g > 0.0 ? g : 0.0;
+}
+
+/* The AOUP draws of the current step and the mean force over it:
+ * eta(t + dt) = a eta + s1 N1 and (1/dt) int eta = (tau q eta + c N1 + s2 N2) / dt,
+ * a = e^-x, q = 1 - a, x = dt / tau, s1^2 = xi T_a (1 - a^2) / tau,
+ * c = sqrt(xi T_a tau) q^(3/2) / sqrt(2 - q), s2^2 = xi T_a tau g(x). */
+static void aoup_cache(struct vmr_sim *s)
+{
+    vmr_active *a = &s->act;
+    if (a->cache_step == s->step)
+        return;
+    const int nv = s->m.nv;
+    const double dt = s->p.dt, tau = s->p.active_tau, xT = s->p.xi * s->p.active_T;
+    const double x = dt / tau, q = -expm1(-x);
+    const double c = sqrt(xT * tau) * q * sqrt(q / (2.0 - q)), s2 = sqrt(xT * tau * aoup_g(x, q));
+    const double m = tau * q / dt, cd = c / dt, s2d = s2 / dt;
+    vmr_rng_gauss_pairs(s->p.seed, stream_of(s, VMR_STREAM_ACTIVE_NOISE), (uint64_t)s->step, nv, a->g1x, a->g1y);
+    vmr_rng_gauss_pairs(s->p.seed, stream_of(s, VMR_STREAM_ACTIVE_NOISE2), (uint64_t)s->step, nv, a->fx, a->fy);
+    for (int v = 0; v < nv; v++) {
+        a->fx[v] = m * a->ex[v] + cd * a->g1x[v] + s2d * a->fx[v];
+        a->fy[v] = m * a->ey[v] + cd * a->g1y[v] + s2d * a->fy[v];
+    }
+    a->cache_step = s->step;
+}
+
+void vmr_active_advance(struct vmr_sim *s)
+{
+    vmr_active *a = &s->act;
+    if (a->model == VMR_ACTIVE_ABP) {
+        if (s->p.active_Dr > 0.0) {
+            /* Euler-Maruyama, exact for a free angle; theta is not reduced mod 2 pi */
+            const double amp = sqrt(2.0 * s->p.active_Dr * s->p.dt);
+            vmr_rng_gauss_pairs(s->p.seed, stream_of(s, VMR_STREAM_POLARITY), (uint64_t)s->step, s->m.nc, s->gx,
+                                s->gy);
+            for (int c = 0; c < s->m.nc; c++)
+                a->theta[c] += amp * s->gx[c];
+        }
+    } else if (a->model == VMR_ACTIVE_AOUP && !vmr_active_white(&s->p)) {
+        aoup_cache(s);
+        const double x = s->p.dt / s->p.active_tau, q = -expm1(-x), e = exp(-x);
+        const double s1 = sqrt(s->p.xi * s->p.active_T / s->p.active_tau * q * (2.0 - q));
+        for (int v = 0; v < s->m.nv; v++) {
+            a->ex[v] = e * a->ex[v] + s1 * a->g1x[v];
+            a->ey[v] = e * a->ey[v] + s1 * a->g1y[v];
+        }
+        a->cache_step = -1;
+    }
+}
+
+/* ---------------------------------------------------------------- the force term */
+
+static void active_forces(vmr_sim *s)
+{
+    vmr_active *a = &s->act;
+    vmr_mesh *m = &s->m;
+    if (s->passive_only || a->model == VMR_ACTIVE_NONE)
+        return;
+    if (a->model == VMR_ACTIVE_ABP) {
+        for (int c = 0; c < m->nc; c++) {
+            a->nx[c] = cos(a->theta[c]);
+            a->ny[c] = sin(a->theta[c]);
+        }
+        const double *nx = a->nx, *ny = a->ny;
+        if (s->p.active_distribution == VMR_ACTIVE_LENGTH) {
+            const double k = s->p.xi * s->p.active_v0 / 12.0;
+            for (int v = 0; v < m->nv; v++) {
+                const int *vc = m->vc + 3 * v, *ve = m->vhe + 3 * v;
+                double l0 = m->el[ve[0]], l1 = m->el[ve[1]], l2 = m->el[ve[2]];
+                double LT = l0 + l1 + l2;
+                /* cell vc[k] lies between the half-edges k and k + 1 */
+                double w0 = (l0 + l1) / LT, w1 = (l1 + l2) / LT, w2 = (l2 + l0) / LT;
+                m->fx[v] += k * (w0 * nx[vc[0]] + w1 * nx[vc[1]] + w2 * nx[vc[2]]);
+                m->fy[v] += k * (w0 * ny[vc[0]] + w1 * ny[vc[1]] + w2 * ny[vc[2]]);
+            }
+        } else {
+            const double k = s->p.xi * s->p.active_v0 / 3.0;
+            for (int v = 0; v < m->nv; v++) {
+                const int *vc = m->vc + 3 * v;
+                m->fx[v] += k * (nx[vc[0]] + nx[vc[1]] + nx[vc[2]]);
+                m->fy[v] += k * (ny[vc[0]] + ny[vc[1]] + ny[vc[2]]);
+            }
+        }
+    } else if (a->model == VMR_ACTIVE_AOUP && !vmr_active_white(&s->p)) {
+        aoup_cache(s);
+        for (int v = 0; v < m->nv; v++) {
+            m->fx[v] += a->fx[v];
+            m->fy[v] += a->fy[v];
+        }
+    }
+}
+
+/* not conservative: no energy; passive stress convention: no virial, no cell stress */
+static double active_energy(vmr_sim *s)
+{
+    (void)s;
+    return 0.0;
+}
+
+static void active_virial(vmr_sim *s, int shear_only, double vir_t[3], double *vir_p)
+{
+    (void)s;
+    (void)shear_only;
+    (void)vir_t;
+    (void)vir_p;
+}
+
+static void active_cell_stress(vmr_sim *s, int convention, double *sigma)
+{
+    (void)s;
+    (void)convention;
+    (void)sigma;
+}
+
+/* a chosen tissue.forces list must name the term for the model to act */
+static int active_check(const vmr_params *p)
+{
+    if (p->active_model == VMR_ACTIVE_NONE || !p->forces[0])
+        return VMR_OK;
+    const char *f = p->forces;
+    size_t n = strlen("active");
+    for (const char *h = strstr(f, "active"); h; h = strstr(h + 1, "active"))
+        if ((h == f || h[-1] == ',' || h[-1] == ' ') && (h[n] == '\0' || h[n] == ',' || h[n] == ' '))
+            return VMR_OK;
+    return vmr_fail(VMR_ERR_INVALID, "active.model = %s needs the force term 'active' in tissue.forces (got '%s')",
+                    p->active_model == VMR_ACTIVE_ABP ? "abp" : "aoup", f);
+}
+
+static int active_enabled(const vmr_params *p) { return p->active_model != VMR_ACTIVE_NONE; }
+
+VMR_INTERNAL const vmr_force_term vmr_force_active;
+const vmr_force_term vmr_force_active = {"active", active_forces, active_energy, active_virial,
+                                         active_cell_stress, active_check, active_enabled};
+
+const double *vmr_sim_polarity(const vmr_sim *s) { return s->act.model == VMR_ACTIVE_ABP ? s->act.theta : NULL; }
+
+const double *vmr_sim_active_eta(const vmr_sim *s) { return s->act.model == VMR_ACTIVE_AOUP ? s->act.ex : NULL; }
