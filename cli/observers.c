@@ -65,7 +65,7 @@ static int picture_of(vmr_sim *s, const vmr_class_opts *co, const char *field, c
 static int all_fields(vmr_sim *s, const vmr_class_opts *co, vmr_field **out, double **store, int *nf)
 {
     int n = vmr_sim_ncells(s), k = 0;
-    while (vmr_cell_field_name(k))
+    while (vmr_sim_cell_field_name(s, k)) /* the fields of its model too (polarity) */
         k++;
     vmr_field *fl = calloc((size_t)k, sizeof *fl);
     double *buf = malloc((size_t)k * (size_t)n * sizeof *buf);
@@ -75,7 +75,7 @@ static int all_fields(vmr_sim *s, const vmr_class_opts *co, vmr_field **out, dou
         return VMR_ERR_NOMEM;
     }
     for (int i = 0; i < k; i++) {
-        fl[i].name = vmr_cell_field_name(i);
+        fl[i].name = vmr_sim_cell_field_name(s, i);
         fl[i].data = buf + (size_t)i * n;
         int st = vmr_sim_cell_field(s, fl[i].name, co, buf + (size_t)i * n);
         if (st) {

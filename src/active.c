@@ -2,7 +2,8 @@
  * "active" and the state-update stage of its polarities and forces.
  *
  * ABP (self-propelled cells): each cell c has a polarity angle theta_c,
- * d theta_c = sqrt(2 Dr) dW, n_c = (cos, sin) theta_c; vertex i is pushed
+ * d theta_c = sqrt(2 Dr) dW - align (gdot/2) dt (optional co-rotation with
+ * the imposed flow), n_c = (cos, sin) theta_c; vertex i is pushed
  * with the force xi v_i, v_i = (v0/3) sum of n_c over its three cells
  * (active.distribution = cells, cellGPU's convention) or
  * v0 sum_c w_ci n_c, w_ci = l_ci / (12 L_Ti) (length: Hertaeg et al. as
@@ -187,6 +188,12 @@ void vmr_active_advance(struct vmr_sim *s)
                                 s->gy);
             for (int c = 0; c < s->m.nc; c++)
                 a->theta[c] += amp * s->gx[c];
+        }
+        if (s->p.active_align != 0.0) {
+            /* co-rotation with the imposed flow x' = gdot y: its rotation rate is -gdot/2 */
+            const double rot = -s->p.active_align * 0.5 * s->gdot * s->p.dt;
+            for (int c = 0; c < s->m.nc; c++)
+                a->theta[c] += rot;
         }
     } else if (a->model == VMR_ACTIVE_AOUP && !vmr_active_white(&s->p)) {
         aoup_cache(s);

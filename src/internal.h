@@ -20,6 +20,11 @@ VMR_PRIVATE_API void vmr_clear_error(void);
 /* Send a message to the installed log handler, if any. */
 VMR_PRIVATE_API void vmr_log(int level, const char *fmt, ...) VMR_PRINTF(2, 3);
 
+/* max |F| of the passive forces alone (no active term), for the protocols'
+ * reports of a minimised state (src/sim.c). */
+struct vmr_sim;
+VMR_INTERNAL double vmr_sim_passive_max_force(struct vmr_sim *s);
+
 /* File helpers (vmr_write_file_atomic, vmr_read_file_max, ...): public, vmrheo/io.h. */
 #include "vmrheo/io.h"
 

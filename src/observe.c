@@ -252,6 +252,15 @@ const char *vmr_cell_field_name(int i)
     return field_names[i];
 }
 
+const char *vmr_sim_cell_field_name(const vmr_sim *s, int i)
+{
+    if (i >= 0 && i < F_COUNT)
+        return field_names[i];
+    if (i == F_COUNT && vmr_sim_polarity(s))
+        return "polarity";
+    return NULL;
+}
+
 static int unknown_field(const char *name)
 {
     char list[512];
@@ -270,6 +279,15 @@ int vmr_sim_cell_field(vmr_sim *s, const char *name, const vmr_class_opts *o, do
 {
     if (!s || !name || !out)
         return vmr_fail(VMR_ERR_INVALID, "vmr_sim_cell_field: NULL argument");
+    if (strcmp(name, "polarity") == 0) {
+        /* the ABP polarity angle theta_c, reduced to (-pi, pi] */
+        const double *th = vmr_sim_polarity(s);
+        if (!th)
+            return vmr_fail(VMR_ERR_NOTFOUND, "cell field 'polarity' needs active.model = abp");
+        for (int c = 0; c < vmr_sim_ncells(s); c++)
+            out[c] = atan2(sin(th[c]), cos(th[c]));
+        return VMR_OK;
+    }
     int f = 0;
     while (f < F_COUNT && strcmp(name, field_names[f]) != 0)
         f++;

@@ -549,8 +549,10 @@ static const vmr_param table[] = {
     {"tissue", "forces", VMR_PARAM_NAMES, OFF(forces), 0, "", 0, 0, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
      "-",
      "the active force terms by name, comma-separated, summed in this order (e.g. area_perimeter,line_tension); "
-     "empty: the terms that their parameters switch on (area_perimeter, and line_tension when "
-     "tissue.line_tension is nonzero). A name the library does not have is refused, naming the known ones.",
+     "empty: the terms that their parameters switch on (area_perimeter, line_tension when "
+     "tissue.line_tension is nonzero, perimeter_contractility when tissue.perimeter_contractility is, active "
+     "when active.model is not none; a chosen list must name active for an active model). A name the library "
+     "does not have is refused, naming the known ones.",
      NULL, 0, 0, VMR_MAX_FORCE_TERMS, VMR_PARAMS_NAMES_SIZE, check_forces, "forces", NULL, 0},
     NUM("tissue", "seed", VMR_PARAM_UINT64, seed, 1, 0, 0, 0, "-",
         "seed of the tessellation and of the noise. Read by strtoull: decimal, hexadecimal with `0x`, octal with "
@@ -608,6 +610,10 @@ static const vmr_param table[] = {
     NUM("active", "tau", VMR_PARAM_DOUBLE, active_tau, 0, 0, 1e9, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
         "time", "persistence time tau_p of the active force (aoup); 0: white noise, exactly the thermal noise of "
         "temperature T_a (it is added to dynamics.T)", "active_tau"),
+    NUM("active", "align", VMR_PARAM_DOUBLE, active_align, 0, -1e3, 1e3, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE,
+        "-", "co-rotation of the polarities with the imposed flow (abp): d theta_c += -align (gdot/2) dt, -gdot/2 "
+        "being the rotation rate of simple shear; 1: the polarity turns with the mean flow, 0 (default): off. The "
+        "imposed (affine) flow's rotation, not each cell's own non-affine rotation.", "active_align"),
 };
 #define NTABLE ((int)(sizeof table / sizeof table[0]))
 

@@ -75,7 +75,7 @@ int vmr_prepare(const vmr_params *p, const vmr_prepare_opts *o, vmr_sim **out, v
         snprintf(pi->noconv_detail, sizeof pi->noconv_detail, "%s", vmr_error_detail());
     pi->fourfold = ms.fourfold;
     pi->max_force = ms.max_force;
-    pi->max_force_vertex = vmr_sim_max_force(s);
+    pi->max_force_vertex = vmr_sim_passive_max_force(s); /* the minimised energy's, no active force */
     pi->energy = vmr_sim_energy(s);
     pi->t1_events = vmr_sim_t1_count(s);
     /* a prepared state must be finite to be used or written (the state writer

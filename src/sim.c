@@ -280,6 +280,14 @@ double vmr_sim_max_force(vmr_sim *s)
     return sqrt(mx);
 }
 
+double vmr_sim_passive_max_force(struct vmr_sim *s)
+{
+    s->passive_only = 1;
+    double f = vmr_sim_max_force(s);
+    s->passive_only = 0;
+    return f;
+}
+
 void vmr_sim_affine_shear(vmr_sim *s, double dg)
 {
     vmr_mesh *m = &s->m;

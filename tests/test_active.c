@@ -399,6 +399,36 @@ static void test_resume_bitwise(void **state)
     resume_case(set_aoup, "aoup");
 }
 
+/* active.align = 1 turns the polarities with the imposed flow's rotation rate -gdot/2
+ * (Dr = 0: nothing else turns them); align = 0 leaves them. */
+static void test_align(void **state)
+{
+    (void)state;
+    for (int on = 0; on < 2; on++) {
+        vmr_params p = free_params(7);
+        p.N = 36;
+        p.rate = 0.2;
+        p.active_model = VMR_ACTIVE_ABP;
+        p.active_v0 = 0.05;
+        p.active_Dr = 0.0;
+        p.active_align = on ? 1.0 : 0.0;
+        vmr_sim *s;
+        assert_int_equal(vmr_sim_create(&p, &s), 0);
+        int nc = vmr_sim_ncells(s);
+        double *th0 = malloc(nc * sizeof *th0);
+        memcpy(th0, vmr_sim_polarity(s), nc * sizeof *th0);
+        assert_int_equal(vmr_sim_run(s, 500), 0);
+        double expect = on ? -0.5 * p.rate * 500 * p.dt : 0.0, err = 0;
+        for (int c = 0; c < nc; c++)
+            err = fmax(err, fabs(vmr_sim_polarity(s)[c] - th0[c] - expect));
+        print_message("align %d: polarity turned by %.12g (expected %g), max error %.3g\n", on,
+                      vmr_sim_polarity(s)[0] - th0[0], expect, err);
+        assert_true(err < 1e-11); /* 500 roundings of theta */
+        free(th0);
+        vmr_sim_free(&s);
+    }
+}
+
 /* The keys: a chosen force list must name the term; the noise stream keeps clear of the active streams. */
 static void test_keys(void **state)
 {
@@ -426,6 +456,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_keys),
         cmocka_unit_test(test_abp_length_hexagons),
+        cmocka_unit_test(test_align),
         cmocka_unit_test(test_passive_limits_bitwise),
         cmocka_unit_test(test_resume_bitwise),
         cmocka_unit_test(test_abp_free_msd),

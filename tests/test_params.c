@@ -27,7 +27,7 @@ static const struct {
     F(force_param[1]),
     {"force_param[2..]", offsetof(vmr_params, force_param[2]), (VMR_MAX_FORCE_PARAMS - 2) * sizeof(double), 1},
     F(integrator), F(forces), F(active_model), F(active_distribution), F(active_v0), F(active_Dr), F(active_T),
-    F(active_tau),
+    F(active_tau), F(active_align),
 };
 #define NFIELDS (sizeof fields / sizeof fields[0])
 
@@ -431,6 +431,7 @@ static void test_state_round_trip(void **state)
         {"shear.stress", "-0.004"},   {"shear.B", "2.5"}, {"stress.convention", "virial"},
         {"active.model", "abp"},      {"active.v0", "0.125"}, {"active.Dr", "0.75"},
         {"active.distribution", "length"}, {"active.T", "0.0005"}, {"active.tau", "2.5"},
+        {"active.align", "0.5"},
     };
     int n;
     const vmr_param *t = vmr_params_table(&n);

@@ -65,6 +65,10 @@ VMR_API int vmr_sim_cell_field(vmr_sim *s, const char *name, const vmr_class_opt
 
 /* Name of field i = 0, 1, ... for vmr_sim_cell_field; NULL after the last. */
 VMR_API const char *vmr_cell_field_name(int i);
+/* The fields of s, i = 0, 1, ...: those of vmr_cell_field_name, then the
+ * fields of its model ("polarity" when active.model = abp); NULL after the
+ * last. A passive tissue has exactly the fields of vmr_cell_field_name. */
+VMR_API const char *vmr_sim_cell_field_name(const vmr_sim *s, int i);
 
 #ifdef __cplusplus
 }

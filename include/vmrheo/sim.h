@@ -76,6 +76,7 @@ typedef struct vmr_params {
     double active_Dr;            /* rotational diffusion constant of the polarity (ABP) */
     double active_T;             /* active temperature T_a (AOUP) */
     double active_tau;           /* persistence time tau_p (AOUP; 0: white noise of temperature T_a) */
+    double active_align;         /* co-rotation of the polarity with the imposed flow's rotation -gdot/2 (ABP; 0: off) */
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
@@ -167,7 +168,10 @@ VMR_API int vmr_sim_prep_status(const vmr_sim *s);
 
 /* Geometry and forces of the current state. */
 VMR_API double vmr_sim_energy(vmr_sim *s);
-/* Forces -dH/dr on all vertices (arrays of length vmr_sim_nverts). */
+/* Forces -dH/dr on all vertices (arrays of length vmr_sim_nverts), plus the
+ * active force of the step when active.model is not none (the force term
+ * "active": the force the integrator moves the vertices with, apart from
+ * the thermal noise). The minimiser uses the passive forces alone. */
 VMR_API void vmr_sim_forces(vmr_sim *s, double *fx, double *fy);
 VMR_API double vmr_sim_max_force(vmr_sim *s);
 
