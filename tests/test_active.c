@@ -429,6 +429,64 @@ static void test_align(void **state)
     }
 }
 
+/* tau_p -> 0 (here tau_p = dt / 1000, the AOUP's own draws, no thermal noise)
+ * reproduces the thermal steady state at T = T_a: the mean shear stress and
+ * energy of a sheared tissue agree with the thermal run's within 4 combined
+ * standard errors (8 seeds each, error from the scatter of the per-seed
+ * time means). */
+static void steady_means(int aoup, uint64_t seed, double *sig, double *en)
+{
+    vmr_sim *s = vmr_test_sim(64, 3.9, seed);
+    assert_non_null(s);
+    vmr_params p = *vmr_sim_params(s);
+    p.rate = 0.05;
+    p.T = 5e-3;
+    if (aoup) {
+        p.active_model = VMR_ACTIVE_AOUP;
+        p.active_T = p.T;
+        p.active_tau = p.dt / 1000.0;
+        p.T = 0.0;
+    }
+    assert_int_equal(vmr_sim_set_params(s, &p), 0);
+    assert_int_equal(vmr_sim_run(s, 10000), 0);
+    double ss = 0, se = 0;
+    int n = 0;
+    for (int k = 0; k < 500; k++) {
+        assert_int_equal(vmr_sim_run(s, 100), 0);
+        vmr_observables o;
+        vmr_sim_observe(s, &o);
+        ss += o.sigma_xy;
+        se += o.energy;
+        n++;
+    }
+    *sig = ss / n;
+    *en = se / n;
+    vmr_sim_free(&s);
+}
+
+static void test_tau0_steady_stress(void **state)
+{
+    (void)state;
+    enum { NS = 8 };
+    double sig[2][NS], en[2][NS];
+    for (int a = 0; a < 2; a++)
+        for (int k = 0; k < NS; k++)
+            steady_means(a, 40 + k, &sig[a][k], &en[a][k]);
+    double ms[2], ses[2], me[2], see[2];
+    for (int a = 0; a < 2; a++) {
+        mean_se(sig[a], NS, &ms[a], &ses[a]);
+        mean_se(en[a], NS, &me[a], &see[a]);
+    }
+    double es = sqrt(ses[0] * ses[0] + ses[1] * ses[1]), ee = sqrt(see[0] * see[0] + see[1] * see[1]);
+    print_message("steady sigma_xy: thermal %.5g +- %.2g, aoup tau_p = dt/1000 %.5g +- %.2g (difference %.2g sigma)\n",
+                  ms[0], ses[0], ms[1], ses[1], fabs(ms[1] - ms[0]) / es);
+    print_message("steady energy:   thermal %.5g +- %.2g, aoup tau_p = dt/1000 %.5g +- %.2g (difference %.2g sigma)\n",
+                  me[0], see[0], me[1], see[1], fabs(me[1] - me[0]) / ee);
+    assert_true(fabs(ms[1] - ms[0]) < 4.0 * es);
+    assert_true(fabs(me[1] - me[0]) < 4.0 * ee);
+    assert_true(es < 0.1 * fabs(ms[0])); /* resolving a 40 % difference */
+}
+
 /* The keys: a chosen force list must name the term; the noise stream keeps clear of the active streams. */
 static void test_keys(void **state)
 {
@@ -461,6 +519,7 @@ int main(void)
         cmocka_unit_test(test_resume_bitwise),
         cmocka_unit_test(test_abp_free_msd),
         cmocka_unit_test(test_aoup_free_msd),
+        cmocka_unit_test(test_tau0_steady_stress),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
