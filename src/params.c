@@ -33,14 +33,24 @@ void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n)
     double amin = p->A0[0];
     for (int i = 1; i < p->n_species && i < VMR_MAX_SPECIES; i++)
         amin = p->A0[i] < amin ? p->A0[i] : amin;
-    double noise = sqrt(2.0 * p->T * p->dt / p->xi) / sqrt(amin);
+    double Tn = p->T + (vmr_active_white(p) ? p->active_T : 0.0); /* AOUP at tau_p = 0 adds its T_a */
+    double noise = sqrt(2.0 * Tn * p->dt / p->xi) / sqrt(amin);
     if (r > 0.8)
         snprintf(buf, n, "dynamics.dt = %g is too large for tissue.KA = %g, tissue.KP = %g and dynamics.xi = %g "
                  "(dt (5 KA max(A0) + 16 KP) / xi = %.3g; overdamped Euler is stable below about 2 near "
                  "equilibrium, less in a hot or freshly tessellated tissue)", p->dt, p->KA, p->KP, p->xi, r);
     else if (noise > 0.3)
-        snprintf(buf, n, "dynamics.T = %g is too high for dynamics.dt = %g (the noise moves a vertex by %.3g "
-                 "cell sizes per step)", p->T, p->dt, noise);
+        snprintf(buf, n, "dynamics.T = %g%s is too high for dynamics.dt = %g (the noise moves a vertex by %.3g "
+                 "cell sizes per step)", p->T, vmr_active_white(p) ? " (plus active.T at active.tau = 0)" : "", p->dt,
+                 noise);
+    else if (p->active_model == VMR_ACTIVE_ABP && p->active_v0 * p->dt / sqrt(amin) > 0.1)
+        snprintf(buf, n, "active.v0 = %g is too high for dynamics.dt = %g (the self-propulsion moves a vertex by "
+                 "%.3g cell sizes per step)", p->active_v0, p->dt, p->active_v0 * p->dt / sqrt(amin));
+    else if (p->active_model == VMR_ACTIVE_AOUP && p->active_tau > 0 &&
+             sqrt(p->active_T / (p->xi * p->active_tau)) * p->dt / sqrt(amin) > 0.1)
+        snprintf(buf, n, "active.T = %g with active.tau = %g is too strong for dynamics.dt = %g (the active force "
+                 "moves a vertex by %.3g cell sizes per step)", p->active_T, p->active_tau, p->dt,
+                 sqrt(p->active_T / (p->xi * p->active_tau)) * p->dt / sqrt(amin));
     else if (p->shear_mode == VMR_SHEAR_RATE && fabs(p->rate) * p->dt > 0.05)
         snprintf(buf, n, "shear.rate = %g is too high for dynamics.dt = %g (a strain of %.3g per step)", p->rate,
                  p->dt, fabs(p->rate) * p->dt);

@@ -7,7 +7,9 @@
  * always active by default), "line_tension" (H = Lambda sum_e l_e, active
  * when force_param[0] = tissue.line_tension is nonzero) and
  * "perimeter_contractility" (H = Gamma/2 sum_c P_c^2, active when
- * force_param[1] is nonzero).
+ * force_param[1] is nonzero) and "active" (the self-propulsion or active
+ * Ornstein-Uhlenbeck force of active.model, on when the model is not none;
+ * not conservative: no energy, no stress; docs/physics.md "Active tissues").
  * docs/architecture.md "How to add a force term" says what a term must give;
  * tests/test_forceterms.c checks every registered term against finite
  * differences of its own energy.

@@ -3,7 +3,8 @@
  * A vmr_sim holds one periodic tissue (vertices, edges, cells), its
  * Lees-Edwards box and the parameters of the dynamics. One call to
  * vmr_sim_step() advances it by dt through the fixed pipeline
- * forces (every active force term, vmrheo/force.h) -> integrate -> shear
+ * forces (every active force term, vmrheo/force.h) -> integrate -> the
+ * state of an active model (polarities, active forces; [active]) -> shear
  * clock -> Lees-Edwards wrap -> T1.
  */
 #ifndef VMRHEO_SIM_H
