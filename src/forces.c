@@ -175,12 +175,24 @@ int vmr_force_set_terms(struct vmr_sim *s, const char *names)
 int vmr_sim_set_force_terms(vmr_sim *s, const char *names)
 {
     vmr_clear_error();
+    const vmr_force_term *old[VMR_MAX_FORCE_TERMS];
+    int nold = s->nterms;
+    memcpy(old, s->terms, (size_t)nold * sizeof *old);
     int st = vmr_force_set_terms(s, names);
     if (st)
         return st;
     /* chosen by name: the parameters say so (tissue.forces), and the state file records it */
     char buf[VMR_PARAMS_NAMES_SIZE] = {0}; /* zeros after the text: params compare as bytes */
     vmr_sim_force_terms(s, buf, sizeof buf);
+    vmr_params p = s->p;
+    memcpy(p.forces, buf, sizeof buf);
+    /* the terms' checks of the new list (an active model needs the term active), else s is unchanged */
+    st = vmr_force_params_check(&p);
+    if (st) {
+        memcpy(s->terms, old, (size_t)nold * sizeof *old);
+        s->nterms = nold;
+        return st;
+    }
     memcpy(s->p.forces, buf, sizeof buf);
     return VMR_OK;
 }

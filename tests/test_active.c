@@ -506,6 +506,17 @@ static void test_keys(void **state)
     assert_int_equal(vmr_params_check(&p), 0);
     vmr_sim *s = vmr_test_sim(16, 3.85, 1);
     assert_int_not_equal(vmr_sim_set_noise_stream(s, VMR_STREAM_POLARITY | 5), 0);
+    /* vmr_sim_set_force_terms refuses a list without the term for an active model too */
+    vmr_params q = *vmr_sim_params(s);
+    q.active_model = VMR_ACTIVE_AOUP;
+    assert_int_equal(vmr_sim_set_params(s, &q), 0);
+    char list[256];
+    vmr_sim_force_terms(s, list, sizeof list);
+    assert_string_equal(list, "area_perimeter,active");
+    assert_int_not_equal(vmr_sim_set_force_terms(s, "area_perimeter"), 0);
+    vmr_sim_force_terms(s, list, sizeof list);
+    assert_string_equal(list, "area_perimeter,active");
+    assert_int_equal(vmr_sim_set_force_terms(s, "active,area_perimeter"), 0);
     vmr_sim_free(&s);
 }
 
