@@ -132,6 +132,33 @@ def states(vmrheo, tmp):
     }
     for name, data in damaged.items():
         write("state", f"crc_ok.{name}.state", data)
+    active_states(vmrheo, tmp)
+
+
+def active_states(vmrheo, tmp):
+    """prepared states of the active models (docs/physics.md "Active tissues"): their parameter
+    records and the records polarity / active_eta, valid and damaged"""
+    small = ["--set", "tissue.N=16", "--set", "prepare.time_hot=1", "--quiet"]
+    models = {"abp": ["--set", "active.model=abp", "--set", "active.v0=0.05", "--set", "active.Dr=0.5",
+                      "--set", "active.distribution=length", "--set", "active.align=1"],
+              "aoup": ["--set", "active.model=aoup", "--set", "active.T=1e-3", "--set", "active.tau=2"]}
+    valid = {}
+    for model, keys in models.items():
+        subprocess.run([vmrheo, "prepare", *small, *keys, "--out", f"{tmp}/active_{model}"], check=True)
+        valid[model] = open(f"{tmp}/active_{model}/prepared.state", "rb").read()
+        write("state", f"active_{model}.state", valid[model])
+        n = len(valid[model])
+        variants("state", f"active_{model}", ".state", valid[model], [n // 3, n - 40])
+    damaged = {
+        "active_model_bad": poke(valid["abp"], "active_model", 0, "<i", 7),
+        "polarity_nan": poke(valid["abp"], "polarity", 3, "<d", float("nan")),
+        "polarity_inf": poke(valid["abp"], "polarity", 0, "<d", float("inf")),
+        "active_eta_nan": poke(valid["aoup"], "active_eta", 5, "<d", float("nan")),
+        "active_tau_negative": poke(valid["aoup"], "active_tau", 0, "<d", -1.0),
+        "active_model_switched": poke(valid["abp"], "active_model", 0, "<i", 2),
+    }
+    for name, data in damaged.items():
+        write("state", f"crc_ok.{name}.state", data)
 
 
 # ---------------------------------------------------------------- configs
