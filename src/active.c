@@ -31,6 +31,73 @@
 
 static uint32_t stream_of(const struct vmr_sim *s, uint32_t id) { return id | s->noise_stream; }
 
+static inline uint64_t bits_of(double d)
+{
+    uint64_t b;
+    memcpy(&b, &d, sizeof b);
+    return b;
+}
+
+static inline double double_of(uint64_t b)
+{
+    double d;
+    memcpy(&d, &b, sizeof d);
+    return d;
+}
+
+/* mask ? a : b without a branch, bit for bit */
+static inline double blend(uint64_t mask, double a, double b)
+{
+    return double_of((bits_of(a) & mask) | (bits_of(b) & ~mask));
+}
+
+/* cos and sin of n angles with + - * only (no libm), so that every SIMD
+ * level and every machine gives the same bits: th = k pi/2 + r, k the
+ * nearest integer (the 1.5 2^52 trick, |th| < 2^50), r by Cody-Waite with
+ * pi/2 in two parts (fdlibm's pio2_1, pio2_1t), then the Taylor polynomials
+ * of Box-Muller's transform (src/rng.c) on |r| <= pi/4 (error below 1e-16)
+ * and the quadrant k mod 4 from the low bits of k. Absolute error below
+ * 2e-16 + 1e-21 |th| against the exact values. */
+VMR_ALWAYS_INLINE int polarity_sincos_body(int n, const double *restrict th, double *restrict cs_out,
+                                           double *restrict sn_out)
+{
+    const double two_over_pi = 6.36619772367581382433e-01, big = 6755399441055744.0; /* 1.5 2^52 */
+    const double pio2_1 = 1.57079632673412561417e+00, pio2_1t = 6.07710050650619224932e-11;
+    for (int l = 0; l < n; l++) {
+        double kb = th[l] * two_over_pi + big;
+        double k = kb - big;
+        uint64_t q = bits_of(kb) & 3u;
+        double r = (th[l] - k * pio2_1) - k * pio2_1t;
+        double t2 = r * r;
+        double sn = -1.0 / 1307674368000.0;
+        sn = sn * t2 + 1.0 / 6227020800.0;
+        sn = sn * t2 - 1.0 / 39916800.0;
+        sn = sn * t2 + 1.0 / 362880.0;
+        sn = sn * t2 - 1.0 / 5040.0;
+        sn = sn * t2 + 1.0 / 120.0;
+        sn = sn * t2 - 1.0 / 6.0;
+        sn = r + r * t2 * sn;
+        double cs = 1.0 / 20922789888000.0;
+        cs = cs * t2 - 1.0 / 87178291200.0;
+        cs = cs * t2 + 1.0 / 479001600.0;
+        cs = cs * t2 - 1.0 / 3628800.0;
+        cs = cs * t2 + 1.0 / 40320.0;
+        cs = cs * t2 - 1.0 / 720.0;
+        cs = cs * t2 + 1.0 / 24.0;
+        cs = cs * t2 - 0.5;
+        cs = 1.0 + t2 * cs;
+        /* turn (cos, sin) of r by q quarter turns: cos changes sign in quadrants 1 and 2, sin in 2 and 3 */
+        uint64_t odd = (uint64_t)0 - (q & 1u);
+        double cq = blend(odd, sn, cs), sq = blend(odd, cs, sn);
+        uint64_t negc = ((q + 1u) >> 1 & 1u) << 63, negs = (q >> 1) << 63;
+        cs_out[l] = double_of(bits_of(cq) ^ negc);
+        sn_out[l] = double_of(bits_of(sq) ^ negs);
+    }
+    return 0;
+}
+VMR_SIMD_KERNEL(int, polarity_sincos, (int n, const double *restrict th, double *restrict c, double *restrict s),
+                (n, th, c, s))
+
 int vmr_active_white(const vmr_params *p) { return p->active_model == VMR_ACTIVE_AOUP && p->active_tau == 0.0; }
 
 void vmr_active_release(struct vmr_sim *s)
@@ -216,10 +283,7 @@ static void active_forces(vmr_sim *s)
     if (s->passive_only || a->model == VMR_ACTIVE_NONE)
         return;
     if (a->model == VMR_ACTIVE_ABP) {
-        for (int c = 0; c < m->nc; c++) {
-            a->nx[c] = cos(a->theta[c]);
-            a->ny[c] = sin(a->theta[c]);
-        }
+        polarity_sincos(m->nc, a->theta, a->nx, a->ny);
         const double *nx = a->nx, *ny = a->ny;
         if (s->p.active_distribution == VMR_ACTIVE_LENGTH) {
             const double k = s->p.xi * s->p.active_v0 / 12.0;

@@ -8,6 +8,7 @@
 #   run 2n, bit for bit (AOUP);
 # - AOUP with active.tau = 0 and active.T = T (dynamics.T = 0) writes the
 #   thermal run's time series at dynamics.T = T byte for byte;
+# - every SIMD level gives the same bits (ABP with widely spread polarities, AOUP);
 # - a chosen tissue.forces without 'active' is refused for an active model.
 set -u
 V=$1; B=$2; NAME=cli_active
@@ -71,6 +72,18 @@ cmp -s "$D/a2n/final.state" "$D/ann/final.state" || fail "aoup: run n + run --fr
 "$V" run "${C[@]}" --set run.steps=600 --set dynamics.T=0 --set active.model=aoup --set active.T=1e-3 \
     --set active.tau=0 --from "$P" --out "$D/white" || fail "aoup tau 0"
 cmp -s "$D/th/timeseries.csv" "$D/white/timeseries.csv" || fail "aoup tau_p = 0 is not the thermal run"
+
+# ---- every SIMD level the CPU has: the same bits
+native=$("$V" version | sed -n 's/.*(kernels: \(.*\))/\1/p')
+case "$native" in avx512f) levels="generic avx2 avx512f";; avx2) levels="generic avx2";; *) levels="generic";; esac
+for m in abp aoup; do
+  if [ $m = abp ]; then M=(--set active.model=abp --set active.v0=0.1 --set active.Dr=50 --set active.distribution=length)
+  else M=("${AOUP[@]}"); fi
+  for lv in $levels; do
+    VMR_SIMD=$lv "$V" run "${C[@]}" "${M[@]}" --set run.steps=1000 --from "$P" --out "$D/simd-$m-$lv" || fail "$m at $lv"
+    cmp -s "$D/simd-$m-generic/final.state" "$D/simd-$m-$lv/final.state" || fail "$m: the state at $lv differs from generic"
+  done
+done
 
 # ---- refused: an active model with a force list without the term
 expect_status 2 "$V" run "${C[@]}" "${ABP[@]}" --set tissue.forces=area_perimeter --set run.steps=10 --out "$D/bad"

@@ -399,6 +399,47 @@ static void test_resume_bitwise(void **state)
     resume_case(set_aoup, "aoup");
 }
 
+/* The propulsion's cos and sin are the library's own polynomials (the same bits on every
+ * machine and SIMD level): the sum of the cells-distribution forces, xi (v0/3) sum_c
+ * (sides of c) n_c, against libm's cos and sin, for angles spread over |theta| ~ 100
+ * (Dr = 1e4). */
+static void test_polarity_trig(void **state)
+{
+    (void)state;
+    vmr_params p = free_params(9);
+    p.active_model = VMR_ACTIVE_ABP;
+    p.active_v0 = 0.3;
+    p.active_Dr = 1e4;
+    p.xi = 2.0;
+    vmr_sim *s;
+    assert_int_equal(vmr_sim_create(&p, &s), 0);
+    int nv = vmr_sim_nverts(s), nc = vmr_sim_ncells(s);
+    double *f = malloc(2 * nv * sizeof *f), px[64], py[64];
+    for (int round = 0; round < 3; round++) {
+        vmr_sim_forces(s, f, f + nv);
+        double fx = 0, fy = 0, ex = 0, ey = 0, mx = 0;
+        for (int v = 0; v < nv; v++) {
+            fx += f[v];
+            fy += f[nv + v];
+        }
+        const double *th = vmr_sim_polarity(s);
+        for (int c = 0; c < nc; c++) {
+            int k = vmr_sim_cell_polygon(s, c, px, py, 64);
+            ex += k * cos(th[c]);
+            ey += k * sin(th[c]);
+            mx = fmax(mx, fabs(th[c]));
+        }
+        ex *= p.xi * p.active_v0 / 3.0;
+        ey *= p.xi * p.active_v0 / 3.0;
+        double scale = p.xi * p.active_v0 * nv;
+        print_message("max |theta| %.4g: sum F = (%.15g, %.15g), libm (%.15g, %.15g)\n", mx, fx, fy, ex, ey);
+        assert_true(fabs(fx - ex) < 1e-13 * scale && fabs(fy - ey) < 1e-13 * scale);
+        assert_int_equal(vmr_sim_run(s, 50), 0);
+    }
+    free(f);
+    vmr_sim_free(&s);
+}
+
 /* active.align = 1 turns the polarities with the imposed flow's rotation rate -gdot/2
  * (Dr = 0: nothing else turns them); align = 0 leaves them. */
 static void test_align(void **state)
@@ -526,6 +567,7 @@ int main(void)
         cmocka_unit_test(test_keys),
         cmocka_unit_test(test_abp_length_hexagons),
         cmocka_unit_test(test_align),
+        cmocka_unit_test(test_polarity_trig),
         cmocka_unit_test(test_passive_limits_bitwise),
         cmocka_unit_test(test_resume_bitwise),
         cmocka_unit_test(test_abp_free_msd),
