@@ -31,25 +31,6 @@
 
 static uint32_t stream_of(const struct vmr_sim *s, uint32_t id) { return id | s->noise_stream; }
 
-static inline uint64_t bits_of(double d)
-{
-    uint64_t b;
-    memcpy(&b, &d, sizeof b);
-    return b;
-}
-
-static inline double double_of(uint64_t b)
-{
-    double d;
-    memcpy(&d, &b, sizeof d);
-    return d;
-}
-
-/* mask ? a : b without a branch, bit for bit */
-static inline double blend(uint64_t mask, double a, double b)
-{
-    return double_of((bits_of(a) & mask) | (bits_of(b) & ~mask));
-}
 
 /* cos and sin of n angles with + - * only (no libm), so that every SIMD
  * level and every machine gives the same bits: th = k pi/2 + r, k the
@@ -66,7 +47,7 @@ VMR_ALWAYS_INLINE int polarity_sincos_body(int n, const double *restrict th, dou
     for (int l = 0; l < n; l++) {
         double kb = th[l] * two_over_pi + big;
         double k = kb - big;
-        uint64_t q = bits_of(kb) & 3u;
+        uint64_t q = vmr_bits_of(kb) & 3u;
         double r = (th[l] - k * pio2_1) - k * pio2_1t;
         double t2 = r * r;
         double sn = -1.0 / 1307674368000.0;
@@ -88,10 +69,10 @@ VMR_ALWAYS_INLINE int polarity_sincos_body(int n, const double *restrict th, dou
         cs = 1.0 + t2 * cs;
         /* turn (cos, sin) of r by q quarter turns: cos changes sign in quadrants 1 and 2, sin in 2 and 3 */
         uint64_t odd = (uint64_t)0 - (q & 1u);
-        double cq = blend(odd, sn, cs), sq = blend(odd, cs, sn);
+        double cq = vmr_blend(odd, sn, cs), sq = vmr_blend(odd, cs, sn);
         uint64_t negc = ((q + 1u) >> 1 & 1u) << 63, negs = (q >> 1) << 63;
-        cs_out[l] = double_of(bits_of(cq) ^ negc);
-        sn_out[l] = double_of(bits_of(sq) ^ negs);
+        cs_out[l] = vmr_double_of(vmr_bits_of(cq) ^ negc);
+        sn_out[l] = vmr_double_of(vmr_bits_of(sq) ^ negs);
     }
     return 0;
 }

@@ -12,6 +12,7 @@
 #ifndef VMRHEO_CORE_H
 #define VMRHEO_CORE_H
 
+#include <string.h>
 #include "vmrheo/sim.h"
 #include "vmrheo/force.h"
 #include "internal.h"
@@ -177,6 +178,27 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
         }                                                                                     \
     }
 #define VMR_ALWAYS_INLINE static inline __attribute__((always_inline))
+
+/* The bits of a double and back, and mask ? a : b without a branch, bit for
+ * bit: the branch-free pieces of the vectorised kernels (rng.c, active.c). */
+static inline uint64_t vmr_bits_of(double d)
+{
+    uint64_t b;
+    memcpy(&b, &d, sizeof b);
+    return b;
+}
+
+static inline double vmr_double_of(uint64_t b)
+{
+    double d;
+    memcpy(&d, &b, sizeof d);
+    return d;
+}
+
+static inline double vmr_blend(uint64_t mask, double a, double b)
+{
+    return vmr_double_of((vmr_bits_of(a) & mask) | (vmr_bits_of(b) & ~mask));
+}
 #else
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
     static RET NAME PARAMS { return NAME##_body ARGS; }

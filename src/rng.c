@@ -39,26 +39,6 @@ double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter)
  * log m = 2 atanh(s), s = (m-1)/(m+1), |s| < 0.172, series to s^15.
  * The exponent is read as a double through the 2^52 trick: no int/float
  * conversion instructions, so the loop vectorises. */
-static inline uint64_t bits_of(double d)
-{
-    uint64_t b;
-    memcpy(&b, &d, sizeof b);
-    return b;
-}
-
-static inline double double_of(uint64_t b)
-{
-    double d;
-    memcpy(&d, &b, sizeof d);
-    return d;
-}
-
-/* mask ? a : b without a branch, bit for bit */
-static inline double blend(uint64_t mask, double a, double b)
-{
-    return double_of((bits_of(a) & mask) | (bits_of(b) & ~mask));
-}
-
 static inline double vmr_fast_log(double u)
 {
     uint64_t bits, eb, mb;
@@ -70,8 +50,8 @@ static inline double vmr_fast_log(double u)
     memcpy(&mm, &mb, sizeof mm);
     e -= 4503599627370496.0 + 1023.0;
     uint64_t big = (uint64_t)0 - (uint64_t)(mm > 1.4142135623730951);
-    mm = blend(big, 0.5 * mm, mm);
-    e = blend(big, e + 1.0, e);
+    mm = vmr_blend(big, 0.5 * mm, mm);
+    e = vmr_blend(big, e + 1.0, e);
     double s = (mm - 1.0) / (mm + 1.0), z = s * s;
     double p = 1.0 / 15.0;
     p = p * z + 1.0 / 13.0;
@@ -207,11 +187,11 @@ static inline void gauss_block(int n, const uint32_t *restrict r0, const uint32_
         cs = 1.0 + t2 * cs;
         /* rotate (cos, sin) of th by q quarter turns */
         uint64_t odd = (uint64_t)0 - (uint64_t)(q & 1u);
-        double cq = blend(odd, sn, cs), sq = blend(odd, cs, sn);
+        double cq = vmr_blend(odd, sn, cs), sq = vmr_blend(odd, cs, sn);
         /* cos changes sign in quadrants 1 and 2, sin in 2 and 3 */
         uint64_t negc = (uint64_t)(((q + 1u) >> 1) & 1u) << 63, negs = (uint64_t)(q >> 1) << 63;
-        gx[l] = rad * double_of(bits_of(cq) ^ negc);
-        gy[l] = rad * double_of(bits_of(sq) ^ negs);
+        gx[l] = rad * vmr_double_of(vmr_bits_of(cq) ^ negc);
+        gy[l] = rad * vmr_double_of(vmr_bits_of(sq) ^ negs);
     }
 }
 
