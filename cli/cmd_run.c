@@ -469,7 +469,7 @@ int vmr_cli_demo(int argc, char **argv)
     if (rc == VMR_EXIT_OK)
         rc = vmr_cli_flowcurve(n2, a2);
     if (rc == VMR_EXIT_OK)
-        vmr_cli_note("demo finished: sheared run in %s/ (timeseries.csv, run.json), flow curve in %s/ "
+        vmr_cli_note("finished: sheared run in %s/ (timeseries.csv, run.json), flow curve in %s/ "
                      "(flowcurve.csv, flowcurve_sigma.png, flowcurve_eta.png)", rdir, fdir);
     free(rdir);
     free(fdir);
