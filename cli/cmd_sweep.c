@@ -27,6 +27,9 @@ enum { ST_PENDING = VMR_POINT_PENDING, ST_RUNNING = VMR_POINT_RUNNING, ST_DONE =
        ST_FAILED = VMR_POINT_FAILED };
 static const char *state_names[] = {"pending", "running", "done", "failed"};
 
+/* The value of sweep.key of each point (NULL: no such axis), by index. */
+static double *key_of;
+
 static int make_points(const vmr_cli_config *c, sweep_point **out)
 {
     vmr_cli_list p0 = c->sw_p0, T = c->sw_T, seeds = c->sw_seeds, vals = c->sw_values;
@@ -54,21 +57,32 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
         fo.ramp = VMR_FLOWCURVE_UP;
         vals.n = vmr_flowcurve_values(&fo, vals.v, NULL, VMR_CLI_MAXLIST);
     }
-    int n = p0.n * T.n * seeds.n * vals.n;
+    /* sweep.key, outermost: without it one pass, the points as before */
+    int nkey = c->sw_key[0] ? c->sw_key_values.n : 1;
+    int n = nkey * p0.n * T.n * seeds.n * vals.n;
     sweep_point *pts = calloc((size_t)n, sizeof *pts);
     if (!pts)
         return -1;
+    free(key_of);
+    key_of = NULL;
+    if (c->sw_key[0] && !(key_of = calloc((size_t)n, sizeof *key_of))) {
+        free(pts);
+        return -1;
+    }
     int k = 0;
-    for (int a = 0; a < p0.n; a++)
-        for (int b = 0; b < T.n; b++)
-            for (int s = 0; s < seeds.n; s++)
-                for (int v = 0; v < vals.n; v++, k++) {
-                    pts[k].index = k;
-                    pts[k].p0 = p0.v[a];
-                    pts[k].T = T.v[b];
-                    pts[k].seed = (uint64_t)seeds.v[s];
-                    pts[k].value = vals.v[v];
-                }
+    for (int q = 0; q < nkey; q++)
+        for (int a = 0; a < p0.n; a++)
+            for (int b = 0; b < T.n; b++)
+                for (int s = 0; s < seeds.n; s++)
+                    for (int v = 0; v < vals.n; v++, k++) {
+                        pts[k].index = k;
+                        pts[k].p0 = p0.v[a];
+                        pts[k].T = T.v[b];
+                        pts[k].seed = (uint64_t)seeds.v[s];
+                        pts[k].value = vals.v[v];
+                        if (key_of)
+                            key_of[k] = c->sw_key_values.v[q];
+                    }
     *out = pts;
     return n;
 }
@@ -112,6 +126,16 @@ static void end_point(int index, const char *pdir, int status, const vmr_point_r
 static int run_point(const run_opts *base, const sweep_point *pt)
 {
     run_opts o = *base;
+    char tag[160] = "";
+    if (key_of) {
+        char err[512], v[40];
+        if (vmr_cli_sweep_key_apply(&o.cfg, key_of[pt->index], err, sizeof err) != 0) {
+            vmr_cli_error("%s", err);
+            return VMR_EXIT_USAGE;
+        }
+        vmr_cli_fmt_double(key_of[pt->index], v, sizeof v);
+        snprintf(tag, sizeof tag, "%s_%s", o.cfg.sw_key, v);
+    }
     o.cfg.p.p0 = pt->p0;
     o.cfg.p.T = pt->T;
     o.cfg.p.seed = pt->seed;
@@ -124,6 +148,7 @@ static int run_point(const run_opts *base, const sweep_point *pt)
     so.params = o.cfg.p;
     vmr_cli_prepare_opts(&o.cfg, &so.prepare);
     so.allow_unconverged = o.cfg.prep_allow_unconverged;
+    so.prepared_tag = tag;
     vmr_cli_point_opts(&o, pt->value, meta, &so.point);
     vmr_cli_point_ctx pc;
     memset(&pc, 0, sizeof pc);
@@ -180,6 +205,8 @@ static int write_manifest(const run_opts *o, const sweep_point *pts, const int *
         cJSON_AddNumberToObject(p, "T", pts[i].T);
         cJSON_AddStringToObject(p, "seed", seed);
         cJSON_AddNumberToObject(p, "value", pts[i].value);
+        if (key_of)
+            cJSON_AddNumberToObject(p, o->cfg.sw_key, key_of[i]);
         cJSON_AddStringToObject(p, "dir", d);
         cJSON_AddStringToObject(p, "state", state_names[state[i]]);
         cJSON_AddItemToArray(arr, p);
@@ -199,20 +226,27 @@ static int write_manifest(const run_opts *o, const sweep_point *pts, const int *
 static int merge(const run_opts *o, int n, int *state)
 {
     vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
-    if (!res)
+    double *kv = calloc((size_t)(n > 0 ? n : 1), sizeof *kv);
+    if (!res || !kv) {
+        free(res);
+        free(kv);
         return VMR_EXIT_FAIL;
+    }
     int k = 0;
     for (int i = 0; i < n; i++)
         if (point_done(o->out, i, &res[k])) {
             state[i] = ST_DONE;
+            kv[k] = key_of ? key_of[i] : 0;
             k++;
         }
     char *csv = vmr_cli_path(o->out, "sweep.csv");
-    int st = vmr_points_csv(csv, res, k);
+    /* a sweep over a key: its column, named by the key, at the end */
+    int st = key_of ? vmr_points_csv_column(csv, res, k, o->cfg.sw_key, kv) : vmr_points_csv(csv, res, k);
     if (st)
         vmr_cli_lib_error("writing sweep.csv", st);
     free(csv);
     free(res);
+    free(kv);
     return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
@@ -401,7 +435,9 @@ static void sweep_help(void)
            "       mpirun -np K vmrheo sweep CONFIG [options]\n"
            "\n"
            "Run every combination of [sweep] p0, T, seeds and values (rates, or stresses with\n"
-           "flowcurve.control = stress) as a steady-state point, each in DIR/points/ptNNNN.\n"
+           "flowcurve.control = stress) as a steady-state point, each in DIR/points/ptNNNN;\n"
+           "sweep.key with sweep.key_values adds an axis over any numeric key (e.g. active.v0),\n"
+           "recorded in sweep.csv as a column named by the key.\n"
            "manifest.json records each point's state; sweep.csv merges the results. Running the\n"
            "same command again skips the points that are done and retries the failed ones;\n"
            "--force starts the sweep over.\n"
@@ -437,6 +473,24 @@ int vmr_cli_sweep(int argc, char **argv)
         r = nchk < 0 ? VMR_EXIT_FAIL : VMR_EXIT_OK;
         for (int i = 0; i < nchk && r == VMR_EXIT_OK; i++) {
             vmr_params p = c->p;
+            if (key_of) {
+                /* the point's parameters with its value of sweep.key (checked by the configuration) */
+                vmr_cli_config *kc = malloc(sizeof *kc);
+                char err[512];
+                if (!kc) {
+                    r = VMR_EXIT_FAIL;
+                    break;
+                }
+                *kc = *c;
+                if (vmr_cli_sweep_key_apply(kc, key_of[i], err, sizeof err) != 0) {
+                    vmr_cli_error("%s", err);
+                    r = VMR_EXIT_USAGE;
+                }
+                p = kc->p;
+                free(kc);
+                if (r)
+                    break;
+            }
             p.p0 = chk[i].p0;
             p.T = chk[i].T;
             r = vmr_cli_point_check(&p, c->fc_control, chk[i].value, "sweep");
@@ -560,5 +614,7 @@ int vmr_cli_sweep(int argc, char **argv)
 #endif
     free(pts);
     free(state);
-        return rc;
+    free(key_of);
+    key_of = NULL;
+    return rc;
 }

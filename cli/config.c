@@ -145,6 +145,14 @@ static const vmr_param cli_table[] = {
        "control values (comma list; empty: those of [flowcurve])"),
     I("sweep", "workers", sw_workers, 0, 0, 4096, "processes",
       "local worker processes (0: one per usable CPU, docs/cluster.md)"),
+    {"sweep", "key", VMR_PARAM_NAMES, C(sw_key), 0, "", 0, 0, 0, "-",
+     "a numeric key of the configuration (section.key, e.g. active.v0) swept over sweep.key_values, one more "
+     "axis of the product, outermost; sweep.csv gets a column named by the key (empty: no such axis). Not a "
+     "[sweep] key, nor tissue.p0, dynamics.T, tissue.seed, shear.rate, shear.stress or shear.mode (the other "
+     "axes set those). Each point's tissue is prepared with its own value.",
+     NULL, 0, 0, 1, sizeof(((vmr_cli_config *)0)->sw_key), NULL, NULL, NULL, 0},
+    LS("sweep", "key_values", sw_key_values, -HUGE_VAL, HUGE_VAL, "as sweep.key",
+       "the values of sweep.key (comma list; each is checked as that key's value, with the other keys)"),
 };
 #define NCLI ((int)(sizeof cli_table / sizeof cli_table[0]))
 
@@ -618,6 +626,90 @@ int vmr_cli_config_override(vmr_cli_config *c, const char *a, char *err, size_t 
     return vmr_cli_config_set(c, sec, key, eq + 1, err, errlen);
 }
 
+/* The keys that sweep.key may not name: the sweep's own axes set them. */
+static const char *const sweep_key_taken[] = {"tissue.p0", "dynamics.T", "tissue.seed", "shear.rate",
+                                               "shear.stress", "shear.mode", NULL};
+
+int vmr_cli_sweep_key_apply(vmr_cli_config *c, double value, char *err, size_t errlen)
+{
+    const vmr_cli_key *k = vmr_cli_config_find(c->sw_key);
+    if (!k) {
+        snprintf(err, errlen, "sweep.key: unknown key '%s' (see 'vmrheo config --defaults')", c->sw_key);
+        return -1;
+    }
+    char t[40];
+    if (k->d->type == VMR_PARAM_DOUBLE)
+        vmr_cli_fmt_double(value, t, sizeof t);
+    else if (value == floor(value) && fabs(value) < 9.2e18)
+        snprintf(t, sizeof t, "%.0f", value);
+    else {
+        snprintf(err, errlen, "%g is not an integer, as %s needs", value, c->sw_key);
+        return -1;
+    }
+    if (vmr_param_set_text(k->d, vmr_cli_key_base(k, c), t) != 0) {
+        snprintf(err, errlen, "%s", vmr_error_detail());
+        return -1;
+    }
+    return 0;
+}
+
+int vmr_cli_sweep_key_check(const vmr_cli_config *c, char *err, size_t errlen)
+{
+    if (!c->sw_key[0]) {
+        if (c->sw_key_values.n > 0) {
+            snprintf(err, errlen, "sweep.key_values is set but sweep.key is empty: name the key it sweeps");
+            return -1;
+        }
+        return 0;
+    }
+    const vmr_cli_key *k = vmr_cli_config_find(c->sw_key);
+    if (!k) {
+        snprintf(err, errlen, "sweep.key: unknown key '%s' (see 'vmrheo config --defaults')", c->sw_key);
+        return -1;
+    }
+    if (strcmp(k->d->section, "sweep") == 0) {
+        snprintf(err, errlen, "sweep.key = %s: a [sweep] key cannot be swept", c->sw_key);
+        return -1;
+    }
+    for (int i = 0; sweep_key_taken[i]; i++)
+        if (strcmp(c->sw_key, sweep_key_taken[i]) == 0) {
+            snprintf(err, errlen, "sweep.key = %s: the sweep sets it already (use sweep.p0, sweep.T, sweep.seeds or "
+                                  "sweep.values / flowcurve.control)", c->sw_key);
+            return -1;
+        }
+    int ty = k->d->type;
+    if (ty != VMR_PARAM_DOUBLE && ty != VMR_PARAM_INT && ty != VMR_PARAM_LONG && ty != VMR_PARAM_UINT64) {
+        snprintf(err, errlen, "sweep.key = %s: not a numeric key (only numbers can be swept)", c->sw_key);
+        return -1;
+    }
+    if (c->sw_key_values.n == 0) {
+        snprintf(err, errlen, "sweep.key = %s but sweep.key_values is empty: give its values", c->sw_key);
+        return -1;
+    }
+    /* every value as that key's value, with all the checks between keys */
+    vmr_cli_config *t = malloc(sizeof *t);
+    if (!t) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    int r = 0;
+    for (int i = 0; i < c->sw_key_values.n && r == 0; i++) {
+        *t = *c;
+        char e[512];
+        int bad = vmr_cli_sweep_key_apply(t, c->sw_key_values.v[i], e, sizeof e) != 0;
+        t->sw_key[0] = '\0';
+        t->sw_key_values.n = 0;
+        if (bad || vmr_cli_config_validate(t, e, sizeof e) != 0) {
+            char v[40];
+            vmr_cli_fmt_double(c->sw_key_values.v[i], v, sizeof v);
+            snprintf(err, errlen, "sweep.key_values: %s = %s: %s", c->sw_key, v, e);
+            r = -1;
+        }
+    }
+    free(t);
+    return r;
+}
+
 int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
 {
     if (vmr_params_check(&c->p) != 0) {
@@ -638,6 +730,8 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
         snprintf(err, errlen, "flowcurve.min = %g is larger than flowcurve.max = %g", c->fc_min, c->fc_max);
         return -1;
     }
+    if (vmr_cli_sweep_key_check(c, err, errlen) != 0)
+        return -1;
     for (int i = 0; i < c->sw_seeds.n; i++)
         if (c->sw_seeds.v[i] != floor(c->sw_seeds.v[i]) || c->sw_seeds.v[i] < 0) {
             snprintf(err, errlen, "sweep.seeds: %g is not a non-negative integer", c->sw_seeds.v[i]);

@@ -75,6 +75,8 @@ typedef struct vmr_cli_config {
     /* [sweep] */
     vmr_cli_list sw_p0, sw_T, sw_seeds, sw_values;
     int sw_workers;
+    char sw_key[64];           /* sweep.key: a numeric key swept over sw_key_values ("" : none) */
+    vmr_cli_list sw_key_values;
 } vmr_cli_config;
 
 /* Fill with the defaults: the library's table for the physics (vmr_params),
@@ -175,6 +177,13 @@ int vmr_cli_config_override(vmr_cli_config *c, const char *assignment, char *err
 
 /* Cross-key checks after all sources were applied (library checks included). */
 int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen);
+
+/* sweep.key: 0 when empty or a numeric key that the sweep may set, each of
+ * sweep.key_values valid for it (with every check between keys); else -1
+ * with err naming the key. */
+int vmr_cli_sweep_key_check(const vmr_cli_config *c, char *err, size_t errlen);
+/* Set sweep.key to value in c: 0, or -1 with err. */
+int vmr_cli_sweep_key_apply(vmr_cli_config *c, double value, char *err, size_t errlen);
 
 /* Visit every key: fn(section, key, value_as_text, user). */
 void vmr_cli_config_foreach(const vmr_cli_config *c,

@@ -271,6 +271,13 @@ int vmr_point_precise(const vmr_point_result *r)
 
 int vmr_points_csv(const char *path, const vmr_point_result *r, int n)
 {
+    return vmr_points_csv_column(path, r, n, NULL, NULL);
+}
+
+int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, const char *name, const double *value)
+{
+    if (name && !value)
+        return vmr_fail(VMR_ERR_INVALID, "vmr_points_csv_column: a column name without values");
     char *buf = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&buf, &len);
@@ -278,16 +285,22 @@ int vmr_points_csv(const char *path, const vmr_point_result *r, int n)
         return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
     fprintf(f, "point,control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,"
                "steps,steady,reason,n_blocks,plateau,drift,t1_rate,frac_solid_perimeter,frac_solid_perimeter_err,"
-               "frac_solid_stress,frac_solid_stress_err,precise,prepared_converged,t1_refused\n");
+               "frac_solid_stress,frac_solid_stress_err,precise,prepared_converged,t1_refused");
+    if (name)
+        fprintf(f, ",%s", name);
+    fputc('\n', f);
     for (int i = 0; i < n; i++) {
         const vmr_point_result *x = r + i;
         const char *dn = vmr_point_direction_name(x->direction);
-        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g,%d,%d,%ld\n",
+        fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g,%d,%d,%ld",
                 i, x->control == VMR_SHEAR_STRESS ? "stress" : "rate", dn[0] ? dn : "-", x->target, x->p0, x->T,
                 (unsigned long long)x->seed, x->sigma, x->sigma_err, x->gdot, x->gdot_err, x->eta, x->eta_err,
                 x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
                 x->n_blocks, x->plateau, x->drift, x->t1_rate, x->fsolid_p, x->fsolid_p_err, x->fsolid_s,
                 x->fsolid_s_err, vmr_point_precise(x), x->prep_converged, x->t1_refused);
+        if (name)
+            fprintf(f, ",%.10g", value[i]);
+        fputc('\n', f);
     }
     if (fclose(f) != 0) {
         free(buf);

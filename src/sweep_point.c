@@ -26,8 +26,12 @@ int vmr_sweep_point_done(const char *dir, int index, vmr_point_result *r)
 /* The shared tissue of (p0, seed): read when there, else prepared and saved. */
 static int prepared_tissue(const char *dir, const vmr_params *p, const vmr_sweep_opts *o, vmr_sim **s)
 {
-    char name[128];
-    snprintf(name, sizeof name, "prepared/p0_%.10g_seed_%llu.state", p->p0, (unsigned long long)p->seed);
+    char name[256];
+    if (o->prepared_tag && o->prepared_tag[0])
+        snprintf(name, sizeof name, "prepared/p0_%.10g_seed_%llu_%.120s.state", p->p0, (unsigned long long)p->seed,
+                 o->prepared_tag);
+    else
+        snprintf(name, sizeof name, "prepared/p0_%.10g_seed_%llu.state", p->p0, (unsigned long long)p->seed);
     char *pp = vmr_path_join(dir, name);
     if (!pp)
         return vmr_fail(VMR_ERR_NOMEM, "out of memory");

@@ -117,6 +117,47 @@ rm "$T/failing/points/pt0005"
 check "retry completes" "[ $rc -eq 0 ]"
 check "retried table equals the uninterrupted one" "cmp -s '$T/pool/sweep.csv' '$T/failing/sweep.csv'"
 
+# sweep.key: an axis over any numeric key, outermost, a column named by it
+cat > "$T/key0.ini" <<INI
+[tissue]
+N = 16
+[active]
+model = abp
+Dr = 0.5
+[sweep]
+seeds = 1, 2
+values = 0.01, 0.03
+[flowcurve]
+point_strain = 0.2
+transient_strain = 0.05
+INI
+sed 's/^values = 0.01, 0.03$/values = 0.01, 0.03\nkey = active.v0\nkey_values = 0, 0.1/' "$T/key0.ini" > "$T/key.ini"
+"$V" sweep "$T/key0.ini" --out "$T/key0" --workers 2 --quiet; rc0=$?
+"$V" sweep "$T/key.ini" --out "$T/key" --workers 2 --quiet; rc=$?
+check "key sweep exits 0" "[ $rc0 -eq 0 ] && [ $rc -eq 0 ]"
+check "2-value key: twice the points" "[ \$(tail -n +2 '$T/key0/sweep.csv' | wc -l) -eq 4 ] && [ \$(tail -n +2 '$T/key/sweep.csv' | wc -l) -eq 8 ]"
+check "column named by the key, its values outermost" "python3 - '$T/key/sweep.csv' <<'PY'
+import csv,sys
+rows=list(csv.DictReader(open(sys.argv[1])))
+assert list(rows[0].keys())[-1]=='active.v0', rows[0].keys()
+assert [float(r['active.v0']) for r in rows]==[0.0]*4+[0.1]*4, [r['active.v0'] for r in rows]
+PY"
+# the v0 = 0 half is the sweep without the key (same points, streams, tissues)
+check "key value 0 reproduces the sweep without the key" "cmp -s <(cut -d, -f1-28 '$T/key/sweep.csv' | head -5) '$T/key0/sweep.csv'"
+check "v0 = 0.1 changes the stress" "! cmp -s <(cut -d, -f8 '$T/key/sweep.csv' | sed -n 2,5p) <(cut -d, -f8 '$T/key/sweep.csv' | sed -n 6,9p)"
+check "manifest records the key per point" "python3 -c \"import json; m=json.load(open('$T/key/manifest.json')); assert [p['active.v0'] for p in m['points']]==[0]*4+[0.1]*4\""
+check "a tissue prepared per key value" "[ -f '$T/key/prepared/p0_3.9_seed_1_active.v0_0.1.state' ] && [ -f '$T/key/prepared/p0_3.9_seed_2_active.v0_0.state' ]"
+"$V" sweep "$T/key.ini" --out "$T/keyu" --set sweep.key=active.vv --quiet 2> "$T/keyu.err"; rc=$?
+check "unknown sweep.key: exit 2 naming it" "[ $rc -eq 2 ] && grep -q \"unknown key 'active.vv'\" '$T/keyu.err'"
+"$V" sweep "$T/key.ini" --out "$T/keyu" --set sweep.key_values=0,-1 --quiet 2> "$T/keyu.err"; rc=$?
+check "out-of-range key value: exit 2 naming key and value" "[ $rc -eq 2 ] && grep -q 'active.v0 = -1' '$T/keyu.err'"
+"$V" sweep "$T/key.ini" --out "$T/keyu" --set sweep.key=tissue.p0 --quiet 2> "$T/keyu.err"; rc=$?
+check "sweep.key = tissue.p0 refused (sweep.p0 sets it)" "[ $rc -eq 2 ] && grep -q 'sweep.p0' '$T/keyu.err'"
+"$V" sweep "$T/key.ini" --out "$T/keyu" --set sweep.key= --quiet 2> "$T/keyu.err"; rc=$?
+check "key_values without a key refused" "[ $rc -eq 2 ] && grep -q 'sweep.key is empty' '$T/keyu.err'"
+"$V" sweep "$T/key.ini" --out "$T/keyu" --set sweep.key=active.distribution --quiet 2> "$T/keyu.err"; rc=$?
+check "a choice key refused (not numeric)" "[ $rc -eq 2 ] && grep -q 'not a numeric key' '$T/keyu.err'"
+
 rm -rf "$T"
 [ $fail -eq 0 ] && echo "cli_sweep: all passed" || echo "cli_sweep: FAILED"
 exit $fail

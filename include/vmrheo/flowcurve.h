@@ -88,6 +88,10 @@ typedef struct vmr_sweep_opts {
     int allow_unconverged;  /* shear a tissue whose minimisation did not converge (flagged) */
     vmr_point_opts point;   /* control, length and averaging (value set per point) */
     vmr_point_hooks hooks;
+    /* NULL or "": the shared tissues are dir/prepared/p0_P0_seed_SEED.state;
+     * else dir/prepared/p0_P0_seed_SEED_TAG.state (a sweep over a key that
+     * the preparation depends on: one tissue per value) */
+    const char *prepared_tag;
 } vmr_sweep_opts;
 
 /* Run one point of a sweep in dir (dir/points/pt%04d, the shared tissues in

@@ -103,6 +103,10 @@ VMR_API const char *vmr_point_direction_name(enum vmr_point_direction d);
 
 /* A CSV table of n points (flowcurve.csv, sweep.csv), written atomically. */
 VMR_API int vmr_points_csv(const char *path, const vmr_point_result *r, int n);
+/* The same table with one more column at its end, named name, value[i] in
+ * row i (a sweep over a configuration key); name NULL: vmr_points_csv. */
+VMR_API int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, const char *name,
+                                  const double *value);
 
 #ifdef __cplusplus
 }
