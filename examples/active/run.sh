@@ -1,0 +1,183 @@
+#!/usr/bin/env bash
+# Active tissues under shear (issue 13, docs/validation.md "Thermal vs active"): flow curves
+# of self-propelled cells (ABP) and of persistent active noise (AOUP), the (p0, v0) class map
+# with the G_max criterion, and the thermal model at the effective temperature, with vmrheo
+# alone. See README.md here for the scales, outputs and costs.
+#
+#   examples/active/run.sh [abp|aoup|map|all] [--scale smoke|reduced|full] [--out DIR]
+#                          [--vmrheo PATH] [--workers K]
+#
+# Every number is computed by vmrheo commands (sweep, fit classify, model, plot); the
+# script only chooses parameters (--set), picks rows out of the tables (awk) and joins
+# them. Running it again continues the sweeps where they stopped; a sweep with another
+# configuration (another --scale into the same DIR) is refused (exit 2).
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+what=all
+scale=reduced
+out=active_out
+vm=""
+workers=1
+
+usage() {
+    sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    exit "${1:-2}"
+}
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --scale) scale=${2:?--scale needs a value}; shift 2 ;;
+    --scale=*) scale=${1#*=}; shift ;;
+    --out) out=${2:?--out needs a value}; shift 2 ;;
+    --out=*) out=${1#*=}; shift ;;
+    --vmrheo) vm=${2:?--vmrheo needs a value}; shift 2 ;;
+    --vmrheo=*) vm=${1#*=}; shift ;;
+    --workers) workers=${2:?--workers needs a value}; shift 2 ;;
+    --workers=*) workers=${1#*=}; shift ;;
+    -h | --help) usage 0 ;;
+    -*) echo "run.sh: unknown option '$1'" >&2; usage 2 ;;
+    *) what=$1; shift ;;
+    esac
+done
+case "$what" in abp | aoup | map | all) ;; *) echo "run.sh: what is abp, aoup, map or all" >&2; usage 2 ;; esac
+case "$scale" in smoke | reduced | full) ;; *) echo "run.sh: --scale is smoke, reduced or full" >&2; exit 2 ;; esac
+case "$workers" in '' | *[!0-9]*) echo "run.sh: --workers must be a number" >&2; exit 2 ;; esac
+if [ -z "$vm" ]; then
+    for c in "$here/../../build/vmrheo" "$(command -v vmrheo 2>/dev/null || true)"; do
+        if [ -n "$c" ] && [ -x "$c" ]; then vm=$c; break; fi
+    done
+fi
+[ -n "$vm" ] && [ -x "$vm" ] || { echo "run.sh: no vmrheo program (give --vmrheo PATH)" >&2; exit 2; }
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+log() { printf '[active, %s] %s\n' "$scale" "$1" >&2; }
+GD=$'\xce\xb3\xcc\x87' # gamma with a dot above (UTF-8)
+
+# The scales, as --set overrides of the .ini files (reduced: the files as they are).
+#   full: the paper's rate-controlled protocol (examples/paper/README.md): N = 100, rates from
+#   1e-5 to 1e-1 (12 points), strain 10 per point with 2 cut, 5 seeds.
+case "$scale" in
+smoke) S=(--set tissue.N=16 --set prepare.time_hot=5 --set flowcurve.min=1e-2 --set flowcurve.points=3
+          --set flowcurve.point_strain=0.2 --set flowcurve.transient_strain=0.05 --set sweep.seeds=1) ;;
+reduced) S=() ;;
+full) S=(--set flowcurve.min=1e-5 --set flowcurve.points=12 --set flowcurve.point_strain=10
+         --set flowcurve.transient_strain=2 --set sweep.seeds=1,2,3,4,5) ;;
+esac
+sweep() { # INI DIR [--set ...]
+    local ini=$1 dir=$2; shift 2
+    log "sweep $ini -> $dir"
+    "$vm" sweep "$here/$ini" --out "$out/$dir" --workers "$workers" --quiet ${S[@]+"${S[@]}"} "$@"
+}
+
+# Seed means per (KEY, p0, gdot) of the rate-controlled rows of a sweep.csv with a key
+# column: KEY,p0,T,gdot,sigma,sigma_err,seeds,steady_seeds,spread,control,steady (the
+# columns of 'vmrheo fit' and 'vmrheo plot'; sigma_err is the standard error of the seed
+# mean, spread = |sigma_seed1 - sigma_seed2| / mean for two seeds, generally the largest
+# minus the smallest over the mean). Every row enters, steady or not: at the reduced scale
+# most points are flagged steady = 0 (drift between the halves of a short point, README.md),
+# and steady_seeds says how many were steady; the rows are marked steady = 1 for 'fit'.
+seed_means() { # CSV KEY
+    awk -F, -v key="$2" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+        $c["control"] == "rate" {
+            k = $c[key] "," $c["p0"] "," $c["T"] "," $c["gdot"]; x = $c["sigma"]
+            s[k] += x; q[k] += x ^ 2; n[k]++; st[k] += $c["steady"]
+            if (!(k in lo) || x < lo[k]) lo[k] = x; if (!(k in hi) || x > hi[k]) hi[k] = x }
+        END { print key ",p0,T,gdot,sigma,sigma_err,seeds,steady_seeds,spread,control,steady"
+            for (k in n) { m = s[k] / n[k]; v = n[k] > 1 ? (q[k] - n[k] * m * m) / (n[k] - 1) / n[k] : 0
+                printf "%s,%.10g,%.4g,%d,%d,%.3g,rate,1\n", k, m, (v > 0 ? sqrt(v) : 0), n[k], st[k],
+                    (m != 0 ? (hi[k] - lo[k]) / m : 0) } }' "$1" |
+        { read -r h; echo "$h"; sort -t, -k1,1g -k2,2g -k4,4g; }
+}
+
+# Per (KEY, p0) curve of a seed-means table: the largest rise of ln(sigma/gdot) between two
+# consecutive rates (the stress jump, as 'vmrheo fit tau' takes gdot_c: the geometric mean
+# of the two rates) and the stress ratio across it; then the G_max class of the curve by
+# 'vmrheo fit classify' on the rows of that KEY value.
+# Output: KEY,p0,gdot_lo,gdot_hi,gdot_c,sigma_lo,sigma_hi,stress_ratio,G_max,G_lo,G_hi,class,
+# class_code,uncertain,G_low,label: class is fit classify's (DST G_max >= 2, CST, Newtonian-like
+# G_max <= 1.2); label splits its Newtonian-like curves by G_low, the slope between the two
+# lowest rates, into yield/thinning (G_low < 0.5) and Newtonian.
+classes() { # MEANS KEY SWEEP_CSV OUT
+    local means=$1 key=$2 csv=$3 res=$4 tmp
+    tmp=$(mktemp -d)
+    echo "$key,p0,gdot_lo,gdot_hi,gdot_c,sigma_lo,sigma_hi,stress_ratio,G_max,G_lo,G_hi,class,class_code,uncertain,G_low,label" > "$res"
+    for kv in $(awk -F, -v key="$key" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c[key] }' "$csv" | sort -gu); do
+        # the rows of this value, all columns, for fit classify (seeds enter with their mean)
+        awk -F, -v key="$key" -v kv="$kv" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; print; next }
+            $c[key] + 0 == kv + 0' "$csv" > "$tmp/rows.csv"
+        "$vm" fit classify "$tmp/rows.csv" --include-unsteady --out "$tmp/cls.csv" > /dev/null 2> "$tmp/cls.err" || : > "$tmp/cls.csv"
+        awk -F, -v kv="$kv" -v key="$key" '
+            FNR == 1 { f++; for (i = 1; i <= NF; i++) c[f, $i] = i; next }
+            f == 1 && $c[1, key] + 0 == kv + 0 { p = $c[1, "p0"]; g = $c[1, "gdot"]; m = $c[1, "sigma"]
+                if ((p in prev) && m > 0 && pm[p] > 0) { r = log(m / g) - log(pm[p] / prev[p])
+                    if (!(p in best) || r > best[p]) { best[p] = r; glo[p] = prev[p]; ghi[p] = g; slo[p] = pm[p]; shi[p] = m } }
+                if (!(p in g1)) { g1[p] = g; s1[p] = m } else if (!(p in g2)) { g2[p] = g; s2[p] = m }
+                prev[p] = g; pm[p] = m; ps[p] = 1 }
+            f == 2 && $c[2, "control"] == "rate" { cl[$c[2, "p0"] + 0] = $c[2, "G_max"] "," $c[2, "G_lo"] "," $c[2, "G_hi"] "," $c[2, "class"] "," ($c[2, "class"] == "DST" ? 2 : $c[2, "class"] == "CST" ? 1 : 0) "," $c[2, "uncertain"] }
+            END { for (p in ps) { x = (p + 0 in cl) ? cl[p + 0] : "nan,nan,nan,unclassified,-1,1"
+                    # G between the two lowest rates: a yield stress (G near 0) or a Newtonian
+                    # liquid (G near 1) where G_max says no thickening
+                    gl = (p in g2) && s1[p] > 0 && s2[p] > 0 ? log(s2[p] / s1[p]) / log(g2[p] / g1[p]) : "nan"
+                    split(x, xx, ","); lab = xx[4]
+                    if (lab == "Newtonian" && gl != "nan") lab = gl < 0.5 ? "yield/thinning" : "Newtonian"
+                    if (p in best) printf "%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%s,%.3g,%s\n", kv, p, glo[p], ghi[p], sqrt(glo[p] * ghi[p]), slo[p], shi[p], shi[p] / slo[p], x, gl, lab
+                    else printf "%s,%s,nan,nan,nan,nan,nan,nan,%s,%s,%s\n", kv, p, x, gl, lab } }' "$means" "$tmp/cls.csv"
+    done | sort -t, -k1,1g -k2,2g >> "$res"
+    rm -rf "$tmp"
+}
+
+# Per row of a class table over active.v0: T_eff of the free vertex (cells distribution) and
+# the class of the thermal model's phase diagram there (nearest grid point in ln T and p0).
+teff_table() { # CLASSES MODEL_PHASE
+    local ini="$here/abp_flowcurves.ini" Dr xi T
+    Dr=$("$vm" config "$ini" ${S[@]+"${S[@]}"} | awk -F' = ' '/^\[/{s=$1} s=="[active]" && $1=="Dr"{print $2}')
+    xi=$("$vm" config "$ini" ${S[@]+"${S[@]}"} | awk -F' = ' '/^\[/{s=$1} s=="[dynamics]" && $1=="xi"{print $2}')
+    T=$("$vm" config "$ini" ${S[@]+"${S[@]}"} | awk -F' = ' '/^\[/{s=$1} s=="[dynamics]" && $1=="T"{print $2}')
+    awk -F, -v Dr="$Dr" -v xi="$xi" -v T0="$T" '
+        FNR == 1 { f++; for (i = 1; i <= NF; i++) c[f, $i] = i; next }
+        f == 1 { n++; v[n] = $c[1, "active.v0"]; p[n] = $c[1, "p0"]; lab[n] = $c[1, "label"]; G[n] = $c[1, "G_max"] }
+        f == 2 { m++; mT[m] = $c[2, "T"]; mp[m] = $c[2, "p0"]; mG[m] = $c[2, "G_max"]; mc[m] = $c[2, "class"] }
+        END { print "active.v0,p0,T_eff,measured_G_max,measured_label,model_T,model_p0,model_G_max,model_class"
+            for (i = 1; i <= n; i++) { te = T0 + xi * v[i] * v[i] / (6 * Dr); lt = log(te > 1e-300 ? te : 1e-300)
+                best = -1; for (j = 1; j <= m; j++) { d = (log(mT[j]) - lt) ^ 2 + 1e4 * (mp[j] - p[i]) ^ 2
+                    if (best < 0 || d < bd) { best = j; bd = d } }
+                printf "%s,%s,%.4g,%s,%s,%.3g,%.4f,%s,%s\n", v[i], p[i], te, G[i], lab[i], mT[best], mp[best], mG[best], mc[best] } }' "$1" "$2"
+}
+
+flow_plot() { # MEANS KEY TITLE OUT [--where ...]
+    local m=$1 k=$2 t=$3 o=$4; shift 4
+    "$vm" plot "$m" "$@" --x gdot --y sigma --yerr sigma_err --group "$k" --logx --logy --legend bottom-right \
+        --title "$t" --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$o" ||
+        log "WARNING: plot failed: $o"
+}
+
+if [ "$what" = abp ] || [ "$what" = all ] || [ "$what" = map ]; then
+    sweep abp_flowcurves.ini abp
+    seed_means "$out/abp/sweep.csv" active.v0 > "$out/abp_means.csv"
+    flow_plot "$out/abp_means.csv" active.v0 "ABP tissue, p0 = 3.9, Dr = 0.5 (groups: v0)" "$out/abp_flow"
+    classes "$out/abp_means.csv" active.v0 "$out/abp/sweep.csv" "$out/abp_classes.csv"
+fi
+if [ "$what" = aoup ] || [ "$what" = all ]; then
+    sweep aoup_flowcurves.ini aoup
+    seed_means "$out/aoup/sweep.csv" active.tau > "$out/aoup_means.csv"
+    flow_plot "$out/aoup_means.csv" active.tau "AOUP, T_a = 2e-4, p0 = 3.9 (groups: tau_p)" "$out/aoup_flow"
+    classes "$out/aoup_means.csv" active.tau "$out/aoup/sweep.csv" "$out/aoup_classes.csv"
+fi
+if [ "$what" = map ] || [ "$what" = all ]; then
+    sweep abp_map.ini abp_map
+    # the map: the p0 = 3.9 row of abp and the other rows of abp_map, one table
+    { cat "$out/abp/sweep.csv"; tail -n +2 "$out/abp_map/sweep.csv"; } > "$out/map_sweep.csv"
+    seed_means "$out/map_sweep.csv" active.v0 > "$out/map_means.csv"
+    classes "$out/map_means.csv" active.v0 "$out/map_sweep.csv" "$out/map_classes.csv"
+    # the class map: one series per class code (2 DST, 1 CST, 0 Newtonian-like, -1 too few points)
+    "$vm" plot "$out/map_classes.csv" --x active.v0 --y p0 --group class_code --style points \
+        --title "ABP class map (G_max): 2 DST, 1 CST, 0 Newtonian-like" --xlabel "v0" --ylabel "p0" \
+        --legend outside --out "$out/map_classes" || log "WARNING: plot failed: map_classes"
+    # the thermal model's phase diagram (model defaults), to lay the map over at T_eff
+    "$vm" model phase --out "$out/model_phase.csv" > /dev/null || log "WARNING: model phase failed"
+    # the model's class at the effective temperature of each (p0, v0) of the map: T_eff =
+    # T + xi v0^2 / (6 Dr) (docs/physics.md "Effective temperature"; the model phase grid's
+    # nearest point, T clamped to its range), next to the measured class
+    teff_table "$out/map_classes.csv" "$out/model_phase.csv" > "$out/map_teff_model.csv"
+fi
+log "done: tables and plots in $out"
