@@ -76,23 +76,28 @@ sweep() { # INI DIR [--set ...]
 # minus the smallest over the mean). Every row enters, steady or not: at the reduced scale
 # most points are flagged steady = 0 (drift between the halves of a short point, README.md),
 # and steady_seeds says how many were steady; the rows are marked steady = 1 for 'fit'.
+# resolved = 1 when the mean exceeds twice its error (the larger of the standard error of the
+# seeds and the points' own errors combined): at low rate and large activity the stress is
+# lost in the active fluctuations, and such points enter neither the jumps nor the classes.
 seed_means() { # CSV KEY
     awk -F, -v key="$2" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
         $c["control"] == "rate" {
             k = $c[key] "," $c["p0"] "," $c["T"] "," $c["gdot"]; x = $c["sigma"]
-            s[k] += x; q[k] += x ^ 2; n[k]++; st[k] += $c["steady"]
+            s[k] += x; q[k] += x ^ 2; n[k]++; st[k] += $c["steady"]; e2[k] += $c["sigma_err"] ^ 2
             if (!(k in lo) || x < lo[k]) lo[k] = x; if (!(k in hi) || x > hi[k]) hi[k] = x }
-        END { print key ",p0,T,gdot,sigma,sigma_err,seeds,steady_seeds,spread,control,steady"
+        END { print key ",p0,T,gdot,sigma,sigma_err,seeds,steady_seeds,spread,resolved,control,steady"
             for (k in n) { m = s[k] / n[k]; v = n[k] > 1 ? (q[k] - n[k] * m * m) / (n[k] - 1) / n[k] : 0
-                printf "%s,%.10g,%.4g,%d,%d,%.3g,rate,1\n", k, m, (v > 0 ? sqrt(v) : 0), n[k], st[k],
-                    (m != 0 ? (hi[k] - lo[k]) / m : 0) } }' "$1" |
+                pe = sqrt(e2[k]) / n[k]; se = v > 0 ? sqrt(v) : 0
+                printf "%s,%.10g,%.4g,%d,%d,%.3g,%d,rate,1\n", k, m, se, n[k], st[k],
+                    (m != 0 ? (hi[k] - lo[k]) / m : 0), (m > 2 * (pe > se ? pe : se)) } }' "$1" |
         { read -r h; echo "$h"; sort -t, -k1,1g -k2,2g -k4,4g; }
 }
 
 # Per (KEY, p0) curve of a seed-means table: the largest rise of ln(sigma/gdot) between two
 # consecutive rates (the stress jump, as 'vmrheo fit tau' takes gdot_c: the geometric mean
 # of the two rates) and the stress ratio across it; then the G_max class of the curve by
-# 'vmrheo fit classify' on the rows of that KEY value.
+# 'vmrheo fit classify' on the rows of that KEY value. Only resolved stresses enter: the
+# means with resolved = 1, the rows whose sigma exceeds twice their sigma_err.
 # Output: KEY,p0,gdot_lo,gdot_hi,gdot_c,sigma_lo,sigma_hi,stress_ratio,G_max,G_lo,G_hi,class,
 # class_code,uncertain,G_low,label: class is fit classify's (DST G_max >= 2, CST, Newtonian-like
 # G_max <= 1.2); label splits its Newtonian-like curves by G_low, the slope between the two
@@ -104,11 +109,11 @@ classes() { # MEANS KEY SWEEP_CSV OUT
     for kv in $(awk -F, -v key="$key" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } { print $c[key] }' "$csv" | sort -gu); do
         # the rows of this value, all columns, for fit classify (seeds enter with their mean)
         awk -F, -v key="$key" -v kv="$kv" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; print; next }
-            $c[key] + 0 == kv + 0' "$csv" > "$tmp/rows.csv"
+            $c[key] + 0 == kv + 0 && $c["sigma"] > 2 * $c["sigma_err"]' "$csv" > "$tmp/rows.csv"
         "$vm" fit classify "$tmp/rows.csv" --include-unsteady --out "$tmp/cls.csv" > /dev/null 2> "$tmp/cls.err" || : > "$tmp/cls.csv"
         awk -F, -v kv="$kv" -v key="$key" '
             FNR == 1 { f++; for (i = 1; i <= NF; i++) c[f, $i] = i; next }
-            f == 1 && $c[1, key] + 0 == kv + 0 { p = $c[1, "p0"]; g = $c[1, "gdot"]; m = $c[1, "sigma"]
+            f == 1 && $c[1, key] + 0 == kv + 0 && $c[1, "resolved"] == 1 { p = $c[1, "p0"]; g = $c[1, "gdot"]; m = $c[1, "sigma"]
                 if ((p in prev) && m > 0 && pm[p] > 0) { r = log(m / g) - log(pm[p] / prev[p])
                     if (!(p in best) || r > best[p]) { best[p] = r; glo[p] = prev[p]; ghi[p] = g; slo[p] = pm[p]; shi[p] = m } }
                 if (!(p in g1)) { g1[p] = g; s1[p] = m } else if (!(p in g2)) { g2[p] = g; s2[p] = m }
@@ -144,6 +149,12 @@ teff_table() { # CLASSES MODEL_PHASE
                 printf "%s,%s,%.4g,%s,%s,%.3g,%.4f,%s,%s\n", v[i], p[i], te, G[i], lab[i], mT[best], mp[best], mG[best], mc[best] } }' "$1" "$2"
 }
 
+# The seed-to-seed spread: per seed the steepest G (per_seed.py, python3; skipped without it).
+per_seed() { # CSV KEY OUT
+    if command -v python3 > /dev/null; then python3 "$here/per_seed.py" "$1" "$2" > "$3"
+    else log "no python3: $3 not written"; fi
+}
+
 flow_plot() { # MEANS KEY TITLE OUT [--where ...]
     local m=$1 k=$2 t=$3 o=$4; shift 4
     "$vm" plot "$m" "$@" --x gdot --y sigma --yerr sigma_err --group "$k" --logx --logy --legend bottom-right \
@@ -156,12 +167,14 @@ if [ "$what" = abp ] || [ "$what" = all ] || [ "$what" = map ]; then
     seed_means "$out/abp/sweep.csv" active.v0 > "$out/abp_means.csv"
     flow_plot "$out/abp_means.csv" active.v0 "ABP tissue, p0 = 3.9, Dr = 0.5 (groups: v0)" "$out/abp_flow"
     classes "$out/abp_means.csv" active.v0 "$out/abp/sweep.csv" "$out/abp_classes.csv"
+    per_seed "$out/abp/sweep.csv" active.v0 "$out/abp_per_seed.csv"
 fi
 if [ "$what" = aoup ] || [ "$what" = all ]; then
     sweep aoup_flowcurves.ini aoup
     seed_means "$out/aoup/sweep.csv" active.tau > "$out/aoup_means.csv"
     flow_plot "$out/aoup_means.csv" active.tau "AOUP, T_a = 2e-4, p0 = 3.9 (groups: tau_p)" "$out/aoup_flow"
     classes "$out/aoup_means.csv" active.tau "$out/aoup/sweep.csv" "$out/aoup_classes.csv"
+    per_seed "$out/aoup/sweep.csv" active.tau "$out/aoup_per_seed.csv"
 fi
 if [ "$what" = map ] || [ "$what" = all ]; then
     sweep abp_map.ini abp_map
@@ -169,6 +182,7 @@ if [ "$what" = map ] || [ "$what" = all ]; then
     { cat "$out/abp/sweep.csv"; tail -n +2 "$out/abp_map/sweep.csv"; } > "$out/map_sweep.csv"
     seed_means "$out/map_sweep.csv" active.v0 > "$out/map_means.csv"
     classes "$out/map_means.csv" active.v0 "$out/map_sweep.csv" "$out/map_classes.csv"
+    per_seed "$out/map_sweep.csv" active.v0 "$out/map_per_seed.csv"
     # the class map: one series per class code (2 DST, 1 CST, 0 Newtonian-like, -1 too few points)
     "$vm" plot "$out/map_classes.csv" --x active.v0 --y p0 --group class_code --style points \
         --title "ABP class map (G_max): 2 DST, 1 CST, 0 Newtonian-like" --xlabel "v0" --ylabel "p0" \
