@@ -66,7 +66,16 @@ esac
 sweep() { # INI DIR [--set ...]
     local ini=$1 dir=$2; shift 2
     log "sweep $ini -> $dir"
-    "$vm" sweep "$here/$ini" --out "$out/$dir" --workers "$workers" --quiet ${S[@]+"${S[@]}"} "$@"
+    local rc=0
+    "$vm" sweep "$here/$ini" --out "$out/$dir" --workers "$workers" --quiet ${S[@]+"${S[@]}"} "$@" || rc=$?
+    # exit 1: some points failed (manifest.json says which; sweep.csv holds the others): go on
+    # with those, say so; anything else (a refused configuration, an interrupt) stops here
+    if [ "$rc" -eq 1 ] && [ -s "$out/$dir/sweep.csv" ]; then
+        log "WARNING: $dir: some points failed (see $dir/manifest.json); going on with the others"
+        echo "$dir: failed points: $(grep -c '"state":[[:space:]]*"failed"' "$out/$dir/manifest.json")" >> "$out/warnings.txt"
+    elif [ "$rc" -ne 0 ]; then
+        exit "$rc"
+    fi
 }
 
 # Seed means per (KEY, p0, gdot) of the rate-controlled rows of a sweep.csv with a key
