@@ -31,4 +31,5 @@ awk -F, 'NR > 1 && $16 == "" { exit 1 }' "$D/out/map_classes.csv" || fail "a cla
 awk -F, 'NR > 1 && $1 == 0.3 { if ($3 < 0.0299 || $3 > 0.0301) bad = 1; n++ } END { exit bad || n != 3 }' \
     "$D/out/map_teff_model.csv" || fail "T_eff of v0 = 0.3 is not 0.03"
 [ "$(tail -n +2 "$D/out/aoup_classes.csv" | wc -l)" -eq 5 ] || fail "aoup_classes: 5 rows expected"
+[ "$(tail -n +2 "$D/out/hertaeg_classes.csv" | wc -l)" -eq 2 ] || fail "hertaeg_classes: 2 rows expected"
 echo "cli_active_examples: all passed"

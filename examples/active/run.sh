@@ -4,7 +4,7 @@
 # with the G_max criterion, and the thermal model at the effective temperature, with vmrheo
 # alone. See README.md here for the scales, outputs and costs.
 #
-#   examples/active/run.sh [abp|aoup|map|all] [--scale smoke|reduced|full] [--out DIR]
+#   examples/active/run.sh [abp|aoup|map|hertaeg|all] [--scale smoke|reduced|full] [--out DIR]
 #                          [--vmrheo PATH] [--workers K]
 #
 # Every number is computed by vmrheo commands (sweep, fit classify, model, plot); the
@@ -39,7 +39,7 @@ while [ $# -gt 0 ]; do
     *) what=$1; shift ;;
     esac
 done
-case "$what" in abp | aoup | map | all) ;; *) echo "run.sh: what is abp, aoup, map or all" >&2; usage 2 ;; esac
+case "$what" in abp | aoup | map | hertaeg | all) ;; *) echo "run.sh: what is abp, aoup, map, hertaeg or all" >&2; usage 2 ;; esac
 case "$scale" in smoke | reduced | full) ;; *) echo "run.sh: --scale is smoke, reduced or full" >&2; exit 2 ;; esac
 case "$workers" in '' | *[!0-9]*) echo "run.sh: --workers must be a number" >&2; exit 2 ;; esac
 if [ -z "$vm" ]; then
@@ -202,5 +202,14 @@ if [ "$what" = map ] || [ "$what" = all ]; then
     # T + xi v0^2 / (6 Dr) (docs/physics.md "Effective temperature"; the model phase grid's
     # nearest point, T clamped to its range), next to the measured class
     teff_table "$out/map_classes.csv" "$out/model_phase.csv" > "$out/map_teff_model.csv"
+fi
+if [ "$what" = hertaeg ] || [ "$what" = all ]; then
+    # Hertaeg et al.'s point in their conventions (hertaeg.ini): length distribution, KA = KP = 0.5,
+    # t1.threshold = 0.07, v0 = 0.12 and 6 x 0.12
+    sweep hertaeg.ini hertaeg
+    seed_means "$out/hertaeg/sweep.csv" active.v0 > "$out/hertaeg_means.csv"
+    flow_plot "$out/hertaeg_means.csv" active.v0 "Hertaeg et al.'s conventions, p0 = 3.9 (groups: v0, length)" "$out/hertaeg_flow"
+    classes "$out/hertaeg_means.csv" active.v0 "$out/hertaeg/sweep.csv" "$out/hertaeg_classes.csv"
+    per_seed "$out/hertaeg/sweep.csv" active.v0 "$out/hertaeg_per_seed.csv"
 fi
 log "done: tables and plots in $out"
