@@ -49,24 +49,8 @@ VMR_ALWAYS_INLINE int polarity_sincos_body(int n, const double *restrict th, dou
         double k = kb - big;
         uint64_t q = vmr_bits_of(kb) & 3u;
         double r = (th[l] - k * pio2_1) - k * pio2_1t;
-        double t2 = r * r;
-        double sn = -1.0 / 1307674368000.0;
-        sn = sn * t2 + 1.0 / 6227020800.0;
-        sn = sn * t2 - 1.0 / 39916800.0;
-        sn = sn * t2 + 1.0 / 362880.0;
-        sn = sn * t2 - 1.0 / 5040.0;
-        sn = sn * t2 + 1.0 / 120.0;
-        sn = sn * t2 - 1.0 / 6.0;
-        sn = r + r * t2 * sn;
-        double cs = 1.0 / 20922789888000.0;
-        cs = cs * t2 - 1.0 / 87178291200.0;
-        cs = cs * t2 + 1.0 / 479001600.0;
-        cs = cs * t2 - 1.0 / 3628800.0;
-        cs = cs * t2 + 1.0 / 40320.0;
-        cs = cs * t2 - 1.0 / 720.0;
-        cs = cs * t2 + 1.0 / 24.0;
-        cs = cs * t2 - 0.5;
-        cs = 1.0 + t2 * cs;
+        double sn, cs;
+        vmr_sincos_octant(r, &sn, &cs);
         /* turn (cos, sin) of r by q quarter turns: cos changes sign in quadrants 1 and 2, sin in 2 and 3 */
         uint64_t odd = (uint64_t)0 - (q & 1u);
         double cq = vmr_blend(odd, sn, cs), sq = vmr_blend(odd, cs, sn);

@@ -199,6 +199,32 @@ static inline double vmr_blend(uint64_t mask, double a, double b)
 {
     return vmr_double_of((vmr_bits_of(a) & mask) | (vmr_bits_of(b) & ~mask));
 }
+
+/* sin and cos of r, |r| <= pi/4, by their Taylor polynomials (to r^15 and
+ * r^16) with + - * only: the same bits on every machine and SIMD level, and
+ * vectorisable (the Box-Muller transform of rng.c, the polarities of
+ * active.c; each turns the result by its quarter turns itself). */
+VMR_ALWAYS_INLINE void vmr_sincos_octant(double r, double *s, double *c)
+{
+    double t2 = r * r;
+    double sn = -1.0 / 1307674368000.0;
+    sn = sn * t2 + 1.0 / 6227020800.0;
+    sn = sn * t2 - 1.0 / 39916800.0;
+    sn = sn * t2 + 1.0 / 362880.0;
+    sn = sn * t2 - 1.0 / 5040.0;
+    sn = sn * t2 + 1.0 / 120.0;
+    sn = sn * t2 - 1.0 / 6.0;
+    *s = r + r * t2 * sn;
+    double cs = 1.0 / 20922789888000.0;
+    cs = cs * t2 - 1.0 / 87178291200.0;
+    cs = cs * t2 + 1.0 / 479001600.0;
+    cs = cs * t2 - 1.0 / 3628800.0;
+    cs = cs * t2 + 1.0 / 40320.0;
+    cs = cs * t2 - 1.0 / 720.0;
+    cs = cs * t2 + 1.0 / 24.0;
+    cs = cs * t2 - 0.5;
+    *c = 1.0 + t2 * cs;
+}
 #else
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
     static RET NAME PARAMS { return NAME##_body ARGS; }

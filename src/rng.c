@@ -167,24 +167,8 @@ static inline void gauss_block(int n, const uint32_t *restrict r0, const uint32_
         double f;
         memcpy(&f, &fb, sizeof f);
         double th = (f - 1.5) * hpi; /* [-pi/4, pi/4) */
-        double t2 = th * th;
-        double sn = -1.0 / 1307674368000.0;
-        sn = sn * t2 + 1.0 / 6227020800.0;
-        sn = sn * t2 - 1.0 / 39916800.0;
-        sn = sn * t2 + 1.0 / 362880.0;
-        sn = sn * t2 - 1.0 / 5040.0;
-        sn = sn * t2 + 1.0 / 120.0;
-        sn = sn * t2 - 1.0 / 6.0;
-        sn = th + th * t2 * sn;
-        double cs = 1.0 / 20922789888000.0;
-        cs = cs * t2 - 1.0 / 87178291200.0;
-        cs = cs * t2 + 1.0 / 479001600.0;
-        cs = cs * t2 - 1.0 / 3628800.0;
-        cs = cs * t2 + 1.0 / 40320.0;
-        cs = cs * t2 - 1.0 / 720.0;
-        cs = cs * t2 + 1.0 / 24.0;
-        cs = cs * t2 - 0.5;
-        cs = 1.0 + t2 * cs;
+        double sn, cs;
+        vmr_sincos_octant(th, &sn, &cs);
         /* rotate (cos, sin) of th by q quarter turns */
         uint64_t odd = (uint64_t)0 - (uint64_t)(q & 1u);
         double cq = vmr_blend(odd, sn, cs), sq = vmr_blend(odd, cs, sn);
