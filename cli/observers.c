@@ -187,6 +187,7 @@ static char *save_state(void *user)
         cJSON_AddItemToObject(j, "ocount", exact_array(oc, no));
         cJSON_AddItemToObject(j, "oar", exact_array(oa, no));
         cJSON_AddNumberToObject(j, "on", (double)on);
+        cJSON_AddNumberToObject(j, "oskipped", (double)vmr_orient_hist_nskipped(ob->orient));
         cJSON_AddNumberToObject(j, "next_frame", (double)ob->next_frame);
         txt = cJSON_PrintUnformatted(j);
         cJSON_Delete(j);
@@ -244,6 +245,9 @@ static int load_state(void *user, const char *text)
     if (ok) {
         vmr_hist_set_state(ob->hist, b, under, over, total, n);
         vmr_orient_hist_set_state(ob->orient, oc, oa, on);
+        /* absent from checkpoints written before the count existed */
+        const cJSON *sk = cJSON_GetObjectItemCaseSensitive(j, "oskipped");
+        vmr_orient_hist_set_skipped(ob->orient, cJSON_IsNumber(sk) ? (long)sk->valuedouble : 0);
         ob->next_frame = nf;
     }
     free(b);
@@ -301,6 +305,10 @@ int vmr_cli_observers_write(vmr_cli_observers *ob, const char *title)
     int st = vmr_hist_write_csv(ob->hist, p1);
     if (!st)
         st = vmr_orient_hist_write_csv(ob->orient, p2);
+    if (!st && vmr_orient_hist_nskipped(ob->orient) > 0)
+        vmr_cli_warn("%s: %ld self-intersecting cell shapes (no axis) were left out of the orientation histogram "
+                     "(%ld axes in it)", p2, vmr_orient_hist_nskipped(ob->orient),
+                     vmr_orient_hist_nsamples(ob->orient));
     free(p1);
     free(p2);
     if (st || vmr_hist_nsamples(ob->hist) == 0) {

@@ -241,6 +241,29 @@ void vmr_active_advance(struct vmr_sim *s)
 
 /* ---------------------------------------------------------------- the force term */
 
+/* The self-propulsion force xi v_i of vertex v (ABP), from the cosines and
+ * sines of the polarities (a->nx, a->ny, filled by polarity_sincos). */
+static inline void abp_vertex_force(const vmr_sim *s, int v, double *fx, double *fy)
+{
+    const vmr_mesh *m = &s->m;
+    const double *nx = s->act.nx, *ny = s->act.ny;
+    const int *vc = m->vc + 3 * v;
+    if (s->p.active_distribution == VMR_ACTIVE_LENGTH) {
+        const double k = s->p.xi * s->p.active_v0 / 12.0;
+        const int *ve = m->vhe + 3 * v;
+        double l0 = m->el[ve[0]], l1 = m->el[ve[1]], l2 = m->el[ve[2]];
+        double LT = l0 + l1 + l2;
+        /* cell vc[k] lies between the half-edges k and k + 1 */
+        double w0 = (l0 + l1) / LT, w1 = (l1 + l2) / LT, w2 = (l2 + l0) / LT;
+        *fx = k * (w0 * nx[vc[0]] + w1 * nx[vc[1]] + w2 * nx[vc[2]]);
+        *fy = k * (w0 * ny[vc[0]] + w1 * ny[vc[1]] + w2 * ny[vc[2]]);
+    } else {
+        const double k = s->p.xi * s->p.active_v0 / 3.0;
+        *fx = k * (nx[vc[0]] + nx[vc[1]] + nx[vc[2]]);
+        *fy = k * (ny[vc[0]] + ny[vc[1]] + ny[vc[2]]);
+    }
+}
+
 static void active_forces(vmr_sim *s)
 {
     vmr_active *a = &s->act;
@@ -249,25 +272,11 @@ static void active_forces(vmr_sim *s)
         return;
     if (a->model == VMR_ACTIVE_ABP) {
         polarity_sincos(m->nc, a->theta, a->nx, a->ny);
-        const double *nx = a->nx, *ny = a->ny;
-        if (s->p.active_distribution == VMR_ACTIVE_LENGTH) {
-            const double k = s->p.xi * s->p.active_v0 / 12.0;
-            for (int v = 0; v < m->nv; v++) {
-                const int *vc = m->vc + 3 * v, *ve = m->vhe + 3 * v;
-                double l0 = m->el[ve[0]], l1 = m->el[ve[1]], l2 = m->el[ve[2]];
-                double LT = l0 + l1 + l2;
-                /* cell vc[k] lies between the half-edges k and k + 1 */
-                double w0 = (l0 + l1) / LT, w1 = (l1 + l2) / LT, w2 = (l2 + l0) / LT;
-                m->fx[v] += k * (w0 * nx[vc[0]] + w1 * nx[vc[1]] + w2 * nx[vc[2]]);
-                m->fy[v] += k * (w0 * ny[vc[0]] + w1 * ny[vc[1]] + w2 * ny[vc[2]]);
-            }
-        } else {
-            const double k = s->p.xi * s->p.active_v0 / 3.0;
-            for (int v = 0; v < m->nv; v++) {
-                const int *vc = m->vc + 3 * v;
-                m->fx[v] += k * (nx[vc[0]] + nx[vc[1]] + nx[vc[2]]);
-                m->fy[v] += k * (ny[vc[0]] + ny[vc[1]] + ny[vc[2]]);
-            }
+        for (int v = 0; v < m->nv; v++) {
+            double fx, fy;
+            abp_vertex_force(s, v, &fx, &fy);
+            m->fx[v] += fx;
+            m->fy[v] += fy;
         }
     } else if (a->model == VMR_ACTIVE_AOUP && !vmr_active_white(&s->p)) {
         aoup_cache(s);
@@ -278,7 +287,52 @@ static void active_forces(vmr_sim *s)
     }
 }
 
-/* not conservative: no energy; passive stress convention: no virial, no cell stress */
+/* The swim stress (active.stress = swim; docs/physics.md "Stress of an
+ * active tissue"): sigma_ab = -(1/A) sum_i l_ia f_ib, f_i the vertex's active
+ * force now and l_i the displacement it is expected to have caused, as for a
+ * free vertex: ABP l_i = f_i / (xi Dr), AOUP l_i = tau_p eta_i / xi (eta at
+ * the step's start); for white noise (tau_p = 0) its mean, -(N_v T_a / A) I.
+ * sw[] = xx, xy, yy; zero for active.stress = passive or model none. */
+void vmr_active_swim_stress(vmr_sim *s, double sw[3])
+{
+    vmr_active *a = &s->act;
+    const vmr_mesh *m = &s->m;
+    sw[0] = sw[1] = sw[2] = 0.0;
+    if (s->p.active_stress != VMR_ACTIVE_STRESS_SWIM || a->model == VMR_ACTIVE_NONE)
+        return;
+    double xx = 0.0, xy = 0.0, yy = 0.0, c = 0.0;
+    if (a->model == VMR_ACTIVE_ABP) {
+        if (!(s->p.active_Dr > 0.0))
+            return; /* refused by vmr_params_check */
+        polarity_sincos(m->nc, a->theta, a->nx, a->ny);
+        for (int v = 0; v < m->nv; v++) {
+            double fx, fy;
+            abp_vertex_force(s, v, &fx, &fy);
+            xx += fx * fx;
+            xy += fx * fy;
+            yy += fy * fy;
+        }
+        c = 1.0 / (s->p.xi * s->p.active_Dr);
+    } else if (vmr_active_white(&s->p)) {
+        xx = yy = m->nv * s->p.active_T;
+        c = 1.0;
+    } else {
+        for (int v = 0; v < m->nv; v++) {
+            xx += a->ex[v] * a->ex[v];
+            xy += a->ex[v] * a->ey[v];
+            yy += a->ey[v] * a->ey[v];
+        }
+        c = s->p.active_tau / s->p.xi;
+    }
+    double f = -c / s->sum_area;
+    sw[0] = f * xx;
+    sw[1] = f * xy;
+    sw[2] = f * yy;
+}
+
+/* not conservative: no energy; no virial and no cell stress (the swim
+ * stress of active.stress = swim is added to the tissue's stress by
+ * src/stress.c, outside the virial sums: it is not a tension) */
 static double active_energy(vmr_sim *s)
 {
     (void)s;

@@ -331,6 +331,8 @@ VMR_INTERNAL int vmr_active_sync(struct vmr_sim *s);
 VMR_INTERNAL void vmr_active_advance(struct vmr_sim *s);
 VMR_INTERNAL int vmr_active_copy(struct vmr_sim *dst, const struct vmr_sim *src);
 VMR_INTERNAL void vmr_active_release(struct vmr_sim *s);
+/* the swim stress of active.stress = swim (xx, xy, yy), zero otherwise */
+VMR_INTERNAL void vmr_active_swim_stress(struct vmr_sim *s, double sw[3]);
 /* allocate the arrays of s->p.active_model without initialising them (the state file fills them) */
 VMR_INTERNAL int vmr_active_alloc(struct vmr_sim *s);
 /* the extra white-noise temperature the integrator adds to dynamics.T: T_a of AOUP with tau_p = 0 */

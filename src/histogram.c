@@ -207,6 +207,7 @@ struct vmr_orient_hist {
     gsl_histogram cnt; /* number of axes per bin */
     gsl_histogram ars; /* summed aspect ratio per bin */
     long n;
+    long skipped; /* self-intersecting cells left out (no axis) */
 };
 
 int vmr_orient_hist_create(int nbins, vmr_orient_hist **out)
@@ -250,6 +251,7 @@ void vmr_orient_hist_reset(vmr_orient_hist *h)
     gsl_histogram_reset(&h->cnt);
     gsl_histogram_reset(&h->ars);
     h->n = 0;
+    h->skipped = 0;
 }
 
 /* An axis has period 180 degrees: fold into [-90, 90). */
@@ -279,6 +281,19 @@ int vmr_orient_hist_add(vmr_orient_hist *h, double angle, double aspect_ratio)
     return VMR_OK;
 }
 
+/* the mark vmr_sim_cell_shapes leaves on a self-intersecting cell */
+static int bowtie(const vmr_cell_shape *c) { return isnan(c->angle) && isnan(c->aspect_ratio); }
+
+long vmr_orient_hist_nskipped(const vmr_orient_hist *h) { return h ? h->skipped : 0; }
+
+int vmr_orient_hist_set_skipped(vmr_orient_hist *h, long n)
+{
+    if (!h || n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "vmr_orient_hist_set_skipped: %s", h ? "negative count" : "NULL histogram");
+    h->skipped = n;
+    return VMR_OK;
+}
+
 int vmr_orient_hist_add_shapes(vmr_orient_hist *h, const vmr_cell_shape *sh, int n)
 {
     if (!h || (n > 0 && !sh))
@@ -286,11 +301,16 @@ int vmr_orient_hist_add_shapes(vmr_orient_hist *h, const vmr_cell_shape *sh, int
     if (n < 0)
         return vmr_fail(VMR_ERR_INVALID, "vmr_orient_hist_add_shapes: n = %d", n);
     for (int i = 0; i < n; i++)
-        if (!isfinite(sh[i].angle) || !isfinite(sh[i].aspect_ratio) || !(sh[i].aspect_ratio > 0))
+        if (!bowtie(&sh[i]) &&
+            (!isfinite(sh[i].angle) || !isfinite(sh[i].aspect_ratio) || !(sh[i].aspect_ratio > 0)))
             return vmr_fail(VMR_ERR_INVALID, "shape %d: angle %g, aspect ratio %g", i,
                             sh[i].angle, sh[i].aspect_ratio);
-    for (int i = 0; i < n; i++)
-        vmr_orient_hist_add(h, sh[i].angle, sh[i].aspect_ratio);
+    for (int i = 0; i < n; i++) {
+        if (bowtie(&sh[i]))
+            h->skipped++;
+        else
+            vmr_orient_hist_add(h, sh[i].angle, sh[i].aspect_ratio);
+    }
     return VMR_OK;
 }
 

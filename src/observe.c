@@ -67,10 +67,22 @@ int vmr_polygon_shape(const double *x, const double *y, int n, vmr_cell_shape *o
     double m = 0.5 * (qxx + qyy), h = 0.5 * (qxx - qyy);
     double d = hypot(h, qxy);
     double lmax = m + d, lmin = m - d;
-    if (!(lmin > 0) || !isfinite(lmax))
-        return vmr_fail(VMR_ERR_INVALID,
+    out->area = sg * A;
+    out->perimeter = per;
+    out->shape_index = NAN;
+    out->cx = ox + mx;
+    out->cy = oy + my;
+    out->q[0] = qxx;
+    out->q[1] = qxy;
+    out->q[2] = qyy;
+    if (!(lmin > 0) || !isfinite(lmax)) {
+        /* a bowtie: no axis and no aspect ratio, the rest is still defined */
+        out->aspect_ratio = NAN;
+        out->angle = NAN;
+        return vmr_fail(VMR_ERR_NUMERIC,
                         "vmr_polygon_shape: second moment not positive definite "
                         "(self-intersecting polygon?)");
+    }
     double angle = 0.0;
     if (d > VMR_ISOTROPY_TOL * m) {
         angle = 0.5 * atan2(qxy, h);
@@ -78,16 +90,8 @@ int vmr_polygon_shape(const double *x, const double *y, int n, vmr_cell_shape *o
         if (angle <= -0.5 * vmr_obs_pi)
             angle += vmr_obs_pi;
     }
-    out->area = sg * A;
-    out->perimeter = per;
-    out->shape_index = NAN;
     out->aspect_ratio = sqrt(lmax / lmin);
     out->angle = angle;
-    out->cx = ox + mx;
-    out->cy = oy + my;
-    out->q[0] = qxx;
-    out->q[1] = qxy;
-    out->q[2] = qyy;
     return VMR_OK;
 }
 
@@ -103,6 +107,12 @@ int vmr_sim_cell_shapes(vmr_sim *s, vmr_cell_shape *out)
             return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d has %d sides (at most %d)", c, n,
                             VMR_MAX_SIDES);
         int st = vmr_polygon_shape(px, py, n, &out[c]);
+        if (st == VMR_ERR_NUMERIC) {
+            /* a self-intersecting cell (the dynamics allows them, docs/observables.md):
+             * kept with aspect ratio and angle NaN, for the caller to leave out */
+            vmr_clear_error();
+            st = VMR_OK;
+        }
         if (st) {
             /* the detail buffer is both source and target of the new message */
             char why[256];

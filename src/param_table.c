@@ -515,6 +515,8 @@ static const vmr_param_choice active_models[] = {
     {"none", VMR_ACTIVE_NONE}, {"abp", VMR_ACTIVE_ABP}, {"aoup", VMR_ACTIVE_AOUP}, {NULL, 0}};
 static const vmr_param_choice active_distributions[] = {
     {"cells", VMR_ACTIVE_CELLS}, {"length", VMR_ACTIVE_LENGTH}, {NULL, 0}};
+static const vmr_param_choice active_stresses[] = {
+    {"passive", VMR_ACTIVE_STRESS_PASSIVE}, {"swim", VMR_ACTIVE_STRESS_SWIM}, {NULL, 0}};
 static const vmr_param_choice conventions[] = {
     {"paper", VMR_STRESS_PAPER}, {"virial", VMR_STRESS_VIRIAL}, {NULL, 0}};
 
@@ -614,6 +616,13 @@ static const vmr_param table[] = {
         "-", "co-rotation of the polarities with the imposed flow (abp): d theta_c += -align (gdot/2) dt, -gdot/2 "
         "being the rotation rate of simple shear; 1: the polarity turns with the mean flow, 0 (default): off. The "
         "imposed (affine) flow's rotation, not each cell's own non-affine rotation.", "active_align"),
+    {"active", "stress", VMR_PARAM_CHOICE, OFF(active_stress), VMR_ACTIVE_STRESS_PASSIVE, NULL, 0, 0,
+     VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "-",
+     "whether the active forces enter the tissue stress (the outputs and the stress feedback): passive "
+     "(default), the stress of the force terms only; swim, plus the swim stress -(1/A) sum_i l_i (x) f_i of the "
+     "active forces f_i, l_i the displacement each caused as for a free vertex (abp: f_i/(xi Dr), needs Dr > 0; "
+     "aoup: tau_p eta_i/xi). See docs/physics.md \"Stress of an active tissue\".",
+     active_stresses, 0, 0, 0, 0, NULL, "active_stress", NULL, 0},
 };
 #define NTABLE ((int)(sizeof table / sizeof table[0]))
 

@@ -113,6 +113,10 @@ int vmr_params_check(const vmr_params *p)
             "shear.B = %g is unstable with dynamics.dt = %g and dynamics.xi = %g: B dt xi = %g (the stress "
             "feedback diverges from about 100); use shear.B <= %.3g", p->B, p->dt, p->xi, p->B * p->dt * p->xi,
             10.0 / (p->dt * p->xi));
+    /* the swim stress of self-propelled cells uses the persistence 1/Dr */
+    REQUIRE(p->active_stress != VMR_ACTIVE_STRESS_SWIM || p->active_model != VMR_ACTIVE_ABP || p->active_Dr > 0.0,
+            "active.stress = swim with active.model = abp needs active.Dr > 0 (the swim stress is v0^2/Dr-like; "
+            "got active.Dr = %g)", p->active_Dr);
     return vmr_force_params_check(p);
 }
 

@@ -9,7 +9,13 @@ double vmr_shear_sigma_xy(struct vmr_sim *s, int convention)
 {
     vmr_sim_virial(s, 1);
     double f = convention == VMR_STRESS_PAPER ? 0.5 : 1.0;
-    return f * s->vir_t[1] / s->sum_area;
+    double sig = f * s->vir_t[1] / s->sum_area;
+    if (s->p.active_stress == VMR_ACTIVE_STRESS_SWIM) {
+        double sw[3];
+        vmr_active_swim_stress(s, sw);
+        sig += sw[1];
+    }
+    return sig;
 }
 
 /* Advance the clock by dt. Under stress control the rate obeys

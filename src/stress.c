@@ -6,6 +6,8 @@
  * the cell's own tension; in the VIRIAL convention T_e adds the tensions of
  * both cells sharing e, and the mean equals (1/A_box) dH/d(strain). The two
  * differ only in the tension part, by exactly a factor 2 in the mean.
+ * With active.stress = swim the swim stress of the active forces is added,
+ * the same in both conventions (src/active.c).
  */
 #include "core.h"
 
@@ -17,6 +19,13 @@ void vmr_stress_tissue(struct vmr_sim *s, int convention, double sigma[3])
     sigma[0] = (s->vir_p + f * s->vir_t[0]) * ia;
     sigma[1] = f * s->vir_t[1] * ia;
     sigma[2] = (s->vir_p + f * s->vir_t[2]) * ia;
+    if (s->p.active_stress == VMR_ACTIVE_STRESS_SWIM) {
+        double sw[3];
+        vmr_active_swim_stress(s, sw);
+        sigma[0] += sw[0];
+        sigma[1] += sw[1];
+        sigma[2] += sw[2];
+    }
 }
 
 void vmr_sim_stress(vmr_sim *s, int convention, double sigma[3])

@@ -528,6 +528,87 @@ static void test_tau0_steady_stress(void **state)
     assert_true(es < 0.1 * fabs(ms[0])); /* resolving a 40 % difference */
 }
 
+/* active.stress = swim (docs/physics.md "Stress of an active tissue") on
+ * free vertices: the stress is then the swim stress alone, whose mean is the
+ * swim pressure of free active particles, -sigma = (N_v / A) T_s I with
+ * T_s = xi v0^2 / (6 Dr) (ABP, cells: <f_x^2> = xi^2 v0^2 / 6) and T_s = T_a
+ * (AOUP, any tau_p; tau_p = 0: exactly), no shear part on average; passive
+ * is zero, and the trajectory does not depend on the choice under rate control. */
+static void swim_case(int aoup, double tau)
+{
+    enum { NS = 8, NSAMP = 40 };
+    double prs[NS], sxy[NS], ts = 0.0, na = 0.0;
+    for (int k = 0; k < NS; k++) {
+        vmr_params p = free_params(700 + k);
+        if (aoup) {
+            p.active_model = VMR_ACTIVE_AOUP;
+            p.active_T = 2e-3;
+            p.active_tau = tau;
+            ts = p.active_T;
+        } else {
+            p.active_model = VMR_ACTIVE_ABP;
+            p.active_v0 = 0.2;
+            p.active_Dr = 2.0;
+            ts = p.xi * p.active_v0 * p.active_v0 / (6.0 * p.active_Dr);
+        }
+        p.active_stress = VMR_ACTIVE_STRESS_SWIM;
+        vmr_sim *s = NULL, *q = NULL;
+        assert_int_equal(vmr_sim_create(&p, &s), 0);
+        vmr_params pp = p;
+        pp.active_stress = VMR_ACTIVE_STRESS_PASSIVE;
+        assert_int_equal(vmr_sim_create(&pp, &q), 0);
+        double Lx, Ly;
+        vmr_sim_box(s, &Lx, &Ly, NULL);
+        na = vmr_sim_nverts(s) / (Lx * Ly);
+        double sp = 0.0, sx = 0.0;
+        for (int j = 0; j < NSAMP; j++) {
+            assert_int_equal(vmr_sim_run(s, 50), 0);
+            assert_int_equal(vmr_sim_run(q, 50), 0);
+            double sg[3], sq[3];
+            vmr_sim_stress(s, VMR_STRESS_PAPER, sg);
+            vmr_sim_stress(q, VMR_STRESS_PAPER, sq);
+            for (int c = 0; c < 3; c++)
+                assert_true(sq[c] == 0.0); /* KA = KP = 0: no passive stress */
+            if (aoup && tau == 0.0) {
+                assert_true(fabs(sg[0] + na * ts) <= 1e-12 * na * ts);
+                assert_true(sg[1] == 0.0);
+            }
+            sp += -0.5 * (sg[0] + sg[2]);
+            sx += sg[1];
+        }
+        assert_memory_equal(vmr_sim_x(s), vmr_sim_x(q), vmr_sim_nverts(s) * sizeof(double));
+        prs[k] = sp / NSAMP;
+        sxy[k] = sx / NSAMP;
+        vmr_sim_free(&s);
+        vmr_sim_free(&q);
+    }
+    double mp, sep, mx, sex;
+    mean_se(prs, NS, &mp, &sep);
+    mean_se(sxy, NS, &mx, &sex);
+    print_message("swim pressure %s tau %g: %.5g +- %.2g, theory n T_s = %.5g (ratio %.4f); sigma_xy %.2g +- %.2g\n",
+                  aoup ? "aoup" : "abp", tau, mp, sep, na * ts, mp / (na * ts), mx, sex);
+    if (!(aoup && tau == 0.0)) {
+        assert_true(fabs(mp - na * ts) < 4.0 * sep + 1e-12);
+        assert_true(sep < 0.05 * na * ts);
+        assert_true(fabs(mx) < 4.0 * sex + 1e-12);
+    }
+}
+
+static void test_swim_stress(void **state)
+{
+    (void)state;
+    swim_case(0, 0.0);
+    swim_case(1, 0.5);
+    swim_case(1, 0.0);
+    /* self-propelled cells without rotational diffusion have no swim stress */
+    vmr_params p = free_params(1);
+    p.active_model = VMR_ACTIVE_ABP;
+    p.active_v0 = 0.1;
+    p.active_stress = VMR_ACTIVE_STRESS_SWIM;
+    assert_int_not_equal(vmr_params_check(&p), 0);
+    print_message("refused: %s\n", vmr_error_detail());
+}
+
 /* The keys: a chosen force list must name the term; the noise stream keeps clear of the active streams. */
 static void test_keys(void **state)
 {
@@ -573,6 +654,7 @@ int main(void)
         cmocka_unit_test(test_abp_free_msd),
         cmocka_unit_test(test_aoup_free_msd),
         cmocka_unit_test(test_tau0_steady_stress),
+        cmocka_unit_test(test_swim_stress),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

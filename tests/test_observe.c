@@ -250,6 +250,27 @@ static void test_polygon_invalid(void **state)
     const double xn[3] = {0, 1, NAN}, yn[3] = {0, 0, 1};
     assert_int_equal(vmr_polygon_shape(xn, yn, 3, &sh), VMR_ERR_INVALID);
     assert_true(strlen(vmr_error_detail()) > 0);
+    /* a bowtie (self-intersecting quadrilateral of signed area -1 whose
+     * second moment is indefinite, eigenvalues -0.70 and 0.20): VMR_ERR_NUMERIC,
+     * area and centroid filled, no axis (NaN); the orientation histogram
+     * leaves such a shape out and counts it */
+    const double xb[4] = {0, 2, 2, 0}, yb[4] = {0, 2, 0, 1};
+    assert_int_equal(vmr_polygon_shape(xb, yb, 4, &sh), VMR_ERR_NUMERIC);
+    assert_true(fabs(sh.area - 1.0) < 1e-14);
+    assert_true(isnan(sh.angle) && isnan(sh.aspect_ratio));
+    vmr_orient_hist *h = NULL;
+    assert_int_equal(vmr_orient_hist_create(4, &h), 0);
+    vmr_cell_shape two[2] = {sh, sh};
+    two[1].angle = 0.3;
+    two[1].aspect_ratio = 1.5;
+    assert_int_equal(vmr_orient_hist_add_shapes(h, two, 2), 0);
+    assert_int_equal(vmr_orient_hist_nsamples(h), 1);
+    assert_int_equal(vmr_orient_hist_nskipped(h), 1);
+    two[1].aspect_ratio = NAN; /* NaN in one of the two only: still refused */
+    assert_int_equal(vmr_orient_hist_add_shapes(h, two, 2), VMR_ERR_INVALID);
+    vmr_orient_hist_reset(h);
+    assert_int_equal(vmr_orient_hist_nskipped(h), 0);
+    vmr_orient_hist_free(&h);
 }
 
 /* ----------------------------------------------------------- tissue shapes */

@@ -58,7 +58,8 @@ VMR_API void vmr_orient_hist_free(vmr_orient_hist **h);
 VMR_API void vmr_orient_hist_reset(vmr_orient_hist *h);
 /* Add one axis: angle in radians (taken modulo pi), aspect ratio finite and > 0. */
 VMR_API int vmr_orient_hist_add(vmr_orient_hist *h, double angle, double aspect_ratio);
-/* Add the axes of n shapes. */
+/* Add the axes of n shapes; a self-intersecting cell's shape (angle and
+ * aspect ratio NaN, from vmr_sim_cell_shapes) is left out and counted. */
 VMR_API int vmr_orient_hist_add_shapes(vmr_orient_hist *h, const vmr_cell_shape *sh, int n);
 /* Add the axes of every cell of s. */
 VMR_API int vmr_orient_hist_add_sim(vmr_orient_hist *h, vmr_sim *s);
@@ -72,6 +73,10 @@ VMR_API long vmr_orient_hist_count(const vmr_orient_hist *h, int i);
 VMR_API double vmr_orient_hist_mean_aspect_ratio(const vmr_orient_hist *h, int i);
 /* Number of axes added. */
 VMR_API long vmr_orient_hist_nsamples(const vmr_orient_hist *h);
+/* Number of self-intersecting cells left out (no axis); the set function
+ * restores it with the state below. */
+VMR_API long vmr_orient_hist_nskipped(const vmr_orient_hist *h);
+VMR_API int vmr_orient_hist_set_skipped(vmr_orient_hist *h, long n);
 /* Write angle_lo,angle_hi,angle_center,count,fraction,mean_aspect_ratio, atomically. */
 VMR_API int vmr_orient_hist_write_csv(const vmr_orient_hist *h, const char *path);
 

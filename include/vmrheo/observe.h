@@ -28,10 +28,15 @@ typedef struct vmr_cell_shape {
     double q[3];         /* area second moment about the centroid: xx, xy, yy */
 } vmr_cell_shape;
 
-/* Shape of a simple polygon of n >= 3 vertices, either orientation (shape_index NaN). */
+/* Shape of a simple polygon of n >= 3 vertices, either orientation (shape_index NaN).
+ * A self-intersecting polygon whose second moment is not positive definite
+ * returns VMR_ERR_NUMERIC with out filled except aspect_ratio and angle (NaN). */
 VMR_API int vmr_polygon_shape(const double *x, const double *y, int n, vmr_cell_shape *out);
 
-/* Shapes of all vmr_sim_ncells(s) cells, shape_index = P_i / sqrt(A0_i). */
+/* Shapes of all vmr_sim_ncells(s) cells, shape_index = P_i / sqrt(A0_i). A
+ * self-intersecting cell (a bowtie, which the dynamics allows) is not an
+ * error: its aspect_ratio and angle are NaN (vmr_orient_hist_add_shapes
+ * leaves it out and counts it). */
 VMR_API int vmr_sim_cell_shapes(vmr_sim *s, vmr_cell_shape *out);
 
 /* Scalar measure sigma_i of a cell stress tensor used for the classification. */

@@ -38,6 +38,10 @@ enum vmr_active_model { VMR_ACTIVE_NONE = 0, VMR_ACTIVE_ABP = 1, VMR_ACTIVE_AOUP
  * sum of the polarities of the vertex's three cells (cellGPU); LENGTH, the
  * edge-length weights w_ci = l_ci / (12 L_Ti) of Hertaeg et al. */
 enum vmr_active_distribution { VMR_ACTIVE_CELLS = 0, VMR_ACTIVE_LENGTH = 1 };
+/* Whether the active forces enter the tissue stress: PASSIVE, no (the
+ * interaction stress of the force terms only); SWIM, the swim stress of the
+ * active forces is added (docs/physics.md "Stress of an active tissue"). */
+enum vmr_active_stress { VMR_ACTIVE_STRESS_PASSIVE = 0, VMR_ACTIVE_STRESS_SWIM = 1 };
 
 /* All physical and numerical parameters of a simulation. Each field is
  * described once, in the library's parameter table (vmrheo/params.h,
@@ -78,6 +82,7 @@ typedef struct vmr_params {
     double active_T;             /* active temperature T_a (AOUP) */
     double active_tau;           /* persistence time tau_p (AOUP; 0: white noise of temperature T_a) */
     double active_align;         /* co-rotation of the polarity with the imposed flow's rotation -gdot/2 (ABP; 0: off) */
+    int active_stress;           /* enum vmr_active_stress: whether the swim stress enters the tissue stress */
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
