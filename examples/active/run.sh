@@ -4,12 +4,15 @@
 # with the G_max criterion, and the thermal model at the effective temperature, with vmrheo
 # alone. See README.md here for the scales, outputs and costs.
 #
-#   examples/active/run.sh [abp|aoup|map|hertaeg|all] [--scale smoke|reduced|full] [--out DIR]
-#                          [--vmrheo PATH] [--workers K]
+#   examples/active/run.sh [abp|aoup|map|hertaeg|aoup_stress|teff|all] [--scale smoke|reduced|full] [--out DIR]
+#                          [--vmrheo PATH] [--workers K] [--cage-k K] [--tables-only]
+#   --tables-only: run no sweep, make the tables again from DIR/*/sweep.csv
+#   aoup_stress: stress-controlled AOUP flow curves (tau_p = 0, 1, 10), for sigma*(tau_p)
+#   teff: the effective-temperature fits on the map, aoup and aoup_stress tables of DIR
 #
-# Every number is computed by vmrheo commands (sweep, fit classify, model, plot); the
-# script only chooses parameters (--set), picks rows out of the tables (awk) and joins
-# them. Running it again continues the sweeps where they stopped; a sweep with another
+# Every number is computed by vmrheo commands (sweep, fit, model, plot); the script only
+# chooses parameters (--set), picks rows out of the tables (awk), joins them and evaluates
+# the documented formulas of T_eff and of the model's p0*(T) and sigma*(T) (teff). Running it again continues the sweeps where they stopped; a sweep with another
 # configuration (another --scale into the same DIR) is refused (exit 2).
 set -euo pipefail
 
@@ -19,9 +22,11 @@ scale=reduced
 out=active_out
 vm=""
 workers=1
+cage_k=1
+tables_only=0
 
 usage() {
-    sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n "2,14p" "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     exit "${1:-2}"
 }
 while [ $# -gt 0 ]; do
@@ -34,12 +39,16 @@ while [ $# -gt 0 ]; do
     --vmrheo=*) vm=${1#*=}; shift ;;
     --workers) workers=${2:?--workers needs a value}; shift 2 ;;
     --workers=*) workers=${1#*=}; shift ;;
+    --tables-only) tables_only=1; shift ;;
+    --cage-k) cage_k=${2:?--cage-k needs a value}; shift 2 ;;
+    --cage-k=*) cage_k=${1#*=}; shift ;;
     -h | --help) usage 0 ;;
     -*) echo "run.sh: unknown option '$1'" >&2; usage 2 ;;
     *) what=$1; shift ;;
     esac
 done
-case "$what" in abp | aoup | map | hertaeg | all) ;; *) echo "run.sh: what is abp, aoup, map, hertaeg or all" >&2; usage 2 ;; esac
+case "$what" in abp | aoup | map | hertaeg | aoup_stress | teff | all) ;; *) echo "run.sh: what is abp, aoup, map, hertaeg, aoup_stress, teff or all" >&2; usage 2 ;; esac
+case "$cage_k" in '' | *[!0-9.e+-]*) echo "run.sh: --cage-k must be a number" >&2; exit 2 ;; esac
 case "$scale" in smoke | reduced | full) ;; *) echo "run.sh: --scale is smoke, reduced or full" >&2; exit 2 ;; esac
 case "$workers" in '' | *[!0-9]*) echo "run.sh: --workers must be a number" >&2; exit 2 ;; esac
 if [ -z "$vm" ]; then
@@ -63,8 +72,19 @@ reduced) S=() ;;
 full) S=(--set flowcurve.min=1e-5 --set flowcurve.points=12 --set flowcurve.point_strain=10
          --set flowcurve.transient_strain=2 --set sweep.seeds=1,2,3,4,5) ;;
 esac
+# the stress-controlled AOUP curves (aoup_stress.ini): persistence times and seeds, and the scale
+STRESS_TAUS=(0 1 10)
+case "$scale" in
+smoke) STRESS_SEEDS=(1); SS=(--set tissue.N=16 --set prepare.time_hot=5 --set flowcurve.points=3 --set flowcurve.point_steps=2000) ;;
+reduced) STRESS_SEEDS=(1 2); SS=() ;;
+full) STRESS_SEEDS=(1 2 3 4 5); SS=(--set flowcurve.points=20 --set flowcurve.ramp=updown --set flowcurve.point_steps=5000000) ;;
+esac
 sweep() { # INI DIR [--set ...]
     local ini=$1 dir=$2; shift 2
+    if [ "$tables_only" = 1 ]; then
+        [ -s "$out/$dir/sweep.csv" ] || { echo "run.sh: --tables-only needs $out/$dir/sweep.csv" >&2; exit 2; }
+        return 0
+    fi
     log "sweep $ini -> $dir"
     local rc=0
     "$vm" sweep "$here/$ini" --out "$out/$dir" --workers "$workers" --quiet ${S[@]+"${S[@]}"} "$@" || rc=$?
@@ -211,5 +231,122 @@ if [ "$what" = hertaeg ] || [ "$what" = all ]; then
     flow_plot "$out/hertaeg_means.csv" active.v0 "Hertaeg et al.'s conventions, p0 = 3.9 (groups: v0, length)" "$out/hertaeg_flow"
     classes "$out/hertaeg_means.csv" active.v0 "$out/hertaeg/sweep.csv" "$out/hertaeg_classes.csv"
     per_seed "$out/hertaeg/sweep.csv" active.v0 "$out/hertaeg_per_seed.csv"
+fi
+if [ "$what" = aoup_stress ] || [ "$what" = all ]; then
+    # one flow curve per (tau_p, seed), each point continuing from the previous one; running
+    # again continues interrupted curves; the table: every flowcurve.csv with its tau_p and seed
+    for tau in "${STRESS_TAUS[@]}"; do
+        for seed in "${STRESS_SEEDS[@]}"; do
+            d="$out/aoup_stress/tau${tau}_s${seed}"
+            if [ "$tables_only" != 1 ]; then
+                log "flowcurve aoup_stress.ini tau_p = $tau seed $seed -> ${d#"$out"/}"
+                "$vm" flowcurve "$here/aoup_stress.ini" --quiet --set active.tau="$tau" --set tissue.seed="$seed" \
+                    ${SS[@]+"${SS[@]}"} --out "$d"
+            fi
+            [ -s "$d/flowcurve.csv" ] || { echo "run.sh: no $d/flowcurve.csv" >&2; exit 2; }
+        done
+    done
+    first=1
+    for tau in "${STRESS_TAUS[@]}"; do
+        for seed in "${STRESS_SEEDS[@]}"; do
+            awk -F, -v OFS=, -v tau="$tau" -v hdr="$first" 'NR == 1 { if (hdr == 1) print $0, "active.tau"; next }
+                { print $0, tau }' "$out/aoup_stress/tau${tau}_s${seed}/flowcurve.csv"
+            first=0
+        done
+    done > "$out/aoup_stress/flowcurves.csv"
+    "$vm" plot "$out/aoup_stress/flowcurves.csv" --x gdot --xerr gdot_err --y sigma --group active.tau --style points \
+        --logx --logy --legend bottom-right --title "AOUP under stress control, T_a = 2e-4, p0 = 3.9 (groups: tau_p)" \
+        --xlabel "shear rate ${GD}" --ylabel "shear stress #gs" --out "$out/aoup_stress/flow" || log "WARNING: plot failed: aoup_stress"
+fi
+# The constitutive model at an effective temperature (docs/validation.md "The thermal model at
+# the effective temperature"): every row of the ABP tables relabelled with T = T_eff of the free
+# vertex, T + xi v0^2 / (6 Dr), and of the AOUP table with the caged-vertex T_a / (1 + k tau_p /
+# xi) (k = --cage-k, a guess: docs/physics.md "Effective temperature"), then 'vmrheo fit hb'
+# (yield stresses, p0*(T_eff)) and 'vmrheo fit fstar' (sigma* per curve, on the rate-controlled
+# rows), and the measured classes laid over the thermal model's (T, p0) phase diagram.
+cfg() { # INI SECTION KEY
+    "$vm" config "$here/$1" ${S[@]+"${S[@]}"} | awk -F' = ' -v s="[$2]" -v k="$3" '/^\[/{c=$1} c==s && $1==k{print $2}'
+}
+relabel_T() { # CSV KEY abp|aoup Dr xi T Ta: the CSV with its T column (by name) set to T_eff of the row
+    awk -F, -v OFS=, -v key="$2" -v mode="$3" -v Dr="$4" -v xi="$5" -v T0="$6" -v Ta="$7" -v k="$cage_k" '
+        NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; print; next }
+        { x = $c[key]; $c["T"] = sprintf("%.10g", mode == "abp" ? T0 + xi * x * x / (6 * Dr) : T0 + Ta / (1 + k * x / xi)); print }' "$1"
+}
+if [ "$what" = teff ] || [ "$what" = all ]; then
+    for f in map_sweep.csv aoup_stress/flowcurves.csv map_classes.csv model_phase_boundaries.csv; do
+        [ -s "$out/$f" ] || { echo "run.sh: teff needs $out/$f (run.sh map and aoup_stress first, same --out)" >&2; exit 2; }
+    done
+    mkdir -p "$out/teff"
+    Dr=$(cfg abp_flowcurves.ini active Dr); xi=$(cfg abp_flowcurves.ini dynamics xi); T0=$(cfg abp_flowcurves.ini dynamics T)
+    Ta=$(cfg aoup_flowcurves.ini active T); xa=$(cfg aoup_flowcurves.ini dynamics xi); Ta0=$(cfg aoup_flowcurves.ini dynamics T)
+    relabel_T "$out/map_sweep.csv" active.v0 abp "$Dr" "$xi" "$T0" 0 > "$out/teff/abp_teff.csv"
+    relabel_T "$out/aoup_stress/flowcurves.csv" active.tau aoup 1 "$xa" "$Ta0" "$Ta" > "$out/teff/aoup_teff.csv"
+    log "fit hb (p0*(T_eff)) and fstar (sigma*(T_eff)) on the relabelled tables"
+    "$vm" fit hb "$out/teff/abp_teff.csv" --auto --include-unsteady --out "$out/teff/abp_hb.ini" \
+        > "$out/teff/abp_hb.log" 2>&1 || log "WARNING: fit hb failed (abp_hb.log)"
+    # sigma*: ABP from its rate-controlled curves, AOUP from the stress-controlled ones (the
+    # seeds of a tau_p pooled); the T labels only group the curves here
+    "$vm" fit fstar "$out/teff/abp_teff.csv" --control rate --include-unsteady --out "$out/teff/abp_fstar.ini" \
+        > "$out/teff/abp_fstar.log" 2>&1 || log "WARNING: fit fstar abp failed (abp_fstar.log)"
+    "$vm" fit fstar "$out/teff/aoup_teff.csv" --control stress --include-unsteady --out "$out/teff/aoup_fstar.ini" \
+        > "$out/teff/aoup_fstar.log" 2>&1 || log "WARNING: fit fstar aoup failed (aoup_fstar.log)"
+    # the model's constants (defaults: the paper's), for p0*(T) = c [1 - a ln(1 + b T)] and
+    # sigma* = kappa T^1.5 (p0 - p0m)^1.5, inverted for the temperature each measurement needs
+    eval "$("$vm" model params | awk -F' = ' '$1 ~ /^(c|a|b|kappa|p0m)$/ { printf "M_%s=%s\n", $1, $2 }')"
+    # p0*(T_eff), bracketed by the classes: in the model a curve thickens (DST, CST; or shows
+    # only its solid branch, 'yield', when its liquid branch is below the rate window) for
+    # p0 < p0*(T) and is Newtonian-like above, so p0* lies above the largest thickening p0 below
+    # the first Newtonian-like one and below that one; then the model temperatures at which its
+    # p0*(T) = c [1 - a ln(1 + b T)] meets the bracket: T_fit_lo < T_fit < T_fit_hi, next to
+    # the free-vertex T_eff and the model's p0*(T_eff)
+    awk -F, -v c="$M_c" -v a="$M_a" -v b="$M_b" -v Dr="$Dr" -v xi="$xi" -v T0="$T0" '
+        NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next }
+        { v = $h["active.v0"]; p = $h["p0"]; V[v] = 1; n++; rv[n] = v; rp[n] = p; lb = $h["label"]
+          rn[n] = (lb ~ /^Newtonian/ || lb ~ /^thinning/); ok[n] = (lb != "" && lb != "nan" && lb != "too few points")
+          if (ok[n] && rn[n] && (!(v in hi) || p < hi[v])) hi[v] = p }
+        function Tof(p) { return (exp((1 - p / c) / a) - 1) / b }
+        END { for (i = 1; i <= n; i++) { v = rv[i]
+                if (ok[i] && !rn[i] && (!(v in hi) || rp[i] < hi[v]) && (!(v in lo) || rp[i] > lo[v])) lo[v] = rp[i] }
+            print "active.v0,T_eff,pstar_above,pstar_below,model_pstar_at_T_eff,T_fit_lo,T_fit_hi"
+            for (v in V) { te = T0 + xi * v * v / (6 * Dr)
+                printf "%s,%.4g,%s,%s,%.4f,%s,%s\n", v, te, (v in lo) ? lo[v] : "nan", (v in hi) ? hi[v] : "nan",
+                    c * (1 - a * log(1 + b * te)), (v in hi) ? sprintf("%.3g", Tof(hi[v])) : 0,
+                    (v in lo) ? sprintf("%.3g", Tof(lo[v])) : "inf" } }' "$out/map_classes.csv" |
+        { read -r l; echo "$l"; sort -t, -k1,1g; } > "$out/teff/pstar_bracket.csv"
+    # sigma* per curve, and the temperature at which the model has that sigma*
+    for m in abp aoup; do
+        [ -s "$out/teff/${m}_fstar_fstar.csv" ] || continue
+        awk -F, -v k="$M_kappa" -v pm="$M_p0m" 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; print $0 ",T_model_sigma_star"; next }
+            { p = $h["p0"]; s = $h["sigma_star"]; t = (p > pm && s > 0) ? (s / (k * (p - pm) ^ 1.5)) ^ (2 / 3) : "nan"
+              print $0 "," t }' "$out/teff/${m}_fstar_fstar.csv" > "$out/teff/${m}_sigma_star.csv"
+    done
+    # AOUP: each curve's tau_p (from its T label) and the cage stiffness that the caged-vertex
+    # form T(tau_p) = T(0) / (1 + k tau_p / xi) gives against the tau_p = 0 curve
+    if [ -s "$out/teff/aoup_sigma_star.csv" ]; then
+        awk -F, -v Ta="$Ta" -v T0="$Ta0" -v k="$cage_k" -v xi="$xa" 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next }
+            { t = $h["T"] - T0; tau = (t > 0 && k > 0) ? xi * (Ta / t - 1) / k : 0; if (tau < 1e-9) tau = 0
+              n++; TT[n] = tau; Ts[n] = $h["T_model_sigma_star"]; S[n] = $h["sigma_star"]; E[n] = $h["sigma_star_err"]
+              if (tau == 0) T00 = Ts[n] }
+            END { print "active.tau,sigma_star,sigma_star_err,T_model_sigma_star,T_ratio_to_tau0,cage_k_fit"
+                for (i = 1; i <= n; i++) { r = (T00 > 0) ? Ts[i] / T00 : "nan"
+                    kf = (TT[i] > 0 && T00 > 0 && Ts[i] > 0) ? sprintf("%.3g", xi * (T00 / Ts[i] - 1) / TT[i]) : "nan"
+                    printf "%.6g,%s,%s,%s,%s,%s\n", TT[i], S[i], E[i], Ts[i], r, kf } }' "$out/teff/aoup_sigma_star.csv" |
+            { read -r l; echo "$l"; sort -t, -k1,1g; } > "$out/teff/aoup_tau_fit.csv"
+    fi
+    # the picture: the model's DST-CST and CST-Newtonian lines in the (T, p0) plane with the
+    # measured classes of the map at (T_eff, p0)
+    # (the model's CST-Newtonian line is its p0*(T): Newtonian above, thickening below, DST below
+    # the DST-CST line; a yield stress only at T = 0)
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; print "T,p0,series"; next }
+        { if ($h["p0_dst_cst"] != "nan" && $h["p0_dst_cst"] != "") print $h["T"] "," $h["p0_dst_cst"] ",model DST-CST"
+          if ($h["p0_cst_newtonian"] != "nan" && $h["p0_cst_newtonian"] != "") print $h["T"] "," $h["p0_cst_newtonian"] ",model CST-Newtonian" }' \
+        "$out/model_phase_boundaries.csv" > "$out/teff/model_lines.csv"
+    awk -F, -v Dr="$Dr" -v xi="$xi" -v T0="$T0" 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; print "T,p0,series"; next }
+        { v = $h["active.v0"]; te = T0 + xi * v * v / (6 * Dr); if (te <= 0) next
+          print sprintf("%.6g", te) "," $h["p0"] ",ABP " $h["label"] }' "$out/map_classes.csv" > "$out/teff/abp_points.csv"
+    "$vm" plot "$out/teff/model_lines.csv" "$out/teff/abp_points.csv" --x T --y p0 --group series --style lines --style points \
+        --logx --legend outside --width 1100 --title "ABP map at T_eff = xi v0^2/(6 Dr); thermal model lines" \
+        --xlabel "T (model), T_eff (ABP)" --ylabel "p0" --out "$out/teff/phase_overlay" ||
+        log "WARNING: plot failed: phase_overlay"
 fi
 log "done: tables and plots in $out"
