@@ -89,4 +89,22 @@ done
 expect_status 2 "$V" run "${C[@]}" "${ABP[@]}" --set tissue.forces=area_perimeter --set run.steps=10 --out "$D/bad"
 grep -q "needs the force term 'active'" "$D/err" || { cat "$D/err"; fail "message for tissue.forces without active"; }
 
+# ---- active.stress = swim: the same trajectory under rate control (energy, T1s equal), the
+# swim stress in the outputs (sigma_xx + sigma_yy lower by the swim pressure, negative), and
+# refused for ABP without rotational diffusion
+"$V" run "${C[@]}" "${AOUP[@]}" --set run.steps=400 --from "$P" --out "$D/pas" || fail "aoup passive"
+"$V" run "${C[@]}" "${AOUP[@]}" --set active.stress=swim --set run.steps=400 --from "$P" --out "$D/swim" || fail "aoup swim"
+python3 - "$D/pas/timeseries.csv" "$D/swim/timeseries.csv" <<'EOF' || fail "swim stress outputs"
+import csv, sys
+a = list(csv.DictReader(open(sys.argv[1]))); b = list(csv.DictReader(open(sys.argv[2])))
+assert len(a) == len(b) > 2
+for r, q in zip(a, b):
+    assert r["energy"] == q["energy"] and r["t1_events"] == q["t1_events"], (r, q)
+    d = float(q["sigma_xx"]) + float(q["sigma_yy"]) - float(r["sigma_xx"]) - float(r["sigma_yy"])
+    assert d < 0, d
+EOF
+expect_status 2 "$V" run "${C[@]}" --set active.model=abp --set active.v0=0.1 --set active.Dr=0 \
+    --set active.stress=swim --set run.steps=10 --from "$P" --out "$D/bad2"
+grep -q "active.stress = swim with active.model = abp needs active.Dr > 0" "$D/err" || { cat "$D/err"; fail "message for swim without Dr"; }
+
 echo "$NAME: ok"
