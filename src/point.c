@@ -81,17 +81,31 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     int ps = vmr_sim_prep_status(*s);
     r->prep_converged = ps == VMR_PREP_CONVERGED ? 1 : ps == VMR_PREP_UNCONVERGED ? 0 : -1;
     r->strain = vmr_sim_strain(*s) - sr.strain0;
+    int arrested = 0;
     double dt = vmr_sim_time(*s) - sr.time0;
     r->t1_refused = vmr_sim_t1_refused(*s) - sr.t1r_0;
     r->t1_rate = dt > 0 ? (double)(vmr_sim_t1_count(*s) - sr.t1_0) / (vmr_sim_ncells(*s) * dt) : 0.0;
     vmr_steady_result rs, rg, rp, rq;
-    int st = vmr_steady_estimate(sr.strain, sr.sigma, sr.n, &o->steady, &rs);
+    vmr_steady_opts so = o->steady;
+    int st = vmr_steady_estimate(sr.strain, sr.sigma, sr.n, &so, &rs);
+    if (!st && control && rs.n_used == 0 && sr.n > 0) {
+        /* under stress control an arrested tissue (below its yield stress) may never
+         * reach the transient strain: then the second half in time is averaged and the
+         * point is kept, flagged unsteady (too short), rather than lost (docs/steady.md) */
+        so.transient_strain = 0.0;
+        so.min_drop_fraction = so.min_drop_fraction > 0.5 ? so.min_drop_fraction : 0.5;
+        vmr_log(VMR_LOG_WARN, "%s: the strain %g never reached the transient strain %g (an arrested "
+                "tissue?): the second half in time is averaged, the point is flagged unsteady", dir, r->strain,
+                o->steady.transient_strain);
+        st = vmr_steady_estimate(sr.strain, sr.sigma, sr.n, &so, &rs);
+        arrested = 1;
+    }
     if (!st)
-        st = vmr_steady_estimate(sr.strain, sr.gdot, sr.n, &o->steady, &rg);
+        st = vmr_steady_estimate(sr.strain, sr.gdot, sr.n, &so, &rg);
     if (!st)
-        st = vmr_steady_estimate(sr.strain, sr.fperim, sr.n, &o->steady, &rp);
+        st = vmr_steady_estimate(sr.strain, sr.fperim, sr.n, &so, &rp);
     if (!st)
-        st = vmr_steady_estimate(sr.strain, sr.fstress, sr.n, &o->steady, &rq);
+        st = vmr_steady_estimate(sr.strain, sr.fstress, sr.n, &so, &rq);
     if (!st) {
         r->fsolid_p = rp.mean;
         r->fsolid_p_err = rp.err;
@@ -103,6 +117,10 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
         return vmr_fail_prefix(st, "steady-state estimate");
     /* the rows are finite (segment.c), so a non-finite average is a blow-up
      * of its own: it must not reach result.json or sweep.csv */
+    if (rs.n_used == 0)
+        return vmr_fail(VMR_ERR_INVALID, "nothing to average in %s: the point's strain %g never reached the "
+                        "transient strain %g; run the point longer or cut less", dir, r->strain,
+                        o->steady.transient_strain);
     if (!isfinite(rs.mean) || (control && !isfinite(rg.mean)) || !isfinite(rp.mean) || !isfinite(rq.mean))
         return vmr_fail(VMR_ERR_BLOWUP, "numerical blow-up: non-finite steady average (sigma_xy %g, shear rate %g, "
                         "solid fractions %g, %g) in %s", rs.mean, control ? rg.mean : p->rate, rp.mean, rq.mean,
@@ -128,6 +146,10 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     } else {
         r->gdot = p->rate;
         r->gdot_err = 0.0;
+    }
+    if (arrested) {
+        r->steady = 0;
+        r->reason = VMR_STEADY_TOO_SHORT;
     }
     r->eta = r->sigma / r->gdot;
     double rel2 = 0;

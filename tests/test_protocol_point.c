@@ -56,6 +56,51 @@ static void test_stress_control(void **state)
     vmr_sim_free(&s);
 }
 
+/* A point whose strain never reaches the transient strain: under stress
+ * control (a solid tissue held below its yield stress) it is kept, averaged
+ * over its second half and flagged unsteady (too short); under rate control
+ * it fails with a message, never as a "blow-up". */
+static void test_arrested(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_params_default(&p);
+    p.N = 36;
+    p.p0 = 3.7;
+    p.T = 0.0;
+    vmr_prepare_opts po;
+    vmr_prepare_opts_default(&po);
+    po.time_hot = 5.0;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_prepare(&p, &po, &s, NULL), 0);
+    char *d = vmr_test_tmpdir("pt_arrested");
+    vmr_point_opts o;
+    vmr_point_opts_default(&o);
+    o.control = VMR_SHEAR_STRESS;
+    o.value = 1e-3;
+    o.segment.steps = 20000;
+    o.segment.output_every = 50;
+    o.steady.transient_strain = 0.5;
+    vmr_point_result r;
+    assert_int_equal(vmr_point_run(&s, d, &o, 0, &r), 0);
+    print_message("arrested: strain %.3g, sigma %.4g +- %.2g, gdot %.3g +- %.2g, steady %d reason %d\n", r.strain,
+                  r.sigma, r.sigma_err, r.gdot, r.gdot_err, r.steady, r.reason);
+    assert_true(fabs(r.strain) < 0.5);
+    assert_int_equal(r.steady, 0);
+    assert_int_equal(r.reason, VMR_STEADY_TOO_SHORT);
+    assert_true(isfinite(r.sigma) && isfinite(r.gdot));
+    assert_true(fabs(r.sigma - 1e-3) < 5e-4); /* the feedback holds the stress */
+    assert_true(fabs(r.gdot) < 1e-4);          /* and the solid does not flow */
+    char *d2 = vmr_test_tmpdir("pt_short_rate");
+    o.control = VMR_SHEAR_RATE;
+    o.value = 1e-3;
+    o.segment.steps = 1000;
+    assert_int_equal(vmr_point_run(&s, d2, &o, 0, &r), VMR_ERR_INVALID);
+    print_message("rate control: %s\n", vmr_error_detail());
+    assert_non_null(strstr(vmr_error_detail(), "never reached the transient strain"));
+    vmr_sim_free(&s);
+}
+
 /* Under rate control the rate is the imposed one, exactly, and the stress
  * of a fluid is positive. */
 static void test_rate_control(void **state)
@@ -154,7 +199,7 @@ static void test_check(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_stress_control), cmocka_unit_test(test_rate_control),
+        cmocka_unit_test(test_stress_control), cmocka_unit_test(test_arrested), cmocka_unit_test(test_rate_control),
         cmocka_unit_test(test_result_round_trip), cmocka_unit_test(test_precise), cmocka_unit_test(test_check),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
