@@ -32,4 +32,16 @@ awk -F, 'NR > 1 && $1 == 0.3 { if ($3 < 0.0299 || $3 > 0.0301) bad = 1; n++ } EN
     "$D/out/map_teff_model.csv" || fail "T_eff of v0 = 0.3 is not 0.03"
 [ "$(tail -n +2 "$D/out/aoup_classes.csv" | wc -l)" -eq 5 ] || fail "aoup_classes: 5 rows expected"
 [ "$(tail -n +2 "$D/out/hertaeg_classes.csv" | wc -l)" -eq 2 ] || fail "hertaeg_classes: 2 rows expected"
+# aoup_stress: one stress-controlled curve per tau_p, pooled with its tau_p; teff: the relabelled
+# tables (T = T_eff of the free vertex: v0 = 0.3 -> 0.03), the p0* bracket per v0, the overlay
+[ "$(tail -n +2 "$D/out/aoup_stress/flowcurves.csv" | wc -l)" -eq 9 ] || fail "aoup_stress: 3 tau_p x 3 stresses expected"
+head -1 "$D/out/aoup_stress/flowcurves.csv" | grep -q ',active.tau$' || fail "aoup_stress: no active.tau column"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["active.v0"] == 0.3 { if ($c["T"] < 0.0299 || $c["T"] > 0.0301) bad = 1; n++ }
+    END { exit bad || n == 0 }' "$D/out/teff/abp_teff.csv" || fail "teff: T of v0 = 0.3 is not 0.03"
+[ "$(tail -n +2 "$D/out/teff/pstar_bracket.csv" | wc -l)" -eq 7 ] || fail "pstar_bracket: 7 rows expected"
+is_png "$D/out/teff/phase_overlay.png" || fail "teff/phase_overlay.png missing"
+# --tables-only makes the same tables again without running anything
+cp "$D/out/map_classes.csv" "$D/mc.csv"
+bash "$F" map --scale smoke --tables-only --vmrheo "$V" --out "$D/out" >"$D/log2" 2>&1 || { tail "$D/log2"; fail "--tables-only"; }
+cmp -s "$D/mc.csv" "$D/out/map_classes.csv" || fail "--tables-only changed map_classes.csv"
 echo "cli_active_examples: all passed"
