@@ -103,6 +103,12 @@ static const vmr_param cli_table[] = {
     I("flowcurve", "min_blocks", fc_min_blocks, 8, 4, 1e6, "blocks", "fewest independent blocks a steady average needs"),
     D("flowcurve", "drift_threshold", fc_drift, 3.0, 0, 1e6, "standard errors",
       "largest |mean(2nd half) - mean(1st half)| / error of a steady point"),
+    D("flowcurve", "target_rel_err", fc_target_rel_err, 0, 0, 0.99, "-",
+      "stop a point early once its measured response (stress under rate control, rate under stress control) is "
+      "steady with a plateaued blocking error at most this fraction of its value; point_strain / point_steps stay "
+      "the maximum (0: off). docs/steady.md \"Stopping on precision\""),
+    D("flowcurve", "min_point_strain", fc_min_point_strain, 0, 0, 1e9, "strain",
+      "with target_rel_err: the least strain of a point before it may stop early"),
     LS("relax", "p0", rx_p0, 1e-6, 100, "-", "shape indices (comma list; empty: tissue.p0)"),
     I("relax", "runs", rx_runs, 4, 1, 10000, "runs", "independent runs per p0 (seeds tissue.seed, tissue.seed + 1, ...)"),
     D("relax", "time", rx_time, 1000, 1e-9, 1e12, "time", "measured time of each run"),

@@ -57,6 +57,7 @@ typedef struct vmr_cli_config {
     double fc_transient;
     int fc_min_blocks;
     double fc_drift;
+    double fc_target_rel_err, fc_min_point_strain;
     /* [relax] */
     vmr_cli_list rx_p0;
     int rx_runs;

@@ -30,6 +30,8 @@ void vmr_cli_point_opts(const run_opts *o, double value, const char *meta, vmr_p
     po->steady.transient_strain = c->fc_transient;
     po->steady.min_blocks = c->fc_min_blocks;
     po->steady.drift_threshold = c->fc_drift;
+    po->target_rel_err = c->fc_target_rel_err;
+    po->min_strain = c->fc_min_point_strain;
 }
 
 void vmr_cli_flowcurve_opts(const run_opts *o, const char *meta, vmr_flowcurve_opts *fo)

@@ -45,6 +45,33 @@ const char *vmr_point_direction_name(enum vmr_point_direction d)
     return d == VMR_POINT_UP ? "up" : d == VMR_POINT_DOWN ? "down" : "";
 }
 
+/* The early-stop criterion, from the series alone (so a resumed point stops
+ * at the same row): the measured response steady, its error plateaued and
+ * within the target, and the strain past min_strain. */
+static int precise_enough(const vmr_segment_result *sr, void *user)
+{
+    const vmr_point_opts *o = user;
+    if (sr->n < 2 || fabs(sr->strain[sr->n - 1]) < o->min_strain)
+        return 0;
+    const double *x = o->control == VMR_SHEAR_STRESS ? sr->gdot : sr->sigma;
+    vmr_steady_result q;
+    if (vmr_steady_estimate(sr->strain, x, sr->n, &o->steady, &q) != VMR_OK) {
+        vmr_clear_error();
+        return 0;
+    }
+    if (o->control == VMR_SHEAR_STRESS) {
+        /* the imposed stress must be held, steadily, too */
+        vmr_steady_result qs;
+        if (vmr_steady_estimate(sr->strain, sr->sigma, sr->n, &o->steady, &qs) != VMR_OK) {
+            vmr_clear_error();
+            return 0;
+        }
+        if (!qs.steady)
+            return 0;
+    }
+    return q.steady && q.plateau && isfinite(q.err) && q.mean != 0 && q.err <= o->target_rel_err * fabs(q.mean);
+}
+
 int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int resume, vmr_point_result *r)
 {
     memset(r, 0, sizeof *r);
@@ -61,7 +88,15 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
             return vmr_fail_prefix(st, "point parameters");
     }
     vmr_segment_result sr;
-    int rc = vmr_segment_run(s, dir, &o->segment, resume, NULL, &sr);
+    vmr_segment_opts so_seg = o->segment;
+    if (o->target_rel_err > 0) {
+        if (!(o->target_rel_err < 1) || !(o->min_strain >= 0))
+            return vmr_fail(VMR_ERR_INVALID, "vmr_point_run: target_rel_err = %g must be in (0, 1), min_strain = %g "
+                            ">= 0", o->target_rel_err, o->min_strain);
+        so_seg.done = precise_enough;
+        so_seg.done_user = (void *)o;
+    }
+    int rc = vmr_segment_run(s, dir, &so_seg, resume, NULL, &sr);
     if (rc == VMR_OK && o->after_segment && o->after_segment(*s, o->after_user) != 0)
         rc = vmr_fail(VMR_ERR_IO, "the observers of the point in %s failed", dir);
     if (rc != VMR_OK) {
@@ -84,6 +119,7 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     int arrested = 0;
     double dt = vmr_sim_time(*s) - sr.time0;
     r->t1_refused = vmr_sim_t1_refused(*s) - sr.t1r_0;
+    r->stopped_on_precision = sr.done_early;
     r->t1_rate = dt > 0 ? (double)(vmr_sim_t1_count(*s) - sr.t1_0) / (vmr_sim_ncells(*s) * dt) : 0.0;
     vmr_steady_result rs, rg, rp, rq;
     vmr_steady_opts so = o->steady;
@@ -150,6 +186,10 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     if (arrested) {
         r->steady = 0;
         r->reason = VMR_STEADY_TOO_SHORT;
+    }
+    {
+        double v = control ? r->gdot : r->sigma, e = control ? r->gdot_err : r->sigma_err;
+        r->response_rel_err = isfinite(e) && v != 0 ? fabs(e / v) : NAN;
     }
     r->eta = r->sigma / r->gdot;
     double rel2 = 0;
@@ -225,6 +265,11 @@ int vmr_point_write(const char *path, const vmr_point_result *r)
         cJSON_AddBoolToObject(o, "prepared_converged", r->prep_converged);
     else
         cJSON_AddNullToObject(o, "prepared_converged");
+    cJSON_AddBoolToObject(o, "stopped_on_precision", r->stopped_on_precision);
+    if (isfinite(r->response_rel_err))
+        cJSON_AddNumberToObject(o, "response_rel_err", r->response_rel_err);
+    else
+        cJSON_AddNullToObject(o, "response_rel_err");
     int st = vmr_json_write(path, o);
     cJSON_Delete(o);
     return st;
@@ -279,6 +324,10 @@ int vmr_point_read(const char *path, vmr_point_result *r)
     r->t1_refused = cJSON_IsNumber(tr) ? (long)tr->valuedouble : -1;
     const cJSON *pc = cJSON_GetObjectItemCaseSensitive(o, "prepared_converged");
     r->prep_converged = cJSON_IsBool(pc) ? cJSON_IsTrue(pc) : -1;
+    const cJSON *sp = cJSON_GetObjectItemCaseSensitive(o, "stopped_on_precision");
+    r->stopped_on_precision = cJSON_IsTrue(sp);
+    const cJSON *re = cJSON_GetObjectItemCaseSensitive(o, "response_rel_err");
+    r->response_rel_err = cJSON_IsNumber(re) ? re->valuedouble : NAN;
     cJSON_Delete(o);
     return ok ? VMR_OK : vmr_fail(VMR_ERR_FORMAT, "%s: not a point result (a key is missing or mistyped)", path);
 }
@@ -307,7 +356,7 @@ int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, co
         return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
     fprintf(f, "point,control,direction,target,p0,T,seed,sigma,sigma_err,gdot,gdot_err,eta,eta_err,strain,"
                "steps,steady,reason,n_blocks,plateau,drift,t1_rate,frac_solid_perimeter,frac_solid_perimeter_err,"
-               "frac_solid_stress,frac_solid_stress_err,precise,prepared_converged,t1_refused");
+               "frac_solid_stress,frac_solid_stress_err,precise,prepared_converged,t1_refused,stop,response_rel_err");
     if (name)
         fprintf(f, ",%s", name);
     fputc('\n', f);
@@ -320,6 +369,7 @@ int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, co
                 x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
                 x->n_blocks, x->plateau, x->drift, x->t1_rate, x->fsolid_p, x->fsolid_p_err, x->fsolid_s,
                 x->fsolid_s_err, vmr_point_precise(x), x->prep_converged, x->t1_refused);
+        fprintf(f, ",%s,%.4g", x->stopped_on_precision ? "precision" : "length", x->response_rel_err);
         if (name)
             fprintf(f, ",%.10g", value[i]);
         fputc('\n', f);

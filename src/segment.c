@@ -649,6 +649,10 @@ int vmr_segment_run(vmr_sim **sp, const char *dir, const vmr_segment_opts *o, in
                 st = vmr_fail(VMR_ERR_IO, "an observer of the segment in %s failed at step %ld", dir, step);
                 break;
             }
+            if (!last && o->done && r->n % (r->n / 50 > 10 ? r->n / 50 : 10) == 0 && o->done(r, o->done_user)) {
+                r->done_early = 1;
+                break;
+            }
             double now = vmr_wall_now();
             if (!last && ((o->checkpoint_steps > 0 && since_ckpt >= o->checkpoint_steps) ||
                           (o->checkpoint_wall > 0 && now - last_ckpt >= o->checkpoint_wall))) {

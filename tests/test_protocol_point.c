@@ -9,6 +9,7 @@
 #include "testutil.h"
 #include "vmrheo/prepare.h"
 #include "vmrheo/point.h"
+#include "vmrheo/io.h"
 
 /* a fluid tissue (p0 = 4.2 above the rigidity transition, warm) */
 static vmr_sim *fluid(void)
@@ -98,6 +99,75 @@ static void test_arrested(void **state)
     assert_int_equal(vmr_point_run(&s, d2, &o, 0, &r), VMR_ERR_INVALID);
     print_message("rate control: %s\n", vmr_error_detail());
     assert_non_null(strstr(vmr_error_detail(), "never reached the transient strain"));
+    vmr_sim_free(&s);
+}
+
+/* Stopping on precision (target_rel_err): the point ends before its maximum
+ * strain with the measured error within the target, records it, and a
+ * point interrupted and resumed ends at the same step with the same bits;
+ * with the target off it runs its whole length. */
+static long stop_calls, stop_at;
+static int stop_after(void *user)
+{
+    (void)user;
+    return ++stop_calls == stop_at;
+}
+
+static void test_stop_on_precision(void **state)
+{
+    (void)state;
+    vmr_point_opts o;
+    vmr_point_opts_default(&o);
+    o.control = VMR_SHEAR_RATE;
+    o.value = 5e-2;
+    o.segment.strain = 20.0;
+    o.segment.output_every = 20;
+    o.steady.transient_strain = 0.2;
+    o.target_rel_err = 0.05;
+    o.min_strain = 0.5;
+    vmr_sim *s = fluid();
+    vmr_sim *s2 = NULL;
+    assert_int_equal(vmr_sim_copy(s, &s2), 0);
+    char *d = vmr_test_tmpdir("pt_prec");
+    vmr_point_result r, q;
+    assert_int_equal(vmr_point_run(&s, d, &o, 0, &r), 0);
+    print_message("on precision: strain %.3g of 20, steps %ld, sigma %.5g +- %.2g (rel %.3g), stopped %d\n", r.strain,
+                  r.steps, r.sigma, r.sigma_err, r.response_rel_err, r.stopped_on_precision);
+    assert_int_equal(r.stopped_on_precision, 1);
+    assert_true(r.strain >= 0.5 && r.strain < 20.0);
+    assert_true(r.response_rel_err <= 0.05 && r.steady && r.plateau);
+    assert_true(fabs(r.response_rel_err - r.sigma_err / r.sigma) <= 1e-12);
+    vmr_point_result rr;
+    char *rj = vmr_path_join(d, "result.json");
+    assert_int_equal(vmr_point_write(rj, &r), 0);
+    assert_int_equal(vmr_point_read(rj, &rr), 0);
+    assert_int_equal(rr.stopped_on_precision, 1);
+    assert_true(rr.response_rel_err == r.response_rel_err);
+    free(rj);
+    /* interrupted a third of the way, then resumed: the same end, bit for bit */
+    char *d2 = vmr_test_tmpdir("pt_prec_resume");
+    vmr_point_opts oi = o;
+    stop_calls = 0;
+    stop_at = r.steps / 3;
+    oi.segment.stop = stop_after;
+    assert_int_equal(vmr_point_run(&s2, d2, &oi, 0, &q), VMR_ERR_INTERRUPTED);
+    vmr_sim_free(&s2);
+    assert_int_equal(vmr_point_run(&s2, d2, &o, 1, &q), 0);
+    assert_int_equal(q.steps, r.steps); /* steps of the whole point */
+    assert_int_equal(q.stopped_on_precision, 1);
+    assert_memory_equal(&q.sigma, &r.sigma, sizeof r.sigma);
+    assert_memory_equal(&q.sigma_err, &r.sigma_err, sizeof r.sigma_err);
+    vmr_sim_free(&s2);
+    /* off: the whole length */
+    vmr_point_opts of = o;
+    of.target_rel_err = 0.0;
+    of.segment.strain = 2.0;
+    char *d3 = vmr_test_tmpdir("pt_prec_off");
+    assert_int_equal(vmr_point_run(&s, d3, &of, 0, &q), 0);
+    assert_int_equal(q.stopped_on_precision, 0);
+    assert_true(fabs(q.strain - 2.0) < 1e-6);
+    of.target_rel_err = 1.5;
+    assert_int_equal(vmr_point_run(&s, d3, &of, 0, &q), VMR_ERR_INVALID);
     vmr_sim_free(&s);
 }
 
@@ -199,7 +269,7 @@ static void test_check(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_stress_control), cmocka_unit_test(test_arrested), cmocka_unit_test(test_rate_control),
+        cmocka_unit_test(test_stress_control), cmocka_unit_test(test_arrested), cmocka_unit_test(test_stop_on_precision), cmocka_unit_test(test_rate_control),
         cmocka_unit_test(test_result_round_trip), cmocka_unit_test(test_precise), cmocka_unit_test(test_check),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

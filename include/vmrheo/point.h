@@ -38,6 +38,14 @@ typedef struct vmr_point_opts {
      * that a point with a result has them (nonzero fails the point); NULL */
     int (*after_segment)(vmr_sim *s, void *user);
     void *after_user;
+    /* early stop (docs/steady.md "Stopping on precision"): with target_rel_err
+     * > 0 the point ends as soon as its measured response (the stress under
+     * rate control, the rate under stress control) is steady, its blocking
+     * error has reached a plateau and is at most target_rel_err of its value,
+     * and |strain| >= min_strain; the segment's steps/strain stay the maximum.
+     * 0: off (the default) */
+    double target_rel_err;
+    double min_strain;
 } vmr_point_opts;
 
 /* The outcome of a point (result.json). */
@@ -63,6 +71,8 @@ typedef struct vmr_point_result {
     int prep_converged;     /* the minimisation of the starting state converged: 1, 0, -1 unknown
                              * (a state that does not record it, older result.json) */
     int refused;            /* the point's resume was refused (not stored; vmr_segment_result.refused) */
+    int stopped_on_precision; /* the point ended on target_rel_err before its length (0 also for older files) */
+    double response_rel_err;  /* error / |value| of the measured response at the end (NaN: undefined) */
 } vmr_point_result;
 
 /* Largest relative error of a point's measured response (the rate under

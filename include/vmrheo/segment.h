@@ -43,6 +43,8 @@ typedef struct vmr_segment_progress {
     double eta_seconds;  /* estimated time left (-1: unknown) */
 } vmr_segment_progress;
 
+struct vmr_segment_result;
+
 typedef struct vmr_segment_opts {
     long steps;            /* stop after this many steps of the segment (0: not set) */
     double strain;         /* stop when |strain since the start| reaches this (0: not set) */
@@ -67,6 +69,14 @@ typedef struct vmr_segment_opts {
      * stopped before they are written; it removes them with
      * vmr_segment_remove_checkpoints */
     int keep_checkpoints;
+    /* polled after time-series rows (not every row: when the series holds a
+     * multiple of max(10, n/50) rows, so that the cost stays O(n log n)):
+     * nonzero ends the segment as completed before its steps or strain are
+     * reached (a steady point that reached its precision; r->done_early).
+     * The decision must depend only on r's series, so that a resumed
+     * segment ends at the same row. NULL: never */
+    int (*done)(const struct vmr_segment_result *r, void *user);
+    void *done_user;
 } vmr_segment_opts;
 
 /* What a segment did. Its time series (the columns the steady-state
@@ -93,6 +103,7 @@ typedef struct vmr_segment_result {
      * ("bow-tie") cells they saw, which the model allows */
     long checks, bowtie_checks, bowtie_first_step;
     int bowtie_max;
+    int done_early;        /* the done callback ended the segment */
 } vmr_segment_result;
 
 /* The defaults: no stop condition (set steps or strain), a row every 100
