@@ -143,7 +143,13 @@ assert list(rows[0].keys())[-1]=='active.v0', rows[0].keys()
 assert [float(r['active.v0']) for r in rows]==[0.0]*4+[0.1]*4, [r['active.v0'] for r in rows]
 PY"
 # the v0 = 0 half is the sweep without the key (same points, streams, tissues)
-check "key value 0 reproduces the sweep without the key" "cmp -s <(cut -d, -f1-28 '$T/key/sweep.csv' | head -5) '$T/key0/sweep.csv'"
+check "key value 0 reproduces the sweep without the key" "python3 - '$T/key/sweep.csv' '$T/key0/sweep.csv' <<'PY'
+import csv,sys
+a=list(csv.DictReader(open(sys.argv[1]))); b=list(csv.DictReader(open(sys.argv[2])))
+assert len(b)==4 and list(a[0].keys())==list(b[0].keys())+['active.v0'], (a[0].keys(), b[0].keys())
+for r,q in zip(a[:4],b):
+    assert {k:r[k] for k in q}==q, (r,q)
+PY"
 check "v0 = 0.1 changes the stress" "! cmp -s <(cut -d, -f8 '$T/key/sweep.csv' | sed -n 2,5p) <(cut -d, -f8 '$T/key/sweep.csv' | sed -n 6,9p)"
 check "manifest records the key per point" "python3 -c \"import json; m=json.load(open('$T/key/manifest.json')); assert [p['active.v0'] for p in m['points']]==[0]*4+[0.1]*4\""
 check "a tissue prepared per key value" "[ -f '$T/key/prepared/p0_3.9_seed_1_active.v0_0.1.state' ] && [ -f '$T/key/prepared/p0_3.9_seed_2_active.v0_0.state' ]"
