@@ -69,7 +69,11 @@ static int precise_enough(const vmr_segment_result *sr, void *user)
         if (!qs.steady)
             return 0;
     }
-    return q.steady && q.plateau && isfinite(q.err) && q.mean != 0 && q.err <= o->target_rel_err * fabs(q.mean);
+    /* four times the blocks of a steady average: the error of the blocking
+     * error itself falls as 1/sqrt(2 (n_blocks - 1)), 27 % at 8 blocks, 13 %
+     * at 32, and a series cut at its first "good" moment picks the low side */
+    return q.steady && q.plateau && q.n_blocks >= 4 * o->steady.min_blocks && isfinite(q.err) && q.mean != 0 &&
+           q.err <= o->target_rel_err * fabs(q.mean);
 }
 
 int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int resume, vmr_point_result *r)

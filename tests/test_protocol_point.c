@@ -120,8 +120,8 @@ static void test_stop_on_precision(void **state)
     vmr_point_opts_default(&o);
     o.control = VMR_SHEAR_RATE;
     o.value = 5e-2;
-    o.segment.strain = 20.0;
-    o.segment.output_every = 20;
+    o.segment.strain = 60.0;
+    o.segment.output_every = 10;
     o.steady.transient_strain = 0.2;
     o.target_rel_err = 0.05;
     o.min_strain = 0.5;
@@ -131,10 +131,10 @@ static void test_stop_on_precision(void **state)
     char *d = vmr_test_tmpdir("pt_prec");
     vmr_point_result r, q;
     assert_int_equal(vmr_point_run(&s, d, &o, 0, &r), 0);
-    print_message("on precision: strain %.3g of 20, steps %ld, sigma %.5g +- %.2g (rel %.3g), stopped %d\n", r.strain,
+    print_message("on precision: strain %.3g of 60, steps %ld, sigma %.5g +- %.2g (rel %.3g), stopped %d\n", r.strain,
                   r.steps, r.sigma, r.sigma_err, r.response_rel_err, r.stopped_on_precision);
     assert_int_equal(r.stopped_on_precision, 1);
-    assert_true(r.strain >= 0.5 && r.strain < 20.0);
+    assert_true(r.strain >= 0.5 && r.strain < 60.0);
     assert_true(r.response_rel_err <= 0.05 && r.steady && r.plateau);
     assert_true(fabs(r.response_rel_err - r.sigma_err / r.sigma) <= 1e-12);
     vmr_point_result rr;
