@@ -311,6 +311,8 @@ VMR_INTERNAL int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_re
 /* the step's topology stage: vmr_t1_sweep by length, no budget, the counts added to s */
 VMR_INTERNAL int vmr_mesh_t1_apply(struct vmr_sim *s);
 
+/* hexagonal.c: the regular hexagonal lattice of p (tissue.initial = hexagonal) */
+VMR_INTERNAL int vmr_hexagonal_create(const vmr_params *p, vmr_sim **out);
 /* voronoi.c */
 VMR_INTERNAL int vmr_voronoi_build(vmr_mesh *m, int n, const double *px, const double *py,
                                    double Lx, double Ly);

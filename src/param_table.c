@@ -515,6 +515,8 @@ static const vmr_param_choice active_models[] = {
     {"none", VMR_ACTIVE_NONE}, {"abp", VMR_ACTIVE_ABP}, {"aoup", VMR_ACTIVE_AOUP}, {NULL, 0}};
 static const vmr_param_choice active_distributions[] = {
     {"cells", VMR_ACTIVE_CELLS}, {"length", VMR_ACTIVE_LENGTH}, {NULL, 0}};
+static const vmr_param_choice initial_states[] = {
+    {"voronoi", VMR_INITIAL_VORONOI}, {"hexagonal", VMR_INITIAL_HEXAGONAL}, {NULL, 0}};
 static const vmr_param_choice conventions[] = {
     {"paper", VMR_STRESS_PAPER}, {"virial", VMR_STRESS_VIRIAL}, {NULL, 0}};
 
@@ -558,6 +560,18 @@ static const vmr_param table[] = {
         "seed of the tessellation and of the noise. Read by strtoull: decimal, hexadecimal with `0x`, octal with "
         "a leading 0.",
         "seed"),
+    /* the initial tissue: records written only when not the default (REC_SPARSE), so that the state
+     * file of a Voronoi tissue keeps its bytes */
+    {"tissue", "initial", VMR_PARAM_CHOICE, OFF(initial), VMR_INITIAL_VORONOI, NULL, 0, 0,
+     VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "-",
+     "the initial tissue: voronoi (periodic Voronoi tessellation of N random points, disordered) or hexagonal "
+     "(a regular hexagonal lattice of N = nx x ny cells of area mean(A0), ny even, in a box nx a by ny a sqrt(3)/2; "
+     "the preparation skips its hot run; docs/protocols.md \"Hexagonal reference\")",
+     initial_states, 0, 0, 0, 0, NULL, "initial", NULL, 0},
+    NUM("tissue", "hex_nx", VMR_PARAM_INT, hex_nx, 0, 0, 5e7, VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "cells",
+        "cells per row of the hexagonal lattice (tissue.initial = hexagonal); N / hex_nx rows, an even number. 0: "
+        "the factorisation N = nx ny with ny even whose box is closest to square (N = 100: 10 x 10)",
+        "hex_nx"),
     NUM("dynamics", "T", VMR_PARAM_DOUBLE, T, 2e-4, 0, 1e3, 0, "energy", "temperature: <f f> = 2 xi T delta", "T"),
     NUM("dynamics", "dt", VMR_PARAM_DOUBLE, dt, 0.01, 1e-12, 10, 0, "time", "time step", "dt"),
     NUM("dynamics", "xi", VMR_PARAM_DOUBLE, xi, 1.0, 1e-12, 1e12, 0, "energy time / length^2",

@@ -113,6 +113,12 @@ int vmr_params_check(const vmr_params *p)
             "shear.B = %g is unstable with dynamics.dt = %g and dynamics.xi = %g: B dt xi = %g (the stress "
             "feedback diverges from about 100); use shear.B <= %.3g", p->B, p->dt, p->xi, p->B * p->dt * p->xi,
             10.0 / (p->dt * p->xi));
+    /* the hexagonal lattice must tile N cells (vmr_hexagonal_lattice names the keys) */
+    if (p->initial == VMR_INITIAL_HEXAGONAL) {
+        int st = vmr_hexagonal_lattice(p, NULL, NULL, NULL, NULL);
+        if (st)
+            return st;
+    }
     return vmr_force_params_check(p);
 }
 

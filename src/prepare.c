@@ -51,7 +51,9 @@ int vmr_prepare(const vmr_params *p, const vmr_prepare_opts *o, vmr_sim **out, v
     if (o->stop)
         vmr_sim_set_stop_callback(s, o->stop, o->stop_user);
     pi->phase = "hot run";
-    pi->hot_steps = (long)llround(o->time_hot / hot.dt);
+    /* a hexagonal lattice is already a minimum (a binary mixture on it relaxes
+     * in the minimisation): the hot run would melt it */
+    pi->hot_steps = p->initial == VMR_INITIAL_HEXAGONAL ? 0 : (long)llround(o->time_hot / hot.dt);
     st = vmr_sim_run(s, pi->hot_steps);
     if (st) {
         vmr_sim_free(&s);

@@ -98,6 +98,8 @@ int vmr_sim_create(const vmr_params *p, vmr_sim **out)
     int st = vmr_params_check(p);
     if (st)
         return st;
+    if (p->initial == VMR_INITIAL_HEXAGONAL)
+        return vmr_hexagonal_create(p, out);
     int n = p->N;
     double area = 0.0;
     for (int c = 0; c < n; c++)

@@ -27,7 +27,7 @@ static const struct {
     F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(stress_convention), F(force_param[0]),
     {"force_param[1..]", offsetof(vmr_params, force_param[1]), (VMR_MAX_FORCE_PARAMS - 1) * sizeof(double), 1},
     F(integrator), F(forces), F(active_model), F(active_distribution), F(active_v0), F(active_Dr), F(active_T),
-    F(active_tau), F(active_align),
+    F(active_tau), F(active_align), F(initial), F(hex_nx),
 };
 #define NFIELDS (sizeof fields / sizeof fields[0])
 
@@ -339,7 +339,8 @@ static void test_visit(void **state)
     int n;
     vmr_params_table(&n);
     assert_int_equal(c.n, n);
-    assert_int_equal(c.types[VMR_PARAM_CHOICE], 4); /* shear.mode, stress.convention, active.model, active.distribution */
+    assert_int_equal(c.types[VMR_PARAM_CHOICE], 5); /* shear.mode, stress.convention, active.model, active.distribution,
+                                                     * tissue.initial */
     assert_int_equal(c.types[VMR_PARAM_LIST], 1);
     assert_int_equal(c.types[VMR_PARAM_NAMES], 2);
 }
@@ -430,7 +431,7 @@ static void test_state_round_trip(void **state)
         {"shear.stress", "-0.004"},   {"shear.B", "2.5"}, {"stress.convention", "virial"},
         {"active.model", "abp"},      {"active.v0", "0.125"}, {"active.Dr", "0.75"},
         {"active.distribution", "length"}, {"active.T", "0.0005"}, {"active.tau", "2.5"},
-        {"active.align", "0.5"},
+        {"active.align", "0.5"},      {"tissue.initial", "hexagonal"}, {"tissue.hex_nx", "6"},
     };
     int n;
     const vmr_param *t = vmr_params_table(&n);

@@ -38,6 +38,10 @@ enum vmr_active_model { VMR_ACTIVE_NONE = 0, VMR_ACTIVE_ABP = 1, VMR_ACTIVE_AOUP
  * sum of the polarities of the vertex's three cells (cellGPU); LENGTH, the
  * edge-length weights w_ci = l_ci / (12 L_Ti) of Hertaeg et al. */
 enum vmr_active_distribution { VMR_ACTIVE_CELLS = 0, VMR_ACTIVE_LENGTH = 1 };
+/* The initial tissue of vmr_sim_create (tissue.initial): VORONOI, the periodic
+ * Voronoi tessellation of random points (the default); HEXAGONAL, a regular
+ * hexagonal lattice of nx x ny cells (vmr_hexagonal_lattice). */
+enum vmr_initial_state { VMR_INITIAL_VORONOI = 0, VMR_INITIAL_HEXAGONAL = 1 };
 
 /* All physical and numerical parameters of a simulation. Each field is
  * described once, in the library's parameter table (vmrheo/params.h,
@@ -78,6 +82,8 @@ typedef struct vmr_params {
     double active_T;             /* active temperature T_a (AOUP) */
     double active_tau;           /* persistence time tau_p (AOUP; 0: white noise of temperature T_a) */
     double active_align;         /* co-rotation of the polarity with the imposed flow's rotation -gdot/2 (ABP; 0: off) */
+    int initial;                 /* enum vmr_initial_state: the tissue vmr_sim_create builds */
+    int hex_nx;                  /* cells per row of the hexagonal lattice (0: derived from N) */
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
@@ -95,9 +101,38 @@ VMR_API void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n);
 
 typedef struct vmr_sim vmr_sim;
 
-/* Disordered tissue: periodic Voronoi tessellation (qhull) of N random points
- * drawn from p->seed in a square box of area sum(A0). */
+/* The initial tissue of p->initial: VMR_INITIAL_VORONOI, a disordered tissue,
+ * the periodic Voronoi tessellation (qhull) of N random points drawn from
+ * p->seed in a square box of area sum(A0); VMR_INITIAL_HEXAGONAL, the regular
+ * hexagonal lattice of vmr_hexagonal_lattice (species c % n_species). */
 VMR_API int vmr_sim_create(const vmr_params *p, vmr_sim **out);
+
+/* The hexagonal lattice of p (tissue.initial = hexagonal, docs/protocols.md
+ * "Hexagonal reference"): ny rows of nx cells, nx ny = N, ny even (rows
+ * alternate by half a spacing, so the lattice is periodic with a zero
+ * Lees-Edwards offset); nx = p->hex_nx when set, else the factorisation with
+ * ny even whose box is closest to square. Cell centres form a triangular
+ * lattice of spacing a with a^2 sqrt(3)/2 = mean(A0), so every cell is a
+ * regular hexagon of area mean(A0) (side a / sqrt(3)); the box is
+ * Lx = nx a by Ly = ny a sqrt(3)/2. Any argument but p may be NULL. 0, or
+ * VMR_ERR_INVALID when N has no such factorisation (detail naming the keys). */
+VMR_API int vmr_hexagonal_lattice(const vmr_params *p, int *nx, int *ny, double *Lx, double *Ly);
+
+/* The relaxed simple-shear modulus G of the regular hexagonal tissue of p at
+ * T = 0 below the shape-index threshold p6 = sqrt(8 sqrt 3) = 3.7224: with
+ * only the area-perimeter term, G = KP p6 (p6 - p0) / 2 in the virial
+ * convention (VMR_STRESS_VIRIAL) and half of that in the paper's
+ * (VMR_STRESS_PAPER); independent of KA and A0 (derivation: docs/protocols.md
+ * "Hexagonal reference"). 0 for p0 >= p6 (no rigidity: the lattice is
+ * floppy at p0 = p6 and its edges are under compression above). NAN when the
+ * reference does not apply: species of different A0, a force term other than
+ * area_perimeter switched on (line tension, perimeter contractility, active). */
+VMR_API double vmr_hexagonal_shear_modulus(const vmr_params *p, int convention);
+/* The shear stress sigma_xy(gamma) of the same lattice under a finite affine
+ * simple shear gamma with the vertices relaxed (no T1), in the convention:
+ * 2 KP (P - P0) dP/dgamma / A0 (times 1/2 for the paper's), with
+ * P(gamma) = p6 sqrt(A0) sqrt(1 + gamma^2 / 4); NAN where the modulus is. */
+VMR_API double vmr_hexagonal_shear_stress(const vmr_params *p, int convention, double gamma);
 
 /* Periodic Voronoi tessellation of given points in an Lx x Ly box; point i
  * becomes cell i. Used for lattices (a triangular lattice gives hexagons). */
