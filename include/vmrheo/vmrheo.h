@@ -15,6 +15,7 @@
 #include "vmrheo/point.h"
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/relax.h"
+#include "vmrheo/rheometer.h"
 #include "vmrheo/observe.h"
 #include "vmrheo/picture.h"
 #include "vmrheo/export.h"

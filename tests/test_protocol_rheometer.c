@@ -1,0 +1,354 @@
+/* The rheometer's transient tests through their public API
+ * (vmrheo/rheometer.h): against the analytic modulus of the regular
+ * hexagonal tissue at T = 0 (step-strain plateau, creep compliance, start-up
+ * slope; docs/protocols.md "Hexagonal reference"), the behaviour of a
+ * disordered solid (start-up overshoot, creep arrest below and flow above the
+ * yield stress, the shear-reversal transient), and bitwise resume. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "testutil.h"
+#include "vmrheo/prepare.h"
+#include "vmrheo/rheometer.h"
+#include "vmrheo/table.h"
+
+/* the regular hexagonal tissue at p0 = 3.6, T = 0, paper convention */
+static vmr_sim *hexagonal(vmr_params *p)
+{
+    vmr_params_default(p);
+    p->initial = VMR_INITIAL_HEXAGONAL;
+    p->n_species = 1;
+    p->A0[0] = 1.0;
+    p->N = 36;
+    p->p0 = 3.6;
+    p->T = 0.0;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_sim_create(p, &s), 0);
+    return s;
+}
+
+/* a disordered solid: p0 = 3.7, prepared, T = 0 (or T) */
+static vmr_sim *disordered(double T, uint64_t seed, int N)
+{
+    vmr_params p;
+    vmr_params_default(&p);
+    p.N = N;
+    p.p0 = 3.7;
+    p.T = T;
+    p.seed = seed;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_prepare(&p, NULL, &s, NULL), 0);
+    return s;
+}
+
+/* Step strain of the hexagonal tissue: the plateau of G(t) is G within 2 %
+ * (measured 0.04 %: the nonlinearity at gamma0 = 0.01); G(0+) is the affine
+ * modulus 3/2 G (no time to relax). */
+static void test_step_strain_hexagonal(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_sim *s = hexagonal(&p);
+    double G = vmr_hexagonal_shear_modulus(&p, p.stress_convention);
+    vmr_step_strain_opts o;
+    vmr_step_strain_opts_default(&o);
+    o.gamma0 = 0.01;
+    o.t_relax = 50;
+    o.segment.output_every = 10;
+    vmr_step_strain_result r;
+    char *d = vmr_test_tmpdir("rh_step");
+    assert_int_equal(vmr_step_strain_run(s, d, &o, 0, &r), 0);
+    print_message("step strain: G0 %.6g, plateau %.8g +- %.2g, G %.8g (ratio %.5f), tau %.3g, sigma before %.2g\n",
+                  r.G0, r.plateau, r.plateau_err, G, r.plateau / G, r.tau, r.sigma_before);
+    assert_true(fabs(r.plateau / G - 1) < 0.02);
+    assert_true(fabs(r.G0 / (1.5 * G) - 1) < 0.02);
+    assert_true(fabs(r.sigma_before) < 1e-12);
+    assert_true(r.tau > 0 && r.tau < 10);
+    assert_int_equal(r.series.n, 501);
+    for (int i = 0; i < r.series.n; i++)
+        assert_true(r.series.strain[i] == 0.01);
+    /* the CSV has the named columns */
+    char path[600];
+    snprintf(path, sizeof path, "%s/step.csv", d);
+    assert_int_equal(vmr_step_strain_write_csv(path, &r), 0);
+    vmr_table *t = NULL;
+    assert_int_equal(vmr_table_read(path, &t), 0);
+    int cg = vmr_table_column(t, "modulus");
+    assert_true(cg >= 0 && vmr_table_column(t, "t") >= 0 && vmr_table_column(t, "sigma_xy") >= 0);
+    double g;
+    assert_int_equal(vmr_table_number(t, vmr_table_rows(t) - 1, cg, 0, &g), 0);
+    assert_true(fabs(g / G - 1) < 0.02);
+    vmr_table_free(&t);
+    vmr_step_strain_result_free(&r);
+    vmr_sim_free(&s);
+}
+
+/* Creep of the hexagonal tissue: J(t1) -> 1/G (2 %) and full recovery. With
+ * shear.B = 10 the feedback's ringing (period 2 pi / sqrt(B G)) has decayed by
+ * t1 = 100; with the default B = 1 it has not, but the late mean of J is 1/G. */
+static void test_creep_hexagonal(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_sim *s = hexagonal(&p);
+    double G = vmr_hexagonal_shear_modulus(&p, p.stress_convention);
+    vmr_creep_opts o;
+    vmr_creep_opts_default(&o);
+    o.sigma0 = 0.01 * G;
+    o.t_creep = 100;
+    o.t_recovery = 100;
+    o.B = 10;
+    o.segment.output_every = 100;
+    vmr_creep_result r;
+    char *d = vmr_test_tmpdir("rh_creep");
+    assert_int_equal(vmr_creep_run(s, d, &o, 0, &r), 0);
+    print_message("creep B = 10: J(t1) %.6g, late %.6g, 1/G %.6g (ratio %.5f), rate %.2g +- %.2g, flows %d, "
+                  "recovered %.5f\n", r.compliance, r.compliance_late, 1 / G, r.compliance * G, r.creep_rate,
+                  r.creep_rate_err, r.flows, r.recovered_fraction);
+    assert_true(fabs(r.compliance * G - 1) < 0.02);
+    assert_int_equal(r.flows, 0);
+    assert_true(fabs(r.recovered_fraction - 1) < 0.02);
+    assert_int_equal(r.series.n, 201); /* 101 creep rows, 100 recovery rows after the shared one */
+    assert_int_equal(r.series.phase[100], 0);
+    assert_int_equal(r.series.phase[101], 1);
+    assert_true(fabs(r.series.t[200] - 200) < 1e-9);
+    vmr_creep_result_free(&r);
+    o.B = 0; /* the simulation's, 1 */
+    o.t_creep = 300;
+    o.t_recovery = 0;
+    char *d2 = vmr_test_tmpdir("rh_creep_b1");
+    assert_int_equal(vmr_creep_run(s, d2, &o, 0, &r), 0);
+    print_message("creep B = 1: J(t1) %.6g, late mean %.6g, 1/G %.6g\n", r.compliance, r.compliance_late, 1 / G);
+    assert_true(fabs(r.compliance_late * G - 1) < 0.02);
+    assert_int_equal(r.series.n, 301);
+    vmr_creep_result_free(&r);
+    vmr_sim_free(&s);
+}
+
+/* Start-up of the hexagonal tissue at a low rate: sigma = G gamma at small
+ * strain (the slope within 2 %). */
+static void test_startup_hexagonal(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_sim *s = hexagonal(&p);
+    double G = vmr_hexagonal_shear_modulus(&p, p.stress_convention);
+    vmr_startup_opts o;
+    vmr_startup_opts_default(&o);
+    o.rate = 1e-4;
+    o.strain = 0.03;
+    o.segment.output_every = 10;
+    vmr_startup_result r;
+    char *d = vmr_test_tmpdir("rh_startup");
+    assert_int_equal(vmr_startup_run(s, d, &o, 0, &r), 0);
+    print_message("start-up: modulus %.6g, G %.6g (ratio %.5f); sigma(0.03) %.6g, closed form %.6g\n", r.modulus, G,
+                  r.modulus / G, r.series.sigma[r.series.n - 1],
+                  vmr_hexagonal_shear_stress(&p, p.stress_convention, 0.03));
+    assert_true(fabs(r.modulus / G - 1) < 0.02);
+    assert_true(fabs(r.series.sigma[r.series.n - 1] / vmr_hexagonal_shear_stress(&p, p.stress_convention, 0.03) - 1) <
+                0.02);
+    assert_int_equal(r.steps, 30000);
+    vmr_startup_result_free(&r);
+    vmr_sim_free(&s);
+}
+
+/* The disordered solid at p0 = 3.7, T = 0, sheared at 0.1 from the quenched
+ * state: the stress overshoots its steady value (peak more than 5 steady
+ * errors above the late mean, at a strain of order 1), for two seeds. */
+static void test_startup_overshoot(void **state)
+{
+    (void)state;
+    for (uint64_t seed = 1; seed <= 2; seed++) {
+        vmr_sim *s = disordered(0.0, seed, 100);
+        vmr_startup_opts o;
+        vmr_startup_opts_default(&o);
+        o.rate = 0.1;
+        o.strain = 4;
+        o.peak_window = 11;
+        o.segment.output_every = 10;
+        double rates[2] = {0.1, 0.05};
+        vmr_startup_result r[2];
+        char *d = vmr_test_tmpdir("rh_overshoot");
+        assert_int_equal(vmr_startup_sweep(s, d, rates, 2, &o, 0, r), 0);
+        for (int k = 0; k < 2; k++) {
+            print_message("seed %d rate %g: peak %.4g at strain %.3g, steady %.4g +- %.2g, overshoot %.3g\n",
+                          (int)seed, rates[k], r[k].peak_stress, r[k].peak_strain, r[k].steady_stress,
+                          r[k].steady_stress_err, r[k].overshoot);
+            assert_true(r[k].peak_stress > r[k].steady_stress + 5 * r[k].steady_stress_err);
+            assert_true(r[k].overshoot > 1.2);
+            assert_true(r[k].peak_strain > 0.5 && r[k].peak_strain < 3);
+            vmr_startup_result_free(&r[k]);
+        }
+        vmr_sim_free(&s);
+    }
+}
+
+/* Creep of the disordered solid at T = 2e-4: below the yield stress it
+ * arrests (the late creep rate within 3 errors of 0), above it flows (a rate
+ * beyond 3 errors and a strain), the viscosity bifurcation; the yield bracket. */
+static void test_creep_bifurcation(void **state)
+{
+    (void)state;
+    vmr_sim *s = disordered(2e-4, 1, 64);
+    vmr_creep_opts o;
+    vmr_creep_opts_default(&o);
+    o.t_creep = 200;
+    o.t_recovery = 50;
+    o.segment.output_every = 100;
+    const double sig[2] = {0.08, 0.4};
+    vmr_creep_result r[2];
+    char *d = vmr_test_tmpdir("rh_bif");
+    assert_int_equal(vmr_creep_sweep(s, d, sig, 2, &o, 0, r), 0);
+    for (int k = 0; k < 2; k++)
+        print_message("sigma0 %g: J(t1) %.4g, rate %.3g +- %.2g, eta %.3g +- %.2g, flows %d, recovered %.3g\n", sig[k],
+                      r[k].compliance, r[k].creep_rate, r[k].creep_rate_err, r[k].viscosity, r[k].viscosity_err,
+                      r[k].flows, r[k].recovered_strain);
+    assert_int_equal(r[0].flows, 0);
+    assert_true(fabs(r[0].creep_rate) < 3 * r[0].creep_rate_err);
+    assert_int_equal(r[1].flows, 1);
+    assert_true(r[1].creep_rate > 0 && r[1].viscosity > 0 && r[1].viscosity_err < 0.2 * r[1].viscosity);
+    /* an arrested solid recovers part of its strain, elastically */
+    assert_true(r[0].recovered_strain > 0);
+    double lo, hi;
+    vmr_creep_yield_bracket(r, 2, &lo, &hi);
+    assert_true(lo == 0.08 && hi == 0.4);
+    char path[600];
+    snprintf(path, sizeof path, "%s/creep_summary.csv", d);
+    assert_int_equal(vmr_creep_table_csv(path, r, 2), 0);
+    vmr_table *t = NULL;
+    assert_int_equal(vmr_table_read(path, &t), 0);
+    assert_int_equal(vmr_table_rows(t), 2);
+    assert_true(vmr_table_column(t, "viscosity_err") >= 0 && vmr_table_column(t, "recovered_strain") >= 0);
+    vmr_table_free(&t);
+    for (int k = 0; k < 2; k++)
+        vmr_creep_result_free(&r[k]);
+    vmr_sim_free(&s);
+}
+
+/* Shear reversal of the disordered solid: the stress changes sign after the
+ * reversal, and reaches the reverse steady stress. */
+static void test_reversal(void **state)
+{
+    (void)state;
+    vmr_sim *s = disordered(0.0, 1, 64);
+    vmr_reversal_opts o;
+    vmr_reversal_opts_default(&o);
+    o.rate = 0.1;
+    o.strain_forward = 3;
+    o.strain_reverse = 4;
+    o.segment.output_every = 10;
+    vmr_reversal_result r;
+    char *d = vmr_test_tmpdir("rh_rev");
+    assert_int_equal(vmr_reversal_run(s, d, &o, 0, &r), 0);
+    print_message("reversal: forward %.4g +- %.2g, reverse %.4g +- %.2g, zero at %.3g, recovered at %.3g, start-up "
+                  "%.3g, ratio %.3g\n", r.sigma_forward, r.sigma_forward_err, r.sigma_reverse, r.sigma_reverse_err,
+                  r.strain_zero, r.strain_recover, r.strain_startup, r.bauschinger_ratio);
+    assert_true(r.sigma_forward > 0 && r.sigma_reverse < 0);
+    assert_true(r.strain_zero > 0 && r.strain_recover > r.strain_zero);
+    assert_true(isfinite(r.bauschinger_ratio));
+    /* the strain goes back: +3 then -4 */
+    assert_true(fabs(r.series.strain[r.series.n - 1] + 1) < 1e-6);
+    vmr_reversal_result_free(&r);
+    vmr_sim_free(&s);
+}
+
+/* stop after a number of polls (once) */
+typedef struct stopper {
+    long calls, at;
+} stopper;
+static int stop_at(void *u)
+{
+    stopper *x = u;
+    return ++x->calls == x->at;
+}
+
+/* Creep and recovery stopped in each phase and resumed (without a start
+ * state) ends bit for bit as the run never stopped. */
+static void test_resume_bitwise(void **state)
+{
+    (void)state;
+    vmr_sim *s = disordered(2e-4, 3, 36);
+    vmr_creep_opts o;
+    vmr_creep_opts_default(&o);
+    o.sigma0 = 0.05;
+    o.t_creep = 30;
+    o.t_recovery = 30;
+    o.segment.output_every = 50;
+    vmr_creep_result a, b;
+    char *d1 = vmr_test_tmpdir("rh_res_a"), *d2 = vmr_test_tmpdir("rh_res_b");
+    assert_int_equal(vmr_creep_run(s, d1, &o, 0, &a), 0);
+    stopper st = {0, 1234};
+    o.segment.stop = stop_at;
+    o.segment.stop_user = &st;
+    assert_int_equal(vmr_creep_run(s, d2, &o, 0, &b), VMR_ERR_INTERRUPTED);
+    vmr_creep_result_free(&b);
+    st.calls = 0;
+    st.at = 1000; /* 1000 polls into the resumed run: in the creep phase's rest, or the recovery */
+    int rc = vmr_creep_run(NULL, d2, &o, 1, &b);
+    int rounds = 1;
+    while (rc == VMR_ERR_INTERRUPTED && rounds < 10) {
+        vmr_creep_result_free(&b);
+        st.calls = 0;
+        rc = vmr_creep_run(NULL, d2, &o, 1, &b);
+        rounds++;
+    }
+    assert_int_equal(rc, 0);
+    print_message("resumed %d times; %d rows\n", rounds, b.series.n);
+    assert_true(rounds >= 3);
+    assert_int_equal(a.series.n, b.series.n);
+    assert_memory_equal(a.series.strain, b.series.strain, a.series.n * sizeof(double));
+    assert_memory_equal(a.series.sigma, b.series.sigma, a.series.n * sizeof(double));
+    assert_memory_equal(a.series.gdot, b.series.gdot, a.series.n * sizeof(double));
+    assert_true(a.compliance == b.compliance && a.recovered_strain == b.recovered_strain);
+    assert_int_equal(vmr_test_system("cmp -s %s/recovery/final.state %s/recovery/final.state", d1, d2), 0);
+    vmr_creep_result_free(&a);
+    vmr_creep_result_free(&b);
+    vmr_sim_free(&s);
+}
+
+/* Options out of range are refused with a detail. */
+static void test_refusals(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_sim *s = hexagonal(&p);
+    char *d = vmr_test_tmpdir("rh_bad");
+    vmr_creep_opts c;
+    vmr_creep_opts_default(&c);
+    c.late_fraction = 0;
+    vmr_creep_result cr;
+    assert_int_equal(vmr_creep_run(s, d, &c, 0, &cr), VMR_ERR_INVALID);
+    assert_non_null(strstr(vmr_error_detail(), "late_fraction"));
+    vmr_step_strain_opts so;
+    vmr_step_strain_opts_default(&so);
+    so.gamma0 = 0;
+    vmr_step_strain_result sr;
+    assert_int_equal(vmr_step_strain_run(s, d, &so, 0, &sr), VMR_ERR_INVALID);
+    vmr_startup_opts uo;
+    vmr_startup_opts_default(&uo);
+    uo.peak_window = 2;
+    vmr_startup_result ur;
+    assert_int_equal(vmr_startup_run(s, d, &uo, 0, &ur), VMR_ERR_INVALID);
+    vmr_reversal_opts ro;
+    vmr_reversal_opts_default(&ro);
+    ro.rate = -1;
+    vmr_reversal_result rr;
+    assert_int_equal(vmr_reversal_run(s, d, &ro, 0, &rr), VMR_ERR_INVALID);
+    /* nothing to resume, no start */
+    assert_int_equal(vmr_step_strain_run(NULL, d, &so, 1, &sr), VMR_ERR_INVALID);
+    vmr_step_strain_opts_default(&so);
+    assert_int_equal(vmr_step_strain_run(NULL, d, &so, 1, &sr), VMR_ERR_NOTFOUND);
+    vmr_sim_free(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_step_strain_hexagonal), cmocka_unit_test(test_creep_hexagonal),
+        cmocka_unit_test(test_startup_hexagonal),     cmocka_unit_test(test_startup_overshoot),
+        cmocka_unit_test(test_creep_bifurcation),     cmocka_unit_test(test_reversal),
+        cmocka_unit_test(test_resume_bitwise),        cmocka_unit_test(test_refusals),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
