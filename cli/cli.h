@@ -44,6 +44,11 @@ int vmr_cli_config_cmd(int argc, char **argv); /* cmd_run.c */
 int vmr_cli_flowcurve(int argc, char **argv); /* cmd_flowcurve.c */
 int vmr_cli_sweep(int argc, char **argv);     /* cmd_sweep.c */
 int vmr_cli_relax(int argc, char **argv);     /* cmd_relax.c */
+/* cmd_rheometer.c: the rheometer's transient tests */
+int vmr_cli_creep(int argc, char **argv);
+int vmr_cli_startup(int argc, char **argv);
+int vmr_cli_step_strain(int argc, char **argv);
+int vmr_cli_reversal(int argc, char **argv);
 int vmr_cli_snapshot(int argc, char **argv);  /* cmd_snapshot.c */
 int vmr_cli_export(int argc, char **argv);    /* cmd_export.c */
 int vmr_cli_model(int argc, char **argv);     /* cmd_model.c */

@@ -16,6 +16,13 @@ const vmr_cli_cmd vmr_cli_cmds[] = {
     {"sweep", "many steady-state points (p0 x T x seeds x values), local pool or MPI", vmr_cli_sweep,
      "simulation"},
     {"relax", "overlap function Q(t), MSD and relaxation time tau without shear", vmr_cli_relax, "simulation"},
+    /* the rheometer's transient tests (cli/cmd_rheometer.c) */
+    {"creep", "creep and recovery at step stresses: compliance, creep rate, viscosity bifurcation", vmr_cli_creep,
+     "simulation"},
+    {"startup", "start-up of steady shear at a list of rates: sigma(gamma), the overshoot", vmr_cli_startup,
+     "simulation"},
+    {"step-strain", "step strain and stress relaxation: G(t) and its plateau", vmr_cli_step_strain, "simulation"},
+    {"reversal", "shear reversal: the Bauschinger-like stress transient", vmr_cli_reversal, "simulation"},
     {"prepare", "only prepare a tissue (hot run, quench, FIRE) and save its state", vmr_cli_prepare,
      "simulation"},
     {"snapshot", "picture of a saved state (PNG, SVG), cells coloured by a field", vmr_cli_snapshot, "state"},

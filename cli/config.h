@@ -63,6 +63,14 @@ typedef struct vmr_cli_config {
     double rx_time, rx_equilibrate, rx_cutoff;
     long rx_sample_every;
     int rx_samples, rx_centre /* VMR_CENTRE_* */, rx_lags, rx_origins;
+    /* [creep], [startup], [step_strain], [reversal] (cli/cmd_rheometer.c, docs/protocols.md) */
+    vmr_cli_list cr_stress;
+    double cr_time, cr_recovery, cr_B, cr_late, cr_flow_strain;
+    vmr_cli_list su_rates;
+    double su_strain, su_linear, su_late;
+    int su_window;
+    double ss_gamma0, ss_time, ss_late;
+    double rv_rate, rv_forward, rv_reverse, rv_late, rv_recover;
     /* [observe] */
     double ob_perim_thr, ob_stress_thr;
     int ob_measure;         /* enum vmr_class_measure */

@@ -24,7 +24,13 @@ static const char *const top_files[] = {
     "checkpoint.state", "checkpoint.prev.state", "result.json", "stress_hist.csv", "stress_hist.png",
     "stress_hist.svg", "orientation.csv", "orientation.png", "orientation.svg", "flowcurve.json", "flowcurve.csv",
     "flowcurve_sigma.png", "flowcurve_sigma.svg", "flowcurve_eta.png", "flowcurve_eta.svg", "manifest.json",
-    "sweep.csv", "relax.csv", "overlap.csv", "overlap.png", "overlap.svg", "msd.png", "msd.svg", NULL};
+    "sweep.csv", "relax.csv", "overlap.csv", "overlap.png", "overlap.svg", "msd.png", "msd.svg",
+    /* the rheometer's transient tests (cli/cmd_rheometer.c): summaries, plots, each point's series */
+    "creep.csv", "creep_summary.csv", "creep_compliance.png", "creep_compliance.svg", "creep_viscosity.png",
+    "creep_viscosity.svg", "startup.csv", "startup_summary.csv", "startup_stress.png", "startup_stress.svg",
+    "startup_overshoot.png", "startup_overshoot.svg", "step_strain.csv", "step_strain_summary.csv",
+    "step_strain_modulus.png", "step_strain_modulus.svg", "reversal.csv", "reversal_summary.csv",
+    "reversal_stress.png", "reversal_stress.svg", NULL};
 /* subdirectories and the names vmrheo writes in each; "points" holds point
  * directories, which are cleared like the top level */
 static const char *const frames_files[] = {"frame_[0-9]*.png", "frame_[0-9]*.svg", NULL};
@@ -34,7 +40,10 @@ static const char *const point_dirs[] = {"p[0-9][0-9][0-9]*", "pt[0-9][0-9][0-9]
 static const struct {
     const char *name;
     const char *const *files;
-} subdirs[] = {{"frames", frames_files}, {"trajectory", traj_files}, {"prepared", prepared_files}, {"points", NULL}};
+} subdirs[] = {{"frames", frames_files}, {"trajectory", traj_files}, {"prepared", prepared_files}, {"points", NULL},
+               /* the phases of the rheometer's tests, in their point directories: segments */
+               {"creep", top_files}, {"recovery", top_files}, {"startup", top_files}, {"relax", top_files},
+               {"forward", top_files}, {"reverse", top_files}};
 enum { NSUB = sizeof subdirs / sizeof subdirs[0] };
 
 static int match(const char *const *pats, const char *name)
