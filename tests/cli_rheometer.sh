@@ -1,0 +1,126 @@
+#!/usr/bin/env bash
+# vmrheo creep, startup, step-strain, reversal (docs/cli.md, docs/protocols.md):
+# - each command writes its tables with the named columns, run.json (status done) and plots;
+# - step strain of the hexagonal tissue: the plateau of G(t) is run.json's hexagonal_G (2 %);
+# - creep killed (SIGKILL) after a checkpoint in the creep and in the recovery phase, then run
+#   again: every table equals the uninterrupted run's byte for byte;
+# - bad input exits 2 before any work: zero stress, rate or step, an even peak window, an
+#   out-of-range key, another configuration in the same directory.
+# Usage: cli_rheometer.sh VMRHEO BUILD_DIR SOURCE_DIR
+set -u
+V=$1; B=$2
+NAME=cli_rheometer
+. "$(dirname "$0")/clilib.sh"
+command -v python3 >/dev/null || fail "python3 is needed"
+
+cols() { head -1 "$1"; }
+has_cols() { # file col...
+  local f=$1; shift
+  python3 - "$f" "$@" <<'PY' || fail "$1 lacks a column of: ${*:2}"
+import csv, sys
+h = next(csv.reader(open(sys.argv[1])))
+missing = [c for c in sys.argv[2:] if c not in h]
+sys.exit(1 if missing else 0)
+PY
+}
+status_of() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['status'])" "$1"; }
+
+HEX=(--set tissue.initial=hexagonal --set tissue.A0=1 --set tissue.p0=3.6 --set tissue.N=36 --set dynamics.T=0
+     --quiet)
+DIS=(--set tissue.N=36 --set tissue.p0=3.7 --set prepare.time_hot=2 --set prepare.max_iter=20000 --quiet)
+
+# ---- step strain of the hexagonal tissue against the analytic modulus
+expect_status 0 "$V" step-strain "${HEX[@]}" --set step_strain.time=30 --set run.output_every=10 --out "$D/step"
+for f in run.json prepared.state step_strain_summary.csv points/p000/step_strain.csv; do
+  [ -e "$D/step/$f" ] || fail "step-strain: no $f"
+done
+has_cols "$D/step/points/p000/step_strain.csv" t strain sigma_xy modulus
+has_cols "$D/step/step_strain_summary.csv" gamma0 sigma_before G0 G_plateau G_plateau_err tau steps
+[ "$(status_of "$D/step/run.json")" = done ] || fail "step-strain: run.json status is not done"
+python3 - "$D/step" <<'PY' || fail "step-strain: the plateau is not the hexagonal G"
+import csv, json, sys
+d = sys.argv[1]
+G = json.load(open(d + "/run.json"))["hexagonal_G"]
+row = next(csv.DictReader(open(d + "/step_strain_summary.csv")))
+g = float(row["G_plateau"])
+print("step strain: plateau %.6g, hexagonal G %.6g" % (g, G))
+sys.exit(0 if abs(g / G - 1) < 0.02 else 1)
+PY
+
+# ---- start-up at two rates, reversal
+expect_status 0 "$V" startup "${DIS[@]}" --set startup.rates=0.1,0.02 --set startup.strain=1 \
+  --set run.output_every=20 --out "$D/su"
+has_cols "$D/su/startup_summary.csv" rate sigma_start modulus peak_stress peak_strain steady_stress \
+  steady_stress_err overshoot steps
+has_cols "$D/su/points/p001/startup.csv" t strain sigma_xy shear_rate
+[ "$(tail -n +2 "$D/su/startup_summary.csv" | wc -l)" -eq 2 ] || fail "startup: not 2 summary rows"
+expect_status 0 "$V" reversal "${DIS[@]}" --set reversal.rate=0.1 --set reversal.strain_forward=1 \
+  --set reversal.strain_reverse=1 --set run.output_every=20 --out "$D/rev"
+has_cols "$D/rev/points/p000/reversal.csv" t strain strain_since_reversal sigma_xy shear_rate phase
+has_cols "$D/rev/reversal_summary.csv" rate sigma_forward sigma_forward_err sigma_reverse sigma_reverse_err \
+  strain_zero strain_recover strain_startup bauschinger_ratio steps
+if "$V" version | grep -qi "plplot"; then :; fi
+if [ -e "$D/su/startup_stress.png" ] || [ -e "$D/su/startup_stress.svg" ]; then
+  for f in startup_stress startup_overshoot; do [ -s "$D/su/$f.png" ] || fail "startup: no $f.png"; done
+  [ -s "$D/rev/reversal_stress.png" ] || fail "reversal: no reversal_stress.png"
+  [ -s "$D/step/step_strain_modulus.png" ] || fail "step-strain: no plot"
+fi
+
+# ---- creep, and its resume after SIGKILL, bitwise
+CR=("${DIS[@]}" --set creep.stress=0.05,0.5 --set creep.time=150 --set creep.recovery_time=150
+    --set run.output_every=50 --set run.checkpoint_wall=0)
+expect_status 0 "$V" creep "${CR[@]}" --out "$D/ref"
+has_cols "$D/ref/points/p000/creep.csv" t strain compliance sigma_xy shear_rate phase
+has_cols "$D/ref/creep_summary.csv" sigma0 strain_creep compliance compliance_late creep_rate creep_rate_err \
+  viscosity viscosity_err flows strain_end recovered_strain recovered_fraction steps
+[ "$(status_of "$D/ref/run.json")" = done ] || fail "creep: run.json status is not done"
+# SIGKILL pid once FILE exists, looked at while the run is stopped (SIGSTOP)
+kill_when() { # pid, ticks of 0.01 s, file
+  local pid=$1 n=$2 f=$3 i
+  for i in $(seq 1 "$n"); do
+    kill -0 "$pid" 2>/dev/null || break
+    if [ -e "$f" ]; then
+      kill -STOP "$pid" 2>/dev/null
+      [ -e "$f" ] && break
+      kill -CONT "$pid" 2>/dev/null
+    fi
+    sleep 0.01
+  done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+}
+killed=0
+for phase in creep recovery; do
+  K="$D/k_$phase"
+  "$V" creep "${CR[@]}" --set run.checkpoint_every=2500 --out "$K" &
+  kill_when $! 3000 "$K/points/p001/$phase/checkpoint.state"
+  if [ -e "$K/points/p001/$phase/checkpoint.state" ]; then killed=$((killed + 1)); fi
+  expect_status 0 "$V" creep "${CR[@]}" --set run.checkpoint_every=2500 --out "$K"
+  for f in creep_summary.csv points/p000/creep.csv points/p001/creep.csv points/p001/recovery/final.state; do
+    cmp -s "$D/ref/$f" "$K/$f" || fail "creep killed in the $phase phase: $f differs from the uninterrupted run's"
+  done
+done
+[ "$killed" -ge 1 ] || fail "creep: no kill happened after a checkpoint"
+echo "creep: killed $killed times after a checkpoint, resumed bit for bit"
+
+# ---- bad input: exit 2, nothing run
+expect_status 2 "$V" creep "${DIS[@]}" --set creep.stress=0 --out "$D/bad1"
+grep -q "creep.stress" "$D/err" || fail "zero stress: message does not name creep.stress"
+expect_status 2 "$V" startup "${DIS[@]}" --set startup.rates=0 --out "$D/bad2"
+expect_status 2 "$V" startup "${DIS[@]}" --set startup.peak_window=4 --out "$D/bad3"
+grep -q "startup.peak_window" "$D/err" || fail "even window: message does not name the key"
+expect_status 2 "$V" step-strain "${DIS[@]}" --set step_strain.gamma0=0 --out "$D/bad4"
+expect_status 2 "$V" step-strain "${DIS[@]}" --set step_strain.gamma0=2 --out "$D/bad5"
+grep -q "step_strain.gamma0" "$D/err" || fail "gamma0 out of range: message does not name the key"
+expect_status 2 "$V" reversal "${DIS[@]}" --set reversal.late_fraction=0 --out "$D/bad6"
+expect_status 2 "$V" reversal "${DIS[@]}" --set shear.rate=0 --out "$D/bad7"
+expect_status 2 "$V" creep "${DIS[@]}" --set creep.stress=0.01 --set shear.B=1e9 --out "$D/bad8"
+for k in 1 2 3 4 5 6 7 8; do [ ! -e "$D/bad$k/prepared.state" ] || fail "bad input $k: work was done"; done
+# another configuration in a finished directory: refused, nothing changed
+cp "$D/ref/creep_summary.csv" "$D/sum.before"
+expect_status 2 "$V" creep "${CR[@]}" --set creep.time=41 --out "$D/ref"
+cmp -s "$D/sum.before" "$D/ref/creep_summary.csv" || fail "a refused configuration changed the outputs"
+expect_status 2 "$V" startup "${CR[@]}" --out "$D/ref"
+# --force starts over
+expect_status 0 "$V" creep "${CR[@]}" --set creep.stress=0.05 --out "$D/ref" --force
+[ "$(tail -n +2 "$D/ref/creep_summary.csv" | wc -l)" -eq 1 ] || fail "--force: the summary is not the new one"
+echo "$NAME: ok"
