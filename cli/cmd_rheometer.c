@@ -419,7 +419,10 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
         goto out;
     }
     vmr_segment_opts seg = vmr_cli_segment_opts(&o, cfgtext);
-    vmr_cli_segment_callbacks(&seg, 0, NULL);
+    seg.steps = 0; /* each phase sets its own length; the progress line shows no target */
+    seg.strain = 0;
+    const int show = vmr_cli_show_progress(&o);
+    vmr_cli_segment_callbacks(&seg, show, command);
     char title[160];
     snprintf(title, sizeof title, "p#d0#u = %g, T = %g, N = %d%s", c->p.p0, c->p.T, c->p.N,
              c->p.initial == VMR_INITIAL_HEXAGONAL ? ", hexagonal" : "");
@@ -460,6 +463,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             co.flow_strain = c->cr_flow_strain;
             co.segment = seg;
             st = vmr_creep_run(base, pd, &co, resume, x);
+            if (show)
+                fputc('\n', stderr); /* end the progress line */
             refused |= x->refused;
             if (!st)
                 st = vmr_creep_write_csv(csv, x);
@@ -490,6 +495,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             so.late_fraction = c->su_late;
             so.segment = seg;
             st = vmr_startup_run(base, pd, &so, resume, x);
+            if (show)
+                fputc('\n', stderr); /* end the progress line */
             refused |= x->refused;
             if (!st)
                 st = vmr_startup_write_csv(csv, x);
@@ -501,6 +508,10 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
                 add_num(j, "steady_stress", x->steady_stress);
                 add_num(j, "steady_stress_err", x->steady_stress_err);
                 add_num(j, "overshoot", x->overshoot);
+                if (!isfinite(x->modulus))
+                    vmr_cli_warn("start-up at rate %g: no time-series row within startup.linear_strain = %g (a row "
+                                 "every %g of strain): the modulus is nan; lower run.output_every",
+                                 x->rate, c->su_linear, fabs(x->rate) * c->p.dt * (double)c->output_every);
                 if (!o.quiet)
                     vmr_cli_note("start-up %d/%d (rate %g): modulus %.5g, peak %.5g at strain %.3g, steady %.5g +- "
                                  "%.2g, overshoot %.3g", i + 1, n, x->rate, x->modulus, x->peak_stress,
@@ -515,6 +526,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             so.late_fraction = c->ss_late;
             so.segment = seg;
             st = vmr_step_strain_run(base, pd, &so, resume, x);
+            if (show)
+                fputc('\n', stderr); /* end the progress line */
             refused |= x->refused;
             if (!st)
                 st = vmr_step_strain_write_csv(csv, x);
@@ -540,6 +553,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             ro.recover_fraction = c->rv_recover;
             ro.segment = seg;
             st = vmr_reversal_run(base, pd, &ro, resume, x);
+            if (show)
+                fputc('\n', stderr); /* end the progress line */
             refused |= x->refused;
             if (!st)
                 st = vmr_reversal_write_csv(csv, x);
