@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "testutil.h"
+#include "vmrheo/point.h"
 #include "vmrheo/prepare.h"
 #include "vmrheo/rheometer.h"
 #include "vmrheo/table.h"
@@ -213,6 +214,24 @@ static void test_creep_bifurcation(void **state)
     double lo, hi;
     vmr_creep_yield_bracket(r, 2, &lo, &hi);
     assert_true(lo == 0.08 && hi == 0.4);
+    /* the flowing creep is a point of the flow curve: rate control at its creep rate gives back
+     * sigma0 within three combined errors (measured 0.415 +- 0.008 against 0.4: 1.8 errors) */
+    vmr_point_opts po;
+    vmr_point_opts_default(&po);
+    po.control = VMR_SHEAR_RATE;
+    po.value = r[1].creep_rate;
+    po.segment.strain = r[1].strain_creep;
+    po.segment.output_every = 100;
+    vmr_point_result pr;
+    vmr_sim *c = NULL;
+    assert_int_equal(vmr_sim_copy(s, &c), 0);
+    char *dp = vmr_test_tmpdir("rh_bif_point");
+    assert_int_equal(vmr_point_run(&c, dp, &po, 0, &pr), 0);
+    double err = hypot(pr.sigma_err, sig[1] * r[1].creep_rate_err / r[1].creep_rate);
+    print_message("rate control at the creep rate %.4g: sigma %.4g +- %.2g (sigma0 %g, %.2f errors)\n", po.value,
+                  pr.sigma, pr.sigma_err, sig[1], (pr.sigma - sig[1]) / err);
+    assert_true(fabs(pr.sigma - sig[1]) < 3 * err);
+    vmr_sim_free(&c);
     char path[600];
     snprintf(path, sizeof path, "%s/creep_summary.csv", d);
     assert_int_equal(vmr_creep_table_csv(path, r, 2), 0);
