@@ -13,7 +13,6 @@ NAME=cli_rheometer
 . "$(dirname "$0")/clilib.sh"
 command -v python3 >/dev/null || fail "python3 is needed"
 
-cols() { head -1 "$1"; }
 has_cols() { # file col...
   local f=$1; shift
   python3 - "$f" "$@" <<'PY' || fail "$1 lacks a column of: ${*:2}"
@@ -59,7 +58,7 @@ expect_status 0 "$V" reversal "${DIS[@]}" --set reversal.rate=0.1 --set reversal
 has_cols "$D/rev/points/p000/reversal.csv" t strain strain_since_reversal sigma_xy shear_rate phase
 has_cols "$D/rev/reversal_summary.csv" rate sigma_forward sigma_forward_err sigma_reverse sigma_reverse_err \
   strain_zero strain_recover strain_startup bauschinger_ratio steps
-if "$V" version | grep -qi "plplot"; then :; fi
+# plots: only when this build has PLplot (a build without it writes the tables and warns)
 if [ -e "$D/su/startup_stress.png" ] || [ -e "$D/su/startup_stress.svg" ]; then
   for f in startup_stress startup_overshoot; do [ -s "$D/su/$f.png" ] || fail "startup: no $f.png"; done
   [ -s "$D/rev/reversal_stress.png" ] || fail "reversal: no reversal_stress.png"
