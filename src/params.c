@@ -117,6 +117,12 @@ int vmr_params_check(const vmr_params *p)
     REQUIRE(p->active_stress != VMR_ACTIVE_STRESS_SWIM || p->active_model != VMR_ACTIVE_ABP || p->active_Dr > 0.0,
             "active.stress = swim with active.model = abp needs active.Dr > 0 (the swim stress is v0^2/Dr-like; "
             "got active.Dr = %g)", p->active_Dr);
+    /* the hexagonal lattice must tile N cells (vmr_hexagonal_lattice names the keys) */
+    if (p->initial == VMR_INITIAL_HEXAGONAL) {
+        int st = vmr_hexagonal_lattice(p, NULL, NULL, NULL, NULL);
+        if (st)
+            return st;
+    }
     return vmr_force_params_check(p);
 }
 
