@@ -178,6 +178,42 @@ foreach(ex ${VMR_EXAMPLES})
   endif()
 endforeach()
 
+# --- Python: the extension vmrheo._core (python/, docs/python.md) ------------
+# On by default when CMake finds the development files and NumPy of the
+# interpreter (/usr/bin/python3, Debian's, unless -DPython3_EXECUTABLE=...).
+# The module links the static core (self-contained, no rpath) and lands with
+# the package's .py files in BUILD/python/vmrheo: PYTHONPATH=BUILD/python.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+if(Python3_Development.Module_FOUND AND Python3_NumPy_FOUND)
+  set(VMR_DEFAULT_PYTHON ON)
+else()
+  set(VMR_DEFAULT_PYTHON OFF)
+endif()
+option(VMR_WITH_PYTHON "The Python extension vmrheo._core (python/)" ${VMR_DEFAULT_PYTHON})
+if(VMR_WITH_PYTHON)
+  if(NOT Python3_Development.Module_FOUND OR NOT Python3_NumPy_FOUND)
+    message(FATAL_ERROR "VMR_WITH_PYTHON=ON but no Python development files and NumPy for ${Python3_EXECUTABLE}: "
+      "apt-get install python3-dev python3-numpy, or pass -DVMR_WITH_PYTHON=OFF")
+  endif()
+  Python3_add_library(vmrheo_python MODULE WITH_SOABI ${CMAKE_SOURCE_DIR}/python/vmrheo/_core.c)
+  set_target_properties(vmrheo_python PROPERTIES OUTPUT_NAME _core
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/vmrheo C_VISIBILITY_PRESET hidden)
+  target_compile_options(vmrheo_python PRIVATE ${VMR_FP_FLAGS} -O2 -Wall -Wno-missing-field-initializers)
+  target_link_libraries(vmrheo_python PRIVATE vmrheo_core_static Python3::NumPy PkgConfig::INIH)
+  target_link_options(vmrheo_python PRIVATE -Wl,--exclude-libs,ALL)
+  add_custom_target(vmrheo_python_files ALL
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/python/vmrheo ${CMAKE_BINARY_DIR}/python/vmrheo
+    COMMENT "vmrheo Python package into ${CMAKE_BINARY_DIR}/python")
+  add_custom_target(python DEPENDS vmrheo_python vmrheo_python_files)
+  message(STATUS "vmrheo Python extension: ${Python3_EXECUTABLE} (${Python3_VERSION}, NumPy ${Python3_NumPy_VERSION})")
+else()
+  message(STATUS "vmrheo Python extension: off")
+endif()
+# --- end Python ----------------------------------------------------------------
+
 # Install: libraries, headers, pkg-config and CMake package config.
 install(TARGETS vmrheo vmrheo_output vmrheo_core_static vmrheo_output_static vmrheo_static vmrheo_cli
   EXPORT vmrheoTargets

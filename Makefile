@@ -6,7 +6,7 @@ DEMO_OUT ?= demo_out
 WERROR ?= $(if $(CI),ON,OFF)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build demo test test-sanitize fuzz bench install clean
+.PHONY: all deps configure build demo test test-sanitize fuzz bench install clean python
 
 all: build
 
@@ -56,6 +56,11 @@ fuzz:
 	    $(FUZZ_FLAGS) -artifact_prefix=$(BUILD)-fuzz/crash-$$t- \
 	    $(BUILD)-fuzz/fuzz-work/$$t tests/fuzz/corpus/$$t; \
 	done
+
+# The Python extension vmrheo._core and its package in $(BUILD)/python
+# (PYTHONPATH=$(BUILD)/python; docs/python.md).
+python: configure
+	cmake --build $(BUILD) -j $(JOBS) --target python
 
 bench: build
 	$(BUILD)/vmr_bench

@@ -11,7 +11,12 @@ PKGS=(build-essential cmake pkg-config zlib1g-dev
       libcairo2-dev libhdf5-dev libplplot-dev plplot-driver-cairo
       libcmocka-dev openmpi-bin libopenmpi-dev
       valgrind    # the memcheck test of the suite (tests/cli_valgrind.sh)
-      python3)    # JSON and CSV checks in the CLI tests
+      python3     # JSON and CSV checks in the CLI tests
+      # the Python package (python/, docs/python.md): the extension's build,
+      # its tests, pip install --no-build-isolation ., the notebook's test
+      python3-dev python3-numpy python3-pandas python3-matplotlib python3-pytest
+      python3-setuptools python3-pip python3-h5py
+      python3-nbconvert python3-nbformat python3-ipykernel)
 FUZZ_PKGS=(clang libclang-rt-14-dev llvm)
 check=0
 for a in "$@"; do

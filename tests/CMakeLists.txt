@@ -50,6 +50,20 @@ foreach(sh ${VMR_SH_TESTS})
   add_test(NAME ${name} COMMAND bash ${sh} $<TARGET_FILE:vmrheo_cli> ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# --- Python tests (tests/python/test_*.py, pytest over BUILD/python) -----------
+file(GLOB VMR_PY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+foreach(py ${VMR_PY_TESTS})
+  get_filename_component(name ${py} NAME_WE)
+  if(NOT VMR_WITH_PYTHON)
+    vmr_test_disabled(python_${name} "the Python extension (VMR_WITH_PYTHON)")
+    continue()
+  endif()
+  add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${py})
+  set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VMR_CLI=$<TARGET_FILE:vmrheo_cli>;VMR_SOURCE_DIR=${CMAKE_SOURCE_DIR};VMR_BINARY_DIR=${CMAKE_BINARY_DIR}")
+endforeach()
+# --- end Python tests ----------------------------------------------------------
+
 # Sanitizer build: leaks inside system libraries' caches are suppressed; the
 # install test links an uninstrumented program and is skipped.
 if(VMR_SANITIZE)

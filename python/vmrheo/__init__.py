@@ -1,0 +1,14 @@
+"""vmrheo: the sheared vertex model of epithelial tissue, from Python.
+
+A CPython extension (vmrheo._core) over the vmrheo C library: Params,
+Simulation, the protocols (steady_point, flow_curve, relax), the constitutive
+model (vmrheo.model) and its fits (vmrheo.fit). docs/python.md is the
+reference.
+"""
+from ._core import Params, version, simd, cell_field_names  # noqa: F401
+from ._sim import Simulation  # noqa: F401
+from .protocols import steady_point, flow_curve, relax  # noqa: F401
+from . import model  # noqa: F401
+from ._fit import fit  # noqa: F401
+
+__version__ = version()
