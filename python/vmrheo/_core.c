@@ -2020,7 +2020,18 @@ static PyObject *py_flow_curve(PyObject *mod, PyObject *args, PyObject *kw)
             goto out;
         }
     }
-    int n = vmr_flowcurve_values(&fo, NULL, NULL, 0);
+    /* up then down runs each value twice but the top one */
+    int nmax = 2 * (fo.values ? fo.n_values : fo.points) + 2;
+    int n;
+    {
+        double *v = malloc(sizeof(double) * (size_t)nmax);
+        if (!v) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        n = vmr_flowcurve_values(&fo, v, NULL, nmax);
+        free(v);
+    }
     if (n < 1) {
         PyErr_SetString(PyExc_ValueError, "flow_curve: no control values");
         goto out;
@@ -2065,7 +2076,7 @@ static PyObject *py_flow_curve(PyObject *mod, PyObject *args, PyObject *kw)
         if (protocol_start(start, &p, program, opts, &s) < 0)
             goto out;
         PyObject *os = PyImport_ImportModule("os");
-        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yO", dir, Py_True) : NULL;
+        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yiO", dir, 0777, Py_True) : NULL;
         Py_XDECREF(os);
         if (!r)
             goto out;
@@ -2207,7 +2218,7 @@ static PyObject *py_relax(PyObject *mod, PyObject *args, PyObject *kw)
     }
     {
         PyObject *os = PyImport_ImportModule("os");
-        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yO", dir, Py_True) : NULL;
+        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yiO", dir, 0777, Py_True) : NULL;
         Py_XDECREF(os);
         if (!r)
             goto out;

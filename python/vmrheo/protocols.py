@@ -69,16 +69,23 @@ def steady_point(params, control="rate", value=None, *, start=None, out=None, ke
         return _read(_core.steady_point(params, d, control, float(value), start, **options))
 
 
-def flow_curve(params, values=None, control="rate", *, start=None, out=None, keep=False, **options):
+def _program(params, key):
+    prog = getattr(params, "program", None)
+    return prog.get(key) if prog else None
+
+
+def flow_curve(params, values=None, control=None, *, start=None, out=None, keep=False, **options):
     """A flow curve (``vmr_flowcurve_run``), as ``vmrheo flowcurve``.
 
     Parameters
     ----------
     params : Params or dict
     values : sequence of float, optional
-        The control values; default ``points`` values log-spaced from ``min``
-        to ``max`` (1e-4, 1e-1, 7).
-    control : {'rate', 'stress'}
+        The control values; default ``flowcurve.values`` of a
+        ``Params.from_ini`` file, else ``points`` values log-spaced from
+        ``min`` to ``max`` (1e-4, 1e-1, 7).
+    control : {'rate', 'stress'}, optional
+        Default ``flowcurve.control`` of the INI file, else 'rate'.
     start : Simulation, optional
         The start state (default: prepared from params).
     out : path, optional
@@ -95,6 +102,17 @@ def flow_curve(params, values=None, control="rate", *, start=None, out=None, kee
     pandas.DataFrame
         flowcurve.csv.
     """
+    if values is None:
+        v = _program(params, "flowcurve.values")
+        if v is not None and v.strip():
+            values = [float(x) for x in v.split(",")]
+    for k in ("min", "max", "points", "ramp", "start"):
+        v = _program(params, "flowcurve." + k)
+        opt = "start_rule" if k == "start" else k
+        if v is not None and opt not in options:
+            options[opt] = v if k in ("ramp", "start") else (int(v) if k == "points" else float(v))
+    if control is None:
+        control = _program(params, "flowcurve.control") or "rate"
     with _workdir(out, keep) as d:
         return _read(_core.flow_curve(params, d, control, values, start, **options))
 
