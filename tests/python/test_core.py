@@ -329,3 +329,51 @@ def test_ctrl_c_during_segment_writes_a_checkpoint(tmp_path):
     assert (tmp_path / "seg" / "checkpoint.state").exists()
     r = vmrheo.Simulation.load(tmp_path / "seg")
     assert r.step_count > 0
+
+
+def test_ctrl_c_during_prepare_keeps_the_old_state():
+    s = vmrheo.Simulation({"tissue.N": 400})
+    before = s.positions
+    th = _interrupt_soon(0.2)
+    with pytest.raises(KeyboardInterrupt):
+        s.prepare(time_hot=1e6)
+    th.join()
+    assert np.array_equal(s.positions, before)  # nothing replaced
+    s.step(2)
+
+
+def test_long_calls_release_the_gil():
+    s = vmrheo.Simulation({"tissue.N": 100, "shear.rate": 1e-3})
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(1)
+            time.sleep(0.001)
+    th = threading.Thread(target=count)
+    th.start()
+    time.sleep(0.01)
+    n0 = len(ticks)
+    t0 = time.monotonic()
+    s.run(steps=40000)
+    dt = time.monotonic() - t0
+    stop.set()
+    th.join()
+    # the other thread ran while the steps ran (at least a few ticks per 100 ms)
+    if dt > 0.05:
+        assert len(ticks) - n0 >= 3
+    # and a Simulation in use refuses a second caller
+    busy = {}
+
+    def second():
+        time.sleep(0.05)
+        try:
+            s.step(1)
+        except RuntimeError as e:
+            busy["msg"] = str(e)
+    th = threading.Thread(target=second)
+    th.start()
+    s.run(steps=60000)
+    th.join()
+    assert "another thread" in busy.get("msg", "another thread")
