@@ -2109,6 +2109,103 @@ out:
     return ret;
 }
 
+/* sweep_point(params, out, index, p0, T, seed, value, control, **options):
+ * one point of a sweep (vmr_sweep_point_run: out/points/pt%04d, the shared
+ * tissue out/prepared/p0_P0_seed_SEED.state, noise stream
+ * VMR_STREAM_POINT_BASE + index); its result.json is the result. */
+static PyObject *py_sweep_point(PyObject *mod, PyObject *args, PyObject *kw)
+{
+    static const char *const known[] = {POINT_KEYS, PREPARE_KEYS, NULL};
+    PyObject *pobj, *pathobj, *ctrl;
+    vmr_sweep_point pt;
+    unsigned long long seed;
+    if (!PyArg_ParseTuple(args, "OO&iddKdO:sweep_point", &pobj, PyUnicode_FSConverter, &pathobj, &pt.index, &pt.p0,
+                          &pt.T, &seed, &pt.value, &ctrl))
+        return NULL;
+    pt.seed = (uint64_t)seed;
+    PyObject *ret = NULL, *opts = kw;
+    vmr_sweep_opts so;
+    memset(&so, 0, sizeof so);
+    enum vmr_shear_mode c;
+    PyObject *program = PyObject_TypeCheck(pobj, &ParamsType) ? ((ParamsObject *)pobj)->program : NULL;
+    if (opt_known(opts, known, "sweep_point") < 0 || params_from_obj(pobj, &so.params) < 0 ||
+        control_of(ctrl, &c) < 0 || point_opts_from(program, opts, &so.point) < 0 ||
+        prepare_opts_from(program, opts, &so.prepare, &so.allow_unconverged) < 0)
+        goto out;
+    so.point.control = c;
+    so.point.value = pt.value;
+    {
+        vmr_params q = so.params;
+        q.p0 = pt.p0;
+        q.T = pt.T;
+        q.seed = pt.seed;
+        int st = vmr_point_check(&q, c, pt.value);
+        if (st) {
+            raise_status(st, "sweep point");
+            goto out;
+        }
+    }
+    nogil g;
+    so.point.segment.stop = stop_poll;
+    so.point.segment.stop_user = &g;
+    so.prepare.stop = stop_poll;
+    so.prepare.stop_user = &g;
+    vmr_point_result r;
+    memset(&r, 0, sizeof r);
+    nogil_begin(&g);
+    int st = vmr_sweep_point_run(PyBytes_AS_STRING(pathobj), &pt, &so, &r);
+    nogil_end(&g);
+    if (st == VMR_ERR_INTERRUPTED)
+        interrupted(&g, "sweep point");
+    else if (st)
+        raise_status(st, "sweep point");
+    else
+        ret = Py_NewRef(Py_None);
+out:
+    Py_DECREF(pathobj);
+    return ret;
+}
+
+/* sweep_merge(out, n): out/sweep.csv from the finished points 0 .. n-1, in
+ * point order (as vmrheo sweep writes it); returns (path, indices done). */
+static PyObject *py_sweep_merge(PyObject *mod, PyObject *args)
+{
+    PyObject *pathobj;
+    int n;
+    if (!PyArg_ParseTuple(args, "O&i:sweep_merge", PyUnicode_FSConverter, &pathobj, &n))
+        return NULL;
+    const char *dir = PyBytes_AS_STRING(pathobj);
+    vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    PyObject *done = PyList_New(0), *ret = NULL;
+    if (!res || !done) {
+        PyErr_NoMemory();
+        goto out;
+    }
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (vmr_sweep_point_done(dir, i, &res[k])) {
+            PyObject *v = PyLong_FromLong(i);
+            if (!v || PyList_Append(done, v) < 0) {
+                Py_XDECREF(v);
+                goto out;
+            }
+            Py_DECREF(v);
+            k++;
+        }
+    char csv[4096];
+    snprintf(csv, sizeof csv, "%s/sweep.csv", dir);
+    int st = vmr_points_csv(csv, res, k);
+    if (st)
+        raise_status(st, "writing sweep.csv");
+    else
+        ret = Py_BuildValue("(NO)", PyUnicode_DecodeFSDefault(csv), done);
+out:
+    free(res);
+    Py_XDECREF(done);
+    Py_DECREF(pathobj);
+    return ret;
+}
+
 /* The relaxation table's preparation: the CLI's (vmr_prepare with the
  * [prepare] options), unconverged tissues refused unless allowed. */
 typedef struct relax_prep_ctx {
@@ -2672,6 +2769,8 @@ static PyMethodDef module_methods[] = {
     {"steady_point", (PyCFunction)(void (*)(void))py_steady_point, METH_VARARGS | METH_KEYWORDS, NULL},
     {"flow_curve", (PyCFunction)(void (*)(void))py_flow_curve, METH_VARARGS | METH_KEYWORDS, NULL},
     {"relax", (PyCFunction)(void (*)(void))py_relax, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"sweep_point", (PyCFunction)(void (*)(void))py_sweep_point, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"sweep_merge", py_sweep_merge, METH_VARARGS, NULL},
     {"model_params", py_model_params, METH_VARARGS, NULL},
     {"model_flowcurve", py_model_flowcurve, METH_VARARGS, NULL},
     {"model_ratecurve", py_model_ratecurve, METH_VARARGS, NULL},

@@ -12,7 +12,7 @@ import tempfile
 
 from . import _core
 
-__all__ = ["steady_point", "flow_curve", "relax"]
+__all__ = ["steady_point", "flow_curve", "relax", "sweep"]
 
 
 @contextlib.contextmanager
@@ -149,3 +149,102 @@ def relax(params, p0=None, runs=4, *, out=None, keep=False, table="relax", **opt
         if table == "overlap":
             return _read(ov)
         return _read(rx), _read(ov)
+
+
+def _sweep_one(args):
+    params, d, index, p0, T, seed, value, control, options = args
+    _core.sweep_point(params, d, index, p0, T, seed, value, control, **options)
+    return index
+
+
+def _list_of(v, default):
+    if v is None:
+        return [default]
+    if isinstance(v, str):
+        return [float(x) for x in v.split(",") if x.strip()] or [default]
+    try:
+        return list(v)
+    except TypeError:
+        return [v]
+
+
+def sweep(params, values=None, p0=None, T=None, seeds=None, control=None, *, workers=None, out=None, keep=False,
+          **options):
+    """Steady points over a Cartesian product (p0, T, seed, value) on a process pool.
+
+    The points of ``vmrheo sweep`` (``vmr_sweep_point_run``): point k of the
+    product (p0 outermost, then T, seed, value: the CLI's order) runs in
+    ``out/points/pt%04d`` on its own noise stream, from a tissue prepared
+    once per (p0, seed) (``out/prepared``) and shared by its points; the
+    table is ``sweep.csv``. Running again over the same ``out`` runs only
+    the points without a result (an interrupted sweep continues).
+
+    Parameters
+    ----------
+    params : Params or dict
+        Every parameter but the swept ones; ``[sweep]``, ``[flowcurve]``,
+        ``[run]`` and ``[prepare]`` keys of ``Params.from_ini`` apply.
+    values : sequence of float, optional
+        Control values (default ``sweep.values``, else those of the flow curve).
+    p0, T, seeds : sequence, optional
+        Default ``sweep.p0`` / ``sweep.T`` / ``sweep.seeds``, else the parameters' value.
+    control : {'rate', 'stress'}, optional
+    workers : int, optional
+        Worker processes (default ``sweep.workers``, else one per usable
+        CPU; 1 runs in this process).
+    **options
+        Those of :func:`steady_point`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        sweep.csv: one row per point, the columns of flowcurve.csv.
+    """
+    import concurrent.futures as cf
+
+    prog = getattr(params, "program", None) or {}
+    par = params if isinstance(params, _core.Params) else _core.Params(params)
+    p0s = _list_of(p0 if p0 is not None else prog.get("sweep.p0") or None, par["tissue.p0"])
+    Ts = _list_of(T if T is not None else prog.get("sweep.T") or None, par["dynamics.T"])
+    sds = [int(float(s)) for s in _list_of(seeds if seeds is not None else prog.get("sweep.seeds") or None,
+                                           par["tissue.seed"])]
+    if control is None:
+        control = prog.get("flowcurve.control") or "rate"
+    if values is None:
+        v = prog.get("sweep.values") or prog.get("flowcurve.values")
+        values = [float(x) for x in v.split(",")] if v and v.strip() else None
+    if values is None:
+        raise ValueError("sweep: give values (the control values)")
+    vals = [float(v) for v in values]
+    if workers is None:
+        w = prog.get("sweep.workers")
+        workers = int(w) if w and int(w) > 0 else len(os.sched_getaffinity(0))
+    pts = []
+    k = 0
+    for a in p0s:
+        for b in Ts:
+            for s in sds:
+                for v in vals:
+                    pts.append((k, float(a), float(b), s, v))
+                    k += 1
+    with _workdir(out, keep) as d:
+        os.makedirs(os.path.join(d, "prepared"), exist_ok=True)
+        todo = [(par, d, i, a, b, s, v, control, options) for (i, a, b, s, v) in pts
+                if not os.path.exists(os.path.join(d, "points", "pt%04d" % i, "result.json"))]
+        if workers <= 1 or len(todo) <= 1:
+            for t in todo:
+                _sweep_one(t)
+        else:
+            # the first point of each shared tissue first, so that no two
+            # workers prepare the same tissue
+            firsts, rest, seen = [], [], set()
+            for t in todo:
+                key = (t[3], t[5])
+                (rest if key in seen else firsts).append(t)
+                seen.add(key)
+            with cf.ProcessPoolExecutor(max_workers=workers) as ex:
+                for batch in (firsts, rest):
+                    for f in [ex.submit(_sweep_one, t) for t in batch]:
+                        f.result()
+        csv, _done = _core.sweep_merge(d, len(pts))
+        return _read(csv)

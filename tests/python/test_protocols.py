@@ -130,3 +130,36 @@ def test_fit_recovers_the_model(tmp_path):
     assert steps["liquid"][0] == 0, steps
     assert res.loc["A", "value"] == pytest.approx(truth["A"], rel=1e-3)
     assert res.loc["alpha", "value"] == pytest.approx(truth["alpha"], rel=1e-3)
+
+
+SWEEP_INI = textwrap.dedent("""\
+    [tissue]
+    N = 25
+    [dynamics]
+    T = 1e-3
+    [prepare]
+    time_hot = 2
+    [sweep]
+    p0 = 3.85, 3.95
+    values = 0.01, 0.03
+    workers = 2
+    [flowcurve]
+    point_strain = 0.3
+    transient_strain = 0.1
+    min_blocks = 4
+    [run]
+    output_every = 20
+    """)
+
+
+def test_sweep_equals_cli(cli, tmp_path):
+    ini = tmp_path / "sw.ini"
+    ini.write_text(SWEEP_INI)
+    _cli(cli, "sweep", ini, "--out", tmp_path / "cli")
+    ref = pd.read_csv(tmp_path / "cli" / "sweep.csv")
+    p = vmrheo.Params.from_ini(ini)
+    df = vmrheo.sweep(p, out=tmp_path / "py")  # two worker processes
+    assert len(df) == 4 and list(df.columns) == list(ref.columns)
+    pd.testing.assert_frame_equal(df, ref, check_exact=True)
+    one = vmrheo.sweep(p, workers=1)  # in this process
+    pd.testing.assert_frame_equal(one, ref, check_exact=True)
