@@ -3,7 +3,7 @@
 `pip install --no-build-isolation .` (or `python3 setup.py build_ext`) runs
 CMake on this source tree to build the library's static core,
 libvmrheo.a (target vmrheo_core_static, with the project's own compiler
-flags: -O3 -ffp-contract=off, the SIMD dispatch), in build/pip-core, then
+flags: -O3 -ffp-contract=off, the SIMD dispatch), in build-pip/, then
 compiles python/vmrheo/_core.c against the public headers and links it with
 that archive and the core's system libraries (qhull_r, GSL, zlib, cJSON;
 inih for Params.from_ini), found by pkg-config. The module is
@@ -38,7 +38,7 @@ class CMakeCoreBuildExt(build_ext):
     def run(self):
         import numpy
 
-        bdir = os.path.join(HERE, "build", "pip-core")
+        bdir = os.path.join(HERE, "build-pip")
         cfg = ["cmake", "-S", HERE, "-B", bdir, "-DCMAKE_BUILD_TYPE=Release", "-DVMR_BUILD_TESTS=OFF",
                "-DVMR_WITH_PYTHON=OFF", "-DVMR_MPI=OFF", "-DVMR_WITH_PLPLOT=OFF", "-DVMR_WITH_CAIRO=OFF",
                "-DVMR_WITH_HDF5=OFF"]
