@@ -966,7 +966,8 @@ static int run_prepare(const vmr_params *p, PyObject *program, PyObject *opts, v
 typedef struct {
     PyObject_HEAD
     vmr_sim *s;
-    int busy; /* a call without the GIL is running on s */
+    int busy;          /* a call without the GIL is running on s */
+    PyObject *program; /* the program keys of the Params it was made from (prepare's defaults), or NULL */
 } SimObject;
 
 static PyTypeObject SimType;
@@ -1010,11 +1011,15 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
     }
     vmr_sim_free(&self->s);
     self->s = s;
+    Py_CLEAR(self->program);
+    if (PyObject_TypeCheck(po, &ParamsType))
+        self->program = PyDict_Copy(((ParamsObject *)po)->program);
     return 0;
 }
 
 static void Sim_dealloc(SimObject *self)
 {
+    Py_CLEAR(self->program);
     vmr_sim_free(&self->s);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
@@ -1047,8 +1052,9 @@ static PyObject *Sim_prepare(SimObject *self, PyObject *args, PyObject *kw)
         return NULL;
     PyObject *po = PyTuple_GET_SIZE(args) ? PyTuple_GET_ITEM(args, 0) : kw ? PyDict_GetItemString(kw, "params") : NULL;
     vmr_params p = *vmr_sim_params(self->s);
-    PyObject *program = NULL;
+    PyObject *program = self->program;
     if (po && po != Py_None) {
+        program = NULL;
         if (params_from_obj(po, &p) < 0)
             return NULL;
         if (PyObject_TypeCheck(po, &ParamsType))

@@ -46,7 +46,8 @@ class Simulation(_core.Simulation):
         ----------
         params : Params or dict, optional
             Parameters to prepare with (default: the simulation's). The
-            ``[prepare]`` keys of a ``Params.from_ini`` file apply.
+            ``[prepare]`` keys of a ``Params.from_ini`` file apply (those of
+            the Params the Simulation was made from when params is None).
         **options
             ``T_hot`` (0.1), ``time_hot`` (100), ``force_tol`` (1e-8),
             ``max_iter`` (1000000), ``minimizer`` ('fire' or 'fire2'),

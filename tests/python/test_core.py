@@ -249,7 +249,7 @@ def test_run_equals_cli_bitwise(cli, ini, tmp_path):
     assert r.returncode == 0, r.stderr
     p = vmrheo.Params.from_ini(ini)
     s = vmrheo.Simulation(p)
-    s.prepare(p)
+    s.prepare()  # the [prepare] keys of the INI come with the Params
     prep = vmrheo.Simulation.load(out / "prepared.state")
     assert np.array_equal(s.positions, prep.positions)
     s.run(steps=int(p.program["run.steps"]))
@@ -329,6 +329,24 @@ def test_ctrl_c_during_segment_writes_a_checkpoint(tmp_path):
     assert (tmp_path / "seg" / "checkpoint.state").exists()
     r = vmrheo.Simulation.load(tmp_path / "seg")
     assert r.step_count > 0
+
+
+def test_interrupted_segment_resumes_bit_for_bit(tmp_path):
+    p = {"tissue.N": 400, "shear.rate": 1e-3}
+    steps = 150000
+    s = vmrheo.Simulation(p)
+    th = _interrupt_soon(0.3)
+    with pytest.raises(KeyboardInterrupt):
+        s.run_segment(tmp_path / "a", steps=steps, output_every=500)
+    th.join()
+    assert not (tmp_path / "a" / "final.state").exists()
+    r = vmrheo.Simulation()
+    ts = r.run_segment(tmp_path / "a", steps=steps, output_every=500, resume=True)
+    assert r.step_count == steps and len(ts) == steps // 500 + 1
+    ref = vmrheo.Simulation(p)
+    ref_ts = ref.run_segment(tmp_path / "b", steps=steps, output_every=500)
+    pd.testing.assert_frame_equal(ts, ref_ts, check_exact=True)
+    assert (tmp_path / "a" / "final.state").read_bytes() == (tmp_path / "b" / "final.state").read_bytes()
 
 
 def test_ctrl_c_during_prepare_keeps_the_old_state():
