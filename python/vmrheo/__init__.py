@@ -9,6 +9,6 @@ from ._core import Params, version, simd, cell_field_names  # noqa: F401
 from ._sim import Simulation  # noqa: F401
 from .protocols import steady_point, flow_curve, relax, sweep  # noqa: F401
 from . import model  # noqa: F401
-from ._fit import fit  # noqa: F401
+from ._fit import fit, classify_curves  # noqa: F401
 
 __version__ = version()

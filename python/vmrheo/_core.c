@@ -2650,17 +2650,13 @@ static PyArrayObject *relax_col(PyObject *relax, const char *k, npy_intp n)
     return a;
 }
 
-static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
+/* The rows of files (a list of (path, p0, T)) into d: 0 or -1. */
+static int fit_data_from(PyObject *files, vmr_fit_data *d)
 {
-    static char *kwlist[] = {"files", "relax", NULL};
-    PyObject *files, *relax = Py_None;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:fit_all", kwlist, &files, &relax))
-        return NULL;
-    vmr_fit_data d;
-    memset(&d, 0, sizeof d);
+    memset(d, 0, sizeof *d);
     PyObject *seq = PySequence_Fast(files, "files: a list of (path, p0, T)");
     if (!seq)
-        return NULL;
+        return -1;
     for (Py_ssize_t i = 0; i < PySequence_Fast_GET_SIZE(seq); i++) {
         PyObject *it = PySequence_Fast_GET_ITEM(seq, i), *po;
         double p0 = NAN, T = NAN;
@@ -2668,18 +2664,82 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
             if (!PyErr_Occurred())
                 PyErr_SetString(PyExc_TypeError, "files: a list of (path, p0, T) tuples");
             Py_DECREF(seq);
-            vmr_fit_data_free(&d);
-            return NULL;
+            vmr_fit_data_free(d);
+            return -1;
         }
-        int st = vmr_fit_data_read(&d, PyBytes_AS_STRING(po), p0, T);
+        int st = vmr_fit_data_read(d, PyBytes_AS_STRING(po), p0, T);
         Py_DECREF(po);
         if (st) {
             Py_DECREF(seq);
-            vmr_fit_data_free(&d);
-            return raise_status(st, "fit data");
+            vmr_fit_data_free(d);
+            raise_status(st, "fit data");
+            return -1;
         }
     }
     Py_DECREF(seq);
+    return 0;
+}
+
+static const char *fit_status_name(int st)
+{
+    switch (st) {
+    case VMR_FIT_USED: return "used";
+    case VMR_FIT_LIQUID: return "liquid";
+    case VMR_FIT_TOO_FEW: return "too_few";
+    case VMR_FIT_NO_FIT: return "no_fit";
+    case VMR_FIT_OUTSIDE: return "outside";
+    }
+    return "?";
+}
+
+/* fit_classify(files) -> list of dicts, one per classified curve (vmr_fit_classify_run) */
+static PyObject *py_fit_classify(PyObject *mod, PyObject *args)
+{
+    PyObject *files;
+    if (!PyArg_ParseTuple(args, "O:fit_classify", &files))
+        return NULL;
+    vmr_fit_data d;
+    if (fit_data_from(files, &d) < 0)
+        return NULL;
+    vmr_fit_classify_opts o;
+    vmr_fit_classify_opts_default(&o);
+    vmr_fit_classify_result r;
+    memset(&r, 0, sizeof r);
+    int st;
+    Py_BEGIN_ALLOW_THREADS st = vmr_fit_classify_run(&d, &o, &r);
+    Py_END_ALLOW_THREADS vmr_fit_data_free(&d);
+    if (st) {
+        vmr_fit_classify_result_free(&r);
+        return raise_status(st, "fit classify");
+    }
+    PyObject *l = PyList_New(0);
+    for (size_t i = 0; l && i < r.n; i++) {
+        const vmr_fit_classified *c = &r.curve[i];
+        int used = c->status == VMR_FIT_USED;
+        PyObject *e = Py_BuildValue("{s:d,s:d,s:s,s:s,s:s,s:d,s:d,s:d,s:d,s:d,s:n,s:O,s:s}", "p0", c->p0, "T", c->T,
+                                    "control", c->control == VMR_FIT_STRESS ? "stress" : "rate", "status",
+                                    fit_status_name(c->status), "class", used ? vmr_model_class_name(c->c.cls) : "",
+                                    "G_max", used ? c->c.G_max : NAN, "G_lo", used ? c->c.G_lo : NAN, "G_hi",
+                                    used ? c->c.G_hi : NAN, "from", used ? c->c.from : NAN, "to",
+                                    used ? c->c.to : NAN, "npoints", (Py_ssize_t)c->c.npoints, "uncertain",
+                                    used && c->c.uncertain ? Py_True : Py_False, "detail", c->detail);
+        if (!e || PyList_Append(l, e) < 0)
+            Py_CLEAR(l);
+        Py_XDECREF(e);
+    }
+    vmr_fit_classify_result_free(&r);
+    return l;
+}
+
+static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"files", "relax", NULL};
+    PyObject *files, *relax = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:fit_all", kwlist, &files, &relax))
+        return NULL;
+    vmr_fit_data d;
+    if (fit_data_from(files, &d) < 0)
+        return NULL;
     vmr_fit_relax_data rd;
     memset(&rd, 0, sizeof rd);
     PyArrayObject *ra[4] = {NULL, NULL, NULL, NULL};
@@ -2722,8 +2782,26 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
                 Py_CLEAR(steps);
             Py_XDECREF(t);
         }
-        if (steps)
-            ret = Py_BuildValue("(NNN)", model_params_dict(&mp), model_params_dict(&err), steps);
+        PyObject *hb = PyList_New(0);
+        for (size_t k = 0; hb && k < r.hb.ncurves; k++) {
+            const vmr_fit_hb_curve *c = &r.hb.curve[k];
+            int used = c->status == VMR_FIT_USED;
+            PyObject *e = Py_BuildValue("{s:d,s:d,s:s,s:n,s:d,s:d,s:d,s:d,s:d,s:d,s:s}", "p0", c->p0, "T", c->T,
+                                        "status", fit_status_name(c->status), "npoints", (Py_ssize_t)c->npoints,
+                                        "sigma_y", used ? c->fit.par[VMR_HB_SIGMA_Y] : NAN, "sigma_y_err",
+                                        used ? c->fit.err[VMR_HB_SIGMA_Y] : NAN, "B", used ? c->fit.par[VMR_HB_B] : NAN,
+                                        "B_err", used ? c->fit.err[VMR_HB_B] : NAN, "n", used ? c->fit.par[VMR_HB_N] : NAN,
+                                        "n_err", used ? c->fit.err[VMR_HB_N] : NAN, "detail", c->detail);
+            if (!e || PyList_Append(hb, e) < 0)
+                Py_CLEAR(hb);
+            Py_XDECREF(e);
+        }
+        if (steps && hb)
+            ret = Py_BuildValue("(NNNN)", model_params_dict(&mp), model_params_dict(&err), steps, hb);
+        else {
+            Py_XDECREF(steps);
+            Py_XDECREF(hb);
+        }
     }
     vmr_fit_all_result_free(&r);
     return ret;
@@ -2785,6 +2863,7 @@ static PyMethodDef module_methods[] = {
     {"model_phase", (PyCFunction)(void (*)(void))py_model_phase, METH_VARARGS | METH_KEYWORDS, NULL},
     {"model_scalars", py_model_scalars, METH_VARARGS, NULL},
     {"fit_all", (PyCFunction)(void (*)(void))py_fit_all, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"fit_classify", py_fit_classify, METH_VARARGS, NULL},
     {"_bench_c_steps", py_bench_c_steps, METH_VARARGS, NULL},
     {NULL}};
 

@@ -130,6 +130,12 @@ def test_fit_recovers_the_model(tmp_path):
     assert steps["liquid"][0] == 0, steps
     assert res.loc["A", "value"] == pytest.approx(truth["A"], rel=1e-3)
     assert res.loc["alpha", "value"] == pytest.approx(truth["alpha"], rel=1e-3)
+    assert np.isnan(res.loc["kappa", "error"])  # not fitted
+    hb = res.attrs["hb_curves"]
+    assert len(hb) == 3 and set(hb["status"]) == {"liquid"}  # no solid branch in a liquid-only curve
+    cl = vmrheo.classify_curves(data)
+    assert list(cl["class"]) == ["Newtonian"] * 3  # sigma proportional to gdot
+    assert np.allclose(cl["G_max"], 1.0)
 
 
 SWEEP_INI = textwrap.dedent("""\
