@@ -201,7 +201,7 @@ if(VMR_WITH_PYTHON)
   Python3_add_library(vmrheo_python MODULE WITH_SOABI ${CMAKE_SOURCE_DIR}/python/vmrheo/_core.c)
   set_target_properties(vmrheo_python PROPERTIES OUTPUT_NAME _core
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/vmrheo C_VISIBILITY_PRESET hidden)
-  target_compile_options(vmrheo_python PRIVATE ${VMR_FP_FLAGS} -O2 -Wall -Wno-missing-field-initializers)
+  target_compile_options(vmrheo_python PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O2)
   target_link_libraries(vmrheo_python PRIVATE vmrheo_core_static Python3::NumPy PkgConfig::INIH)
   target_link_options(vmrheo_python PRIVATE -Wl,--exclude-libs,ALL)
   add_custom_target(vmrheo_python_files ALL

@@ -1003,9 +1003,10 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
         return -1;
     vmr_sim *s = NULL;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_sim_create(&p, &s);
-    Py_END_ALLOW_THREADS if (st)
-    {
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_sim_create(&p, &s);
+    Py_END_ALLOW_THREADS
+    if (st) {
         raise_status(st, "Simulation");
         return -1;
     }
@@ -1401,8 +1402,10 @@ static PyObject *Sim_save(SimObject *self, PyObject *arg)
         return NULL;
     }
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_sim_save(self->s, PyBytes_AS_STRING(path));
-    Py_END_ALLOW_THREADS PyObject *r = st ? raise_status(st, "save") : Py_NewRef(Py_None);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_sim_save(self->s, PyBytes_AS_STRING(path));
+    Py_END_ALLOW_THREADS
+    PyObject *r = st ? raise_status(st, "save") : Py_NewRef(Py_None);
     Py_DECREF(path);
     return r;
 }
@@ -1415,7 +1418,6 @@ static PyObject *Sim_load(PyObject *cls, PyObject *arg)
     const char *fn = PyBytes_AS_STRING(path);
     vmr_sim *s = NULL;
     int st;
-    struct stat;
     int isdir = 0;
     {
         PyObject *osp = PyImport_ImportModule("os.path");
@@ -1425,9 +1427,10 @@ static PyObject *Sim_load(PyObject *cls, PyObject *arg)
         Py_XDECREF(osp);
         PyErr_Clear();
     }
-    Py_BEGIN_ALLOW_THREADS if (isdir) st = vmr_segment_load_checkpoint(fn, &s, NULL, NULL);
-    else st = vmr_sim_load(fn, &s);
-    Py_END_ALLOW_THREADS Py_DECREF(path);
+    Py_BEGIN_ALLOW_THREADS
+    st = isdir ? vmr_segment_load_checkpoint(fn, &s, NULL, NULL) : vmr_sim_load(fn, &s);
+    Py_END_ALLOW_THREADS
+    Py_DECREF(path);
     if (st)
         return raise_status(st, "load");
     return sim_wrap((PyTypeObject *)cls, s);
@@ -2466,8 +2469,10 @@ static PyObject *py_model_flowcurve(PyObject *mod, PyObject *args)
         return PyErr_NoMemory();
     }
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_flowcurve_stress(&mp, p0, T, PyArray_DATA(sa), (size_t)n, pts);
-    Py_END_ALLOW_THREADS Py_DECREF(sa);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_flowcurve_stress(&mp, p0, T, PyArray_DATA(sa), (size_t)n, pts);
+    Py_END_ALLOW_THREADS
+    Py_DECREF(sa);
     PyObject *r = NULL;
     if (st)
         raise_status(st, "model flow curve");
@@ -2503,8 +2508,10 @@ static PyObject *py_model_ratecurve(PyObject *mod, PyObject *args)
         return NULL;
     vmr_model_ratecurve *rc = NULL;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_flowcurve_rate(&mp, p0, T, PyArray_DATA(ga), (size_t)PyArray_SIZE(ga), &rc);
-    Py_END_ALLOW_THREADS Py_DECREF(ga);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_flowcurve_rate(&mp, p0, T, PyArray_DATA(ga), (size_t)PyArray_SIZE(ga), &rc);
+    Py_END_ALLOW_THREADS
+    Py_DECREF(ga);
     if (st)
         return raise_status(st, "model rate curve");
     npy_intp n = (npy_intp)rc->n, dims[2] = {n, (npy_intp)rc->max_sol};
@@ -2543,8 +2550,11 @@ static PyObject *py_model_classify(PyObject *mod, PyObject *args)
         return NULL;
     vmr_model_class_info ci;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_classify(&mp, p0, T, &ci);
-    Py_END_ALLOW_THREADS if (st) return raise_status(st, "model classify");
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_classify(&mp, p0, T, &ci);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, "model classify");
     return Py_BuildValue("{s:d,s:d,s:s,s:d,s:d,s:d,s:N,s:N}", "p0", p0, "T", T, "class", vmr_model_class_name(ci.cls),
                          "G_max", ci.G_max, "H_min", ci.H_min, "sigma_at", ci.sigma_at, "sigma_turn",
                          darr(ci.sigma_turn, (npy_intp)ci.n_turn), "gdot_turn", darr(ci.gdot_turn, (npy_intp)ci.n_turn));
@@ -2561,8 +2571,11 @@ static PyObject *py_model_dst(PyObject *mod, PyObject *args)
         return NULL;
     vmr_model_dst d;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_dst_at(&mp, p0, T, &d);
-    Py_END_ALLOW_THREADS if (st) return raise_status(st, "model dst");
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_dst_at(&mp, p0, T, &d);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, "model dst");
     return Py_BuildValue("{s:d,s:d,s:O,s:d,s:d,s:d,s:d,s:d,s:d,s:d,s:d}", "p0", d.p0, "T", d.T, "dst",
                          d.dst ? Py_True : Py_False, "sigma_lo", d.sigma_lo, "sigma_hi", d.sigma_hi, "gdot_lo",
                          d.gdot_lo, "gdot_hi", d.gdot_hi, "sigma_up_to", d.sigma_up_to, "sigma_down_to",
@@ -2590,8 +2603,11 @@ static PyObject *py_model_phase(PyObject *mod, PyObject *args, PyObject *kw)
         return NULL;
     vmr_model_phase *ph = NULL;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_phase_diagram(&mp, &sp, &ph);
-    Py_END_ALLOW_THREADS if (st) return raise_status(st, "model phase diagram");
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_phase_diagram(&mp, &sp, &ph);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, "model phase diagram");
     npy_intp n = (npy_intp)(ph->nT * ph->np0);
     PyArrayObject *cls = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_INTP);
     PyObject *names = PyList_New(n);
@@ -2706,8 +2722,10 @@ static PyObject *py_fit_classify(PyObject *mod, PyObject *args)
     vmr_fit_classify_result r;
     memset(&r, 0, sizeof r);
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_fit_classify_run(&d, &o, &r);
-    Py_END_ALLOW_THREADS vmr_fit_data_free(&d);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_fit_classify_run(&d, &o, &r);
+    Py_END_ALLOW_THREADS
+    vmr_fit_data_free(&d);
     if (st) {
         vmr_fit_classify_result_free(&r);
         return raise_status(st, "fit classify");
@@ -2767,8 +2785,10 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
     vmr_model_params_default(&err);
     vmr_fit_errors_clear(&err);
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_fit_all_run(&d, relax != Py_None ? &rd : NULL, &o, &mp, &err, &r);
-    Py_END_ALLOW_THREADS vmr_fit_data_free(&d);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_fit_all_run(&d, relax != Py_None ? &rd : NULL, &o, &mp, &err, &r);
+    Py_END_ALLOW_THREADS
+    vmr_fit_data_free(&d);
     for (int j = 0; j < 4; j++)
         Py_XDECREF(ra[j]);
     PyObject *ret = NULL;
@@ -2867,9 +2887,11 @@ static PyMethodDef module_methods[] = {
     {"_bench_c_steps", py_bench_c_steps, METH_VARARGS, NULL},
     {NULL}};
 
-static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "vmrheo._core",
-                                       "The C extension over libvmrheo (docs/python.md).", -1, module_methods};
+static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, .m_name = "vmrheo._core",
+                                       .m_doc = "The C extension over libvmrheo (docs/python.md).", .m_size = -1,
+                                       .m_methods = module_methods};
 
+PyMODINIT_FUNC PyInit__core(void);
 PyMODINIT_FUNC PyInit__core(void)
 {
     import_array();
