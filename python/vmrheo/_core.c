@@ -34,6 +34,7 @@
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/fit.h"
 #include "vmrheo/force.h"
+#include "vmrheo/io.h"
 #include "vmrheo/model.h"
 #include "vmrheo/observe.h"
 #include "vmrheo/params.h"
@@ -492,24 +493,77 @@ typedef struct ini_ctx {
     char msg[1024];
     int line;
     int pyerr; /* a Python error is set */
-    FILE *f;
-    int lineno; /* of the line the reader gave last */
+    const char *text; /* the rest of the file's text */
+    int lineno;       /* of the line the reader gave last */
+    char *longval;    /* the value of the long line just read, or NULL */
 } ini_ctx;
 
-/* ini_reader over c->f counting lines (Debian's inih passes no line number to the handler) */
-static char *ini_read_line(char *str, int num, void *stream)
+/* As the CLI's reader (cli/config.c): lines are handed to inih one by one
+ * (Debian's inih passes no line number to the handler, so the reader counts
+ * them), and a line longer than inih's buffer (INI_MAX_LINE, 200 bytes; a
+ * list of many numbers) reaches it as "name=<LONG_MARK>", the handler taking
+ * the value, trimmed as inih trims values, from here; other long lines
+ * become a line that inih reports as an error. */
+#define LONG_MARK "\x01"
+
+static int ini_blank(char ch) { return ch == ' ' || (ch >= '\t' && ch <= '\r'); }
+
+static char *ini_read_line(char *out, int num, void *stream)
 {
     ini_ctx *c = stream;
-    char *r = fgets(str, num, c->f);
-    if (r)
-        c->lineno++;
-    return r;
+    free(c->longval);
+    c->longval = NULL;
+    if (!*c->text)
+        return NULL;
+    const char *line = c->text, *eol = strchr(line, '\n');
+    size_t len = eol ? (size_t)(eol - line) : strlen(line);
+    c->text = eol ? eol + 1 : line + len;
+    c->lineno++;
+    size_t max = (size_t)num - 2;
+    if (len <= max) {
+        memcpy(out, line, len);
+        memcpy(out + len, "\n", 2);
+        return out;
+    }
+    const char *b = line, *end = line + len;
+    while (b < end && ini_blank(*b))
+        b++;
+    const char *d = b;
+    while (d < end && *d != '=' && *d != ':')
+        d++;
+    size_t nl = (size_t)(d - b);
+    if (b == end || *b == ';' || *b == '#') {
+        memcpy(out, "\n", 2);
+        return out;
+    }
+    if (*b == '[' || d == end || nl + strlen("=" LONG_MARK "\n") + 1 > max) {
+        memcpy(out, LONG_MARK "\n", sizeof LONG_MARK "\n");
+        return out;
+    }
+    const char *v = d + 1, *ve = v;
+    while (ve < end && !(*ve == ';' && ve > v && ini_blank(ve[-1])))
+        ve++;
+    while (v < ve && ini_blank(*v))
+        v++;
+    while (ve > v && ini_blank(ve[-1]))
+        ve--;
+    c->longval = malloc((size_t)(ve - v) + 1);
+    if (!c->longval) {
+        memcpy(out, LONG_MARK "\n", sizeof LONG_MARK "\n");
+        return out;
+    }
+    memcpy(c->longval, v, (size_t)(ve - v));
+    c->longval[ve - v] = '\0';
+    snprintf(out, (size_t)num, "%s%.*s=" LONG_MARK "\n", b > line ? " " : "", (int)nl, b);
+    return out;
 }
 
 static int ini_cb(void *user, const char *section, const char *name, const char *value)
 {
     ini_ctx *c = user;
     int lineno = c->lineno;
+    if (c->longval && strcmp(value, LONG_MARK) == 0)
+        value = c->longval;
     char key[256];
     snprintf(key, sizeof key, "%s.%s", section, name);
     PyObject *k = PyUnicode_FromString(key);
@@ -565,14 +619,31 @@ static PyObject *Params_from_ini(PyObject *cls, PyObject *args, PyObject *kw)
     }
     ParamsObject *self = (ParamsObject *)obj;
     const char *fn = PyBytes_AS_STRING(path);
-    FILE *f = fopen(fn, "r");
-    if (!f) {
-        PyErr_SetFromErrnoWithFilename(PyExc_OSError, fn);
+    /* the library's bounded reader of regular files (io.h), as the CLI reads
+     * configurations: a directory, a FIFO or a huge file is refused */
+    unsigned char *data = NULL;
+    size_t len = 0;
+    int rs = vmr_read_file_max(fn, VMR_READ_MAX_CONFIG, &data, &len);
+    if (rs) {
+        raise_status(rs, "from_ini");
         goto fail;
     }
-    ini_ctx c = {self, PySet_New(NULL), "", 0, 0, f, 0};
+    if (memchr(data, '\0', len)) {
+        free(data);
+        PyErr_Format(PyExc_ValueError, "%s: a NUL byte: not a text file", fn);
+        goto fail;
+    }
+    char *text = realloc(data, len + 1);
+    if (!text) {
+        free(data);
+        PyErr_NoMemory();
+        goto fail;
+    }
+    text[len] = '\0';
+    ini_ctx c = {self, PySet_New(NULL), "", 0, 0, text, 0, NULL};
     int r = c.seen ? ini_parse_stream(ini_read_line, &c, ini_cb, &c) : -2;
-    fclose(f);
+    free(c.longval);
+    free(text);
     Py_XDECREF(c.seen);
     if (c.pyerr || r == -2) {
         if (!PyErr_Occurred())

@@ -118,6 +118,13 @@ def test_from_ini(ini, tmp_path):
         vmrheo.Params.from_ini(bad)
     with pytest.raises(OSError):
         vmrheo.Params.from_ini(tmp_path / "missing.ini")
+    with pytest.raises(OSError):
+        vmrheo.Params.from_ini(tmp_path)  # a directory
+    # a line longer than inih's 200-byte buffer (a long list), as the CLI reads it
+    a0 = ", ".join(["1." + "0" * 25] * 8)
+    long = tmp_path / "long.ini"
+    long.write_text("[tissue]\nA0 = %s   ; eight species\n" % a0)
+    assert len(a0) > 200 and vmrheo.Params.from_ini(long)["tissue.A0"] == [1.0] * 8
 
 
 # ---- Simulation: arrays --------------------------------------------------------
