@@ -402,3 +402,22 @@ def test_long_calls_release_the_gil():
     s.run(steps=60000)
     th.join()
     assert "another thread" in busy.get("msg", "another thread")
+
+
+def test_from_ini_resolves_as_the_cli(cli, ini):
+    # every library key of the file as `vmrheo config FILE` resolves it
+    r = subprocess.run([cli, "config", str(ini), "--set", "tissue.p0=3.85"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    resolved, sec = {}, None
+    for line in r.stdout.splitlines():
+        line = line.strip()
+        if line.startswith("[") and line.endswith("]"):
+            sec = line[1:-1]
+        elif "=" in line and not line.startswith(("#", ";")):
+            k, v = line.split("=", 1)
+            resolved["%s.%s" % (sec, k.strip())] = v.strip()
+    p = vmrheo.Params.from_ini(ini, overrides={"tissue.p0": 3.85})
+    for key in p.keys():
+        assert p.text(key) == resolved[key], key
+    for key, v in p.program.items():
+        assert key in resolved
