@@ -878,7 +878,8 @@ static int opt_choice(PyObject *d, const char *k, const char *const *names, cons
         PyObject *n = PyUnicode_FromFormat("%U%s%s", all, i ? ", " : "", names[i]);
         Py_SETREF(all, n);
     }
-    PyErr_Format(PyExc_ValueError, "%s: %R is not one of %U", k, v, all);
+    if (all)
+        PyErr_Format(PyExc_ValueError, "%s: %R is not one of %U", k, v, all);
     Py_XDECREF(all);
     return -1;
 }

@@ -250,16 +250,27 @@ def test_errors_map_to_exceptions(tmp_path):
 
 # ---- the CLI's trajectory, bit for bit --------------------------------------------
 
-def test_run_equals_cli_bitwise(cli, ini, tmp_path):
+@pytest.mark.parametrize("sets", [{}, {"shear.mode": "stress", "shear.stress": 0.01},
+                                  {"active.model": "abp", "active.v0": 0.05}],
+                         ids=["rate", "stress", "abp"])
+def test_run_equals_cli_bitwise(cli, ini, tmp_path, sets):
     out = tmp_path / "cli"
-    r = subprocess.run([cli, "run", str(ini), "--out", str(out), "--quiet"], capture_output=True, text=True)
+    args = [cli, "run", str(ini), "--out", str(out), "--quiet"]
+    for k, v in sets.items():
+        args += ["--set", "%s=%s" % (k, v)]
+    r = subprocess.run(args, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    p = vmrheo.Params.from_ini(ini)
+    p = vmrheo.Params.from_ini(ini, overrides=sets)
     s = vmrheo.Simulation(p)
     s.prepare()  # the [prepare] keys of the INI come with the Params
     prep = vmrheo.Simulation.load(out / "prepared.state")
     assert np.array_equal(s.positions, prep.positions)
-    s.run(steps=int(p.program["run.steps"]))
+    n = int(p.program["run.steps"])
+    s.run(steps=n // 2)
+    # observing does not perturb the trajectory
+    _ = (s.edges, s.cells, s.cell_polygons(), s.cell_table(), s.stress(), s.stress("virial"), s.energy,
+         s.forces(), s.cell_stress(), s.max_force, s.positions, s.copy())
+    s.run(steps=n - n // 2)
     ref = vmrheo.Simulation.load(out / "final.state")
     assert s.step_count == ref.step_count == 1500
     assert np.array_equal(s.positions, ref.positions)  # bitwise
