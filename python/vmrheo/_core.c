@@ -33,6 +33,7 @@
 
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/fit.h"
+#include "vmrheo/export.h"
 #include "vmrheo/force.h"
 #include "vmrheo/io.h"
 #include "vmrheo/model.h"
@@ -1508,6 +1509,75 @@ static PyObject *Sim_load(PyObject *cls, PyObject *arg)
     return sim_wrap((PyTypeObject *)cls, s);
 }
 
+/* write_vtp(path, fields=None): VTK PolyData (export.h); fields a dict
+ * name -> n_cells values, or a list of the library's cell field names */
+static PyObject *Sim_write_vtp(SimObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"path", "fields", NULL};
+    PyObject *path, *fo = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O&|O:write_vtp", kwlist, PyUnicode_FSConverter, &path, &fo))
+        return NULL;
+    PyObject *ret = NULL, *names = NULL, *arrays = PyList_New(0);
+    vmr_field *f = NULL;
+    if (!arrays || sim_ready(self) < 0)
+        goto out;
+    npy_intp nc = vmr_sim_ncells(self->s);
+    Py_ssize_t n = 0;
+    if (fo != Py_None) {
+        names = PyDict_Check(fo) ? PyDict_Keys(fo) : PySequence_List(fo);
+        if (!names)
+            goto out;
+        n = PyList_GET_SIZE(names);
+        f = calloc((size_t)(n ? n : 1), sizeof *f);
+        if (!f) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        vmr_class_opts co;
+        vmr_class_opts_default(&co);
+        for (Py_ssize_t i = 0; i < n; i++) {
+            PyObject *k = PyList_GET_ITEM(names, i);
+            const char *name = PyUnicode_Check(k) ? PyUnicode_AsUTF8(k) : NULL;
+            if (!name) {
+                if (!PyErr_Occurred())
+                    PyErr_SetString(PyExc_TypeError, "fields: names are strings");
+                goto out;
+            }
+            PyArrayObject *a;
+            if (PyDict_Check(fo)) {
+                a = (PyArrayObject *)PyArray_FROMANY(PyDict_GetItem(fo, k), NPY_DOUBLE, 1, 1,
+                                                     NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED);
+                if (a && PyArray_SIZE(a) != nc) {
+                    PyErr_Format(PyExc_ValueError, "fields: %s has %zd values for %zd cells", name,
+                                 (Py_ssize_t)PyArray_SIZE(a), (Py_ssize_t)nc);
+                    Py_CLEAR(a);
+                }
+            } else {
+                a = (PyArrayObject *)PyArray_SimpleNew(1, &nc, NPY_DOUBLE);
+                int st = a ? vmr_sim_cell_field(self->s, name, &co, PyArray_DATA(a)) : 0;
+                if (st) {
+                    Py_CLEAR(a);
+                    raise_status(st, "write_vtp");
+                }
+            }
+            if (!a)
+                goto out;
+            PyList_Append(arrays, (PyObject *)a);
+            Py_DECREF(a);
+            f[i].name = name;
+            f[i].data = PyArray_DATA(a);
+        }
+    }
+    int st = vmr_sim_write_vtp(self->s, f, (int)n, PyBytes_AS_STRING(path));
+    ret = st ? raise_status(st, "write_vtp") : Py_NewRef(Py_None);
+out:
+    free(f);
+    Py_XDECREF(names);
+    Py_XDECREF(arrays);
+    Py_DECREF(path);
+    return ret;
+}
+
 static PyObject *Sim_copy(SimObject *self, PyObject *noargs)
 {
     if (sim_ready(self) < 0)
@@ -1868,6 +1938,10 @@ static PyMethodDef Sim_methods[] = {
     {"load", (PyCFunction)Sim_load, METH_O | METH_CLASS,
      "load(path)\n\nA Simulation from a state file (prepared.state, final.state, a checkpoint) or from a run directory (its newest valid checkpoint).\n\nParameters\n----------\npath : str or os.PathLike\n\nReturns\n-------\nSimulation\n\nRaises\n------\nOSError\n    Missing, truncated, corrupted (checksum) or not a state file; the detail says which."},
     {"copy", (PyCFunction)Sim_copy, METH_NOARGS, "copy()\n\nA deep copy."},
+    {"write_vtp", (PyCFunction)(void (*)(void))Sim_write_vtp, METH_VARARGS | METH_KEYWORDS,
+     "write_vtp(path, fields=None)\n\nVTK XML PolyData of the tissue for ParaView (export.h), each cell whole.\n\n"
+     "Parameters\n----------\npath : str or os.PathLike\nfields : dict or list of str, optional\n    Cell data: a dict "
+     "name -> n_cells values, or names of the library's cell fields (cell_field_names())."},
     {"set_params", (PyCFunction)Sim_set_params, METH_O,
      "set_params(params)\n\nReplace the parameters (Params) or change some (dict)."},
     {"start_run", (PyCFunction)Sim_start_run, METH_VARARGS,

@@ -432,3 +432,16 @@ def test_from_ini_resolves_as_the_cli(cli, ini):
         assert p.text(key) == resolved[key], key
     for key, v in p.program.items():
         assert key in resolved
+
+
+def test_write_vtp(tmp_path):
+    s = vmrheo.Simulation(SMALL)
+    s.write_vtp(tmp_path / "a.vtp", fields=["shape_index", "sigma_xy"])
+    s.write_vtp(tmp_path / "b.vtp", fields={"mine": np.arange(s.n_cells, dtype=float)})
+    text = (tmp_path / "a.vtp").read_text()
+    assert "<VTKFile" in text and 'Name="shape_index"' in text and 'NumberOfPolys="36"' in text
+    assert 'Name="mine"' in (tmp_path / "b.vtp").read_text()
+    with pytest.raises(ValueError, match="nosuch"):
+        s.write_vtp(tmp_path / "c.vtp", fields=["nosuch"])
+    with pytest.raises(ValueError, match="3 values"):
+        s.write_vtp(tmp_path / "c.vtp", fields={"x": [1.0, 2.0, 3.0]})
