@@ -1041,7 +1041,30 @@ typedef struct {
     vmr_sim *s;
     int busy;          /* a call without the GIL is running on s */
     PyObject *program; /* the program keys of the Params it was made from (prepare's defaults), or NULL */
+    /* a capsule owning s: the base of the zero-copy views, so that a view
+     * keeps the state it shows alive, also after prepare() or a resume
+     * replaced the Simulation's state (the view then shows the old one) */
+    PyObject *holder;
 } SimObject;
+
+static void holder_free(PyObject *cap)
+{
+    vmr_sim *s = PyCapsule_GetPointer(cap, "vmrheo._core.state");
+    vmr_sim_free(&s);
+}
+
+/* Make s the state of self (s is owned by self from now on, also on failure). */
+static int sim_set(SimObject *self, vmr_sim *s)
+{
+    PyObject *cap = NULL;
+    if (s && !(cap = PyCapsule_New(s, "vmrheo._core.state", holder_free))) {
+        vmr_sim_free(&s);
+        return -1;
+    }
+    Py_XSETREF(self->holder, cap);
+    self->s = s;
+    return 0;
+}
 
 static PyTypeObject SimType;
 
@@ -1083,8 +1106,8 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
         raise_status(st, "Simulation");
         return -1;
     }
-    vmr_sim_free(&self->s);
-    self->s = s;
+    if (sim_set(self, s) < 0)
+        return -1;
     Py_CLEAR(self->program);
     if (PyObject_TypeCheck(po, &ParamsType))
         self->program = PyDict_Copy(((ParamsObject *)po)->program);
@@ -1094,7 +1117,8 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
 static void Sim_dealloc(SimObject *self)
 {
     Py_CLEAR(self->program);
-    vmr_sim_free(&self->s);
+    Py_CLEAR(self->holder); /* frees the state unless a view still holds it */
+    self->s = NULL;
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -1105,7 +1129,10 @@ static PyObject *sim_wrap(PyTypeObject *type, vmr_sim *s)
         vmr_sim_free(&s);
         return NULL;
     }
-    o->s = s;
+    if (sim_set(o, s) < 0) {
+        Py_DECREF(o);
+        return NULL;
+    }
     return (PyObject *)o;
 }
 
@@ -1141,8 +1168,8 @@ static PyObject *Sim_prepare(SimObject *self, PyObject *args, PyObject *kw)
     self->busy = 0;
     if (r < 0)
         return NULL;
-    vmr_sim_free(&self->s);
-    self->s = out;
+    if (sim_set(self, out) < 0)
+        return NULL;
     return prep_stats_dict(&st);
 }
 
@@ -1343,7 +1370,7 @@ static PyObject *Sim_get_x(SimObject *self, void *c)
 {
     if (sim_ready(self) < 0)
         return NULL;
-    return view_of((PyObject *)self, c ? vmr_sim_y(self->s) : vmr_sim_x(self->s), vmr_sim_nverts(self->s));
+    return view_of(self->holder, c ? vmr_sim_y(self->s) : vmr_sim_x(self->s), vmr_sim_nverts(self->s));
 }
 
 static PyObject *Sim_get_edges(SimObject *self, void *c)
@@ -1779,11 +1806,11 @@ static PyObject *Sim_run_segment(SimObject *self, PyObject *args, PyObject *kw)
     nogil_end(&g);
     self->busy = 0;
     Py_DECREF(path);
-    if (resume && s) {
-        vmr_sim_free(&self->s);
-        self->s = s;
-    } else if (!resume)
-        self->s = s;
+    /* without resume the segment shears *s in place */
+    if (resume && s && sim_set(self, s) < 0) {
+        vmr_segment_result_free(&r);
+        return NULL;
+    }
     PyObject *res = NULL;
     if (st == VMR_ERR_INTERRUPTED)
         interrupted(&g, "run_segment");
@@ -1859,7 +1886,7 @@ static PyObject *Sim_get_polarity(SimObject *self, void *c)
     const double *p = vmr_sim_polarity(self->s);
     if (!p)
         Py_RETURN_NONE;
-    return view_of((PyObject *)self, p, vmr_sim_ncells(self->s));
+    return view_of(self->holder, p, vmr_sim_ncells(self->s));
 }
 
 static PyObject *Sim_get_force_terms(SimObject *self, void *c)

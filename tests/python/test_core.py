@@ -136,7 +136,7 @@ def test_arrays_shapes_dtypes_ownership():
     pos = s.positions
     assert pos.shape == (nv, 2) and pos.dtype == np.float64 and pos.flags.owndata and pos.flags.writeable
     x = s.x
-    assert x.shape == (nv,) and not x.flags.writeable and not x.flags.owndata and x.base is s
+    assert x.shape == (nv,) and not x.flags.writeable and not x.flags.owndata and x.base is not None
     with pytest.raises(ValueError):
         x[0] = 1.0
     assert np.array_equal(x, pos[:, 0]) and np.array_equal(s.y, pos[:, 1])
@@ -177,17 +177,24 @@ def test_arrays_shapes_dtypes_ownership():
 def test_views_keep_the_simulation_alive():
     s = vmrheo.Simulation(SMALL)
     x = s.x
+    holder = x.base
     before = x.copy()
-    r = sys.getrefcount(s)
+    r = sys.getrefcount(holder)
     y = s.y
-    assert sys.getrefcount(s) == r + 1
+    assert sys.getrefcount(holder) == r + 1
+    assert y.base is holder
     del y
-    assert sys.getrefcount(s) == r
+    assert sys.getrefcount(holder) == r
     s.run(steps=50)
     assert not np.array_equal(x, before)  # a live view
+    # prepare() replaces the state: the old view keeps the old one, frozen
+    s.prepare(time_hot=1)
+    old = x.copy()
+    s.run(steps=20)
+    assert np.array_equal(x, old) and not np.array_equal(s.x, old)
     del s
     gc.collect()
-    assert np.isfinite(x).all()  # still valid: the view holds the simulation
+    assert np.isfinite(x).all()  # still valid: the view holds its state
 
 
 def test_no_leak_under_repeated_create_free():
