@@ -169,3 +169,26 @@ def test_sweep_equals_cli(cli, tmp_path):
     pd.testing.assert_frame_equal(df, ref, check_exact=True)
     one = vmrheo.sweep(p, workers=1)  # in this process
     pd.testing.assert_frame_equal(one, ref, check_exact=True)
+
+
+def test_interrupted_flow_curve_continues_bit_for_bit(tmp_path):
+    import os
+    import signal
+    import threading
+    import time
+
+    p = vmrheo.Params({"tissue.N": 400, "dynamics.T": 2e-4})
+    opts = dict(time_hot=10, point_strain=4.0, transient_strain=1.0, min_blocks=4, output_every=50)
+
+    def fire():
+        time.sleep(0.4)
+        os.kill(os.getpid(), signal.SIGINT)
+    th = threading.Thread(target=fire)
+    th.start()
+    with pytest.raises(KeyboardInterrupt):
+        vmrheo.flow_curve(p, [0.01, 0.02], out=tmp_path / "a", **opts)
+    th.join()
+    assert not (tmp_path / "a" / "flowcurve.csv").exists()
+    a = vmrheo.flow_curve(p, [0.01, 0.02], out=tmp_path / "a", **opts)  # continues
+    b = vmrheo.flow_curve(p, [0.01, 0.02], out=tmp_path / "b", **opts)
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
