@@ -446,6 +446,63 @@ static PyObject *Params_text(ParamsObject *self, PyObject *arg)
     return PyUnicode_FromString(buf);
 }
 
+/* to_ini(): every key as INI text (the library's sections in table order,
+ * then the program keys of from_ini), readable by the CLI and from_ini */
+static PyObject *Params_to_ini(ParamsObject *self, PyObject *noargs)
+{
+    int n = 0;
+    const vmr_param *t = vmr_params_table(&n);
+    PyObject *parts = PyList_New(0);
+    const char *sec = NULL;
+    for (int i = 0; parts && i < n; i++) {
+        char val[4096];
+        vmr_param_get_text(&t[i], &self->p, val, sizeof val);
+        PyObject *line = (!sec || strcmp(sec, t[i].section) != 0)
+                             ? PyUnicode_FromFormat("%s[%s]\n%s = %s\n", sec ? "\n" : "", t[i].section, t[i].key, val)
+                             : PyUnicode_FromFormat("%s = %s\n", t[i].key, val);
+        sec = t[i].section;
+        if (!line || PyList_Append(parts, line) < 0)
+            Py_CLEAR(parts);
+        Py_XDECREF(line);
+    }
+    /* the program's keys, by section */
+    PyObject *keys = parts ? PyDict_Keys(self->program) : NULL;
+    if (keys && PyList_Sort(keys) == 0) {
+        PyObject *cur = NULL;
+        for (Py_ssize_t i = 0; parts && i < PyList_GET_SIZE(keys); i++) {
+            PyObject *k = PyList_GET_ITEM(keys, i);
+            const char *ks = PyUnicode_AsUTF8(k), *dot = ks ? strchr(ks, '.') : NULL;
+            if (!dot)
+                continue;
+            PyObject *sname = PyUnicode_FromStringAndSize(ks, dot - ks);
+            PyObject *v = PyDict_GetItem(self->program, k);
+            PyObject *line = NULL;
+            if (sname && v) {
+                int same = cur && PyUnicode_Compare(cur, sname) == 0;
+                line = same ? PyUnicode_FromFormat("%s = %U\n", dot + 1, v)
+                            : PyUnicode_FromFormat("\n[%U]\n%s = %U\n", sname, dot + 1, v);
+                if (!same) {
+                    Py_XSETREF(cur, sname);
+                    sname = NULL;
+                }
+            }
+            Py_XDECREF(sname);
+            if (!line || PyList_Append(parts, line) < 0)
+                Py_CLEAR(parts);
+            Py_XDECREF(line);
+        }
+        Py_XDECREF(cur);
+    }
+    Py_XDECREF(keys);
+    if (!parts)
+        return NULL;
+    PyObject *empty = PyUnicode_FromString("");
+    PyObject *r = empty ? PyUnicode_Join(empty, parts) : NULL;
+    Py_XDECREF(empty);
+    Py_DECREF(parts);
+    return r;
+}
+
 static PyObject *Params_check_m(ParamsObject *self, PyObject *noargs)
 {
     if (params_check(&self->p) < 0)
@@ -743,6 +800,9 @@ static PyMethodDef Params_methods[] = {
      "to_dict()\n\nEvery parameter as a dict of typed values (int, float, list of float, str)."},
     {"text", (PyCFunction)Params_text, METH_O,
      "text(key)\n\nThe value of key as the library writes it (shortest round-trip text)."},
+    {"to_ini", (PyCFunction)Params_to_ini, METH_NOARGS,
+     "to_ini()\n\nEvery key as INI text (str), readable by the CLI (vmrheo run FILE) and by from_ini;\n"
+     "the program keys of from_ini follow, by section."},
     {"check", (PyCFunction)Params_check_m, METH_NOARGS,
      "check()\n\nThe checks between keys (vmr_params_check); ValueError naming the key."},
     {"describe", (PyCFunction)Params_describe, METH_O | METH_CLASS,
@@ -1492,6 +1552,17 @@ static PyObject *Sim_cell_fields(SimObject *self, PyObject *args, PyObject *kw)
     return d;
 }
 
+static PyObject *Sim_observe(SimObject *self, PyObject *noargs)
+{
+    if (sim_ready(self) < 0)
+        return NULL;
+    vmr_observables o;
+    vmr_sim_observe(self->s, &o);
+    return Py_BuildValue("{s:d,s:d,s:d,s:d,s:d,s:d,s:d}", "sigma_xx", o.sigma_xx, "sigma_xy", o.sigma_xy, "sigma_yy",
+                         o.sigma_yy, "energy", o.energy, "mean_shape_index", o.mean_shape_index, "mean_area",
+                         o.mean_area, "total_area", o.total_area);
+}
+
 static PyObject *Sim_save(SimObject *self, PyObject *arg)
 {
     PyObject *path;
@@ -1960,6 +2031,9 @@ static PyMethodDef Sim_methods[] = {
     {"cell_fields", (PyCFunction)(void (*)(void))Sim_cell_fields, METH_VARARGS | METH_KEYWORDS,
      "cell_fields(perimeter_threshold=0.02, stress_threshold=0.02, stress_measure='sigma_xy', "
      "convention='paper')\n\nThe library's per-cell fields by name (observe.h), dict of arrays."},
+    {"observe", (PyCFunction)Sim_observe, METH_NOARGS,
+     "observe()\n\nThe scalar observables (vmr_sim_observe): the tissue stress in the simulation's convention "
+     "(stress.convention), energy, mean shape index, mean and total area; a dict."},
     {"forces", (PyCFunction)Sim_forces, METH_NOARGS, "forces()\n\n(n_vertices, 2) float64: -dH/dr (+ active)."},
     {"save", (PyCFunction)Sim_save, METH_O, "save(path)\n\nSave the state atomically in the CLI's state format (vmr_sim_save; docs/formats.md).\n\nParameters\n----------\npath : str or os.PathLike\n\nRaises\n------\nOSError\n    The file cannot be written (the detail names it)."},
     {"load", (PyCFunction)Sim_load, METH_O | METH_CLASS,

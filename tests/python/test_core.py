@@ -169,9 +169,13 @@ def test_arrays_shapes_dtypes_ownership():
     assert cs.shape == (nc, 3)
     # the area-weighted cell stresses are the tissue stress (observe.h)
     assert np.sum(t["area"] * cs[:, 1]) / np.sum(t["area"]) == pytest.approx(st["xy"], rel=1e-9, abs=1e-14)
-    assert s.stress("virial")["xy"] == pytest.approx(2 * st["xy"], rel=1e-9, abs=1e-14) or True
+    # the paper convention halves the tension part; the pressure is isotropic: xy exactly half
+    assert s.stress("virial")["xy"] == pytest.approx(2 * st["xy"], rel=1e-12, abs=1e-15)
     with pytest.raises(ValueError, match="convention"):
         s.stress("nope")
+    ob = s.observe()
+    assert ob["sigma_xy"] == st["xy"] and ob["total_area"] == pytest.approx(area, rel=1e-12)
+    assert ob["mean_shape_index"] == pytest.approx(t["shape_index"].mean(), rel=1e-12)
 
 
 def test_views_keep_the_simulation_alive():
@@ -452,3 +456,15 @@ def test_write_vtp(tmp_path):
         s.write_vtp(tmp_path / "c.vtp", fields=["nosuch"])
     with pytest.raises(ValueError, match="3 values"):
         s.write_vtp(tmp_path / "c.vtp", fields={"x": [1.0, 2.0, 3.0]})
+
+
+def test_to_ini_round_trips_through_the_cli(cli, ini, tmp_path):
+    p = vmrheo.Params.from_ini(ini, overrides={"tissue.A0": [0.9, 1.1], "shear.mode": "stress"})
+    text = p.to_ini()
+    f = tmp_path / "rt.ini"
+    f.write_text(text)
+    q = vmrheo.Params.from_ini(f)
+    assert q == p and q.program == p.program
+    r = subprocess.run([cli, "config", str(f)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "A0 = 0.9, 1.1" in r.stdout and "mode = stress" in r.stdout and "steps = 1500" in r.stdout
