@@ -115,6 +115,8 @@ class Simulation(_core.Simulation):
                             check_every=check_every, resume=resume, keep_checkpoints=keep_checkpoints)
         return pd.read_csv(os.path.join(out, "timeseries.csv"))
 
+    __module__ = "vmrheo"
+
     def __repr__(self):
         try:
             return ("<vmrheo.Simulation: %d cells, step %d, time %g, strain %g>"

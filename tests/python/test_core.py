@@ -316,6 +316,9 @@ def test_run_by_strain_and_time_and_save_load(tmp_path):
     c.step(5)
     s.step(5)
     assert np.array_equal(c.positions, s.positions)
+    import pickle
+    u = pickle.loads(pickle.dumps(s))  # carries the state file's bytes
+    assert type(u) is vmrheo.Simulation and u.serialize() == s.serialize()
 
 
 # ---- Ctrl-C --------------------------------------------------------------------
