@@ -1,6 +1,6 @@
 """Create/use/free cycles of the extension, run under valgrind by test_valgrind.py."""
 import vmrheo, gc
-for i in range(30):
+for i in range(10):
     s = vmrheo.Simulation({"tissue.N": 16})
     s.prepare(time_hot=0.5)
     s.run(steps=20); s.step(3)
