@@ -106,17 +106,20 @@ static double mono_now(void)
 
 /* A call that runs without the GIL: begin releases it, end takes it back.
  * stop_poll, the library's stop callback, looks at the signals every 50 ms
+ * (the clock read every 16th call)
  * (the GIL taken for PyErr_CheckSignals and released again); once a handler
  * raised, it returns 1 and keeps the exception for end's caller. */
 typedef struct nogil {
     PyThreadState *ts;
     double next;
     int hit;
+    unsigned calls; /* the clock is read every 16th call only */
 } nogil;
 
 static void nogil_begin(nogil *g)
 {
     g->hit = 0;
+    g->calls = 0;
     g->next = mono_now() + 0.05;
     g->ts = PyEval_SaveThread();
 }
@@ -132,6 +135,8 @@ static int stop_poll(void *user)
     nogil *g = user;
     if (g->hit)
         return 1;
+    if ((++g->calls & 15u) != 0)
+        return 0;
     double now = mono_now();
     if (now < g->next)
         return 0;
