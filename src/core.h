@@ -275,6 +275,8 @@ VMR_INTERNAL const vmr_integrator *vmr_integrator_find(const char *name);
 
 /* shear.c */
 VMR_INTERNAL int vmr_shear_advance(struct vmr_sim *s);
+VMR_INTERNAL double vmr_shear_osc_strain(const struct vmr_sim *s, long step);
+VMR_INTERNAL void vmr_shear_osc_set_rate(struct vmr_sim *s);
 VMR_INTERNAL double vmr_shear_sigma_xy(struct vmr_sim *s, int convention);
 
 /* t1.c: the neighbour exchange of one edge, and the one driver that sweeps

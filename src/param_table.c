@@ -510,7 +510,11 @@ static int check_integrator(const vmr_param *d, const void *base)
     return vmr_integrator_check_name(name);
 }
 
-static const vmr_param_choice shear_modes[] = {{"rate", VMR_SHEAR_RATE}, {"stress", VMR_SHEAR_STRESS}, {NULL, 0}};
+static const vmr_param_choice shear_modes[] = {{"rate", VMR_SHEAR_RATE},
+                                               {"stress", VMR_SHEAR_STRESS},
+                                               {"oscillatory", VMR_SHEAR_OSCILLATORY},
+                                               {"oscillatory_stress", VMR_SHEAR_OSC_STRESS},
+                                               {NULL, 0}};
 static const vmr_param_choice active_models[] = {
     {"none", VMR_ACTIVE_NONE}, {"abp", VMR_ACTIVE_ABP}, {"aoup", VMR_ACTIVE_AOUP}, {NULL, 0}};
 static const vmr_param_choice active_distributions[] = {
@@ -574,7 +578,9 @@ static const vmr_param table[] = {
     NUM("t1", "new_length", VMR_PARAM_DOUBLE, t1_new_length, 1.5, 1, 20, VMR_PARAM_LO_OPEN | VMR_PARAM_HI_OPEN,
         "thresholds (t1.threshold)", "length of the new edge after a T1, in thresholds", "t1_new_length"),
     {"shear", "mode", VMR_PARAM_CHOICE, OFF(shear_mode), VMR_SHEAR_RATE, NULL, 0, 0, 0, "-",
-     "rate (constant gdot) or stress (feedback on gdot). See docs/physics.md.", shear_modes, 0, 0, 0, 0, NULL,
+     "rate (constant gdot), stress (feedback on gdot), oscillatory (strain gamma0 sin(omega t), t = step dt) or "
+     "oscillatory_stress (the feedback towards sigma0 sin(omega t)). See docs/physics.md and docs/protocols.md.",
+     shear_modes, 0, 0, 0, 0, NULL,
      "shear_mode", NULL, 0},
     NUM("shear", "rate", VMR_PARAM_DOUBLE, rate, 1e-3, -1e6, 1e6, 0, "1 / time",
         "shear rate gdot (initial rate under stress control)", "rate"),
@@ -582,6 +588,15 @@ static const vmr_param table[] = {
         "target shear stress sigma0 (stress control)", "stress"),
     NUM("shear", "B", VMR_PARAM_DOUBLE, B, 1.0, 0, 1e9, 0, "1 / (stress time^2)",
         "feedback gain: d gdot/dt = B (sigma0 - sigma)", "B"),
+    NUM("shear", "amplitude", VMR_PARAM_DOUBLE, osc_amplitude, 0.01, 0, 1e6,
+        VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "- (strain) or energy / length^2 (stress)",
+        "oscillation amplitude: strain gamma0 (shear.mode = oscillatory) or stress sigma0 (oscillatory_stress)",
+        "osc_amplitude"),
+    NUM("shear", "frequency", VMR_PARAM_DOUBLE, osc_frequency, 0.01, 0, 1e6,
+        VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "rad / time",
+        "angular frequency omega of the oscillation (shear.mode = oscillatory or oscillatory_stress); the phase "
+        "is omega step dt from the clock's step count",
+        "osc_frequency"),
     {"stress", "convention", VMR_PARAM_CHOICE, OFF(stress_convention), VMR_STRESS_PAPER, NULL, 0, 0, 0, "-",
      "paper (own-cell tension, half the virial shear) or virial. See docs/physics.md.", conventions, 0, 0, 0, 0,
      NULL, "stress_conv", NULL, 0},

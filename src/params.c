@@ -54,11 +54,16 @@ void vmr_params_blowup_cause(const vmr_params *p, char *buf, size_t n)
     else if (p->shear_mode == VMR_SHEAR_RATE && fabs(p->rate) * p->dt > 0.05)
         snprintf(buf, n, "shear.rate = %g is too high for dynamics.dt = %g (a strain of %.3g per step)", p->rate,
                  p->dt, fabs(p->rate) * p->dt);
-    else if (p->shear_mode == VMR_SHEAR_STRESS && p->B * p->dt * p->xi > 10.0)
+    else if (p->shear_mode == VMR_SHEAR_OSCILLATORY && p->osc_amplitude * p->osc_frequency * p->dt > 0.05)
+        snprintf(buf, n, "shear.amplitude = %g at shear.frequency = %g is too fast for dynamics.dt = %g (a strain of "
+                 "up to %.3g per step)", p->osc_amplitude, p->osc_frequency, p->dt,
+                 p->osc_amplitude * p->osc_frequency * p->dt);
+    else if ((p->shear_mode == VMR_SHEAR_STRESS || p->shear_mode == VMR_SHEAR_OSC_STRESS) &&
+             p->B * p->dt * p->xi > 10.0)
         snprintf(buf, n, "the stress feedback is unstable: shear.B = %g is too large for dynamics.dt = %g and "
                  "dynamics.xi = %g (B dt xi = %.3g; it diverges from about 100)", p->B, p->dt, p->xi,
                  p->B * p->dt * p->xi);
-    else if (p->shear_mode == VMR_SHEAR_STRESS)
+    else if (p->shear_mode == VMR_SHEAR_STRESS || p->shear_mode == VMR_SHEAR_OSC_STRESS)
         snprintf(buf, n, "the stress feedback is unstable: shear.B = %g is too large for dynamics.dt = %g "
                  "(or shear.stress = %g too large for the tissue)", p->B, p->dt, p->stress);
     else
@@ -109,7 +114,13 @@ int vmr_params_check(const vmr_params *p)
      * tissue's viscous response sigma ~ eta gdot, eta ~ xi: explicit steps of
      * it are stable for B dt eta < 2; measured unstable from B dt xi ~ 100
      * (docs/physics.md), refused from ten times that */
-    REQUIRE(p->shear_mode != VMR_SHEAR_STRESS || p->B * p->dt * p->xi <= 1000.0,
+    REQUIRE(p->shear_mode != VMR_SHEAR_OSCILLATORY ||
+                p->osc_amplitude * p->osc_frequency * p->dt <= VMR_MAX_STEP_STRAIN,
+            "shear.amplitude = %g at shear.frequency = %g with dynamics.dt = %g shears the tissue by up to %g per "
+            "step (at most %g); lower shear.amplitude, shear.frequency or dynamics.dt", p->osc_amplitude,
+            p->osc_frequency, p->dt, p->osc_amplitude * p->osc_frequency * p->dt, VMR_MAX_STEP_STRAIN);
+    REQUIRE((p->shear_mode != VMR_SHEAR_STRESS && p->shear_mode != VMR_SHEAR_OSC_STRESS) ||
+                p->B * p->dt * p->xi <= 1000.0,
             "shear.B = %g is unstable with dynamics.dt = %g and dynamics.xi = %g: B dt xi = %g (the stress "
             "feedback diverges from about 100); use shear.B <= %.3g", p->B, p->dt, p->xi, p->B * p->dt * p->xi,
             10.0 / (p->dt * p->xi));

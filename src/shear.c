@@ -12,6 +12,24 @@ double vmr_shear_sigma_xy(struct vmr_sim *s, int convention)
     return f * s->vir_t[1] / s->sum_area;
 }
 
+/* Oscillatory shear: the imposed strain gamma0 sin(omega t_k) at step k,
+ * t_k = k dt from the clock's step count (no accumulated phase: a resumed
+ * run computes the same bits). */
+double vmr_shear_osc_strain(const struct vmr_sim *s, long step)
+{
+    return s->p.osc_amplitude * sin(s->p.osc_frequency * ((double)step * s->p.dt));
+}
+
+/* The rate of step k -> k + 1 under shear.mode = oscillatory: the mean rate
+ * (gamma(t_{k+1}) - gamma(t_k)) / dt over the step, so that the strain and the
+ * Lees-Edwards offset follow gamma0 sin(omega t) at every step (to rounding);
+ * it is gamma0 omega cos(omega (t_k + dt/2)) times sinc(omega dt / 2). Set
+ * before the integrator moves the vertices. */
+void vmr_shear_osc_set_rate(struct vmr_sim *s)
+{
+    s->gdot = (vmr_shear_osc_strain(s, s->step + 1) - vmr_shear_osc_strain(s, s->step)) / s->p.dt;
+}
+
 /* Advance the clock by dt. Under stress control the rate obeys
  * d gdot/dt = B (sigma0 - sigma(t)) with sigma from this step's forces.
  * A rate that shears the tissue by more than VMR_MAX_STEP_STRAIN in a step
@@ -29,9 +47,13 @@ int vmr_shear_advance(struct vmr_sim *s)
                         s->gdot, cause);
     }
     s->strain += s->gdot * dt;
-    if (s->p.shear_mode == VMR_SHEAR_STRESS) {
+    if (s->p.shear_mode == VMR_SHEAR_STRESS || s->p.shear_mode == VMR_SHEAR_OSC_STRESS) {
         double sig = vmr_shear_sigma_xy(s, s->p.stress_convention);
-        s->gdot += dt * s->p.B * (s->p.stress - sig);
+        /* oscillatory_stress: the target sigma0 sin(omega t_k) of this step's forces */
+        double target = s->p.shear_mode == VMR_SHEAR_STRESS
+                            ? s->p.stress
+                            : s->p.osc_amplitude * sin(s->p.osc_frequency * ((double)s->step * dt));
+        s->gdot += dt * s->p.B * (target - sig);
         if (!(fabs(s->gdot) * dt <= VMR_MAX_STEP_STRAIN)) {
             vmr_params_blowup_cause(&s->p, cause, sizeof cause);
             return vmr_fail(VMR_ERR_BLOWUP,

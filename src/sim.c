@@ -215,6 +215,8 @@ const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
 int vmr_sim_step(vmr_sim *s)
 {
     vmr_sim_compute_forces(s);
+    if (s->p.shear_mode == VMR_SHEAR_OSCILLATORY) /* the rate of this step, from the step count */
+        vmr_shear_osc_set_rate(s);
     int st = s->integrator->step(s);
     if (st)
         return st;

@@ -24,7 +24,7 @@ static const struct {
     int reserved;
 } fields[] = {
     F(N), F(p0), F(KA), F(KP), F(n_species), F(A0), F(seed), F(T), F(dt), F(xi), F(t1_threshold),
-    F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(stress_convention), F(force_param[0]),
+    F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(osc_amplitude), F(osc_frequency), F(stress_convention), F(force_param[0]),
     {"force_param[1..]", offsetof(vmr_params, force_param[1]), (VMR_MAX_FORCE_PARAMS - 1) * sizeof(double), 1},
     F(integrator), F(forces), F(active_model), F(active_distribution), F(active_v0), F(active_Dr), F(active_T),
     F(active_tau), F(active_align),
@@ -427,7 +427,8 @@ static void test_state_round_trip(void **state)
         {"tissue.seed", "18446744073709551615"}, {"dynamics.T", "0.0003"}, {"dynamics.dt", "0.005"},
         {"dynamics.xi", "1.5"},       {"dynamics.integrator", "euler_maruyama"}, {"t1.threshold", "0.035"},
         {"t1.new_length", "1.75"},    {"shear.mode", "stress"}, {"shear.rate", "0.0020000000000000005"},
-        {"shear.stress", "-0.004"},   {"shear.B", "2.5"}, {"stress.convention", "virial"},
+        {"shear.stress", "-0.004"},   {"shear.B", "2.5"}, {"shear.amplitude", "0.025"},
+        {"shear.frequency", "0.0625"}, {"stress.convention", "virial"},
         {"active.model", "abp"},      {"active.v0", "0.125"}, {"active.Dr", "0.75"},
         {"active.distribution", "length"}, {"active.T", "0.0005"}, {"active.tau", "2.5"},
         {"active.align", "0.5"},

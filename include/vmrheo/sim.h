@@ -27,7 +27,10 @@ extern "C" {
 #define VMR_PARAMS_NAME_SIZE 32
 #define VMR_PARAMS_NAMES_SIZE 512
 
-enum vmr_shear_mode { VMR_SHEAR_RATE = 0, VMR_SHEAR_STRESS = 1 };
+/* RATE: constant gdot; STRESS: feedback on gdot towards sigma0; OSCILLATORY:
+ * strain gamma0 sin(omega t) (t = step dt, the clock's step count);
+ * OSC_STRESS: the feedback towards sigma0 sin(omega t) (docs/protocols.md). */
+enum vmr_shear_mode { VMR_SHEAR_RATE = 0, VMR_SHEAR_STRESS = 1, VMR_SHEAR_OSCILLATORY = 2, VMR_SHEAR_OSC_STRESS = 3 };
 /* PAPER: cell's own tension (shear part is half the virial); VIRIAL: both cells. */
 enum vmr_stress_convention { VMR_STRESS_PAPER = 0, VMR_STRESS_VIRIAL = 1 };
 /* Active tissues (docs/physics.md "Active tissues"): none; active Brownian
@@ -59,6 +62,8 @@ typedef struct vmr_params {
     double rate;                 /* imposed shear rate (rate control), initial rate (stress control) */
     double stress;               /* target shear stress sigma0 (stress control) */
     double B;                    /* feedback gain: d gdot/dt = B (sigma0 - sigma) */
+    double osc_amplitude;        /* oscillatory: strain amplitude gamma0; osc_stress: stress amplitude sigma0 */
+    double osc_frequency;        /* angular frequency omega of the oscillation (rad / time) */
     int stress_convention;       /* enum vmr_stress_convention */
     /* parameters of the registered force terms, one slot each (0: the line
      * tension Lambda of "line_tension"); 0 by default, saved with the state */

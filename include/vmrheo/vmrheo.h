@@ -14,6 +14,7 @@
 #include "vmrheo/segment.h"
 #include "vmrheo/point.h"
 #include "vmrheo/flowcurve.h"
+#include "vmrheo/oscillate.h"
 #include "vmrheo/relax.h"
 #include "vmrheo/observe.h"
 #include "vmrheo/picture.h"
