@@ -42,6 +42,7 @@ int vmr_cli_run(int argc, char **argv);       /* cmd_run.c */
 int vmr_cli_prepare(int argc, char **argv);   /* cmd_run.c */
 int vmr_cli_config_cmd(int argc, char **argv); /* cmd_run.c */
 int vmr_cli_flowcurve(int argc, char **argv); /* cmd_flowcurve.c */
+int vmr_cli_oscillate(int argc, char **argv); /* cmd_oscillate.c */
 int vmr_cli_sweep(int argc, char **argv);     /* cmd_sweep.c */
 int vmr_cli_relax(int argc, char **argv);     /* cmd_relax.c */
 int vmr_cli_snapshot(int argc, char **argv);  /* cmd_snapshot.c */

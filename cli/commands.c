@@ -13,6 +13,8 @@ const vmr_cli_cmd vmr_cli_cmds[] = {
      "simulation"},
     {"flowcurve", "steady-state flow curve under rate or stress control, with plots", vmr_cli_flowcurve,
      "simulation"},
+    {"oscillate", "oscillatory shear: G', G'', harmonics, Lissajous curves; amplitude and frequency sweeps",
+     vmr_cli_oscillate, "simulation"},
     {"sweep", "many steady-state points (p0 x T x seeds x values), local pool or MPI", vmr_cli_sweep,
      "simulation"},
     {"relax", "overlap function Q(t), MSD and relaxation time tau without shear", vmr_cli_relax, "simulation"},

@@ -20,6 +20,8 @@
 
 static const vmr_param_choice minimizers[] = {{"fire", VMR_MIN_FIRE}, {"fire2", VMR_MIN_FIRE2}, {NULL, 0}};
 static const vmr_param_choice controls[] = {{"rate", VMR_SHEAR_RATE}, {"stress", VMR_SHEAR_STRESS}, {NULL, 0}};
+static const vmr_param_choice osc_controls[] = {
+    {"strain", VMR_SHEAR_OSCILLATORY}, {"stress", VMR_SHEAR_OSC_STRESS}, {NULL, 0}};
 static const vmr_param_choice starts[] = {
     {"previous", VMR_START_PREVIOUS}, {"prepared", VMR_START_PREPARED}, {NULL, 0}};
 static const vmr_param_choice ramps[] = {
@@ -103,6 +105,23 @@ static const vmr_param cli_table[] = {
     I("flowcurve", "min_blocks", fc_min_blocks, 8, 4, 1e6, "blocks", "fewest independent blocks a steady average needs"),
     D("flowcurve", "drift_threshold", fc_drift, 3.0, 0, 1e6, "standard errors",
       "largest |mean(2nd half) - mean(1st half)| / error of a steady point"),
+    CH("oscillate", "control", os_control, VMR_SHEAR_OSCILLATORY, osc_controls,
+       "strain: gamma(t) = shear.amplitude sin(shear.frequency t); stress: the stress feedback towards "
+       "shear.amplitude sin(shear.frequency t) (docs/protocols.md)"),
+    I("oscillate", "cycles", os_cycles, 8, 1, 1e6, "cycles", "cycles analysed per point, after the transient ones"),
+    I("oscillate", "transient_cycles", os_transient, 2, 0, 1e6, "cycles",
+      "cycles run first at each point and left out of the analysis"),
+    I("oscillate", "samples_per_cycle", os_samples, 64, 4, 1e7, "samples",
+      "time-series rows per cycle at least (rows every floor(period / (dt samples)) steps, at least 1). Must be "
+      "at least 2 `oscillate.harmonics` + 2."),
+    I("oscillate", "harmonics", os_harmonics, 7, 1, 15, "-",
+      "highest harmonic fitted per cycle (I5/I1 needs 5)"),
+    LS("oscillate", "amplitudes", os_amplitudes, 0, 1e6, "as shear.amplitude",
+       "amplitude sweep: these amplitudes (comma list) at shear.frequency; empty: shear.amplitude alone. Not "
+       "with `oscillate.frequencies`."),
+    LS("oscillate", "frequencies", os_frequencies, 0, 1e6, "rad / time",
+       "frequency sweep: these angular frequencies (comma list) at shear.amplitude; empty: shear.frequency "
+       "alone"),
     LS("relax", "p0", rx_p0, 1e-6, 100, "-", "shape indices (comma list; empty: tissue.p0)"),
     I("relax", "runs", rx_runs, 4, 1, 10000, "runs", "independent runs per p0 (seeds tissue.seed, tissue.seed + 1, ...)"),
     D("relax", "time", rx_time, 1000, 1e-9, 1e12, "time", "measured time of each run"),
@@ -166,11 +185,14 @@ static const struct {
                 "`flowcurve`, `sweep`, `relax`)."},
     {"dynamics", "Overdamped Langevin dynamics of the vertices."},
     {"t1", "T1 transitions."},
-    {"shear", "Simple shear with Lees-Edwards boundaries, under rate or stress control (`run`)."},
+    {"shear", "Simple shear with Lees-Edwards boundaries, under rate or stress control or oscillatory (`run`, "
+              "`oscillate`)."},
     {"stress", "The stress reported in the outputs."},
     {"run", "Length, output and checkpoints of a run (also of each flow-curve and sweep point)."},
     {"flowcurve", "The points of `vmrheo flowcurve` (and the values, point length and averaging of `vmrheo "
                   "sweep`; docs/steady.md)."},
+    {"oscillate", "`vmrheo oscillate`: oscillatory shear at shear.amplitude and shear.frequency, cycles, "
+                  "sampling, harmonics, amplitude and frequency sweeps (docs/protocols.md)."},
     {"relax", "`vmrheo relax`: the overlap function Q(t), the MSD and tau."},
     {"observe", "Observers of runs and flow-curve points: solid-like cell classes, histograms, frames, "
                 "trajectories (docs/observables.md, docs/pictures.md)."},

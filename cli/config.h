@@ -57,6 +57,10 @@ typedef struct vmr_cli_config {
     double fc_transient;
     int fc_min_blocks;
     double fc_drift;
+    /* [oscillate] (vmrheo oscillate; docs/protocols.md "Oscillatory shear") */
+    int os_control;         /* VMR_SHEAR_OSCILLATORY (strain) or VMR_SHEAR_OSC_STRESS (stress) */
+    int os_cycles, os_transient, os_samples, os_harmonics;
+    vmr_cli_list os_amplitudes, os_frequencies;
     /* [relax] */
     vmr_cli_list rx_p0;
     int rx_runs;

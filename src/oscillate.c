@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmrheo/table.h"
+#include "vmrheo/flowcurve.h"
+#include "vmrheo/stream.h"
 
 #define VMR_TWO_PI 6.283185307179586476925286766559
 #include "protocol.h"
@@ -278,6 +280,57 @@ int vmr_oscillate_run(vmr_sim **s, const char *dir, const vmr_oscillate_opts *o,
     if (!st)
         vmr_segment_remove_checkpoints(dir);
     return st;
+}
+
+/* ---- sweeps ---- */
+
+int vmr_oscillate_sweep(const vmr_sim *start, const char *dir, const vmr_oscillate_opts *o,
+                        const double *amplitudes, const double *omegas, int n, const vmr_oscillate_hooks *hooks,
+                        vmr_oscillate_result *res, int *state)
+{
+    if (!start || !dir || !o || !amplitudes || !omegas || !res || !state || n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "vmr_oscillate_sweep: NULL argument");
+    for (int i = 0; i < n; i++) {
+        memset(&res[i], 0, sizeof res[i]);
+        state[i] = VMR_POINT_PENDING;
+    }
+    int rc = VMR_OK;
+    for (int i = 0; i < n && rc == VMR_OK; i++) {
+        char sub[32];
+        snprintf(sub, sizeof sub, "points/p%03d", i);
+        char *pdir = vmr_path_join(dir, sub);
+        char *pres = pdir ? vmr_path_join(pdir, "result.json") : NULL;
+        vmr_sim *cur = NULL;
+        if (!pdir || !pres) {
+            rc = vmr_fail(VMR_ERR_NOMEM, "out of memory");
+        } else if (vmr_path_exists(pres) && vmr_oscillate_read(pres, &res[i]) == 0) {
+            state[i] = VMR_POINT_DONE;
+        } else {
+            vmr_oscillate_opts po = *o;
+            po.amplitude = amplitudes[i];
+            po.omega = omegas[i];
+            int resume = vmr_segment_has_checkpoint(pdir);
+            if (!resume) {
+                rc = vmr_sim_copy(start, &cur);
+                if (!rc) /* independent points draw independent noise */
+                    rc = vmr_sim_set_noise_stream(cur, (uint32_t)VMR_STREAM_POINT_BASE + (uint32_t)i);
+            }
+            state[i] = VMR_POINT_RUNNING;
+            if (!rc && hooks && hooks->begin && hooks->begin(i, pdir, &po, hooks->user) != 0)
+                rc = vmr_fail(VMR_ERR_IO, "point %d of the oscillation sweep in %s: its observers cannot start", i,
+                              dir);
+            if (!rc)
+                rc = vmr_oscillate_run(&cur, pdir, &po, resume, &res[i]);
+            state[i] = rc == VMR_OK ? VMR_POINT_DONE : rc == VMR_ERR_INTERRUPTED ? VMR_POINT_RUNNING : VMR_POINT_FAILED;
+            if (hooks && hooks->end)
+                hooks->end(i, pdir, rc, &res[i], hooks->user);
+            vmr_harmonics_result_free(&res[i].h);
+        }
+        vmr_sim_free(&cur);
+        free(pdir);
+        free(pres);
+    }
+    return rc;
 }
 
 /* ---- result.json ---- */

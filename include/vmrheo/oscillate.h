@@ -133,6 +133,29 @@ VMR_API int vmr_oscillate_run(vmr_sim **s, const char *dir, const vmr_oscillate_
 VMR_API int vmr_oscillate_write(const char *path, const vmr_oscillate_result *r);
 VMR_API int vmr_oscillate_read(const char *path, vmr_oscillate_result *r);
 
+/* ---- sweeps: amplitude (gamma0 list at one omega), frequency (omega list
+ * at one gamma0), or any list of (amplitude, omega) pairs ---- */
+
+/* Called around each point that runs (not around those already done):
+ * begin may adjust the point's options (observers, progress label; nonzero
+ * fails the point before it runs), end sees its status and result. */
+typedef struct vmr_oscillate_hooks {
+    int (*begin)(int index, const char *pdir, vmr_oscillate_opts *po, void *user);
+    void (*end)(int index, const char *pdir, int status, const vmr_oscillate_result *r, void *user);
+    void *user;
+} vmr_oscillate_hooks;
+
+/* Run n points (amplitudes[i], omegas[i]) with the other options of o, each
+ * from a copy of start with the noise stream VMR_STREAM_POINT_BASE + i, in
+ * DIR/points/p%03d. Running it again over the same directory skips the
+ * points with a result.json (read into res[i]), resumes the one with a
+ * checkpoint and goes on. state[i] receives enum vmr_point_state
+ * (vmrheo/flowcurve.h). Stops at the first point that fails or is stopped
+ * (its status returned); 0 when every point is done. hooks may be NULL. */
+VMR_API int vmr_oscillate_sweep(const vmr_sim *start, const char *dir, const vmr_oscillate_opts *o,
+                                const double *amplitudes, const double *omegas, int n,
+                                const vmr_oscillate_hooks *hooks, vmr_oscillate_result *res, int *state);
+
 /* A CSV table of n points (oscillate.csv: gamma0, omega, G_storage,
  * G_storage_err, G_loss, G_loss_err, G_star, G_star_err, tan_delta,
  * tan_delta_err, delta, I3_I1, I3_I1_err, I5_I1, I5_I1_err, sigma_amp,
