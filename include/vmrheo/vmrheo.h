@@ -16,6 +16,7 @@
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/oscillate.h"
 #include "vmrheo/relax.h"
+#include "vmrheo/rheometer.h"
 #include "vmrheo/observe.h"
 #include "vmrheo/picture.h"
 #include "vmrheo/export.h"
