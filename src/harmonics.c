@@ -126,8 +126,10 @@ int vmr_harmonics_analyze(const double *t, const double *gamma, const double *si
     double *r3 = malloc((size_t)cap * sizeof *r3), *r5 = malloc((size_t)cap * sizeof *r5);
     double *ga = malloc((size_t)cap * sizeof *ga), *sa = malloc((size_t)cap * sizeof *sa);
     double *c0 = malloc((size_t)cap * sizeof *c0);
+    /* the complex amplitudes z1, z3, z5 of sigma per cycle (re, im) */
+    double *zs = malloc((size_t)cap * 6 * sizeof *zs);
     int st = VMR_OK, kept = 0;
-    if (!th || !Gp || !Gpp || !r3 || !r5 || !ga || !sa || !c0) {
+    if (!th || !Gp || !Gpp || !r3 || !r5 || !ga || !sa || !c0 || !zs) {
         st = vmr_fail(VMR_ERR_NOMEM, "harmonics: %d samples", n);
         goto out;
     }
@@ -168,8 +170,12 @@ int vmr_harmonics_analyze(const double *t, const double *gamma, const double *si
         Gp[kept] = (as[1] * ag[1] + bs[1] * bg[1]) / g2;
         Gpp[kept] = (bs[1] * ag[1] - as[1] * bg[1]) / g2;
         double i1s = hypot(as[1], bs[1]);
-        r3[kept] = nmax >= 3 ? hypot(as[3], bs[3]) / i1s : NAN;
-        r5[kept] = nmax >= 5 ? hypot(as[5], bs[5]) / i1s : NAN;
+        zs[6 * kept + 0] = as[1];
+        zs[6 * kept + 1] = bs[1];
+        zs[6 * kept + 2] = nmax >= 3 ? as[3] : NAN;
+        zs[6 * kept + 3] = nmax >= 3 ? bs[3] : NAN;
+        zs[6 * kept + 4] = nmax >= 5 ? as[5] : NAN;
+        zs[6 * kept + 5] = nmax >= 5 ? bs[5] : NAN;
         ga[kept] = sqrt(g2);
         sa[kept] = i1s;
         c0[kept] = bs[0];
@@ -190,8 +196,23 @@ int vmr_harmonics_analyze(const double *t, const double *gamma, const double *si
     r->cycles = kept;
     mean_se(Gp, kept, &r->G_storage, &r->G_storage_err);
     mean_se(Gpp, kept, &r->G_loss, &r->G_loss_err);
-    mean_se(r3, kept, &r->I3_I1, &r->I3_I1_err);
-    mean_se(r5, kept, &r->I5_I1, &r->I5_I1_err);
+    /* I_n / I_1 from the means of the complex amplitudes over the cycles
+     * (phase-coherent, as the Fourier transform of the whole record): the
+     * noise in z_n averages out instead of adding to |z_n|; the error is the
+     * standard error of the mean z_n over |mean z_1| */
+    {
+        double m[6], e[6];
+        for (int q = 0; q < 6; q++) {
+            for (int k = 0; k < kept; k++)
+                r3[k] = zs[6 * k + q];
+            mean_se(r3, kept, &m[q], &e[q]);
+        }
+        double i1 = hypot(m[0], m[1]);
+        r->I3_I1 = hypot(m[2], m[3]) / i1;
+        r->I3_I1_err = hypot(e[2], e[3]) / i1;
+        r->I5_I1 = hypot(m[4], m[5]) / i1;
+        r->I5_I1_err = hypot(e[4], e[5]) / i1;
+    }
     mean_se(ga, kept, &r->gamma_amp, &r->gamma_amp_err);
     mean_se(sa, kept, &r->sigma_amp, &r->sigma_amp_err);
     double dummy;
@@ -216,5 +237,6 @@ out:
     free(ga);
     free(sa);
     free(c0);
+    free(zs);
     return st;
 }

@@ -2,7 +2,7 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 # Tests that need an output backend (docs/architecture.md, "Layers and
 # libraries"): in a build without it they are not built and show as "Not Run
 # (Disabled)". Append the name of a new test that needs one.
-set(VMR_TESTS_NEED_PLPLOT test_plot cli_plot cli_model cli_kill_trials cli_paper cli_active_examples cli_observe cli_valgrind cli_commands)
+set(VMR_TESTS_NEED_PLPLOT test_plot cli_oscillate cli_plot cli_model cli_kill_trials cli_paper cli_active_examples cli_observe cli_valgrind cli_commands)
 set(VMR_TESTS_NEED_CAIRO test_picture cli_observe cli_paper cli_outdir cli_valgrind)
 set(VMR_TESTS_NEED_HDF5 cli_observe cli_input cli_outdir cli_valgrind)
 # the backends test `name` needs that this build left out, in var

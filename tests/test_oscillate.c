@@ -11,6 +11,8 @@
 #include "testutil.h"
 #include "vmrheo/oscillate.h"
 #include "vmrheo/io.h"
+#include "vmrheo/point.h"
+#include "vmrheo/prepare.h"
 
 #define TWO_PI 6.283185307179586476925286766559
 
@@ -290,16 +292,26 @@ static void test_hex_energy_modulus(void **state)
     vmr_sim_free(&s);
 }
 
-/* Small amplitude, low frequency at T = 0 through the protocol: G' = G
+/* Small amplitude, low frequency at T = 0 through the protocol, on the
+ * library's hexagonal tissue (tissue.initial = hexagonal, 6 x 6): G' = G
  * within 2 %, G'' / G' below 2 %; the Lissajous data and result.json. */
 static void test_hex_oscillation(void **state)
 {
     (void)state;
     double p0 = 3.6, want = P6 * (P6 - p0) / 2;
-    vmr_sim *s = hex(p0);
-    vmr_params p = *vmr_sim_params(s);
+    vmr_params p;
+    vmr_params_default(&p);
+    p.initial = VMR_INITIAL_HEXAGONAL;
+    p.N = 36;
+    p.n_species = 1;
+    p.A0[0] = 1.0;
+    p.p0 = p0;
+    p.T = 0;
+    p.rate = 0;
     p.stress_convention = VMR_STRESS_VIRIAL;
-    assert_int_equal(vmr_sim_set_params(s, &p), VMR_OK);
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
+    assert_true(fabs(vmr_hexagonal_shear_modulus(&p, VMR_STRESS_VIRIAL) / want - 1) < 1e-6);
     vmr_oscillate_opts o;
     vmr_oscillate_opts_default(&o);
     o.amplitude = 0.01;
@@ -329,6 +341,98 @@ static void test_hex_oscillation(void **state)
     assert_false(vmr_path_exists(path));
     vmr_harmonics_result_free(&r.h);
     vmr_sim_free(&s);
+}
+
+/* ---- the disordered tissue: statistical tests ---- */
+
+/* prepared disordered tissue of 64 cells (hot run, quench, FIRE) at p0, then T */
+static vmr_sim *disordered(double p0, double T, uint64_t seed)
+{
+    vmr_params p;
+    vmr_params_default(&p);
+    p.N = 64;
+    p.p0 = p0;
+    p.T = T;
+    p.seed = seed;
+    vmr_prepare_opts po;
+    vmr_prepare_opts_default(&po);
+    po.time_hot = 10;
+    vmr_prepare_stats ps;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_prepare(&p, &po, &s, &ps), VMR_OK);
+    assert_int_equal(vmr_prepare_start_run(s, &p), VMR_OK);
+    return s;
+}
+
+/* The linear regime of a solid (p0 = 3.7 < p0*, T = 1e-4, omega = 0.02, no
+ * T1 at these amplitudes): G' at gamma0 = 0.01, 0.02, 0.05 agree within 3
+ * combined standard errors (pairwise), and within 5 % of their mean. */
+static void test_linear_regime(void **state)
+{
+    (void)state;
+    const double amps[] = {0.01, 0.02, 0.05};
+    double G[3], E[3];
+    for (int i = 0; i < 3; i++) {
+        vmr_sim *s = disordered(3.7, 1e-4, 11);
+        vmr_oscillate_opts o;
+        vmr_oscillate_opts_default(&o);
+        o.amplitude = amps[i];
+        o.omega = 0.02;
+        o.cycles = 8;
+        o.transient_cycles = 1;
+        char tag[32];
+        snprintf(tag, sizeof tag, "osc_lin%d", i);
+        vmr_oscillate_result r;
+        assert_int_equal(vmr_oscillate_run(&s, vmr_test_tmpdir(tag), &o, 0, &r), VMR_OK);
+        G[i] = r.h.G_storage;
+        E[i] = r.h.G_storage_err;
+        print_message("solid p0 3.7: gamma0 %.3g: G' %.5g +- %.2g, G'' %.3g +- %.2g, I3/I1 %.3g +- %.2g, T1s %ld\n",
+                      amps[i], G[i], E[i], r.h.G_loss, r.h.G_loss_err, r.h.I3_I1, r.h.I3_I1_err, r.t1_events);
+        vmr_harmonics_result_free(&r.h);
+        vmr_sim_free(&s);
+    }
+    double m = (G[0] + G[1] + G[2]) / 3;
+    for (int i = 0; i < 3; i++) {
+        assert_true(fabs(G[i] / m - 1) < 0.05);
+        for (int j = i + 1; j < 3; j++)
+            assert_true(fabs(G[i] - G[j]) < 3 * hypot(E[i], E[j]));
+    }
+}
+
+/* Cox-Merz in a liquid (p0 = 4.0, T = 0.02): the dynamic viscosity G''/omega
+ * at omega = 0.01 (gamma0 = 0.5, 12 cycles) equals the steady viscosity at
+ * gdot = omega (vmr_point_run, strain 40) within 3 combined errors; G' is
+ * below G''/2 (a liquid: tan delta > 2). */
+static void test_cox_merz(void **state)
+{
+    (void)state;
+    vmr_sim *s = disordered(4.0, 0.02, 13);
+    vmr_oscillate_opts o;
+    vmr_oscillate_opts_default(&o);
+    o.amplitude = 0.5;
+    o.omega = 0.01;
+    o.cycles = 12;
+    o.transient_cycles = 1;
+    vmr_oscillate_result r;
+    assert_int_equal(vmr_oscillate_run(&s, vmr_test_tmpdir("osc_coxmerz"), &o, 0, &r), VMR_OK);
+    vmr_sim_free(&s);
+    s = disordered(4.0, 0.02, 13);
+    vmr_point_opts po;
+    vmr_point_opts_default(&po);
+    po.control = VMR_SHEAR_RATE;
+    po.value = o.omega;
+    po.segment.strain = 40;
+    po.steady.transient_strain = 2;
+    vmr_point_result pr;
+    assert_int_equal(vmr_point_run(&s, vmr_test_tmpdir("osc_coxmerz_steady"), &po, 0, &pr), VMR_OK);
+    vmr_sim_free(&s);
+    double eta_d = r.h.G_loss / o.omega, eta_d_err = r.h.G_loss_err / o.omega;
+    print_message("Cox-Merz p0 4.0 T 0.02: G''/omega %.4g +- %.2g (G' %.3g +- %.2g), |G*|/omega %.4g; steady eta(%.3g) "
+                  "%.4g +- %.2g\n", eta_d, eta_d_err, r.h.G_storage, r.h.G_storage_err, r.h.G_star / o.omega, o.omega,
+                  pr.eta, pr.eta_err);
+    assert_true(fabs(eta_d - pr.eta) < 3 * hypot(eta_d_err, pr.eta_err));
+    assert_true(fabs(r.h.G_storage) < 0.5 * r.h.G_loss);
+    vmr_harmonics_result_free(&r.h);
 }
 
 /* A point stopped mid-way and resumed gives the straight point's numbers. */
@@ -388,6 +492,7 @@ int main(void)
         cmocka_unit_test(test_analyze_noise),      cmocka_unit_test(test_mode_strain),
         cmocka_unit_test(test_mode_resume),        cmocka_unit_test(test_hex_energy_modulus),
         cmocka_unit_test(test_hex_oscillation),    cmocka_unit_test(test_protocol_resume),
+        cmocka_unit_test(test_linear_regime),      cmocka_unit_test(test_cox_merz),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

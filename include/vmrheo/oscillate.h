@@ -60,8 +60,11 @@ typedef struct vmr_harmonics_result {
     double G_star, G_star_err;        /* |G*| */
     double tan_delta, tan_delta_err;  /* G'' / G' */
     double delta;                     /* phase angle atan2(G'', G') (rad) */
-    double I3_I1, I3_I1_err;          /* |z3(sigma)| / |z1(sigma)| */
-    double I5_I1, I5_I1_err;          /* |z5(sigma)| / |z1(sigma)| (NAN when nmax < 5) */
+    /* |<z3(sigma)>| / |<z1(sigma)>| with <> the mean over the kept cycles
+     * (phase-coherent: the noise averages out rather than adding to |z3|);
+     * error: |standard error of <z3>| / |<z1>| */
+    double I3_I1, I3_I1_err;
+    double I5_I1, I5_I1_err;          /* the same for z5 (NAN when nmax < 5) */
     double gamma_amp, gamma_amp_err;  /* |z1(gamma)|: gamma0 under strain control */
     double sigma_amp, sigma_amp_err;  /* |z1(sigma)|: sigma0 under stress control */
     double sigma_mean;                /* the mean stress c0 over the kept cycles */
