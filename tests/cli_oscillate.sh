@@ -63,7 +63,7 @@ wait $pid
 st=$?
 [ -e "$D/stop/oscillate.csv" ] && [ $st -ne 0 ] && fail "a stopped sweep wrote oscillate.csv"
 if [ $st -eq 130 ]; then
-  grep -q '"status": "interrupted"' "$D/stop/run.json" || fail "run.json of a stopped sweep"
+  grep -q '"status":[[:space:]]*"interrupted"' "$D/stop/run.json" || fail "run.json of a stopped sweep"
 fi
 expect_status 0 "$V" oscillate "${COMMON[@]}" --amplitudes 0.02,0.2 --set run.checkpoint_every=200 --out "$D/stop"
 # the checkpoint interval is a [run] key, so the straight reference uses it too
