@@ -248,22 +248,20 @@ static int plot_moduli(const char *out, const vmr_oscillate_result *r, int n, in
     return st;
 }
 
-/* Lissajous-Bowditch curves of the last kept cycle of each point, normalised:
- * sigma / sigma_max against gamma / gamma_max (elastic) and against
- * gdot / gdot_max (viscous) */
+/* Lissajous-Bowditch curves of each point (at most 12, spread over the
+ * sweep): the kept cycles folded by phase into 48 bins and averaged (the
+ * thermal noise of one cycle hides the curve), normalised: (sigma -
+ * sigma_mean) / max against gamma / max (elastic) and gdot / max (viscous) */
 static int plot_lissajous(const char *out, const vmr_oscillate_result *r, int n, int kind, const char *title)
 {
-    enum { MAXS = 12 };
+    enum { MAXS = 12, NB = 48 };
     vmr_plot_series el[MAXS], vi[MAXS];
-    double *buf[MAXS][3];
+    static double buf[MAXS][3][NB + 1];
     char lab[MAXS][48];
     int ns = 0, st = VMR_OK;
-    memset(buf, 0, sizeof buf);
-    /* at most MAXS points, spread over the sweep */
-    for (int q = 0; q < n && ns < MAXS; q++) {
+    int m = n < MAXS ? n : MAXS;
+    for (int q = 0; q < m; q++) {
         int i = n <= MAXS ? q : (int)((double)q * (n - 1) / (MAXS - 1) + 0.5);
-        if (n > MAXS && q >= MAXS)
-            break;
         char sub[64];
         snprintf(sub, sizeof sub, "points/p%03d/lissajous.csv", i);
         char *path = vmr_cli_path(out, sub);
@@ -272,47 +270,50 @@ static int plot_lissajous(const char *out, const vmr_oscillate_result *r, int n,
         free(path);
         if (rs)
             continue;
-        int cc = vmr_table_column(t, "cycle"), cg = vmr_table_column(t, "strain");
+        int cp = vmr_table_column(t, "phase"), cg = vmr_table_column(t, "strain");
         int cr = vmr_table_column(t, "shear_rate"), cs = vmr_table_column(t, "sigma_xy");
-        size_t m = vmr_table_rows(t);
-        double last = -1;
-        for (size_t j = 0; j < m; j++) {
-            double c;
-            if (vmr_table_number(t, j, cc, 0, &c) == 0 && c > last)
-                last = c;
-        }
-        for (int k = 0; k < 3; k++)
-            buf[ns][k] = malloc((m + 1) * sizeof(double));
-        if (!buf[ns][0] || !buf[ns][1] || !buf[ns][2] || cc < 0 || cg < 0 || cr < 0 || cs < 0) {
-            vmr_table_free(&t);
-            continue;
-        }
-        size_t k = 0;
-        double gm = 0, rm = 0, sm = 0;
-        for (size_t j = 0; j < m; j++) {
-            double c, g, gd, sg;
-            if (vmr_table_number(t, j, cc, 0, &c) || c != last || vmr_table_number(t, j, cg, 0, &g) ||
-                vmr_table_number(t, j, cr, 0, &gd) || vmr_table_number(t, j, cs, 0, &sg))
+        double sum[3][NB] = {{0}};
+        int cnt[NB] = {0};
+        for (size_t j = 0; cp >= 0 && cg >= 0 && cr >= 0 && cs >= 0 && j < vmr_table_rows(t); j++) {
+            double ph, v[3];
+            if (vmr_table_number(t, j, cp, 0, &ph) || vmr_table_number(t, j, cg, 0, &v[0]) ||
+                vmr_table_number(t, j, cr, 0, &v[1]) || vmr_table_number(t, j, cs, 0, &v[2]))
                 continue;
-            buf[ns][0][k] = g;
-            buf[ns][1][k] = gd;
-            buf[ns][2][k] = sg;
-            gm = fmax(gm, fabs(g));
-            rm = fmax(rm, fabs(gd));
-            sm = fmax(sm, fabs(sg - r[i].h.sigma_mean));
-            k++;
+            int b = (int)floor(ph / 6.283185307179586 * NB);
+            b = b < 0 ? 0 : b >= NB ? NB - 1 : b;
+            for (int k = 0; k < 3; k++)
+                sum[k][b] += v[k];
+            cnt[b]++;
         }
         vmr_table_free(&t);
-        if (k < 2 || !(gm > 0 && rm > 0 && sm > 0))
+        size_t k = 0;
+        double mean[3] = {0, 0, 0}, mx[3] = {0, 0, 0};
+        for (int b = 0; b < NB; b++)
+            if (cnt[b]) {
+                for (int c = 0; c < 3; c++) {
+                    buf[ns][c][k] = sum[c][b] / cnt[b];
+                    mean[c] += buf[ns][c][k];
+                }
+                k++;
+            }
+        if (k < 4)
             continue;
-        double g0 = 0; /* the strain's mean over the cycle (zero under strain control) */
+        for (int c = 0; c < 3; c++)
+            mean[c] /= (double)k;
+        mean[1] = 0; /* the rate keeps its zero; strain and stress are taken about their means */
         for (size_t j = 0; j < k; j++)
-            g0 += buf[ns][0][j] / k;
-        for (size_t j = 0; j < k; j++) {
-            buf[ns][0][j] = (buf[ns][0][j] - g0) / gm;
-            buf[ns][1][j] /= rm;
-            buf[ns][2][j] = (buf[ns][2][j] - r[i].h.sigma_mean) / sm;
-        }
+            for (int c = 0; c < 3; c++) {
+                buf[ns][c][j] -= mean[c];
+                mx[c] = fmax(mx[c], fabs(buf[ns][c][j]));
+            }
+        if (!(mx[0] > 0 && mx[1] > 0 && mx[2] > 0))
+            continue;
+        for (size_t j = 0; j < k; j++)
+            for (int c = 0; c < 3; c++)
+                buf[ns][c][j] /= mx[c];
+        for (int c = 0; c < 3; c++) /* close the loop */
+            buf[ns][c][k] = buf[ns][c][0];
+        k++;
         if (kind == 2)
             snprintf(lab[ns], sizeof lab[ns], "#gw = %.3g", r[i].omega);
         else
@@ -326,7 +327,9 @@ static int plot_lissajous(const char *out, const vmr_oscillate_result *r, int n,
     if (ns > 0) {
         vmr_plot_spec sp;
         vmr_plot_spec_default(&sp);
-        sp.title = title;
+        char tt[256];
+        snprintf(tt, sizeof tt, "%s (cycles averaged)", title);
+        sp.title = tt;
         sp.legend = VMR_PLOT_LEGEND_OUTSIDE;
         sp.xmin = sp.ymin = -1.15;
         sp.xmax = sp.ymax = 1.15;
@@ -342,9 +345,6 @@ static int plot_lissajous(const char *out, const vmr_oscillate_result *r, int n,
             free(b);
         }
     }
-    for (int q = 0; q < MAXS; q++)
-        for (int k = 0; k < 3; k++)
-            free(buf[q][k]);
     return st;
 }
 
