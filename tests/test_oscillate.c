@@ -341,6 +341,23 @@ static void test_hex_oscillation(void **state)
     assert_false(vmr_path_exists(path));
     vmr_harmonics_result_free(&r.h);
     vmr_sim_free(&s);
+    /* stress control (oscillatory_stress, feedback gain B = 10): sigma0 = 0.002
+     * gives the same G' within 2 %, gamma_amp = sigma_amp / |G*| */
+    assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
+    p.B = 10;
+    assert_int_equal(vmr_sim_set_params(s, &p), VMR_OK);
+    o.control = VMR_SHEAR_OSC_STRESS;
+    o.amplitude = 0.002;
+    assert_int_equal(vmr_oscillate_run(&s, vmr_test_tmpdir("osc_hex_stress"), &o, 0, &r), VMR_OK);
+    print_message("hexagons, stress control sigma0 %.3g omega %.3g: G' %.6g (%+.3f %%), G'' %.4g, gamma_amp %.5g, "
+                  "sigma_amp %.5g\n", o.amplitude, o.omega, r.h.G_storage, 100 * (r.h.G_storage / want - 1),
+                  r.h.G_loss, r.h.gamma_amp, r.h.sigma_amp);
+    assert_true(fabs(r.h.G_storage / want - 1) < 0.02);
+    assert_true(fabs(r.h.G_loss) < 0.02 * r.h.G_storage);
+    assert_true(fabs(r.h.sigma_amp / o.amplitude - 1) < 0.01);
+    assert_true(fabs(r.h.gamma_amp * r.h.G_star / r.h.sigma_amp - 1) < 1e-3);
+    vmr_harmonics_result_free(&r.h);
+    vmr_sim_free(&s);
 }
 
 /* ---- the disordered tissue: statistical tests ---- */
