@@ -1,5 +1,5 @@
 /* vmrheo sweep: the Cartesian product of p0, T, seeds and control values,
- * each point a steady-state run, on a local pool of worker processes or on
+ * each point a steady-state run (or another protocol: sweep.protocol), on a local pool of worker processes or on
  * MPI ranks with dynamic load balancing; rerunning skips what is done. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -15,6 +15,7 @@
 #include "outdir.h"
 #include "point.h"
 #include "vmrheo/flowcurve.h"
+#include "vmrheo/oscillate.h"
 #include "pool.h"
 #include "runcommon.h"
 #ifdef VMR_HAVE_MPI
@@ -29,6 +30,21 @@ static const char *state_names[] = {"pending", "running", "done", "failed"};
 
 /* The value of sweep.key of each point (NULL: no such axis), by index. */
 static double *key_of;
+
+/* What a point runs (sweep.protocol). A protocol plugs in with its row in
+ * protocols[] below: the values when sweep.values is empty, the check of a
+ * point before any work, its cost for the ETA, the runner (in the worker),
+ * whether a point is done, and the table. */
+typedef struct sweep_protocol {
+    const char *name;
+    int (*values)(const vmr_cli_config *c, double *v, int max);
+    int (*check)(const vmr_cli_config *c, const vmr_params *p, double value);
+    double (*cost)(const vmr_cli_config *c, const vmr_sweep_point *pt);
+    int (*run)(const run_opts *o, const vmr_sweep_point *pt, const char *meta, const char *tag);
+    int (*done)(const char *out, int index);
+    int (*table)(const run_opts *o, int n, int *state, const char *csv);
+} sweep_protocol;
+static const sweep_protocol *proto;
 
 static int make_points(const vmr_cli_config *c, sweep_point **out)
 {
@@ -45,18 +61,8 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
         seeds.n = 1;
         seeds.v[0] = (double)c->p.seed;
     }
-    if (vals.n == 0) {
-        /* the flow curve's values, increasing */
-        vmr_flowcurve_opts fo;
-        vmr_flowcurve_opts_default(&fo);
-        fo.values = c->fc_values.n > 0 ? c->fc_values.v : NULL;
-        fo.n_values = c->fc_values.n;
-        fo.min = c->fc_min;
-        fo.max = c->fc_max;
-        fo.points = c->fc_points;
-        fo.ramp = VMR_FLOWCURVE_UP;
-        vals.n = vmr_flowcurve_values(&fo, vals.v, NULL, VMR_CLI_MAXLIST);
-    }
+    if (vals.n == 0)
+        vals.n = proto->values(c, vals.v, VMR_CLI_MAXLIST);
     /* sweep.key, outermost: without it one pass, the points as before */
     int nkey = c->sw_key[0] ? c->sw_key_values.n : 1;
     int n = nkey * p0.n * T.n * seeds.n * vals.n;
@@ -87,6 +93,27 @@ static int make_points(const vmr_cli_config *c, sweep_point **out)
     return n;
 }
 
+/* ---- sweep.protocol = steady: a steady-state point (vmr_sweep_point_run) ---- */
+
+/* the flow curve's values, increasing */
+static int steady_values(const vmr_cli_config *c, double *v, int max)
+{
+    vmr_flowcurve_opts fo;
+    vmr_flowcurve_opts_default(&fo);
+    fo.values = c->fc_values.n > 0 ? c->fc_values.v : NULL;
+    fo.n_values = c->fc_values.n;
+    fo.min = c->fc_min;
+    fo.max = c->fc_max;
+    fo.points = c->fc_points;
+    fo.ramp = VMR_FLOWCURVE_UP;
+    return vmr_flowcurve_values(&fo, v, NULL, max);
+}
+
+static int steady_check(const vmr_cli_config *c, const vmr_params *p, double value)
+{
+    return vmr_cli_point_check(p, c->fc_control, value, "sweep");
+}
+
 /* A point's expected length in steps, for the ETA: flowcurve.point_steps,
  * or point_strain / (rate dt) under rate control when that comes first,
  * as the segment stops at whichever is reached first. */
@@ -107,10 +134,7 @@ static char *point_dir(const char *out, int index)
     return vmr_cli_path(out, sub);
 }
 
-static int point_done(const char *out, int index, vmr_point_result *r)
-{
-    return vmr_sweep_point_done(out, index, r);
-}
+static int steady_done(const char *out, int index) { return vmr_sweep_point_done(out, index, NULL); }
 
 static int begin_point(int index, const char *pdir, vmr_point_opts *po, void *user)
 {
@@ -122,7 +146,148 @@ static void end_point(int index, const char *pdir, int status, const vmr_point_r
     vmr_cli_point_end(index, pdir, status, r, user);
 }
 
-/* Run one point in this process (vmr_sweep_point_run); returns an exit status. */
+/* the sweep options of a point: everything but the protocol's own */
+static void sweep_opts_of(const run_opts *o, const char *tag, vmr_sweep_opts *so)
+{
+    memset(so, 0, sizeof *so);
+    so->params = o->cfg.p;
+    vmr_cli_prepare_opts(&o->cfg, &so->prepare);
+    so->allow_unconverged = o->cfg.prep_allow_unconverged;
+    so->prepared_tag = tag;
+}
+
+static int steady_run(const run_opts *o, const sweep_point *pt, const char *meta, const char *tag)
+{
+    vmr_sweep_opts so;
+    sweep_opts_of(o, tag, &so);
+    vmr_cli_point_opts(o, pt->value, meta, &so.point);
+    vmr_cli_point_ctx pc;
+    memset(&pc, 0, sizeof pc);
+    pc.o = o;
+    so.hooks.begin = begin_point;
+    so.hooks.end = end_point;
+    so.hooks.user = &pc;
+    vmr_point_result r;
+    int st = vmr_sweep_point_run(o->out, pt, &so, &r);
+    return vmr_cli_segment_status(st, r.refused);
+}
+
+/* sweep.csv from every finished point, in point order. */
+static int steady_table(const run_opts *o, int n, int *state, const char *csv)
+{
+    vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    double *kv = calloc((size_t)(n > 0 ? n : 1), sizeof *kv);
+    if (!res || !kv) {
+        free(res);
+        free(kv);
+        return VMR_ERR_NOMEM;
+    }
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (vmr_sweep_point_done(o->out, i, &res[k])) {
+            state[i] = ST_DONE;
+            kv[k] = key_of ? key_of[i] : 0;
+            k++;
+        }
+    /* a sweep over a key: its column, named by the key, at the end */
+    int st = key_of ? vmr_points_csv_column(csv, res, k, o->cfg.sw_key, kv) : vmr_points_csv(csv, res, k);
+    free(res);
+    free(kv);
+    return st;
+}
+
+/* ---- sweep.protocol = oscillate: an oscillation point (vmrheo/oscillate.h) ---- */
+
+static void osc_opts_of(const run_opts *o, const char *meta, vmr_oscillate_opts *oo)
+{
+    const vmr_cli_config *c = &o->cfg;
+    vmr_oscillate_opts_default(oo);
+    oo->control = c->os_control;
+    oo->omega = c->p.osc_frequency;
+    oo->amplitude = c->p.osc_amplitude;
+    oo->cycles = c->os_cycles;
+    oo->transient_cycles = c->os_transient;
+    oo->samples_per_cycle = c->os_samples;
+    oo->nmax = c->os_harmonics;
+    oo->segment = vmr_cli_segment_opts(o, meta);
+}
+
+/* the amplitude shear.amplitude */
+static int osc_values(const vmr_cli_config *c, double *v, int max)
+{
+    if (max < 1)
+        return 0;
+    v[0] = c->p.osc_amplitude;
+    return 1;
+}
+
+static int osc_check(const vmr_cli_config *c, const vmr_params *p, double value)
+{
+    run_opts o;
+    memset(&o, 0, sizeof o);
+    o.cfg = *c;
+    o.cfg.p = *p;
+    vmr_oscillate_opts oo;
+    osc_opts_of(&o, NULL, &oo);
+    oo.amplitude = value;
+    if (vmr_oscillate_check(p, &oo) != 0) {
+        vmr_cli_error("sweep: %s; no point was run", vmr_error_detail());
+        return VMR_EXIT_USAGE;
+    }
+    return VMR_EXIT_OK;
+}
+
+static double osc_cost(const vmr_cli_config *c, const sweep_point *pt)
+{
+    (void)pt;
+    double w = c->p.osc_frequency > 0 ? c->p.osc_frequency : 1.0;
+    return ceil((c->os_transient + c->os_cycles) * 6.283185307179586 / (w * c->p.dt));
+}
+
+static int osc_run(const run_opts *o, const sweep_point *pt, const char *meta, const char *tag)
+{
+    vmr_sweep_opts so;
+    sweep_opts_of(o, tag, &so);
+    vmr_oscillate_opts oo;
+    osc_opts_of(o, meta, &oo);
+    vmr_cli_segment_callbacks(&oo.segment, 0, NULL);
+    vmr_oscillate_result r;
+    int st = vmr_oscillate_sweep_point_run(o->out, pt, &so, &oo, &r);
+    return vmr_cli_segment_status(st, r.refused);
+}
+
+static int osc_done(const char *out, int index) { return vmr_oscillate_sweep_point_done(out, index, NULL); }
+
+static int osc_table(const run_opts *o, int n, int *state, const char *csv)
+{
+    vmr_oscillate_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    double *kv = calloc((size_t)(n > 0 ? n : 1), sizeof *kv);
+    if (!res || !kv) {
+        free(res);
+        free(kv);
+        return VMR_ERR_NOMEM;
+    }
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (vmr_oscillate_sweep_point_done(o->out, i, &res[k])) {
+            state[i] = ST_DONE;
+            kv[k] = key_of ? key_of[i] : 0;
+            k++;
+        }
+    int st = vmr_oscillate_csv_column(csv, res, k, key_of ? o->cfg.sw_key : NULL, key_of ? kv : NULL);
+    free(res);
+    free(kv);
+    return st;
+}
+
+static const sweep_protocol protocols[] = {
+    [VMR_SWEEP_STEADY] = {"steady", steady_values, steady_check, point_cost, steady_run, steady_done, steady_table},
+    [VMR_SWEEP_OSCILLATE] = {"oscillate", osc_values, osc_check, osc_cost, osc_run, osc_done, osc_table},
+};
+
+static int point_done(const char *out, int index) { return proto->done(out, index); }
+
+/* Run one point in this process (the protocol's runner); returns an exit status. */
 static int run_point(const run_opts *base, const sweep_point *pt)
 {
     run_opts o = *base;
@@ -143,23 +308,9 @@ static int run_point(const run_opts *base, const sweep_point *pt)
     /* the meta text of the point's checkpoints: the configuration with the
      * point's p0, T and seed */
     char *meta = vmr_cli_config_text(&o.cfg);
-    vmr_sweep_opts so;
-    memset(&so, 0, sizeof so);
-    so.params = o.cfg.p;
-    vmr_cli_prepare_opts(&o.cfg, &so.prepare);
-    so.allow_unconverged = o.cfg.prep_allow_unconverged;
-    so.prepared_tag = tag;
-    vmr_cli_point_opts(&o, pt->value, meta, &so.point);
-    vmr_cli_point_ctx pc;
-    memset(&pc, 0, sizeof pc);
-    pc.o = &o;
-    so.hooks.begin = begin_point;
-    so.hooks.end = end_point;
-    so.hooks.user = &pc;
-    vmr_point_result r;
-    int st = vmr_sweep_point_run(o.out, pt, &so, &r);
+    int rc = proto->run(&o, pt, meta, tag);
     free(meta);
-    return vmr_cli_segment_status(st, r.refused);
+    return rc;
 }
 
 /* The configuration that defines the points, for the rerun check: all of
@@ -222,31 +373,14 @@ static int write_manifest(const run_opts *o, const sweep_point *pts, const int *
     return st;
 }
 
-/* sweep.csv from every finished point, in point order. */
+/* sweep.csv from every finished point, in point order (the protocol's table). */
 static int merge(const run_opts *o, int n, int *state)
 {
-    vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
-    double *kv = calloc((size_t)(n > 0 ? n : 1), sizeof *kv);
-    if (!res || !kv) {
-        free(res);
-        free(kv);
-        return VMR_EXIT_FAIL;
-    }
-    int k = 0;
-    for (int i = 0; i < n; i++)
-        if (point_done(o->out, i, &res[k])) {
-            state[i] = ST_DONE;
-            kv[k] = key_of ? key_of[i] : 0;
-            k++;
-        }
     char *csv = vmr_cli_path(o->out, "sweep.csv");
-    /* a sweep over a key: its column, named by the key, at the end */
-    int st = key_of ? vmr_points_csv_column(csv, res, k, o->cfg.sw_key, kv) : vmr_points_csv(csv, res, k);
+    int st = csv ? proto->table(o, n, state, csv) : VMR_ERR_NOMEM;
     if (st)
         vmr_cli_lib_error("writing sweep.csv", st);
     free(csv);
-    free(res);
-    free(kv);
     return st ? VMR_EXIT_FAIL : VMR_EXIT_OK;
 }
 
@@ -280,7 +414,7 @@ static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int
         return VMR_EXIT_FAIL;
     }
     for (int i = 0; i < n; i++)
-        ep[i].steps = point_cost(&o->cfg, &pts[i]);
+        ep[i].steps = proto->cost(&o->cfg, &pts[i]);
     int running = 0, next = 0, rc = VMR_EXIT_OK;
     int tty = !o->quiet && isatty(2);
     double last = 0;
@@ -422,7 +556,7 @@ static int mpi_sweep(const run_opts *o, const sweep_point *pts, int *state, int 
     /* failed points are those without a result: rank 0 reads the results */
     if (rank == 0)
         for (int i = 0; i < np; i++)
-            state[pending[i]] = point_done(o->out, pending[i], NULL) ? ST_DONE : any ? ST_PENDING : ST_FAILED;
+            state[pending[i]] = point_done(o->out, pending[i]) ? ST_DONE : any ? ST_PENDING : ST_FAILED;
     free(pending);
     (void)size;
     return any ? VMR_EXIT_INTERRUPTED : VMR_EXIT_OK;
@@ -437,7 +571,8 @@ static void sweep_help(void)
            "Run every combination of [sweep] p0, T, seeds and values (rates, or stresses with\n"
            "flowcurve.control = stress) as a steady-state point, each in DIR/points/ptNNNN;\n"
            "sweep.key with sweep.key_values adds an axis over any numeric key (e.g. active.v0),\n"
-           "recorded in sweep.csv as a column named by the key.\n"
+           "recorded in sweep.csv as a column named by the key. sweep.protocol = oscillate runs\n"
+           "oscillation points instead ([oscillate]; sweep.values are then the amplitudes).\n"
            "manifest.json records each point's state; sweep.csv merges the results. Running the\n"
            "same command again skips the points that are done and retries the failed ones;\n"
            "--force starts the sweep over.\n"
@@ -461,7 +596,8 @@ int vmr_cli_sweep(int argc, char **argv)
     vmr_cli_install_log(o.quiet);
     int workers_opt = o.workers;
     const vmr_cli_config *c = &o.cfg;
-    if (c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
+    proto = &protocols[c->sw_protocol == VMR_SWEEP_OSCILLATE ? VMR_SWEEP_OSCILLATE : VMR_SWEEP_STEADY];
+    if (proto == &protocols[VMR_SWEEP_STEADY] && c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control");
         return VMR_EXIT_USAGE;
     }
@@ -493,7 +629,7 @@ int vmr_cli_sweep(int argc, char **argv)
             }
             p.p0 = chk[i].p0;
             p.T = chk[i].T;
-            r = vmr_cli_point_check(&p, c->fc_control, chk[i].value, "sweep");
+            r = proto->check(c, &p, chk[i].value);
         }
         free(chk);
         if (r) {
@@ -551,7 +687,7 @@ int vmr_cli_sweep(int argc, char **argv)
     int n = make_points(c, &pts);
     int *state = calloc((size_t)(n > 0 ? n : 1), sizeof *state);
     for (int i = 0; i < n; i++)
-        state[i] = point_done(o.out, i, NULL) ? ST_DONE : ST_PENDING;
+        state[i] = point_done(o.out, i) ? ST_DONE : ST_PENDING;
     if (rank == 0) {
         char *pd = vmr_cli_path(o.out, "prepared");
         vmr_cli_mkdirs(pd);

@@ -22,6 +22,8 @@ static const vmr_param_choice minimizers[] = {{"fire", VMR_MIN_FIRE}, {"fire2", 
 static const vmr_param_choice controls[] = {{"rate", VMR_SHEAR_RATE}, {"stress", VMR_SHEAR_STRESS}, {NULL, 0}};
 static const vmr_param_choice osc_controls[] = {
     {"strain", VMR_SHEAR_OSCILLATORY}, {"stress", VMR_SHEAR_OSC_STRESS}, {NULL, 0}};
+static const vmr_param_choice sweep_protocols[] = {
+    {"steady", VMR_SWEEP_STEADY}, {"oscillate", VMR_SWEEP_OSCILLATE}, {NULL, 0}};
 static const vmr_param_choice starts[] = {
     {"previous", VMR_START_PREVIOUS}, {"prepared", VMR_START_PREPARED}, {NULL, 0}};
 static const vmr_param_choice ramps[] = {
@@ -172,6 +174,11 @@ static const vmr_param cli_table[] = {
      NULL, 0, 0, 1, sizeof(((vmr_cli_config *)0)->sw_key), NULL, NULL, NULL, 0},
     LS("sweep", "key_values", sw_key_values, -HUGE_VAL, HUGE_VAL, "as sweep.key",
        "the values of sweep.key (comma list; each is checked as that key's value, with the other keys)"),
+    CH("sweep", "protocol", sw_protocol, VMR_SWEEP_STEADY, sweep_protocols,
+       "what each point runs: steady (a steady-state point of [flowcurve], sweep.values the rates or stresses) "
+       "or oscillate (an oscillation of [oscillate] at shear.frequency, sweep.values the amplitudes, empty: "
+       "shear.amplitude; a frequency axis is sweep.key = shear.frequency); sweep.csv has that protocol's "
+       "columns"),
 };
 #define NCLI ((int)(sizeof cli_table / sizeof cli_table[0]))
 

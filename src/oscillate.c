@@ -425,6 +425,14 @@ int vmr_oscillate_read(const char *path, vmr_oscillate_result *r)
 
 int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, int n)
 {
+    return vmr_oscillate_csv_column(path, r, n, NULL, NULL);
+}
+
+int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, int n, const char *name,
+                             const double *value)
+{
+    if (name && !value)
+        return vmr_fail(VMR_ERR_INVALID, "vmr_oscillate_csv_column: a column name without values");
     char *buf = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&buf, &len);
@@ -432,19 +440,25 @@ int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, int n)
         return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory", path);
     fprintf(f, "point,control,amplitude,gamma0,omega,G_storage,G_storage_err,G_loss,G_loss_err,G_star,G_star_err,"
                "tan_delta,tan_delta_err,delta,I3_I1,I3_I1_err,I5_I1,I5_I1_err,sigma_amp,gamma_amp,sigma_mean,cycles,"
-               "p0,T,seed,steps,t1_events\n");
+               "p0,T,seed,steps,t1_events");
+    if (name)
+        fprintf(f, ",%s", name);
+    fputc('\n', f);
     for (int i = 0; i < n; i++) {
         const vmr_oscillate_result *x = r + i;
         const vmr_harmonics_result *h = &x->h;
         fprintf(f,
                 "%d,%s,%.10g,%.10g,%.10g,%.10g,%.6g,%.10g,%.6g,%.10g,%.6g,%.10g,%.6g,%.10g,%.10g,%.6g,%.10g,%.6g,"
-                "%.10g,%.10g,%.10g,%d,%.10g,%.10g,%llu,%ld,%ld\n",
+                "%.10g,%.10g,%.10g,%d,%.10g,%.10g,%llu,%ld,%ld",
                 i, x->control == VMR_SHEAR_OSC_STRESS ? "stress" : "strain", x->amplitude,
                 x->control == VMR_SHEAR_OSC_STRESS ? h->gamma_amp : x->amplitude, x->omega,
                 h->G_storage, h->G_storage_err, h->G_loss, h->G_loss_err, h->G_star, h->G_star_err, h->tan_delta,
                 h->tan_delta_err, h->delta, h->I3_I1, h->I3_I1_err, h->I5_I1, h->I5_I1_err, h->sigma_amp,
                 h->gamma_amp, h->sigma_mean, h->cycles, x->p0, x->T, (unsigned long long)x->seed, x->steps,
                 x->t1_events);
+        if (name)
+            fprintf(f, ",%.10g", value[i]);
+        fputc('\n', f);
     }
     if (fclose(f) != 0) {
         free(buf);

@@ -1,6 +1,7 @@
-/* The point runner of a sweep: one (p0, T, seed, value) point from a tissue
- * prepared once per (p0, seed). */
+/* The point runners of a sweep: one (p0, T, seed, value) point from a tissue
+ * prepared once per (p0, seed), a steady point or an oscillation point. */
 #include "vmrheo/flowcurve.h"
+#include "vmrheo/oscillate.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -56,6 +57,38 @@ static int prepared_tissue(const char *dir, const vmr_params *p, const vmr_sweep
     return st;
 }
 
+/* The simulation of a point: from its checkpoint (*resume = 1, *s NULL) or
+ * the shared tissue with the point's p0, T and seed, its clock at 0 and its
+ * own noise stream. The steady and the oscillation runners share it. */
+static int point_sim(const char *pdir, const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *o,
+                     vmr_sim **s, int *resume)
+{
+    vmr_params p = o->params;
+    p.p0 = pt->p0;
+    p.T = pt->T;
+    p.seed = pt->seed;
+    *resume = vmr_segment_has_checkpoint(pdir);
+    *s = NULL;
+    int st = VMR_OK;
+    if (!*resume) {
+        st = prepared_tissue(dir, &p, o, s);
+        if (!st && vmr_sim_prep_status(*s) == VMR_PREP_UNCONVERGED && !o->allow_unconverged)
+            st = vmr_fail(VMR_ERR_NOCONV,
+                          "the prepared state of p0 = %.10g, seed %llu did not converge in its minimisation "
+                          "(prepare.max_iter = %ld, prepare.force_tol = %g): refusing to shear an unminimised "
+                          "tissue; raise prepare.max_iter, or set prepare.allow_unconverged = 1 to go on with it "
+                          "flagged", pt->p0, (unsigned long long)pt->seed, o->prepare.minimize.max_iter,
+                          o->prepare.minimize.ftol);
+        if (!st) {
+            st = vmr_sim_set_params(*s, &p);
+            vmr_sim_reset_clock(*s);
+            /* every point draws its own noise */
+            vmr_sim_set_noise_stream(*s, (uint32_t)VMR_STREAM_POINT_BASE + (uint32_t)pt->index);
+        }
+    }
+    return st;
+}
+
 int vmr_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *o, vmr_point_result *r)
 {
     if (!dir || !pt || !o)
@@ -64,32 +97,12 @@ int vmr_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sw
     if (!r)
         r = &local;
     memset(r, 0, sizeof *r);
-    vmr_params p = o->params;
-    p.p0 = pt->p0;
-    p.T = pt->T;
-    p.seed = pt->seed;
     char *pdir = point_dir(dir, pt->index);
     if (!pdir)
         return vmr_fail(VMR_ERR_NOMEM, "out of memory");
-    int resume = vmr_segment_has_checkpoint(pdir);
+    int resume;
     vmr_sim *s = NULL;
-    int st = VMR_OK;
-    if (!resume) {
-        st = prepared_tissue(dir, &p, o, &s);
-        if (!st && vmr_sim_prep_status(s) == VMR_PREP_UNCONVERGED && !o->allow_unconverged)
-            st = vmr_fail(VMR_ERR_NOCONV,
-                          "the prepared state of p0 = %.10g, seed %llu did not converge in its minimisation "
-                          "(prepare.max_iter = %ld, prepare.force_tol = %g): refusing to shear an unminimised "
-                          "tissue; raise prepare.max_iter, or set prepare.allow_unconverged = 1 to go on with it "
-                          "flagged", pt->p0, (unsigned long long)pt->seed, o->prepare.minimize.max_iter,
-                          o->prepare.minimize.ftol);
-        if (!st) {
-            st = vmr_sim_set_params(s, &p);
-            vmr_sim_reset_clock(s);
-            /* every point draws its own noise */
-            vmr_sim_set_noise_stream(s, (uint32_t)VMR_STREAM_POINT_BASE + (uint32_t)pt->index);
-        }
-    }
+    int st = point_sim(pdir, dir, pt, o, &s, &resume);
     vmr_point_opts po = o->point;
     po.value = pt->value;
     if (!st && o->hooks.begin && o->hooks.begin(pt->index, pdir, &po, o->hooks.user) != 0)
@@ -109,4 +122,41 @@ int vmr_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sw
     vmr_sim_free(&s);
     free(pdir);
     return st;
+}
+
+/* ---- oscillation points of a sweep (vmrheo/oscillate.h) ---- */
+
+int vmr_oscillate_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *so,
+                                  const vmr_oscillate_opts *oo, vmr_oscillate_result *r)
+{
+    if (!dir || !pt || !so || !oo)
+        return vmr_fail(VMR_ERR_INVALID, "vmr_oscillate_sweep_point_run: NULL argument");
+    vmr_oscillate_result local;
+    if (!r)
+        r = &local;
+    memset(r, 0, sizeof *r);
+    char *pdir = point_dir(dir, pt->index);
+    if (!pdir)
+        return vmr_fail(VMR_ERR_NOMEM, "out of memory");
+    int resume;
+    vmr_sim *s = NULL;
+    int st = point_sim(pdir, dir, pt, so, &s, &resume);
+    vmr_oscillate_opts po = *oo;
+    po.amplitude = pt->value;
+    if (!st) /* vmr_oscillate_run writes result.json */
+        st = vmr_oscillate_run(&s, pdir, &po, resume, r);
+    vmr_harmonics_result_free(&r->h);
+    vmr_sim_free(&s);
+    free(pdir);
+    return st;
+}
+
+int vmr_oscillate_sweep_point_done(const char *dir, int index, vmr_oscillate_result *r)
+{
+    char *d = point_dir(dir, index), *p = d ? vmr_path_join(d, "result.json") : NULL;
+    vmr_oscillate_result tmp;
+    int ok = p && vmr_path_exists(p) && vmr_oscillate_read(p, r ? r : &tmp) == 0;
+    free(d);
+    free(p);
+    return ok;
 }

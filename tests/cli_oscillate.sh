@@ -2,7 +2,8 @@
 # vmrheo oscillate: an amplitude sweep writes oscillate.csv with its named
 # columns, the Lissajous CSV and result.json of each point, the plots and
 # run.json; a sweep stopped by SIGTERM and run again ends with the table of
-# the straight sweep, byte for byte; a frequency sweep; bad input exits 2.
+# the straight sweep, byte for byte; a frequency sweep; vmrheo sweep with
+# sweep.protocol = oscillate; bad input exits 2.
 set -u
 V=$1; B=$2
 NAME=cli_oscillate
@@ -80,6 +81,29 @@ rows = list(csv.DictReader(open(sys.argv[1] + "/oscillate.csv")))
 assert len(rows) == 1 and float(rows[0]["omega"]) == 0.3 and float(rows[0]["gamma0"]) == 0.05, rows
 assert json.load(open(sys.argv[1] + "/run.json"))["sweep"] == "frequency"
 EOF
+
+# vmrheo sweep over oscillation points: amplitudes (sweep.values) x p0 x a frequency axis (sweep.key)
+expect_status 0 "$V" sweep "${COMMON[@]}" --set sweep.protocol=oscillate --set sweep.values=0.02,0.2 \
+  --set sweep.p0=3.8,3.9 --set sweep.key=shear.frequency --set sweep.key_values=0.2,0.4 --workers 2 --out "$D/sw"
+python3 - "$D/sw" <<'EOF' || fail "sweep of oscillation points"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/sweep.csv")))
+assert len(rows) == 8, len(rows)
+for c in ["gamma0", "omega", "G_storage", "G_storage_err", "G_loss", "G_loss_err", "tan_delta", "I3_I1",
+          "cycles", "p0", "shear.frequency"]:
+    assert c in rows[0], c
+assert [float(r["omega"]) for r in rows] == [0.2] * 4 + [0.4] * 4
+assert [float(r["shear.frequency"]) for r in rows] == [float(r["omega"]) for r in rows]
+assert sorted(set(float(r["gamma0"]) for r in rows)) == [0.02, 0.2]
+m = json.load(open(sys.argv[1] + "/manifest.json"))
+assert m["summary"]["done"] == 8, m["summary"]
+EOF
+cp "$D/sw/sweep.csv" "$D/sw.csv"
+expect_status 0 "$V" sweep "${COMMON[@]}" --set sweep.protocol=oscillate --set sweep.values=0.02,0.2 \
+  --set sweep.p0=3.8,3.9 --set sweep.key=shear.frequency --set sweep.key_values=0.2,0.4 --workers 2 --out "$D/sw"
+cmp -s "$D/sw.csv" "$D/sw/sweep.csv" || fail "a finished oscillation sweep run again changed its table"
+expect_status 2 "$V" sweep "${COMMON[@]}" --set sweep.protocol=oscillate --set sweep.values=0.2,-1 --out "$D/swbad"
+grep -q "amplitude" "$D/err" || fail "sweep: a negative amplitude: message"
 
 # bad input: exit 2 with a message naming the key
 expect_status 2 "$V" oscillate "${COMMON[@]}" --amplitudes 0.1 --frequencies 0.1 --out "$D/bad1"

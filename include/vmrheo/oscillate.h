@@ -19,6 +19,7 @@
 #include <stdint.h>
 #include "vmrheo/sim.h"
 #include "vmrheo/segment.h"
+#include "vmrheo/flowcurve.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -159,11 +160,27 @@ VMR_API int vmr_oscillate_sweep(const vmr_sim *start, const char *dir, const vmr
                                 const double *amplitudes, const double *omegas, int n,
                                 const vmr_oscillate_hooks *hooks, vmr_oscillate_result *res, int *state);
 
+/* One oscillation point of `vmrheo sweep` (sweep.protocol = oscillate):
+ * the point's p0, T and seed on the tissue shared per (p0, seed), as
+ * vmr_sweep_point_run does (vmrheo/flowcurve.h; so->point and so->hooks are
+ * not used), its amplitude pt->value, the other options from oo. The result
+ * (result.json in dir/points/pt%04d) without its per-cycle arrays; r may be
+ * NULL. 0, VMR_ERR_INTERRUPTED or the failing status. */
+VMR_API int vmr_oscillate_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *so,
+                                          const vmr_oscillate_opts *oo, vmr_oscillate_result *r);
+
+/* 1 when the oscillation point index of a sweep in dir has a readable result (into r if not NULL). */
+VMR_API int vmr_oscillate_sweep_point_done(const char *dir, int index, vmr_oscillate_result *r);
+
 /* A CSV table of n points (oscillate.csv: gamma0, omega, G_storage,
  * G_storage_err, G_loss, G_loss_err, G_star, G_star_err, tan_delta,
  * tan_delta_err, delta, I3_I1, I3_I1_err, I5_I1, I5_I1_err, sigma_amp,
  * gamma_amp, cycles, control, p0, T, seed, steps, t1_events), atomically. */
 VMR_API int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, int n);
+/* The same table with one more column at its end, named name, value[i] in
+ * row i (a sweep over a configuration key); name NULL: vmr_oscillate_csv. */
+VMR_API int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, int n, const char *name,
+                                     const double *value);
 
 #ifdef __cplusplus
 }
