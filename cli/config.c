@@ -770,6 +770,12 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
         snprintf(err, errlen, "run.steps and run.strain are both 0: set one of them");
         return -1;
     }
+    if (c->steps <= 0 && (c->p.shear_mode == VMR_SHEAR_OSCILLATORY || c->p.shear_mode == VMR_SHEAR_OSC_STRESS)) {
+        snprintf(err, errlen, "shear.mode = %s needs run.steps: run.strain measures no oscillation (|strain| "
+                 "stays within the amplitude); `vmrheo oscillate` sets the mode itself, leave shear.mode out", c->p.shear_mode == VMR_SHEAR_OSCILLATORY ? "oscillatory"
+                                                                                          : "oscillatory_stress");
+        return -1;
+    }
     if (c->strain > 0 && c->steps <= 0 && c->p.shear_mode == VMR_SHEAR_RATE && c->p.rate == 0.0) {
         snprintf(err, errlen, "run.strain = %g can never be reached with shear.rate = 0; set run.steps",
                  c->strain);
