@@ -20,6 +20,10 @@
 
 static const vmr_param_choice minimizers[] = {{"fire", VMR_MIN_FIRE}, {"fire2", VMR_MIN_FIRE2}, {NULL, 0}};
 static const vmr_param_choice controls[] = {{"rate", VMR_SHEAR_RATE}, {"stress", VMR_SHEAR_STRESS}, {NULL, 0}};
+static const vmr_param_choice osc_controls[] = {
+    {"strain", VMR_SHEAR_OSCILLATORY}, {"stress", VMR_SHEAR_OSC_STRESS}, {NULL, 0}};
+static const vmr_param_choice sweep_protocols[] = {
+    {"steady", VMR_SWEEP_STEADY}, {"oscillate", VMR_SWEEP_OSCILLATE}, {NULL, 0}};
 static const vmr_param_choice starts[] = {
     {"previous", VMR_START_PREVIOUS}, {"prepared", VMR_START_PREPARED}, {NULL, 0}};
 static const vmr_param_choice ramps[] = {
@@ -109,6 +113,23 @@ static const vmr_param cli_table[] = {
       "the maximum (0: off). docs/steady.md \"Stopping on precision\""),
     D("flowcurve", "min_point_strain", fc_min_point_strain, 0, 0, 1e9, "strain",
       "with target_rel_err: the least strain of a point before it may stop early"),
+    CH("oscillate", "control", os_control, VMR_SHEAR_OSCILLATORY, osc_controls,
+       "strain: gamma(t) = shear.amplitude sin(shear.frequency t); stress: the stress feedback towards "
+       "shear.amplitude sin(shear.frequency t) (docs/protocols.md)"),
+    I("oscillate", "cycles", os_cycles, 8, 1, 1e6, "cycles", "cycles analysed per point, after the transient ones"),
+    I("oscillate", "transient_cycles", os_transient, 2, 0, 1e6, "cycles",
+      "cycles run first at each point and left out of the analysis"),
+    I("oscillate", "samples_per_cycle", os_samples, 64, 4, 1e7, "samples",
+      "time-series rows per cycle at least (rows every floor(period / (dt samples)) steps, at least 1). Must be "
+      "at least 2 `oscillate.harmonics` + 2."),
+    I("oscillate", "harmonics", os_harmonics, 7, 1, 15, "-",
+      "highest harmonic fitted per cycle (I5/I1 needs 5)"),
+    LS("oscillate", "amplitudes", os_amplitudes, 0, 1e6, "as shear.amplitude",
+       "amplitude sweep: these amplitudes (comma list) at shear.frequency; empty: shear.amplitude alone. Not "
+       "with `oscillate.frequencies`."),
+    LS("oscillate", "frequencies", os_frequencies, 0, 1e6, "rad / time",
+       "frequency sweep: these angular frequencies (comma list) at shear.amplitude; empty: shear.frequency "
+       "alone"),
     LS("relax", "p0", rx_p0, 1e-6, 100, "-", "shape indices (comma list; empty: tissue.p0)"),
     I("relax", "runs", rx_runs, 4, 1, 10000, "runs", "independent runs per p0 (seeds tissue.seed, tissue.seed + 1, ...)"),
     D("relax", "time", rx_time, 1000, 1e-9, 1e12, "time", "measured time of each run"),
@@ -191,6 +212,11 @@ static const vmr_param cli_table[] = {
      NULL, 0, 0, 1, sizeof(((vmr_cli_config *)0)->sw_key), NULL, NULL, NULL, 0},
     LS("sweep", "key_values", sw_key_values, -HUGE_VAL, HUGE_VAL, "as sweep.key",
        "the values of sweep.key (comma list; each is checked as that key's value, with the other keys)"),
+    CH("sweep", "protocol", sw_protocol, VMR_SWEEP_STEADY, sweep_protocols,
+       "what each point runs: steady (a steady-state point of [flowcurve], sweep.values the rates or stresses) "
+       "or oscillate (an oscillation of [oscillate] at shear.frequency, sweep.values the amplitudes, empty: "
+       "shear.amplitude; a frequency axis is sweep.key = shear.frequency); sweep.csv has that protocol's "
+       "columns"),
 };
 #define NCLI ((int)(sizeof cli_table / sizeof cli_table[0]))
 
@@ -204,11 +230,14 @@ static const struct {
                 "`flowcurve`, `sweep`, `relax`)."},
     {"dynamics", "Overdamped Langevin dynamics of the vertices."},
     {"t1", "T1 transitions."},
-    {"shear", "Simple shear with Lees-Edwards boundaries, under rate or stress control (`run`)."},
+    {"shear", "Simple shear with Lees-Edwards boundaries, under rate or stress control or oscillatory (`run`, "
+              "`oscillate`)."},
     {"stress", "The stress reported in the outputs."},
     {"run", "Length, output and checkpoints of a run (also of each flow-curve and sweep point)."},
     {"flowcurve", "The points of `vmrheo flowcurve` (and the values, point length and averaging of `vmrheo "
                   "sweep`; docs/steady.md)."},
+    {"oscillate", "`vmrheo oscillate`: oscillatory shear at shear.amplitude and shear.frequency, cycles, "
+                  "sampling, harmonics, amplitude and frequency sweeps (docs/protocols.md)."},
     {"relax", "`vmrheo relax`: the overlap function Q(t), the MSD and tau."},
     {"creep", "`vmrheo creep`: creep and recovery under the stress feedback (docs/protocols.md)."},
     {"startup", "`vmrheo startup`: start-up of steady shear, the stress overshoot (docs/protocols.md)."},
@@ -781,6 +810,12 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
         }
     if (c->steps <= 0 && c->strain <= 0) {
         snprintf(err, errlen, "run.steps and run.strain are both 0: set one of them");
+        return -1;
+    }
+    if (c->steps <= 0 && (c->p.shear_mode == VMR_SHEAR_OSCILLATORY || c->p.shear_mode == VMR_SHEAR_OSC_STRESS)) {
+        snprintf(err, errlen, "shear.mode = %s needs run.steps: run.strain measures no oscillation (|strain| "
+                 "stays within the amplitude); `vmrheo oscillate` sets the mode itself, leave shear.mode out", c->p.shear_mode == VMR_SHEAR_OSCILLATORY ? "oscillatory"
+                                                                                          : "oscillatory_stress");
         return -1;
     }
     if (c->strain > 0 && c->steps <= 0 && c->p.shear_mode == VMR_SHEAR_RATE && c->p.rate == 0.0) {
