@@ -7,8 +7,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include "cli.h"
+#include "pool.h"
 #include "vmrheo/io.h"
 #include "vmrheo/flowcurve.h"
 #include "point.h"
@@ -113,6 +116,105 @@ static int point_begin(int i, const char *pdir, vmr_point_opts *po, void *user)
     return vmr_cli_point_begin(i, pdir, po, &pr->pc);
 }
 
+/* The points of a curve whose points start from the prepared state, run by
+ * up to `workers` processes at once (each runs one point: vmr_flowcurve_opts.only,
+ * the point's own noise stream, so the results are those of one process).
+ * The parent keeps the manifest; afterwards vmr_flowcurve_run reads the
+ * finished points back. Returns an exit status. */
+static int point_pool(const run_opts *o, const vmr_sim *base, const vmr_flowcurve_opts *fo, point_report *pr,
+                      manifest_ctx *mc, int *status, int n, int workers)
+{
+    pid_t *pid = calloc((size_t)n, sizeof *pid);
+    int *st = calloc((size_t)n, sizeof *st);
+    if (!pid || !st) {
+        free(pid);
+        free(st);
+        vmr_cli_error("out of memory");
+        return VMR_EXIT_FAIL;
+    }
+    /* which points are done already (an earlier invocation) */
+    for (int i = 0; i < n; i++) {
+        char sub[48];
+        snprintf(sub, sizeof sub, "points/p%03d/result.json", i);
+        char *p = vmr_cli_path(o->out, sub);
+        vmr_point_result r;
+        st[i] = p && vmr_cli_file_exists(p) && vmr_point_read(p, &r) == 0 ? VMR_POINT_DONE : VMR_POINT_PENDING;
+        free(p);
+    }
+    if (!o->quiet)
+        vmr_cli_note("flow curve: %d points from the prepared state, %d worker processes", n, workers);
+    int running = 0, next = 0, failed = 0;
+    for (;;) {
+        while (!vmr_cli_stop_signal && running < workers && next < n) {
+            if (st[next] != VMR_POINT_PENDING) {
+                next++;
+                continue;
+            }
+            fflush(NULL);
+            pid_t p = fork();
+            if (p < 0) {
+                vmr_cli_error("cannot start a worker: %s", strerror(errno));
+                break;
+            }
+            if (p == 0) {
+                vmr_flowcurve_opts f1 = *fo;
+                f1.only = next;
+                pr->pc.on_begin = NULL; /* the parent writes the manifest */
+                pr->pc.show_progress = 0;
+                vmr_point_result *res = calloc((size_t)n, sizeof *res);
+                int *s1 = calloc((size_t)n, sizeof *s1);
+                int r = res && s1 ? vmr_flowcurve_run(base, o->out, &f1, res, s1, n) : VMR_ERR_NOMEM;
+                int refused = res ? res[next].refused : 0;
+                if (r != VMR_OK && r != VMR_ERR_INTERRUPTED)
+                    vmr_cli_lib_error("flow curve point", r);
+                _exit(vmr_cli_segment_status(r, refused));
+            }
+            pid[next] = p;
+            st[next] = VMR_POINT_RUNNING;
+            running++;
+            next++;
+            memcpy(status, st, (size_t)n * sizeof *st);
+            manifest_now(mc);
+        }
+        if (running == 0)
+            break;
+        int wst;
+        pid_t p = waitpid(-1, &wst, 0);
+        if (p < 0) {
+            if (errno == EINTR) {
+                if (vmr_cli_stop_signal)
+                    for (int i = 0; i < n; i++)
+                        if (st[i] == VMR_POINT_RUNNING)
+                            kill(pid[i], SIGTERM);
+                continue;
+            }
+            break;
+        }
+        for (int i = 0; i < n; i++)
+            if (st[i] == VMR_POINT_RUNNING && pid[i] == p) {
+                int code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + (WIFSIGNALED(wst) ? WTERMSIG(wst) : 0);
+                st[i] = code == 0 ? VMR_POINT_DONE : code == VMR_EXIT_INTERRUPTED ? VMR_POINT_RUNNING : VMR_POINT_FAILED;
+                failed += code != 0 && code != VMR_EXIT_INTERRUPTED;
+                running--;
+                break;
+            }
+        memcpy(status, st, (size_t)n * sizeof *st);
+        manifest_now(mc);
+    }
+    free(pid);
+    free(st);
+    if (vmr_cli_stop_signal) {
+        vmr_cli_note("interrupted; run the same command again to continue");
+        return VMR_EXIT_INTERRUPTED;
+    }
+    if (failed) {
+        vmr_cli_error("%d point%s of the flow curve failed (flowcurve.json says which); run the same command "
+                      "again to retry %s", failed, failed == 1 ? "" : "s", failed == 1 ? "it" : "them");
+        return VMR_EXIT_FAIL;
+    }
+    return VMR_EXIT_OK;
+}
+
 int vmr_cli_flowcurve(int argc, char **argv)
 {
     run_opts o;
@@ -130,7 +232,11 @@ int vmr_cli_flowcurve(int argc, char **argv)
         vmr_cli_error("flowcurve.point_strain and flowcurve.point_steps are both 0: set one");
         return VMR_EXIT_USAGE;
     }
-    char *cfgtext = vmr_cli_config_text(c);
+    /* the configuration that defines the curve, for the rerun check: all of it
+     * but flowcurve.workers, which only says how many points run at once */
+    vmr_cli_config kc = *c;
+    kc.fc_workers = 0;
+    char *cfgtext = vmr_cli_config_text(&kc);
     vmr_flowcurve_opts fo;
     vmr_cli_flowcurve_opts(&o, cfgtext, &fo);
     double vals[2 * VMR_CLI_MAXLIST];
@@ -219,6 +325,11 @@ int vmr_cli_flowcurve(int argc, char **argv)
     fo.hooks.begin = point_begin;
     fo.hooks.end = point_done;
     fo.hooks.user = &pr;
+    int workers = c->fc_workers > 0 ? c->fc_workers : vmr_cli_usable_cpus(NULL, NULL);
+    if (fo.start == VMR_FLOWCURVE_FROM_PREPARED && workers > 1 && n > 1) {
+        if ((rc = point_pool(&o, base, &fo, &pr, &mc, status, n, workers)) != VMR_EXIT_OK)
+            goto out;
+    }
     int st = vmr_flowcurve_run(base, o.out, &fo, res, status, n);
     int refused = 0;
     for (int i = 0; i < n; i++)

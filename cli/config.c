@@ -107,6 +107,10 @@ static const vmr_param cli_table[] = {
     I("flowcurve", "min_blocks", fc_min_blocks, 8, 4, 1e6, "blocks", "fewest independent blocks a steady average needs"),
     D("flowcurve", "drift_threshold", fc_drift, 3.0, 0, 1e6, "standard errors",
       "largest |mean(2nd half) - mean(1st half)| / error of a steady point"),
+    I("flowcurve", "workers", fc_workers, 0, 0, 4096, "processes",
+      "with flowcurve.start = prepared: points run at once in worker processes (0: one per usable CPU, as "
+      "sweep.workers); the results do not depend on it. Points that continue from the previous one run one "
+      "after another"),
     D("flowcurve", "target_rel_err", fc_target_rel_err, 0, 0, 0.99, "-",
       "stop a point early once its measured response (stress under rate control, rate under stress control) is "
       "steady with a plateaued blocking error at most this fraction of its value; point_strain / point_steps stay "

@@ -15,6 +15,7 @@ void vmr_flowcurve_opts_default(vmr_flowcurve_opts *o)
     o->points = 7;
     o->ramp = VMR_FLOWCURVE_UP;
     o->start = VMR_FLOWCURVE_FROM_PREVIOUS;
+    o->only = -1;
     vmr_point_opts_default(&o->point);
 }
 
@@ -80,6 +81,12 @@ int vmr_flowcurve_run(const vmr_sim *start, const char *dir, const vmr_flowcurve
         free(dirs);
         return vmr_fail(VMR_ERR_INVALID, "vmr_flowcurve_run: %d points given, the options make another number", n);
     }
+    if (o->only >= 0 && (o->start != VMR_FLOWCURVE_FROM_PREPARED || o->only >= n)) {
+        free(vals);
+        free(dirs);
+        return vmr_fail(VMR_ERR_INVALID, "vmr_flowcurve_run: only = %d needs points that start from the prepared "
+                        "state and an index below %d", o->only, n);
+    }
     for (int i = 0; i < n; i++)
         state[i] = VMR_POINT_PENDING;
     vmr_sim *cur = NULL;
@@ -100,6 +107,8 @@ int vmr_flowcurve_run(const vmr_sim *start, const char *dir, const vmr_flowcurve
                 if (st)
                     rc = vmr_fail_prefix(st, "cannot continue from the finished point");
             }
+        } else if (o->only >= 0 && i != o->only) {
+            /* another process's point: left pending */
         } else {
             int resume = vmr_segment_has_checkpoint(pdir);
             if (resume) {

@@ -54,10 +54,15 @@ typedef struct vmr_flowcurve_opts {
     enum vmr_flowcurve_start start; /* VMR_FLOWCURVE_FROM_PREVIOUS */
     vmr_point_opts point;  /* control, length and averaging of every point (value set per point) */
     vmr_point_hooks hooks;
+    /* -1 (default): run every point in order; i >= 0: run only point i (the
+     * others are read back when done and left pending otherwise), so that
+     * processes can share the points of a curve whose points start from the
+     * prepared state (VMR_FLOWCURVE_FROM_PREPARED; refused otherwise) */
+    int only;
 } vmr_flowcurve_opts;
 
 /* The defaults: 7 values from 1e-4 to 1e-1 ramped up, each point from the
- * previous one, the point defaults (set the point's length). */
+ * previous one, every point, the point defaults (set the point's length). */
 VMR_API void vmr_flowcurve_opts_default(vmr_flowcurve_opts *o);
 
 /* The control values in the order they are run, with their directions
