@@ -236,7 +236,10 @@ def read_table(path, kind=None):
     Returns
     -------
     pandas.DataFrame
-        One row per line; the documented columns with their dtypes (int64,
+        One row per line, numbers parsed exactly (pandas' ``round_trip``
+        float parser: every value is the double the text denotes, as strtod
+        gives; the default parser may be off by an ulp); the documented
+        columns with their dtypes (int64,
         uint64 for seeds, float64 with NaN for ``nan`` or empty cells, str),
         every extra column as pandas reads it.  ``df.attrs["kind"]`` and
         ``df.attrs["path"]`` say what was read.
@@ -255,7 +258,8 @@ def read_table(path, kind=None):
     # seeds are 64-bit unsigned: read that column as text, convert below
     df = pd.read_csv(path, dtype={"seed": str, "control": str, "direction": str,
                                   "reason": str, "class": str, "kind": str},
-                     keep_default_na=False, na_values=["", "nan", "NaN", "-nan"])
+                     keep_default_na=False, na_values=["", "nan", "NaN", "-nan"],
+                     float_precision="round_trip")
     cols = list(df.columns)
     if kind is None:
         kind = _schema_of_header(cols)
@@ -303,7 +307,7 @@ def _read_partial(path):
         data = data[: data.rfind(b"\n") + 1]
     import io as _io
     tmp = _io.StringIO(data.decode())
-    df = pd.read_csv(tmp)
+    df = pd.read_csv(tmp, float_precision="round_trip")
     names = [c for c, _ in SCHEMAS["timeseries"]]
     missing = [c for c in names if c not in df.columns]
     if missing:
