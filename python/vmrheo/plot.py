@@ -62,6 +62,15 @@ def _table(data, reader=None):
     raise TypeError(f"expected a DataFrame, a path or a list of them, not {type(data).__name__}")
 
 
+def _colours(cmap, n):
+    """N colours from a colour map (None: None, the colour cycle)."""
+    if cmap is None:
+        return None
+    import matplotlib
+    cm = matplotlib.colormaps[cmap] if isinstance(cmap, str) else cmap
+    return [cm(t) for t in (np.linspace(0.0, 0.9, n) if n > 1 else [0.0])]
+
+
 def _fmt_value(v):
     if isinstance(v, (float, np.floating)):
         return f"{v:g}"
@@ -112,7 +121,7 @@ def _average(sub, x, y, xerr, yerr, by):
 def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
                group="auto", steady_only=True, precise_only=False, average="auto",
                logx=True, logy=True, fmt="o-", label=None, sort=False,
-               show_dropped=True, **kw):
+               show_dropped=True, cmap=None, **kw):
     """Flow curve: sigma against gdot with error bars on both axes, one series per group.
 
     Parameters
@@ -151,6 +160,9 @@ def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
         "p0 = ..., T = ...".
     sort : bool
         Order each series by x (default: table order, so an S-curve stays one line).
+    cmap : str or Colormap, optional
+        Colour the series in group order from this colour map (e.g.
+        ``"viridis"`` for a sequence of p0); default the colour cycle.
     **kw
         Passed to ``Axes.errorbar`` (``capsize``, ``markersize``, ``color``...).
 
@@ -178,7 +190,8 @@ def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
     by = "target" if "target" in df.columns else x
     if average == "auto":
         average = any(sub[by].duplicated().any() for _, sub in groups)
-    for vals, sub in groups:
+    colours = _colours(cmap, len(groups))
+    for gi, (vals, sub) in enumerate(groups):
         if average:
             sub = _average(sub, x, y, xerr, yerr, by)
             ex, ey = "_xerr", "_yerr"
@@ -201,8 +214,9 @@ def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
             lab = _group_label(keys, vals) if keys else None
         xe = sub[ex].to_numpy(float) if ex else None
         ye = sub[ey].to_numpy(float) if ey else None
+        ckw = {"color": colours[gi]} if colours is not None and "color" not in kw else {}
         ax.errorbar(sub[x].to_numpy(float), sub[y].to_numpy(float), xerr=xe, yerr=ye,
-                    fmt=fmt, label=lab, **kw)
+                    fmt=fmt, label=lab, **ckw, **kw)
     if logx:
         ax.set_xscale("log")
     if logy:
@@ -228,19 +242,21 @@ def viscosity(data, ax=None, **kw):
 
 
 def model_curves(data, ax=None, *, x="gdot", y="sigma", group=("p0", "T"), logx=True,
-                 logy=True, fmt="-", label=None, **kw):
+                 logy=True, fmt="-", label=None, cmap=None, **kw):
     """Flow curves of the constitutive model (``vmrheo model flowcurve`` / ``vmrheo.model``).
 
     Lines in table order (the model's stress grid), so that an S-shaped
     curve, whose rate falls back on its unstable branch, stays one line; one
     line per (p0, T).  Rows with a non-finite or, on a log axis, non-positive
-    value break the line there.  ``**kw`` go to ``Axes.plot``.
+    value break the line there.  ``cmap`` colours the lines in group order
+    (as in :func:`flow_curve`); ``**kw`` go to ``Axes.plot``.
     """
     ax = _axes(ax)
     df = _table(data, _io.read_model_flowcurve if not isinstance(data, pd.DataFrame) else None)
     group = [g for g in ([group] if isinstance(group, str) else list(group or [])) if g in df.columns]
     keys, groups = _groups(df, group)
-    for vals, sub in groups:
+    colours = _colours(cmap, len(groups))
+    for gi, (vals, sub) in enumerate(groups):
         xv = sub[x].to_numpy(float).copy()
         yv = sub[y].to_numpy(float).copy()
         bad = ~(np.isfinite(xv) & np.isfinite(yv))
@@ -254,7 +270,8 @@ def model_curves(data, ax=None, *, x="gdot", y="sigma", group=("p0", "T"), logx=
             lab = label(dict(zip(keys, vals)))
         else:
             lab = label if label is not None else (_group_label(keys, vals) if keys else None)
-        ax.plot(xv, yv, fmt, label=lab, **kw)
+        ckw = {"color": colours[gi]} if colours is not None and "color" not in kw else {}
+        ax.plot(xv, yv, fmt, label=lab, **ckw, **kw)
     if logx:
         ax.set_xscale("log")
     if logy:
@@ -465,13 +482,15 @@ def phase_diagram(phase, ax=None, *, boundaries=None, simulations=None, zmin=0.3
 
     Parameters
     ----------
-    phase : DataFrame or path
-        ``T,p0,G_max,class`` on a grid (``vmrheo model phase``, ``vmrheo.model``);
+    phase : DataFrame, (grid, boundaries) pair or path
+        ``T,p0,G_max,class`` on a grid (``vmrheo model phase``, or the pair
+        that ``vmrheo.model.phase_diagram`` returns);
         a path ``OUT.csv`` also reads ``OUT_boundaries.csv`` when it exists
         and ``boundaries`` is not given.
     boundaries : DataFrame or path, optional
         ``T,p0_dst_cst,p0_cst_newtonian,Tc``: drawn as the DST-CST (dashed)
-        and CST-Newtonian (solid) lines and T_c (dotted).
+        and CST-Newtonian (solid) lines and T_c (dotted; the ``Tc`` column, or
+        ``boundaries.attrs["Tc"]``).
     simulations : DataFrame or path, optional
         Classified simulated curves (``vmrheo fit classify``: ``p0,T,class``):
         triangles DST, squares CST, circles Newtonian, as the paper's symbols;
@@ -488,6 +507,9 @@ def phase_diagram(phase, ax=None, *, boundaries=None, simulations=None, zmin=0.3
     from matplotlib.colors import LogNorm
 
     ax = _axes(ax)
+    if isinstance(phase, tuple):
+        phase, b = phase
+        boundaries = b if boundaries is None else boundaries
     if not isinstance(phase, pd.DataFrame):
         path = os.fspath(phase)
         bpath = (path[:-4] if path.endswith(".csv") else path) + "_boundaries.csv"
@@ -503,14 +525,15 @@ def phase_diagram(phase, ax=None, *, boundaries=None, simulations=None, zmin=0.3
     z = np.clip(z, zmin, zmax)
     z = np.ma.masked_invalid(z)
     mesh = ax.pcolormesh(_edges(p0, False), _edges(T, True), z, cmap=cmap,
-                         norm=LogNorm(vmin=zmin, vmax=zmax), shading="flat")
+                         norm=LogNorm(vmin=zmin, vmax=zmax), shading="flat", rasterized=True)
     if colorbar:
         ax.figure.colorbar(mesh, ax=ax, label=r"$G_{max}$ (DST: top colour)")
     if boundaries is not None:
         b = boundaries if isinstance(boundaries, pd.DataFrame) else _io.read_model_boundaries(boundaries)
         ax.plot(b["p0_dst_cst"], b["T"], "--", color="w", lw=1.5, label="DST-CST")
         ax.plot(b["p0_cst_newtonian"], b["T"], "-", color="k", lw=1.5, label="CST-Newtonian")
-        tc = b["Tc"].to_numpy(float)
+        # Tc: the file's column, or the attrs of vmrheo.model.phase_diagram's table
+        tc = b["Tc"].to_numpy(float) if "Tc" in b.columns else np.array([b.attrs.get("Tc", np.nan)], float)
         tc = tc[np.isfinite(tc)]
         if show_tc and tc.size:
             ax.axhline(tc[0], ls=":", color="r", lw=1.2, label=f"$T_c$ = {tc[0]:.3g}")
