@@ -1768,13 +1768,13 @@ static PyGetSetDef Sim_getset[] = {
 static PyMethodDef Sim_methods[] = {
     {"prepare", (PyCFunction)(void (*)(void))Sim_prepare, METH_VARARGS | METH_KEYWORDS,
      "prepare(params=None, **options)\n\nThe CLI's preparation protocol (vmr_prepare)."},
-    {"step", (PyCFunction)Sim_step, METH_VARARGS, "step(n=1)\n\nAdvance by n steps."},
+    {"step", (PyCFunction)Sim_step, METH_VARARGS, "step(n=1)\n\nAdvance by n steps of dynamics.dt (vmr_sim_step).\n\nParameters\n----------\nn : int\n    Steps, >= 0. Up to 8 keep the GIL (the cheapest call); more release it and stop at Ctrl-C.\n\nRaises\n------\nKeyboardInterrupt\n    Ctrl-C: stopped between two steps, the state consistent.\nRuntimeError\n    A blow-up or a broken geometry (the library's detail)."},
     {"run", (PyCFunction)(void (*)(void))Sim_run, METH_VARARGS | METH_KEYWORDS,
-     "run(steps=None, strain=None, time=None)\n\nAdvance until the first of the given limits."},
+     "run(steps=None, strain=None, time=None)\n\nAdvance until the first of the given limits is reached.\n\nParameters\n----------\nsteps : int, optional\n    Number of steps.\nstrain : float, optional\n    Stop when |strain - strain at the call| >= strain (the segment's rule, segment.h).\ntime : float, optional\n    Simulated time: round(time / dynamics.dt) steps.\n\nRaises\n------\nValueError\n    No limit, a negative one, or a strain limit at zero shear rate.\nKeyboardInterrupt\n    Ctrl-C, between two steps (the Simulation stays usable)."},
     {"run_segment", (PyCFunction)(void (*)(void))Sim_run_segment, METH_VARARGS | METH_KEYWORDS,
      "run_segment(out, steps=0, strain=0, ...)\n\nA checkpointed run segment in directory out."},
     {"stress", (PyCFunction)(void (*)(void))Sim_stress, METH_VARARGS | METH_KEYWORDS,
-     "stress(convention='paper')\n\nTissue stress, dict xx, yy, xy."},
+     "stress(convention='paper')\n\nThe area-weighted tissue stress (vmr_sim_stress).\n\nParameters\n----------\nconvention : {'paper', 'virial'}\n    docs/physics.md: in the paper's each edge tension counts once per cell side.\n\nReturns\n-------\ndict\n    Keys 'xx', 'yy', 'xy' (floats)."},
     {"cell_stress", (PyCFunction)(void (*)(void))Sim_cell_stress, METH_VARARGS | METH_KEYWORDS,
      "cell_stress(convention='paper')\n\n(n_cells, 3) float64 array xx, xy, yy."},
     {"cell_polygons", (PyCFunction)Sim_cell_polygons, METH_NOARGS,
@@ -1783,9 +1783,9 @@ static PyMethodDef Sim_methods[] = {
      "cell_fields(perimeter_threshold=0.02, stress_threshold=0.02, stress_measure='sigma_xy', "
      "convention='paper')\n\nThe library's per-cell fields by name (observe.h), dict of arrays."},
     {"forces", (PyCFunction)Sim_forces, METH_NOARGS, "forces()\n\n(n_vertices, 2) float64: -dH/dr (+ active)."},
-    {"save", (PyCFunction)Sim_save, METH_O, "save(path)\n\nSave the state (the CLI's state format)."},
+    {"save", (PyCFunction)Sim_save, METH_O, "save(path)\n\nSave the state atomically in the CLI's state format (vmr_sim_save; docs/formats.md).\n\nParameters\n----------\npath : str or os.PathLike\n\nRaises\n------\nOSError\n    The file cannot be written (the detail names it)."},
     {"load", (PyCFunction)Sim_load, METH_O | METH_CLASS,
-     "load(path)\n\nLoad a state file, or the newest valid checkpoint of a run directory."},
+     "load(path)\n\nA Simulation from a state file (prepared.state, final.state, a checkpoint) or from a run directory (its newest valid checkpoint).\n\nParameters\n----------\npath : str or os.PathLike\n\nReturns\n-------\nSimulation\n\nRaises\n------\nOSError\n    Missing, truncated, corrupted (checksum) or not a state file; the detail says which."},
     {"copy", (PyCFunction)Sim_copy, METH_NOARGS, "copy()\n\nA deep copy."},
     {"set_params", (PyCFunction)Sim_set_params, METH_O,
      "set_params(params)\n\nReplace the parameters (Params) or change some (dict)."},
@@ -2020,7 +2020,18 @@ static PyObject *py_flow_curve(PyObject *mod, PyObject *args, PyObject *kw)
             goto out;
         }
     }
-    int n = vmr_flowcurve_values(&fo, NULL, NULL, 0);
+    /* up then down runs each value twice but the top one */
+    int nmax = 2 * (fo.values ? fo.n_values : fo.points) + 2;
+    int n;
+    {
+        double *v = malloc(sizeof(double) * (size_t)nmax);
+        if (!v) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        n = vmr_flowcurve_values(&fo, v, NULL, nmax);
+        free(v);
+    }
     if (n < 1) {
         PyErr_SetString(PyExc_ValueError, "flow_curve: no control values");
         goto out;
@@ -2065,7 +2076,7 @@ static PyObject *py_flow_curve(PyObject *mod, PyObject *args, PyObject *kw)
         if (protocol_start(start, &p, program, opts, &s) < 0)
             goto out;
         PyObject *os = PyImport_ImportModule("os");
-        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yO", dir, Py_True) : NULL;
+        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yiO", dir, 0777, Py_True) : NULL;
         Py_XDECREF(os);
         if (!r)
             goto out;
@@ -2094,6 +2105,103 @@ out:
     free(state);
     Py_XDECREF(va);
     vmr_sim_free(&s);
+    Py_DECREF(pathobj);
+    return ret;
+}
+
+/* sweep_point(params, out, index, p0, T, seed, value, control, **options):
+ * one point of a sweep (vmr_sweep_point_run: out/points/pt%04d, the shared
+ * tissue out/prepared/p0_P0_seed_SEED.state, noise stream
+ * VMR_STREAM_POINT_BASE + index); its result.json is the result. */
+static PyObject *py_sweep_point(PyObject *mod, PyObject *args, PyObject *kw)
+{
+    static const char *const known[] = {POINT_KEYS, PREPARE_KEYS, NULL};
+    PyObject *pobj, *pathobj, *ctrl;
+    vmr_sweep_point pt;
+    unsigned long long seed;
+    if (!PyArg_ParseTuple(args, "OO&iddKdO:sweep_point", &pobj, PyUnicode_FSConverter, &pathobj, &pt.index, &pt.p0,
+                          &pt.T, &seed, &pt.value, &ctrl))
+        return NULL;
+    pt.seed = (uint64_t)seed;
+    PyObject *ret = NULL, *opts = kw;
+    vmr_sweep_opts so;
+    memset(&so, 0, sizeof so);
+    enum vmr_shear_mode c;
+    PyObject *program = PyObject_TypeCheck(pobj, &ParamsType) ? ((ParamsObject *)pobj)->program : NULL;
+    if (opt_known(opts, known, "sweep_point") < 0 || params_from_obj(pobj, &so.params) < 0 ||
+        control_of(ctrl, &c) < 0 || point_opts_from(program, opts, &so.point) < 0 ||
+        prepare_opts_from(program, opts, &so.prepare, &so.allow_unconverged) < 0)
+        goto out;
+    so.point.control = c;
+    so.point.value = pt.value;
+    {
+        vmr_params q = so.params;
+        q.p0 = pt.p0;
+        q.T = pt.T;
+        q.seed = pt.seed;
+        int st = vmr_point_check(&q, c, pt.value);
+        if (st) {
+            raise_status(st, "sweep point");
+            goto out;
+        }
+    }
+    nogil g;
+    so.point.segment.stop = stop_poll;
+    so.point.segment.stop_user = &g;
+    so.prepare.stop = stop_poll;
+    so.prepare.stop_user = &g;
+    vmr_point_result r;
+    memset(&r, 0, sizeof r);
+    nogil_begin(&g);
+    int st = vmr_sweep_point_run(PyBytes_AS_STRING(pathobj), &pt, &so, &r);
+    nogil_end(&g);
+    if (st == VMR_ERR_INTERRUPTED)
+        interrupted(&g, "sweep point");
+    else if (st)
+        raise_status(st, "sweep point");
+    else
+        ret = Py_NewRef(Py_None);
+out:
+    Py_DECREF(pathobj);
+    return ret;
+}
+
+/* sweep_merge(out, n): out/sweep.csv from the finished points 0 .. n-1, in
+ * point order (as vmrheo sweep writes it); returns (path, indices done). */
+static PyObject *py_sweep_merge(PyObject *mod, PyObject *args)
+{
+    PyObject *pathobj;
+    int n;
+    if (!PyArg_ParseTuple(args, "O&i:sweep_merge", PyUnicode_FSConverter, &pathobj, &n))
+        return NULL;
+    const char *dir = PyBytes_AS_STRING(pathobj);
+    vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    PyObject *done = PyList_New(0), *ret = NULL;
+    if (!res || !done) {
+        PyErr_NoMemory();
+        goto out;
+    }
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (vmr_sweep_point_done(dir, i, &res[k])) {
+            PyObject *v = PyLong_FromLong(i);
+            if (!v || PyList_Append(done, v) < 0) {
+                Py_XDECREF(v);
+                goto out;
+            }
+            Py_DECREF(v);
+            k++;
+        }
+    char csv[4096];
+    snprintf(csv, sizeof csv, "%s/sweep.csv", dir);
+    int st = vmr_points_csv(csv, res, k);
+    if (st)
+        raise_status(st, "writing sweep.csv");
+    else
+        ret = Py_BuildValue("(NO)", PyUnicode_DecodeFSDefault(csv), done);
+out:
+    free(res);
+    Py_XDECREF(done);
     Py_DECREF(pathobj);
     return ret;
 }
@@ -2207,7 +2315,7 @@ static PyObject *py_relax(PyObject *mod, PyObject *args, PyObject *kw)
     }
     {
         PyObject *os = PyImport_ImportModule("os");
-        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yO", dir, Py_True) : NULL;
+        PyObject *r = os ? PyObject_CallMethod(os, "makedirs", "yiO", dir, 0777, Py_True) : NULL;
         Py_XDECREF(os);
         if (!r)
             goto out;
@@ -2661,6 +2769,8 @@ static PyMethodDef module_methods[] = {
     {"steady_point", (PyCFunction)(void (*)(void))py_steady_point, METH_VARARGS | METH_KEYWORDS, NULL},
     {"flow_curve", (PyCFunction)(void (*)(void))py_flow_curve, METH_VARARGS | METH_KEYWORDS, NULL},
     {"relax", (PyCFunction)(void (*)(void))py_relax, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"sweep_point", (PyCFunction)(void (*)(void))py_sweep_point, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"sweep_merge", py_sweep_merge, METH_VARARGS, NULL},
     {"model_params", py_model_params, METH_VARARGS, NULL},
     {"model_flowcurve", py_model_flowcurve, METH_VARARGS, NULL},
     {"model_ratecurve", py_model_ratecurve, METH_VARARGS, NULL},
