@@ -464,7 +464,7 @@ def tissue(source, field="aspect_ratio", ax=None, *, periodic=True, cmap="viridi
     if values is not None and classes:
         ax.legend(handles=[Patch(color=CLASS_COLOURS[0], label="liquid-like"),
                            Patch(color=CLASS_COLOURS[1], label="solid-like")],
-                  loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize="small",
+                  loc="upper left", bbox_to_anchor=(0.0, 0.0), ncol=2, fontsize="small",
                   frameon=False)
     elif values is not None and colorbar:
         ax.figure.colorbar(coll, ax=ax, label=label if label is not None else (name or ""))
