@@ -64,6 +64,17 @@ foreach(py ${VMR_PY_TESTS})
 endforeach()
 # --- end Python tests ----------------------------------------------------------
 
+# --- Python readers, plots and examples (issue 15, pure-Python layer) -----------
+# tests/python/test_io.py, test_plot.py, test_examples.py and test_notebook.py are
+# registered by the glob above (python_test_*); they run the CLI into a temporary
+# directory (tests/python/cli_outputs.py), the four figure scripts at the smoke
+# scale and the tutorial notebook through nbconvert (python3-nbconvert, ipykernel).
+if(VMR_WITH_PYTHON)
+  set_tests_properties(python_test_io python_test_plot python_test_examples python_test_notebook
+    PROPERTIES TIMEOUT 300)
+endif()
+# --- end Python readers, plots and examples --------------------------------------
+
 # Sanitizer build: leaks inside system libraries' caches are suppressed; the
 # install test links an uninstrumented program and is skipped.
 if(VMR_SANITIZE)
