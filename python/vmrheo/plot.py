@@ -102,12 +102,26 @@ def _groups(df, group):
                    for k, sub in df.groupby(by, sort=True)]
 
 
+def _average_keys(df, x):
+    """The columns that name one control value of a series: (direction,) target, else x."""
+    by = ["target"] if "target" in df.columns else [x]
+    if "direction" in df.columns:
+        by = ["direction"] + by
+    return by
+
+
 def _average(sub, x, y, xerr, yerr, by):
-    """Rows with the same BY value (the control value) -> mean, standard error of the mean."""
+    """Rows with the same control value (BY) -> mean, standard error of the mean.
+
+    The means come in ramp order: directions in the order they first appear,
+    the values of each increasing (``up``, ``-``) or decreasing (``down``), so
+    that a seed missing at some value does not put the line out of order.
+    """
     rows = []
-    for _, s in sub.groupby(by, sort=False):
+    for key, s in sub.groupby(by if len(by) > 1 else by[0], sort=False):
         n = len(s)
-        r = {x: s[x].mean(), y: s[y].mean(), "_n": n}
+        r = {x: s[x].mean(), y: s[y].mean(), "_n": n, "_dir": s[by[0]].iloc[0] if len(by) > 1 else "-",
+             "_val": s[by[-1]].iloc[0]}
         if n > 1:
             r["_xerr"] = s[x].std(ddof=1) / math.sqrt(n)
             r["_yerr"] = s[y].std(ddof=1) / math.sqrt(n)
@@ -115,7 +129,14 @@ def _average(sub, x, y, xerr, yerr, by):
             r["_xerr"] = s[xerr].iloc[0] if xerr else 0.0
             r["_yerr"] = s[yerr].iloc[0] if yerr else 0.0
         rows.append(r)
-    return pd.DataFrame(rows)
+    out = pd.DataFrame(rows)
+    if out.empty:
+        return out.reindex(columns=[x, y, "_xerr", "_yerr"])
+    parts = []
+    for d in dict.fromkeys(out["_dir"]):
+        q = out[out["_dir"] == d]
+        parts.append(q.sort_values("_val", ascending=(d != "down"), kind="stable"))
+    return pd.concat(parts, ignore_index=True)
 
 
 def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
@@ -145,9 +166,10 @@ def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
     precise_only : bool
         Keep only rows with ``precise == 1`` (measured value known to 20 %).
     average : bool or "auto"
-        Rows of one series at the same control value (``target``, else x) are
-        replaced by their mean, with the standard error of the mean as error
-        bars (seeds), as ``vmrheo plot --average``.  "auto" (default): when
+        Rows of one series at the same control value (``direction`` and
+        ``target``, else x) are replaced by their mean, with the standard
+        error of the mean as error bars (seeds), as ``vmrheo plot --average``;
+        the means come in ramp order (up: increasing values, down: decreasing).  "auto" (default): when
         some series has several rows at one control value (several seeds);
         a value with one row keeps its own error bars.
     logx, logy : bool
@@ -187,9 +209,9 @@ def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
     keys, groups = _groups(df, group)
     dropped = 0
     kw.setdefault("capsize", 2)
-    by = "target" if "target" in df.columns else x
+    by = _average_keys(df, x)
     if average == "auto":
-        average = any(sub[by].duplicated().any() for _, sub in groups)
+        average = any(sub.duplicated(subset=by).any() for _, sub in groups)
     colours = _colours(cmap, len(groups))
     for gi, (vals, sub) in enumerate(groups):
         if average:

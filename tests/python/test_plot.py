@@ -224,3 +224,25 @@ def test_axes_reused():
     df = pd.DataFrame({"gdot": [1e-3, 1e-2], "sigma": [1e-3, 2e-3], "sigma_err": [1e-4, 1e-4]})
     assert plot.flow_curve(df, ax=axs[1]) is axs[1]
     assert plot.viscosity(df.assign(eta=df.sigma / df.gdot), ax=axs[0]) is axs[0]
+
+
+def test_average_ramp_order():
+    """Seed means in ramp order: a seed missing at one rate does not reorder the line,
+    and the up and down branches of a ramp are not merged."""
+    import pandas as pd
+    rows = []
+    for seed in (1, 2):
+        for d, vals in (("up", [1e-3, 1e-2, 1e-1]), ("down", [1e-2, 1e-3])):
+            for v in vals:
+                if seed == 1 and d == "up" and v == 1e-2:
+                    continue                                   # not steady for seed 1
+                rows.append({"direction": d, "target": v, "seed": seed, "gdot": v, "gdot_err": 0.0,
+                             "sigma": v ** 0.5 * (1.1 if d == "down" else 1.0) * (1 + 0.01 * seed),
+                             "sigma_err": 1e-3, "p0": 3.9, "T": 2e-4, "steady": 1})
+    df = pd.DataFrame(rows)
+    ax = plot.flow_curve(df)
+    (cont,) = ax.containers
+    x, y = _xy(cont)
+    assert np.allclose(x, [1e-3, 1e-2, 1e-1, 1e-2, 1e-3])       # up increasing, then down decreasing
+    assert y[3] > y[1]                                           # the down branch kept apart
+    assert np.isclose(y[1], 1e-1 * 1.02)                         # one seed: its own value
