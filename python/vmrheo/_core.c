@@ -34,6 +34,7 @@
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/fit.h"
 #include "vmrheo/force.h"
+#include "vmrheo/io.h"
 #include "vmrheo/model.h"
 #include "vmrheo/observe.h"
 #include "vmrheo/params.h"
@@ -492,24 +493,77 @@ typedef struct ini_ctx {
     char msg[1024];
     int line;
     int pyerr; /* a Python error is set */
-    FILE *f;
-    int lineno; /* of the line the reader gave last */
+    const char *text; /* the rest of the file's text */
+    int lineno;       /* of the line the reader gave last */
+    char *longval;    /* the value of the long line just read, or NULL */
 } ini_ctx;
 
-/* ini_reader over c->f counting lines (Debian's inih passes no line number to the handler) */
-static char *ini_read_line(char *str, int num, void *stream)
+/* As the CLI's reader (cli/config.c): lines are handed to inih one by one
+ * (Debian's inih passes no line number to the handler, so the reader counts
+ * them), and a line longer than inih's buffer (INI_MAX_LINE, 200 bytes; a
+ * list of many numbers) reaches it as "name=<LONG_MARK>", the handler taking
+ * the value, trimmed as inih trims values, from here; other long lines
+ * become a line that inih reports as an error. */
+#define LONG_MARK "\x01"
+
+static int ini_blank(char ch) { return ch == ' ' || (ch >= '\t' && ch <= '\r'); }
+
+static char *ini_read_line(char *out, int num, void *stream)
 {
     ini_ctx *c = stream;
-    char *r = fgets(str, num, c->f);
-    if (r)
-        c->lineno++;
-    return r;
+    free(c->longval);
+    c->longval = NULL;
+    if (!*c->text)
+        return NULL;
+    const char *line = c->text, *eol = strchr(line, '\n');
+    size_t len = eol ? (size_t)(eol - line) : strlen(line);
+    c->text = eol ? eol + 1 : line + len;
+    c->lineno++;
+    size_t max = (size_t)num - 2;
+    if (len <= max) {
+        memcpy(out, line, len);
+        memcpy(out + len, "\n", 2);
+        return out;
+    }
+    const char *b = line, *end = line + len;
+    while (b < end && ini_blank(*b))
+        b++;
+    const char *d = b;
+    while (d < end && *d != '=' && *d != ':')
+        d++;
+    size_t nl = (size_t)(d - b);
+    if (b == end || *b == ';' || *b == '#') {
+        memcpy(out, "\n", 2);
+        return out;
+    }
+    if (*b == '[' || d == end || nl + strlen("=" LONG_MARK "\n") + 1 > max) {
+        memcpy(out, LONG_MARK "\n", sizeof LONG_MARK "\n");
+        return out;
+    }
+    const char *v = d + 1, *ve = v;
+    while (ve < end && !(*ve == ';' && ve > v && ini_blank(ve[-1])))
+        ve++;
+    while (v < ve && ini_blank(*v))
+        v++;
+    while (ve > v && ini_blank(ve[-1]))
+        ve--;
+    c->longval = malloc((size_t)(ve - v) + 1);
+    if (!c->longval) {
+        memcpy(out, LONG_MARK "\n", sizeof LONG_MARK "\n");
+        return out;
+    }
+    memcpy(c->longval, v, (size_t)(ve - v));
+    c->longval[ve - v] = '\0';
+    snprintf(out, (size_t)num, "%s%.*s=" LONG_MARK "\n", b > line ? " " : "", (int)nl, b);
+    return out;
 }
 
 static int ini_cb(void *user, const char *section, const char *name, const char *value)
 {
     ini_ctx *c = user;
     int lineno = c->lineno;
+    if (c->longval && strcmp(value, LONG_MARK) == 0)
+        value = c->longval;
     char key[256];
     snprintf(key, sizeof key, "%s.%s", section, name);
     PyObject *k = PyUnicode_FromString(key);
@@ -565,14 +619,31 @@ static PyObject *Params_from_ini(PyObject *cls, PyObject *args, PyObject *kw)
     }
     ParamsObject *self = (ParamsObject *)obj;
     const char *fn = PyBytes_AS_STRING(path);
-    FILE *f = fopen(fn, "r");
-    if (!f) {
-        PyErr_SetFromErrnoWithFilename(PyExc_OSError, fn);
+    /* the library's bounded reader of regular files (io.h), as the CLI reads
+     * configurations: a directory, a FIFO or a huge file is refused */
+    unsigned char *data = NULL;
+    size_t len = 0;
+    int rs = vmr_read_file_max(fn, VMR_READ_MAX_CONFIG, &data, &len);
+    if (rs) {
+        raise_status(rs, "from_ini");
         goto fail;
     }
-    ini_ctx c = {self, PySet_New(NULL), "", 0, 0, f, 0};
+    if (memchr(data, '\0', len)) {
+        free(data);
+        PyErr_Format(PyExc_ValueError, "%s: a NUL byte: not a text file", fn);
+        goto fail;
+    }
+    char *text = realloc(data, len + 1);
+    if (!text) {
+        free(data);
+        PyErr_NoMemory();
+        goto fail;
+    }
+    text[len] = '\0';
+    ini_ctx c = {self, PySet_New(NULL), "", 0, 0, text, 0, NULL};
     int r = c.seen ? ini_parse_stream(ini_read_line, &c, ini_cb, &c) : -2;
-    fclose(f);
+    free(c.longval);
+    free(text);
     Py_XDECREF(c.seen);
     if (c.pyerr || r == -2) {
         if (!PyErr_Occurred())
@@ -966,7 +1037,8 @@ static int run_prepare(const vmr_params *p, PyObject *program, PyObject *opts, v
 typedef struct {
     PyObject_HEAD
     vmr_sim *s;
-    int busy; /* a call without the GIL is running on s */
+    int busy;          /* a call without the GIL is running on s */
+    PyObject *program; /* the program keys of the Params it was made from (prepare's defaults), or NULL */
 } SimObject;
 
 static PyTypeObject SimType;
@@ -1002,19 +1074,24 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
         return -1;
     vmr_sim *s = NULL;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_sim_create(&p, &s);
-    Py_END_ALLOW_THREADS if (st)
-    {
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_sim_create(&p, &s);
+    Py_END_ALLOW_THREADS
+    if (st) {
         raise_status(st, "Simulation");
         return -1;
     }
     vmr_sim_free(&self->s);
     self->s = s;
+    Py_CLEAR(self->program);
+    if (PyObject_TypeCheck(po, &ParamsType))
+        self->program = PyDict_Copy(((ParamsObject *)po)->program);
     return 0;
 }
 
 static void Sim_dealloc(SimObject *self)
 {
+    Py_CLEAR(self->program);
     vmr_sim_free(&self->s);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
@@ -1047,8 +1124,9 @@ static PyObject *Sim_prepare(SimObject *self, PyObject *args, PyObject *kw)
         return NULL;
     PyObject *po = PyTuple_GET_SIZE(args) ? PyTuple_GET_ITEM(args, 0) : kw ? PyDict_GetItemString(kw, "params") : NULL;
     vmr_params p = *vmr_sim_params(self->s);
-    PyObject *program = NULL;
+    PyObject *program = self->program;
     if (po && po != Py_None) {
+        program = NULL;
         if (params_from_obj(po, &p) < 0)
             return NULL;
         if (PyObject_TypeCheck(po, &ParamsType))
@@ -1395,8 +1473,10 @@ static PyObject *Sim_save(SimObject *self, PyObject *arg)
         return NULL;
     }
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_sim_save(self->s, PyBytes_AS_STRING(path));
-    Py_END_ALLOW_THREADS PyObject *r = st ? raise_status(st, "save") : Py_NewRef(Py_None);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_sim_save(self->s, PyBytes_AS_STRING(path));
+    Py_END_ALLOW_THREADS
+    PyObject *r = st ? raise_status(st, "save") : Py_NewRef(Py_None);
     Py_DECREF(path);
     return r;
 }
@@ -1409,7 +1489,6 @@ static PyObject *Sim_load(PyObject *cls, PyObject *arg)
     const char *fn = PyBytes_AS_STRING(path);
     vmr_sim *s = NULL;
     int st;
-    struct stat;
     int isdir = 0;
     {
         PyObject *osp = PyImport_ImportModule("os.path");
@@ -1419,9 +1498,10 @@ static PyObject *Sim_load(PyObject *cls, PyObject *arg)
         Py_XDECREF(osp);
         PyErr_Clear();
     }
-    Py_BEGIN_ALLOW_THREADS if (isdir) st = vmr_segment_load_checkpoint(fn, &s, NULL, NULL);
-    else st = vmr_sim_load(fn, &s);
-    Py_END_ALLOW_THREADS Py_DECREF(path);
+    Py_BEGIN_ALLOW_THREADS
+    st = isdir ? vmr_segment_load_checkpoint(fn, &s, NULL, NULL) : vmr_sim_load(fn, &s);
+    Py_END_ALLOW_THREADS
+    Py_DECREF(path);
     if (st)
         return raise_status(st, "load");
     return sim_wrap((PyTypeObject *)cls, s);
@@ -2460,8 +2540,10 @@ static PyObject *py_model_flowcurve(PyObject *mod, PyObject *args)
         return PyErr_NoMemory();
     }
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_flowcurve_stress(&mp, p0, T, PyArray_DATA(sa), (size_t)n, pts);
-    Py_END_ALLOW_THREADS Py_DECREF(sa);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_flowcurve_stress(&mp, p0, T, PyArray_DATA(sa), (size_t)n, pts);
+    Py_END_ALLOW_THREADS
+    Py_DECREF(sa);
     PyObject *r = NULL;
     if (st)
         raise_status(st, "model flow curve");
@@ -2497,8 +2579,10 @@ static PyObject *py_model_ratecurve(PyObject *mod, PyObject *args)
         return NULL;
     vmr_model_ratecurve *rc = NULL;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_flowcurve_rate(&mp, p0, T, PyArray_DATA(ga), (size_t)PyArray_SIZE(ga), &rc);
-    Py_END_ALLOW_THREADS Py_DECREF(ga);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_flowcurve_rate(&mp, p0, T, PyArray_DATA(ga), (size_t)PyArray_SIZE(ga), &rc);
+    Py_END_ALLOW_THREADS
+    Py_DECREF(ga);
     if (st)
         return raise_status(st, "model rate curve");
     npy_intp n = (npy_intp)rc->n, dims[2] = {n, (npy_intp)rc->max_sol};
@@ -2537,8 +2621,11 @@ static PyObject *py_model_classify(PyObject *mod, PyObject *args)
         return NULL;
     vmr_model_class_info ci;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_classify(&mp, p0, T, &ci);
-    Py_END_ALLOW_THREADS if (st) return raise_status(st, "model classify");
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_classify(&mp, p0, T, &ci);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, "model classify");
     return Py_BuildValue("{s:d,s:d,s:s,s:d,s:d,s:d,s:N,s:N}", "p0", p0, "T", T, "class", vmr_model_class_name(ci.cls),
                          "G_max", ci.G_max, "H_min", ci.H_min, "sigma_at", ci.sigma_at, "sigma_turn",
                          darr(ci.sigma_turn, (npy_intp)ci.n_turn), "gdot_turn", darr(ci.gdot_turn, (npy_intp)ci.n_turn));
@@ -2555,8 +2642,11 @@ static PyObject *py_model_dst(PyObject *mod, PyObject *args)
         return NULL;
     vmr_model_dst d;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_dst_at(&mp, p0, T, &d);
-    Py_END_ALLOW_THREADS if (st) return raise_status(st, "model dst");
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_dst_at(&mp, p0, T, &d);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, "model dst");
     return Py_BuildValue("{s:d,s:d,s:O,s:d,s:d,s:d,s:d,s:d,s:d,s:d,s:d}", "p0", d.p0, "T", d.T, "dst",
                          d.dst ? Py_True : Py_False, "sigma_lo", d.sigma_lo, "sigma_hi", d.sigma_hi, "gdot_lo",
                          d.gdot_lo, "gdot_hi", d.gdot_hi, "sigma_up_to", d.sigma_up_to, "sigma_down_to",
@@ -2584,8 +2674,11 @@ static PyObject *py_model_phase(PyObject *mod, PyObject *args, PyObject *kw)
         return NULL;
     vmr_model_phase *ph = NULL;
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_model_phase_diagram(&mp, &sp, &ph);
-    Py_END_ALLOW_THREADS if (st) return raise_status(st, "model phase diagram");
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_model_phase_diagram(&mp, &sp, &ph);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, "model phase diagram");
     npy_intp n = (npy_intp)(ph->nT * ph->np0);
     PyArrayObject *cls = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_INTP);
     PyObject *names = PyList_New(n);
@@ -2644,17 +2737,13 @@ static PyArrayObject *relax_col(PyObject *relax, const char *k, npy_intp n)
     return a;
 }
 
-static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
+/* The rows of files (a list of (path, p0, T)) into d: 0 or -1. */
+static int fit_data_from(PyObject *files, vmr_fit_data *d)
 {
-    static char *kwlist[] = {"files", "relax", NULL};
-    PyObject *files, *relax = Py_None;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:fit_all", kwlist, &files, &relax))
-        return NULL;
-    vmr_fit_data d;
-    memset(&d, 0, sizeof d);
+    memset(d, 0, sizeof *d);
     PyObject *seq = PySequence_Fast(files, "files: a list of (path, p0, T)");
     if (!seq)
-        return NULL;
+        return -1;
     for (Py_ssize_t i = 0; i < PySequence_Fast_GET_SIZE(seq); i++) {
         PyObject *it = PySequence_Fast_GET_ITEM(seq, i), *po;
         double p0 = NAN, T = NAN;
@@ -2662,18 +2751,84 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
             if (!PyErr_Occurred())
                 PyErr_SetString(PyExc_TypeError, "files: a list of (path, p0, T) tuples");
             Py_DECREF(seq);
-            vmr_fit_data_free(&d);
-            return NULL;
+            vmr_fit_data_free(d);
+            return -1;
         }
-        int st = vmr_fit_data_read(&d, PyBytes_AS_STRING(po), p0, T);
+        int st = vmr_fit_data_read(d, PyBytes_AS_STRING(po), p0, T);
         Py_DECREF(po);
         if (st) {
             Py_DECREF(seq);
-            vmr_fit_data_free(&d);
-            return raise_status(st, "fit data");
+            vmr_fit_data_free(d);
+            raise_status(st, "fit data");
+            return -1;
         }
     }
     Py_DECREF(seq);
+    return 0;
+}
+
+static const char *fit_status_name(int st)
+{
+    switch (st) {
+    case VMR_FIT_USED: return "used";
+    case VMR_FIT_LIQUID: return "liquid";
+    case VMR_FIT_TOO_FEW: return "too_few";
+    case VMR_FIT_NO_FIT: return "no_fit";
+    case VMR_FIT_OUTSIDE: return "outside";
+    }
+    return "?";
+}
+
+/* fit_classify(files) -> list of dicts, one per classified curve (vmr_fit_classify_run) */
+static PyObject *py_fit_classify(PyObject *mod, PyObject *args)
+{
+    PyObject *files;
+    if (!PyArg_ParseTuple(args, "O:fit_classify", &files))
+        return NULL;
+    vmr_fit_data d;
+    if (fit_data_from(files, &d) < 0)
+        return NULL;
+    vmr_fit_classify_opts o;
+    vmr_fit_classify_opts_default(&o);
+    vmr_fit_classify_result r;
+    memset(&r, 0, sizeof r);
+    int st;
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_fit_classify_run(&d, &o, &r);
+    Py_END_ALLOW_THREADS
+    vmr_fit_data_free(&d);
+    if (st) {
+        vmr_fit_classify_result_free(&r);
+        return raise_status(st, "fit classify");
+    }
+    PyObject *l = PyList_New(0);
+    for (size_t i = 0; l && i < r.n; i++) {
+        const vmr_fit_classified *c = &r.curve[i];
+        int used = c->status == VMR_FIT_USED;
+        PyObject *e = Py_BuildValue("{s:d,s:d,s:s,s:s,s:s,s:d,s:d,s:d,s:d,s:d,s:n,s:O,s:s}", "p0", c->p0, "T", c->T,
+                                    "control", c->control == VMR_FIT_STRESS ? "stress" : "rate", "status",
+                                    fit_status_name(c->status), "class", used ? vmr_model_class_name(c->c.cls) : "",
+                                    "G_max", used ? c->c.G_max : NAN, "G_lo", used ? c->c.G_lo : NAN, "G_hi",
+                                    used ? c->c.G_hi : NAN, "from", used ? c->c.from : NAN, "to",
+                                    used ? c->c.to : NAN, "npoints", (Py_ssize_t)c->c.npoints, "uncertain",
+                                    used && c->c.uncertain ? Py_True : Py_False, "detail", c->detail);
+        if (!e || PyList_Append(l, e) < 0)
+            Py_CLEAR(l);
+        Py_XDECREF(e);
+    }
+    vmr_fit_classify_result_free(&r);
+    return l;
+}
+
+static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"files", "relax", NULL};
+    PyObject *files, *relax = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:fit_all", kwlist, &files, &relax))
+        return NULL;
+    vmr_fit_data d;
+    if (fit_data_from(files, &d) < 0)
+        return NULL;
     vmr_fit_relax_data rd;
     memset(&rd, 0, sizeof rd);
     PyArrayObject *ra[4] = {NULL, NULL, NULL, NULL};
@@ -2701,8 +2856,10 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
     vmr_model_params_default(&err);
     vmr_fit_errors_clear(&err);
     int st;
-    Py_BEGIN_ALLOW_THREADS st = vmr_fit_all_run(&d, relax != Py_None ? &rd : NULL, &o, &mp, &err, &r);
-    Py_END_ALLOW_THREADS vmr_fit_data_free(&d);
+    Py_BEGIN_ALLOW_THREADS
+    st = vmr_fit_all_run(&d, relax != Py_None ? &rd : NULL, &o, &mp, &err, &r);
+    Py_END_ALLOW_THREADS
+    vmr_fit_data_free(&d);
     for (int j = 0; j < 4; j++)
         Py_XDECREF(ra[j]);
     PyObject *ret = NULL;
@@ -2716,8 +2873,26 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
                 Py_CLEAR(steps);
             Py_XDECREF(t);
         }
-        if (steps)
-            ret = Py_BuildValue("(NNN)", model_params_dict(&mp), model_params_dict(&err), steps);
+        PyObject *hb = PyList_New(0);
+        for (size_t k = 0; hb && k < r.hb.ncurves; k++) {
+            const vmr_fit_hb_curve *c = &r.hb.curve[k];
+            int used = c->status == VMR_FIT_USED;
+            PyObject *e = Py_BuildValue("{s:d,s:d,s:s,s:n,s:d,s:d,s:d,s:d,s:d,s:d,s:s}", "p0", c->p0, "T", c->T,
+                                        "status", fit_status_name(c->status), "npoints", (Py_ssize_t)c->npoints,
+                                        "sigma_y", used ? c->fit.par[VMR_HB_SIGMA_Y] : NAN, "sigma_y_err",
+                                        used ? c->fit.err[VMR_HB_SIGMA_Y] : NAN, "B", used ? c->fit.par[VMR_HB_B] : NAN,
+                                        "B_err", used ? c->fit.err[VMR_HB_B] : NAN, "n", used ? c->fit.par[VMR_HB_N] : NAN,
+                                        "n_err", used ? c->fit.err[VMR_HB_N] : NAN, "detail", c->detail);
+            if (!e || PyList_Append(hb, e) < 0)
+                Py_CLEAR(hb);
+            Py_XDECREF(e);
+        }
+        if (steps && hb)
+            ret = Py_BuildValue("(NNNN)", model_params_dict(&mp), model_params_dict(&err), steps, hb);
+        else {
+            Py_XDECREF(steps);
+            Py_XDECREF(hb);
+        }
     }
     vmr_fit_all_result_free(&r);
     return ret;
@@ -2779,12 +2954,15 @@ static PyMethodDef module_methods[] = {
     {"model_phase", (PyCFunction)(void (*)(void))py_model_phase, METH_VARARGS | METH_KEYWORDS, NULL},
     {"model_scalars", py_model_scalars, METH_VARARGS, NULL},
     {"fit_all", (PyCFunction)(void (*)(void))py_fit_all, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"fit_classify", py_fit_classify, METH_VARARGS, NULL},
     {"_bench_c_steps", py_bench_c_steps, METH_VARARGS, NULL},
     {NULL}};
 
-static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, "vmrheo._core",
-                                       "The C extension over libvmrheo (docs/python.md).", -1, module_methods};
+static struct PyModuleDef moduledef = {PyModuleDef_HEAD_INIT, .m_name = "vmrheo._core",
+                                       .m_doc = "The C extension over libvmrheo (docs/python.md).", .m_size = -1,
+                                       .m_methods = module_methods};
 
+PyMODINIT_FUNC PyInit__core(void);
 PyMODINIT_FUNC PyInit__core(void)
 {
     import_array();
