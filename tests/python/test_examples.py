@@ -66,3 +66,9 @@ def test_fig6(source_dir, tmp_path):
     b = io.read_model_boundaries(out / "fig6e_phase_boundaries.csv")
     assert len(b) == 30
     assert "Tc=" in txt and b["Tc"].iloc[0] == pytest.approx(float(txt.split("Tc=")[1].split()[0]))
+    # the simulations: the 8 points of the smoke sweep, each (p0, T) curve classified
+    pts = io.read_table(out / "fig6e_sim_points.csv", "points")
+    assert len(pts) == 2 * 2 * 2
+    cls = io.read_table(out / "fig6e_sim_classes.csv")
+    assert (cls["status"] == "used").sum() >= 1 and set(cls.loc[cls.status == "used", "class"]) <= {"DST", "CST", "Newtonian"}
+    assert txt.count("simulation p0=") == len(cls)
