@@ -35,6 +35,7 @@ __all__ = [
     "read_sweep",
     "read_points",
     "read_point_results",
+    "read_point_timeseries",
     "read_result",
     "read_run",
     "read_manifest",
@@ -424,6 +425,36 @@ def read_point_results(path):
     if "seed" in df.columns:
         df["seed"] = pd.array([np.uint64(int(s)) if isinstance(s, str) else pd.NA
                                for s in df["seed"]], dtype="UInt64")
+    return df
+
+
+def read_point_timeseries(path, partial=False):
+    """The time series of every point of a flow-curve or sweep directory, in one long table.
+
+    One block of rows per manifest point that has a ``timeseries.csv`` (with
+    ``partial=True`` also a running point's ``timeseries.csv.partial``),
+    prefixed by the point's manifest columns (``index``, ``p0``, ``T``,
+    ``seed``, ``value`` for a sweep, ``direction``, ``value`` for a flow
+    curve; not ``dir`` or ``state``), then the columns of timeseries.csv.
+    """
+    base = os.fspath(path)
+    pts = manifest_points(base)
+    parts = []
+    for _, pt in pts.iterrows():
+        d = os.path.join(base, pt["dir"])
+        f = os.path.join(d, "timeseries.csv")
+        if not (os.path.exists(f) or (partial and os.path.exists(f + ".partial"))):
+            continue
+        ts = read_timeseries(d, partial=partial)
+        for k in reversed([c for c in pts.columns if c not in ("dir", "state")]):
+            ts.insert(0, k, pt[k])
+        parts.append(ts)
+    if not parts:
+        raise FileNotFoundError(f"{base}: no point has a time series yet")
+    df = pd.concat(parts, ignore_index=True)
+    if "seed" in df.columns:
+        df["seed"] = df["seed"].astype(np.uint64)
+    df.attrs.update(kind="point_timeseries", path=base)
     return df
 
 

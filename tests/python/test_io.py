@@ -309,3 +309,19 @@ def test_read_state_bad(tmp_path):
     p.write_bytes(b"NOTASTATE" * 10)
     with pytest.raises(Exception, match="(?i)magic|state"):
         io.read_state(p)
+
+
+def test_point_timeseries(out):
+    """The points' time series in one table, each block prefixed by its manifest point."""
+    d = io.read_point_timeseries(out["sw"])
+    pts = io.manifest_points(out["sw"])
+    n = 0
+    for _, pt in pts.iterrows():
+        ts = io.read_timeseries(os.path.join(out["sw"], pt["dir"]))
+        block = d[d["index"] == pt["index"]]
+        assert len(block) == len(ts)
+        assert (block["p0"] == pt["p0"]).all() and (block["seed"] == pt["seed"]).all()
+        assert np.array_equal(block["sigma_xy"].to_numpy(), ts["sigma_xy"].to_numpy())
+        n += len(ts)
+    assert len(d) == n and d["seed"].dtype == np.uint64
+    assert list(d.columns[5:]) == [c for c, _ in io.SCHEMAS["timeseries"]]
