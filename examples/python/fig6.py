@@ -39,7 +39,8 @@ def simulations(vmrheo, smoke, workers, out):
     cls = vmrheo.classify_curves(pts)
     cls.to_csv(os.path.join(out, "fig6e_sim_classes.csv"), index=False)
     for _, r in cls.iterrows():
-        what = f"{r['class']} G_max={r['G_max']:.3g}" if r["status"] == "used" else f"skipped ({r['detail']})"
+        used = r["status"] == "used"
+        what = f"{r['class']} G_max={r['G_max']:.3g}" if used else f"skipped ({r['detail']})"
         print(f"simulation p0={r['p0']:g} T={r['T']:g} {r['control']}: {what}")
     return cls[cls["status"] == "used"]
 

@@ -169,9 +169,10 @@ def flow_curve(data, ax=None, *, x="gdot", y="sigma", xerr="auto", yerr="auto",
         Rows of one series at the same control value (``direction`` and
         ``target``, else x) are replaced by their mean, with the standard
         error of the mean as error bars (seeds), as ``vmrheo plot --average``;
-        the means come in ramp order (up: increasing values, down: decreasing).  "auto" (default): when
-        some series has several rows at one control value (several seeds);
-        a value with one row keeps its own error bars.
+        the means come in ramp order (up: increasing values, down:
+        decreasing).  "auto" (default): when some series has several rows at
+        one control value (several seeds); a value with one row keeps its own
+        error bars.
     logx, logy : bool
         Log axes; rows with a non-positive value on a log axis are left out
         and, with ``show_dropped``, counted in a note in the corner.

@@ -70,5 +70,6 @@ def test_fig6(source_dir, tmp_path):
     pts = io.read_table(out / "fig6e_sim_points.csv", "points")
     assert len(pts) == 2 * 2 * 2
     cls = io.read_table(out / "fig6e_sim_classes.csv")
-    assert (cls["status"] == "used").sum() >= 1 and set(cls.loc[cls.status == "used", "class"]) <= {"DST", "CST", "Newtonian"}
+    used = cls[cls["status"] == "used"]
+    assert len(used) >= 1 and set(used["class"]) <= {"DST", "CST", "Newtonian"}
     assert txt.count("simulation p0=") == len(cls)
