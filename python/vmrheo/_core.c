@@ -33,6 +33,7 @@
 
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/fit.h"
+#include "vmrheo/export.h"
 #include "vmrheo/force.h"
 #include "vmrheo/io.h"
 #include "vmrheo/model.h"
@@ -878,7 +879,8 @@ static int opt_choice(PyObject *d, const char *k, const char *const *names, cons
         PyObject *n = PyUnicode_FromFormat("%U%s%s", all, i ? ", " : "", names[i]);
         Py_SETREF(all, n);
     }
-    PyErr_Format(PyExc_ValueError, "%s: %R is not one of %U", k, v, all);
+    if (all)
+        PyErr_Format(PyExc_ValueError, "%s: %R is not one of %U", k, v, all);
     Py_XDECREF(all);
     return -1;
 }
@@ -1039,7 +1041,30 @@ typedef struct {
     vmr_sim *s;
     int busy;          /* a call without the GIL is running on s */
     PyObject *program; /* the program keys of the Params it was made from (prepare's defaults), or NULL */
+    /* a capsule owning s: the base of the zero-copy views, so that a view
+     * keeps the state it shows alive, also after prepare() or a resume
+     * replaced the Simulation's state (the view then shows the old one) */
+    PyObject *holder;
 } SimObject;
+
+static void holder_free(PyObject *cap)
+{
+    vmr_sim *s = PyCapsule_GetPointer(cap, "vmrheo._core.state");
+    vmr_sim_free(&s);
+}
+
+/* Make s the state of self (s is owned by self from now on, also on failure). */
+static int sim_set(SimObject *self, vmr_sim *s)
+{
+    PyObject *cap = NULL;
+    if (s && !(cap = PyCapsule_New(s, "vmrheo._core.state", holder_free))) {
+        vmr_sim_free(&s);
+        return -1;
+    }
+    Py_XSETREF(self->holder, cap);
+    self->s = s;
+    return 0;
+}
 
 static PyTypeObject SimType;
 
@@ -1081,8 +1106,8 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
         raise_status(st, "Simulation");
         return -1;
     }
-    vmr_sim_free(&self->s);
-    self->s = s;
+    if (sim_set(self, s) < 0)
+        return -1;
     Py_CLEAR(self->program);
     if (PyObject_TypeCheck(po, &ParamsType))
         self->program = PyDict_Copy(((ParamsObject *)po)->program);
@@ -1092,7 +1117,8 @@ static int Sim_init(SimObject *self, PyObject *args, PyObject *kw)
 static void Sim_dealloc(SimObject *self)
 {
     Py_CLEAR(self->program);
-    vmr_sim_free(&self->s);
+    Py_CLEAR(self->holder); /* frees the state unless a view still holds it */
+    self->s = NULL;
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -1103,7 +1129,10 @@ static PyObject *sim_wrap(PyTypeObject *type, vmr_sim *s)
         vmr_sim_free(&s);
         return NULL;
     }
-    o->s = s;
+    if (sim_set(o, s) < 0) {
+        Py_DECREF(o);
+        return NULL;
+    }
     return (PyObject *)o;
 }
 
@@ -1139,8 +1168,8 @@ static PyObject *Sim_prepare(SimObject *self, PyObject *args, PyObject *kw)
     self->busy = 0;
     if (r < 0)
         return NULL;
-    vmr_sim_free(&self->s);
-    self->s = out;
+    if (sim_set(self, out) < 0)
+        return NULL;
     return prep_stats_dict(&st);
 }
 
@@ -1341,7 +1370,7 @@ static PyObject *Sim_get_x(SimObject *self, void *c)
 {
     if (sim_ready(self) < 0)
         return NULL;
-    return view_of((PyObject *)self, c ? vmr_sim_y(self->s) : vmr_sim_x(self->s), vmr_sim_nverts(self->s));
+    return view_of(self->holder, c ? vmr_sim_y(self->s) : vmr_sim_x(self->s), vmr_sim_nverts(self->s));
 }
 
 static PyObject *Sim_get_edges(SimObject *self, void *c)
@@ -1505,6 +1534,75 @@ static PyObject *Sim_load(PyObject *cls, PyObject *arg)
     if (st)
         return raise_status(st, "load");
     return sim_wrap((PyTypeObject *)cls, s);
+}
+
+/* write_vtp(path, fields=None): VTK PolyData (export.h); fields a dict
+ * name -> n_cells values, or a list of the library's cell field names */
+static PyObject *Sim_write_vtp(SimObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"path", "fields", NULL};
+    PyObject *path, *fo = Py_None;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O&|O:write_vtp", kwlist, PyUnicode_FSConverter, &path, &fo))
+        return NULL;
+    PyObject *ret = NULL, *names = NULL, *arrays = PyList_New(0);
+    vmr_field *f = NULL;
+    if (!arrays || sim_ready(self) < 0)
+        goto out;
+    npy_intp nc = vmr_sim_ncells(self->s);
+    Py_ssize_t n = 0;
+    if (fo != Py_None) {
+        names = PyDict_Check(fo) ? PyDict_Keys(fo) : PySequence_List(fo);
+        if (!names)
+            goto out;
+        n = PyList_GET_SIZE(names);
+        f = calloc((size_t)(n ? n : 1), sizeof *f);
+        if (!f) {
+            PyErr_NoMemory();
+            goto out;
+        }
+        vmr_class_opts co;
+        vmr_class_opts_default(&co);
+        for (Py_ssize_t i = 0; i < n; i++) {
+            PyObject *k = PyList_GET_ITEM(names, i);
+            const char *name = PyUnicode_Check(k) ? PyUnicode_AsUTF8(k) : NULL;
+            if (!name) {
+                if (!PyErr_Occurred())
+                    PyErr_SetString(PyExc_TypeError, "fields: names are strings");
+                goto out;
+            }
+            PyArrayObject *a;
+            if (PyDict_Check(fo)) {
+                a = (PyArrayObject *)PyArray_FROMANY(PyDict_GetItem(fo, k), NPY_DOUBLE, 1, 1,
+                                                     NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED);
+                if (a && PyArray_SIZE(a) != nc) {
+                    PyErr_Format(PyExc_ValueError, "fields: %s has %zd values for %zd cells", name,
+                                 (Py_ssize_t)PyArray_SIZE(a), (Py_ssize_t)nc);
+                    Py_CLEAR(a);
+                }
+            } else {
+                a = (PyArrayObject *)PyArray_SimpleNew(1, &nc, NPY_DOUBLE);
+                int st = a ? vmr_sim_cell_field(self->s, name, &co, PyArray_DATA(a)) : 0;
+                if (st) {
+                    Py_CLEAR(a);
+                    raise_status(st, "write_vtp");
+                }
+            }
+            if (!a)
+                goto out;
+            PyList_Append(arrays, (PyObject *)a);
+            Py_DECREF(a);
+            f[i].name = name;
+            f[i].data = PyArray_DATA(a);
+        }
+    }
+    int st = vmr_sim_write_vtp(self->s, f, (int)n, PyBytes_AS_STRING(path));
+    ret = st ? raise_status(st, "write_vtp") : Py_NewRef(Py_None);
+out:
+    free(f);
+    Py_XDECREF(names);
+    Py_XDECREF(arrays);
+    Py_DECREF(path);
+    return ret;
 }
 
 static PyObject *Sim_copy(SimObject *self, PyObject *noargs)
@@ -1708,11 +1806,11 @@ static PyObject *Sim_run_segment(SimObject *self, PyObject *args, PyObject *kw)
     nogil_end(&g);
     self->busy = 0;
     Py_DECREF(path);
-    if (resume && s) {
-        vmr_sim_free(&self->s);
-        self->s = s;
-    } else if (!resume)
-        self->s = s;
+    /* without resume the segment shears *s in place */
+    if (resume && s && sim_set(self, s) < 0) {
+        vmr_segment_result_free(&r);
+        return NULL;
+    }
     PyObject *res = NULL;
     if (st == VMR_ERR_INTERRUPTED)
         interrupted(&g, "run_segment");
@@ -1788,7 +1886,7 @@ static PyObject *Sim_get_polarity(SimObject *self, void *c)
     const double *p = vmr_sim_polarity(self->s);
     if (!p)
         Py_RETURN_NONE;
-    return view_of((PyObject *)self, p, vmr_sim_ncells(self->s));
+    return view_of(self->holder, p, vmr_sim_ncells(self->s));
 }
 
 static PyObject *Sim_get_force_terms(SimObject *self, void *c)
@@ -1867,6 +1965,10 @@ static PyMethodDef Sim_methods[] = {
     {"load", (PyCFunction)Sim_load, METH_O | METH_CLASS,
      "load(path)\n\nA Simulation from a state file (prepared.state, final.state, a checkpoint) or from a run directory (its newest valid checkpoint).\n\nParameters\n----------\npath : str or os.PathLike\n\nReturns\n-------\nSimulation\n\nRaises\n------\nOSError\n    Missing, truncated, corrupted (checksum) or not a state file; the detail says which."},
     {"copy", (PyCFunction)Sim_copy, METH_NOARGS, "copy()\n\nA deep copy."},
+    {"write_vtp", (PyCFunction)(void (*)(void))Sim_write_vtp, METH_VARARGS | METH_KEYWORDS,
+     "write_vtp(path, fields=None)\n\nVTK XML PolyData of the tissue for ParaView (export.h), each cell whole.\n\n"
+     "Parameters\n----------\npath : str or os.PathLike\nfields : dict or list of str, optional\n    Cell data: a dict "
+     "name -> n_cells values, or names of the library's cell fields (cell_field_names())."},
     {"set_params", (PyCFunction)Sim_set_params, METH_O,
      "set_params(params)\n\nReplace the parameters (Params) or change some (dict)."},
     {"start_run", (PyCFunction)Sim_start_run, METH_VARARGS,

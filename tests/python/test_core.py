@@ -136,7 +136,7 @@ def test_arrays_shapes_dtypes_ownership():
     pos = s.positions
     assert pos.shape == (nv, 2) and pos.dtype == np.float64 and pos.flags.owndata and pos.flags.writeable
     x = s.x
-    assert x.shape == (nv,) and not x.flags.writeable and not x.flags.owndata and x.base is s
+    assert x.shape == (nv,) and not x.flags.writeable and not x.flags.owndata and x.base is not None
     with pytest.raises(ValueError):
         x[0] = 1.0
     assert np.array_equal(x, pos[:, 0]) and np.array_equal(s.y, pos[:, 1])
@@ -177,17 +177,24 @@ def test_arrays_shapes_dtypes_ownership():
 def test_views_keep_the_simulation_alive():
     s = vmrheo.Simulation(SMALL)
     x = s.x
+    holder = x.base
     before = x.copy()
-    r = sys.getrefcount(s)
+    r = sys.getrefcount(holder)
     y = s.y
-    assert sys.getrefcount(s) == r + 1
+    assert sys.getrefcount(holder) == r + 1
+    assert y.base is holder
     del y
-    assert sys.getrefcount(s) == r
+    assert sys.getrefcount(holder) == r
     s.run(steps=50)
     assert not np.array_equal(x, before)  # a live view
+    # prepare() replaces the state: the old view keeps the old one, frozen
+    s.prepare(time_hot=1)
+    old = x.copy()
+    s.run(steps=20)
+    assert np.array_equal(x, old) and not np.array_equal(s.x, old)
     del s
     gc.collect()
-    assert np.isfinite(x).all()  # still valid: the view holds the simulation
+    assert np.isfinite(x).all()  # still valid: the view holds its state
 
 
 def test_no_leak_under_repeated_create_free():
@@ -250,16 +257,27 @@ def test_errors_map_to_exceptions(tmp_path):
 
 # ---- the CLI's trajectory, bit for bit --------------------------------------------
 
-def test_run_equals_cli_bitwise(cli, ini, tmp_path):
+@pytest.mark.parametrize("sets", [{}, {"shear.mode": "stress", "shear.stress": 0.01},
+                                  {"active.model": "abp", "active.v0": 0.05}],
+                         ids=["rate", "stress", "abp"])
+def test_run_equals_cli_bitwise(cli, ini, tmp_path, sets):
     out = tmp_path / "cli"
-    r = subprocess.run([cli, "run", str(ini), "--out", str(out), "--quiet"], capture_output=True, text=True)
+    args = [cli, "run", str(ini), "--out", str(out), "--quiet"]
+    for k, v in sets.items():
+        args += ["--set", "%s=%s" % (k, v)]
+    r = subprocess.run(args, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    p = vmrheo.Params.from_ini(ini)
+    p = vmrheo.Params.from_ini(ini, overrides=sets)
     s = vmrheo.Simulation(p)
     s.prepare()  # the [prepare] keys of the INI come with the Params
     prep = vmrheo.Simulation.load(out / "prepared.state")
     assert np.array_equal(s.positions, prep.positions)
-    s.run(steps=int(p.program["run.steps"]))
+    n = int(p.program["run.steps"])
+    s.run(steps=n // 2)
+    # observing does not perturb the trajectory
+    _ = (s.edges, s.cells, s.cell_polygons(), s.cell_table(), s.stress(), s.stress("virial"), s.energy,
+         s.forces(), s.cell_stress(), s.max_force, s.positions, s.copy())
+    s.run(steps=n - n // 2)
     ref = vmrheo.Simulation.load(out / "final.state")
     assert s.step_count == ref.step_count == 1500
     assert np.array_equal(s.positions, ref.positions)  # bitwise
@@ -402,3 +420,35 @@ def test_long_calls_release_the_gil():
     s.run(steps=60000)
     th.join()
     assert "another thread" in busy.get("msg", "another thread")
+
+
+def test_from_ini_resolves_as_the_cli(cli, ini):
+    # every library key of the file as `vmrheo config FILE` resolves it
+    r = subprocess.run([cli, "config", str(ini), "--set", "tissue.p0=3.85"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    resolved, sec = {}, None
+    for line in r.stdout.splitlines():
+        line = line.strip()
+        if line.startswith("[") and line.endswith("]"):
+            sec = line[1:-1]
+        elif "=" in line and not line.startswith(("#", ";")):
+            k, v = line.split("=", 1)
+            resolved["%s.%s" % (sec, k.strip())] = v.strip()
+    p = vmrheo.Params.from_ini(ini, overrides={"tissue.p0": 3.85})
+    for key in p.keys():
+        assert p.text(key) == resolved[key], key
+    for key, v in p.program.items():
+        assert key in resolved
+
+
+def test_write_vtp(tmp_path):
+    s = vmrheo.Simulation(SMALL)
+    s.write_vtp(tmp_path / "a.vtp", fields=["shape_index", "sigma_xy"])
+    s.write_vtp(tmp_path / "b.vtp", fields={"mine": np.arange(s.n_cells, dtype=float)})
+    text = (tmp_path / "a.vtp").read_text()
+    assert "<VTKFile" in text and 'Name="shape_index"' in text and 'NumberOfPolys="36"' in text
+    assert 'Name="mine"' in (tmp_path / "b.vtp").read_text()
+    with pytest.raises(ValueError, match="nosuch"):
+        s.write_vtp(tmp_path / "c.vtp", fields=["nosuch"])
+    with pytest.raises(ValueError, match="3 values"):
+        s.write_vtp(tmp_path / "c.vtp", fields={"x": [1.0, 2.0, 3.0]})
