@@ -42,7 +42,9 @@ def generate(cli, dest, source_dir):
          "--set", "flowcurve.points=4", "--set", "flowcurve.point_strain=1.5",
          "--set", "flowcurve.transient_strain=0.3", "--set", "flowcurve.min_blocks=4",
          "--workers", "1", "--out", "swhb", "--quiet", cwd=d)
-    _run(cli, "export", p("run", "final.state"), "--h5", "final.h5", "--cells", "cells.csv", cwd=d)
+    _run(cli, "export", p("run", "final.state"), "--cells", "cells.csv", cwd=d)
+    # a build without HDF5 (VMR_WITH_HDF5 off) refuses --h5: the HDF5 tests then skip
+    _run(cli, "export", p("run", "final.state"), "--h5", "final.h5", cwd=d, ok=(0, 1, 2))
     _run(cli, "relax", *SMALL, "--set", "relax.p0=3.7,3.9", "--set", "relax.runs=2",
          "--set", "relax.time=50", "--set", "relax.equilibrate=10", "--out", "rl", "--quiet", cwd=d)
     _run(cli, "model", "flowcurve", "--p0", "3.88,3.9", "--points", "40", "--out", "mf.csv", "--no-plot", cwd=d)

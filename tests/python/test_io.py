@@ -219,12 +219,19 @@ def test_errors(out, tmp_path):
 # ---------------------------------------------------------------------------
 # HDF5
 
+def _need_h5(out):
+    pytest.importorskip("h5py")
+    if not os.path.exists(out["h5"]):
+        pytest.skip("this build writes no HDF5 (VMR_WITH_HDF5 off)")
+
+
 def _shoelace(p):
     x, y = p[:, 0], p[:, 1]
     return 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
 
 
 def test_frame(out):
+    _need_h5(out)
     fr = io.read_frame(out["h5"])
     info = io.trajectory_info(out["h5"])
     run = io.read_run(out["run"])
@@ -263,6 +270,7 @@ def test_frame(out):
 
 
 def test_trajectory(out):
+    _need_h5(out)
     files = io.trajectory_files(out["run"])
     steps = [int(os.path.basename(f)[6:-3]) for f in files]
     assert steps == list(range(0, 2001, 500))                  # observe.trajectory_every = 500
@@ -290,6 +298,7 @@ def test_not_a_trajectory(tmp_path):
 # State files: through the core extension
 
 def test_read_state(out):
+    _need_h5(out)
     pytest.importorskip("vmrheo._core")
     sim = io.read_state(os.path.join(out["run"], "final.state"))
     fr = io.read_frame(out["h5"])

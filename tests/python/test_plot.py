@@ -109,6 +109,12 @@ def test_stress_strain(out):
     assert np.array_equal(ax.lines[0].get_ydata(), ts["sigma_xy"].to_numpy())
 
 
+def _need_h5(out):
+    pytest.importorskip("h5py")
+    if not os.path.exists(out["h5"]):
+        pytest.skip("this build writes no HDF5 (VMR_WITH_HDF5 off)")
+
+
 def _cells_coll(ax):
     colls = [c for c in ax.collections if isinstance(c, PolyCollection)]
     assert len(colls) == 1
@@ -116,6 +122,7 @@ def _cells_coll(ax):
 
 
 def test_tissue_from_frame(out):
+    _need_h5(out)
     fr = io.read_frame(out["h5"])
     ax = plot.tissue(fr, "aspect_ratio", periodic=False)
     coll = _cells_coll(ax)
@@ -129,6 +136,7 @@ def test_tissue_from_frame(out):
 
 
 def test_tissue_periodic_images(out):
+    _need_h5(out)
     fr = io.read_frame(out["h5"])
     ax = plot.tissue(fr, "shape_index")
     coll = _cells_coll(ax)
@@ -156,6 +164,7 @@ def test_tissue_periodic_images(out):
 
 
 def test_tissue_classes_and_arrays(out):
+    _need_h5(out)
     fr = io.read_frame(out["h5"])
     ax = plot.tissue(fr, "perimeter_class")
     coll = _cells_coll(ax)
@@ -181,6 +190,7 @@ def test_tissue_classes_and_arrays(out):
 
 
 def test_tissue_from_simulation(out):
+    _need_h5(out)
     pytest.importorskip("vmrheo._core")
     sim = io.read_state(os.path.join(out["run"], "final.state"))
     ax = plot.tissue(sim, "aspect_ratio", periodic=False)
