@@ -640,12 +640,20 @@ class Frame:
         return [xy[o[c]:o[c + 1]] for c in range(self.n_cells)]
 
     def cell_table(self):
-        """The per-cell fields as a DataFrame (index: cell id), with ``species``."""
+        """The per-cell fields as a DataFrame (index: cell id), with ``species``.
+
+        As ``Simulation.cell_table()``: ``perimeter_class``, ``stress_class``
+        and ``species`` as int64, the other fields float64.
+        """
         d = {"cell": np.arange(self.n_cells)}
         d.update(self.fields)
         if "species" not in d:
             d["species"] = self.species
-        return pd.DataFrame(d).set_index("cell")
+        df = pd.DataFrame(d).set_index("cell")
+        for c in ("perimeter_class", "stress_class", "species"):
+            if c in df.columns:
+                df[c] = df[c].astype(np.int64)
+        return df
 
     def __repr__(self):
         return (f"<vmrheo.io.Frame step={self.step} strain={self.strain:.6g} "

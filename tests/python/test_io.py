@@ -308,8 +308,11 @@ def test_read_state(out):
         assert np.array_equal(np.asarray(a), b)
     assert sim.box == pytest.approx(fr.box)
     assert sim.strain == fr.strain and sim.t1_count == fr.t1_count
-    tab = sim.cell_table()
-    assert np.allclose(tab["aspect_ratio"].to_numpy(), fr.fields["aspect_ratio"], rtol=1e-12)
+    tab, ftab = sim.cell_table(), fr.cell_table()
+    assert list(ftab.columns) == sorted(tab.columns) and ftab.index.name == tab.index.name == "cell"
+    for c in tab.columns:
+        assert ftab[c].dtype == tab[c].dtype, c
+        assert np.allclose(tab[c].to_numpy(), ftab[c].to_numpy(), rtol=1e-12, atol=1e-15), c
 
 
 def test_read_state_bad(tmp_path):
