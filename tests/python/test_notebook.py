@@ -12,7 +12,7 @@ def test_tutorial_notebook(source_dir, cli, tmp_path):
     pytest.importorskip("nbconvert")
     pytest.importorskip("ipykernel")
     nb = source_dir / "examples" / "python" / "tutorial.ipynb"
-    env = dict(os.environ, VMR_CLI=cli)
+    env = dict(os.environ, VMR_CLI=cli, PYDEVD_DISABLE_FILE_VALIDATION="1")
     env.pop("MPLBACKEND", None)          # the kernel's inline backend, which keeps the figures
     r = subprocess.run([sys.executable, "-m", "nbconvert", "--to", "notebook", "--execute",
                         "--ExecutePreprocessor.timeout=300", str(nb), "--output-dir", str(tmp_path),
