@@ -58,7 +58,7 @@ def main(argv=None):
     clock = Clock("Fig. 6(e)")
     n = 30 if args.scale == "smoke" else 200
     grid, bounds = vmrheo.model.phase_diagram(None, T_min=1e-6, T_max=0.1, nT=n,
-                                              p0_min=3.75, p0_max=4.1, np0=n)
+                                              p0_min=3.65, p0_max=4.1, np0=n)
     print(f"Tc={bounds.attrs['Tc']:.10g}")
     os.makedirs(args.out, exist_ok=True)
     grid.to_csv(os.path.join(args.out, "fig6e_phase.csv"), index=False)

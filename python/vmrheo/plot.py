@@ -517,7 +517,10 @@ def phase_diagram(phase, ax=None, *, boundaries=None, simulations=None, zmin=0.3
     simulations : DataFrame or path, optional
         Classified simulated curves (``vmrheo fit classify``: ``p0,T,class``):
         triangles DST, squares CST, circles Newtonian, as the paper's symbols;
-        rows with T <= 0 cannot go on the log axis and are left out.
+        rows with T <= 0 cannot go on the log axis and are left out, and rows
+        without a class (curves the classification skipped:
+        ``vmrheo.classify_curves``' ``status`` other than ``used``) too.  The
+        axes widen to show simulations outside the model's grid.
     zmin, zmax : float
         Colour range of G_max, logarithmic (the program's: 0.3 to 100); an
         infinite G_max (a turning S-curve, DST) takes the top colour.
@@ -560,16 +563,22 @@ def phase_diagram(phase, ax=None, *, boundaries=None, simulations=None, zmin=0.3
         tc = tc[np.isfinite(tc)]
         if show_tc and tc.size:
             ax.axhline(tc[0], ls=":", color="r", lw=1.2, label=f"$T_c$ = {tc[0]:.3g}")
+    xe, ye = _edges(p0, False), _edges(T, True)
+    xlo, xhi, ylo, yhi = xe[0], xe[-1], ye[0], ye[-1]
     if simulations is not None:
-        s = simulations if isinstance(simulations, pd.DataFrame) else _io.read_classes(simulations)
-        s = s[s["T"] > 0]
+        s = simulations if isinstance(simulations, pd.DataFrame) else _io.read_table(simulations)
+        s = s[(s["T"] > 0) & s["class"].isin(list(CLASS_MARKERS))]
         for cls, mk in CLASS_MARKERS.items():
             q = s[s["class"] == cls]
             if len(q):
                 ax.plot(q["p0"], q["T"], mk, mfc="w", mec="k", ms=7, label=f"{cls} (simulation)")
+        if len(s):   # the axes take in simulations outside the model's grid
+            pad = 0.02 * (xhi - xlo)
+            xlo, xhi = min(xlo, s["p0"].min() - pad), max(xhi, s["p0"].max() + pad)
+            ylo, yhi = min(ylo, s["T"].min() / 1.5), max(yhi, s["T"].max() * 1.5)
     ax.set_yscale("log")
-    ax.set_xlim(p0.min() if len(p0) < 2 else _edges(p0, False)[0], _edges(p0, False)[-1])
-    ax.set_ylim(_edges(T, True)[0], _edges(T, True)[-1])
+    ax.set_xlim(xlo, xhi)
+    ax.set_ylim(ylo, yhi)
     ax.set_xlabel("$p_0$")
     ax.set_ylabel("$T$")
     if legend and (boundaries is not None or simulations is not None):
