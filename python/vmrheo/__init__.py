@@ -10,5 +10,6 @@ from ._sim import Simulation  # noqa: F401
 from .protocols import steady_point, flow_curve, relax, sweep  # noqa: F401
 from . import model  # noqa: F401
 from ._fit import fit, classify_curves  # noqa: F401
+from . import io, plot  # noqa: F401
 
 __version__ = version()

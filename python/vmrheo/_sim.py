@@ -107,13 +107,13 @@ class Simulation(_core.Simulation):
         pandas.DataFrame
             The time series of the segment (timeseries.csv).
         """
-        import pandas as pd
+        from . import io
 
         os.makedirs(out, exist_ok=True)
         super().run_segment(out, steps=steps, strain=strain, output_every=output_every,
                             checkpoint_every=checkpoint_every, checkpoint_wall=checkpoint_wall,
                             check_every=check_every, resume=resume, keep_checkpoints=keep_checkpoints)
-        return pd.read_csv(os.path.join(out, "timeseries.csv"))
+        return io.read_timeseries(os.path.join(out, "timeseries.csv"))
 
     __module__ = "vmrheo"
 

@@ -30,9 +30,11 @@ def _workdir(out, keep):
 
 
 def _read(path):
-    import pandas as pd
+    # the readers of vmrheo.io: by column name, exact floats (pandas' default
+    # parser is an ulp off for about a quarter of them), the tables' dtypes
+    from . import io
 
-    return pd.read_csv(path)
+    return io.read_table(path)
 
 
 def steady_point(params, control="rate", value=None, *, start=None, out=None, keep=False, **options):
