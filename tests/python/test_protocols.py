@@ -52,7 +52,7 @@ def test_flow_curve_equals_cli(cli, tmp_path):
     ini = tmp_path / "fc.ini"
     ini.write_text(FC_INI)
     _cli(cli, "flowcurve", ini, "--out", tmp_path / "cli")
-    ref = pd.read_csv(tmp_path / "cli" / "flowcurve.csv")
+    ref = vmrheo.io.read_table(tmp_path / "cli" / "flowcurve.csv")
     p = vmrheo.Params.from_ini(ini)
     df = vmrheo.flow_curve(p, values=[0.01, 0.03], out=tmp_path / "py")
     assert list(df.columns) == list(ref.columns)
@@ -68,7 +68,7 @@ def test_steady_point_is_the_first_point_of_a_curve(cli, tmp_path):
     ini = tmp_path / "fc.ini"
     ini.write_text(FC_INI.replace("values = 0.01, 0.03", "values = 0.01"))
     _cli(cli, "flowcurve", ini, "--out", tmp_path / "cli")
-    ref = pd.read_csv(tmp_path / "cli" / "flowcurve.csv")
+    ref = vmrheo.io.read_table(tmp_path / "cli" / "flowcurve.csv")
     df = vmrheo.steady_point(vmrheo.Params.from_ini(ini), "rate", 0.01)
     assert list(df.columns) == list(ref.columns) and len(df) == 1
     for c in ("sigma", "sigma_err", "gdot", "eta", "strain", "steps", "t1_rate", "frac_solid_perimeter"):
@@ -94,8 +94,8 @@ def test_relax_equals_cli(cli, tmp_path):
     _cli(cli, "relax", ini, "--out", tmp_path / "cli")
     p = vmrheo.Params.from_ini(ini)
     rx, ov = vmrheo.relax(p, p0=[3.9, 4.0], runs=2, table="both")
-    ref_rx = pd.read_csv(tmp_path / "cli" / "relax.csv")
-    ref_ov = pd.read_csv(tmp_path / "cli" / "overlap.csv")
+    ref_rx = vmrheo.io.read_table(tmp_path / "cli" / "relax.csv")
+    ref_ov = vmrheo.io.read_table(tmp_path / "cli" / "overlap.csv")
     pd.testing.assert_frame_equal(rx, ref_rx, check_exact=True)
     pd.testing.assert_frame_equal(ov, ref_ov, check_exact=True)
 
@@ -162,7 +162,7 @@ def test_sweep_equals_cli(cli, tmp_path):
     ini = tmp_path / "sw.ini"
     ini.write_text(SWEEP_INI)
     _cli(cli, "sweep", ini, "--out", tmp_path / "cli")
-    ref = pd.read_csv(tmp_path / "cli" / "sweep.csv")
+    ref = vmrheo.io.read_table(tmp_path / "cli" / "sweep.csv")
     p = vmrheo.Params.from_ini(ini)
     df = vmrheo.sweep(p, out=tmp_path / "py")  # two worker processes
     assert len(df) == 4 and list(df.columns) == list(ref.columns)
