@@ -284,32 +284,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
     int rc = VMR_EXIT_OK;
     vmr_cli_install_signals();
     /* the starting state: from an earlier invocation, --from, or prepared now */
-    if (vmr_cli_file_exists(prep)) {
-        int st = vmr_sim_load(prep, &base);
-        if (st) {
-            vmr_cli_lib_error("cannot continue", st);
-            rc = VMR_EXIT_USAGE;
-            goto out;
-        }
-    } else {
-        if (o.from) {
-            if ((rc = vmr_cli_load_from(&o, &base)) != 0)
-                goto out;
-        } else {
-            prep_info pi;
-            if (vmr_cli_prepare_sim(&o, &base, &pi) != 0) {
-                rc = VMR_EXIT_FAIL;
-                goto out;
-            }
-        }
-        int st = vmr_sim_save(base, prep);
-        if (st) {
-            vmr_cli_lib_error("saving the prepared state", st);
-            rc = VMR_EXIT_FAIL;
-            goto out;
-        }
-    }
-    if ((rc = vmr_cli_check_prepared(&o, base, "the starting state (prepared.state)")) != 0)
+    if ((rc = vmr_cli_starting_state(&o, prep, &base, NULL, NULL, NULL)) != 0)
         goto out;
     manifest_ctx mc = {man, &o, cfgtext, vals, dirs, status, n};
     point_report pr;

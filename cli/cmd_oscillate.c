@@ -443,32 +443,7 @@ int vmr_cli_oscillate(int argc, char **argv)
     }
     prep = vmr_cli_path(o.out, "prepared.state");
     vmr_cli_install_signals();
-    if (vmr_cli_file_exists(prep)) {
-        int st = vmr_sim_load(prep, &base);
-        if (st) {
-            vmr_cli_lib_error("cannot continue", st);
-            rc = VMR_EXIT_USAGE;
-            goto out;
-        }
-    } else {
-        if (o.from) {
-            if ((rc = vmr_cli_load_from(&o, &base)) != 0)
-                goto out;
-        } else {
-            prep_info pi;
-            if (vmr_cli_prepare_sim(&o, &base, &pi) != 0) {
-                rc = VMR_EXIT_FAIL;
-                goto out;
-            }
-        }
-        int st = vmr_sim_save(base, prep);
-        if (st) {
-            vmr_cli_lib_error("saving the prepared state", st);
-            rc = VMR_EXIT_FAIL;
-            goto out;
-        }
-    }
-    if ((rc = vmr_cli_check_prepared(&o, base, "the starting state (prepared.state)")) != 0)
+    if ((rc = vmr_cli_starting_state(&o, prep, &base, NULL, NULL, NULL)) != 0)
         goto out;
     osc_ctx x = {&o, rj, cfgtext, amp, om, state, n, kind, vmr_cli_show_progress(&o), vmr_cli_now()};
     vmr_oscillate_hooks hk = {point_begin, point_end, &x};

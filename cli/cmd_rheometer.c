@@ -366,35 +366,11 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
     }
     vmr_cli_install_signals();
     prep_info pi;
-    int prepared = 0;
-    if (vmr_cli_file_exists(prep)) {
-        int st = vmr_sim_load(prep, &base);
-        if (st) {
-            vmr_cli_lib_error("cannot continue", st);
-            rc = VMR_EXIT_USAGE;
-            goto out;
-        }
-        resume = same > 0;
-    } else {
-        if (o.from) {
-            if ((rc = vmr_cli_load_from(&o, &base)) != 0)
-                goto out;
-        } else {
-            if (vmr_cli_prepare_sim(&o, &base, &pi) != 0) {
-                rc = VMR_EXIT_FAIL;
-                goto out;
-            }
-            prepared = 1;
-        }
-        int st = vmr_sim_save(base, prep);
-        if (st) {
-            vmr_cli_lib_error("saving the prepared state", st);
-            rc = VMR_EXIT_FAIL;
-            goto out;
-        }
-    }
-    if ((rc = vmr_cli_check_prepared(&o, base, "the starting state (prepared.state)")) != 0)
+    int prepared = 0, loaded = 0;
+    if ((rc = vmr_cli_starting_state(&o, prep, &base, &pi, &loaded, &prepared)) != 0)
         goto out;
+    if (loaded)
+        resume = same > 0;
     /* run.json first records the configuration (what a continuation must match), then the results */
     cJSON *root = vmr_cli_json_header(&o, command);
     cJSON_AddStringToObject(root, "config_text", cfgtext);

@@ -396,6 +396,42 @@ int vmr_cli_check_prepared(const run_opts *o, const vmr_sim *s, const char *what
     return VMR_EXIT_USAGE;
 }
 
+int vmr_cli_starting_state(const run_opts *o, const char *prep, vmr_sim **base, prep_info *pi, int *loaded,
+                           int *fresh)
+{
+    if (loaded)
+        *loaded = 0;
+    if (fresh)
+        *fresh = 0;
+    if (vmr_cli_file_exists(prep)) {
+        int st = vmr_sim_load(prep, base);
+        if (st) {
+            vmr_cli_lib_error("cannot continue", st);
+            return VMR_EXIT_USAGE;
+        }
+        if (loaded)
+            *loaded = 1;
+    } else {
+        if (o->from) {
+            int rc = vmr_cli_load_from(o, base);
+            if (rc != 0)
+                return rc;
+        } else {
+            prep_info tmp;
+            if (vmr_cli_prepare_sim(o, base, pi ? pi : &tmp) != 0)
+                return VMR_EXIT_FAIL;
+            if (fresh)
+                *fresh = 1;
+        }
+        int st = vmr_sim_save(*base, prep);
+        if (st) {
+            vmr_cli_lib_error("saving the prepared state", st);
+            return VMR_EXIT_FAIL;
+        }
+    }
+    return vmr_cli_check_prepared(o, *base, "the starting state (prepared.state)");
+}
+
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi)
 {
     cJSON *p = cJSON_AddObjectToObject(root, "prepare");

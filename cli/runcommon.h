@@ -58,6 +58,13 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi);
 /* Refuse to start from s when its preparation did not converge, unless
  * prepare.allow_unconverged = 1 (then a warning): 0 or VMR_EXIT_USAGE. */
 int vmr_cli_check_prepared(const run_opts *o, const vmr_sim *s, const char *what);
+/* The starting state of a command that keeps it as DIR's prepared.state (prep):
+ * that file when an earlier invocation wrote it (*loaded = 1), else --from or
+ * a fresh preparation (*fresh = 1, pi filled when not NULL), saved to prep;
+ * then vmr_cli_check_prepared. loaded and fresh may be NULL. Returns 0 or an
+ * exit status (messages printed). */
+int vmr_cli_starting_state(const run_opts *o, const char *prep, vmr_sim **base, prep_info *pi, int *loaded,
+                           int *fresh);
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 /* Write a JSON document atomically (0 or a vmr_status). */

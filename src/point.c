@@ -281,15 +281,10 @@ int vmr_point_write(const char *path, const vmr_point_result *r)
 
 int vmr_point_read(const char *path, vmr_point_result *r)
 {
-    unsigned char *buf;
-    size_t len;
-    int st = vmr_read_file(path, &buf, &len);
+    cJSON *o;
+    int st = vmr_json_read(path, &o);
     if (st)
         return st;
-    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    if (!o)
-        return vmr_fail(VMR_ERR_FORMAT, "%s: not JSON", path);
     memset(r, 0, sizeof *r);
     const cJSON *c = cJSON_GetObjectItemCaseSensitive(o, "control");
     const cJSON *d = cJSON_GetObjectItemCaseSensitive(o, "direction");

@@ -16,4 +16,7 @@ VMR_INTERNAL int vmr_fail_prefix(int status, const char *prefix);
 /* Write a JSON document atomically as cJSON_Print formats it, with a final
  * newline (0 or a vmr_status). */
 VMR_INTERNAL int vmr_json_write(const char *path, const cJSON *root);
+/* Read a JSON document (the bounded reader of vmrheo/io.h): 0 and *out (free
+ * with cJSON_Delete), or a status (VMR_ERR_FORMAT: not JSON). */
+VMR_INTERNAL int vmr_json_read(const char *path, cJSON **out);
 #endif

@@ -89,3 +89,16 @@ int vmr_json_write(const char *path, const cJSON *root)
     free(txt);
     return st;
 }
+
+int vmr_json_read(const char *path, cJSON **out)
+{
+    *out = NULL;
+    unsigned char *buf;
+    size_t len;
+    int st = vmr_read_file(path, &buf, &len);
+    if (st)
+        return st;
+    *out = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    return *out ? VMR_OK : vmr_fail(VMR_ERR_FORMAT, "%s: not JSON", path);
+}
