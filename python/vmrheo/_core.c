@@ -38,10 +38,12 @@
 #include "vmrheo/io.h"
 #include "vmrheo/model.h"
 #include "vmrheo/observe.h"
+#include "vmrheo/oscillate.h"
 #include "vmrheo/params.h"
 #include "vmrheo/point.h"
 #include "vmrheo/prepare.h"
 #include "vmrheo/relax.h"
+#include "vmrheo/rheometer.h"
 #include "vmrheo/segment.h"
 #include "vmrheo/sim.h"
 #include "vmrheo/status.h"
@@ -543,7 +545,8 @@ static PyObject *Params_describe(PyObject *cls, PyObject *arg)
  * kept as text in Params.program, read by the functions that use them. */
 static int program_section(const char *sec)
 {
-    static const char *const secs[] = {"prepare", "run", "flowcurve", "relax", "observe", "sweep", NULL};
+    static const char *const secs[] = {"prepare",   "run",     "flowcurve",   "relax",    "observe", "sweep",
+                                       "oscillate", "creep",   "startup",     "step_strain", "reversal", NULL};
     for (int i = 0; secs[i]; i++)
         if (strcmp(sec, secs[i]) == 0)
             return 1;
@@ -3079,6 +3082,447 @@ static PyObject *py_fit_all(PyObject *mod, PyObject *args, PyObject *kw)
     return ret;
 }
 
+/* ------------------------------------------------- the rheometer protocols */
+
+/* Options of the oscillation and the transient tests: each a typed value
+ * with the CLI's range (cli/config.c), read from the call's options (the
+ * Python layer puts Params.program's [oscillate] ... [reversal] and [run]
+ * keys there first). An out-of-range value raises ValueError naming it. */
+typedef struct rheo_key {
+    const char *opt;
+    int kind; /* 0 double, 1 long, 2 int */
+    void *dst;
+    double lo, hi;
+} rheo_key;
+
+static int rheo_keys_apply(PyObject *opts, const rheo_key *k, size_t n, const char *fn)
+{
+    for (size_t i = 0; i < n; i++) {
+        int r = k[i].kind == 0 ? opt_double(opts, k[i].opt, k[i].dst)
+                : k[i].kind == 1 ? opt_long(opts, k[i].opt, k[i].dst)
+                                 : opt_int(opts, k[i].opt, k[i].dst);
+        if (r < 0)
+            return -1;
+        double x = k[i].kind == 0 ? *(double *)k[i].dst : k[i].kind == 1 ? (double)*(long *)k[i].dst
+                                                                         : (double)*(int *)k[i].dst;
+        if (!(x >= k[i].lo && x <= k[i].hi)) {
+            char b[200];
+            snprintf(b, sizeof b, "%s: %s = %.17g is outside [%g, %g]", fn, k[i].opt, x, k[i].lo, k[i].hi);
+            PyErr_SetString(PyExc_ValueError, b);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+#define SEGMENT_KEYS "checkpoint_every", "checkpoint_wall", "check_every"
+
+/* The segment of a protocol as the CLI's (vmr_cli_segment_opts with the
+ * [run] defaults); output_every when out_every is not NULL. */
+static int rheo_segment_from(PyObject *opts, vmr_segment_opts *seg, int with_output_every, const char *fn)
+{
+    vmr_segment_opts_default(seg);
+    seg->steps = 0;
+    seg->strain = 0;
+    seg->output_every = 100;
+    seg->checkpoint_steps = 0;
+    seg->checkpoint_wall = 600;
+    seg->check_every = 10000;
+    rheo_key k[] = {{"checkpoint_every", 1, &seg->checkpoint_steps, 0, 1e15},
+                    {"checkpoint_wall", 0, &seg->checkpoint_wall, 0, 1e9},
+                    {"check_every", 1, &seg->check_every, 0, 1e15},
+                    {"output_every", 1, &seg->output_every, 1, 1e15}};
+    return rheo_keys_apply(opts, k, with_output_every ? 4 : 3, fn);
+}
+
+/* The protocol's start: a copy of start or prepared from the parameters,
+ * saved as out/prepared.state (as the CLI saves it). */
+static int rheo_start(PyObject *start, const vmr_params *p, PyObject *program, PyObject *opts, const char *dir,
+                      int resume, vmr_sim **s, const char *fn)
+{
+    char prep[4096];
+    snprintf(prep, sizeof prep, "%s/prepared.state", dir);
+    if (resume) {
+        /* continuing: the start state is the one the first call saved */
+        int st = vmr_sim_load(prep, s);
+        if (st) {
+            char ctx[160];
+            snprintf(ctx, sizeof ctx, "%s: continuing from prepared.state", fn);
+            raise_status(st, ctx);
+            return -1;
+        }
+        return 0;
+    }
+    if (protocol_start(start, p, program, opts, s) < 0)
+        return -1;
+    int st = vmr_mkdirs(dir);
+    if (!st)
+        st = vmr_sim_save(*s, prep);
+    if (st) {
+        vmr_sim_free(s);
+        char ctx[160];
+        snprintf(ctx, sizeof ctx, "%s: saving prepared.state", fn);
+        raise_status(st, ctx);
+        return -1;
+    }
+    return 0;
+}
+
+static PyArrayObject *rheo_values(PyObject *v, const char *name)
+{
+    PyArrayObject *a =
+        (PyArrayObject *)PyArray_FROMANY(v, NPY_DOUBLE, 1, 1, NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED);
+    if (a && PyArray_SIZE(a) < 1) {
+        PyErr_Format(PyExc_ValueError, "%s: at least one value", name);
+        Py_CLEAR(a);
+    }
+    return a;
+}
+
+/* oscillate(params, out, amplitudes, omegas, start=None, resume=False, **options) ->
+ * path of out/oscillate.csv (vmr_oscillate_sweep: point i in out/points/p%03d;
+ * resume: from out/prepared.state, the done points skipped, the stopped one
+ * continued from its checkpoint). */
+static PyObject *py_oscillate(PyObject *mod, PyObject *args, PyObject *kw)
+{
+    static const char *const known[] = {"control", "cycles", "transient_cycles", "samples_per_cycle", "harmonics",
+                                        SEGMENT_KEYS, PREPARE_KEYS, NULL};
+    PyObject *pobj, *pathobj, *av, *wv, *start = Py_None;
+    int resume = 0;
+    if (!PyArg_ParseTuple(args, "OO&OO|Op:oscillate", &pobj, PyUnicode_FSConverter, &pathobj, &av, &wv, &start,
+                          &resume))
+        return NULL;
+    PyObject *opts = kw, *ret = NULL;
+    PyArrayObject *aa = NULL, *wa = NULL;
+    vmr_sim *s = NULL;
+    vmr_oscillate_result *res = NULL;
+    int *state = NULL;
+    vmr_params p;
+    PyObject *program = PyObject_TypeCheck(pobj, &ParamsType) ? ((ParamsObject *)pobj)->program : NULL;
+    const char *dir = PyBytes_AS_STRING(pathobj);
+    vmr_oscillate_opts oo;
+    vmr_oscillate_opts_default(&oo);
+    if (opt_known(opts, known, "oscillate") < 0 || params_from_obj(pobj, &p) < 0)
+        goto out;
+    {
+        static const char *const ctl[] = {"strain", "stress", NULL};
+        static const int ctlv[] = {VMR_SHEAR_OSCILLATORY, VMR_SHEAR_OSC_STRESS};
+        int c = VMR_SHEAR_OSCILLATORY;
+        if (opt_choice(opts, "control", ctl, ctlv, &c) < 0)
+            goto out;
+        oo.control = c;
+        rheo_key k[] = {{"cycles", 2, &oo.cycles, 1, 1e6},
+                        {"transient_cycles", 2, &oo.transient_cycles, 0, 1e6},
+                        {"samples_per_cycle", 2, &oo.samples_per_cycle, 4, 1e7},
+                        {"harmonics", 2, &oo.nmax, 1, 15}};
+        if (rheo_keys_apply(opts, k, 4, "oscillate") < 0 || rheo_segment_from(opts, &oo.segment, 0, "oscillate") < 0)
+            goto out;
+    }
+    if (!(aa = rheo_values(av, "amplitudes")) || !(wa = rheo_values(wv, "frequencies")))
+        goto out;
+    int n = (int)PyArray_SIZE(aa);
+    if (PyArray_SIZE(wa) != n) {
+        PyErr_SetString(PyExc_ValueError, "oscillate: as many amplitudes as frequencies");
+        goto out;
+    }
+    const double *amp = PyArray_DATA(aa), *om = PyArray_DATA(wa);
+    for (int i = 0; i < n; i++) {
+        vmr_oscillate_opts po = oo;
+        po.amplitude = amp[i];
+        po.omega = om[i];
+        int st = vmr_oscillate_check(&p, &po);
+        if (st) {
+            char ctx[160];
+            snprintf(ctx, sizeof ctx, "oscillate (point %d of %d: amplitude %g, frequency %g)", i + 1, n, amp[i],
+                     om[i]);
+            raise_status(st, ctx);
+            goto out;
+        }
+    }
+    res = calloc((size_t)n, sizeof *res);
+    state = calloc((size_t)n, sizeof *state);
+    if (!res || !state) {
+        PyErr_NoMemory();
+        goto out;
+    }
+    if (rheo_start(start, &p, program, opts, dir, resume, &s, "oscillate") < 0)
+        goto out;
+    nogil g;
+    oo.segment.stop = stop_poll;
+    oo.segment.stop_user = &g;
+    char csv[4096];
+    snprintf(csv, sizeof csv, "%s/oscillate.csv", dir);
+    nogil_begin(&g);
+    int st = vmr_oscillate_sweep(s, dir, &oo, amp, om, n, NULL, res, state);
+    if (!st)
+        st = vmr_oscillate_csv(csv, res, n);
+    nogil_end(&g);
+    if (st == VMR_ERR_INTERRUPTED)
+        interrupted(&g, "oscillate");
+    else if (st)
+        raise_status(st, "oscillate");
+    else
+        ret = PyUnicode_DecodeFSDefault(csv);
+out:
+    free(res);
+    free(state);
+    Py_XDECREF(aa);
+    Py_XDECREF(wa);
+    vmr_sim_free(&s);
+    Py_DECREF(pathobj);
+    return ret;
+}
+
+enum { RK_CREEP, RK_STARTUP, RK_STEP, RK_REVERSAL };
+
+/* rheometer(kind, params, out, values, start=None, resume=False, **options) -> path of the
+ * summary table: kind 'creep' (values: the stresses sigma0), 'startup' (the
+ * rates), 'step_strain' (one gamma0), 'reversal' (one rate); test i in
+ * out/points/p%03d with its series table, as vmrheo creep ... writes them;
+ * resume: from out/prepared.state, each test continued (vmr_creep_run ...
+ * with resume = 1: completed phases skipped, a stopped one from its
+ * checkpoint), as the CLI continues. */
+static PyObject *py_rheometer(PyObject *mod, PyObject *args, PyObject *kw)
+{
+    static const char *const kinds[] = {"creep", "startup", "step_strain", "reversal"};
+    static const char *const known_creep[] = {"recovery_time", "time", "B", "late_fraction", "flow_strain",
+                                              "output_every", SEGMENT_KEYS, PREPARE_KEYS, NULL};
+    static const char *const known_startup[] = {"strain", "linear_strain", "peak_window", "late_fraction",
+                                                "output_every", SEGMENT_KEYS, PREPARE_KEYS, NULL};
+    static const char *const known_step[] = {"time", "late_fraction", "output_every", SEGMENT_KEYS, PREPARE_KEYS,
+                                             NULL};
+    static const char *const known_rev[] = {"strain_forward", "strain_reverse", "late_fraction", "recover_fraction",
+                                            "output_every", SEGMENT_KEYS, PREPARE_KEYS, NULL};
+    const char *kname;
+    PyObject *pobj, *pathobj, *vv, *start = Py_None;
+    int resume = 0;
+    if (!PyArg_ParseTuple(args, "sOO&O|Op:rheometer", &kname, &pobj, PyUnicode_FSConverter, &pathobj, &vv, &start,
+                          &resume))
+        return NULL;
+    int kind = -1;
+    for (int i = 0; i < 4; i++)
+        if (strcmp(kname, kinds[i]) == 0)
+            kind = i;
+    if (kind < 0) {
+        Py_DECREF(pathobj);
+        PyErr_Format(PyExc_ValueError, "rheometer: unknown test %s", kname);
+        return NULL;
+    }
+    const char *fn = kinds[kind];
+    PyObject *opts = kw, *ret = NULL;
+    PyArrayObject *va = NULL;
+    vmr_sim *s = NULL;
+    void *res = NULL;
+    int n = 0;
+    vmr_params p;
+    PyObject *program = PyObject_TypeCheck(pobj, &ParamsType) ? ((ParamsObject *)pobj)->program : NULL;
+    const char *dir = PyBytes_AS_STRING(pathobj);
+    vmr_segment_opts seg;
+    vmr_creep_opts co;
+    vmr_startup_opts so;
+    vmr_step_strain_opts to;
+    vmr_reversal_opts ro;
+    vmr_creep_opts_default(&co);
+    vmr_startup_opts_default(&so);
+    vmr_step_strain_opts_default(&to);
+    vmr_reversal_opts_default(&ro);
+    /* the CLI's defaults (cli/config.c) */
+    so.peak_window = 11;
+    const char *const *known = kind == RK_CREEP ? known_creep : kind == RK_STARTUP ? known_startup
+                               : kind == RK_STEP ? known_step : known_rev;
+    if (opt_known(opts, known, fn) < 0 || params_from_obj(pobj, &p) < 0 ||
+        rheo_segment_from(opts, &seg, 1, fn) < 0 || !(va = rheo_values(vv, "values")))
+        goto out;
+    n = (int)PyArray_SIZE(va);
+    const double *v = PyArray_DATA(va);
+    int st = 0;
+    if (kind == RK_CREEP) {
+        co.t_creep = 500;
+        co.t_recovery = 500;
+        co.B = 0;
+        co.late_fraction = 0.5;
+        co.flow_strain = 0.02;
+        rheo_key k[] = {{"time", 0, &co.t_creep, 1e-9, 1e12}, {"recovery_time", 0, &co.t_recovery, 0, 1e12},
+                        {"B", 0, &co.B, 0, 1e9}, {"late_fraction", 0, &co.late_fraction, 1e-6, 1},
+                        {"flow_strain", 0, &co.flow_strain, 0, 1e9}};
+        if (rheo_keys_apply(opts, k, 5, fn) < 0)
+            goto out;
+        for (int i = 0; i < n; i++) {
+            if (v[i] == 0 || !(fabs(v[i]) <= 1e6)) {
+                {
+                char b[300];
+                snprintf(b, sizeof b, "creep: stress %.17g must be nonzero, within [-1e6, 1e6] (a creep at "
+                             "sigma0 = 0 has no compliance)", v[i]);
+                PyErr_SetString(PyExc_ValueError, b);
+            }
+                goto out;
+            }
+            vmr_params q = p;
+            if (co.B > 0)
+                q.B = co.B;
+            if ((st = vmr_point_check(&q, VMR_SHEAR_STRESS, v[i])) != 0)
+                break;
+        }
+    } else if (kind == RK_STARTUP) {
+        so.strain = 2;
+        so.linear_strain = 0.02;
+        so.late_fraction = 0.5;
+        rheo_key k[] = {{"strain", 0, &so.strain, 1e-9, 1e9}, {"linear_strain", 0, &so.linear_strain, 1e-9, 1e9},
+                        {"peak_window", 2, &so.peak_window, 1, 100001},
+                        {"late_fraction", 0, &so.late_fraction, 1e-6, 1}};
+        if (rheo_keys_apply(opts, k, 4, fn) < 0)
+            goto out;
+        if (so.peak_window % 2 == 0) {
+            PyErr_Format(PyExc_ValueError, "startup: peak_window = %d must be odd (a centred moving average)",
+                         so.peak_window);
+            goto out;
+        }
+        for (int i = 0; i < n; i++) {
+            if (v[i] == 0 || !(fabs(v[i]) <= 1e6)) {
+                {
+                char b[300];
+                snprintf(b, sizeof b, "startup: rate %.17g must be nonzero, within [-1e6, 1e6]", v[i]);
+                PyErr_SetString(PyExc_ValueError, b);
+            }
+                goto out;
+            }
+            if ((st = vmr_point_check(&p, VMR_SHEAR_RATE, v[i])) != 0)
+                break;
+        }
+    } else if (kind == RK_STEP) {
+        to.t_relax = 200;
+        to.late_fraction = 0.5;
+        rheo_key k[] = {{"time", 0, &to.t_relax, 1e-9, 1e12}, {"late_fraction", 0, &to.late_fraction, 1e-6, 1}};
+        if (rheo_keys_apply(opts, k, 2, fn) < 0)
+            goto out;
+        if (n != 1 || v[0] == 0 || !(fabs(v[0]) <= 1)) {
+            {
+                char b[300];
+                snprintf(b, sizeof b, "step_strain: gamma0 = %.17g must be one nonzero strain within [-1, 1]", v[0]);
+                PyErr_SetString(PyExc_ValueError, b);
+            }
+            goto out;
+        }
+    } else {
+        ro.strain_forward = 2;
+        ro.strain_reverse = 2;
+        ro.late_fraction = 0.5;
+        ro.recover_fraction = 0.9;
+        rheo_key k[] = {{"strain_forward", 0, &ro.strain_forward, 1e-9, 1e9},
+                        {"strain_reverse", 0, &ro.strain_reverse, 1e-9, 1e9},
+                        {"late_fraction", 0, &ro.late_fraction, 1e-6, 1},
+                        {"recover_fraction", 0, &ro.recover_fraction, 1e-6, 1}};
+        if (rheo_keys_apply(opts, k, 4, fn) < 0)
+            goto out;
+        if (n != 1 || !(v[0] > 0 && v[0] <= 1e6)) {
+            {
+                char b[300];
+                snprintf(b, sizeof b, "reversal: rate = %.17g must be one positive rate within (0, 1e6]", v[0]);
+                PyErr_SetString(PyExc_ValueError, b);
+            }
+            goto out;
+        }
+        st = vmr_point_check(&p, VMR_SHEAR_RATE, v[0]);
+    }
+    if (st) {
+        raise_status(st, fn);
+        goto out;
+    }
+    size_t rsz = kind == RK_CREEP ? sizeof(vmr_creep_result) : kind == RK_STARTUP ? sizeof(vmr_startup_result)
+                 : kind == RK_STEP ? sizeof(vmr_step_strain_result) : sizeof(vmr_reversal_result);
+    if (!(res = calloc((size_t)n, rsz))) {
+        PyErr_NoMemory();
+        goto out;
+    }
+    if (rheo_start(start, &p, program, opts, dir, resume, &s, fn) < 0)
+        goto out;
+    char pts[4096], sum[4096];
+    snprintf(pts, sizeof pts, "%s/points", dir);
+    snprintf(sum, sizeof sum, "%s/%s_summary.csv", dir, fn);
+    if ((st = vmr_mkdirs(pts)) != 0) {
+        raise_status(st, fn);
+        goto out;
+    }
+    nogil g;
+    seg.stop = stop_poll;
+    seg.stop_user = &g;
+    co.segment = so.segment = to.segment = ro.segment = seg;
+    nogil_begin(&g);
+    for (int i = 0; i < n && !st; i++) {
+        char pd[4200], csv[4300];
+        snprintf(pd, sizeof pd, "%s/p%03d", pts, i);
+        snprintf(csv, sizeof csv, "%s/%s.csv", pd, fn);
+        if (kind == RK_CREEP) {
+            vmr_creep_result *x = (vmr_creep_result *)res + i;
+            co.sigma0 = v[i];
+            st = vmr_creep_run(s, pd, &co, resume, x);
+            if (!st)
+                st = vmr_creep_write_csv(csv, x);
+        } else if (kind == RK_STARTUP) {
+            vmr_startup_result *x = (vmr_startup_result *)res + i;
+            so.rate = v[i];
+            st = vmr_startup_run(s, pd, &so, resume, x);
+            if (!st)
+                st = vmr_startup_write_csv(csv, x);
+        } else if (kind == RK_STEP) {
+            to.gamma0 = v[0];
+            st = vmr_step_strain_run(s, pd, &to, resume, res);
+            if (!st)
+                st = vmr_step_strain_write_csv(csv, res);
+        } else {
+            ro.rate = v[0];
+            st = vmr_reversal_run(s, pd, &ro, resume, res);
+            if (!st)
+                st = vmr_reversal_write_csv(csv, res);
+        }
+    }
+    if (!st)
+        st = kind == RK_CREEP     ? vmr_creep_table_csv(sum, res, n)
+             : kind == RK_STARTUP ? vmr_startup_table_csv(sum, res, n)
+             : kind == RK_STEP    ? vmr_step_strain_table_csv(sum, res, 1)
+                                  : vmr_reversal_table_csv(sum, res, 1);
+    nogil_end(&g);
+    if (st == VMR_ERR_INTERRUPTED)
+        interrupted(&g, fn);
+    else if (st)
+        raise_status(st, fn);
+    else
+        ret = PyUnicode_DecodeFSDefault(sum);
+out:
+    if (res) {
+        for (int i = 0; i < n; i++) {
+            if (kind == RK_CREEP)
+                vmr_creep_result_free((vmr_creep_result *)res + i);
+            else if (kind == RK_STARTUP)
+                vmr_startup_result_free((vmr_startup_result *)res + i);
+            else if (kind == RK_STEP && i == 0)
+                vmr_step_strain_result_free(res);
+            else if (kind == RK_REVERSAL && i == 0)
+                vmr_reversal_result_free(res);
+        }
+        free(res);
+    }
+    Py_XDECREF(va);
+    vmr_sim_free(&s);
+    Py_DECREF(pathobj);
+    return ret;
+}
+
+/* hexagonal_shear_modulus(params, convention) -> G of the relaxed hexagonal tissue */
+static PyObject *py_hexagonal_shear_modulus(PyObject *mod, PyObject *args)
+{
+    PyObject *pobj, *co = Py_None;
+    if (!PyArg_ParseTuple(args, "O|O:hexagonal_shear_modulus", &pobj, &co))
+        return NULL;
+    vmr_params p;
+    if (params_from_obj(pobj, &p) < 0)
+        return NULL;
+    int c = p.stress_convention;
+    if (co != Py_None && conv_arg(co, &c) < 0)
+        return NULL;
+    return PyFloat_FromDouble(vmr_hexagonal_shear_modulus(&p, c));
+}
+
 /* ------------------------------------------------------------------ module */
 
 static PyObject *py_version(PyObject *m, PyObject *noargs) { return PyUnicode_FromString(vmr_version()); }
@@ -3127,6 +3571,11 @@ static PyMethodDef module_methods[] = {
     {"relax", (PyCFunction)(void (*)(void))py_relax, METH_VARARGS | METH_KEYWORDS, NULL},
     {"sweep_point", (PyCFunction)(void (*)(void))py_sweep_point, METH_VARARGS | METH_KEYWORDS, NULL},
     {"sweep_merge", py_sweep_merge, METH_VARARGS, NULL},
+    {"oscillate", (PyCFunction)(void (*)(void))py_oscillate, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"rheometer", (PyCFunction)(void (*)(void))py_rheometer, METH_VARARGS | METH_KEYWORDS, NULL},
+    {"hexagonal_shear_modulus", py_hexagonal_shear_modulus, METH_VARARGS,
+     "hexagonal_shear_modulus(params, convention=None)\n\nThe analytic shear modulus of the relaxed hexagonal tissue "
+     "(vmr_hexagonal_shear_modulus)."},
     {"model_params", py_model_params, METH_VARARGS, NULL},
     {"model_flowcurve", py_model_flowcurve, METH_VARARGS, NULL},
     {"model_ratecurve", py_model_ratecurve, METH_VARARGS, NULL},

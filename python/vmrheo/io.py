@@ -55,6 +55,17 @@ __all__ = [
     "read_fit_fstar",
     "read_fit_tau",
     "read_classes",
+    "read_oscillate",
+    "read_lissajous",
+    "read_creep",
+    "read_creep_summary",
+    "read_startup",
+    "read_startup_summary",
+    "read_step_strain",
+    "read_step_strain_summary",
+    "read_reversal",
+    "read_reversal_summary",
+    "read_rheometer",
     "read_params",
     "Frame",
     "read_frame",
@@ -152,6 +163,59 @@ SCHEMAS = {
         ("G_max", "f"), ("G_lo", "f"), ("G_hi", "f"), ("class", "s"),
         ("uncertain", "i"), ("from", "f"), ("to", "f"),
     ],
+    # the virtual rheometer (docs/protocols.md, docs/cli.md): vmrheo oscillate
+    # (oscillate.csv, points/pNNN/lissajous.csv) and the transient tests
+    # (points/pNNN/<test>.csv, <test>_summary.csv)
+    "oscillate": [
+        ("point", "i"), ("control", "s"), ("amplitude", "f"), ("gamma0", "f"),
+        ("omega", "f"), ("G_storage", "f"), ("G_storage_err", "f"),
+        ("G_loss", "f"), ("G_loss_err", "f"), ("G_star", "f"),
+        ("G_star_err", "f"), ("tan_delta", "f"), ("tan_delta_err", "f"),
+        ("delta", "f"), ("I3_I1", "f"), ("I3_I1_err", "f"), ("I5_I1", "f"),
+        ("I5_I1_err", "f"), ("sigma_amp", "f"), ("gamma_amp", "f"),
+        ("sigma_mean", "f"), ("cycles", "i"), ("p0", "f"), ("T", "f"),
+        ("seed", "u"), ("steps", "i"), ("t1_events", "i"),
+    ],
+    "lissajous": [
+        ("cycle", "i"), ("time", "f"), ("phase", "f"), ("strain", "f"),
+        ("shear_rate", "f"), ("sigma_xy", "f"), ("sigma_linear", "f"),
+    ],
+    "creep": [
+        ("t", "f"), ("strain", "f"), ("compliance", "f"), ("sigma_xy", "f"),
+        ("shear_rate", "f"), ("phase", "s"),
+    ],
+    "creep_summary": [
+        ("sigma0", "f"), ("strain_creep", "f"), ("compliance", "f"),
+        ("compliance_late", "f"), ("creep_rate", "f"), ("creep_rate_err", "f"),
+        ("viscosity", "f"), ("viscosity_err", "f"), ("flows", "i"),
+        ("strain_end", "f"), ("recovered_strain", "f"),
+        ("recovered_fraction", "f"), ("steps", "i"),
+    ],
+    "startup": [
+        ("t", "f"), ("strain", "f"), ("sigma_xy", "f"), ("shear_rate", "f"),
+    ],
+    "startup_summary": [
+        ("rate", "f"), ("sigma_start", "f"), ("modulus", "f"),
+        ("peak_stress", "f"), ("peak_strain", "f"), ("steady_stress", "f"),
+        ("steady_stress_err", "f"), ("overshoot", "f"), ("steps", "i"),
+    ],
+    "step_strain": [
+        ("t", "f"), ("strain", "f"), ("sigma_xy", "f"), ("modulus", "f"),
+    ],
+    "step_strain_summary": [
+        ("gamma0", "f"), ("sigma_before", "f"), ("G0", "f"), ("G_plateau", "f"),
+        ("G_plateau_err", "f"), ("tau", "f"), ("steps", "i"),
+    ],
+    "reversal": [
+        ("t", "f"), ("strain", "f"), ("strain_since_reversal", "f"),
+        ("sigma_xy", "f"), ("shear_rate", "f"), ("phase", "s"),
+    ],
+    "reversal_summary": [
+        ("rate", "f"), ("sigma_forward", "f"), ("sigma_forward_err", "f"),
+        ("sigma_reverse", "f"), ("sigma_reverse_err", "f"), ("strain_zero", "f"),
+        ("strain_recover", "f"), ("strain_startup", "f"),
+        ("bauschinger_ratio", "f"), ("steps", "i"),
+    ],
 }
 
 # Fixed file names of the tables in an output directory.
@@ -161,6 +225,16 @@ _DEFAULT_NAME = {
     "orientation": "orientation.csv",
     "relax": "relax.csv",
     "overlap": "overlap.csv",
+    "oscillate": "oscillate.csv",
+    "lissajous": "lissajous.csv",
+    "creep": "creep.csv",
+    "creep_summary": "creep_summary.csv",
+    "startup": "startup.csv",
+    "startup_summary": "startup_summary.csv",
+    "step_strain": "step_strain.csv",
+    "step_strain_summary": "step_strain_summary.csv",
+    "reversal": "reversal.csv",
+    "reversal_summary": "reversal_summary.csv",
 }
 
 _NUMPY = {"i": np.int64, "u": np.uint64, "f": np.float64}
@@ -231,7 +305,10 @@ def read_table(path, kind=None):
         ``"relax"``, ``"overlap"``, ``"cells"``, ``"model_flowcurve"``,
         ``"model_ratecurve"``, ``"model_dst"``, ``"model_phase"``,
         ``"model_boundaries"``, ``"fit_hb"``, ``"fit_pstar"``, ``"fit_fstar"``,
-        ``"fit_tau"``, ``"classes"``).  None: recognised from the header, and
+        ``"fit_tau"``, ``"classes"``, and the rheometer's ``"oscillate"``,
+        ``"lissajous"``, ``"creep"``, ``"creep_summary"``, ``"startup"``,
+        ``"startup_summary"``, ``"step_strain"``, ``"step_strain_summary"``,
+        ``"reversal"``, ``"reversal_summary"``).  None: recognised from the header, and
         a header that matches no kind is read as plain CSV.
 
     Returns
@@ -540,6 +617,112 @@ def read_fit_tau(path):
 def read_classes(path):
     """The table of ``vmrheo fit classify`` (default ``classes.csv``)."""
     return read_table(path, "classes")
+
+
+def read_oscillate(path):
+    """``oscillate.csv`` of ``vmrheo oscillate`` (a file or its directory): one row per point.
+
+    Columns ``point``, ``control`` ('strain' or 'stress'), ``amplitude``,
+    ``gamma0``, ``omega``, the moduli ``G_storage``, ``G_loss``, ``G_star``,
+    ``tan_delta``, ``delta``, the nonlinearity ``I3_I1``, ``I5_I1`` (each
+    with its ``_err``), ``sigma_amp``, ``gamma_amp``, ``sigma_mean``,
+    ``cycles``, ``p0``, ``T``, ``seed``, ``steps``, ``t1_events``
+    (docs/protocols.md, "Oscillatory shear").
+    """
+    return read_table(_resolve(path, "oscillate.csv"), "oscillate")
+
+
+def read_lissajous(path):
+    """``lissajous.csv`` of one oscillation point (the file or ``points/pNNN``).
+
+    The kept cycles: ``cycle``, ``time``, ``phase`` (omega t modulo 2 pi),
+    ``strain``, ``shear_rate``, ``sigma_xy`` and ``sigma_linear`` (the
+    first-harmonic stress).
+    """
+    return read_table(_resolve(path, "lissajous.csv"), "lissajous")
+
+
+def read_creep(path):
+    """``creep.csv`` of one creep test (the file or ``points/pNNN``): t, strain, compliance, sigma_xy, shear_rate, phase."""
+    return read_table(_resolve(path, "creep.csv"), "creep")
+
+
+def read_creep_summary(path):
+    """``creep_summary.csv`` of ``vmrheo creep`` (a file or its directory): one row per stress."""
+    return read_table(_resolve(path, "creep_summary.csv"), "creep_summary")
+
+
+def read_startup(path):
+    """``startup.csv`` of one start-up (the file or ``points/pNNN``): t, strain, sigma_xy, shear_rate."""
+    return read_table(_resolve(path, "startup.csv"), "startup")
+
+
+def read_startup_summary(path):
+    """``startup_summary.csv`` of ``vmrheo startup`` (a file or its directory): one row per rate."""
+    return read_table(_resolve(path, "startup_summary.csv"), "startup_summary")
+
+
+def read_step_strain(path):
+    """``step_strain.csv`` (the file or ``points/p000``): t, strain, sigma_xy, modulus (G(t))."""
+    return read_table(_resolve(path, "step_strain.csv"), "step_strain")
+
+
+def read_step_strain_summary(path):
+    """``step_strain_summary.csv`` of ``vmrheo step-strain`` (a file or its directory)."""
+    return read_table(_resolve(path, "step_strain_summary.csv"), "step_strain_summary")
+
+
+def read_reversal(path):
+    """``reversal.csv`` (the file or ``points/p000``): t, strain, strain_since_reversal, sigma_xy, shear_rate, phase."""
+    return read_table(_resolve(path, "reversal.csv"), "reversal")
+
+
+def read_reversal_summary(path):
+    """``reversal_summary.csv`` of ``vmrheo reversal`` (a file or its directory)."""
+    return read_table(_resolve(path, "reversal_summary.csv"), "reversal_summary")
+
+
+_RHEO_TESTS = ("oscillate", "creep", "startup", "step_strain", "reversal")
+
+
+def read_rheometer(path, test=None):
+    """The tables of a rheometer test's directory: ``(summary, [series per point])``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output directory of ``vmrheo oscillate``, ``creep``, ``startup``,
+        ``step-strain`` or ``reversal``.
+    test : {'oscillate', 'creep', 'startup', 'step_strain', 'reversal'}, optional
+        Default: the one whose summary table the directory holds.
+
+    Returns
+    -------
+    tuple (pandas.DataFrame, list of pandas.DataFrame)
+        The summary (``oscillate.csv`` or ``<test>_summary.csv``) and, in
+        point order, each point's series (``points/pNNN/lissajous.csv`` or
+        ``points/pNNN/<test>.csv``).
+    """
+    base = os.fspath(path)
+    if test is None:
+        for t in _RHEO_TESTS:
+            name = "oscillate.csv" if t == "oscillate" else t + "_summary.csv"
+            if os.path.exists(os.path.join(base, name)):
+                test = t
+                break
+        else:
+            raise FileNotFoundError(f"{base}: no oscillate.csv or <test>_summary.csv")
+    if test not in _RHEO_TESTS:
+        raise ValueError(f"test: '{test}' is not one of {', '.join(_RHEO_TESTS)}")
+    if test == "oscillate":
+        summary = read_oscillate(base)
+        kind = "lissajous"
+    else:
+        summary = read_table(os.path.join(base, test + "_summary.csv"), test + "_summary")
+        kind = test
+    series = [read_table(os.path.join(base, "points", "p%03d" % i, _DEFAULT_NAME[kind]), kind)
+              for i in range(len(summary))]
+    return summary, series
 
 
 def _ini_value(v):
