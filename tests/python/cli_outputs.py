@@ -64,7 +64,21 @@ def generate(cli, dest, source_dir):
     _run(cli, "model", "flowcurve", "--p0", "3.86,3.88,3.9", "--points", "60", "--out", "mfs.csv",
          "--no-plot", cwd=d)
     _run(cli, "fit", "fstar", p("mfs.csv"), "--no-plot", "--out", "fstar.ini", cwd=d)
+    # the virtual rheometer: an amplitude sweep, creep and recovery at two
+    # stresses, start-up, step strain and reversal (N = 16, short)
+    _run(cli, "oscillate", *SMALL, "--set", "dynamics.T=1e-3", "--set", "shear.frequency=0.2",
+         "--set", "oscillate.cycles=2", "--set", "oscillate.transient_cycles=1",
+         "--set", "oscillate.samples_per_cycle=32", "--amplitudes", "0.02,0.2", "--out", "osc", "--quiet", cwd=d)
+    _run(cli, "creep", *SMALL, "--set", "creep.stress=0.05,0.5", "--set", "creep.time=60",
+         "--set", "creep.recovery_time=60", "--set", "run.output_every=50", "--out", "cr", "--quiet", cwd=d)
+    _run(cli, "startup", *SMALL, "--set", "startup.rates=0.1", "--set", "startup.strain=0.5",
+         "--set", "run.output_every=20", "--out", "su", "--quiet", cwd=d)
+    _run(cli, "step-strain", *SMALL, "--set", "step_strain.time=10", "--set", "run.output_every=20",
+         "--out", "ss", "--quiet", cwd=d)
+    _run(cli, "reversal", *SMALL, "--set", "reversal.rate=0.1", "--set", "reversal.strain_forward=0.5",
+         "--set", "reversal.strain_reverse=0.5", "--set", "run.output_every=20", "--out", "rv", "--quiet", cwd=d)
     return {
+        "osc": p("osc"), "cr": p("cr"), "su": p("su"), "ss": p("ss"), "rv": p("rv"),
         "tau": p("tau_tau.csv"), "tau_ini": p("tau.ini"), "fstar": p("fstar_fstar.csv"),
         "fstar_ini": p("fstar.ini"),
         "dir": d, "run": p("run"), "fc": p("fc"), "fcs": p("fcs"), "sw": p("sw"), "swk": p("swk"),

@@ -82,6 +82,16 @@ TABLES = [
     ("tau_tau.csv", "fit_tau", io.read_fit_tau),
     ("fstar_fstar.csv", "fit_fstar", io.read_fit_fstar),
     ("classes.csv", "classes", io.read_classes),
+    ("osc/oscillate.csv", "oscillate", io.read_oscillate),
+    ("osc/points/p001/lissajous.csv", "lissajous", io.read_lissajous),
+    ("cr/creep_summary.csv", "creep_summary", io.read_creep_summary),
+    ("cr/points/p001/creep.csv", "creep", io.read_creep),
+    ("su/startup_summary.csv", "startup_summary", io.read_startup_summary),
+    ("su/points/p000/startup.csv", "startup", io.read_startup),
+    ("ss/step_strain_summary.csv", "step_strain_summary", io.read_step_strain_summary),
+    ("ss/points/p000/step_strain.csv", "step_strain", io.read_step_strain),
+    ("rv/reversal_summary.csv", "reversal_summary", io.read_reversal_summary),
+    ("rv/points/p000/reversal.csv", "reversal", io.read_reversal),
 ]
 
 
@@ -105,6 +115,23 @@ def test_directories(out):
     assert io.read_sweep(out["sw"]).equals(io.read_points(out["sw"]))
     assert io.read_stress_hist(out["run"]).shape[0] > 0
     assert len(io.read_relax(out["rl"])) == 2
+
+
+def test_rheometer_directories(out):
+    """The rheometer's directories: summaries by directory, one series per point."""
+    for key, test, n in (("osc", "oscillate", 2), ("cr", "creep", 2), ("su", "startup", 1),
+                         ("ss", "step_strain", 1), ("rv", "reversal", 1)):
+        summary, series = io.read_rheometer(out[key])
+        assert len(summary) == n and len(series) == n, key
+        assert summary.attrs["kind"] == ("oscillate" if test == "oscillate" else test + "_summary")
+        assert io.read_rheometer(out[key], test)[0].equals(summary)
+    assert io.read_oscillate(out["osc"]).equals(io.read_rheometer(out["osc"])[0])
+    assert io.read_lissajous(os.path.join(out["osc"], "points", "p000")).shape[0] > 0
+    assert set(io.read_creep(os.path.join(out["cr"], "points", "p000"))["phase"]) == {"creep", "recovery"}
+    with pytest.raises(FileNotFoundError):
+        io.read_rheometer(out["run"])
+    with pytest.raises(ValueError, match="test"):
+        io.read_rheometer(out["osc"], "nope")
 
 
 def test_row_counts(out):

@@ -263,3 +263,21 @@ def test_interrupted_oscillation_continues_bit_for_bit(tmp_path):
     a = vmrheo.oscillate(p, [0.02, 0.1], 0.1, out=tmp_path / "a", **opts)
     b = vmrheo.oscillate(p, [0.02, 0.1], 0.1, out=tmp_path / "b", **opts)
     pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_start_state_equals_cli_from(cli, tmp_path):
+    """start=Simulation is the CLI's --from STATE: the state copied, the call's parameters set."""
+    s = vmrheo.Simulation(vmrheo.Params(DIS))
+    s.prepare(**DIS_PREP)
+    s.run(steps=200)
+    s.save(str(tmp_path / "start.state"))
+    sets = DIS_SET + ["dynamics.T=1e-3", "reversal.rate=0.1", "reversal.strain_forward=0.5",
+                      "reversal.strain_reverse=0.5", "run.output_every=20"]
+    r = subprocess.run([cli, "reversal", "--from", str(tmp_path / "start.state"), "--out", str(tmp_path / "cli"),
+                        "--quiet"] + sum((["--set", x] for x in sets), []), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    df = vmrheo.reversal(vmrheo.Params({**DIS, "dynamics.T": 1e-3}), 0.1, start=s, strain_forward=0.5,
+                         strain_reverse=0.5, output_every=20, out=tmp_path / "py")
+    _same_files(tmp_path / "cli", tmp_path / "py", ["reversal_summary.csv", "points/p000/reversal.csv"])
+    _same_frame(df, tmp_path / "cli" / "reversal_summary.csv", "reversal_summary")
+    assert s.step_count == 200  # the Simulation itself is not changed
