@@ -824,7 +824,8 @@ static PyMethodDef Params_methods[] = {
 
 static PyMemberDef Params_members[] = {
     {"program", T_OBJECT, offsetof(ParamsObject, program), READONLY,
-     "The program's keys read by from_ini ([prepare], [run], [flowcurve], [relax], [observe], [sweep]) as text."},
+     "The program's keys read by from_ini ([prepare], [run], [flowcurve], [relax], [observe], [sweep], [oscillate], "
+     "[creep], [startup], [step_strain], [reversal]) as text."},
     {NULL}};
 
 static PyTypeObject ParamsType = {

@@ -286,9 +286,19 @@ def _as_number(text, typ, key):
     return x
 
 
+# the keys of each section that are the functions' arguments, not options
+_SECTION_VALUES = {"oscillate": ("amplitudes", "frequencies"), "creep": ("stress",), "startup": ("rates",),
+                   "step_strain": ("gamma0",), "reversal": ("rate",)}
+
+
 def _with_program(params, section, options, run_keys=True):
     """options with the [section] and [run] keys of Params.from_ini as defaults."""
     prog = getattr(params, "program", None) or {}
+    known = set(_SECTION_KEYS[section]) | set(_SECTION_VALUES[section])
+    for k in prog:
+        sec, _, name = k.partition(".")
+        if sec == section and name not in known:
+            raise ValueError("unknown key %s (the keys of [%s]: %s)" % (k, section, ", ".join(sorted(known))))
     keys = [(section, k, t) for k, t in _SECTION_KEYS[section].items()]
     if run_keys:
         keys += [("run", k, t) for k, t in _RUN_KEYS.items()

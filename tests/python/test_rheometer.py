@@ -213,6 +213,11 @@ def test_bad_options_name_the_option():
     q.program["creep.time"] = "soon"
     with pytest.raises(ValueError, match="creep.time"):
         vmrheo.creep(q, 0.1)
+    # and a key the section does not have (a typo in the INI file)
+    r = vmrheo.Params(DIS)
+    r.program["startup.strian"] = "1"
+    with pytest.raises(ValueError, match="unknown key startup.strian"):
+        vmrheo.startup(r, 0.1)
 
 
 def _interrupt_after(path, delay):
