@@ -351,8 +351,10 @@ def _continuing(d, test, par, values, opts):
     call): True, the run continues from ``prepared.state`` and the tests'
     checkpoints, as the CLI continues. Anything else is refused.
     """
+    def norm(v):  # time=50 and time=50.0 are the same option
+        return repr(float(v)) if isinstance(v, (int, float)) and not isinstance(v, bool) else repr(v)
     key = "%s\n%s\nvalues = %r\noptions = %r\n" % (test, par.to_ini(), [float(x) for x in values],
-                                                    sorted((k, repr(v)) for k, v in opts.items()))
+                                                    sorted((k, norm(v)) for k, v in opts.items()))
     tag = os.path.join(d, _CALL)
     if not os.path.exists(os.path.join(d, "prepared.state")):
         tmp = tag + ".tmp"

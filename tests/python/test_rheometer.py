@@ -286,3 +286,22 @@ def test_start_state_equals_cli_from(cli, tmp_path):
     _same_files(tmp_path / "cli", tmp_path / "py", ["reversal_summary.csv", "points/p000/reversal.csv"])
     _same_frame(df, tmp_path / "cli" / "reversal_summary.csv", "reversal_summary")
     assert s.step_count == 200  # the Simulation itself is not changed
+
+
+@pytest.mark.parametrize("fn,value,kw", [
+    (vmrheo.oscillate, [0.02], {"cycles": 2, "transient_cycles": 1}),
+    (vmrheo.creep, [0.05, 0.5], {"time": 50, "recovery_time": 50}),
+    (vmrheo.startup, [0.1], {"strain": 0.3}),
+    (vmrheo.step_strain, 0.01, {"time": 5}),
+    (vmrheo.reversal, 0.1, {"strain_forward": 0.3, "strain_reverse": 0.3}),
+], ids=["oscillate", "creep", "startup", "step_strain", "reversal"])
+def test_finished_call_again_reads_the_same_tables(tmp_path, fn, value, kw):
+    p = vmrheo.Params(DIS)
+    a = fn(p, value, out=tmp_path, table="both", **DIS_PREP, **kw)
+    # the same call (50 == 50.0) over its finished directory: nothing rerun, the same tables
+    kw2 = {k: float(v) if k not in ("cycles", "transient_cycles") else v for k, v in kw.items()}
+    b = fn(p, value, out=tmp_path, table="both", **DIS_PREP, **kw2)
+    pd.testing.assert_frame_equal(a[0], b[0], check_exact=True)
+    sa, sb = (a[1], b[1]) if isinstance(a[1], list) else ([a[1]], [b[1]])
+    for x, y in zip(sa, sb):
+        pd.testing.assert_frame_equal(x, y, check_exact=True)
