@@ -331,8 +331,6 @@ def _params(params):
     return params if isinstance(params, _core.Params) else _core.Params(params)
 
 
-_TABLES = ("summary", "series", "both")
-
 
 def _check_table(table, summary="summary"):
     names = (summary, "series", "both")
@@ -439,7 +437,8 @@ def oscillate(params, amplitudes=None, frequencies=None, *, start=None, out=None
         (``vmr_oscillate_check``: too large a strain per step, too few
         samples per cycle for the harmonics ...).
     KeyboardInterrupt
-        Ctrl-C: the run stops at a checkpoint boundary.
+        Ctrl-C: the run stops within about 50 ms, a checkpoint written in
+        ``out``; the same call over the same ``out`` continues it.
     """
     _check_table(table)
     par = _params(params)
@@ -522,7 +521,8 @@ def creep(params, stress=None, *, start=None, out=None, keep=False, table="summa
         A zero stress, an option out of its range (named), a stress the
         stress control cannot follow (``vmr_point_check``).
     KeyboardInterrupt
-        Ctrl-C.
+        Ctrl-C (a checkpoint written; the same call over the same ``out``
+        continues), as for :func:`oscillate`.
     """
     if stress is None:
         stress = _program_list(params, "creep.stress")
@@ -566,7 +566,8 @@ def startup(params, rates=None, *, start=None, out=None, keep=False, table="summ
     ValueError
         A zero rate, an even ``peak_window``, an option out of its range.
     KeyboardInterrupt
-        Ctrl-C.
+        Ctrl-C (a checkpoint written; the same call over the same ``out``
+        continues), as for :func:`oscillate`.
     """
     if rates is None:
         rates = _program_list(params, "startup.rates")
@@ -611,7 +612,8 @@ def step_strain(params, gamma0=None, *, start=None, out=None, keep=False, table=
     ValueError
         A zero or too large step, an option out of its range.
     KeyboardInterrupt
-        Ctrl-C.
+        Ctrl-C (a checkpoint written; the same call over the same ``out``
+        continues), as for :func:`oscillate`.
     """
     if gamma0 is None:
         g = _program_list(params, "step_strain.gamma0")
@@ -658,7 +660,8 @@ def reversal(params, rate=None, *, start=None, out=None, keep=False, table="summ
     ValueError
         A rate that is not positive, an option out of its range.
     KeyboardInterrupt
-        Ctrl-C.
+        Ctrl-C (a checkpoint written; the same call over the same ``out``
+        continues), as for :func:`oscillate`.
     """
     if rate is None:
         r = _program_list(params, "reversal.rate")
