@@ -243,7 +243,7 @@ def test_interrupted_creep_continues_bit_for_bit(tmp_path):
     continues and gives the uninterrupted tables, bit for bit."""
     p = vmrheo.Params({"tissue.N": 400, "tissue.p0": 3.9, "dynamics.T": 2e-4})
     opts = dict(time_hot=5, time=100, recovery_time=100, output_every=50, table="both")
-    th = _interrupt_after(tmp_path / "a" / "prepared.state", 0.3)
+    th = _interrupt_after(tmp_path / "a" / "prepared.state", 0.15)
     with pytest.raises(KeyboardInterrupt):
         vmrheo.creep(p, [0.05, 0.1], out=tmp_path / "a", **opts)
     th.join()
@@ -261,7 +261,7 @@ def test_interrupted_creep_continues_bit_for_bit(tmp_path):
 def test_interrupted_oscillation_continues_bit_for_bit(tmp_path):
     p = vmrheo.Params({"tissue.N": 400, "tissue.p0": 3.9, "dynamics.T": 1e-3})
     opts = dict(time_hot=5, cycles=2, transient_cycles=1, samples_per_cycle=32)
-    th = _interrupt_after(tmp_path / "a" / "prepared.state", 0.3)
+    th = _interrupt_after(tmp_path / "a" / "prepared.state", 0.15)
     with pytest.raises(KeyboardInterrupt):
         vmrheo.oscillate(p, [0.02, 0.1], 0.1, out=tmp_path / "a", **opts)
     th.join()
