@@ -16,6 +16,7 @@
 #include "point.h"
 #include "vmrheo/flowcurve.h"
 #include "vmrheo/oscillate.h"
+#include "vmrheo/rheometer.h"
 #include "pool.h"
 #include "runcommon.h"
 #ifdef VMR_HAVE_MPI
@@ -280,9 +281,202 @@ static int osc_table(const run_opts *o, int n, int *state, const char *csv)
     return st;
 }
 
+/* ---- sweep.protocol = startup | creep | step_strain: the rheometer's
+ * transient tests (vmrheo/rheometer.h), options from [startup], [creep],
+ * [step_strain] as for `vmrheo startup` etc. ---- */
+
+/* the rheometer options of a point: its segment like `vmrheo startup`'s
+ * (each phase sets its own length) */
+static vmr_segment_opts rheo_segment(const run_opts *o, const char *meta)
+{
+    vmr_segment_opts seg = vmr_cli_segment_opts(o, meta);
+    seg.steps = 0;
+    seg.strain = 0;
+    vmr_cli_segment_callbacks(&seg, 0, NULL);
+    return seg;
+}
+
+static void startup_opts_of(const run_opts *o, const char *meta, vmr_startup_opts *so)
+{
+    const vmr_cli_config *c = &o->cfg;
+    vmr_startup_opts_default(so);
+    so->strain = c->su_strain;
+    so->linear_strain = c->su_linear;
+    so->peak_window = c->su_window;
+    so->late_fraction = c->su_late;
+    so->segment = rheo_segment(o, meta);
+}
+
+static void creep_opts_of(const run_opts *o, const char *meta, vmr_creep_opts *co)
+{
+    const vmr_cli_config *c = &o->cfg;
+    vmr_creep_opts_default(co);
+    co->t_creep = c->cr_time;
+    co->t_recovery = c->cr_recovery;
+    co->B = c->cr_B;
+    co->late_fraction = c->cr_late;
+    co->flow_strain = c->cr_flow_strain;
+    co->segment = rheo_segment(o, meta);
+}
+
+static void step_opts_of(const run_opts *o, const char *meta, vmr_step_strain_opts *so)
+{
+    const vmr_cli_config *c = &o->cfg;
+    vmr_step_strain_opts_default(so);
+    so->t_relax = c->ss_time;
+    so->late_fraction = c->ss_late;
+    so->segment = rheo_segment(o, meta);
+}
+
+/* a list, or the one fallback value */
+static int list_or(const vmr_cli_list *l, double fallback, double *v, int max)
+{
+    int n = l->n > 0 ? l->n : 1;
+    if (n > max)
+        n = max;
+    for (int i = 0; i < n; i++)
+        v[i] = l->n > 0 ? l->v[i] : fallback;
+    return n;
+}
+
+static int startup_values(const vmr_cli_config *c, double *v, int max) { return list_or(&c->su_rates, c->p.rate, v, max); }
+static int creep_values(const vmr_cli_config *c, double *v, int max) { return list_or(&c->cr_stress, c->p.stress, v, max); }
+static int step_values(const vmr_cli_config *c, double *v, int max)
+{
+    vmr_cli_list none = {0};
+    return list_or(&none, c->ss_gamma0, v, max);
+}
+
+static int startup_check(const vmr_cli_config *c, const vmr_params *p, double value)
+{
+    if (!(value != 0 && isfinite(value))) {
+        vmr_cli_error("sweep: a start-up rate (sweep.values, or startup.rates / shear.rate) of %g: it must be "
+                      "nonzero; no point was run", value);
+        return VMR_EXIT_USAGE;
+    }
+    if (c->su_window % 2 == 0) {
+        vmr_cli_error("startup.peak_window = %d must be odd (a centred moving average)", c->su_window);
+        return VMR_EXIT_USAGE;
+    }
+    return vmr_cli_point_check(p, VMR_SHEAR_RATE, value, "sweep");
+}
+
+static int creep_check(const vmr_cli_config *c, const vmr_params *p, double value)
+{
+    if (!(value != 0 && isfinite(value))) {
+        vmr_cli_error("sweep: a creep stress (sweep.values, or creep.stress / shear.stress) of %g: it must be "
+                      "nonzero (a creep at sigma0 = 0 has no compliance); no point was run", value);
+        return VMR_EXIT_USAGE;
+    }
+    vmr_params q = *p;
+    if (c->cr_B > 0)
+        q.B = c->cr_B;
+    return vmr_cli_point_check(&q, VMR_SHEAR_STRESS, value, "sweep");
+}
+
+static int step_check(const vmr_cli_config *c, const vmr_params *p, double value)
+{
+    (void)c;
+    (void)p;
+    if (!(value != 0 && fabs(value) <= 1)) {
+        vmr_cli_error("sweep: a step strain gamma0 (sweep.values, or step_strain.gamma0) of %g: it must be nonzero "
+                      "and at most 1 in magnitude; no point was run", value);
+        return VMR_EXIT_USAGE;
+    }
+    return VMR_EXIT_OK;
+}
+
+static double startup_cost(const vmr_cli_config *c, const sweep_point *pt)
+{
+    double s = pt->value != 0 ? ceil(c->su_strain / (fabs(pt->value) * c->p.dt)) : 1.0;
+    return isfinite(s) && s > 0 ? s : 1.0;
+}
+
+static double creep_cost(const vmr_cli_config *c, const sweep_point *pt)
+{
+    (void)pt;
+    double s = ceil((c->cr_time + c->cr_recovery) / c->p.dt);
+    return isfinite(s) && s > 0 ? s : 1.0;
+}
+
+static double step_cost(const vmr_cli_config *c, const sweep_point *pt)
+{
+    (void)pt;
+    double s = ceil(c->ss_time / c->p.dt);
+    return isfinite(s) && s > 0 ? s : 1.0;
+}
+
+static int startup_run(const run_opts *o, const sweep_point *pt, const char *meta, const char *tag)
+{
+    vmr_sweep_opts so;
+    sweep_opts_of(o, tag, &so);
+    vmr_startup_opts uo;
+    startup_opts_of(o, meta, &uo);
+    vmr_startup_result r;
+    int st = vmr_startup_sweep_point_run(o->out, pt, &so, &uo, &r);
+    return vmr_cli_segment_status(st, r.refused);
+}
+
+static int creep_run(const run_opts *o, const sweep_point *pt, const char *meta, const char *tag)
+{
+    vmr_sweep_opts so;
+    sweep_opts_of(o, tag, &so);
+    vmr_creep_opts co;
+    creep_opts_of(o, meta, &co);
+    vmr_creep_result r;
+    int st = vmr_creep_sweep_point_run(o->out, pt, &so, &co, &r);
+    return vmr_cli_segment_status(st, r.refused);
+}
+
+static int step_run(const run_opts *o, const sweep_point *pt, const char *meta, const char *tag)
+{
+    vmr_sweep_opts so;
+    sweep_opts_of(o, tag, &so);
+    vmr_step_strain_opts ro;
+    step_opts_of(o, meta, &ro);
+    vmr_step_strain_result r;
+    int st = vmr_step_strain_sweep_point_run(o->out, pt, &so, &ro, &r);
+    return vmr_cli_segment_status(st, r.refused);
+}
+
+static int startup_done(const char *out, int index) { return vmr_startup_sweep_point_done(out, index, NULL, NULL); }
+static int creep_done(const char *out, int index) { return vmr_creep_sweep_point_done(out, index, NULL, NULL); }
+static int step_done(const char *out, int index) { return vmr_step_strain_sweep_point_done(out, index, NULL, NULL); }
+
+/* the table of a rheometer protocol: the done points in order, with their
+ * sweep.key value when there is a key */
+#define RHEO_TABLE(fn, type, done, csvw)                                                                           \
+    static int fn(const run_opts *o, int n, int *state, const char *csv)                                           \
+    {                                                                                                              \
+        size_t m = (size_t)(n > 0 ? n : 1);                                                                        \
+        type *res = calloc(m, sizeof *res);                                                                        \
+        vmr_sweep_point *pp = calloc(m, sizeof *pp);                                                               \
+        double *kv = calloc(m, sizeof *kv);                                                                        \
+        int st = res && pp && kv ? VMR_OK : VMR_ERR_NOMEM, k = 0;                                                  \
+        for (int i = 0; !st && i < n; i++)                                                                         \
+            if (done(o->out, i, &pp[k], &res[k])) {                                                                \
+                state[i] = ST_DONE;                                                                                \
+                kv[k] = key_of ? key_of[i] : 0;                                                                    \
+                k++;                                                                                               \
+            }                                                                                                      \
+        if (!st)                                                                                                   \
+            st = csvw(csv, pp, res, k, key_of ? o->cfg.sw_key : NULL, key_of ? kv : NULL);                         \
+        free(res);                                                                                                 \
+        free(pp);                                                                                                  \
+        free(kv);                                                                                                  \
+        return st;                                                                                                 \
+    }
+RHEO_TABLE(startup_table, vmr_startup_result, vmr_startup_sweep_point_done, vmr_startup_sweep_csv)
+RHEO_TABLE(creep_table, vmr_creep_result, vmr_creep_sweep_point_done, vmr_creep_sweep_csv)
+RHEO_TABLE(step_table, vmr_step_strain_result, vmr_step_strain_sweep_point_done, vmr_step_strain_sweep_csv)
+
 static const sweep_protocol protocols[] = {
     [VMR_SWEEP_STEADY] = {"steady", steady_values, steady_check, point_cost, steady_run, steady_done, steady_table},
     [VMR_SWEEP_OSCILLATE] = {"oscillate", osc_values, osc_check, osc_cost, osc_run, osc_done, osc_table},
+    [VMR_SWEEP_STARTUP] = {"startup", startup_values, startup_check, startup_cost, startup_run, startup_done,
+                           startup_table},
+    [VMR_SWEEP_CREEP] = {"creep", creep_values, creep_check, creep_cost, creep_run, creep_done, creep_table},
+    [VMR_SWEEP_STEP_STRAIN] = {"step_strain", step_values, step_check, step_cost, step_run, step_done, step_table},
 };
 
 static int point_done(const char *out, int index) { return proto->done(out, index); }
@@ -572,7 +766,9 @@ static void sweep_help(void)
            "flowcurve.control = stress) as a steady-state point, each in DIR/points/ptNNNN;\n"
            "sweep.key with sweep.key_values adds an axis over any numeric key (e.g. active.v0),\n"
            "recorded in sweep.csv as a column named by the key. sweep.protocol = oscillate runs\n"
-           "oscillation points instead ([oscillate]; sweep.values are then the amplitudes).\n"
+           "oscillation points instead ([oscillate]; sweep.values are then the amplitudes);\n"
+           "startup, creep and step_strain run the rheometer's tests ([startup], [creep],\n"
+           "[step_strain]; sweep.values the shear rates, the stresses sigma0, the strains gamma0).\n"
            "manifest.json records each point's state; sweep.csv merges the results. Running the\n"
            "same command again skips the points that are done and retries the failed ones;\n"
            "--force starts the sweep over.\n"
@@ -596,7 +792,9 @@ int vmr_cli_sweep(int argc, char **argv)
     vmr_cli_install_log(o.quiet);
     int workers_opt = o.workers;
     const vmr_cli_config *c = &o.cfg;
-    proto = &protocols[c->sw_protocol == VMR_SWEEP_OSCILLATE ? VMR_SWEEP_OSCILLATE : VMR_SWEEP_STEADY];
+    proto = &protocols[c->sw_protocol >= 0 && c->sw_protocol < (int)(sizeof protocols / sizeof protocols[0])
+                           ? c->sw_protocol
+                           : VMR_SWEEP_STEADY];
     if (proto == &protocols[VMR_SWEEP_STEADY] && c->fc_control == VMR_SHEAR_STRESS && c->fc_point_steps <= 0) {
         vmr_cli_error("flowcurve.point_steps must be set under stress control");
         return VMR_EXIT_USAGE;

@@ -23,7 +23,8 @@ static const vmr_param_choice controls[] = {{"rate", VMR_SHEAR_RATE}, {"stress",
 static const vmr_param_choice osc_controls[] = {
     {"strain", VMR_SHEAR_OSCILLATORY}, {"stress", VMR_SHEAR_OSC_STRESS}, {NULL, 0}};
 static const vmr_param_choice sweep_protocols[] = {
-    {"steady", VMR_SWEEP_STEADY}, {"oscillate", VMR_SWEEP_OSCILLATE}, {NULL, 0}};
+    {"steady", VMR_SWEEP_STEADY}, {"oscillate", VMR_SWEEP_OSCILLATE}, {"startup", VMR_SWEEP_STARTUP},
+    {"creep", VMR_SWEEP_CREEP}, {"step_strain", VMR_SWEEP_STEP_STRAIN}, {NULL, 0}};
 static const vmr_param_choice starts[] = {
     {"previous", VMR_START_PREVIOUS}, {"prepared", VMR_START_PREPARED}, {NULL, 0}};
 static const vmr_param_choice ramps[] = {
@@ -215,7 +216,10 @@ static const vmr_param cli_table[] = {
     CH("sweep", "protocol", sw_protocol, VMR_SWEEP_STEADY, sweep_protocols,
        "what each point runs: steady (a steady-state point of [flowcurve], sweep.values the rates or stresses) "
        "or oscillate (an oscillation of [oscillate] at shear.frequency, sweep.values the amplitudes, empty: "
-       "shear.amplitude; a frequency axis is sweep.key = shear.frequency); sweep.csv has that protocol's "
+       "shear.amplitude; a frequency axis is sweep.key = shear.frequency), startup (a start-up of [startup], "
+       "sweep.values the shear rates, empty: startup.rates or shear.rate), creep (a creep and recovery of [creep], "
+       "sweep.values the stresses sigma0, empty: creep.stress or shear.stress) or step_strain (a step strain of "
+       "[step_strain], sweep.values the strains gamma0, empty: step_strain.gamma0); sweep.csv has that protocol's "
        "columns"),
 };
 #define NCLI ((int)(sizeof cli_table / sizeof cli_table[0]))

@@ -14,7 +14,8 @@
  * names to; the physics keys' choices are the library's enums). */
 enum vmr_cli_ramp { VMR_RAMP_UP = 0, VMR_RAMP_DOWN = 1, VMR_RAMP_UPDOWN = 2 };        /* flowcurve.ramp */
 enum vmr_cli_start { VMR_START_PREVIOUS = 0, VMR_START_PREPARED = 1 };               /* flowcurve.start */
-enum vmr_cli_sweep_protocol { VMR_SWEEP_STEADY = 0, VMR_SWEEP_OSCILLATE = 1 };        /* sweep.protocol */
+enum vmr_cli_sweep_protocol { VMR_SWEEP_STEADY = 0, VMR_SWEEP_OSCILLATE = 1, VMR_SWEEP_STARTUP = 2, VMR_SWEEP_CREEP = 3,
+                               VMR_SWEEP_STEP_STRAIN = 4 };        /* sweep.protocol */
 enum vmr_cli_traj_format { VMR_TRAJ_H5 = 0, VMR_TRAJ_VTP = 1, VMR_TRAJ_BOTH = 2 };   /* observe.trajectory_format */
 enum vmr_cli_frame_field {                                                          /* observe.frame_field */
     VMR_FRAME_NONE = -1,

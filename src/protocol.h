@@ -16,4 +16,14 @@ VMR_INTERNAL int vmr_fail_prefix(int status, const char *prefix);
 /* Write a JSON document atomically as cJSON_Print formats it, with a final
  * newline (0 or a vmr_status). */
 VMR_INTERNAL int vmr_json_write(const char *path, const cJSON *root);
+/* The simulation of sweep point pt (src/sweep_point.c): from pdir's
+ * checkpoint (*resume = 1, *s NULL) or the tissue shared per (p0, seed) in
+ * dir/prepared/ with the point's p0, T and seed, its clock at 0 and the
+ * noise stream VMR_STREAM_POINT_BASE + pt->index. Every sweep point runner
+ * (steady, oscillation, the rheometer's) starts from it. */
+struct vmr_sweep_point;
+struct vmr_sweep_opts;
+struct vmr_sim;
+VMR_INTERNAL int vmr_sweep_point_sim(const char *pdir, const char *dir, const struct vmr_sweep_point *pt,
+                                     const struct vmr_sweep_opts *o, struct vmr_sim **s, int *resume);
 #endif

@@ -89,6 +89,12 @@ static int point_sim(const char *pdir, const char *dir, const vmr_sweep_point *p
     return st;
 }
 
+int vmr_sweep_point_sim(const char *pdir, const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *o,
+                        vmr_sim **s, int *resume)
+{
+    return point_sim(pdir, dir, pt, o, s, resume);
+}
+
 int vmr_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *o, vmr_point_result *r)
 {
     if (!dir || !pt || !o)

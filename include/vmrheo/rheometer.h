@@ -21,6 +21,7 @@
 
 #include "vmrheo/sim.h"
 #include "vmrheo/segment.h"
+#include "vmrheo/flowcurve.h" /* vmr_sweep_point, vmr_sweep_opts */
 
 #ifdef __cplusplus
 extern "C" {
@@ -209,6 +210,46 @@ VMR_API int vmr_reversal_write_csv(const char *path, const vmr_reversal_result *
 /* One summary row: rate, sigma_forward, sigma_forward_err, sigma_reverse, sigma_reverse_err, strain_zero,
  * strain_recover, strain_startup, bauschinger_ratio, steps. */
 VMR_API int vmr_reversal_table_csv(const char *path, const vmr_reversal_result *r, int n);
+
+/* ------------------------------------------------------------------ points of `vmrheo sweep`
+ * (sweep.protocol = startup | creep | step_strain). Each runner prepares or
+ * loads the point's tissue exactly as vmr_sweep_point_run does (the tissue
+ * shared per (p0, seed) in dir/prepared/, the point's p0, T and seed, its
+ * clock at 0, the noise stream VMR_STREAM_POINT_BASE + pt->index; so->point
+ * and so->hooks are not used), runs the protocol in dir/points/pt%04d with
+ * its value pt->value (start-up: the rate; creep: sigma0; step strain:
+ * gamma0), the other options from the options struct, writes the series CSV
+ * (startup.csv, creep.csv, step_strain.csv) and result.json (the summary,
+ * with the point's index, p0, T, seed and value; not the series). Called
+ * again over a stopped point it continues it from its checkpoints, bit for
+ * bit. r (may be NULL) gets the summary without its series. 0,
+ * VMR_ERR_INTERRUPTED, VMR_ERR_NOCONV (an unconverged tissue refused) or
+ * the failing status. */
+VMR_API int vmr_startup_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *so,
+                                        const vmr_startup_opts *o, vmr_startup_result *r);
+VMR_API int vmr_creep_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *so,
+                                      const vmr_creep_opts *o, vmr_creep_result *r);
+VMR_API int vmr_step_strain_sweep_point_run(const char *dir, const vmr_sweep_point *pt, const vmr_sweep_opts *so,
+                                            const vmr_step_strain_opts *o, vmr_step_strain_result *r);
+
+/* 1 when point index of a sweep in dir has a readable result.json of that
+ * protocol: the point (index, p0, T, seed, value) into pt and the summary
+ * into r (each may be NULL; the series is empty); else 0. */
+VMR_API int vmr_startup_sweep_point_done(const char *dir, int index, vmr_sweep_point *pt, vmr_startup_result *r);
+VMR_API int vmr_creep_sweep_point_done(const char *dir, int index, vmr_sweep_point *pt, vmr_creep_result *r);
+VMR_API int vmr_step_strain_sweep_point_done(const char *dir, int index, vmr_sweep_point *pt,
+                                             vmr_step_strain_result *r);
+
+/* The table of n sweep points, atomically: point, the protocol's summary
+ * columns (those of vmr_*_table_csv, in their order and format), p0, T,
+ * seed, and, when name is not NULL, one more column named name with
+ * value[i] in row i (a sweep over a configuration key). */
+VMR_API int vmr_startup_sweep_csv(const char *path, const vmr_sweep_point *pt, const vmr_startup_result *r, int n,
+                                  const char *name, const double *value);
+VMR_API int vmr_creep_sweep_csv(const char *path, const vmr_sweep_point *pt, const vmr_creep_result *r, int n,
+                                const char *name, const double *value);
+VMR_API int vmr_step_strain_sweep_csv(const char *path, const vmr_sweep_point *pt, const vmr_step_strain_result *r,
+                                      int n, const char *name, const double *value);
 
 #ifdef __cplusplus
 }
