@@ -90,16 +90,26 @@ static double field_get(const rfield *f, const void *r)
                                                                      : (double)*(const int *)p;
 }
 
+/* a number written with the fewest digits (15 to 17) that read back to it
+ * exactly (cJSON's own printing accepts 15 digits within an epsilon), null
+ * for a non-finite one */
 static void add_num(cJSON *o, const char *name, double v)
 {
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, name, v);
-    else
+    if (!isfinite(v)) {
         cJSON_AddNullToObject(o, name);
+        return;
+    }
+    char b[40];
+    for (int prec = 15; prec <= 17; prec++) {
+        snprintf(b, sizeof b, "%.*g", prec, v);
+        if (strtod(b, NULL) == v)
+            break;
+    }
+    cJSON_AddRawToObject(o, name, b);
 }
 
-/* result.json of a point: the protocol, the point, the summary (cJSON
- * prints doubles to 17 digits where 15 do not round-trip: read back exact) */
+/* result.json of a point: the protocol, the point, the summary, every
+ * number read back bit for bit */
 static int result_write(const char *path, const rproto *P, const vmr_sweep_point *pt, const void *r)
 {
     cJSON *o = cJSON_CreateObject();

@@ -361,6 +361,105 @@ static void test_refusals(void **state)
     vmr_sim_free(&s);
 }
 
+/* Points of `vmrheo sweep` (vmr_*_sweep_point_run): the result.json read
+ * back is the run's summary bit for bit, with the point; two points of one
+ * (p0, seed) share one prepared tissue (the same stress at the start) and
+ * draw their own noise (different stresses later, T > 0); a point stopped
+ * and run again ends bit for bit as the straight one; the table has the
+ * named columns. */
+static void sweep_opts_for(vmr_sweep_opts *so)
+{
+    memset(so, 0, sizeof *so);
+    vmr_params_default(&so->params);
+    so->params.N = 36;
+    vmr_prepare_opts_default(&so->prepare);
+}
+
+static void test_sweep_points(void **state)
+{
+    (void)state;
+    vmr_sweep_opts so;
+    sweep_opts_for(&so);
+    vmr_startup_opts uo;
+    vmr_startup_opts_default(&uo);
+    uo.strain = 0.2;
+    uo.segment.output_every = 20;
+    vmr_sweep_point pt[2] = {{0, 3.7, 2e-4, 0.02, 5}, {1, 3.7, 2e-4, 0.02, 5}};
+    char *d = vmr_test_tmpdir("rh_swp"), *d2 = vmr_test_tmpdir("rh_swp_stop");
+    vmr_startup_result r[2], back;
+    vmr_sweep_point bp;
+    for (int i = 0; i < 2; i++)
+        assert_int_equal(vmr_startup_sweep_point_run(d, &pt[i], &so, &uo, &r[i]), 0);
+    assert_int_equal(vmr_test_system("test $(ls %s/prepared | wc -l) -eq 1", d), 0);
+    assert_int_equal(r[0].series.n, 0); /* the summary only */
+    assert_true(r[0].sigma_start == r[1].sigma_start);
+    assert_true(r[0].steady_stress != r[1].steady_stress);
+    assert_int_equal(vmr_startup_sweep_point_done(d, 1, &bp, &back), 1);
+    assert_int_equal(bp.index, 1);
+    assert_true(bp.p0 == 3.7 && bp.T == 2e-4 && bp.value == 0.02 && bp.seed == 5);
+    assert_true(back.rate == r[1].rate && back.modulus == r[1].modulus && back.peak_stress == r[1].peak_stress &&
+                back.steady_stress == r[1].steady_stress && back.steady_stress_err == r[1].steady_stress_err &&
+                back.overshoot == r[1].overshoot && back.steps == r[1].steps);
+    assert_int_equal(vmr_startup_sweep_point_done(d, 2, NULL, NULL), 0);
+    assert_int_equal(vmr_creep_sweep_point_done(d, 0, NULL, NULL), 0); /* not a creep result */
+    /* stopped, then run again (twice if need be): the straight point */
+    stopper st = {0, 700};
+    uo.segment.stop = stop_at;
+    uo.segment.stop_user = &st;
+    vmr_startup_result x;
+    assert_int_equal(vmr_startup_sweep_point_run(d2, &pt[1], &so, &uo, &x), VMR_ERR_INTERRUPTED);
+    assert_int_equal(vmr_startup_sweep_point_done(d2, 1, NULL, NULL), 0);
+    int rc, rounds = 0;
+    do {
+        st.calls = 0;
+        rc = vmr_startup_sweep_point_run(d2, &pt[1], &so, &uo, &x);
+    } while (rc == VMR_ERR_INTERRUPTED && ++rounds < 10);
+    assert_int_equal(rc, 0);
+    print_message("start-up sweep point: stopped, then %d more stops before it finished\n", rounds);
+    assert_int_equal(vmr_test_system("cmp -s %s/points/pt0001/result.json %s/points/pt0001/result.json", d, d2), 0);
+    assert_int_equal(vmr_test_system("cmp -s %s/points/pt0001/startup.csv %s/points/pt0001/startup.csv", d, d2), 0);
+    /* the table */
+    char path[512];
+    snprintf(path, sizeof path, "%s/sweep.csv", d);
+    double kv[2] = {1.5, 2.5};
+    assert_int_equal(vmr_startup_sweep_csv(path, pt, r, 2, "active.v0", kv), 0);
+    vmr_table *t = NULL;
+    assert_int_equal(vmr_table_read(path, &t), 0);
+    assert_int_equal((int)vmr_table_rows(t), 2);
+    static const char *const cols[] = {"point", "rate", "modulus", "peak_stress", "steady_stress", "overshoot",
+                                       "steps", "p0", "T", "seed", "active.v0"};
+    for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++)
+        assert_true(vmr_table_column(t, cols[k]) >= 0);
+    double v;
+    assert_int_equal(vmr_table_number(t, 1, vmr_table_column(t, "active.v0"), 0, &v), 0);
+    assert_true(v == 2.5);
+    vmr_table_free(&t);
+    /* creep and step strain points: their result.json read back */
+    vmr_creep_opts co;
+    vmr_creep_opts_default(&co);
+    co.t_creep = 5;
+    co.t_recovery = 5;
+    vmr_sweep_point cp = {2, 3.7, 2e-4, 0.01, 5};
+    vmr_creep_result cr, cb;
+    assert_int_equal(vmr_creep_sweep_point_run(d, &cp, &so, &co, &cr), 0);
+    assert_int_equal(vmr_creep_sweep_point_done(d, 2, &bp, &cb), 1);
+    assert_true(cb.sigma0 == 0.01 && cb.compliance == cr.compliance && cb.creep_rate == cr.creep_rate &&
+                cb.flows == cr.flows && cb.recovered_strain == cr.recovered_strain && cb.steps == cr.steps);
+    vmr_step_strain_opts ko;
+    vmr_step_strain_opts_default(&ko);
+    ko.t_relax = 5;
+    vmr_sweep_point kp = {3, 3.7, 2e-4, 0.03, 5};
+    vmr_step_strain_result kr, kb;
+    assert_int_equal(vmr_step_strain_sweep_point_run(d, &kp, &so, &ko, &kr), 0);
+    assert_int_equal(vmr_step_strain_sweep_point_done(d, 3, &bp, &kb), 1);
+    assert_true(kb.gamma0 == 0.03 && kb.G0 == kr.G0 && kb.plateau == kr.plateau && kb.sigma_before == kr.sigma_before);
+    /* bad: a step of 2 */
+    kp.index = 4;
+    kp.value = 2;
+    assert_int_equal(vmr_step_strain_sweep_point_run(d, &kp, &so, &ko, &kr), VMR_ERR_INVALID);
+    assert_int_equal(vmr_step_strain_sweep_point_done(d, 4, NULL, NULL), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -368,6 +467,7 @@ int main(void)
         cmocka_unit_test(test_startup_hexagonal),     cmocka_unit_test(test_startup_overshoot),
         cmocka_unit_test(test_creep_bifurcation),     cmocka_unit_test(test_reversal),
         cmocka_unit_test(test_resume_bitwise),        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_sweep_points),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
