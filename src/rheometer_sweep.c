@@ -132,15 +132,10 @@ static int result_write(const char *path, const rproto *P, const vmr_sweep_point
 
 static int result_read(const char *path, const rproto *P, vmr_sweep_point *pt, void *r)
 {
-    unsigned char *buf;
-    size_t len;
-    int st = vmr_read_file(path, &buf, &len);
+    cJSON *o;
+    int st = vmr_json_read(path, &o);
     if (st)
         return st;
-    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    if (!o)
-        return vmr_fail(VMR_ERR_FORMAT, "%s: not JSON", path);
     memset(r, 0, P->size);
     memset(pt, 0, sizeof *pt);
     const cJSON *pr = cJSON_GetObjectItemCaseSensitive(o, "protocol");
