@@ -7,11 +7,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include "cli.h"
 #include "pool.h"
+#include "segment.h"
 #include "vmrheo/io.h"
 #include "vmrheo/flowcurve.h"
 #include "point.h"
@@ -117,99 +116,67 @@ static int point_begin(int i, const char *pdir, vmr_point_opts *po, void *user)
 }
 
 /* The points of a curve whose points start from the prepared state, run by
- * up to `workers` processes at once (each runs one point: vmr_flowcurve_opts.only,
- * the point's own noise stream, so the results are those of one process).
- * The parent keeps the manifest; afterwards vmr_flowcurve_run reads the
- * finished points back. Returns an exit status. */
+ * up to `workers` processes at once (cli/forkpool.c; each runs one point:
+ * vmr_flowcurve_opts.only, the point's own noise stream, so the results are
+ * those of one process). The parent keeps the manifest; afterwards
+ * vmr_flowcurve_run reads the finished points back. */
+typedef struct pool_ctx {
+    const run_opts *o;
+    const vmr_sim *base;
+    const vmr_flowcurve_opts *fo;
+    point_report *pr;
+    manifest_ctx *mc;
+    int n;
+} pool_ctx;
+
+static int pool_run(int i, void *user)
+{
+    const pool_ctx *x = user;
+    vmr_flowcurve_opts f1 = *x->fo;
+    f1.only = i;
+    x->pr->pc.on_begin = NULL; /* the parent writes the manifest */
+    x->pr->pc.show_progress = 0;
+    vmr_point_result *res = calloc((size_t)x->n, sizeof *res);
+    int *s1 = calloc((size_t)x->n, sizeof *s1);
+    int r = res && s1 ? vmr_flowcurve_run(x->base, x->o->out, &f1, res, s1, x->n) : VMR_ERR_NOMEM;
+    int refused = res ? res[i].refused : 0;
+    if (r != VMR_OK && r != VMR_ERR_INTERRUPTED)
+        vmr_cli_lib_error("flow curve point", r);
+    return vmr_cli_segment_status(r, refused);
+}
+
+static void pool_event(int i, int code, void *user)
+{
+    (void)i;
+    (void)code;
+    manifest_now(((pool_ctx *)user)->mc);
+}
+
 static int point_pool(const run_opts *o, const vmr_sim *base, const vmr_flowcurve_opts *fo, point_report *pr,
                       manifest_ctx *mc, int *status, int n, int workers)
 {
-    pid_t *pid = calloc((size_t)n, sizeof *pid);
-    int *st = calloc((size_t)n, sizeof *st);
-    if (!pid || !st) {
-        free(pid);
-        free(st);
-        vmr_cli_error("out of memory");
-        return VMR_EXIT_FAIL;
-    }
     /* which points are done already (an earlier invocation) */
     for (int i = 0; i < n; i++) {
         char sub[48];
         snprintf(sub, sizeof sub, "points/p%03d/result.json", i);
         char *p = vmr_cli_path(o->out, sub);
         vmr_point_result r;
-        st[i] = p && vmr_cli_file_exists(p) && vmr_point_read(p, &r) == 0 ? VMR_POINT_DONE : VMR_POINT_PENDING;
+        status[i] = p && vmr_cli_file_exists(p) && vmr_point_read(p, &r) == 0 ? VMR_POINT_DONE : VMR_POINT_PENDING;
         free(p);
     }
     if (!o->quiet)
         vmr_cli_note("flow curve: %d points from the prepared state, %d worker processes", n, workers);
-    int running = 0, next = 0, failed = 0;
-    for (;;) {
-        while (!vmr_cli_stop_signal && running < workers && next < n) {
-            if (st[next] != VMR_POINT_PENDING) {
-                next++;
-                continue;
-            }
-            fflush(NULL);
-            pid_t p = fork();
-            if (p < 0) {
-                vmr_cli_error("cannot start a worker: %s", strerror(errno));
-                break;
-            }
-            if (p == 0) {
-                vmr_flowcurve_opts f1 = *fo;
-                f1.only = next;
-                pr->pc.on_begin = NULL; /* the parent writes the manifest */
-                pr->pc.show_progress = 0;
-                vmr_point_result *res = calloc((size_t)n, sizeof *res);
-                int *s1 = calloc((size_t)n, sizeof *s1);
-                int r = res && s1 ? vmr_flowcurve_run(base, o->out, &f1, res, s1, n) : VMR_ERR_NOMEM;
-                int refused = res ? res[next].refused : 0;
-                if (r != VMR_OK && r != VMR_ERR_INTERRUPTED)
-                    vmr_cli_lib_error("flow curve point", r);
-                _exit(vmr_cli_segment_status(r, refused));
-            }
-            pid[next] = p;
-            st[next] = VMR_POINT_RUNNING;
-            running++;
-            next++;
-            memcpy(status, st, (size_t)n * sizeof *st);
-            manifest_now(mc);
-        }
-        if (running == 0)
-            break;
-        int wst;
-        pid_t p = waitpid(-1, &wst, 0);
-        if (p < 0) {
-            if (errno == EINTR) {
-                if (vmr_cli_stop_signal)
-                    for (int i = 0; i < n; i++)
-                        if (st[i] == VMR_POINT_RUNNING)
-                            kill(pid[i], SIGTERM);
-                continue;
-            }
-            break;
-        }
-        for (int i = 0; i < n; i++)
-            if (st[i] == VMR_POINT_RUNNING && pid[i] == p) {
-                int code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + (WIFSIGNALED(wst) ? WTERMSIG(wst) : 0);
-                st[i] = code == 0 ? VMR_POINT_DONE : code == VMR_EXIT_INTERRUPTED ? VMR_POINT_RUNNING : VMR_POINT_FAILED;
-                failed += code != 0 && code != VMR_EXIT_INTERRUPTED;
-                running--;
-                break;
-            }
-        memcpy(status, st, (size_t)n * sizeof *st);
-        manifest_now(mc);
-    }
-    free(pid);
-    free(st);
+    pool_ctx x = {o, base, fo, pr, mc, n};
+    /* an interrupted point stays "running": its checkpoint is resumed */
+    int failed = vmr_cli_fork_pool(n, status, workers, VMR_POINT_RUNNING, &vmr_cli_stop_signal, pool_run,
+                                   pool_event, &x);
     if (vmr_cli_stop_signal) {
         vmr_cli_note("interrupted; run the same command again to continue");
         return VMR_EXIT_INTERRUPTED;
     }
-    if (failed) {
-        vmr_cli_error("%d point%s of the flow curve failed (flowcurve.json says which); run the same command "
-                      "again to retry %s", failed, failed == 1 ? "" : "s", failed == 1 ? "it" : "them");
+    if (failed != 0) {
+        vmr_cli_error("%s of the flow curve failed (flowcurve.json says which); run the same command again to "
+                      "retry", failed < 0 ? "a worker could not start or a point" : "points");
         return VMR_EXIT_FAIL;
     }
     return VMR_EXIT_OK;

@@ -46,7 +46,8 @@ static void oscillate_help(void)
 /* --amplitudes L / --frequencies L (also --name=L) become --set oscillate.NAME=L */
 static char **rewrite_args(int argc, char **argv, int *nargc, char ***owned, int *nowned)
 {
-    char **out = calloc((size_t)argc + 1, sizeof *out);
+    /* --name=L (one word) becomes two: --set oscillate.name=L */
+    char **out = calloc(2 * (size_t)argc + 1, sizeof *out);
     char **own = calloc((size_t)argc + 1, sizeof *own);
     if (!out || !own) {
         free(out);

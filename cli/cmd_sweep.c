@@ -597,80 +597,60 @@ static void summary(int n, const int *state, vmr_cli_eta_point *ep, int workers,
             c[ST_DONE], n, c[ST_RUNNING], c[ST_FAILED], c[ST_PENDING], e, tty ? "   " : "\n");
 }
 
+/* The local pool: each pending point in a forked worker (cli/forkpool.c),
+ * the manifest after every start and end, the summary line with its ETA. */
+typedef struct local_ctx {
+    const run_opts *o;
+    const sweep_point *pts;
+    const int *state;
+    int n, workers, tty;
+    vmr_cli_eta_point *ep;
+    double last;
+} local_ctx;
+
+static int local_run(int i, void *user)
+{
+    const local_ctx *x = user;
+    return run_point(x->o, &x->pts[i]);
+}
+
+static void local_event(int i, int code, void *user)
+{
+    local_ctx *x = user;
+    if (code < 0) {
+        x->ep[i].start = vmr_cli_now();
+    } else if (code == 0) {
+        x->ep[i].finished_now = 1;
+        x->ep[i].end = vmr_cli_now();
+    }
+    write_manifest(x->o, x->pts, x->state, x->n);
+    if (code >= 0 && !x->o->quiet) {
+        int running = 0;
+        for (int k = 0; k < x->n; k++)
+            running += x->state[k] == ST_RUNNING;
+        if (!x->tty || vmr_cli_now() - x->last > 0.2 || running == 0) {
+            summary(x->n, x->state, x->ep, x->workers, x->tty);
+            x->last = vmr_cli_now();
+        }
+    }
+}
+
 static int local_pool(const run_opts *o, const sweep_point *pts, int *state, int n, int workers)
 {
-    pid_t *pid = calloc((size_t)(n > 0 ? n : 1), sizeof *pid);
     vmr_cli_eta_point *ep = calloc((size_t)(n > 0 ? n : 1), sizeof *ep);
-    if (!pid || !ep) {
-        free(pid);
-        free(ep);
+    if (!ep) {
         vmr_cli_error("out of memory");
         return VMR_EXIT_FAIL;
     }
     for (int i = 0; i < n; i++)
         ep[i].steps = proto->cost(&o->cfg, &pts[i]);
-    int running = 0, next = 0, rc = VMR_EXIT_OK;
-    int tty = !o->quiet && isatty(2);
-    double last = 0;
-    for (;;) {
-        while (!vmr_cli_stop_signal && running < workers && next < n) {
-            if (state[next] != ST_PENDING) {
-                next++;
-                continue;
-            }
-            fflush(NULL);
-            pid_t p = fork();
-            if (p < 0) {
-                vmr_cli_error("cannot start a worker: %s", strerror(errno));
-                break;
-            }
-            if (p == 0)
-                _exit(run_point(o, &pts[next]));
-            pid[next] = p;
-            ep[next].start = vmr_cli_now();
-            state[next] = ST_RUNNING;
-            running++;
-            next++;
-            write_manifest(o, pts, state, n);
-        }
-        if (running == 0)
-            break;
-        int wst;
-        pid_t p = waitpid(-1, &wst, 0);
-        if (p < 0) {
-            if (errno == EINTR) {
-                if (vmr_cli_stop_signal)
-                    for (int i = 0; i < n; i++)
-                        if (state[i] == ST_RUNNING)
-                            kill(pid[i], SIGTERM);
-                continue;
-            }
-            break;
-        }
-        for (int i = 0; i < n; i++)
-            if (state[i] == ST_RUNNING && pid[i] == p) {
-                int code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + (WIFSIGNALED(wst) ? WTERMSIG(wst) : 0);
-                state[i] = code == 0 ? ST_DONE : code == VMR_EXIT_INTERRUPTED ? ST_PENDING : ST_FAILED;
-                if (code == 0) {
-                    ep[i].finished_now = 1;
-                    ep[i].end = vmr_cli_now();
-                }
-                running--;
-                break;
-            }
-        write_manifest(o, pts, state, n);
-        if (!o->quiet && (!tty || vmr_cli_now() - last > 0.2 || running == 0)) {
-            summary(n, state, ep, workers, tty);
-            last = vmr_cli_now();
-        }
-    }
-    if (tty)
+    local_ctx x = {o, pts, state, n, workers, !o->quiet && isatty(2), ep, 0};
+    /* an interrupted point is pending again: the next invocation resumes it */
+    vmr_cli_fork_pool(n, state, workers, ST_PENDING, &vmr_cli_stop_signal, local_run, local_event, &x);
+    if (x.tty)
         fputc('\n', stderr);
-    free(pid);
     free(ep);
-    if (vmr_cli_stop_signal)
-        rc = VMR_EXIT_INTERRUPTED;
-    return rc;
+    return vmr_cli_stop_signal ? VMR_EXIT_INTERRUPTED : VMR_EXIT_OK;
 }
 
 #ifdef VMR_HAVE_MPI

@@ -39,4 +39,17 @@ typedef struct {
  * the model's time of every pending point plus what is left of each running
  * one's, spread over `workers`, and at least the longest single piece. */
 double vmr_cli_sweep_eta(const vmr_cli_eta_point *pts, int n, int workers, double now);
+
+/* Run the jobs i in [0, n) whose state is VMR_POINT_PENDING (enum
+ * vmr_point_state) in forked worker processes, at most `workers` at once
+ * (cli/forkpool.c): the child exits with run(i, user); exit 0 marks the job
+ * VMR_POINT_DONE, 130 (interrupted) interrupted_state, anything else
+ * VMR_POINT_FAILED. event(i, code, user), if not NULL, runs in the parent
+ * after each start (code -1) and each end (the exit code). No job starts once
+ * *stop is set, and then the running ones get SIGTERM (they checkpoint and
+ * exit 130). Returns the number of failed jobs, or -1 when a worker could not
+ * be started (the others were waited for). */
+#include <signal.h>
+int vmr_cli_fork_pool(int n, int *state, int workers, int interrupted_state, volatile sig_atomic_t *stop,
+                      int (*run)(int i, void *user), void (*event)(int i, int code, void *user), void *user);
 #endif

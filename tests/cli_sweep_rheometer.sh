@@ -120,7 +120,7 @@ cmp -s "$D/ss/points/pt0000/step_strain.csv" "$D/ss1/points/p000/step_strain.csv
 
 # ---- a creep sweep at T > 0 killed after a checkpoint, then run again: the straight sweep's outputs
 KC=("${DIS[@]}" --set dynamics.T=1e-3 --set sweep.protocol=creep --set sweep.values=0.005,0.02
-    --set creep.time=80 --set creep.recovery_time=80 --set run.output_every=50 --set run.checkpoint_wall=0
+    --set creep.time=400 --set creep.recovery_time=400 --set run.output_every=50 --set run.checkpoint_wall=0
     --set run.checkpoint_every=1500 --workers 1)
 expect_status 0 "$V" sweep "${KC[@]}" --out "$D/kref"
 # SIGKILL the process group pg (parent and worker) once FILE exists, looked at while it is stopped
