@@ -17,22 +17,6 @@
 #include "outdir.h"
 #include "runcommon.h"
 
-static int check_manifest(const char *path, const char *cfgtext)
-{
-    unsigned char *buf;
-    size_t len;
-    if (!vmr_cli_file_exists(path))
-        return 0;
-    if (vmr_read_file(path, &buf, &len) != 0)
-        return -1;
-    cJSON *m = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    const cJSON *c = m ? cJSON_GetObjectItemCaseSensitive(m, "config_text") : NULL;
-    int same = cJSON_IsString(c) && strcmp(c->valuestring, cfgtext) == 0;
-    cJSON_Delete(m);
-    return same ? 1 : -1;
-}
-
 static int write_manifest(const char *path, const run_opts *o, const char *cfgtext, const double *vals,
                           const enum vmr_point_direction *dir, const int *status, int n)
 {
@@ -236,7 +220,7 @@ int vmr_cli_flowcurve(int argc, char **argv)
         return r;
     }
     char *man = vmr_cli_path(o.out, "flowcurve.json");
-    int same = check_manifest(man, cfgtext);
+    int same = vmr_cli_same_config(man, cfgtext, NULL);
     if (same < 0) {
         vmr_cli_error("%s holds a flow curve with another configuration; nothing was changed. Choose "
                       "another --out, or --force to delete it and start over", o.out);

@@ -103,22 +103,6 @@ static char **rewrite_args(int argc, char **argv, int *nargc, char ***owned, int
     return out;
 }
 
-static int check_manifest(const char *path, const char *cfgtext)
-{
-    unsigned char *buf;
-    size_t len;
-    if (!vmr_cli_file_exists(path))
-        return 0;
-    if (vmr_read_file(path, &buf, &len) != 0)
-        return -1;
-    cJSON *m = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    const cJSON *c = m ? cJSON_GetObjectItemCaseSensitive(m, "config_text") : NULL;
-    int same = cJSON_IsString(c) && strcmp(c->valuestring, cfgtext) == 0;
-    cJSON_Delete(m);
-    return same ? 1 : -1;
-}
-
 typedef struct osc_ctx {
     const run_opts *o;
     const char *run_json;
@@ -436,7 +420,7 @@ int vmr_cli_oscillate(int argc, char **argv)
     if ((rc = vmr_cli_open_out(&o, VMR_OUTDIR_CONTINUE, own)) != 0)
         goto out;
     rj = vmr_cli_path(o.out, "run.json");
-    if (check_manifest(rj, cfgtext) < 0) {
+    if (vmr_cli_same_config(rj, cfgtext, NULL) < 0) {
         vmr_cli_error("%s holds an oscillation with another configuration; nothing was changed. Choose another "
                       "--out, or --force to delete it and start over", o.out);
         rc = VMR_EXIT_USAGE;

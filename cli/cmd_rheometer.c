@@ -88,24 +88,6 @@ static void reversal_help(void)
 }
 
 /* run.json's config_text of an earlier invocation: 1 same, 0 none, -1 other */
-static int same_config(const char *path, const char *cfgtext, const char *command)
-{
-    if (!vmr_cli_file_exists(path))
-        return 0;
-    unsigned char *buf;
-    size_t len;
-    if (vmr_read_file(path, &buf, &len) != 0)
-        return -1;
-    cJSON *m = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    const cJSON *c = m ? cJSON_GetObjectItemCaseSensitive(m, "config_text") : NULL;
-    const cJSON *k = m ? cJSON_GetObjectItemCaseSensitive(m, "command") : NULL;
-    int same = cJSON_IsString(c) && strcmp(c->valuestring, cfgtext) == 0 && cJSON_IsString(k) &&
-               strcmp(k->valuestring, command) == 0;
-    cJSON_Delete(m);
-    return same ? 1 : -1;
-}
-
 static void add_num(cJSON *o, const char *name, double v)
 {
     if (isfinite(v))
@@ -357,7 +339,7 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
     vmr_sim *base = NULL;
     int rc = VMR_EXIT_OK, resume = 0;
     void *res = NULL;
-    int same = same_config(rj, cfgtext, command);
+    int same = vmr_cli_same_config(rj, cfgtext, command);
     if (same < 0) {
         vmr_cli_error("%s holds a test with another configuration or command; nothing was changed. Choose "
                       "another --out, or --force to delete it and start over", o.out);

@@ -472,3 +472,20 @@ vmr_segment_opts vmr_cli_segment_opts(const run_opts *o, const char *meta)
 
 int vmr_cli_show_progress(const run_opts *o) { return !o->quiet && isatty(2); }
 
+int vmr_cli_same_config(const char *path, const char *cfgtext, const char *command)
+{
+    if (!vmr_cli_file_exists(path))
+        return 0;
+    unsigned char *buf;
+    size_t len;
+    if (vmr_read_file(path, &buf, &len) != 0)
+        return -1;
+    cJSON *m = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    const cJSON *c = m ? cJSON_GetObjectItemCaseSensitive(m, "config_text") : NULL;
+    const cJSON *k = m ? cJSON_GetObjectItemCaseSensitive(m, "command") : NULL;
+    int same = cJSON_IsString(c) && strcmp(c->valuestring, cfgtext) == 0 &&
+               (!command || (cJSON_IsString(k) && strcmp(k->valuestring, command) == 0));
+    cJSON_Delete(m);
+    return same ? 1 : -1;
+}

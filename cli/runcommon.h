@@ -65,6 +65,11 @@ int vmr_cli_check_prepared(const run_opts *o, const vmr_sim *s, const char *what
  * exit status (messages printed). */
 int vmr_cli_starting_state(const run_opts *o, const char *prep, vmr_sim **base, prep_info *pi, int *loaded,
                            int *fresh);
+/* Whether the JSON manifest at path (flowcurve.json, run.json, ...) was
+ * written for cfgtext (its "config_text") and, when command is not NULL, by
+ * that command (its "command"): 0 no such file, 1 the same, -1 another or
+ * unreadable. */
+int vmr_cli_same_config(const char *path, const char *cfgtext, const char *command);
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 /* Write a JSON document atomically (0 or a vmr_status). */
