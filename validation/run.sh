@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# The validation campaign at the paper's protocol (issue 17; validation/README.md): resumable
+# over sessions and machines. Each part is a `vmrheo sweep` in validation/runs/PART (states,
+# time series; not committed); its results (manifest.json, every finished point's result.json,
+# sweep.csv) are copied to validation/results/PART (committed). On a machine without the run
+# directory the committed results are put back first, so the sweep skips the finished points
+# and runs only the others. Run it again to continue; Ctrl-C (or the end of a session) stops the
+# running points at a checkpoint (kept in runs/, local to the machine).
+#
+#   validation/run.sh PART... [--workers K] [--vmrheo PATH] [--smoke] [--root DIR]
+#   PART: jump (item 2), size (item 3: N = 100, 400), size1600 (item 3: N = 1600, one seed),
+#         list (the parts and their state)
+#   --smoke: tiny points into runs-smoke/ and results-smoke/ (tests the driver only)
+#   --root DIR: runs/ and results/ under DIR instead of validation/ (tests)
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+vm=""
+workers=0
+smoke=0
+root=""
+parts=()
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --workers) workers=${2:?}; shift 2 ;;
+    --vmrheo) vm=${2:?}; shift 2 ;;
+    --smoke) smoke=1; shift ;;
+    --root) root=${2:?}; shift 2 ;;
+    -h | --help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "run.sh: unknown option $1" >&2; exit 2 ;;
+    *) parts+=("$1"); shift ;;
+    esac
+done
+[ ${#parts[@]} -gt 0 ] || { echo "run.sh: name a part (jump, size, size1600, list)" >&2; exit 2; }
+if [ -z "$vm" ]; then
+    for c in "$here/../build/vmrheo" "$(command -v vmrheo 2>/dev/null || true)"; do
+        if [ -n "$c" ] && [ -x "$c" ]; then vm=$c; break; fi
+    done
+fi
+[ -n "$vm" ] && [ -x "$vm" ] || { echo "run.sh: no vmrheo program (--vmrheo PATH)" >&2; exit 2; }
+base=${root:-$here}
+runs=$base/runs
+res=$base/results
+SM=()
+if [ "$smoke" = 1 ]; then
+    runs=$base/runs-smoke
+    res=$base/results-smoke
+    SM=(--set tissue.N=16 --set prepare.time_hot=2 --set flowcurve.point_strain=0.3 --set flowcurve.transient_strain=0.1
+        --set flowcurve.points=2 --set flowcurve.min=1e-2 --set sweep.seeds=1 --set sweep.p0=3.9,3.96)
+fi
+# the parts: configuration file and its --set overrides
+part_args() { # PART -> ini and overrides on stdout, one per line
+    case "$1" in
+    jump) echo jump_points.ini ;;
+    size) echo finite_size.ini ;;
+    size1600) printf '%s\n' finite_size.ini --set sweep.key_values=1600 --set sweep.seeds=1 ;;
+    *) return 1 ;;
+    esac
+}
+log() { printf '[validation] %s\n' "$1" >&2; }
+
+save_results() { # PART: the run's results into results/PART (atomically per file)
+    local p=$1 d=$runs/$1 r=$res/$1
+    mkdir -p "$r/points"
+    [ -f "$d/manifest.json" ] && cp "$d/manifest.json" "$r/manifest.json.tmp" && mv "$r/manifest.json.tmp" "$r/manifest.json"
+    [ -f "$d/sweep.csv" ] && cp "$d/sweep.csv" "$r/sweep.csv.tmp" && mv "$r/sweep.csv.tmp" "$r/sweep.csv"
+    local n=0 f
+    for f in "$d"/points/*/result.json; do
+        [ -f "$f" ] || continue
+        local pt; pt=$(basename "$(dirname "$f")")
+        mkdir -p "$r/points/$pt"
+        cmp -s "$f" "$r/points/$pt/result.json" || { cp "$f" "$r/points/$pt/result.json.tmp" && mv "$r/points/$pt/result.json.tmp" "$r/points/$pt/result.json"; }
+        n=$((n + 1))
+    done
+    log "$p: $n finished points in ${r#"$base"/}"
+}
+
+restore_results() { # PART: a run directory made from the committed results (another machine)
+    local d=$runs/$1 r=$res/$1 f
+    [ -d "$d" ] || [ ! -f "$r/manifest.json" ] || {
+        log "$1: no run directory here; starting from the committed results"
+        mkdir -p "$d/points"
+        cp "$r/manifest.json" "$d/manifest.json"
+        for f in "$r"/points/*/result.json; do
+            [ -f "$f" ] || continue
+            mkdir -p "$d/points/$(basename "$(dirname "$f")")"
+            cp "$f" "$d/points/$(basename "$(dirname "$f")")/result.json"
+        done
+    }
+}
+
+for p in "${parts[@]}"; do
+    if [ "$p" = list ]; then
+        for q in jump size size1600; do
+            if [ -f "$res/$q/manifest.json" ]; then
+                echo "$q: $(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary'])" "$res/$q/manifest.json" 2>/dev/null || echo '?')"
+            else echo "$q: not started"; fi
+        done
+        continue
+    fi
+    mapfile -t A < <(part_args "$p") || { echo "run.sh: unknown part '$p'" >&2; exit 2; }
+    [ ${#A[@]} -gt 0 ] || { echo "run.sh: unknown part '$p'" >&2; exit 2; }
+    ini=$here/${A[0]}
+    mkdir -p "$runs"
+    restore_results "$p"
+    log "$p: vmrheo sweep ${A[0]} ${A[*]:1} (workers ${workers})"
+    rc=0
+    "$vm" sweep "$ini" "${A[@]:1}" ${SM[@]+"${SM[@]}"} --workers "$workers" --quiet --out "$runs/$p" || rc=$?
+    save_results "$p"
+    # exit 1: some points failed (manifest.json says which): kept, the others go on; 130: stopped
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || exit "$rc"
+done

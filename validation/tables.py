@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""Tables of the validation campaign (validation/README.md) from the committed
+results: read results/PART/sweep.csv by column name, write results/PART/*.csv
+and print them as markdown.
+
+  jump: per (p0, seed) the steepest rise of ln sigma between consecutive rates
+        (gdot_c their geometric mean, the stress ratio), per p0 the mean gdot_c
+        over seeds with its standard error, and the steadiness of every point.
+  size, size1600: per (N, gdot) the seed mean of sigma with its standard error.
+
+Usage: validation/tables.py [--root DIR] [PART...]   (default: every part with a sweep.csv;
+       DIR: where results/ is, default validation/)
+"""
+import csv
+import math
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))  # --root changes it
+
+
+def rows(part):
+    p = os.path.join(HERE, "results", part, "sweep.csv")
+    if not os.path.exists(p):
+        return None
+    with open(p, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def write(part, name, header, table):
+    p = os.path.join(HERE, "results", part, name)
+    with open(p + ".tmp", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(table)
+    os.replace(p + ".tmp", p)
+    print(f"\n{part}/{name}\n")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for r in table:
+        print("| " + " | ".join(str(x) for x in r) + " |")
+
+
+def mean_se(xs):
+    n = len(xs)
+    if n == 0:
+        return float("nan"), float("nan")
+    m = sum(xs) / n
+    if n < 2:
+        return m, float("nan")
+    v = sum((x - m) ** 2 for x in xs) / (n - 1)
+    return m, math.sqrt(v / n)
+
+
+def jump(r):
+    steady = [(x["p0"], x["seed"], x["target"], x["steady"], x["reason"], x["drift"]) for x in r]
+    write("jump", "steadiness.csv", ["p0", "seed", "gdot", "steady", "reason", "drift"], steady)
+    by = {}
+    for x in r:
+        by.setdefault((float(x["p0"]), int(x["seed"])), []).append((float(x["gdot"]), float(x["sigma"])))
+    per = []
+    for (p0, seed), pts in sorted(by.items()):
+        pts.sort()
+        best = None
+        for (g1, s1), (g2, s2) in zip(pts, pts[1:]):
+            if s1 > 0 and s2 > 0:
+                slope = math.log(s2 / s1) / math.log(g2 / g1)
+                if best is None or slope > best[0]:
+                    best = (slope, g1, g2, s2 / s1)
+        if best:
+            per.append((p0, seed, best))
+    write("jump", "jump_per_seed.csv", ["p0", "seed", "G_max", "gdot_lo", "gdot_hi", "gdot_c", "stress_ratio"],
+          [(p0, s, "%.3g" % b[0], "%.3g" % b[1], "%.3g" % b[2], "%.3g" % math.sqrt(b[1] * b[2]), "%.3g" % b[3])
+           for p0, s, b in per])
+    out = []
+    for p0 in sorted({p for p, _, _ in per}):
+        lg = [math.log(math.sqrt(b[1] * b[2])) for p, _, b in per if p == p0]
+        m, se = mean_se(lg)
+        G = [b[0] for p, _, b in per if p == p0]
+        out.append((p0, len(lg), "%.3g" % math.exp(m), "%.2g" % (math.exp(m) * se) if se == se else "nan",
+                    "%.3g" % min(G), "%.3g" % max(G)))
+    write("jump", "gdot_c.csv", ["p0", "seeds", "gdot_c", "gdot_c_err", "G_max_min", "G_max_max"], out)
+
+
+def size(part, r):
+    by = {}
+    for x in r:
+        by.setdefault((int(float(x["tissue.N"])), float(x["gdot"])), []).append(float(x["sigma"]))
+    out = []
+    for (n, g), s in sorted(by.items()):
+        m, se = mean_se(s)
+        out.append((n, "%.3g" % g, len(s), "%.4g" % m, "%.2g" % se if se == se else "nan"))
+    write(part, "sigma_by_N.csv", ["N", "gdot", "seeds", "sigma", "sigma_err"], out)
+
+
+def main(argv):
+    global HERE
+    if argv[:1] == ["--root"]:
+        HERE, argv = argv[1], argv[2:]
+    parts = argv or ["jump", "size", "size1600"]
+    for p in parts:
+        r = rows(p)
+        if r is None:
+            continue
+        if p == "jump":
+            jump(r)
+        else:
+            size(p, r)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
