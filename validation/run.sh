@@ -9,7 +9,7 @@
 #
 #   validation/run.sh PART... [--workers K] [--vmrheo PATH] [--smoke] [--root DIR]
 #   PART: jump (item 2), size (item 3: N = 100, 400), size1600 (item 3: N = 1600, one seed),
-#         list (the parts and their state)
+#         size100b (N = 100, seeds 3-8), size1600b (N = 1600, seed 2), list (the parts and their state)
 #   --smoke: tiny points into runs-smoke/ and results-smoke/ (tests the driver only)
 #   --root DIR: runs/ and results/ under DIR instead of validation/ (tests)
 set -euo pipefail
@@ -53,6 +53,8 @@ part_args() { # PART -> ini and overrides on stdout, one per line
     jump) echo jump_points.ini ;;
     size) echo finite_size.ini ;;
     size1600) printf '%s\n' finite_size.ini --set sweep.key_values=1600 --set sweep.seeds=1 ;;
+    size100b) printf '%s\n' finite_size.ini --set sweep.key_values=100 --set sweep.seeds=3,4,5,6,7,8 ;;
+    size1600b) printf '%s\n' finite_size.ini --set sweep.key_values=1600 --set sweep.seeds=2 ;;
     *) return 1 ;;
     esac
 }
@@ -90,7 +92,7 @@ restore_results() { # PART: a run directory made from the committed results (ano
 
 for p in "${parts[@]}"; do
     if [ "$p" = list ]; then
-        for q in jump size size1600; do
+        for q in jump size size1600 size100b size1600b; do
             if [ -f "$res/$q/manifest.json" ]; then
                 echo "$q: $(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary'])" "$res/$q/manifest.json" 2>/dev/null || echo '?')"
             else echo "$q: not started"; fi

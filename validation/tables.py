@@ -97,7 +97,7 @@ def main(argv):
     global HERE
     if argv[:1] == ["--root"]:
         HERE, argv = argv[1], argv[2:]
-    parts = argv or ["jump", "size", "size1600"]
+    parts = argv or ["jump", "size", "size1600", "size100b", "size1600b"]
     for p in parts:
         r = rows(p)
         if r is None:
