@@ -412,14 +412,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
         if (kind == K_CREEP) {
             vmr_creep_result *x = (vmr_creep_result *)res + i;
             vmr_creep_opts co;
-            vmr_creep_opts_default(&co);
+            vmr_cli_creep_opts(c, &seg, &co);
             co.sigma0 = vals[i];
-            co.t_creep = c->cr_time;
-            co.t_recovery = c->cr_recovery;
-            co.B = c->cr_B;
-            co.late_fraction = c->cr_late;
-            co.flow_strain = c->cr_flow_strain;
-            co.segment = seg;
             st = vmr_creep_run(base, pd, &co, resume, x);
             if (show)
                 fputc('\n', stderr); /* end the progress line */
@@ -445,13 +439,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
         } else if (kind == K_STARTUP) {
             vmr_startup_result *x = (vmr_startup_result *)res + i;
             vmr_startup_opts so;
-            vmr_startup_opts_default(&so);
+            vmr_cli_startup_opts(c, &seg, &so);
             so.rate = vals[i];
-            so.strain = c->su_strain;
-            so.linear_strain = c->su_linear;
-            so.peak_window = c->su_window;
-            so.late_fraction = c->su_late;
-            so.segment = seg;
             st = vmr_startup_run(base, pd, &so, resume, x);
             if (show)
                 fputc('\n', stderr); /* end the progress line */
@@ -478,11 +467,7 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
         } else if (kind == K_STEP) {
             vmr_step_strain_result *x = (vmr_step_strain_result *)res;
             vmr_step_strain_opts so;
-            vmr_step_strain_opts_default(&so);
-            so.gamma0 = c->ss_gamma0;
-            so.t_relax = c->ss_time;
-            so.late_fraction = c->ss_late;
-            so.segment = seg;
+            vmr_cli_step_strain_opts(c, &seg, &so);
             st = vmr_step_strain_run(base, pd, &so, resume, x);
             if (show)
                 fputc('\n', stderr); /* end the progress line */

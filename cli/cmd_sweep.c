@@ -298,34 +298,20 @@ static vmr_segment_opts rheo_segment(const run_opts *o, const char *meta)
 
 static void startup_opts_of(const run_opts *o, const char *meta, vmr_startup_opts *so)
 {
-    const vmr_cli_config *c = &o->cfg;
-    vmr_startup_opts_default(so);
-    so->strain = c->su_strain;
-    so->linear_strain = c->su_linear;
-    so->peak_window = c->su_window;
-    so->late_fraction = c->su_late;
-    so->segment = rheo_segment(o, meta);
+    vmr_segment_opts seg = rheo_segment(o, meta);
+    vmr_cli_startup_opts(&o->cfg, &seg, so);
 }
 
 static void creep_opts_of(const run_opts *o, const char *meta, vmr_creep_opts *co)
 {
-    const vmr_cli_config *c = &o->cfg;
-    vmr_creep_opts_default(co);
-    co->t_creep = c->cr_time;
-    co->t_recovery = c->cr_recovery;
-    co->B = c->cr_B;
-    co->late_fraction = c->cr_late;
-    co->flow_strain = c->cr_flow_strain;
-    co->segment = rheo_segment(o, meta);
+    vmr_segment_opts seg = rheo_segment(o, meta);
+    vmr_cli_creep_opts(&o->cfg, &seg, co);
 }
 
 static void step_opts_of(const run_opts *o, const char *meta, vmr_step_strain_opts *so)
 {
-    const vmr_cli_config *c = &o->cfg;
-    vmr_step_strain_opts_default(so);
-    so->t_relax = c->ss_time;
-    so->late_fraction = c->ss_late;
-    so->segment = rheo_segment(o, meta);
+    vmr_segment_opts seg = rheo_segment(o, meta);
+    vmr_cli_step_strain_opts(&o->cfg, &seg, so);
 }
 
 /* a list, or the one fallback value */

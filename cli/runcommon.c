@@ -489,3 +489,33 @@ int vmr_cli_same_config(const char *path, const char *cfgtext, const char *comma
     cJSON_Delete(m);
     return same ? 1 : -1;
 }
+
+void vmr_cli_startup_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_startup_opts *so)
+{
+    vmr_startup_opts_default(so);
+    so->strain = c->su_strain;
+    so->linear_strain = c->su_linear;
+    so->peak_window = c->su_window;
+    so->late_fraction = c->su_late;
+    so->segment = *seg;
+}
+
+void vmr_cli_creep_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_creep_opts *co)
+{
+    vmr_creep_opts_default(co);
+    co->t_creep = c->cr_time;
+    co->t_recovery = c->cr_recovery;
+    co->B = c->cr_B;
+    co->late_fraction = c->cr_late;
+    co->flow_strain = c->cr_flow_strain;
+    co->segment = *seg;
+}
+
+void vmr_cli_step_strain_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_step_strain_opts *so)
+{
+    vmr_step_strain_opts_default(so);
+    so->gamma0 = c->ss_gamma0;
+    so->t_relax = c->ss_time;
+    so->late_fraction = c->ss_late;
+    so->segment = *seg;
+}

@@ -8,6 +8,7 @@
 #include "segment.h"
 #include "vmrheo/prepare.h"
 #include "vmrheo/point.h"
+#include "vmrheo/rheometer.h"
 
 /* Most --set options of one command. */
 #define VMR_CLI_MAX_SETS 512
@@ -70,6 +71,12 @@ int vmr_cli_starting_state(const run_opts *o, const char *prep, vmr_sim **base, 
  * that command (its "command"): 0 no such file, 1 the same, -1 another or
  * unreadable. */
 int vmr_cli_same_config(const char *path, const char *cfgtext, const char *command);
+/* The [startup], [creep] and [step_strain] keys onto the library's options
+ * with the segment seg (the value itself, rate, sigma0 or gamma0, is the
+ * caller's): one mapping for the commands and the sweep's rows. */
+void vmr_cli_startup_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_startup_opts *so);
+void vmr_cli_creep_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_creep_opts *co);
+void vmr_cli_step_strain_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_step_strain_opts *so);
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 /* Write a JSON document atomically (0 or a vmr_status). */
