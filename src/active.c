@@ -242,25 +242,49 @@ void vmr_active_advance(struct vmr_sim *s)
 /* ---------------------------------------------------------------- the force term */
 
 /* The self-propulsion force xi v_i of vertex v (ABP), from the cosines and
- * sines of the polarities (a->nx, a->ny, filled by polarity_sincos). */
-static inline void abp_vertex_force(const vmr_sim *s, int v, double *fx, double *fy)
+ * sines of the polarities (a->nx, a->ny, filled by polarity_sincos): the
+ * length-weighted distribution and the cells one. */
+static inline void abp_force_length(const vmr_sim *s, int v, double *fx, double *fy)
 {
     const vmr_mesh *m = &s->m;
     const double *nx = s->act.nx, *ny = s->act.ny;
-    const int *vc = m->vc + 3 * v;
+    const int *vc = m->vc + 3 * v, *ve = m->vhe + 3 * v;
+    const double k = s->p.xi * s->p.active_v0 / 12.0;
+    double l0 = m->el[ve[0]], l1 = m->el[ve[1]], l2 = m->el[ve[2]];
+    double LT = l0 + l1 + l2;
+    /* cell vc[k] lies between the half-edges k and k + 1 */
+    double w0 = (l0 + l1) / LT, w1 = (l1 + l2) / LT, w2 = (l2 + l0) / LT;
+    *fx = k * (w0 * nx[vc[0]] + w1 * nx[vc[1]] + w2 * nx[vc[2]]);
+    *fy = k * (w0 * ny[vc[0]] + w1 * ny[vc[1]] + w2 * ny[vc[2]]);
+}
+
+static inline void abp_force_cells(const vmr_sim *s, int v, double *fx, double *fy)
+{
+    const double *nx = s->act.nx, *ny = s->act.ny;
+    const int *vc = s->m.vc + 3 * v;
+    const double k = s->p.xi * s->p.active_v0 / 3.0;
+    *fx = k * (nx[vc[0]] + nx[vc[1]] + nx[vc[2]]);
+    *fy = k * (ny[vc[0]] + ny[vc[1]] + ny[vc[2]]);
+}
+
+/* add the self-propulsion of every vertex to (fx, fy): the step's hot loop,
+ * one loop per distribution */
+static void abp_add_forces(vmr_sim *s, double *restrict fxs, double *restrict fys)
+{
+    const int nv = s->m.nv;
+    double fx, fy;
     if (s->p.active_distribution == VMR_ACTIVE_LENGTH) {
-        const double k = s->p.xi * s->p.active_v0 / 12.0;
-        const int *ve = m->vhe + 3 * v;
-        double l0 = m->el[ve[0]], l1 = m->el[ve[1]], l2 = m->el[ve[2]];
-        double LT = l0 + l1 + l2;
-        /* cell vc[k] lies between the half-edges k and k + 1 */
-        double w0 = (l0 + l1) / LT, w1 = (l1 + l2) / LT, w2 = (l2 + l0) / LT;
-        *fx = k * (w0 * nx[vc[0]] + w1 * nx[vc[1]] + w2 * nx[vc[2]]);
-        *fy = k * (w0 * ny[vc[0]] + w1 * ny[vc[1]] + w2 * ny[vc[2]]);
+        for (int v = 0; v < nv; v++) {
+            abp_force_length(s, v, &fx, &fy);
+            fxs[v] += fx;
+            fys[v] += fy;
+        }
     } else {
-        const double k = s->p.xi * s->p.active_v0 / 3.0;
-        *fx = k * (nx[vc[0]] + nx[vc[1]] + nx[vc[2]]);
-        *fy = k * (ny[vc[0]] + ny[vc[1]] + ny[vc[2]]);
+        for (int v = 0; v < nv; v++) {
+            abp_force_cells(s, v, &fx, &fy);
+            fxs[v] += fx;
+            fys[v] += fy;
+        }
     }
 }
 
@@ -272,12 +296,7 @@ static void active_forces(vmr_sim *s)
         return;
     if (a->model == VMR_ACTIVE_ABP) {
         polarity_sincos(m->nc, a->theta, a->nx, a->ny);
-        for (int v = 0; v < m->nv; v++) {
-            double fx, fy;
-            abp_vertex_force(s, v, &fx, &fy);
-            m->fx[v] += fx;
-            m->fy[v] += fy;
-        }
+        abp_add_forces(s, m->fx, m->fy);
     } else if (a->model == VMR_ACTIVE_AOUP && !vmr_active_white(&s->p)) {
         aoup_cache(s);
         for (int v = 0; v < m->nv; v++) {
@@ -307,7 +326,10 @@ void vmr_active_swim_stress(vmr_sim *s, double sw[3])
         polarity_sincos(m->nc, a->theta, a->nx, a->ny);
         for (int v = 0; v < m->nv; v++) {
             double fx, fy;
-            abp_vertex_force(s, v, &fx, &fy);
+            if (s->p.active_distribution == VMR_ACTIVE_LENGTH)
+                abp_force_length(s, v, &fx, &fy);
+            else
+                abp_force_cells(s, v, &fx, &fy);
             xx += fx * fx;
             xy += fx * fy;
             yy += fy * fy;
