@@ -343,6 +343,23 @@ void vmr_cli_prepare_opts(const vmr_cli_config *c, vmr_prepare_opts *po)
     po->minimize.t1_rounds = c->prep_t1_rounds;
 }
 
+/* The preparation's progress line (a tty only, as the run's): the hot run's
+ * steps and ETA, then FIRE's iterations and max |F| against the target. */
+static void prep_progress(const vmr_prepare_progress *p, void *user)
+{
+    (void)user;
+    if (strcmp(p->phase, "hot run") == 0) {
+        long t = p->eta_seconds >= 0 ? (long)(p->eta_seconds + 0.5) : -1;
+        if (t >= 0)
+            fprintf(stderr, "\rpreparing: hot run step %ld/%ld | %.0f s | ETA %02ld:%02ld:%02ld   ", p->done,
+                    p->total, p->wall, t / 3600, (t / 60) % 60, t % 60);
+        else
+            fprintf(stderr, "\rpreparing: hot run step %ld/%ld | %.0f s   ", p->done, p->total, p->wall);
+    } else
+        fprintf(stderr, "\rpreparing: FIRE iteration %ld | max |F| %.3g (target %.3g) | %.0f s   ", p->done,
+                p->max_force, p->ftol, p->wall);
+}
+
 /* The preparation protocol (vmr_prepare, docs/physics.md): tessellation, hot
  * run at T_hot, instantaneous quench to T = 0, minimisation with T1s (the
  * [prepare] keys). A minimisation that does not converge still returns the
@@ -353,10 +370,20 @@ int vmr_cli_prepare_sim(const run_opts *o, vmr_sim **out, prep_info *pi)
     vmr_cli_prepare_opts(&o->cfg, &po);
     if (vmr_cli_prep_stops_on_signal)
         po.stop = vmr_cli_stop_requested;
-    if (!o->quiet && isatty(2))
+    const int tty = !o->quiet && isatty(2);
+    if (tty) {
         vmr_cli_note("preparing: %d cells, hot run of %ld steps at T = %g, then FIRE", o->cfg.p.N,
                      (long)llround(po.time_hot / o->cfg.p.dt), po.T_hot);
+        po.progress = prep_progress;
+        po.progress_every = o->cfg.progress_every > 0 ? o->cfg.progress_every : 1.0;
+    }
     int st = vmr_prepare(&o->cfg.p, &po, out, pi);
+    if (tty) {
+        fputc('\n', stderr);
+        if (st == VMR_OK)
+            vmr_cli_note("prepared in %.1f s: hot run %.1f s, FIRE %ld iterations (max |F| %.3g)", pi->wall,
+                         pi->hot_wall, pi->fire_iterations, pi->max_force);
+    }
     if (st == VMR_ERR_INTERRUPTED) {
         vmr_cli_error("interrupted by signal %d during the preparation (%s: %s); nothing was saved, run the same "
                       "command again to start over", (int)vmr_cli_stop_signal, pi->phase, vmr_error_detail());
@@ -448,6 +475,7 @@ void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi)
     cJSON_AddNumberToObject(p, "fourfold_vertices", pi->fourfold);
     cJSON_AddNumberToObject(p, "max_force_vertex", pi->max_force_vertex);
     cJSON_AddNumberToObject(p, "wall_seconds", pi->wall);
+    cJSON_AddNumberToObject(p, "hot_wall_seconds", pi->hot_wall);
 }
 
 int vmr_cli_open_out(const run_opts *o, int mode, const char *const *own)

@@ -96,6 +96,8 @@ struct vmr_sim {
     int (*stop_fn)(void *user);         /* polled by vmr_sim_run and FIRE: nonzero stops them */
     void *stop_user;
     int prep_status;                    /* VMR_PREP_*: how the last minimisation ended */
+    long min_iter;                      /* the running minimisation's iteration and its last */
+    double min_fmax;                    /* max |F| (for progress reports; NaN before the first) */
     vmr_active act;                     /* active models (src/active.c) */
     int passive_only;                   /* forces stage skips the active term (the minimiser) */
 };

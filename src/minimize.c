@@ -176,6 +176,8 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
     t1o.frozen = frozen;
     t1o.nfrozen = &nfrozen;
     const double l4 = FOURFOLD_LEN * s->p.t1_threshold;
+    s->min_iter = 0;
+    s->min_fmax = NAN;
     for (it = 0; it < o->max_iter; it++) {
         if (s->stop_fn && s->stop_fn(s->stop_user)) {
             st = vmr_fail(VMR_ERR_INTERRUPTED, "stopped at iteration %ld", it);
@@ -206,6 +208,8 @@ int vmr_sim_minimize_opts(vmr_sim *s, const vmr_minimize_opts *o, vmr_minimize_s
             fmax2 = gmax2 > fmax2 ? gmax2 : fmax2;
         }
         fmax = sqrt(fmax2);
+        s->min_iter = it; /* as the statistics count: iterations before this evaluation */
+        s->min_fmax = fmax;
         if (!isfinite(fmax2) || !isfinite(ff)) { /* ff: a NaN force never wins the max */
             st = vmr_fail(VMR_ERR_NUMERIC, "FIRE: non-finite forces at iteration %ld", it);
             break;

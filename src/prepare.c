@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include "core.h"
 #include "protocol.h"
 
 void vmr_prepare_opts_default(vmr_prepare_opts *o)
@@ -11,6 +12,60 @@ void vmr_prepare_opts_default(vmr_prepare_opts *o)
     o->T_hot = 0.1;
     o->time_hot = 100.0;
     vmr_minimize_opts_default(&o->minimize);
+    o->progress_every = 1.0;
+}
+
+/* The preparation's poll, installed as the simulation's stop callback: the
+ * caller's stop, and the progress report when progress_every has passed
+ * (the clock is read every 16 polls: a small tissue's step takes
+ * microseconds). */
+typedef struct prep_poll {
+    const vmr_prepare_opts *o;
+    vmr_sim *s;
+    const char *phase;
+    long total;
+    double t0, last, phase_t0;
+    long phase_step0;
+    unsigned calls;
+} prep_poll;
+
+static void prep_report(prep_poll *pp, double now)
+{
+    vmr_prepare_progress pr;
+    pr.phase = pp->phase;
+    pr.wall = now - pp->t0;
+    pr.eta_seconds = -1.0;
+    if (strcmp(pp->phase, "hot run") == 0) {
+        pr.done = pp->s->step;
+        pr.total = pp->total;
+        pr.max_force = NAN;
+        pr.ftol = NAN;
+        long d = pr.done - pp->phase_step0;
+        if (d > 0)
+            pr.eta_seconds = (now - pp->phase_t0) / (double)d * (double)(pr.total - pr.done);
+    } else {
+        pr.done = pp->s->min_iter;
+        pr.total = pp->o->minimize.max_iter;
+        pr.max_force = pp->s->min_fmax;
+        pr.ftol = pp->o->minimize.ftol;
+    }
+    pp->o->progress(&pr, pp->o->progress_user);
+}
+
+static int prep_poll_fn(void *user)
+{
+    prep_poll *pp = user;
+    const vmr_prepare_opts *o = pp->o;
+    if (o->stop && o->stop(o->stop_user))
+        return 1;
+    if (o->progress && (pp->calls++ & 15u) == 0) {
+        double now = vmr_wall_now();
+        if (now - pp->last >= o->progress_every) {
+            pp->last = now;
+            prep_report(pp, now);
+        }
+    }
+    return 0;
 }
 
 int vmr_prepare_start_run(vmr_sim *s, const vmr_params *p)
@@ -48,18 +103,22 @@ int vmr_prepare(const vmr_params *p, const vmr_prepare_opts *o, vmr_sim **out, v
     /* the hot run draws from its own noise stream: the production run starts
      * again at step 0 and must not reuse its random numbers */
     vmr_sim_set_noise_stream(s, VMR_STREAM_PREPARE);
-    if (o->stop)
-        vmr_sim_set_stop_callback(s, o->stop, o->stop_user);
+    prep_poll pp = {o, s, "hot run", 0, t0, t0, t0, 0, 0u};
+    if (o->stop || o->progress)
+        vmr_sim_set_stop_callback(s, prep_poll_fn, &pp);
     pi->phase = "hot run";
     /* a hexagonal lattice is already a minimum (a binary mixture on it relaxes
      * in the minimisation): the hot run would melt it */
     pi->hot_steps = p->initial == VMR_INITIAL_HEXAGONAL ? 0 : (long)llround(o->time_hot / hot.dt);
+    pp.total = pi->hot_steps;
     st = vmr_sim_run(s, pi->hot_steps);
     if (st) {
         vmr_sim_free(&s);
         return st;
     }
     pi->phase = "FIRE minimisation";
+    pp.phase = pi->phase;
+    pi->hot_wall = vmr_wall_now() - t0;
     vmr_minimize_stats ms;
     st = vmr_sim_minimize_opts(s, &o->minimize, &ms);
     pi->fire_iterations = ms.iterations;
@@ -96,6 +155,10 @@ int vmr_prepare(const vmr_params *p, const vmr_prepare_opts *o, vmr_sim **out, v
         return st;
     }
     pi->wall = vmr_wall_now() - t0;
+    if (o->progress) { /* the last word: where it ended */
+        pp.last = t0 + pi->wall;
+        prep_report(&pp, pp.last);
+    }
     *out = s;
     return VMR_OK;
 }

@@ -155,11 +155,79 @@ static void test_reproducible(void **state)
     vmr_sim_free(&b);
 }
 
+/* The progress callback: hot-run reports count its steps up to its length
+ * with an ETA, then FIRE reports count iterations with max |F|; the last
+ * report is the end of the minimisation; and reporting changes no bit. */
+typedef struct {
+    int n_hot, n_fire, bad;
+    long last_done;
+    const char *last_phase;
+    double last_force, last_wall;
+} progress_log;
+
+static void on_progress(const vmr_prepare_progress *pr, void *user)
+{
+    progress_log *g = user;
+    int hot = strcmp(pr->phase, "hot run") == 0;
+    if (hot) {
+        g->n_hot++;
+        if (g->n_fire > 0 || pr->done > pr->total || pr->done < g->last_done || !isnan(pr->max_force))
+            g->bad++;
+    } else {
+        if (strcmp(pr->phase, "FIRE minimisation") != 0)
+            g->bad++;
+        if (g->n_fire > 0 && pr->done < g->last_done)
+            g->bad++;
+        g->n_fire++;
+    }
+    if (pr->wall < g->last_wall)
+        g->bad++;
+    g->last_done = pr->done;
+    g->last_phase = pr->phase;
+    g->last_force = pr->max_force;
+    g->last_wall = pr->wall;
+}
+
+static void test_progress(void **state)
+{
+    (void)state;
+    vmr_params p;
+    small_params(&p);
+    vmr_prepare_opts o;
+    small_opts(&o);
+    vmr_sim *a = NULL, *b = NULL;
+    vmr_prepare_stats sa, sb;
+    assert_int_equal(vmr_prepare(&p, &o, &a, &sa), 0);
+    progress_log g = {0, 0, 0, 0, NULL, 0.0, 0.0};
+    o.progress = on_progress;
+    o.progress_user = &g;
+    o.progress_every = 0.0; /* every 16th poll */
+    assert_int_equal(vmr_prepare(&p, &o, &b, &sb), 0);
+    assert_int_equal(g.bad, 0);
+    assert_true(g.n_hot >= (int)(sa.hot_steps / 16) - 1);
+    assert_true(g.n_fire >= 2);
+    assert_string_equal(g.last_phase, "FIRE minimisation");
+    assert_int_equal(g.last_done, sb.fire_iterations);
+    assert_true(g.last_force == sb.max_force && g.last_force < o.minimize.ftol);
+    assert_true(g.last_wall <= sb.wall + 1e-9 && sb.hot_wall <= sb.wall && sb.hot_wall > 0.0);
+    unsigned char *ba, *bb;
+    size_t la, lb;
+    assert_int_equal(vmr_sim_serialize(a, &ba, &la), 0);
+    assert_int_equal(vmr_sim_serialize(b, &bb, &lb), 0);
+    assert_int_equal(la, lb);
+    assert_memory_equal(ba, bb, la);
+    free(ba);
+    free(bb);
+    vmr_sim_free(&a);
+    vmr_sim_free(&b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stream_values), cmocka_unit_test(test_prepare_converges),
         cmocka_unit_test(test_options_matter), cmocka_unit_test(test_stop), cmocka_unit_test(test_reproducible),
+        cmocka_unit_test(test_progress),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

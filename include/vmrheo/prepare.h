@@ -13,6 +13,17 @@
 extern "C" {
 #endif
 
+/* Progress of a running preparation, passed to the progress callback. */
+typedef struct vmr_prepare_progress {
+    const char *phase;   /* "hot run" or "FIRE minimisation" */
+    long done;           /* hot run: steps done; FIRE: iterations done (all rounds) */
+    long total;          /* hot run: its steps; FIRE: the iteration limit minimize.max_iter */
+    double max_force;    /* FIRE: max |F| of the last iteration (NaN before the first; hot run: NaN) */
+    double ftol;         /* FIRE: the target max |F| (minimize.ftol) */
+    double wall;         /* seconds since the preparation began */
+    double eta_seconds;  /* hot run: estimated seconds left in it (-1: unknown, always in FIRE) */
+} vmr_prepare_progress;
+
 /* Options of vmr_prepare; vmr_prepare_opts_default sets the defaults. */
 typedef struct vmr_prepare_opts {
     double T_hot;               /* temperature of the hot run (0.1) */
@@ -23,6 +34,12 @@ typedef struct vmr_prepare_opts {
      * simulation returned); NULL: never */
     int (*stop)(void *user);
     void *stop_user;
+    /* called at most every progress_every seconds during the hot run and the
+     * minimisation (a large tissue's preparation takes minutes); NULL: none.
+     * It only reports: the preparation's numbers do not depend on it. */
+    void (*progress)(const vmr_prepare_progress *p, void *user);
+    void *progress_user;
+    double progress_every; /* seconds (1 by default) */
 } vmr_prepare_opts;
 
 /* What the preparation did, filled also on failure as far as it got. */
@@ -38,6 +55,7 @@ typedef struct vmr_prepare_stats {
     long fire_t1_events, fire_t1_refused; /* T1s of the minimisation alone, and those refused */
     int fire_rounds, short_edges, fourfold; /* vmr_minimize_stats of the minimisation */
     double wall;             /* seconds of the whole preparation */
+    double hot_wall;         /* seconds until the end of the hot run (tessellation included) */
     /* the phase reached ("tessellation", "hot run", "FIRE minimisation",
      * "production start"), for the caller's message when it fails or is
      * stopped */
@@ -46,7 +64,8 @@ typedef struct vmr_prepare_stats {
     char noconv_detail[512];
 } vmr_prepare_stats;
 
-/* The defaults: T_hot = 0.1, time_hot = 100, the minimiser's defaults, no stop. */
+/* The defaults: T_hot = 0.1, time_hot = 100, the minimiser's defaults, no stop,
+ * no progress callback (progress_every 1 s). */
 VMR_API void vmr_prepare_opts_default(vmr_prepare_opts *o);
 
 /* Prepare a tissue with the parameters p (tissue, dynamics, seed: the hot run
