@@ -158,6 +158,9 @@ add_executable(vmr_bench bench/bench_step.c)
 target_include_directories(vmr_bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(vmr_bench PRIVATE ${VMR_FP_FLAGS} -O2)
 target_link_libraries(vmr_bench PRIVATE vmrheo_core_static)
+# the core's effective clock (cycles per vertex-step without hardware counters)
+add_executable(vmr_clock bench/clock_ghz.c)
+target_compile_options(vmr_clock PRIVATE -O2)
 
 # Every examples/*.c is a program on the installed API (tests/cli_examples.sh
 # builds them again against an installed copy): vmr_example_NAME, linked with
