@@ -132,6 +132,21 @@ static void test_stop(void **state)
     assert_true(polls > 100 && polls < 200);
 }
 
+/* a and b serialize to the same bytes (the whole state); both are freed */
+static void assert_same_then_free(vmr_sim **a, vmr_sim **b)
+{
+    unsigned char *ba, *bb;
+    size_t la, lb;
+    assert_int_equal(vmr_sim_serialize(*a, &ba, &la), 0);
+    assert_int_equal(vmr_sim_serialize(*b, &bb, &lb), 0);
+    assert_int_equal(la, lb);
+    assert_memory_equal(ba, bb, la);
+    free(ba);
+    free(bb);
+    vmr_sim_free(a);
+    vmr_sim_free(b);
+}
+
 /* The same parameters and options give the same tissue, bit for bit. */
 static void test_reproducible(void **state)
 {
@@ -143,16 +158,7 @@ static void test_reproducible(void **state)
     vmr_sim *a = NULL, *b = NULL;
     assert_int_equal(vmr_prepare(&p, &o, &a, NULL), 0);
     assert_int_equal(vmr_prepare(&p, &o, &b, NULL), 0);
-    unsigned char *ba, *bb;
-    size_t la, lb;
-    assert_int_equal(vmr_sim_serialize(a, &ba, &la), 0);
-    assert_int_equal(vmr_sim_serialize(b, &bb, &lb), 0);
-    assert_int_equal(la, lb);
-    assert_memory_equal(ba, bb, la);
-    free(ba);
-    free(bb);
-    vmr_sim_free(&a);
-    vmr_sim_free(&b);
+    assert_same_then_free(&a, &b);
 }
 
 /* The progress callback: hot-run reports count its steps up to its length
@@ -210,16 +216,7 @@ static void test_progress(void **state)
     assert_int_equal(g.last_done, sb.fire_iterations);
     assert_true(g.last_force == sb.max_force && g.last_force < o.minimize.ftol);
     assert_true(g.last_wall <= sb.wall + 1e-9 && sb.hot_wall <= sb.wall && sb.hot_wall > 0.0);
-    unsigned char *ba, *bb;
-    size_t la, lb;
-    assert_int_equal(vmr_sim_serialize(a, &ba, &la), 0);
-    assert_int_equal(vmr_sim_serialize(b, &bb, &lb), 0);
-    assert_int_equal(la, lb);
-    assert_memory_equal(ba, bb, la);
-    free(ba);
-    free(bb);
-    vmr_sim_free(&a);
-    vmr_sim_free(&b);
+    assert_same_then_free(&a, &b);
 }
 
 int main(void)
