@@ -103,7 +103,10 @@ foreach(t vmrheo_obj vmrheo_output_obj)
   target_compile_options(${t} PRIVATE ${VMR_FP_FLAGS} ${VMR_WARN_FLAGS} -O3)
   target_compile_definitions(${t} PRIVATE VMR_VERSION_STRING="${PROJECT_VERSION}")
 endforeach()
-set(VMR_CORE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB PkgConfig::CJSON m)
+# the step's worker threads (src/parallel.c): POSIX threads, in glibc itself
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
+set(VMR_CORE_LIBS PkgConfig::QHULL PkgConfig::GSL PkgConfig::ZLIB PkgConfig::CJSON Threads::Threads m)
 target_link_libraries(vmrheo_obj PRIVATE ${VMR_CORE_LIBS})
 target_link_libraries(vmrheo_output_obj PRIVATE ${VMR_OUTPUT_BACKENDS})
 target_compile_definitions(vmrheo_output_obj PRIVATE VMR_HAVE_PLPLOT=${VMR_HAVE_PLPLOT}

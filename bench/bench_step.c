@@ -1,10 +1,11 @@
 #define _POSIX_C_SOURCE 200809L
 /* Benchmark of the step pipeline: vertex-steps per second.
  *
- * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [N ...]
+ * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [--threads K] [N ...]
  * For each N: build a tissue (p0 = 3.9), minimise it (FIRE, as the
  * preparation does), shear it W steps (default 2000) under the run's conditions, then
- * time S steps R times and print the median. One thread; T1s on. Not a test:
+ * time S steps R times and print the median. One thread unless --threads K
+ * (vmr_sim_set_threads; 0: every CPU it may use); T1s on. Not a test:
  * numbers go to docs/performance.md.
  */
 #include <math.h>
@@ -29,7 +30,7 @@ static int cmp(const void *a, const void *b)
 
 int main(int argc, char **argv)
 {
-    int reps = 5;
+    int reps = 5, threads = 1;
     long steps = 0, warmup = 2000;
     double T = 2e-4, rate = 1e-3;
     int Ns[16], nN = 0;
@@ -44,6 +45,8 @@ int main(int argc, char **argv)
             T = atof(argv[++i]);
         else if (!strcmp(argv[i], "--rate") && i + 1 < argc)
             rate = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
+            threads = atoi(argv[++i]);
         else if (nN < 16)
             Ns[nN++] = atoi(argv[i]);
     }
@@ -65,6 +68,10 @@ int main(int argc, char **argv)
         int st = vmr_sim_create(&p, &s);
         if (st) {
             fprintf(stderr, "create: %s\n", vmr_error_detail());
+            return 1;
+        }
+        if (vmr_sim_set_threads(s, threads)) {
+            fprintf(stderr, "threads: %s\n", vmr_error_detail());
             return 1;
         }
         long it;

@@ -88,6 +88,8 @@ static int relax_parse(int argc, char **argv, run_opts *o)
         vmr_cli_error("%s", err);
         rc = VMR_EXIT_USAGE;
     }
+    if (rc < 0)
+        vmr_set_default_threads(o->cfg.threads); /* run.threads */
     free(sets);
     return rc;
 }

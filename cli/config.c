@@ -88,6 +88,11 @@ static const vmr_param cli_table[] = {
     L("run", "check_every", check_every, 10000, 0, 1e15, "steps",
       "steps between checks of the invariants (finite positions, positive areas summing to the box, topology); "
       "0: none"),
+    I("run", "threads", threads, 1, 0, 64, "threads",
+      "threads that share the step of one tissue of at least 1024 cells (0: one per usable CPU), in every "
+      "command. The results are bitwise the same for every count, so it is not part of the configuration that "
+      "reruns and resumes compare (a rerun or --resume may change it). Keep 1 when sweep.workers or "
+      "flowcurve.workers already use the CPUs. docs/performance.md \"Both cores on one tissue\""),
     CH("flowcurve", "control", fc_control, VMR_SHEAR_RATE, controls,
        "rate: impose shear rates; stress: impose stresses"),
     LS("flowcurve", "values", fc_values, -1e6, 1e6, "1 / time (rate) or energy / length^2 (stress)",
@@ -679,7 +684,11 @@ char *vmr_cli_config_text(const vmr_cli_config *c)
     FILE *f = open_memstream(&buf, &len);
     if (!f)
         return NULL;
-    vmr_cli_config_print(c, f, 0);
+    /* run.threads never changes a result: the text that reruns and resumes
+     * compare (and checkpoints store) holds its default */
+    vmr_cli_config k = *c;
+    k.threads = 1;
+    vmr_cli_config_print(&k, f, 0);
     fclose(f);
     return buf;
 }

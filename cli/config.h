@@ -47,6 +47,7 @@ typedef struct vmr_cli_config {
     long checkpoint_every; /* steps between checkpoints (0: none) */
     double checkpoint_wall; /* seconds between checkpoints (0: none) */
     long check_every;       /* steps between invariant checks (0: none) */
+    int threads;            /* threads of the step of one tissue (0: every usable CPU); not in the config text */
     /* [flowcurve] */
     int fc_control;         /* VMR_SHEAR_RATE or VMR_SHEAR_STRESS */
     vmr_cli_list fc_values;

@@ -67,6 +67,7 @@ int vmr_cli_opts_resolve(run_opts *o)
         vmr_cli_error("%s", err);
         return VMR_EXIT_USAGE;
     }
+    vmr_set_default_threads(o->cfg.threads); /* run.threads: every tissue of the command */
     return -1;
 }
 

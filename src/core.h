@@ -98,6 +98,11 @@ struct vmr_sim {
     int prep_status;                    /* VMR_PREP_*: how the last minimisation ended */
     vmr_active act;                     /* active models (src/active.c) */
     int passive_only;                   /* forces stage skips the active term (the minimiser) */
+    /* threads of the step (src/parallel.h; <= 1: serial), a run-time choice that
+     * never changes the results: not a parameter, not saved */
+    int threads;
+    int pool_failed;                    /* the workers could not be started: run the parts serially */
+    struct vmr_pool *pool;              /* started at the first parallel loop, NULL before */
 };
 
 /* mesh.c */
@@ -254,6 +259,10 @@ VMR_ALWAYS_INLINE void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx,
 /* rng.c */
 VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,
                                       double *gx, double *gy);
+/* vertices [lo, hi) of vmr_rng_gauss_pairs, lo a multiple of VMR_RNG_GAUSS_ALIGN (the threaded step) */
+#define VMR_RNG_GAUSS_ALIGN 64
+VMR_INTERNAL void vmr_rng_gauss_pairs_range(uint64_t seed, uint32_t stream, uint64_t step, int lo, int hi,
+                                            double *gx, double *gy);
 VMR_INTERNAL void vmr_rng_words(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, uint32_t out[4]);
 VMR_INTERNAL int vmr_rng_words_batch(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
                                      uint32_t *w0, uint32_t *w1, uint32_t *w2);

@@ -2,19 +2,19 @@
  * H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2 (docs/physics.md).
  * Its forces are the hot loop of the dynamics (SIMD kernels, src/core.h). */
 #include "core.h"
+#include "parallel.h"
 
 /* The gather loop of the area-perimeter forces: one pass over the vertices,
  * reading their three outgoing edges and three cells, writing only their own
  * force. */
-VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m)
+VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m, int lo, int hi)
 {
-    const int nv = m->nv;
     const int *restrict vhe = m->vhe, *restrict vc = m->vc;
     const double *restrict vhs = m->vhs;
     const double *restrict ex = m->ex, *restrict ey = m->ey;
     const double *restrict ew = m->ew, *restrict aA = m->aA;
     double *restrict fx = m->fx, *restrict fy = m->fy;
-    for (int v = 0; v < nv; v++) {
+    for (int v = lo; v < hi; v++) {
         int e0 = vhe[3 * v], e1 = vhe[3 * v + 1], e2 = vhe[3 * v + 2];
         double s0 = vhs[3 * v], s1 = vhs[3 * v + 1], s2 = vhs[3 * v + 2];
         double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
@@ -26,7 +26,7 @@ VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m)
     }
     return 0;
 }
-VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m), (m))
+VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
 
 /* H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2.
  * Forces are gathered vertex by vertex (no scattered writes, so the loop
@@ -51,24 +51,47 @@ VMR_SIMD_KERNEL(int, cell_prefactors,
                 (nc, area, perim, A0, P0, KA, KP, aA, aP))
 
 /* Edge tension over length, (aP(left) + aP(right)) / l. */
-VMR_ALWAYS_INLINE int edge_tensions_body(vmr_mesh *m)
+VMR_ALWAYS_INLINE int edge_tensions_body(vmr_mesh *m, int lo, int hi)
 {
-    const int ne = m->ne;
     const int *restrict ecl = m->ecl, *restrict ecr = m->ecr;
     const double *restrict aP = m->aP, *restrict eil = m->eil;
     double *restrict ew = m->ew;
-    for (int e = 0; e < ne; e++)
+    for (int e = lo; e < hi; e++)
         ew[e] = (aP[ecl[e]] + aP[ecr[e]]) * eil[e];
     return 0;
 }
-VMR_SIMD_KERNEL(int, edge_tensions, (vmr_mesh * m), (m))
+VMR_SIMD_KERNEL(int, edge_tensions, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
+
+/* The three loops over fixed ranges of cells, edges and vertices on the
+ * step's threads (src/parallel.h); each element's operations do not depend
+ * on the ranges. */
+static void prefactors_part(void *ctx, int part, int lo, int hi)
+{
+    (void)part;
+    vmr_sim *s = ctx;
+    vmr_mesh *m = &s->m;
+    cell_prefactors(hi - lo, m->area + lo, m->perim + lo, m->A0 + lo, m->P0 + lo, s->p.KA, s->p.KP, m->aA + lo,
+                    m->aP + lo);
+}
+
+static void tensions_part(void *ctx, int part, int lo, int hi)
+{
+    (void)part;
+    edge_tensions(ctx, lo, hi);
+}
+
+static void vertices_part(void *ctx, int part, int lo, int hi)
+{
+    (void)part;
+    vertex_forces(ctx, lo, hi);
+}
 
 static void area_perimeter_forces(vmr_sim *s)
 {
     vmr_mesh *m = &s->m;
-    cell_prefactors(m->nc, m->area, m->perim, m->A0, m->P0, s->p.KA, s->p.KP, m->aA, m->aP);
-    edge_tensions(m);
-    vertex_forces(m);
+    vmr_par_for(s, m->nc, 8, prefactors_part, s);
+    vmr_par_for(s, m->ne, 8, tensions_part, m);
+    vmr_par_for(s, m->nv, 8, vertices_part, m);
 }
 
 /* H from the geometry of the last force evaluation. On demand only: an

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "param_table.h"
+#include "parallel.h"
 
 /* The built-in terms, each in its own file src/force_NAME.c; the order of
  * the table is the summation order. */
@@ -238,14 +239,22 @@ double vmr_sim_terms_energy(struct vmr_sim *s)
     return e;
 }
 
-/* Forces stage of the pipeline: geometry, then every active term. */
+static void zero_forces_part(void *ctx, int part, int lo, int hi)
+{
+    (void)part;
+    vmr_mesh *m = ctx;
+    memset(m->fx + lo, 0, (size_t)(hi - lo) * sizeof *m->fx);
+    memset(m->fy + lo, 0, (size_t)(hi - lo) * sizeof *m->fy);
+}
+
+/* Forces stage of the pipeline: geometry, then every active term (the
+ * zeroing and the built-in area-perimeter term on the step's threads). */
 void vmr_sim_compute_forces(struct vmr_sim *s)
 {
     vmr_mesh *m = &s->m;
     if (!s->geom_fresh)
         vmr_energy_geometry(s);
-    memset(m->fx, 0, (size_t)m->nv * sizeof *m->fx);
-    memset(m->fy, 0, (size_t)m->nv * sizeof *m->fy);
+    vmr_par_for(s, m->nv, 8, zero_forces_part, m);
     for (int i = 0; i < s->nterms; i++)
         s->terms[i]->add_forces(s);
 }

@@ -4,6 +4,7 @@
  * updates it locally after flips). */
 #include <math.h>
 #include "core.h"
+#include "parallel.h"
 
 /* One edge's vector, length and inverse length. The full pass and the local
  * update after a T1 share it, so both give the same bits. */
@@ -74,35 +75,64 @@ VMR_SIMD_KERNEL(long, edge_lengths,
  * contiguous arrays at the CPU's SIMD width. The gathers keep the compiler
  * from vectorising this loop (AVX2 and AVX-512 hardware gathers measured no
  * faster), but the AVX2 encoding of the scalar code is still quicker. */
-VMR_ALWAYS_INLINE int edge_vectors_body(vmr_mesh *m)
+VMR_ALWAYS_INLINE int edge_vectors_body(vmr_mesh *m, int lo, int hi)
 {
-    const int ne = m->ne;
     const double Lx = m->Lx, Ly = m->Ly, off = m->off;
     const double *restrict x = m->x, *restrict y = m->y;
     const int *restrict ea = m->ea, *restrict eb = m->eb, *restrict esx = m->esx, *restrict esy = m->esy;
     double *restrict ex = m->ex, *restrict ey = m->ey;
-    for (int e = 0; e < ne; e++)
+    for (int e = lo; e < hi; e++)
         vmr_edge_vector_of(x, y, ea[e], eb[e], esx[e], esy[e], Lx, Ly, off, &ex[e], &ey[e]);
     return 0;
 }
-VMR_SIMD_KERNEL(int, edge_vectors, (vmr_mesh * m), (m))
+VMR_SIMD_KERNEL(int, edge_vectors, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
 
-VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m)
+VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m, int lo, int hi)
 {
-    for (int c = 0; c < m->nc; c++)
+    for (int c = lo; c < hi; c++)
         cell_geometry(m, c);
     return 0;
 }
-VMR_SIMD_KERNEL(int, cells, (vmr_mesh * m), (m))
+VMR_SIMD_KERNEL(int, cells, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
+
+/* The edge part of the pass on edges [lo, hi): vectors, then lengths. */
+typedef struct {
+    struct vmr_sim *s;
+    vmr_par_flag any[VMR_PAR_MAX_CHUNKS];
+} edges_job;
+
+static void edges_part(void *ctx, int part, int lo, int hi)
+{
+    edges_job *j = ctx;
+    vmr_mesh *m = &j->s->m;
+    edge_vectors(m, lo, hi);
+    j->any[part].v = edge_lengths(hi - lo, m->ex + lo, m->ey + lo, m->el + lo, m->eil + lo, j->s->p.t1_threshold);
+}
+
+static void cells_part(void *ctx, int part, int lo, int hi)
+{
+    (void)part;
+    cells(ctx, lo, hi);
+}
 
 /* Geometry pass: edge vectors, lengths (noting whether an edge is below the
- * T1 threshold), then cell areas and perimeters. */
+ * T1 threshold), then cell areas and perimeters; each loop over fixed
+ * ranges of edges or cells on the step's threads (src/parallel.h), the
+ * area sum serial in cell order. */
 void vmr_energy_geometry(struct vmr_sim *s)
 {
     vmr_mesh *m = &s->m;
-    edge_vectors(m);
-    s->short_edge = edge_lengths(m->ne, m->ex, m->ey, m->el, m->eil, s->p.t1_threshold) != 0;
-    cells(m);
+    edges_job j;
+    j.s = s;
+    int parts = vmr_par_parts(s);
+    for (int k = 0; k < parts; k++)
+        j.any[k].v = 0;
+    vmr_par_for(s, m->ne, 8, edges_part, &j);
+    long any = 0;
+    for (int k = 0; k < parts; k++)
+        any |= j.any[k].v;
+    s->short_edge = any != 0;
+    vmr_par_for(s, m->nc, 8, cells_part, m);
     sum_areas(s);
 }
 

@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "param_table.h"
+#include "parallel.h"
 
 /* One Euler-Maruyama move of n vertices (amp = 0: no noise, gx, gy unread).
  * Returns bit 0: a vertex left [0, Lx) x [0, Ly); bit 1: the blow-up guard,
@@ -75,6 +76,26 @@ static int blowup(struct vmr_sim *s, double mob, double dmax)
                     mob * sqrt(m->fx[v] * m->fx[v] + m->fy[v] * m->fy[v]), dmax, cause);
 }
 
+/* The noise and the move of vertices [lo, hi), one part of the step's
+ * threads (src/parallel.h): the ranges start at multiples of the noise's
+ * blocks, so each vertex draws the numbers it draws alone. */
+typedef struct {
+    struct vmr_sim *s;
+    double mob, gdt, amp, dmax;
+    vmr_par_flag r[VMR_PAR_MAX_CHUNKS];
+} move_job;
+
+static void move_part(void *ctx, int part, int lo, int hi)
+{
+    move_job *j = ctx;
+    struct vmr_sim *s = j->s;
+    vmr_mesh *m = &s->m;
+    if (j->amp > 0.0)
+        vmr_rng_gauss_pairs_range(s->p.seed, s->noise_stream, (uint64_t)s->step, lo, hi, s->gx, s->gy);
+    j->r[part].v = em_move(hi - lo, m->x + lo, m->y + lo, m->fx + lo, m->fy + lo, s->gx + lo, s->gy + lo, j->mob,
+                           j->gdt, j->amp, m->Lx, m->Ly, j->dmax);
+}
+
 /* xi (dr/dt - gdot y e_x) = F + f, <f f> = 2 xi T delta: D = T / xi.
  * Explicit Euler-Maruyama; y is the stored coordinate in [0, Ly), which with
  * the Lees-Edwards offset growing at gdot Ly is the consistent flow field. */
@@ -90,13 +111,23 @@ static int euler_maruyama_step(struct vmr_sim *s)
     double T = s->p.T;
     if (vmr_active_white(&s->p))
         T = T + s->p.active_T;
-    if (T > 0.0) {
-        vmr_rng_gauss_pairs(s->p.seed, s->noise_stream, (uint64_t)s->step, m->nv, s->gx, s->gy);
+    if (T > 0.0)
         amp = sqrt(2.0 * T * dt / s->p.xi);
-    }
     /* the wrap stage only scans the vertices when one has left the box */
     const double dmax = move_bound(&s->p);
-    long r = em_move(m->nv, m->x, m->y, m->fx, m->fy, s->gx, s->gy, mob, gdt, amp, m->Lx, m->Ly, dmax);
+    move_job j;
+    j.s = s;
+    j.mob = mob;
+    j.gdt = gdt;
+    j.amp = amp;
+    j.dmax = dmax;
+    int parts = vmr_par_parts(s);
+    for (int k = 0; k < parts; k++)
+        j.r[k].v = 0;
+    vmr_par_for(s, m->nv, VMR_RNG_GAUSS_ALIGN, move_part, &j); /* noise (amp > 0) and move, per range */
+    long r = 0;
+    for (int k = 0; k < parts; k++)
+        r |= j.r[k].v;
     s->needs_wrap = (r & 1) != 0;
     if (r & 2)
         return blowup(s, mob, dmax);

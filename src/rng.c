@@ -181,14 +181,14 @@ static inline void gauss_block(int n, const uint32_t *restrict r0, const uint32_
 
 #define VMR_GAUSS_BODY(PHILOX)                                                                     \
     uint32_t r0[VMR_RNG_BLOCK], r1[VMR_RNG_BLOCK], r2[VMR_RNG_BLOCK];                              \
-    for (int i0 = 0; i0 < n; i0 += VMR_RNG_BLOCK) {                                               \
+    for (int i0 = lo; i0 < n; i0 += VMR_RNG_BLOCK) {                                              \
         int nb = n - i0 < VMR_RNG_BLOCK ? n - i0 : VMR_RNG_BLOCK;                                 \
         PHILOX(nb, (uint32_t)i0, (uint32_t)step, (uint32_t)(step >> 32), stream, (uint32_t)seed,  \
                (uint32_t)(seed >> 32), r0, r1, r2);                                               \
         gauss_block(nb, r0, r1, r2, gx + i0, gy + i0);                                            \
     }
 
-static void gauss_pairs_generic(uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
+static void gauss_pairs_generic(uint64_t seed, uint32_t stream, uint64_t step, int lo, int n, double *gx,
                                 double *gy)
 {
     VMR_GAUSS_BODY(philox_block)
@@ -196,20 +196,20 @@ static void gauss_pairs_generic(uint64_t seed, uint32_t stream, uint64_t step, i
 
 #ifdef VMR_HAVE_SIMD
 __attribute__((target("avx512f"))) static void gauss_pairs_avx512(uint64_t seed, uint32_t stream,
-                                                                   uint64_t step, int n, double *gx,
-                                                                   double *gy)
+                                                                   uint64_t step, int lo, int n,
+                                                                   double *gx, double *gy)
 {
     VMR_GAUSS_BODY(philox_block_avx512)
 }
 
 __attribute__((target("avx2"))) static void gauss_pairs_avx2(uint64_t seed, uint32_t stream, uint64_t step,
-                                                              int n, double *gx, double *gy)
+                                                              int lo, int n, double *gx, double *gy)
 {
     VMR_GAUSS_BODY(philox_block_avx2)
 }
 #endif
 
-typedef void (*gauss_fn)(uint64_t, uint32_t, uint64_t, int, double *, double *);
+typedef void (*gauss_fn)(uint64_t, uint32_t, uint64_t, int, int, double *, double *);
 
 /* The variant of the CPU's SIMD level (cpu.c); every variant gives the same bits. */
 static gauss_fn pick_gauss(void)
@@ -236,7 +236,23 @@ void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n, d
         f = pick_gauss();
         fn = f;
     }
-    f(seed, stream, step, n, gx, gy);
+    f(seed, stream, step, 0, n, gx, gy);
+}
+
+/* The same numbers for vertices [lo, hi) only (gx[lo..hi), gy[lo..hi)); lo a
+ * multiple of VMR_RNG_GAUSS_ALIGN, so that the threads of one step
+ * (src/parallel.h) draw their own ranges: the union of the ranges is
+ * bitwise vmr_rng_gauss_pairs of all. */
+void vmr_rng_gauss_pairs_range(uint64_t seed, uint32_t stream, uint64_t step, int lo, int hi, double *gx,
+                               double *gy)
+{
+    static _Atomic(gauss_fn) fn;
+    gauss_fn f = fn;
+    if (!f) {
+        f = pick_gauss();
+        fn = f;
+    }
+    f(seed, stream, step, lo, hi, gx, gy);
 }
 
 /* Gaussians from a given variant (0 generic, 1 avx2, 2 avx512f), for the
@@ -245,17 +261,17 @@ int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uin
                                 double *gx, double *gy)
 {
     if (variant == 0) {
-        gauss_pairs_generic(seed, stream, step, n, gx, gy);
+        gauss_pairs_generic(seed, stream, step, 0, n, gx, gy);
         return 0;
     }
 #ifdef VMR_HAVE_SIMD
     __builtin_cpu_init();
     if (variant == 1 && __builtin_cpu_supports("avx2")) {
-        gauss_pairs_avx2(seed, stream, step, n, gx, gy);
+        gauss_pairs_avx2(seed, stream, step, 0, n, gx, gy);
         return 0;
     }
     if (variant == 2 && __builtin_cpu_supports("avx512f")) {
-        gauss_pairs_avx512(seed, stream, step, n, gx, gy);
+        gauss_pairs_avx512(seed, stream, step, 0, n, gx, gy);
         return 0;
     }
 #endif

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "param_table.h"
+#include "parallel.h"
 
 int vmr_sim_alloc_buffers(struct vmr_sim *s)
 {
@@ -150,6 +151,7 @@ void vmr_sim_free(vmr_sim **sp)
     vmr_sim *s = *sp;
     vmr_mesh_release(&s->m);
     vmr_active_release(s);
+    vmr_pool_free(s->pool);
     free(s->gx);
     free(s->gy);
     free(s);
@@ -164,6 +166,8 @@ int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
         return vmr_fail(VMR_ERR_NOMEM, "simulation copy");
     *s = *src;
     s->gx = s->gy = NULL;
+    s->pool = NULL; /* the copy starts its own workers (same thread count) when it needs them */
+    s->pool_failed = 0;
     s->stop_fn = NULL; /* a callback belongs to the caller of the original */
     s->stop_user = NULL;
     int st = vmr_mesh_copy(&s->m, &src->m);
@@ -434,6 +438,34 @@ void vmr_sim_reset_clock(vmr_sim *s)
     s->gdot = s->p.rate;
     s->act.cache_step = -1;
 }
+
+/* n as a thread count: 0 is every usable CPU, at most VMR_MAX_THREADS */
+static int thread_count(int n)
+{
+    if (n == 0)
+        n = vmr_par_cpus();
+    return n > VMR_MAX_THREADS ? VMR_MAX_THREADS : n;
+}
+
+int vmr_sim_set_threads(vmr_sim *s, int n)
+{
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "thread count %d is negative (0: every CPU this process may use)", n);
+    s->threads = thread_count(n);
+    return VMR_OK;
+}
+
+int vmr_sim_threads(const vmr_sim *s) { return vmr_par_threads(s); }
+
+int vmr_set_default_threads(int n)
+{
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "thread count %d is negative (0: every CPU this process may use)", n);
+    vmr_par_default_threads = thread_count(n);
+    return VMR_OK;
+}
+
+int vmr_default_threads(void) { return vmr_par_default_threads; }
 
 void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *user)
 {

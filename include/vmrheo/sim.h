@@ -305,6 +305,23 @@ VMR_API int vmr_sim_set_noise_stream(vmr_sim *s, uint32_t stream);
  * stream, so it must lie below VMR_STREAM_ACTIVE_MASK's lowest bit, 2^28.) */
 VMR_API uint32_t vmr_sim_noise_stream(const vmr_sim *s);
 
+/* Threads of the step: n >= 1 threads (0: one per CPU this process may run
+ * on, capped at 64) share the loops over vertices, edges and cells of every
+ * step and force evaluation of s (T1s stay serial). The results are bitwise
+ * the same for every n (docs/performance.md "Both cores on one tissue"), so
+ * the count is no parameter: not saved, not compared on resume; copied by
+ * vmr_sim_copy. Tissues below 2048 vertices run serially whatever n.
+ * Returns VMR_ERR_INVALID for n < 0. The threads are POSIX threads started
+ * at the first step that uses them; the child of a fork starts its own. */
+VMR_API int vmr_sim_set_threads(vmr_sim *s, int n);
+/* The thread count of s: its own if set, else the process default. */
+VMR_API int vmr_sim_threads(const vmr_sim *s);
+/* The thread count of every simulation not given its own by
+ * vmr_sim_set_threads (those the protocols create and load included); 1
+ * until set, n as for vmr_sim_set_threads. Returns VMR_ERR_INVALID for n < 0. */
+VMR_API int vmr_set_default_threads(int n);
+VMR_API int vmr_default_threads(void);
+
 /* A stop callback, polled before every step of vmr_sim_run and every FIRE
  * iteration of vmr_sim_minimize: when it returns nonzero they stop and return
  * VMR_ERR_INTERRUPTED (the state is consistent, between two steps). NULL
