@@ -1,11 +1,16 @@
 #define _POSIX_C_SOURCE 200809L
 /* Benchmark of the step pipeline: vertex-steps per second.
  *
- * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [--threads K] [N ...]
+ * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [--threads K]
+ *                  [--state FILE] [--par-min V] [N ...]
  * For each N: build a tissue (p0 = 3.9), minimise it (FIRE, as the
  * preparation does), shear it W steps (default 2000) under the run's conditions, then
  * time S steps R times and print the median. One thread unless --threads K
- * (vmr_sim_set_threads; 0: every CPU it may use); T1s on. Not a test:
+ * (vmr_sim_set_threads; 0: every CPU it may use); T1s on. --state FILE: the
+ * minimised tissue is read from FILE if it exists, else written there (one N
+ * only; saves the minimisation of large tissues across runs). --par-min V:
+ * the size threshold of the threads in vertices (default 2048, src/parallel.h),
+ * to measure where threads stop losing. Not a test:
  * numbers go to docs/performance.md.
  */
 #include <math.h>
@@ -14,6 +19,9 @@
 #include <string.h>
 #include <time.h>
 #include "vmrheo/sim.h"
+
+/* the threads' size threshold (src/parallel.h), internal: this tool links the static library */
+extern int vmr_par_min_vertices;
 
 static double now(void)
 {
@@ -31,6 +39,7 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     int reps = 5, threads = 1;
+    const char *state = NULL;
     long steps = 0, warmup = 2000;
     double T = 2e-4, rate = 1e-3;
     int Ns[16], nN = 0;
@@ -47,6 +56,10 @@ int main(int argc, char **argv)
             rate = atof(argv[++i]);
         else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
             threads = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--state") && i + 1 < argc)
+            state = argv[++i];
+        else if (!strcmp(argv[i], "--par-min") && i + 1 < argc)
+            vmr_par_min_vertices = atoi(argv[++i]);
         else if (nN < 16)
             Ns[nN++] = atoi(argv[i]);
     }
@@ -65,7 +78,11 @@ int main(int argc, char **argv)
         p.rate = rate;
         p.seed = 7;
         vmr_sim *s;
-        int st = vmr_sim_create(&p, &s);
+        FILE *fs = state ? fopen(state, "rb") : NULL;
+        int st, loaded = fs != NULL;
+        if (fs)
+            fclose(fs);
+        st = loaded ? vmr_sim_load(state, &s) : vmr_sim_create(&p, &s);
         if (st) {
             fprintf(stderr, "create: %s\n", vmr_error_detail());
             return 1;
@@ -74,8 +91,14 @@ int main(int argc, char **argv)
             fprintf(stderr, "threads: %s\n", vmr_error_detail());
             return 1;
         }
-        long it;
-        vmr_sim_minimize(s, 1e-8, 200000, &it);
+        if (!loaded) {
+            long it;
+            vmr_sim_minimize(s, 1e-8, 200000, &it);
+            if (state && vmr_sim_save(s, state)) {
+                fprintf(stderr, "save: %s\n", vmr_error_detail());
+                return 1;
+            }
+        }
         vmr_sim_run(s, warmup);
         int nv = vmr_sim_nverts(s);
         long S = steps > 0 ? steps : (long)(4e7 / nv);

@@ -100,11 +100,13 @@ int vmr_box_wrap_vertex(vmr_mesh *m, int v)
     return 0;
 }
 
-int vmr_box_wrap_all(vmr_mesh *m)
+int vmr_box_wrap_all(vmr_mesh *m) { return vmr_box_wrap_range(m, 0, m->nv); }
+
+int vmr_box_wrap_range(vmr_mesh *m, int lo, int hi)
 {
     const double Lx = m->Lx, Ly = m->Ly;
     int bad = 0;
-    for (int v = 0; v < m->nv; v++) {
+    for (int v = lo; v < hi; v++) {
         double x = m->x[v], y = m->y[v];
         if ((y < 0.0 || y >= Ly || x < 0.0 || x >= Lx || !(x == x && y == y)) && vmr_box_wrap_vertex(m, v) != 0 &&
             !bad)

@@ -86,6 +86,10 @@ struct vmr_sim {
     double vir_p;                       /* sum_c aA_c A_c (on demand) */
     double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */
     int needs_wrap;                     /* a vertex left the box in the last move */
+    /* with the step on threads (src/parallel.h): the move's chunks, and which
+     * of them had a vertex leave the box, so the wrap scans only those */
+    int wrap_chunks;
+    unsigned char wrap_chunk[256];
     double sum_area;
     int geom_fresh;                     /* scratch geometry matches the positions */
     int short_edge;                     /* the last full geometry pass saw an edge below the T1 threshold */
@@ -134,11 +138,15 @@ VMR_INTERNAL int vmr_box_set_shift(vmr_mesh *m, int e, double dx, double dy);
 VMR_INTERNAL int vmr_box_move_image(vmr_mesh *m, int v, int ix, int iy);
 VMR_INTERNAL int vmr_box_wrap_vertex(vmr_mesh *m, int v);
 VMR_INTERNAL int vmr_box_wrap_all(vmr_mesh *m);
+/* vertices [lo, hi) only, in order; returns 1 + the first it could not wrap, or 0 */
+VMR_INTERNAL int vmr_box_wrap_range(vmr_mesh *m, int lo, int hi);
 VMR_INTERNAL int vmr_box_add_offset(vmr_mesh *m, double doff);
 
 /* geometry.c: the geometry pass */
 VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
 VMR_INTERNAL void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, const int *cells, int nc);
+/* the vectors and lengths of the given edges only (the T1 sweep, after each flip) */
+VMR_INTERNAL void vmr_energy_geometry_edges(struct vmr_sim *s, const int *edges, int ne);
 
 /* forces.c: the force-term registry (the built-in terms are in
  * force_NAME.c), the active list and the sums over it */

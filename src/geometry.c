@@ -147,3 +147,11 @@ void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, cons
         cell_geometry(m, cells[i]);
     sum_areas(s);
 }
+
+/* The edges a T1 moved, at once (the sweep reads the lengths of the edges
+ * after it; the area sum and the cells wait for vmr_energy_geometry_local). */
+void vmr_energy_geometry_edges(struct vmr_sim *s, const int *edges, int ne)
+{
+    for (int i = 0; i < ne; i++)
+        edge_geometry(&s->m, edges[i]);
+}

@@ -126,8 +126,11 @@ static int euler_maruyama_step(struct vmr_sim *s)
         j.r[k].v = 0;
     vmr_par_for(s, m->nv, VMR_RNG_GAUSS_ALIGN, move_part, &j); /* noise (amp > 0) and move, per range */
     long r = 0;
-    for (int k = 0; k < parts; k++)
+    for (int k = 0; k < parts; k++) {
         r |= j.r[k].v;
+        s->wrap_chunk[k] = (unsigned char)(j.r[k].v & 1);
+    }
+    s->wrap_chunks = parts;
     s->needs_wrap = (r & 1) != 0;
     if (r & 2)
         return blowup(s, mob, dmax);

@@ -212,6 +212,27 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
 
 const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
 
+/* The Lees-Edwards wrap after the move: every vertex in order, or with the
+ * move on threads only the chunks where one left the box (the same vertices
+ * in the same order). */
+static int wrap(struct vmr_sim *s)
+{
+    int C = s->wrap_chunks;
+    if (C <= 1)
+        return vmr_box_wrap_all(&s->m);
+    int bad = 0;
+    for (int k = 0; k < C; k++) {
+        if (!s->wrap_chunk[k])
+            continue;
+        int lo, hi;
+        vmr_par_range(s->m.nv, VMR_RNG_GAUSS_ALIGN, C, k, &lo, &hi);
+        int b = vmr_box_wrap_range(&s->m, lo, hi);
+        if (b && !bad)
+            bad = b;
+    }
+    return bad;
+}
+
 /* The whole step, in order: forces -> integrate -> shear clock and feedback
  * -> Lees-Edwards wrap -> geometry -> topology (T1). A blow-up (a force
  * displacement beyond a cell size or not finite, a strain per step beyond
@@ -231,7 +252,7 @@ int vmr_sim_step(vmr_sim *s)
     st = vmr_shear_advance(s);
     if (st)
         return st;
-    int bad = s->needs_wrap ? vmr_box_wrap_all(&s->m) : 0;
+    int bad = s->needs_wrap ? wrap(s) : 0;
     if (bad) {
         char cause[512];
         vmr_params_blowup_cause(&s->p, cause, sizeof cause);

@@ -192,10 +192,11 @@ void vmr_t1_opts_init(vmr_t1_opts *o, const vmr_params *p, int compare)
 
 /* The one T1 driver. Edges are tried in edge order, each against the
  * positions as they are when its turn comes (a flip moves two vertices, and
- * later edges see that). While no flip has happened and the geometry is
- * fresh, VMR_T1_LENGTH reads the lengths of the geometry pass (the same
- * bits as recomputing them: el = sqrt(ex*ex + ey*ey) of the same edge
- * vector) and skips the scan when that pass saw no short edge. A geometry
+ * later edges see that). When the geometry is fresh, VMR_T1_LENGTH reads
+ * the lengths of the geometry pass (the same bits as recomputing them:
+ * el = sqrt(ex*ex + ey*ey) of the same edge vector), recomputes at once the
+ * five edges each flip moved (so the lengths stay exact for the rest of the
+ * sweep), and skips the scan when that pass saw no short edge. A geometry
  * that was fresh is kept fresh: the edges and cells the flips touched are
  * recomputed (a full pass after many flips); a stale one stays stale. */
 int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_result *r)
@@ -216,7 +217,7 @@ int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_result *r)
     int done = 0;
     for (int e = 0; e < m->ne; e++) {
         int below;
-        if (cached && done == 0) {
+        if (cached) { /* el is exact: the flips below update their edges' geometry at once */
             below = el[e] < thr;
         } else {
             double dx, dy;
@@ -231,6 +232,11 @@ int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_result *r)
         }
         int k = done < MAXLOCAL ? done : MAXLOCAL - 1;
         if (vmr_mesh_t1_flip(m, e, new_len, te + 5 * k, tc + 4 * k) == 0) {
+            /* the flip moved two vertices: their five edges' vectors and
+             * lengths, the same bits as recomputing them from the positions,
+             * so that the scan reads the rest from el */
+            if (cached)
+                vmr_energy_geometry_edges(s, te + 5 * k, 5);
             done++;
             if (o->count && ++o->count[e] == o->budget && o->frozen)
                 o->frozen[(*o->nfrozen)++] = e;
