@@ -6,6 +6,7 @@
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 #include "core.h"
 #include "parallel.h"
 
@@ -123,6 +124,32 @@ static void *worker(void *arg)
     }
 }
 
+/* VMR_PIN_THREADS=1 (a benchmarking aid, docs/performance.md): thread k
+ * of the pool, the calling thread as 0, is bound to the k-th CPU (mod
+ * their count) the process may run on. Without it the system places the
+ * threads, and on a loaded machine may put both on the same CPU. */
+static void pin_threads(vmr_pool *p)
+{
+    const char *e = getenv("VMR_PIN_THREADS");
+    if (!e || strcmp(e, "1") != 0)
+        return;
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) != 0)
+        return;
+    int cpus[CPU_SETSIZE], n = 0;
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, &set))
+            cpus[n++] = c;
+    if (n == 0)
+        return;
+    for (int k = 0; k < p->nthreads; k++) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(cpus[k % n], &one);
+        pthread_setaffinity_np(k == 0 ? pthread_self() : p->th[k], sizeof one, &one);
+    }
+}
+
 static vmr_pool *pool_new(int nthreads)
 {
     pthread_once(&atfork_once, install_atfork);
@@ -149,6 +176,7 @@ static vmr_pool *pool_new(int nthreads)
         vmr_pool_free(p);
         return NULL;
     }
+    pin_threads(p);
     return p;
 }
 

@@ -218,6 +218,17 @@ int vmr_t1_sweep(struct vmr_sim *s, const vmr_t1_opts *o, vmr_t1_result *r)
     for (int e = 0; e < m->ne; e++) {
         int below;
         if (cached) { /* el is exact: the flips below update their edges' geometry at once */
+            if ((e & 7) == 0 && e + 8 <= m->ne) {
+                /* eight edges at a time (vectorised): a block without a short
+                 * edge has no flip, so nothing in it changes while it is skipped */
+                int any = 0;
+                for (int k = 0; k < 8; k++)
+                    any |= el[e + k] < thr;
+                if (!any) {
+                    e += 7;
+                    continue;
+                }
+            }
             below = el[e] < thr;
         } else {
             double dx, dy;
