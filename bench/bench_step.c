@@ -2,7 +2,7 @@
 /* Benchmark of the step pipeline: vertex-steps per second.
  *
  * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [--threads K]
- *                  [--state FILE] [--par-min V] [N ...]
+ *                  [--state FILE] [--par-min V] [--no-tune] [N ...]
  * For each N: build a tissue (p0 = 3.9), minimise it (FIRE, as the
  * preparation does), shear it W steps (default 2000) under the run's conditions, then
  * time S steps R times and print the median. One thread unless --threads K
@@ -10,7 +10,9 @@
  * minimised tissue is read from FILE if it exists, else written there (one N
  * only; saves the minimisation of large tissues across runs). --par-min V:
  * the size threshold of the threads in vertices (default 2048, src/parallel.h),
- * to measure where threads stop losing. Not a test:
+ * to measure where threads stop losing; --no-tune: the threads on every step
+ * (without it the step times a few steps each way per 512 and keeps the
+ * faster, src/parallel.h). Not a test:
  * numbers go to docs/performance.md.
  */
 #include <math.h>
@@ -20,8 +22,8 @@
 #include <time.h>
 #include "vmrheo/sim.h"
 
-/* the threads' size threshold (src/parallel.h), internal: this tool links the static library */
-extern int vmr_par_min_vertices;
+/* the threads' size threshold and tuner (src/parallel.h), internal: this tool links the static library */
+extern int vmr_par_min_vertices, vmr_par_tune;
 
 static double now(void)
 {
@@ -60,6 +62,8 @@ int main(int argc, char **argv)
             state = argv[++i];
         else if (!strcmp(argv[i], "--par-min") && i + 1 < argc)
             vmr_par_min_vertices = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--no-tune"))
+            vmr_par_tune = 0;
         else if (nN < 16)
             Ns[nN++] = atoi(argv[i]);
     }

@@ -107,6 +107,11 @@ struct vmr_sim {
     int threads;
     int pool_failed;                    /* the workers could not be started: run the parts serially */
     struct vmr_pool *pool;              /* started at the first parallel loop, NULL before */
+    /* the step's choice between the threads and one thread (src/parallel.c,
+     * vmr_par_tune_*): 1 while one thread measured faster; the probe's clock */
+    int par_off;
+    long tune_n;
+    double tune_sum[2], tune_t0;
 };
 
 /* mesh.c */

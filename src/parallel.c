@@ -7,6 +7,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include "core.h"
 #include "parallel.h"
 
@@ -237,7 +238,7 @@ int vmr_par_threads(const struct vmr_sim *s)
 int vmr_par_parts(const struct vmr_sim *s)
 {
     int t = vmr_par_threads(s);
-    if (t <= 1 || s->m.nv < vmr_par_min_vertices)
+    if (t <= 1 || s->m.nv < vmr_par_min_vertices || s->par_off)
         return 1;
     int c = VMR_PAR_CHUNKS_PER_THREAD * t;
     return c < VMR_PAR_MAX_CHUNKS ? c : VMR_PAR_MAX_CHUNKS;
@@ -285,4 +286,46 @@ void vmr_par_for(struct vmr_sim *s, int n, int align, vmr_par_fn fn, void *ctx)
             spins = 0;
         }
     }
+}
+
+int vmr_par_tune = 1;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int tuned(const struct vmr_sim *s)
+{
+    return vmr_par_tune && vmr_par_threads(s) > 1 && s->m.nv >= vmr_par_min_vertices;
+}
+
+void vmr_par_tune_begin(struct vmr_sim *s)
+{
+    if (!tuned(s)) {
+        s->par_off = 0;
+        return;
+    }
+    long k = s->tune_n % VMR_PAR_TUNE_PERIOD;
+    if (k == 0)
+        s->tune_sum[0] = s->tune_sum[1] = 0.0;
+    if (k < VMR_PAR_TUNE_PROBE)
+        s->par_off = 1; /* probe: one thread */
+    else if (k < 2 * VMR_PAR_TUNE_PROBE)
+        s->par_off = 0; /* probe: the threads */
+    else if (k == 2 * VMR_PAR_TUNE_PROBE)
+        s->par_off = s->tune_sum[1] > s->tune_sum[0]; /* the rest of the period: the faster */
+    s->tune_t0 = now();
+}
+
+void vmr_par_tune_end(struct vmr_sim *s)
+{
+    if (!tuned(s))
+        return;
+    long k = s->tune_n % VMR_PAR_TUNE_PERIOD;
+    if (k < 2 * VMR_PAR_TUNE_PROBE)
+        s->tune_sum[k < VMR_PAR_TUNE_PROBE ? 0 : 1] += now() - s->tune_t0;
+    s->tune_n++;
 }

@@ -54,6 +54,17 @@ VMR_INTERNAL int vmr_par_parts(const struct vmr_sim *s);
 VMR_INTERNAL void vmr_par_for(struct vmr_sim *s, int n, int align, vmr_par_fn fn, void *ctx);
 /* The range of part k of n elements cut into parts ranges of align. */
 VMR_INTERNAL void vmr_par_range(int n, int align, int parts, int k, int *lo, int *hi);
+/* The step's own check that the threads pay (a shared machine may give the
+ * second CPU to other work): of every VMR_PAR_TUNE_PERIOD steps, the first
+ * VMR_PAR_TUNE_PROBE run on one thread and the next VMR_PAR_TUNE_PROBE on
+ * the threads, timed, and the rest of the period on whichever was faster.
+ * Either gives the same bits, so the choice changes only the speed.
+ * vmr_par_tune = 0 (tests, vmr_bench --no-tune) always uses the threads. */
+#define VMR_PAR_TUNE_PERIOD 512
+#define VMR_PAR_TUNE_PROBE 8
+VMR_INTERNAL extern int vmr_par_tune;
+VMR_INTERNAL void vmr_par_tune_begin(struct vmr_sim *s);
+VMR_INTERNAL void vmr_par_tune_end(struct vmr_sim *s);
 /* Stop and join the workers (NULL: nothing). */
 VMR_INTERNAL void vmr_pool_free(vmr_pool *p);
 /* The CPUs this process may run on (at least 1). */

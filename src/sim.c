@@ -168,6 +168,8 @@ int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
     s->gx = s->gy = NULL;
     s->pool = NULL; /* the copy starts its own workers (same thread count) when it needs them */
     s->pool_failed = 0;
+    s->par_off = 0;
+    s->tune_n = 0;
     s->stop_fn = NULL; /* a callback belongs to the caller of the original */
     s->stop_user = NULL;
     int st = vmr_mesh_copy(&s->m, &src->m);
@@ -239,7 +241,17 @@ static int wrap(struct vmr_sim *s)
  * VMR_MAX_STEP_STRAIN, a vertex or offset the box cannot reduce) returns
  * VMR_ERR_BLOWUP at once with the step, the quantity and the likely cause;
  * the state is then not to be used (the step is not counted). */
+static int sim_step(vmr_sim *s);
+
 int vmr_sim_step(vmr_sim *s)
+{
+    vmr_par_tune_begin(s); /* threads or one thread for this step: the same bits */
+    int st = sim_step(s);
+    vmr_par_tune_end(s);
+    return st;
+}
+
+static int sim_step(vmr_sim *s)
 {
     vmr_sim_compute_forces(s);
     if (s->p.shear_mode == VMR_SHEAR_OSCILLATORY) /* the rate of this step, from the step count */

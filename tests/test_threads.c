@@ -59,6 +59,7 @@ static void assert_same(vmr_sim *a, vmr_sim *b)
 static void run_threads(int N, int min_vertices, long steps)
 {
     vmr_par_min_vertices = min_vertices;
+    vmr_par_tune = 0; /* the threads on every step, not only where they measure faster */
     vmr_sim *s0 = sheared(N);
     vmr_sim *r[3];
     for (int k = 0; k < 3; k++) {
@@ -94,6 +95,7 @@ static void run_threads(int N, int min_vertices, long steps)
     vmr_sim_free(&b);
     vmr_sim_free(&s0);
     vmr_par_min_vertices = VMR_PAR_MIN_VERTICES;
+    vmr_par_tune = 1;
 }
 
 static void test_small_lowered(void **state)
@@ -115,6 +117,7 @@ static void test_fork(void **state)
 {
     (void)state;
     vmr_par_min_vertices = 0;
+    vmr_par_tune = 0;
     vmr_sim *s = sheared(100);
     vmr_sim_set_threads(s, 2);
     assert_int_equal(vmr_sim_run(s, 20), 0);
@@ -142,6 +145,25 @@ static void test_fork(void **state)
     assert_memory_equal(vmr_sim_x(s), vmr_sim_x(ref), vmr_sim_nverts(s) * sizeof(double));
     vmr_sim_free(&s);
     vmr_sim_free(&ref);
+    vmr_par_min_vertices = VMR_PAR_MIN_VERTICES;
+    vmr_par_tune = 1;
+}
+
+/* With the tuner on (the default), a run switching between the threads and
+ * one thread across its probes ends as the one-thread run. */
+static void test_tuned(void **state)
+{
+    (void)state;
+    vmr_par_min_vertices = 0;
+    vmr_sim *a = sheared(400), *b;
+    assert_int_equal(vmr_sim_copy(a, &b), 0);
+    vmr_sim_set_threads(b, 2);
+    assert_int_equal(vmr_sim_run(a, VMR_PAR_TUNE_PERIOD + 40), 0);
+    assert_int_equal(vmr_sim_run(b, VMR_PAR_TUNE_PERIOD + 40), 0);
+    assert_non_null(b->pool); /* the threads' probe ran */
+    assert_same(a, b);
+    vmr_sim_free(&a);
+    vmr_sim_free(&b);
     vmr_par_min_vertices = VMR_PAR_MIN_VERTICES;
 }
 
@@ -176,6 +198,7 @@ int main(void)
         cmocka_unit_test(test_small_lowered),
         cmocka_unit_test(test_above_threshold),
         cmocka_unit_test(test_fork),
+        cmocka_unit_test(test_tuned),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
