@@ -70,10 +70,10 @@ VMR_INTERNAL void vmr_pool_free(vmr_pool *p);
 /* The CPUs this process may run on (at least 1). */
 VMR_INTERNAL int vmr_par_cpus(void);
 
-/* A per-chunk flag slot on its own cache line, for OR reductions. */
+/* A per-chunk flag slot, for OR reductions (written once per chunk: no
+ * padding against false sharing, so that the job stays small on the stack). */
 typedef struct {
     long v;
-    char pad[64 - sizeof(long)];
 } vmr_par_flag;
 
 #endif
