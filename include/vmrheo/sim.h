@@ -310,9 +310,12 @@ VMR_API uint32_t vmr_sim_noise_stream(const vmr_sim *s);
  * step and force evaluation of s (T1s stay serial). The results are bitwise
  * the same for every n (docs/performance.md "Both cores on one tissue"), so
  * the count is no parameter: not saved, not compared on resume; copied by
- * vmr_sim_copy. Tissues below 2048 vertices run serially whatever n.
- * Returns VMR_ERR_INVALID for n < 0. The threads are POSIX threads started
- * at the first step that uses them; the child of a fork starts its own. */
+ * vmr_sim_copy. Tissues below 2048 vertices run serially whatever n, and
+ * the step times itself on the threads and on one thread for a few steps
+ * of every 512 and runs the others the faster way (a busy machine may not
+ * give the second CPU). Returns VMR_ERR_INVALID for n < 0. The threads are
+ * POSIX threads started at the first step that uses them; the child of a
+ * fork starts its own. */
 VMR_API int vmr_sim_set_threads(vmr_sim *s, int n);
 /* The thread count of s: its own if set, else the process default. */
 VMR_API int vmr_sim_threads(const vmr_sim *s);
