@@ -86,6 +86,10 @@ struct vmr_sim {
     double vir_p;                       /* sum_c aA_c A_c (on demand) */
     double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */
     int needs_wrap;                     /* a vertex left the box in the last move */
+    /* with the step on threads (src/parallel.h): the move's chunks, and which
+     * of them had a vertex leave the box, so the wrap scans only those */
+    int wrap_chunks;
+    unsigned char wrap_chunk[256];
     double sum_area;
     int geom_fresh;                     /* scratch geometry matches the positions */
     int short_edge;                     /* the last full geometry pass saw an edge below the T1 threshold */
@@ -100,6 +104,16 @@ struct vmr_sim {
     double min_fmax;                    /* max |F| (for progress reports; NaN before the first) */
     vmr_active act;                     /* active models (src/active.c) */
     int passive_only;                   /* forces stage skips the active term (the minimiser) */
+    /* threads of the step (src/parallel.h; <= 1: serial), a run-time choice that
+     * never changes the results: not a parameter, not saved */
+    int threads;
+    int pool_failed;                    /* the workers could not be started: run the parts serially */
+    struct vmr_pool *pool;              /* started at the first parallel loop, NULL before */
+    /* the step's choice between the threads and one thread (src/parallel.c,
+     * vmr_par_tune_*): 1 while one thread measured faster; the probe's clock */
+    int par_off;
+    long tune_n;
+    double tune_sum[2], tune_t0;
 };
 
 /* mesh.c */
@@ -131,11 +145,15 @@ VMR_INTERNAL int vmr_box_set_shift(vmr_mesh *m, int e, double dx, double dy);
 VMR_INTERNAL int vmr_box_move_image(vmr_mesh *m, int v, int ix, int iy);
 VMR_INTERNAL int vmr_box_wrap_vertex(vmr_mesh *m, int v);
 VMR_INTERNAL int vmr_box_wrap_all(vmr_mesh *m);
+/* vertices [lo, hi) only, in order; returns 1 + the first it could not wrap, or 0 */
+VMR_INTERNAL int vmr_box_wrap_range(vmr_mesh *m, int lo, int hi);
 VMR_INTERNAL int vmr_box_add_offset(vmr_mesh *m, double doff);
 
 /* geometry.c: the geometry pass */
 VMR_INTERNAL void vmr_energy_geometry(struct vmr_sim *s);
 VMR_INTERNAL void vmr_energy_geometry_local(struct vmr_sim *s, const int *edges, int ne, const int *cells, int nc);
+/* the vectors and lengths of the given edges only (the T1 sweep, after each flip) */
+VMR_INTERNAL void vmr_energy_geometry_edges(struct vmr_sim *s, const int *edges, int ne);
 
 /* forces.c: the force-term registry (the built-in terms are in
  * force_NAME.c), the active list and the sums over it */
@@ -256,6 +274,10 @@ VMR_ALWAYS_INLINE void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx,
 /* rng.c */
 VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,
                                       double *gx, double *gy);
+/* vertices [lo, hi) of vmr_rng_gauss_pairs, lo a multiple of VMR_RNG_GAUSS_ALIGN (the threaded step) */
+#define VMR_RNG_GAUSS_ALIGN 64
+VMR_INTERNAL void vmr_rng_gauss_pairs_range(uint64_t seed, uint32_t stream, uint64_t step, int lo, int hi,
+                                            double *gx, double *gy);
 VMR_INTERNAL void vmr_rng_words(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, uint32_t out[4]);
 VMR_INTERNAL int vmr_rng_words_batch(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
                                      uint32_t *w0, uint32_t *w1, uint32_t *w2);

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "param_table.h"
+#include "parallel.h"
 
 int vmr_sim_alloc_buffers(struct vmr_sim *s)
 {
@@ -150,6 +151,7 @@ void vmr_sim_free(vmr_sim **sp)
     vmr_sim *s = *sp;
     vmr_mesh_release(&s->m);
     vmr_active_release(s);
+    vmr_pool_free(s->pool);
     free(s->gx);
     free(s->gy);
     free(s);
@@ -164,6 +166,10 @@ int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
         return vmr_fail(VMR_ERR_NOMEM, "simulation copy");
     *s = *src;
     s->gx = s->gy = NULL;
+    s->pool = NULL; /* the copy starts its own workers (same thread count) when it needs them */
+    s->pool_failed = 0;
+    s->par_off = 0;
+    s->tune_n = 0;
     s->stop_fn = NULL; /* a callback belongs to the caller of the original */
     s->stop_user = NULL;
     int st = vmr_mesh_copy(&s->m, &src->m);
@@ -208,13 +214,44 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
 
 const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
 
+/* The Lees-Edwards wrap after the move: every vertex in order, or with the
+ * move on threads only the chunks where one left the box (the same vertices
+ * in the same order). */
+static int wrap(struct vmr_sim *s)
+{
+    int C = s->wrap_chunks;
+    if (C <= 1)
+        return vmr_box_wrap_all(&s->m);
+    int bad = 0;
+    for (int k = 0; k < C; k++) {
+        if (!s->wrap_chunk[k])
+            continue;
+        int lo, hi;
+        vmr_par_range(s->m.nv, VMR_RNG_GAUSS_ALIGN, C, k, &lo, &hi);
+        int b = vmr_box_wrap_range(&s->m, lo, hi);
+        if (b && !bad)
+            bad = b;
+    }
+    return bad;
+}
+
 /* The whole step, in order: forces -> integrate -> shear clock and feedback
  * -> Lees-Edwards wrap -> geometry -> topology (T1). A blow-up (a force
  * displacement beyond a cell size or not finite, a strain per step beyond
  * VMR_MAX_STEP_STRAIN, a vertex or offset the box cannot reduce) returns
  * VMR_ERR_BLOWUP at once with the step, the quantity and the likely cause;
  * the state is then not to be used (the step is not counted). */
+static int sim_step(vmr_sim *s);
+
 int vmr_sim_step(vmr_sim *s)
+{
+    vmr_par_tune_begin(s); /* threads or one thread for this step: the same bits */
+    int st = sim_step(s);
+    vmr_par_tune_end(s);
+    return st;
+}
+
+static int sim_step(vmr_sim *s)
 {
     vmr_sim_compute_forces(s);
     if (s->p.shear_mode == VMR_SHEAR_OSCILLATORY) /* the rate of this step, from the step count */
@@ -227,7 +264,7 @@ int vmr_sim_step(vmr_sim *s)
     st = vmr_shear_advance(s);
     if (st)
         return st;
-    int bad = s->needs_wrap ? vmr_box_wrap_all(&s->m) : 0;
+    int bad = s->needs_wrap ? wrap(s) : 0;
     if (bad) {
         char cause[512];
         vmr_params_blowup_cause(&s->p, cause, sizeof cause);
@@ -434,6 +471,34 @@ void vmr_sim_reset_clock(vmr_sim *s)
     s->gdot = s->p.rate;
     s->act.cache_step = -1;
 }
+
+/* n as a thread count: 0 is every usable CPU, at most VMR_MAX_THREADS */
+static int thread_count(int n)
+{
+    if (n == 0)
+        n = vmr_par_cpus();
+    return n > VMR_MAX_THREADS ? VMR_MAX_THREADS : n;
+}
+
+int vmr_sim_set_threads(vmr_sim *s, int n)
+{
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "thread count %d is negative (0: every CPU this process may use)", n);
+    s->threads = thread_count(n);
+    return VMR_OK;
+}
+
+int vmr_sim_threads(const vmr_sim *s) { return vmr_par_threads(s); }
+
+int vmr_set_default_threads(int n)
+{
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "thread count %d is negative (0: every CPU this process may use)", n);
+    vmr_par_default_threads = thread_count(n);
+    return VMR_OK;
+}
+
+int vmr_default_threads(void) { return vmr_par_default_threads; }
 
 void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *user)
 {
