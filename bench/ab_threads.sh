@@ -13,7 +13,7 @@ set -eu
 B=$1; R=${2:-7}; N=${3:-6400}; CPUS=${4:-0,1}; K=${5:-2}
 shift $(( $# < 5 ? $# : 5 ))
 pin() { if command -v taskset >/dev/null; then taskset -c "$CPUS" "$@"; else "$@"; fi; }
-one() { pin "$B" --reps 1 --warmup 500 --threads "$1" "$@" "$N" | tail -1 | awk '{print $5}'; }
+one() { local k=$1; shift; pin "$B" --reps 1 --warmup 500 --threads "$k" "$@" "$N" | tail -1 | awk '{print $5}'; }
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for i in $(seq "$R"); do
