@@ -154,6 +154,16 @@ int vmr_cli_run(int argc, char **argv)
                 vmr_cli_error("%s", vmr_error_detail());
             return VMR_EXIT_USAGE;
         }
+        /* a checkpoint from before dynamics.noise ran noise version 1 (its
+         * state says so): its stored configuration says so too */
+        if (stored && vmr_sim_params(s)->noise == 1 && !strstr(stored, "\nnoise = ")) {
+            static const char add[] = "\n[dynamics]\nnoise = 1\n";
+            char *t = realloc(stored, strlen(stored) + sizeof add);
+            if (t) {
+                stored = t;
+                strcat(stored, add);
+            }
+        }
         vmr_sim_free(&s);
         /* the directory exists (it holds a checkpoint): refuse to continue
          * in it when nothing can be written there, before any work */

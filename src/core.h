@@ -261,6 +261,15 @@ VMR_INTERNAL int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_
                                              double *gx, double *gy);
 VMR_INTERNAL double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter);
 VMR_INTERNAL double vmr_rng_log(double u);
+/* noise version 2 (docs/physics.md "Thermal noise"): version 1 is
+ * vmr_rng_gauss_pairs; _v picks by version, the rest are for the tests */
+VMR_INTERNAL void vmr_rng_gauss_pairs_v(int version, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                        double *gx, double *gy);
+VMR_INTERNAL int vmr_rng_gauss2_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                        double *gx, double *gy);
+VMR_INTERNAL void vmr_rng_gauss2_one(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, double *gx,
+                                     double *gy);
+VMR_INTERNAL float vmr_rng_logf(float u);
 /* the public stream ids (vmrheo/stream.h) under their internal names */
 enum { VMR_STREAM_NOISE = VMR_STREAM_RUN, VMR_STREAM_INIT = VMR_STREAM_TESSELLATION };
 

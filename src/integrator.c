@@ -91,7 +91,8 @@ static int euler_maruyama_step(struct vmr_sim *s)
     if (vmr_active_white(&s->p))
         T = T + s->p.active_T;
     if (T > 0.0) {
-        vmr_rng_gauss_pairs(s->p.seed, s->noise_stream, (uint64_t)s->step, m->nv, s->gx, s->gy);
+        /* the generator of dynamics.noise (1: the original one, 2: src/rng.c "version 2") */
+        vmr_rng_gauss_pairs_v(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, m->nv, s->gx, s->gy);
         amp = sqrt(2.0 * T * dt / s->p.xi);
     }
     /* the wrap stage only scans the vertices when one has left the box */

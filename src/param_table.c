@@ -587,6 +587,13 @@ static const vmr_param table[] = {
      "the integrator by name: euler_maruyama (overdamped Euler-Maruyama with affine shear flow). A name the "
      "library does not have is refused, naming the known ones.",
      NULL, 0, 0, 1, VMR_PARAMS_NAME_SIZE, check_integrator, "integrator", NULL, 0},
+    /* the thermal noise's generator: absent in a state file (one from before the key) means 1 */
+    NUM("dynamics", "noise", VMR_PARAM_INT, noise, 2, 1, 2, VMR_PARAM_REC_LEGACY_LO, "-",
+        "version of the thermal noise's generator (docs/physics.md \"Thermal noise\"): 1 the double-precision "
+        "Box-Muller of one Philox call per vertex (runs before this key), 2 one Philox call per two vertices and a "
+        "binary32 Box-Muller (about 2x cheaper; Gaussian up to |g| <= 6.66). A state or checkpoint keeps the "
+        "version it was run with (one from before this key: 1)",
+        "noise"),
     NUM("t1", "threshold", VMR_PARAM_DOUBLE, t1_threshold, 0.04, 0, INF, 0, "length",
         "edges shorter than this undergo a T1. 0 disables T1s. Must be below 0.3 sqrt(min A0) (typical edges are "
         "0.62 sqrt(A0)).",

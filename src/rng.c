@@ -84,22 +84,47 @@ static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, ui
     }
 }
 
+/* The same with all four words (noise version 2). */
+static inline void philox_block4(int n, uint32_t i0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t k0,
+                                 uint32_t k1, uint32_t *restrict o0, uint32_t *restrict o1,
+                                 uint32_t *restrict o2, uint32_t *restrict o3)
+{
+    philox4x32_key_t k = {{k0, k1}};
+    for (int l = 0; l < n; l++) {
+        philox4x32_ctr_t c = {{i0 + (uint32_t)l, c1, c2, c3}};
+        philox4x32_ctr_t r = philox4x32(c, k);
+        o0[l] = r.v[0];
+        o1[l] = r.v[1];
+        o2[l] = r.v[2];
+        o3[l] = r.v[3];
+    }
+}
+
 #ifdef VMR_HAVE_SIMD
 #include <immintrin.h>
 /* The same rounds with each 32-bit word in a 64-bit SIMD lane: one
- * pmuludq gives the 64-bit product, with no packing between rounds.
+ * pmuludq gives the 64-bit product, with no packing between rounds. A
+ * lane's high half is never masked: pmuludq reads only the low halves, the
+ * xors keep them independent of the high ones, and the stores narrow to
+ * them, so the words are Random123's (tests/test_rng.c).
  * Autovectorised C emulates a 64x64 multiply here and is 3x slower. */
-/* U independent vectors per iteration hide the multiply latency. */
-#define VMR_PHILOX_U 4
-#define VMR_PHILOX_SIMD(NAME, TGT, VT, W, LOAD, SET1, MUL, SRL, AND, XOR, STORE32)                  \
+/* UN independent vectors per iteration hide the multiply latency: 2 with
+ * the 16 AVX2 registers (4 spills), 4 with the 32 of AVX-512. */
+/* O3P: the parameter of the fourth output (or nothing), O3S(l, v): its
+ * store, TAIL: the portable call for the last lanes. */
+#define VMR_PHILOX_SIMD(NAME, TGT, VT, W, UN, LOAD, SET1, MUL, SRL, XOR, STORE32, O3P, O3S, TAIL)    \
     __attribute__((target(TGT))) static void NAME(int n, uint32_t i0, uint32_t c1, uint32_t c2,     \
                                                   uint32_t c3, uint32_t k0, uint32_t k1,          \
                                                   uint32_t *restrict o0, uint32_t *restrict o1,   \
-                                                  uint32_t *restrict o2)                          \
+                                                  uint32_t *restrict o2 O3P)                      \
     {                                                                                             \
         const VT m0 = SET1((long long)PHILOX_M4x32_0), m1 = SET1((long long)PHILOX_M4x32_1);      \
-        const VT lo = SET1(0xffffffffLL);                                                         \
-        enum { U = VMR_PHILOX_U };                                                                \
+        VT KAV[10], KBV[10]; /* the round keys */                                                 \
+        for (int r = 0; r < 10; r++) {                                                            \
+            KAV[r] = SET1((long long)(uint32_t)(k0 + (uint32_t)r * PHILOX_W32_0));                \
+            KBV[r] = SET1((long long)(uint32_t)(k1 + (uint32_t)r * PHILOX_W32_1));                \
+        }                                                                                         \
+        enum { U = UN };                                                                          \
         int l = 0;                                                                                \
         for (; l + U * W <= n; l += U * W) {                                                      \
             VT a[U], b[U], c[U], d[U];                                                            \
@@ -112,29 +137,27 @@ static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, ui
                 c[u] = SET1((long long)c2);                                                       \
                 d[u] = SET1((long long)c3);                                                       \
             }                                                                                     \
-            uint32_t ka = k0, kb = k1;                                                            \
             for (int r = 0; r < 10; r++) {                                                        \
-                const VT KA = SET1((long long)ka), KB = SET1((long long)kb);                      \
+                const VT KA = KAV[r], KB = KBV[r];                                                \
                 for (int u = 0; u < U; u++) {                                                     \
                     VT p0 = MUL(a[u], m0), p1 = MUL(c[u], m1);                                    \
                     VT na = XOR(XOR(SRL(p1, 32), b[u]), KA);                                      \
                     VT nc = XOR(XOR(SRL(p0, 32), d[u]), KB);                                      \
-                    b[u] = AND(p1, lo);                                                           \
-                    d[u] = AND(p0, lo);                                                           \
+                    b[u] = p1;                                                                    \
+                    d[u] = p0;                                                                    \
                     a[u] = na;                                                                    \
                     c[u] = nc;                                                                    \
                 }                                                                                 \
-                ka += PHILOX_W32_0;                                                               \
-                kb += PHILOX_W32_1;                                                               \
             }                                                                                     \
             for (int u = 0; u < U; u++) {                                                         \
                 STORE32(o0 + l + u * W, a[u]);                                                    \
                 STORE32(o1 + l + u * W, b[u]);                                                    \
                 STORE32(o2 + l + u * W, c[u]);                                                    \
+                O3S(l + u * W, d[u]);                                                             \
             }                                                                                     \
         }                                                                                         \
         if (l < n)                                                                                \
-            philox_block(n - l, i0 + (uint32_t)l, c1, c2, c3, k0, k1, o0 + l, o1 + l, o2 + l);    \
+            TAIL;                                                                                 \
     }
 
 /* narrow 64-bit lanes holding 32-bit words and store them */
@@ -144,10 +167,24 @@ static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, ui
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(                           \
                          (v), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7))))
 
-VMR_PHILOX_SIMD(philox_block_avx512, "avx512f", __m512i, 8, _mm512_loadu_si512, _mm512_set1_epi64,
-                _mm512_mul_epu32, _mm512_srli_epi64, _mm512_and_si512, _mm512_xor_si512, VMR_STORE32_512)
-VMR_PHILOX_SIMD(philox_block_avx2, "avx2", __m256i, 4, _mm256_loadu_si256, _mm256_set1_epi64x,
-                _mm256_mul_epu32, _mm256_srli_epi64, _mm256_and_si256, _mm256_xor_si256, VMR_STORE32_256)
+#define VMR_COMMA ,
+#define VMR_NO_O3S(l, v)
+#define VMR_O3S_512(l, v) VMR_STORE32_512(o3 + (l), v)
+#define VMR_O3S_256(l, v) VMR_STORE32_256(o3 + (l), v)
+#define VMR_TAIL3 philox_block(n - l, i0 + (uint32_t)l, c1, c2, c3, k0, k1, o0 + l, o1 + l, o2 + l)
+#define VMR_TAIL4 philox_block4(n - l, i0 + (uint32_t)l, c1, c2, c3, k0, k1, o0 + l, o1 + l, o2 + l, o3 + l)
+VMR_PHILOX_SIMD(philox_block_avx512, "avx512f", __m512i, 8, 4, _mm512_loadu_si512, _mm512_set1_epi64,
+                _mm512_mul_epu32, _mm512_srli_epi64, _mm512_xor_si512, VMR_STORE32_512,
+                , VMR_NO_O3S, VMR_TAIL3)
+VMR_PHILOX_SIMD(philox_block_avx2, "avx2", __m256i, 4, 2, _mm256_loadu_si256, _mm256_set1_epi64x,
+                _mm256_mul_epu32, _mm256_srli_epi64, _mm256_xor_si256, VMR_STORE32_256,
+                , VMR_NO_O3S, VMR_TAIL3)
+VMR_PHILOX_SIMD(philox_block4_avx512, "avx512f", __m512i, 8, 4, _mm512_loadu_si512, _mm512_set1_epi64,
+                _mm512_mul_epu32, _mm512_srli_epi64, _mm512_xor_si512, VMR_STORE32_512,
+                VMR_COMMA uint32_t *restrict o3, VMR_O3S_512, VMR_TAIL4)
+VMR_PHILOX_SIMD(philox_block4_avx2, "avx2", __m256i, 4, 2, _mm256_loadu_si256, _mm256_set1_epi64x,
+                _mm256_mul_epu32, _mm256_srli_epi64, _mm256_xor_si256, VMR_STORE32_256,
+                VMR_COMMA uint32_t *restrict o3, VMR_O3S_256, VMR_TAIL4)
 #endif
 
 /* Box-Muller on a block: (r0, r1) give u in (0, 1] with 52 random bits,
@@ -260,6 +297,194 @@ int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uin
     }
 #endif
     return -1;
+}
+
+/* ---- noise version 2 (docs/physics.md "Thermal noise") ----
+ *
+ * One Philox call per two vertices, all four words used, and the Box-Muller
+ * transform in binary32 lanes (8 per AVX2 register, 16 per AVX-512 one).
+ * Vertex i lies in block b = i / 64 at lane l = i % 64; the call with
+ * counter (32 b + l % 32, step, stream) gives words (w0, w1) to lane l < 32
+ * and (w2, w3) to lane l + 32. A vertex's numbers depend on (seed, stream,
+ * step, i) only, not on the number of vertices. The first word gives the
+ * radius: k = w >> 1 (31 bits), u = (k + 1/2) 2^-31 in [2^-32, 1], so
+ * sqrt(-2 ln u) <= sqrt(64 ln 2) = 6.660; the second the angle: 2 bits of
+ * quadrant, 23 bits inside it. */
+#define VMR_NOISE2_BLOCK 64
+#define VMR_NOISE2_HALF (VMR_NOISE2_BLOCK / 2)
+
+static inline uint32_t fbits(float f)
+{
+    uint32_t b;
+    memcpy(&b, &f, sizeof b);
+    return b;
+}
+
+static inline float fof(uint32_t b)
+{
+    float f;
+    memcpy(&f, &b, sizeof f);
+    return f;
+}
+
+/* -2 ln(v 2^-31) for v in [1/2, 2^31] in binary32: v 2^-31 = m 2^e with m
+ * in [sqrt(1/2), sqrt(2)) (the exponent and mantissa split by one integer
+ * subtraction of the bits of sqrt(1/2), 2^-31 folded into it), ln m =
+ * 2 atanh(s), s = (m - 1)/(m + 1), |s| < 0.1716, series to s^9 (truncation
+ * below 2e-9 relative); the factor -2 is folded into the coefficients
+ * (powers of two: exact). */
+static inline float vmr_m2logf_2m31(float v)
+{
+    int32_t k = (int32_t)(fbits(v) - (0x3f3504f3u + (31u << 23)));
+    float e = (float)(k >> 23);
+    float m = fof(((uint32_t)k & 0x007fffffu) + 0x3f3504f3u);
+    float s = (m - 1.0f) / (m + 1.0f), z = s * s;
+    float q = -4.0f / 9.0f;
+    q = q * z - 4.0f / 7.0f;
+    q = q * z - 4.0f / 5.0f;
+    q = q * z - 4.0f / 3.0f;
+    q = q * z - 4.0f;
+    return e * -1.38629436f + s * q;
+}
+
+float vmr_rng_logf(float u) { return -0.5f * vmr_m2logf_2m31(u * 0x1p31f); }
+
+/* n lanes of radius words R and angle words A to n Gaussian pairs.
+ * R: v = (R >> 1) + 1/2, u = v 2^-31 in [2^-32, 1], radius sqrt(-2 ln u).
+ * A: bit 31 the sign of x, bit 30 a swap of x and y, bits 29..7 the angle
+ * th in (-pi/4, pi/4) on a grid symmetric about 0; (cos th, sin th) with
+ * the sign and the swap covers the circle uniformly (docs/physics.md). */
+static inline void gauss2_block(int n, const uint32_t *restrict R, const uint32_t *restrict A,
+                                double *restrict gx, double *restrict gy)
+{
+    const float hpi = 1.57079632679489662f;
+    for (int l = 0; l < n; l++) {
+        float v = (float)(int32_t)(R[l] >> 1) + 0.5f;
+        float rad = __builtin_sqrtf(vmr_m2logf_2m31(v));
+        uint32_t w = A[l];
+        float th = ((fof(0x3f800000u | ((w & 0x3fffffffu) >> 7)) - 1.5f) + 0x1p-24f) * hpi;
+        /* sin and cos of th by their Taylor polynomials to th^9 and th^10
+         * (truncation below 1e-9 and 1.2e-10) */
+        float t2 = th * th;
+        float sn = 1.0f / 362880.0f;
+        sn = sn * t2 - 1.0f / 5040.0f;
+        sn = sn * t2 + 1.0f / 120.0f;
+        sn = sn * t2 - 1.0f / 6.0f;
+        sn = th + th * t2 * sn;
+        float cs = -1.0f / 3628800.0f;
+        cs = cs * t2 + 1.0f / 40320.0f;
+        cs = cs * t2 - 1.0f / 720.0f;
+        cs = cs * t2 + 1.0f / 24.0f;
+        cs = cs * t2 - 0.5f;
+        cs = 1.0f + t2 * cs;
+        uint32_t x0 = fbits(cs) ^ (w & 0x80000000u), y0 = fbits(sn);
+        uint32_t sw = (uint32_t)((int32_t)(w << 1) >> 31);
+        gx[l] = (double)(rad * fof((y0 & sw) | (x0 & ~sw)));
+        gy[l] = (double)(rad * fof((x0 & sw) | (y0 & ~sw)));
+    }
+}
+
+/* Blocks of 64 vertices: 32 Philox calls (words 0, 2 -> R, 1, 3 -> A), then
+ * the transform; the last block computes the calls its vertices need. */
+#define VMR_GAUSS2_BODY(PHILOX4)                                                                   \
+    uint32_t R[VMR_NOISE2_BLOCK], A[VMR_NOISE2_BLOCK];                                              \
+    for (int i0 = 0; i0 < n; i0 += VMR_NOISE2_BLOCK) {                                            \
+        int nb = n - i0 < VMR_NOISE2_BLOCK ? n - i0 : VMR_NOISE2_BLOCK;                            \
+        int nc = nb < VMR_NOISE2_HALF ? nb : VMR_NOISE2_HALF;                                      \
+        PHILOX4(nc, (uint32_t)(i0 / 2), (uint32_t)step, (uint32_t)(step >> 32), stream, (uint32_t)seed, \
+                (uint32_t)(seed >> 32), R, A, R + VMR_NOISE2_HALF, A + VMR_NOISE2_HALF);          \
+        if (nb == VMR_NOISE2_BLOCK) {                                                             \
+            gauss2_block(VMR_NOISE2_BLOCK, R, A, gx + i0, gy + i0);                               \
+        } else {                                                                                  \
+            gauss2_block(nc, R, A, gx + i0, gy + i0);                                             \
+            if (nb > VMR_NOISE2_HALF)                                                             \
+                gauss2_block(nb - VMR_NOISE2_HALF, R + VMR_NOISE2_HALF, A + VMR_NOISE2_HALF,       \
+                             gx + i0 + VMR_NOISE2_HALF, gy + i0 + VMR_NOISE2_HALF);               \
+        }                                                                                         \
+    }
+
+static void gauss2_generic(uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx, double *gy)
+{
+    VMR_GAUSS2_BODY(philox_block4)
+}
+
+#ifdef VMR_HAVE_SIMD
+__attribute__((target("avx512f"))) static void gauss2_avx512(uint64_t seed, uint32_t stream, uint64_t step,
+                                                              int n, double *gx, double *gy)
+{
+    VMR_GAUSS2_BODY(philox_block4_avx512)
+}
+
+__attribute__((target("avx2"))) static void gauss2_avx2(uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                                         double *gx, double *gy)
+{
+    VMR_GAUSS2_BODY(philox_block4_avx2)
+}
+#endif
+
+static gauss_fn pick_gauss2(void)
+{
+#ifdef VMR_HAVE_SIMD
+    switch (vmr_cpu_simd_level()) {
+    case VMR_SIMD_AVX512:
+        return gauss2_avx512;
+    case VMR_SIMD_AVX2:
+        return gauss2_avx2;
+    default:
+        break;
+    }
+#endif
+    return gauss2_generic;
+}
+
+/* Gaussian pairs of noise version `version` (1 or 2; docs/physics.md). */
+void vmr_rng_gauss_pairs_v(int version, uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
+                           double *gy)
+{
+    if (version != 2) {
+        vmr_rng_gauss_pairs(seed, stream, step, n, gx, gy);
+        return;
+    }
+    static _Atomic(gauss_fn) fn;
+    gauss_fn f = fn;
+    if (!f) {
+        f = pick_gauss2();
+        fn = f;
+    }
+    f(seed, stream, step, n, gx, gy);
+}
+
+/* Version 2 from a given variant (0 generic, 1 avx2, 2 avx512f); -1 when
+ * the CPU lacks it. */
+int vmr_rng_gauss2_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
+                           double *gy)
+{
+    if (variant == 0) {
+        gauss2_generic(seed, stream, step, n, gx, gy);
+        return 0;
+    }
+#ifdef VMR_HAVE_SIMD
+    __builtin_cpu_init();
+    if (variant == 1 && __builtin_cpu_supports("avx2")) {
+        gauss2_avx2(seed, stream, step, n, gx, gy);
+        return 0;
+    }
+    if (variant == 2 && __builtin_cpu_supports("avx512f")) {
+        gauss2_avx512(seed, stream, step, n, gx, gy);
+        return 0;
+    }
+#endif
+    return -1;
+}
+
+/* One vertex's version-2 pair computed alone from Random123's philox4x32()
+ * and the scalar transform: the reference of the block layout. */
+void vmr_rng_gauss2_one(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, double *gx, double *gy)
+{
+    uint32_t b = i / VMR_NOISE2_BLOCK, l = i % VMR_NOISE2_BLOCK;
+    philox4x32_ctr_t r = vmr_philox(seed, b * VMR_NOISE2_HALF + l % VMR_NOISE2_HALF, step, stream);
+    uint32_t w0 = r.v[l < VMR_NOISE2_HALF ? 0 : 2], w1 = r.v[l < VMR_NOISE2_HALF ? 1 : 3];
+    gauss2_block(1, &w0, &w1, gx, gy);
 }
 
 /* Reference for the tests: the same words from Random123's philox4x32(). */

@@ -101,6 +101,11 @@ static void write_params(wbuf *w, const vmr_params *p, int group)
                 continue;
             wrec(w, d->record, T_BYTES, (uint64_t)len, text);
         } else {
+            /* dynamics.noise: written only when not lo, so that a state of
+             * noise version 1 keeps the bytes of the files from before */
+            if ((d->flags & VMR_PARAM_REC_LEGACY_LO) && d->type == VMR_PARAM_INT &&
+                *(const int *)(const void *)(base + d->offset) == (int)d->lo)
+                continue;
             if ((d->flags & VMR_PARAM_REC_SPARSE) && d->type != VMR_PARAM_LIST && d->record_count <= 1) {
                 /* written only when its bytes are not the default's (the [active] keys) */
                 vmr_params def;
@@ -278,6 +283,10 @@ static int read_params(const rec *r, uint32_t n, vmr_params *p)
         if (!d->record)
             continue;
         const rec *x = find(r, n, d->record);
+        if (!x && (d->flags & VMR_PARAM_REC_LEGACY_LO) && d->type == VMR_PARAM_INT) {
+            *(int *)(void *)(base + d->offset) = (int)d->lo; /* a file from before the record */
+            continue;
+        }
         if (!x && (d->flags & VMR_PARAM_REC_OPTIONAL)) {
             if (d->type != VMR_PARAM_LIST)
                 vmr_param_set_default(d, p);

@@ -41,6 +41,10 @@ enum vmr_param_type {
 #define VMR_PARAM_HI_OPEN 2u     /* the range excludes hi */
 #define VMR_PARAM_REC_OPTIONAL 4u /* state record added later: absent in a file means the default */
 #define VMR_PARAM_REC_SPARSE 8u  /* state record written only when the value is not the default */
+/* state record added later with a default that changes the results (dynamics.noise): absent in a
+ * file means lo, what the files from before the record ran; written only when the value is not lo,
+ * so such files keep their bytes. For INT parameters. */
+#define VMR_PARAM_REC_LEGACY_LO 16u
 
 /* One name of a choice and the enum value it stands for. */
 typedef struct vmr_param_choice {

@@ -94,6 +94,7 @@ typedef struct vmr_params {
     int active_stress;           /* enum vmr_active_stress: whether the swim stress enters the tissue stress */
     int initial;                 /* enum vmr_initial_state: the tissue vmr_sim_create builds */
     int hex_nx;                  /* cells per row of the hexagonal lattice (0: derived from N) */
+    int noise;                   /* thermal noise generator version (dynamics.noise; 1 or 2, docs/physics.md) */
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
