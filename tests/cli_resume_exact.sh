@@ -38,6 +38,8 @@ COMMON=(--set tissue.N=64 --set prepare.time_hot=2 --set prepare.max_iter=20000 
 P="$T/prep/prepared.state"
 "$V" run "${COMMON[@]}" --from "$P" --out "$T/ref" || { echo "FAIL reference run"; exit 1; }
 OUTS=$(cd "$T/ref" && ls | grep -v '^run.json$')
+# the runs below use the default thermal noise, version 2 (docs/physics.md "Thermal noise")
+check "reference: run.json records dynamics.noise = 2" "grep -q '\"noise\":[[:space:]]*2' '$T/ref/run.json'"
 check "reference: histograms are not empty" "awk -F, 'NR > 1 && \$NF + 0 > 0 { n++ } END { exit !(n > 0) }' '$T/ref/orientation.csv'"
 
 # ---- SIGKILL with non-empty histograms, resumed from checkpoints at 4 steps

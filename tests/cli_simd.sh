@@ -14,10 +14,13 @@ echo "this CPU runs $native; comparing $levels"
 COMMON=(--set tissue.N=100 --set prepare.time_hot=2 --set prepare.max_iter=20000 --set run.strain=0
         --set run.steps=6000 --set run.output_every=100 --set dynamics.T=2e-3 --set shear.rate=0.02 --quiet)
 "$V" prepare "${COMMON[@]}" --out "$D/prep" || fail "prepare"
-for mode in rate stress; do
+# rate and stress control with the default noise (version 2), and rate control
+# with noise version 1 (dynamics.noise = 1, docs/physics.md "Thermal noise")
+for mode in rate stress rate_noise1; do
+  extra=(); [ "$mode" = rate_noise1 ] && extra=(--set dynamics.noise=1)
   for lv in $levels; do
-    VMR_SIMD=$lv "$V" run "${COMMON[@]}" --from "$D/prep/prepared.state" --set shear.mode=$mode \
-      --set shear.stress=0.01 --out "$D/$mode-$lv" || fail "$mode run at $lv"
+    VMR_SIMD=$lv "$V" run "${COMMON[@]}" --from "$D/prep/prepared.state" --set shear.mode=${mode%_noise1} \
+      --set shear.stress=0.01 "${extra[@]}" --out "$D/$mode-$lv" || fail "$mode run at $lv"
     grep -q "\"simd\":[[:space:]]*\"$lv\"" "$D/$mode-$lv/run.json" || fail "$mode: run.json does not record simd $lv"
   done
   t1=$(tail -1 "$D/$mode-generic/timeseries.csv" | cut -d, -f10)
@@ -28,6 +31,10 @@ for mode in rate stress; do
   done
   echo "ok   $mode: $levels identical ($t1 T1s)"
 done
+grep -q '"noise":[[:space:]]*1' "$D/rate_noise1-generic/run.json" || fail "run.json does not record dynamics.noise = 1"
+grep -q '"noise":[[:space:]]*2' "$D/rate-generic/run.json" || fail "run.json does not record the default dynamics.noise = 2"
+cmp -s "$D/rate-generic/final.state" "$D/rate_noise1-generic/final.state" && fail "noise versions 1 and 2 gave the same run"
+echo "ok   noise versions 1 and 2 differ, each recorded in run.json"
 # a level the request cannot raise: VMR_SIMD only lowers
 VMR_SIMD=bogus "$V" version | grep -q "(kernels: $native)" || fail "VMR_SIMD=bogus changed the level"
 echo "ok   unknown VMR_SIMD leaves the level"
