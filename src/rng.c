@@ -112,6 +112,42 @@ static inline void philox_block4(int n, uint32_t i0, uint32_t c1, uint32_t c2, u
  * the 16 AVX2 registers (4 spills), 4 with the 32 of AVX-512. */
 /* O3P: the parameter of the fourth output (or nothing), O3S(l, v): its
  * store, TAIL: the portable call for the last lanes. */
+/* UU vectors of W lanes per iteration, from lane l while UU W lanes remain */
+#define VMR_PHILOX_LOOP(UU, VT, W, LOAD, SET1, MUL, SRL, XOR, STORE32, O3S)                         \
+    for (; l + (UU) * W <= n; l += (UU) * W) {                                                    \
+        enum { U = (UU) };                                                                        \
+        VT a[U], b[U], c[U], d[U];                                                                \
+        for (int u = 0; u < U; u++) {                                                             \
+            long long idx[W];                                                                     \
+            for (int j = 0; j < W; j++)                                                           \
+                idx[j] = (long long)(uint32_t)(i0 + (uint32_t)(l + u * W + j));                   \
+            a[u] = LOAD((const void *)idx);                                                       \
+            b[u] = SET1((long long)c1);                                                           \
+            c[u] = SET1((long long)c2);                                                           \
+            d[u] = SET1((long long)c3);                                                           \
+        }                                                                                         \
+        for (int r = 0; r < 10; r++) {                                                            \
+            const VT KA = KAV[r], KB = KBV[r];                                                    \
+            for (int u = 0; u < U; u++) {                                                         \
+                VT p0 = MUL(a[u], m0), p1 = MUL(c[u], m1);                                        \
+                VT na = XOR(XOR(SRL(p1, 32), b[u]), KA);                                          \
+                VT nc = XOR(XOR(SRL(p0, 32), d[u]), KB);                                          \
+                b[u] = p1;                                                                        \
+                d[u] = p0;                                                                        \
+                a[u] = na;                                                                        \
+                c[u] = nc;                                                                        \
+            }                                                                                     \
+        }                                                                                         \
+        for (int u = 0; u < U; u++) {                                                             \
+            STORE32(o0 + l + u * W, a[u]);                                                        \
+            STORE32(o1 + l + u * W, b[u]);                                                        \
+            STORE32(o2 + l + u * W, c[u]);                                                        \
+            O3S(l + u * W, d[u]);                                                                 \
+        }                                                                                         \
+    }
+
+/* O3P: the parameter of the fourth output (or nothing), O3S(l, v): its
+ * store, TAIL: the portable call for the last lanes (fewer than W). */
 #define VMR_PHILOX_SIMD(NAME, TGT, VT, W, UN, LOAD, SET1, MUL, SRL, XOR, STORE32, O3P, O3S, TAIL)    \
     __attribute__((target(TGT))) static void NAME(int n, uint32_t i0, uint32_t c1, uint32_t c2,     \
                                                   uint32_t c3, uint32_t k0, uint32_t k1,          \
@@ -124,38 +160,9 @@ static inline void philox_block4(int n, uint32_t i0, uint32_t c1, uint32_t c2, u
             KAV[r] = SET1((long long)(uint32_t)(k0 + (uint32_t)r * PHILOX_W32_0));                \
             KBV[r] = SET1((long long)(uint32_t)(k1 + (uint32_t)r * PHILOX_W32_1));                \
         }                                                                                         \
-        enum { U = UN };                                                                          \
         int l = 0;                                                                                \
-        for (; l + U * W <= n; l += U * W) {                                                      \
-            VT a[U], b[U], c[U], d[U];                                                            \
-            for (int u = 0; u < U; u++) {                                                         \
-                long long idx[W];                                                                 \
-                for (int j = 0; j < W; j++)                                                       \
-                    idx[j] = (long long)(uint32_t)(i0 + (uint32_t)(l + u * W + j));               \
-                a[u] = LOAD((const void *)idx);                                                   \
-                b[u] = SET1((long long)c1);                                                       \
-                c[u] = SET1((long long)c2);                                                       \
-                d[u] = SET1((long long)c3);                                                       \
-            }                                                                                     \
-            for (int r = 0; r < 10; r++) {                                                        \
-                const VT KA = KAV[r], KB = KBV[r];                                                \
-                for (int u = 0; u < U; u++) {                                                     \
-                    VT p0 = MUL(a[u], m0), p1 = MUL(c[u], m1);                                    \
-                    VT na = XOR(XOR(SRL(p1, 32), b[u]), KA);                                      \
-                    VT nc = XOR(XOR(SRL(p0, 32), d[u]), KB);                                      \
-                    b[u] = p1;                                                                    \
-                    d[u] = p0;                                                                    \
-                    a[u] = na;                                                                    \
-                    c[u] = nc;                                                                    \
-                }                                                                                 \
-            }                                                                                     \
-            for (int u = 0; u < U; u++) {                                                         \
-                STORE32(o0 + l + u * W, a[u]);                                                    \
-                STORE32(o1 + l + u * W, b[u]);                                                    \
-                STORE32(o2 + l + u * W, c[u]);                                                    \
-                O3S(l + u * W, d[u]);                                                             \
-            }                                                                                     \
-        }                                                                                         \
+        VMR_PHILOX_LOOP(UN, VT, W, LOAD, SET1, MUL, SRL, XOR, STORE32, O3S)                        \
+        VMR_PHILOX_LOOP(1, VT, W, LOAD, SET1, MUL, SRL, XOR, STORE32, O3S)                         \
         if (l < n)                                                                                \
             TAIL;                                                                                 \
     }
