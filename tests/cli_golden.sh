@@ -31,8 +31,10 @@ check "manifest: a sha256 for every file" \
 check "every simulation command succeeded" \
   "awk -F'\t' '\$1 ~ /^(prepare|run_|fc_|sweep|relax|export|model_flowcurve|model_phase|fit_hb_model)/ && \$2 != 0 {bad=1} END {exit bad}' '$D/a/log/commands.tsv'"
 check "T1s under rate control" "[ \$(tail -1 '$D/a/out/run_rate/timeseries.csv' | cut -d, -f10) -gt 0 ]"
+# (the strain, not the last row's rate: the feedback's rate fluctuates about its mean and may be
+# below 0 at any one step, as with the noise version 2 realisation)
 check "T1s under stress control, the rate driven from 0" \
-  "tail -1 '$D/a/out/run_stress/timeseries.csv' | awk -F, '\$10 > 0 && \$4 > 0 {ok=1} END {exit !ok}'"
+  "tail -1 '$D/a/out/run_stress/timeseries.csv' | awk -F, '\$10 > 0 && \$3 > 0 {ok=1} END {exit !ok}'"
 check "flow curve: 4 points, sweep: 4 points" \
   "[ \$(wc -l < '$D/a/out/fc_rate/flowcurve.csv') -eq 5 ] && [ \$(wc -l < '$D/a/out/sweep/sweep.csv') -eq 5 ]"
 check "every state exported" \
