@@ -21,9 +21,10 @@ static double col(vmr_table *t, size_t row, const char *name)
     return v;
 }
 
+/* thresholds set on noise version 1's realisation (docs/physics.md "Thermal noise") */
 static const char *FLUID =
     "--quiet --set tissue.N=100 --set tissue.p0=4.2 --set dynamics.T=2e-2 --set prepare.time_hot=20 "
-    "--set flowcurve.transient_strain=0.5";
+    "--set flowcurve.transient_strain=0.5 --set dynamics.noise=1";
 
 /* A fluid (p0 = 4.2 > p0*, T = 2e-2, low rates): log sigma against log gdot
  * has slope 1. Weighted fit with the block errors; we require the slope's

@@ -13,6 +13,7 @@ static vmr_sim *hot_tissue(int N, double p0, uint64_t seed)
 {
     vmr_params p;
     vmr_params_default(&p);
+    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = N;
     p.p0 = p0;
     p.seed = seed;

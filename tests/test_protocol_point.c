@@ -16,6 +16,7 @@ static vmr_sim *fluid(void)
 {
     vmr_params p;
     vmr_params_default(&p);
+    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = 36;
     p.p0 = 4.2;
     p.T = 2e-2;
@@ -66,6 +67,7 @@ static void test_arrested(void **state)
     (void)state;
     vmr_params p;
     vmr_params_default(&p);
+    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = 36;
     p.p0 = 3.7;
     p.T = 0.0;

@@ -18,6 +18,7 @@
 static vmr_sim *hexagonal(vmr_params *p)
 {
     vmr_params_default(p);
+    p->noise = 1; /* thresholds set on noise version 1's realisation */
     p->initial = VMR_INITIAL_HEXAGONAL;
     p->n_species = 1;
     p->A0[0] = 1.0;
@@ -34,6 +35,7 @@ static vmr_sim *disordered(double T, uint64_t seed, int N)
 {
     vmr_params p;
     vmr_params_default(&p);
+    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = N;
     p.p0 = 3.7;
     p.T = T;
@@ -371,6 +373,7 @@ static void sweep_opts_for(vmr_sweep_opts *so)
 {
     memset(so, 0, sizeof *so);
     vmr_params_default(&so->params);
+    so->params.noise = 1; /* thresholds set on noise version 1's realisation */
     so->params.N = 36;
     vmr_prepare_opts_default(&so->prepare);
 }

@@ -18,6 +18,7 @@ static void test_free_diffusion(void **state)
 {
     vmr_params p;
     vmr_params_default(&p);
+    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = 400;
     p.KA = p.KP = 0;
     p.t1_threshold = 0;
