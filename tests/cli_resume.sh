@@ -33,8 +33,10 @@ kill_when() { # pid, timeout in 0.01 s ticks, file...
   kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
 }
 
+# (prepare.max_iter: the hot run of noise version 2 leaves this N = 400 tissue needing more than
+# 40000 FIRE iterations)
 for mode in rate stress; do
-  COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=40000 --set run.strain=0 --set run.steps=24000
+  COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=200000 --set run.strain=0 --set run.steps=24000
           --set run.output_every=200 --set shear.mode=$mode --set shear.rate=0.01 --set shear.stress=0.004
           --set dynamics.T=1e-3 --quiet)
   "$V" prepare "${COMMON[@]}" --out "$T/$mode/prep" || fail=1
@@ -75,7 +77,7 @@ done
 
 # a corrupt newest checkpoint: refused with a message, the previous one is used
 D="$T/rate/corrupt"
-COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=40000 --set run.strain=0
+COMMON=(--set tissue.N=400 --set prepare.time_hot=2 --set prepare.max_iter=200000 --set run.strain=0
         --set run.steps=24000 --set run.output_every=200 --set shear.mode=rate --set shear.rate=0.01
         --set shear.stress=0.004 --set dynamics.T=1e-3 --quiet)
 "$V" run "${COMMON[@]}" --from "$T/rate/prep/prepared.state" --set run.checkpoint_every=1000 --out "$D" &
