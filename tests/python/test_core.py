@@ -294,7 +294,9 @@ def test_run_equals_cli_bitwise(cli, ini, tmp_path, sets):
     ts = s2.run_segment(tmp_path / "py", steps=1500, output_every=50)
     cli_ts = pd.read_csv(out / "timeseries.csv")
     assert list(ts.columns) == list(cli_ts.columns)
-    pd.testing.assert_frame_equal(ts, cli_ts, check_exact=True)
+    # values exactly; not dtypes: a column whose values are all whole numbers in this realisation
+    # (as frac_solid_stress may be with noise version 2) reads back from the CSV as integers
+    pd.testing.assert_frame_equal(ts, cli_ts, check_exact=True, check_dtype=False)
     assert (tmp_path / "py" / "final.state").read_bytes() == (out / "final.state").read_bytes()
 
 
