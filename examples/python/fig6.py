@@ -30,7 +30,8 @@ def simulations(vmrheo, smoke, workers, out):
     """The sweep of figure.sh 6 and the class of each (p0, T, control) curve."""
     ini = str(PAPER / "fig6_temperature.ini")
     if smoke:
-        params = vmrheo.Params.from_ini(ini, {"tissue.N": 16})
+        # (noise version 1: the smoke scale's few tiny points were checked on its realisation)
+        params = vmrheo.Params.from_ini(ini, {"tissue.N": 16, "dynamics.noise": 1})
         pts = vmrheo.sweep(params, [1e-2, 1e-1], p0=[3.70, 3.90], T=[0, 1e-3], seeds=[1], workers=workers,
                            point_strain=0.4, transient_strain=0.1, min_blocks=4, time_hot=10)
     else:
