@@ -276,8 +276,8 @@ VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t s
                                       double *gx, double *gy);
 /* vertices [lo, hi) of vmr_rng_gauss_pairs, lo a multiple of VMR_RNG_GAUSS_ALIGN (the threaded step) */
 #define VMR_RNG_GAUSS_ALIGN 64
-VMR_INTERNAL void vmr_rng_gauss_pairs_range(uint64_t seed, uint32_t stream, uint64_t step, int lo, int hi,
-                                            double *gx, double *gy);
+VMR_INTERNAL void vmr_rng_gauss_pairs_range(int version, uint64_t seed, uint32_t stream, uint64_t step, int lo,
+                                           int hi, double *gx, double *gy);
 VMR_INTERNAL void vmr_rng_words(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, uint32_t out[4]);
 VMR_INTERNAL int vmr_rng_words_batch(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
                                      uint32_t *w0, uint32_t *w1, uint32_t *w2);
@@ -285,6 +285,15 @@ VMR_INTERNAL int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_
                                              double *gx, double *gy);
 VMR_INTERNAL double vmr_rng_uniform(uint64_t seed, uint32_t stream, uint64_t counter);
 VMR_INTERNAL double vmr_rng_log(double u);
+/* noise version 2 (docs/physics.md "Thermal noise"): version 1 is
+ * vmr_rng_gauss_pairs; _v picks by version, the rest are for the tests */
+VMR_INTERNAL void vmr_rng_gauss_pairs_v(int version, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                        double *gx, double *gy);
+VMR_INTERNAL int vmr_rng_gauss2_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                                        double *gx, double *gy);
+VMR_INTERNAL void vmr_rng_gauss2_one(uint64_t seed, uint32_t stream, uint64_t step, uint32_t i, double *gx,
+                                     double *gy);
+VMR_INTERNAL float vmr_rng_logf(float u);
 /* the public stream ids (vmrheo/stream.h) under their internal names */
 enum { VMR_STREAM_NOISE = VMR_STREAM_RUN, VMR_STREAM_INIT = VMR_STREAM_TESSELLATION };
 

@@ -91,7 +91,8 @@ static void move_part(void *ctx, int part, int lo, int hi)
     struct vmr_sim *s = j->s;
     vmr_mesh *m = &s->m;
     if (j->amp > 0.0)
-        vmr_rng_gauss_pairs_range(s->p.seed, s->noise_stream, (uint64_t)s->step, lo, hi, s->gx, s->gy);
+        /* the generator of dynamics.noise (1: the original one, 2: src/rng.c "version 2") */
+        vmr_rng_gauss_pairs_range(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, lo, hi, s->gx, s->gy);
     j->r[part].v = em_move(hi - lo, m->x + lo, m->y + lo, m->fx + lo, m->fy + lo, s->gx + lo, s->gy + lo, j->mob,
                            j->gdt, j->amp, m->Lx, m->Ly, j->dmax);
 }
