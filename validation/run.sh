@@ -9,7 +9,11 @@
 #
 #   validation/run.sh PART... [--workers K] [--vmrheo PATH] [--smoke] [--root DIR]
 #   PART: jump (item 2), size (item 3: N = 100, 400), size1600 (item 3: N = 1600, one seed),
-#         size100b (N = 100, seeds 3-8), size1600b (N = 1600, seed 2), list (the parts and their state)
+#         size100b (N = 100, seeds 3-8), size1600b (N = 1600, seed 2),
+#         scurve390, scurve388, scurve396 (item 1: stress-controlled up/down ramps at N = 400,
+#         a `vmrheo flowcurve`, then validation/stickslip.py), pstar (item 4: T = 0 flow curves
+#         at p0 = 3.95 .. 4.15), solid (item 4: the solid branch at T = 2e-4, five rates per decade),
+#         list (the parts and their state)
 #   --smoke: tiny points into runs-smoke/ and results-smoke/ (tests the driver only)
 #   --root DIR: runs/ and results/ under DIR instead of validation/ (tests)
 set -euo pipefail
@@ -30,7 +34,7 @@ while [ $# -gt 0 ]; do
     *) parts+=("$1"); shift ;;
     esac
 done
-[ ${#parts[@]} -gt 0 ] || { echo "run.sh: name a part (jump, size, size1600, list)" >&2; exit 2; }
+[ ${#parts[@]} -gt 0 ] || { echo "run.sh: name a part (jump, size, size1600, scurve390, pstar, list, ...)" >&2; exit 2; }
 if [ -z "$vm" ]; then
     for c in "$here/../build/vmrheo" "$(command -v vmrheo 2>/dev/null || true)"; do
         if [ -n "$c" ] && [ -x "$c" ]; then vm=$c; break; fi
@@ -41,12 +45,16 @@ base=${root:-$here}
 runs=$base/runs
 res=$base/results
 SM=()
+SMF=()
 if [ "$smoke" = 1 ]; then
     runs=$base/runs-smoke
     res=$base/results-smoke
     SM=(--set tissue.N=16 --set prepare.time_hot=2 --set flowcurve.point_strain=0.3 --set flowcurve.transient_strain=0.1
         --set flowcurve.points=2 --set flowcurve.min=1e-2 --set sweep.seeds=1 --set sweep.p0=3.9,3.96)
+    # a flow curve part: 2 stresses up and down, a few hundred steps each
+    SMF=(--set tissue.N=16 --set prepare.time_hot=2 --set flowcurve.point_steps=300 --set flowcurve.values=1e-3,4e-2)
 fi
+ALL=(jump size size1600 size100b size1600b scurve390 scurve388 scurve396 pstar solid)
 # the parts: configuration file and its --set overrides
 part_args() { # PART -> ini and overrides on stdout, one per line
     case "$1" in
@@ -55,17 +63,26 @@ part_args() { # PART -> ini and overrides on stdout, one per line
     size1600) printf '%s\n' finite_size.ini --set sweep.key_values=1600 --set sweep.seeds=1 ;;
     size100b) printf '%s\n' finite_size.ini --set sweep.key_values=100 --set sweep.seeds=3,4,5,6,7,8 ;;
     size1600b) printf '%s\n' finite_size.ini --set sweep.key_values=1600 --set sweep.seeds=2 ;;
+    scurve390) echo scurve.ini ;;
+    scurve388) printf '%s\n' scurve.ini --set tissue.p0=3.88 ;;
+    scurve396) printf '%s\n' scurve.ini --set tissue.p0=3.96 ;;
+    pstar) echo pstar_T0.ini ;;
+    solid) echo solid_branch.ini ;;
     *) return 1 ;;
     esac
+}
+part_kind() { # PART -> the command: sweep, or flowcurve (points continuing from each other)
+    case "$1" in scurve*) echo flowcurve ;; *) echo sweep ;; esac
 }
 log() { printf '[validation] %s\n' "$1" >&2; }
 
 save_results() { # PART: the run's results into results/PART (atomically per file)
     local p=$1 d=$runs/$1 r=$res/$1
     mkdir -p "$r/points"
-    [ -f "$d/manifest.json" ] && cp "$d/manifest.json" "$r/manifest.json.tmp" && mv "$r/manifest.json.tmp" "$r/manifest.json"
-    [ -f "$d/sweep.csv" ] && cp "$d/sweep.csv" "$r/sweep.csv.tmp" && mv "$r/sweep.csv.tmp" "$r/sweep.csv"
     local n=0 f
+    for f in manifest.json sweep.csv flowcurve.json flowcurve.csv; do
+        [ -f "$d/$f" ] && cp "$d/$f" "$r/$f.tmp" && mv "$r/$f.tmp" "$r/$f"
+    done
     for f in "$d"/points/*/result.json; do
         [ -f "$f" ] || continue
         local pt; pt=$(basename "$(dirname "$f")")
@@ -78,6 +95,12 @@ save_results() { # PART: the run's results into results/PART (atomically per fil
 
 restore_results() { # PART: a run directory made from the committed results (another machine)
     local d=$runs/$1 r=$res/$1 f
+    if [ "$(part_kind "$1")" = flowcurve ]; then
+        # each point starts from the previous point's final state, which is not committed: a
+        # flow curve part without its run directory starts over (bitwise the same points)
+        [ -d "$d" ] || [ ! -f "$r/flowcurve.json" ] || log "$1: no run directory here; a flow curve part starts over (the points continue from each other's states, which are not committed)"
+        return 0
+    fi
     [ -d "$d" ] || [ ! -f "$r/manifest.json" ] || {
         log "$1: no run directory here; starting from the committed results"
         mkdir -p "$d/points"
@@ -92,9 +115,11 @@ restore_results() { # PART: a run directory made from the committed results (ano
 
 for p in "${parts[@]}"; do
     if [ "$p" = list ]; then
-        for q in jump size size1600 size100b size1600b; do
+        for q in "${ALL[@]}"; do
             if [ -f "$res/$q/manifest.json" ]; then
                 echo "$q: $(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['summary'])" "$res/$q/manifest.json" 2>/dev/null || echo '?')"
+            elif [ -f "$res/$q/flowcurve.json" ]; then
+                echo "$q: $(python3 -c "import json,sys,collections; print(dict(collections.Counter(p['state'] for p in json.load(open(sys.argv[1]))['points'])))" "$res/$q/flowcurve.json" 2>/dev/null || echo '?')"
             else echo "$q: not started"; fi
         done
         continue
@@ -104,10 +129,20 @@ for p in "${parts[@]}"; do
     ini=$here/${A[0]}
     mkdir -p "$runs"
     restore_results "$p"
-    log "$p: vmrheo sweep ${A[0]} ${A[*]:1} (workers ${workers})"
+    kind=$(part_kind "$p")
+    log "$p: vmrheo $kind ${A[0]} ${A[*]:1} (workers ${workers})"
     rc=0
-    "$vm" sweep "$ini" "${A[@]:1}" ${SM[@]+"${SM[@]}"} --workers "$workers" --quiet --out "$runs/$p" || rc=$?
+    if [ "$kind" = flowcurve ]; then
+        # one chain of points: no workers (flowcurve.workers serves prepared starts only)
+        "$vm" flowcurve "$ini" "${A[@]:1}" ${SMF[@]+"${SMF[@]}"} --quiet --out "$runs/$p" || rc=$?
+    else
+        "$vm" sweep "$ini" "${A[@]:1}" ${SM[@]+"${SM[@]}"} --workers "$workers" --quiet --out "$runs/$p" || rc=$?
+    fi
     save_results "$p"
+    if [ "$kind" = flowcurve ] && [ -f "$here/stickslip.py" ]; then
+        # per-point stick-slip statistics and window means from the time series into results/PART
+        /usr/bin/python3 "$here/stickslip.py" "$runs/$p" "$res/$p" || log "$p: stickslip.py failed (rc $?)"
+    fi
     # exit 1: some points failed (manifest.json says which): kept, the others go on; 130: stopped
     [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || exit "$rc"
 done
