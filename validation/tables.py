@@ -7,6 +7,13 @@ and print them as markdown.
         (gdot_c their geometric mean, the stress ratio), per p0 the mean gdot_c
         over seeds with its standard error, and the steadiness of every point.
   size, size1600: per (N, gdot) the seed mean of sigma with its standard error.
+  scurve390, scurve388, scurve396, scurve390s2 (item 1): per stress-controlled point (up and
+        down ramps) the mean shear rate with its error, the quarter means, chi2 and the
+        stationarity verdict, the stick-slip statistics (results/PART/points/*/stickslip.json of
+        validation/stickslip.py) and the model's gdot at the same sigma0
+        (results/model_scurve.csv of `vmrheo model flowcurve`, interpolated in log-log).
+  tau (item 4): results/tau/p*/relax.csv merged into results/tau/relax.csv (the input of
+        `vmrheo fit tau`).
 
 Usage: validation/tables.py [--root DIR] [PART...]   (default: every part with a sweep.csv;
        DIR: where results/ is, default validation/)
@@ -93,12 +100,82 @@ def size(part, r):
     write(part, "sigma_by_N.csv", ["N", "gdot", "seeds", "sigma", "sigma_err"], out)
 
 
+def model_gdot(p0, sigma):
+    """The model's gdot(sigma0) at p0 from results/model_scurve.csv (log-log interpolation)."""
+    p = os.path.join(HERE, "results", "model_scurve.csv")
+    if not os.path.exists(p):
+        return float("nan")
+    with open(p, newline="") as f:
+        r = [(float(x["sigma"]), float(x["gdot"])) for x in csv.DictReader(f) if abs(float(x["p0"]) - p0) < 1e-9]
+    r.sort()
+    for (s1, g1), (s2, g2) in zip(r, r[1:]):
+        if s1 <= sigma <= s2 and g1 > 0 and g2 > 0:
+            u = math.log(sigma / s1) / math.log(s2 / s1)
+            return math.exp(math.log(g1) + u * (math.log(g2) - math.log(g1)))
+    return float("nan")
+
+
+def fm(fmt, v):
+    return "nan" if v is None else fmt % v
+
+
+def scurve(part):
+    import json
+    d = os.path.join(HERE, "results", part, "points")
+    if not os.path.isdir(d):
+        return
+    out = []
+    for pt in sorted(os.listdir(d)):
+        f = os.path.join(d, pt, "stickslip.json")
+        if not os.path.exists(f):
+            continue
+        x = json.load(open(f))
+        q = x["gdot_quarters"]
+        m = model_gdot(float(x["p0"]), float(x["target"]))
+        out.append((pt, x["direction"], "%.3g" % x["target"], "%.3g" % x["gdot"], "%.1g" % x["gdot_err"],
+                    " / ".join("%.3g" % v for v in q), "%.1g" % x["gdot_quarter_err"], fm("%.1f", x["chi2_quarters"]),
+                    int(x["stationary"]), fm("%.2f", x["frac_stuck"]), x["n_stuck_episodes"],
+                    "%.0f" % x["stuck_mean_duration"], "%.0f" % x["stuck_max_duration"],
+                    fm("%.2f", x["frac_stuck_half_threshold"]) + "/" + fm("%.2f", x["frac_stuck_twice_threshold"]),
+                    "%.3g" % m))
+    write(part, "scurve.csv", ["point", "ramp", "sigma0", "gdot", "gdot_err", "quarters", "quarter_err", "chi2_q",
+                               "stationary", "frac_stuck", "stuck_episodes", "stuck_mean_t", "stuck_max_t",
+                               "frac_stuck_thr/2,x2", "model_gdot"], out)
+
+
+def tau(part):
+    d = os.path.join(HERE, "results", part)
+    if not os.path.isdir(d):
+        return
+    rows_, header = [], None
+    for q in sorted(os.listdir(d)):
+        f = os.path.join(d, q, "relax.csv")
+        if not os.path.exists(f):
+            continue
+        with open(f, newline="") as fh:
+            r = list(csv.reader(fh))
+        header = r[0]
+        rows_ += r[1:]
+    if header:
+        rows_.sort(key=lambda r: float(r[0]))
+        write(part, "relax.csv", header, rows_)
+
+
 def main(argv):
     global HERE
     if argv[:1] == ["--root"]:
         HERE, argv = argv[1], argv[2:]
-    parts = argv or ["jump", "size", "size1600", "size100b", "size1600b"]
+    parts = argv or ["jump", "size", "size1600", "size100b", "size1600b", "scurve390", "scurve388", "scurve396",
+                     "scurve390s2", "pstar", "solid", "tau"]
     for p in parts:
+        if p.startswith("scurve"):
+            scurve(p)
+            continue
+        if p == "tau":
+            tau(p)
+            continue
+        if p in ("pstar", "solid"):
+            continue  # fitted by `vmrheo fit hb` (docs/validation.md); the sweep.csv is the table
         r = rows(p)
         if r is None:
             continue
