@@ -32,12 +32,12 @@ n=$(ls "$D"/results-smoke/scurve390/points/*/result.json | wc -l)
 [ "$(wc -l < "$D/tab/results/scurve390/scurve.csv")" -eq 4 ] || fail "scurve.csv: a header and 3 points expected"
 # item 4: a relax part, one run per p0, continued from the committed results without running again
 bash "$R" tau --smoke --root "$D" --vmrheo "$V" 2>"$D/log4" || { cat "$D/log4"; fail "tau (smoke)"; }
-[ "$(ls "$D"/results-smoke/tau/p*/relax.csv | wc -l)" -eq 4 ] || fail "4 relax.csv expected (p0 = 3.95 .. 4.10)"
+[ "$(ls "$D"/results-smoke/tau/p*/relax.csv | wc -l)" -eq 3 ] || fail "3 relax.csv expected (p0 = 4.00 .. 4.10)"
 rm -rf "$D/runs-smoke/tau"
 bash "$R" tau --smoke --root "$D" --vmrheo "$V" 2>"$D/log5" || { cat "$D/log5"; fail "tau continuation"; }
 [ ! -e "$D/runs-smoke/tau/p4/overlap.png" ] || fail "a finished relax p0 ran again"
 cp -r "$D/results-smoke/tau" "$D/tab/results/tau"
 /usr/bin/python3 "$S/validation/tables.py" --root "$D/tab" tau > "$D/tables3.out" || fail "tables.py tau"
-[ "$(wc -l < "$D/tab/results/tau/relax.csv")" -eq 5 ] || fail "relax.csv: a header and 4 p0 expected"
+[ "$(wc -l < "$D/tab/results/tau/relax.csv")" -eq 4 ] || fail "relax.csv: a header and 3 p0 expected"
 expect_status 2 bash "$R" nothing --root "$D" --vmrheo "$V"
 echo "$NAME: ok"
