@@ -12,8 +12,8 @@
 #         size100b (N = 100, seeds 3-8), size1600b (N = 1600, seed 2),
 #         scurve390, scurve388, scurve396 (item 1: stress-controlled up/down ramps at N = 400,
 #         a `vmrheo flowcurve`, then validation/stickslip.py), pstar (item 4: T = 0 flow curves
-#         at p0 = 3.85 .. 4.15), solid (item 4: the solid branch at T = 2e-4, five rates per decade),
-#         tau (item 4: tau(p0) above 3.95, one `vmrheo relax` per p0), scurve390s2 (item 1, seed 2),
+#         at p0 = 3.95 .. 4.15), solid (item 4: the solid branch at T = 2e-4, five rates per decade),
+#         tau (item 4: tau(p0) at 4.00-4.10, one `vmrheo relax` per p0), scurve390s2 (item 1, seed 2),
 #         list (the parts and their state)
 #   --smoke: tiny points into runs-smoke/ and results-smoke/ (tests the driver only)
 #   --root DIR: runs/ and results/ under DIR instead of validation/ (tests)
