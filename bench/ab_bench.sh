@@ -12,15 +12,11 @@ set -eu
 B=$1; C=$2; R=${3:-11}; N=${4:-100}; CPU=${5:-1}
 pin() { if command -v taskset >/dev/null; then taskset -c "$CPU" "$@"; else "$@"; fi; }
 one() { pin "$1" --reps 1 --warmup 500 "$N" | tail -1 | awk '{print $5}'; }
+. "$(dirname "$0")/ab_stats.sh"
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-for i in $(seq "$R"); do
-  a=$(one "$B"); b=$(one "$C")
-  echo "$a $b" | awk '{printf "%s %s %.4f\n", $1, $2, $2 / $1}' | tee -a "$out"
-done
-med() { sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
-q() { sort -g | awk -v f="$1" '{v[NR] = $1} END {print v[int(f * (NR - 1)) + 1]}'; }
+base() { one "$B"; }
+new() { one "$C"; }
+ab_rounds "$R" base new "$out"
 echo "N=$N rounds=$R cpu=$CPU"
-echo "base median $(cut -d' ' -f1 "$out" | med) vertex-steps/s"
-echo "new  median $(cut -d' ' -f2 "$out" | med) vertex-steps/s"
-echo "ratio new/base median $(cut -d' ' -f3 "$out" | med) (quartiles $(cut -d' ' -f3 "$out" | q 0.25) $(cut -d' ' -f3 "$out" | q 0.75))"
+ab_summary "$out" "base" "new " "new/base"

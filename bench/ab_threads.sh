@@ -14,15 +14,12 @@ B=$1; R=${2:-7}; N=${3:-6400}; CPUS=${4:-0,1}; K=${5:-2}
 shift $(( $# < 5 ? $# : 5 ))
 pin() { if command -v taskset >/dev/null; then taskset -c "$CPUS" "$@"; else "$@"; fi; }
 one() { local k=$1; shift; pin "$B" --reps 1 --warmup 500 --threads "$k" "$@" "$N" | tail -1 | awk '{print $5}'; }
+. "$(dirname "$0")/ab_stats.sh"
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-for i in $(seq "$R"); do
-  a=$(one 1 "$@"); b=$(one "$K" "$@")
-  echo "$a $b" | awk '{printf "%s %s %.4f\n", $1, $2, $2 / $1}' | tee -a "$out"
-done
-med() { sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
-q() { sort -g | awk -v f="$1" '{v[NR] = $1} END {print v[int(f * (NR - 1)) + 1]}'; }
+args=("$@")
+one_thread() { one 1 ${args[@]+"${args[@]}"}; }
+k_threads() { one "$K" ${args[@]+"${args[@]}"}; }
+ab_rounds "$R" one_thread k_threads "$out"
 echo "N=$N rounds=$R cpus=$CPUS threads=$K"
-echo "1 thread   median $(cut -d' ' -f1 "$out" | med) vertex-steps/s"
-echo "$K threads median $(cut -d' ' -f2 "$out" | med) vertex-steps/s"
-echo "ratio $K/1 median $(cut -d' ' -f3 "$out" | med) (quartiles $(cut -d' ' -f3 "$out" | q 0.25) $(cut -d' ' -f3 "$out" | q 0.75))"
+ab_summary "$out" "1 thread  " "$K threads" "$K/1"

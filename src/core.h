@@ -198,6 +198,11 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
         }                                                                                     \
     }
 #define VMR_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
+    static RET NAME PARAMS { return NAME##_body ARGS; }
+#define VMR_ALWAYS_INLINE static inline
+#endif
 
 /* The bits of a double and back, and mask ? a : b without a branch, bit for
  * bit: the branch-free pieces of the vectorised kernels (rng.c, active.c). */
@@ -245,11 +250,6 @@ VMR_ALWAYS_INLINE void vmr_sincos_octant(double r, double *s, double *c)
     cs = cs * t2 - 0.5;
     *c = 1.0 + t2 * cs;
 }
-#else
-#define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
-    static RET NAME PARAMS { return NAME##_body ARGS; }
-#define VMR_ALWAYS_INLINE static inline
-#endif
 
 /* The vector of an edge a -> b with image counts (sx, sy) across the
  * Lees-Edwards box: (x[b] - x[a] + sx Lx + sy off, y[b] - y[a] + sy Ly).

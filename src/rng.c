@@ -255,21 +255,39 @@ __attribute__((target("avx2"))) static void gauss_pairs_avx2(uint64_t seed, uint
 
 typedef void (*gauss_fn)(uint64_t, uint32_t, uint64_t, int, int, double *, double *);
 
-/* The variant of the CPU's SIMD level (cpu.c); every variant gives the same bits. */
-static gauss_fn pick_gauss(void)
-{
+/* A generator's clones by SIMD level (VMR_SIMD_GENERIC, _AVX2, _AVX512;
+ * NULL where not compiled). */
 #ifdef VMR_HAVE_SIMD
-    switch (vmr_cpu_simd_level()) {
-    case VMR_SIMD_AVX512:
-        return gauss_pairs_avx512;
-    case VMR_SIMD_AVX2:
-        return gauss_pairs_avx2;
-    default:
-        break;
-    }
+#define VMR_CLONES(G, A2, A512) {G, A2, A512}
+#else
+#define VMR_CLONES(G, A2, A512) {G, NULL, NULL}
 #endif
-    return gauss_pairs_generic;
+
+/* The clone of the CPU's SIMD level (cpu.c); every clone gives the same bits. */
+static gauss_fn pick_clone(const gauss_fn clones[3])
+{
+    int lv = vmr_cpu_simd_level();
+    return lv >= 0 && lv <= 2 && clones[lv] ? clones[lv] : clones[0];
 }
+
+/* Clone `variant` (0 generic, 1 avx2, 2 avx512f) on vertices [0, n), for the
+ * tests that all give the same bits; -1 when the CPU or the build lacks it. */
+static int run_clone(const gauss_fn clones[3], int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
+                     double *gx, double *gy)
+{
+    if (variant < 0 || variant > 2 || !clones[variant])
+        return -1;
+#ifdef VMR_HAVE_SIMD
+    __builtin_cpu_init();
+    if ((variant == 1 && !__builtin_cpu_supports("avx2")) || (variant == 2 && !__builtin_cpu_supports("avx512f")))
+        return -1;
+#endif
+    clones[variant](seed, stream, step, 0, n, gx, gy);
+    return 0;
+}
+
+static const gauss_fn v1_clones[3] = VMR_CLONES(gauss_pairs_generic, gauss_pairs_avx2, gauss_pairs_avx512);
+static gauss_fn pick_gauss(void) { return pick_clone(v1_clones); }
 
 /* Fill gx, gy with n pairs of independent unit Gaussians for (step, stream). */
 void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx, double *gy)
@@ -308,22 +326,7 @@ void vmr_rng_gauss_pairs_range(int version, uint64_t seed, uint32_t stream, uint
 int vmr_rng_gauss_pairs_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n,
                                 double *gx, double *gy)
 {
-    if (variant == 0) {
-        gauss_pairs_generic(seed, stream, step, 0, n, gx, gy);
-        return 0;
-    }
-#ifdef VMR_HAVE_SIMD
-    __builtin_cpu_init();
-    if (variant == 1 && __builtin_cpu_supports("avx2")) {
-        gauss_pairs_avx2(seed, stream, step, 0, n, gx, gy);
-        return 0;
-    }
-    if (variant == 2 && __builtin_cpu_supports("avx512f")) {
-        gauss_pairs_avx512(seed, stream, step, 0, n, gx, gy);
-        return 0;
-    }
-#endif
-    return -1;
+    return run_clone(v1_clones, variant, seed, stream, step, n, gx, gy);
 }
 
 /* ---- noise version 2 (docs/physics.md "Thermal noise") ----
@@ -450,20 +453,8 @@ __attribute__((target("avx2"))) static void gauss2_avx2(uint64_t seed, uint32_t 
 }
 #endif
 
-static gauss_fn pick_gauss2(void)
-{
-#ifdef VMR_HAVE_SIMD
-    switch (vmr_cpu_simd_level()) {
-    case VMR_SIMD_AVX512:
-        return gauss2_avx512;
-    case VMR_SIMD_AVX2:
-        return gauss2_avx2;
-    default:
-        break;
-    }
-#endif
-    return gauss2_generic;
-}
+static const gauss_fn v2_clones[3] = VMR_CLONES(gauss2_generic, gauss2_avx2, gauss2_avx512);
+static gauss_fn pick_gauss2(void) { return pick_clone(v2_clones); }
 
 /* Gaussian pairs of noise version `version` (1 or 2; docs/physics.md). */
 void vmr_rng_gauss_pairs_v(int version, uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
@@ -487,22 +478,7 @@ void vmr_rng_gauss_pairs_v(int version, uint64_t seed, uint32_t stream, uint64_t
 int vmr_rng_gauss2_variant(int variant, uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
                            double *gy)
 {
-    if (variant == 0) {
-        gauss2_generic(seed, stream, step, 0, n, gx, gy);
-        return 0;
-    }
-#ifdef VMR_HAVE_SIMD
-    __builtin_cpu_init();
-    if (variant == 1 && __builtin_cpu_supports("avx2")) {
-        gauss2_avx2(seed, stream, step, 0, n, gx, gy);
-        return 0;
-    }
-    if (variant == 2 && __builtin_cpu_supports("avx512f")) {
-        gauss2_avx512(seed, stream, step, 0, n, gx, gy);
-        return 0;
-    }
-#endif
-    return -1;
+    return run_clone(v2_clones, variant, seed, stream, step, n, gx, gy);
 }
 
 /* One vertex's version-2 pair computed alone from Random123's philox4x32()
