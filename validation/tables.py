@@ -12,6 +12,11 @@ and print them as markdown.
         stationarity verdict, the stick-slip statistics (results/PART/points/*/stickslip.json of
         validation/stickslip.py) and the model's gdot at the same sigma0
         (results/model_scurve.csv of `vmrheo model flowcurve`, interpolated in log-log).
+  solid (item 4): the solid branch sigma = sigma_y + B gdot^n with sigma_y fixed to the paper's
+        yield line C (p0*(T) - p0), C = 0.52, p0*(T) = c [1 - a ln(1 + b T)] (docs/model.md): per p0
+        and pooled, a least-squares line of ln(sigma - sigma_y) against ln gdot through the seed
+        means (slope n, intercept ln B, errors from the residuals); the free Herschel-Bulkley fit
+        is `vmrheo fit hb results/solid/sweep.csv` (results/solid/fit_hb_hb.csv).
   tau (item 4): results/tau/p*/relax.csv merged into results/tau/relax.csv (the input of
         `vmrheo fit tau`).
 
@@ -161,6 +166,57 @@ def tau(part):
         write(part, "relax.csv", header, rows_)
 
 
+# the paper's yield line (docs/model.md; src/model_params.c defaults)
+PAPER_C, PAPER_c, PAPER_a, PAPER_b = 0.52, 4.06, 0.0064, 304667.0
+
+
+def line_fit(xs, ys):
+    """Least-squares line y = k x + d (statistics.linear_regression) and the standard
+    errors of k and d from the residuals."""
+    import statistics
+    k, d = statistics.linear_regression(xs, ys)
+    n = len(xs)
+    if n < 3:
+        return k, d, float("nan"), float("nan")
+    mx = sum(xs) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    s2 = sum((y - (k * x + d)) ** 2 for x, y in zip(xs, ys)) / (n - 2)
+    return k, d, math.sqrt(s2 / sxx), math.sqrt(s2 * (1.0 / n + mx * mx / sxx))
+
+
+def solid(part):
+    r = rows(part)
+    if r is None:
+        return
+    by = {}
+    for x in r:
+        if x["steady"] != "1":
+            continue
+        by.setdefault((float(x["p0"]), float(x["T"]), float(x["target"])), []).append(
+            (float(x["sigma"]), float(x["gdot"])))
+    means = {}
+    for (p0, T, g), v in sorted(by.items()):
+        ms, es = mean_se([a for a, _ in v])
+        mg, _ = mean_se([b for _, b in v])
+        means.setdefault((p0, T), []).append((mg, ms, es, len(v)))
+    table, pooled = [], []
+    for (p0, T), pts in sorted(means.items()):
+        pstar = PAPER_c * (1.0 - PAPER_a * math.log(1.0 + PAPER_b * T))
+        sy = PAPER_C * (pstar - p0)
+        use = [(g, s) for g, s, _, _ in pts if s > sy]
+        xs = [math.log(g) for g, _ in use]
+        ys = [math.log(s - sy) for _, s in use]
+        pooled += list(zip(xs, ys))
+        k, d, ek, ed = line_fit(xs, ys)
+        table.append([p0, T, f"{sy:.4f}", len(use), f"{k:.3f}", f"{ek:.3f}", f"{math.exp(d):.3f}",
+                      f"{math.exp(d) * ed:.3f}"])
+    if len(means) > 1:
+        k, d, ek, ed = line_fit([a for a, _ in pooled], [b for _, b in pooled])
+        table.append(["pooled", "", "", len(pooled), f"{k:.3f}", f"{ek:.3f}", f"{math.exp(d):.3f}",
+                      f"{math.exp(d) * ed:.3f}"])
+    write(part, "solid_Bn.csv", ["p0", "T", "sigma_y_paper", "rates", "n", "n_err", "B", "B_err"], table)
+
+
 def main(argv):
     global HERE
     if argv[:1] == ["--root"]:
@@ -174,7 +230,10 @@ def main(argv):
         if p == "tau":
             tau(p)
             continue
-        if p in ("pstar", "solid"):
+        if p == "solid":
+            solid(p)
+            continue
+        if p == "pstar":
             continue  # fitted by `vmrheo fit hb` (docs/validation.md); the sweep.csv is the table
         r = rows(p)
         if r is None:
