@@ -68,23 +68,9 @@ double vmr_rng_log(double u) { return vmr_fast_log(u); }
 
 #define VMR_RNG_BLOCK 64
 
-/* Philox4x32-10 on a block of lanes, counters (i0 + lane, c1, c2, c3):
- * the portable version calls Random123 lane by lane. */
-static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t k0,
-                                uint32_t k1, uint32_t *restrict o0, uint32_t *restrict o1,
-                                uint32_t *restrict o2)
-{
-    philox4x32_key_t k = {{k0, k1}};
-    for (int l = 0; l < n; l++) {
-        philox4x32_ctr_t c = {{i0 + (uint32_t)l, c1, c2, c3}};
-        philox4x32_ctr_t r = philox4x32(c, k);
-        o0[l] = r.v[0];
-        o1[l] = r.v[1];
-        o2[l] = r.v[2];
-    }
-}
-
-/* The same with all four words (noise version 2). */
+/* Philox4x32-10 on a block of lanes, counters (i0 + lane, c1, c2, c3),
+ * all four words (o3 may be NULL: three): the portable version calls
+ * Random123 lane by lane. */
 static inline void philox_block4(int n, uint32_t i0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t k0,
                                  uint32_t k1, uint32_t *restrict o0, uint32_t *restrict o1,
                                  uint32_t *restrict o2, uint32_t *restrict o3)
@@ -96,8 +82,16 @@ static inline void philox_block4(int n, uint32_t i0, uint32_t c1, uint32_t c2, u
         o0[l] = r.v[0];
         o1[l] = r.v[1];
         o2[l] = r.v[2];
-        o3[l] = r.v[3];
+        if (o3)
+            o3[l] = r.v[3];
     }
+}
+
+static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t k0,
+                                uint32_t k1, uint32_t *restrict o0, uint32_t *restrict o1,
+                                uint32_t *restrict o2)
+{
+    philox_block4(n, i0, c1, c2, c3, k0, k1, o0, o1, o2, NULL);
 }
 
 #ifdef VMR_HAVE_SIMD

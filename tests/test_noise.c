@@ -185,15 +185,6 @@ static void test_v2_statistics(void **state)
     free(py);
 }
 
-static int has_bytes(const unsigned char *b, size_t len, const char *s)
-{
-    size_t k = strlen(s);
-    for (size_t i = 0; i + k <= len; i++)
-        if (memcmp(b + i, s, k) == 0)
-            return 1;
-    return 0;
-}
-
 /* The state keeps the version: 2 as the record "noise", 1 by its absence
  * (the bytes of a file from before the key); a sim run on from either
  * continues with its own noise. */
@@ -219,7 +210,7 @@ static void test_state_keeps_version(void **state)
         for (size_t i = 0; i + 16 <= len; i++)
             found |= memcmp(b + i, rec, 16) == 0;
         assert_int_equal(found, ver == 2);
-        assert_true(has_bytes(b, len, "noise_stream"));
+        assert_true(vmr_test_has_bytes(b, len, "noise_stream"));
         assert_int_equal(vmr_sim_deserialize(b, len, &r), 0);
         assert_int_equal(vmr_sim_params(r)->noise, ver);
         /* both continue alike, bit for bit */

@@ -407,15 +407,6 @@ static void test_named_defaults_identical(void **state)
     vmr_sim_free(&b);
 }
 
-static int has_bytes(const unsigned char *b, size_t len, const char *what)
-{
-    size_t n = strlen(what);
-    for (size_t i = 0; i + n <= len; i++)
-        if (memcmp(b + i, what, n) == 0)
-            return 1;
-    return 0;
-}
-
 /* Every parameter, set away from its default, comes back from a state file. */
 static void test_state_round_trip(void **state)
 {
@@ -465,7 +456,7 @@ static void test_state_round_trip(void **state)
     unsigned char *b;
     size_t len;
     assert_int_equal(vmr_sim_serialize(s, &b, &len), 0);
-    assert_true(has_bytes(b, len, "forces"));
+    assert_true(vmr_test_has_bytes(b, len, "forces"));
     assert_int_equal(vmr_sim_deserialize(b, len, &r), 0);
     const vmr_params *q = vmr_sim_params(r);
     for (int i = 0; i < n; i++) {
@@ -493,10 +484,10 @@ static void test_state_round_trip(void **state)
     p.N = 36;
     assert_int_equal(vmr_sim_create(&p, &s), 0);
     assert_int_equal(vmr_sim_serialize(s, &b, &len), 0);
-    assert_false(has_bytes(b, len, "forces"));
+    assert_false(vmr_test_has_bytes(b, len, "forces"));
     /* nor the [active] keys (sparse records) or an active state: a passive state keeps its bytes */
-    assert_false(has_bytes(b, len, "active_"));
-    assert_false(has_bytes(b, len, "polarity"));
+    assert_false(vmr_test_has_bytes(b, len, "active_"));
+    assert_false(vmr_test_has_bytes(b, len, "polarity"));
     assert_int_equal(vmr_sim_deserialize(b, len, &r), 0);
     assert_string_equal(vmr_sim_params(r)->forces, "");
     assert_string_equal(vmr_sim_params(r)->integrator, "euler_maruyama");

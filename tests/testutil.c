@@ -33,6 +33,15 @@ int vmr_test_system(const char *fmt, ...)
     return WEXITSTATUS(st);
 }
 
+int vmr_test_has_bytes(const unsigned char *b, size_t len, const char *s)
+{
+    size_t k = strlen(s);
+    for (size_t i = 0; i + k <= len; i++)
+        if (memcmp(b + i, s, k) == 0)
+            return 1;
+    return 0;
+}
+
 double vmr_test_reldiff(double a, double b, double floor)
 {
     double m = fabs(a) > fabs(b) ? fabs(a) : fabs(b);

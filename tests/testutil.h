@@ -12,6 +12,8 @@
 char *vmr_test_tmpdir(const char *tag);
 /* Run a shell command, return its exit status (or -1). */
 int vmr_test_system(const char *fmt, ...);
+/* Whether the bytes b[0..len) contain the string s (a record name in a state file). */
+int vmr_test_has_bytes(const unsigned char *b, size_t len, const char *s);
 /* Relative difference |a-b| / max(|a|,|b|,floor). */
 double vmr_test_reldiff(double a, double b, double floor);
 /* Regular hexagons: periodic Voronoi tessellation of a triangular lattice of
