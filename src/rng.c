@@ -286,13 +286,7 @@ static gauss_fn pick_gauss(void) { return pick_clone(v1_clones); }
 /* Fill gx, gy with n pairs of independent unit Gaussians for (step, stream). */
 void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx, double *gy)
 {
-    static _Atomic(gauss_fn) fn;
-    gauss_fn f = fn;
-    if (!f) {
-        f = pick_gauss();
-        fn = f;
-    }
-    f(seed, stream, step, 0, n, gx, gy);
+    vmr_rng_gauss_pairs_range(1, seed, stream, step, 0, n, gx, gy);
 }
 
 /* The same numbers for vertices [lo, hi) only (gx[lo..hi), gy[lo..hi)); lo a
@@ -454,17 +448,7 @@ static gauss_fn pick_gauss2(void) { return pick_clone(v2_clones); }
 void vmr_rng_gauss_pairs_v(int version, uint64_t seed, uint32_t stream, uint64_t step, int n, double *gx,
                            double *gy)
 {
-    if (version != 2) {
-        vmr_rng_gauss_pairs(seed, stream, step, n, gx, gy);
-        return;
-    }
-    static _Atomic(gauss_fn) fn;
-    gauss_fn f = fn;
-    if (!f) {
-        f = pick_gauss2();
-        fn = f;
-    }
-    f(seed, stream, step, 0, n, gx, gy);
+    vmr_rng_gauss_pairs_range(version, seed, stream, step, 0, n, gx, gy);
 }
 
 /* Version 2 from a given variant (0 generic, 1 avx2, 2 avx512f); -1 when
