@@ -18,6 +18,8 @@
 #include "internal.h"
 
 #define VMR_MS VMR_MAX_SIDES
+/* Sides of a cell in the compact copy of its side list (kse, kss). */
+#define VMR_CELL_SLOTS 8
 /* Most box lengths a coordinate or the shear offset may lie from the box: the
  * wrap converts multiples of the box to int, so beyond this a value is left
  * as it is for the invariant check to report. */
@@ -47,6 +49,13 @@ typedef struct vmr_mesh {
      * vmr_mesh_order_vertex and vmr_mesh_cell_sides, checked by vmr_mesh_check */
     int *cse, *vhe;
     double *css, *vhs;
+    /* the first VMR_CELL_SLOTS sides of each cell decoded again, without the
+     * padding to VMR_MS (kept with cse, css by vmr_mesh_cell_sides): the
+     * geometry loop reads these, a cell with more sides the padded lists.
+     * A large tissue's padded lists do not fit in the caches, and their
+     * empty slots cost memory traffic (docs/performance.md) */
+    int *kse;
+    double *kss;
     int *species;                /* species of each cell */
     double *A0, *P0;             /* per-cell targets */
     /* scratch filled by the geometry pass */
@@ -104,6 +113,7 @@ struct vmr_sim {
     double min_fmax;                    /* max |F| (for progress reports; NaN before the first) */
     vmr_active act;                     /* active models (src/active.c) */
     int passive_only;                   /* forces stage skips the active term (the minimiser) */
+    int forces_assign;                  /* the first term writes fx, fy (not zeroed) instead of adding */
     /* threads of the step (src/parallel.h; <= 1: serial), a run-time choice that
      * never changes the results: not a parameter, not saved */
     int threads;

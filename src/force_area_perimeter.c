@@ -6,27 +6,45 @@
 
 /* The gather loop of the area-perimeter forces: one pass over the vertices,
  * reading their three outgoing edges and three cells, writing only their own
- * force. */
-VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m, int lo, int hi)
+ * force. assign: the force arrays were not zeroed (this is the first term,
+ * vmr_sim_compute_forces), so each is written as 0.0 + F, the bits of adding
+ * F to a zeroed array, without a pass over memory to zero them. */
+VMR_ALWAYS_INLINE void vertex_force(const vmr_mesh *restrict m, int v, double *gx, double *gy)
 {
     const int *restrict vhe = m->vhe, *restrict vc = m->vc;
     const double *restrict vhs = m->vhs;
     const double *restrict ex = m->ex, *restrict ey = m->ey;
     const double *restrict ew = m->ew, *restrict aA = m->aA;
+    int e0 = vhe[3 * v], e1 = vhe[3 * v + 1], e2 = vhe[3 * v + 2];
+    double s0 = vhs[3 * v], s1 = vhs[3 * v + 1], s2 = vhs[3 * v + 2];
+    double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
+    double d0 = s0 * (0.5 * (a0 - a2)), d1 = s1 * (0.5 * (a1 - a0)), d2 = s2 * (0.5 * (a2 - a1));
+    double w0 = s0 * ew[e0], w1 = s1 * ew[e1], w2 = s2 * ew[e2];
+    double x0 = ex[e0], x1 = ex[e1], x2 = ex[e2], y0 = ey[e0], y1 = ey[e1], y2 = ey[e2];
+    *gx = (w0 * x0 + w1 * x1 + w2 * x2) - (d0 * y0 + d1 * y1 + d2 * y2);
+    *gy = (w0 * y0 + w1 * y1 + w2 * y2) + (d0 * x0 + d1 * x1 + d2 * x2);
+}
+
+VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m, int lo, int hi, int assign)
+{
     double *restrict fx = m->fx, *restrict fy = m->fy;
-    for (int v = lo; v < hi; v++) {
-        int e0 = vhe[3 * v], e1 = vhe[3 * v + 1], e2 = vhe[3 * v + 2];
-        double s0 = vhs[3 * v], s1 = vhs[3 * v + 1], s2 = vhs[3 * v + 2];
-        double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
-        double d0 = s0 * (0.5 * (a0 - a2)), d1 = s1 * (0.5 * (a1 - a0)), d2 = s2 * (0.5 * (a2 - a1));
-        double w0 = s0 * ew[e0], w1 = s1 * ew[e1], w2 = s2 * ew[e2];
-        double x0 = ex[e0], x1 = ex[e1], x2 = ex[e2], y0 = ey[e0], y1 = ey[e1], y2 = ey[e2];
-        fx[v] += (w0 * x0 + w1 * x1 + w2 * x2) - (d0 * y0 + d1 * y1 + d2 * y2);
-        fy[v] += (w0 * y0 + w1 * y1 + w2 * y2) + (d0 * x0 + d1 * x1 + d2 * x2);
+    double gx, gy;
+    if (assign) {
+        for (int v = lo; v < hi; v++) {
+            vertex_force(m, v, &gx, &gy);
+            fx[v] = 0.0 + gx;
+            fy[v] = 0.0 + gy;
+        }
+    } else {
+        for (int v = lo; v < hi; v++) {
+            vertex_force(m, v, &gx, &gy);
+            fx[v] += gx;
+            fy[v] += gy;
+        }
     }
     return 0;
 }
-VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
+VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m, int lo, int hi, int assign), (m, lo, hi, assign))
 
 /* H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2.
  * Forces are gathered vertex by vertex (no scattered writes, so the loop
@@ -83,7 +101,8 @@ static void tensions_part(void *ctx, int part, int lo, int hi)
 static void vertices_part(void *ctx, int part, int lo, int hi)
 {
     (void)part;
-    vertex_forces(ctx, lo, hi);
+    vmr_sim *s = ctx;
+    vertex_forces(&s->m, lo, hi, s->forces_assign);
 }
 
 static void area_perimeter_forces(vmr_sim *s)
@@ -91,7 +110,8 @@ static void area_perimeter_forces(vmr_sim *s)
     vmr_mesh *m = &s->m;
     vmr_par_for(s, m->nc, 8, prefactors_part, s);
     vmr_par_for(s, m->ne, 8, tensions_part, m);
-    vmr_par_for(s, m->nv, 8, vertices_part, m);
+    vmr_par_for(s, m->nv, 8, vertices_part, s);
+    s->forces_assign = 0;
 }
 
 /* H from the geometry of the last force evaluation. On demand only: an

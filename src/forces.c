@@ -254,7 +254,11 @@ void vmr_sim_compute_forces(struct vmr_sim *s)
     vmr_mesh *m = &s->m;
     if (!s->geom_fresh)
         vmr_energy_geometry(s);
-    vmr_par_for(s, m->nv, 8, zero_forces_part, m);
+    /* the built-in area-perimeter term first writes the forces itself
+     * (0.0 + F, the same bits), which saves a pass over memory */
+    s->forces_assign = s->nterms > 0 && s->terms[0] == &vmr_force_area_perimeter;
+    if (!s->forces_assign)
+        vmr_par_for(s, m->nv, 8, zero_forces_part, m);
     for (int i = 0; i < s->nterms; i++)
         s->terms[i]->add_forces(s);
 }

@@ -26,11 +26,13 @@ static inline void edge_geometry(vmr_mesh *restrict m, int e)
  * and eight cells in AVX-512 lanes with gathers, measured no faster.) */
 VMR_ALWAYS_INLINE void cell_geometry(vmr_mesh *restrict m, int c)
 {
-    const int *restrict se = m->cse + c * VMR_MS;
-    const double *restrict ss = m->css + c * VMR_MS;
+    int n = m->cn[c];
+    /* the compact side list (src/core.h), the padded one for a cell of more sides */
+    const int *restrict se = n <= VMR_CELL_SLOTS ? m->kse + c * VMR_CELL_SLOTS : m->cse + c * VMR_MS;
+    const double *restrict ss = n <= VMR_CELL_SLOTS ? m->kss + c * VMR_CELL_SLOTS : m->css + c * VMR_MS;
     const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
     double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
-    for (int k = 0; k < m->cn[c]; k++) {
+    for (int k = 0; k < n; k++) {
         int e = se[k];
         double dx = ss[k] * ex[e], dy = ss[k] * ey[e];
         a2 += rx * dy - ry * dx;
@@ -101,12 +103,22 @@ typedef struct {
     vmr_par_flag any[VMR_PAR_MAX_CHUNKS];
 } edges_job;
 
+/* Edges per block: the lengths read the vectors while they are still in the
+ * L1 cache (a large tissue's vectors do not fit in any cache, and a second
+ * sweep over them costs a pass over memory). */
+#define EDGE_BLOCK 512
+
 static void edges_part(void *ctx, int part, int lo, int hi)
 {
     edges_job *j = ctx;
     vmr_mesh *m = &j->s->m;
-    edge_vectors(m, lo, hi);
-    j->any[part].v = edge_lengths(hi - lo, m->ex + lo, m->ey + lo, m->el + lo, m->eil + lo, j->s->p.t1_threshold);
+    long any = 0;
+    for (int b = lo; b < hi; b += EDGE_BLOCK) {
+        int e = b + EDGE_BLOCK < hi ? b + EDGE_BLOCK : hi;
+        edge_vectors(m, b, e);
+        any |= edge_lengths(e - b, m->ex + b, m->ey + b, m->el + b, m->eil + b, j->s->p.t1_threshold);
+    }
+    j->any[part].v = any;
 }
 
 static void cells_part(void *ctx, int part, int lo, int hi)

@@ -85,16 +85,25 @@ typedef struct {
     vmr_par_flag r[VMR_PAR_MAX_CHUNKS];
 } move_job;
 
+/* Vertices per block of the noise and the move (a multiple of the noise's
+ * alignment): the move reads the numbers while they are in the L1 cache. */
+#define MOVE_BLOCK (8 * VMR_RNG_GAUSS_ALIGN)
+
 static void move_part(void *ctx, int part, int lo, int hi)
 {
     move_job *j = ctx;
     struct vmr_sim *s = j->s;
     vmr_mesh *m = &s->m;
-    if (j->amp > 0.0)
-        /* the generator of dynamics.noise (1: the original one, 2: src/rng.c "version 2") */
-        vmr_rng_gauss_pairs_range(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, lo, hi, s->gx, s->gy);
-    j->r[part].v = em_move(hi - lo, m->x + lo, m->y + lo, m->fx + lo, m->fy + lo, s->gx + lo, s->gy + lo, j->mob,
-                           j->gdt, j->amp, m->Lx, m->Ly, j->dmax);
+    long r = 0;
+    for (int b = lo; b < hi; b += MOVE_BLOCK) {
+        int e = b + MOVE_BLOCK < hi ? b + MOVE_BLOCK : hi;
+        if (j->amp > 0.0)
+            /* the generator of dynamics.noise (1: the original one, 2: src/rng.c "version 2") */
+            vmr_rng_gauss_pairs_range(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, b, e, s->gx, s->gy);
+        r |= em_move(e - b, m->x + b, m->y + b, m->fx + b, m->fy + b, s->gx + b, s->gy + b, j->mob, j->gdt, j->amp,
+                     m->Lx, m->Ly, j->dmax);
+    }
+    j->r[part].v = r;
 }
 
 /* xi (dr/dt - gdot y e_x) = F + f, <f f> = 2 xi T delta: D = T / xi.

@@ -6,10 +6,10 @@
 
 #define VMR_FIELDS_D(X) X(x, nv) X(y, nv) X(fx, nv) X(fy, nv) X(ex, ne) X(ey, ne) X(el, ne) \
     X(eil, ne) X(ew, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc) \
-    X(css, VMR_MS * nc) X(vhs, 3 * nv)
+    X(css, VMR_MS * nc) X(vhs, 3 * nv) X(kss, VMR_CELL_SLOTS * nc)
 #define VMR_FIELDS_I(X) X(ea, ne) X(eb, ne) X(esx, ne) X(esy, ne) X(ecl, ne) X(ecr, ne) \
     X(ve, 3 * nv) X(vh, 3 * nv) X(vc, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc) \
-    X(cse, VMR_MS * nc) X(vhe, 3 * nv)
+    X(cse, VMR_MS * nc) X(vhe, 3 * nv) X(kse, VMR_CELL_SLOTS * nc)
 
 int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc)
 {
@@ -63,13 +63,18 @@ void vmr_mesh_set_targets(vmr_mesh *m, const vmr_params *p)
 
 static inline double he_sign(int h) { return (h & 1) ? -1.0 : 1.0; }
 
-/* The decoded copy of cell c's side list that the geometry loop reads. */
+/* The decoded copies of cell c's side list: the padded one of the public
+ * geometry view, and the compact one that the geometry loop reads. */
 void vmr_mesh_cell_sides(vmr_mesh *m, int c)
 {
     for (int k = 0; k < m->cn[c]; k++) {
         int h = m->che[c * VMR_MS + k];
         m->cse[c * VMR_MS + k] = h >> 1;
         m->css[c * VMR_MS + k] = he_sign(h);
+        if (k < VMR_CELL_SLOTS) {
+            m->kse[c * VMR_CELL_SLOTS + k] = h >> 1;
+            m->kss[c * VMR_CELL_SLOTS + k] = he_sign(h);
+        }
     }
 }
 
@@ -299,6 +304,9 @@ int vmr_mesh_check(const vmr_mesh *m)
             int h = m->che[c * VMR_MS + k];
             if (m->cse[c * VMR_MS + k] != h >> 1 || m->css[c * VMR_MS + k] != he_sign(h))
                 return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: decoded side %d is stale", c, k);
+            if (k < VMR_CELL_SLOTS &&
+                (m->kse[c * VMR_CELL_SLOTS + k] != h >> 1 || m->kss[c * VMR_CELL_SLOTS + k] != he_sign(h)))
+                return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: compact side %d is stale", c, k);
         }
     return VMR_OK;
 }
