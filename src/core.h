@@ -41,7 +41,6 @@ typedef struct vmr_mesh {
     int *ve;                     /* 3 incident edges per vertex */
     int *vh;                     /* 3 outgoing half-edges per vertex, counter-clockwise */
     int *vc;                     /* vc[3v+k]: the cell between vh[3v+k] and vh[3v+k+1] */
-    double *ew;                  /* edge tension over length: (aP(left) + aP(right)) / l */
     int *cn;                     /* number of sides per cell */
     int *che;                    /* VMR_MS half-edge codes per cell */
     /* che and vh decoded into edge index and sign (+1 or -1), so the hot
@@ -284,7 +283,7 @@ VMR_ALWAYS_INLINE void vmr_box_edge_vector(const vmr_mesh *m, int e, double *dx,
 /* rng.c */
 VMR_INTERNAL void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n,
                                       double *gx, double *gy);
-/* vertices [lo, hi) of vmr_rng_gauss_pairs, lo a multiple of VMR_RNG_GAUSS_ALIGN (the threaded step) */
+/* vertices [lo, hi) of vmr_rng_gauss_pairs into gx[0..hi-lo), lo a multiple of VMR_RNG_GAUSS_ALIGN (the step's blocks) */
 #define VMR_RNG_GAUSS_ALIGN 64
 VMR_INTERNAL void vmr_rng_gauss_pairs_range(int version, uint64_t seed, uint32_t stream, uint64_t step, int lo,
                                            int hi, double *gx, double *gy);

@@ -13,13 +13,17 @@ VMR_ALWAYS_INLINE void vertex_force(const vmr_mesh *restrict m, int v, double *g
 {
     const int *restrict vhe = m->vhe, *restrict vc = m->vc;
     const double *restrict vhs = m->vhs;
-    const double *restrict ex = m->ex, *restrict ey = m->ey;
-    const double *restrict ew = m->ew, *restrict aA = m->aA;
+    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict eil = m->eil;
+    const double *restrict aA = m->aA, *restrict aP = m->aP;
     int e0 = vhe[3 * v], e1 = vhe[3 * v + 1], e2 = vhe[3 * v + 2];
+    int c0 = vc[3 * v], c1 = vc[3 * v + 1], c2 = vc[3 * v + 2];
     double s0 = vhs[3 * v], s1 = vhs[3 * v + 1], s2 = vhs[3 * v + 2];
-    double a0 = aA[vc[3 * v]], a1 = aA[vc[3 * v + 1]], a2 = aA[vc[3 * v + 2]];
+    double a0 = aA[c0], a1 = aA[c1], a2 = aA[c2];
+    /* the tension over length of edge k, between cells c_{k-1} and c_k:
+     * (aP(left) + aP(right)) / l, in either order the same sum */
+    double t0 = (aP[c2] + aP[c0]) * eil[e0], t1 = (aP[c0] + aP[c1]) * eil[e1], t2 = (aP[c1] + aP[c2]) * eil[e2];
     double d0 = s0 * (0.5 * (a0 - a2)), d1 = s1 * (0.5 * (a1 - a0)), d2 = s2 * (0.5 * (a2 - a1));
-    double w0 = s0 * ew[e0], w1 = s1 * ew[e1], w2 = s2 * ew[e2];
+    double w0 = s0 * t0, w1 = s1 * t1, w2 = s2 * t2;
     double x0 = ex[e0], x1 = ex[e1], x2 = ex[e2], y0 = ey[e0], y1 = ey[e1], y2 = ey[e2];
     *gx = (w0 * x0 + w1 * x1 + w2 * x2) - (d0 * y0 + d1 * y1 + d2 * y2);
     *gy = (w0 * y0 + w1 * y1 + w2 * y2) + (d0 * x0 + d1 * x1 + d2 * x2);
@@ -68,19 +72,15 @@ VMR_SIMD_KERNEL(int, cell_prefactors,
                  const double *restrict P0, double KA, double KP, double *restrict aA, double *restrict aP),
                 (nc, area, perim, A0, P0, KA, KP, aA, aP))
 
-/* Edge tension over length, (aP(left) + aP(right)) / l. */
-VMR_ALWAYS_INLINE int edge_tensions_body(vmr_mesh *m, int lo, int hi)
+/* Edge tension over length, (aP(left) + aP(right)) / l: computed where it
+ * is used (the vertex loop, the virial), not stored, which saves a pass over
+ * the edges and its array. */
+VMR_ALWAYS_INLINE double edge_tension(const vmr_mesh *restrict m, int e)
 {
-    const int *restrict ecl = m->ecl, *restrict ecr = m->ecr;
-    const double *restrict aP = m->aP, *restrict eil = m->eil;
-    double *restrict ew = m->ew;
-    for (int e = lo; e < hi; e++)
-        ew[e] = (aP[ecl[e]] + aP[ecr[e]]) * eil[e];
-    return 0;
+    return (m->aP[m->ecl[e]] + m->aP[m->ecr[e]]) * m->eil[e];
 }
-VMR_SIMD_KERNEL(int, edge_tensions, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
 
-/* The three loops over fixed ranges of cells, edges and vertices on the
+/* The two loops over fixed ranges of cells and vertices on the
  * step's threads (src/parallel.h); each element's operations do not depend
  * on the ranges. */
 static void prefactors_part(void *ctx, int part, int lo, int hi)
@@ -90,12 +90,6 @@ static void prefactors_part(void *ctx, int part, int lo, int hi)
     vmr_mesh *m = &s->m;
     cell_prefactors(hi - lo, m->area + lo, m->perim + lo, m->A0 + lo, m->P0 + lo, s->p.KA, s->p.KP, m->aA + lo,
                     m->aP + lo);
-}
-
-static void tensions_part(void *ctx, int part, int lo, int hi)
-{
-    (void)part;
-    edge_tensions(ctx, lo, hi);
 }
 
 static void vertices_part(void *ctx, int part, int lo, int hi)
@@ -109,7 +103,6 @@ static void area_perimeter_forces(vmr_sim *s)
 {
     vmr_mesh *m = &s->m;
     vmr_par_for(s, m->nc, 8, prefactors_part, s);
-    vmr_par_for(s, m->ne, 8, tensions_part, m);
     vmr_par_for(s, m->nv, 8, vertices_part, s);
     s->forces_assign = 0;
 }
@@ -135,14 +128,15 @@ static void area_perimeter_virial(vmr_sim *s, int shear_only, double vir_t[3], d
 {
     const vmr_mesh *m = &s->m;
     const int ne = m->ne;
-    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict ew = m->ew;
+    const double *restrict ex = m->ex, *restrict ey = m->ey;
     double txx = 0.0, txy = 0.0, tyy = 0.0;
     if (shear_only) {
         for (int e = 0; e < ne; e++)
-            txy += ew[e] * ex[e] * ey[e];
+            txy += edge_tension(m, e) * ex[e] * ey[e];
     } else {
         for (int e = 0; e < ne; e++) {
-            double tx = ew[e] * ex[e], ty = ew[e] * ey[e];
+            double w = edge_tension(m, e);
+            double tx = w * ex[e], ty = w * ey[e];
             txx += tx * ex[e];
             txy += tx * ey[e];
             tyy += ty * ey[e];

@@ -95,13 +95,15 @@ static void move_part(void *ctx, int part, int lo, int hi)
     struct vmr_sim *s = j->s;
     vmr_mesh *m = &s->m;
     long r = 0;
+    /* the block's numbers, on this thread's stack: never written to memory */
+    double gx[MOVE_BLOCK], gy[MOVE_BLOCK];
     for (int b = lo; b < hi; b += MOVE_BLOCK) {
         int e = b + MOVE_BLOCK < hi ? b + MOVE_BLOCK : hi;
         if (j->amp > 0.0)
             /* the generator of dynamics.noise (1: the original one, 2: src/rng.c "version 2") */
-            vmr_rng_gauss_pairs_range(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, b, e, s->gx, s->gy);
-        r |= em_move(e - b, m->x + b, m->y + b, m->fx + b, m->fy + b, s->gx + b, s->gy + b, j->mob, j->gdt, j->amp,
-                     m->Lx, m->Ly, j->dmax);
+            vmr_rng_gauss_pairs_range(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, b, e, gx, gy);
+        r |= em_move(e - b, m->x + b, m->y + b, m->fx + b, m->fy + b, gx, gy, j->mob, j->gdt, j->amp, m->Lx, m->Ly,
+                     j->dmax);
     }
     j->r[part].v = r;
 }

@@ -5,7 +5,7 @@
 #include "core.h"
 
 #define VMR_FIELDS_D(X) X(x, nv) X(y, nv) X(fx, nv) X(fy, nv) X(ex, ne) X(ey, ne) X(el, ne) \
-    X(eil, ne) X(ew, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc) \
+    X(eil, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc) \
     X(css, VMR_MS * nc) X(vhs, 3 * nv) X(kss, VMR_CELL_SLOTS * nc)
 #define VMR_FIELDS_I(X) X(ea, ne) X(eb, ne) X(esx, ne) X(esy, ne) X(ecl, ne) X(ecr, ne) \
     X(ve, 3 * nv) X(vh, 3 * nv) X(vc, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc) \

@@ -223,7 +223,7 @@ static inline void gauss_block(int n, const uint32_t *restrict r0, const uint32_
         int nb = n - i0 < VMR_RNG_BLOCK ? n - i0 : VMR_RNG_BLOCK;                                 \
         PHILOX(nb, (uint32_t)i0, (uint32_t)step, (uint32_t)(step >> 32), stream, (uint32_t)seed,  \
                (uint32_t)(seed >> 32), r0, r1, r2);                                               \
-        gauss_block(nb, r0, r1, r2, gx + i0, gy + i0);                                            \
+        gauss_block(nb, r0, r1, r2, gx + (i0 - lo), gy + (i0 - lo));                              \
     }
 
 static void gauss_pairs_generic(uint64_t seed, uint32_t stream, uint64_t step, int lo, int n, double *gx,
@@ -289,7 +289,8 @@ void vmr_rng_gauss_pairs(uint64_t seed, uint32_t stream, uint64_t step, int n, d
     vmr_rng_gauss_pairs_range(1, seed, stream, step, 0, n, gx, gy);
 }
 
-/* The same numbers for vertices [lo, hi) only (gx[lo..hi), gy[lo..hi)); lo a
+/* The same numbers for vertices [lo, hi) only, vertex i in gx[i - lo], gy[i - lo]
+ * (so a block of a large tissue fills a small buffer); lo a
  * multiple of VMR_RNG_GAUSS_ALIGN, so that the threads of one step
  * (src/parallel.h) draw their own ranges: the union of the ranges is
  * bitwise vmr_rng_gauss_pairs_v(version, ...) of all. */
@@ -412,12 +413,12 @@ static inline void gauss2_block(int n, const uint32_t *restrict R, const uint32_
         PHILOX4(nc, (uint32_t)(i0 / 2), (uint32_t)step, (uint32_t)(step >> 32), stream, (uint32_t)seed, \
                 (uint32_t)(seed >> 32), R, A, R + VMR_NOISE2_HALF, A + VMR_NOISE2_HALF);          \
         if (nb == VMR_NOISE2_BLOCK) {                                                             \
-            gauss2_block(VMR_NOISE2_BLOCK, R, A, gx + i0, gy + i0);                               \
+            gauss2_block(VMR_NOISE2_BLOCK, R, A, gx + (i0 - lo), gy + (i0 - lo));                     \
         } else {                                                                                  \
-            gauss2_block(nc, R, A, gx + i0, gy + i0);                                             \
+            gauss2_block(nc, R, A, gx + (i0 - lo), gy + (i0 - lo));                                   \
             if (nb > VMR_NOISE2_HALF)                                                             \
                 gauss2_block(nb - VMR_NOISE2_HALF, R + VMR_NOISE2_HALF, A + VMR_NOISE2_HALF,       \
-                             gx + i0 + VMR_NOISE2_HALF, gy + i0 + VMR_NOISE2_HALF);               \
+                             gx + (i0 - lo) + VMR_NOISE2_HALF, gy + (i0 - lo) + VMR_NOISE2_HALF);   \
         }                                                                                         \
     }
 
