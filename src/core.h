@@ -18,6 +18,9 @@
 #include "internal.h"
 
 #define VMR_MS VMR_MAX_SIDES
+/* Vertices per flag of the move's wrap record: the noise's alignment, so
+ * that each group lies in one range of the threaded step. */
+#define VMR_WRAP_GROUP 64
 /* Sides of a cell in the compact copy of its side list (kse, kss). */
 #define VMR_CELL_SLOTS 8
 /* Most box lengths a coordinate or the shear offset may lie from the box: the
@@ -94,10 +97,9 @@ struct vmr_sim {
     double vir_p;                       /* sum_c aA_c A_c (on demand) */
     double vir_t[3];                    /* sum_e T_e l l / |l| : xx, xy, yy (on demand) */
     int needs_wrap;                     /* a vertex left the box in the last move */
-    /* with the step on threads (src/parallel.h): the move's chunks, and which
-     * of them had a vertex leave the box, so the wrap scans only those */
-    int wrap_chunks;
-    unsigned char wrap_chunk[256];
+    /* which groups of VMR_WRAP_GROUP vertices had a vertex leave the box in
+     * the last move, so that the wrap scans only those (read within the step) */
+    unsigned char *wrap_group;
     double sum_area;
     int geom_fresh;                     /* scratch geometry matches the positions */
     int short_edge;                     /* the last full geometry pass saw an edge below the T1 threshold */

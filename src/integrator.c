@@ -88,6 +88,7 @@ typedef struct {
 /* Vertices per block of the noise and the move (a multiple of the noise's
  * alignment): the move reads the numbers while they are in the L1 cache. */
 #define MOVE_BLOCK (8 * VMR_RNG_GAUSS_ALIGN)
+_Static_assert(VMR_RNG_GAUSS_ALIGN % VMR_WRAP_GROUP == 0, "a wrap group lies in one range of the threaded step");
 
 static void move_part(void *ctx, int part, int lo, int hi)
 {
@@ -102,8 +103,14 @@ static void move_part(void *ctx, int part, int lo, int hi)
         if (j->amp > 0.0)
             /* the generator of dynamics.noise (1: the original one, 2: src/rng.c "version 2") */
             vmr_rng_gauss_pairs_range(s->p.noise, s->p.seed, s->noise_stream, (uint64_t)s->step, b, e, gx, gy);
-        r |= em_move(e - b, m->x + b, m->y + b, m->fx + b, m->fy + b, gx, gy, j->mob, j->gdt, j->amp, m->Lx, m->Ly,
-                     j->dmax);
+        /* by groups, each flagged for the wrap if one of its vertices left the box */
+        for (int g = b; g < e; g += VMR_WRAP_GROUP) {
+            int ge = g + VMR_WRAP_GROUP < e ? g + VMR_WRAP_GROUP : e;
+            long rg = em_move(ge - g, m->x + g, m->y + g, m->fx + g, m->fy + g, gx + (g - b), gy + (g - b), j->mob,
+                              j->gdt, j->amp, m->Lx, m->Ly, j->dmax);
+            s->wrap_group[g / VMR_WRAP_GROUP] = (unsigned char)(rg & 1);
+            r |= rg;
+        }
     }
     j->r[part].v = r;
 }
@@ -138,11 +145,8 @@ static int euler_maruyama_step(struct vmr_sim *s)
         j.r[k].v = 0;
     vmr_par_for(s, m->nv, VMR_RNG_GAUSS_ALIGN, move_part, &j); /* noise (amp > 0) and move, per range */
     long r = 0;
-    for (int k = 0; k < parts; k++) {
+    for (int k = 0; k < parts; k++)
         r |= j.r[k].v;
-        s->wrap_chunk[k] = (unsigned char)(j.r[k].v & 1);
-    }
-    s->wrap_chunks = parts;
     s->needs_wrap = (r & 1) != 0;
     if (r & 2)
         return blowup(s, mob, dmax);

@@ -23,7 +23,6 @@
 #define VMR_MAX_THREADS 64
 #define VMR_PAR_CHUNKS_PER_THREAD 4
 #define VMR_PAR_MAX_CHUNKS 256
-_Static_assert(VMR_PAR_MAX_CHUNKS <= 256, "vmr_sim.wrap_chunk holds one flag per chunk");
 /* Fewer vertices than this: the step runs on the calling thread alone (the
  * cost of waking the workers exceeds the gain; measured in
  * docs/performance.md). */

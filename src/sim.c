@@ -10,7 +10,8 @@ int vmr_sim_alloc_buffers(struct vmr_sim *s)
     int nv = s->m.nv;
     s->gx = malloc((size_t)nv * sizeof *s->gx);
     s->gy = malloc((size_t)nv * sizeof *s->gy);
-    if (!s->gx || !s->gy)
+    s->wrap_group = calloc((size_t)nv / VMR_WRAP_GROUP + 1, 1);
+    if (!s->gx || !s->gy || !s->wrap_group)
         return vmr_fail(VMR_ERR_NOMEM, "noise buffers for %d vertices", nv);
     s->integrator = &vmr_integrator_euler_maruyama;
     return VMR_OK;
@@ -154,6 +155,7 @@ void vmr_sim_free(vmr_sim **sp)
     vmr_pool_free(s->pool);
     free(s->gx);
     free(s->gy);
+    free(s->wrap_group);
     free(s);
     *sp = NULL;
 }
@@ -166,6 +168,7 @@ int vmr_sim_copy(const vmr_sim *src, vmr_sim **out)
         return vmr_fail(VMR_ERR_NOMEM, "simulation copy");
     *s = *src;
     s->gx = s->gy = NULL;
+    s->wrap_group = NULL;
     s->pool = NULL; /* the copy starts its own workers (same thread count) when it needs them */
     s->pool_failed = 0;
     s->par_off = 0;
@@ -214,20 +217,16 @@ int vmr_sim_set_params(vmr_sim *s, const vmr_params *p)
 
 const vmr_params *vmr_sim_params(const vmr_sim *s) { return &s->p; }
 
-/* The Lees-Edwards wrap after the move: every vertex in order, or with the
- * move on threads only the chunks where one left the box (the same vertices
- * in the same order). */
+/* The Lees-Edwards wrap after the move: the groups of vertices where one
+ * left the box, in vertex order (the vertices and the order of wrapping
+ * every vertex). */
 static int wrap(struct vmr_sim *s)
 {
-    int C = s->wrap_chunks;
-    if (C <= 1)
-        return vmr_box_wrap_all(&s->m);
-    int bad = 0;
-    for (int k = 0; k < C; k++) {
-        if (!s->wrap_chunk[k])
+    int nv = s->m.nv, bad = 0;
+    for (int g = 0; g * VMR_WRAP_GROUP < nv; g++) {
+        if (!s->wrap_group[g])
             continue;
-        int lo, hi;
-        vmr_par_range(s->m.nv, VMR_RNG_GAUSS_ALIGN, C, k, &lo, &hi);
+        int lo = g * VMR_WRAP_GROUP, hi = lo + VMR_WRAP_GROUP < nv ? lo + VMR_WRAP_GROUP : nv;
         int b = vmr_box_wrap_range(&s->m, lo, hi);
         if (b && !bad)
             bad = b;
