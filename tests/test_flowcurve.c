@@ -21,15 +21,21 @@ static double col(vmr_table *t, size_t row, const char *name)
     return v;
 }
 
-/* thresholds set on noise version 1's realisation (docs/physics.md "Thermal noise") */
+/* The thresholds below hold over seeds 1-40 under both noise versions
+ * (docs/validation.md, "Unit-test thresholds under noise version 2"). */
 static const char *FLUID =
     "--quiet --set tissue.N=100 --set tissue.p0=4.2 --set dynamics.T=2e-2 --set prepare.time_hot=20 "
-    "--set flowcurve.transient_strain=0.5 --set dynamics.noise=1";
+    "--set flowcurve.transient_strain=0.5";
 
 /* A fluid (p0 = 4.2 > p0*, T = 2e-2, low rates): log sigma against log gdot
- * has slope 1. Weighted fit with the block errors; we require the slope's
- * error to be below 0.2 (so that a shear-thinning slope of ~0.3 would fail)
- * and |slope - 1| below 3 of its errors. */
+ * has slope 1. Weighted fit with the block errors. The fit's error (0.05-0.18)
+ * leaves out that the three points share one prepared tissue: over seeds
+ * 1-40 the slope was 0.756-1.369 (mean 0.943, sd 0.113; noise 1) and
+ * 0.768-1.181 (0.953, 0.085; noise 2), |slope - 1| up to 4.0 of its errors,
+ * so we require |slope - 1| < 0.5 (a shear-thinning slope of ~0.3 fails, a
+ * yield stress, slope -> 0, too) and the error below 0.25. The steady
+ * detector (drift of 3 errors) flagged one of the three points in 2 of 40
+ * tissues under each version: at most one may drift. */
 static void test_newtonian_slope(void **state)
 {
     char *d = vmr_test_tmpdir("fc_newton");
@@ -45,9 +51,10 @@ static void test_newtonian_slope(void **state)
     size_t n = vmr_table_rows(t);
     assert_int_equal(n, 3);
     double x[3], y[3], e[3];
+    int drifting = 0;
     for (size_t i = 0; i < n; i++) {
         double s = col(t, i, "sigma"), se = col(t, i, "sigma_err"), g = col(t, i, "gdot");
-        assert_true(col(t, i, "steady") == 1);
+        drifting += col(t, i, "steady") != 1;
         assert_true(s > 0 && se > 0);
         x[i] = log(g);
         y[i] = log(s);
@@ -57,14 +64,19 @@ static void test_newtonian_slope(void **state)
     assert_int_equal(vmr_fit_line(x, y, e, n, &f), 0);
     /* vmr_fit_line: y = par[0] + par[1] x */
     print_message("slope %.3f +- %.3f\n", f.par[VMR_LINE_SLOPE], f.err[VMR_LINE_SLOPE]);
-    assert_true(f.err[VMR_LINE_SLOPE] < 0.2);
-    assert_true(fabs(f.par[VMR_LINE_SLOPE] - 1.0) < 3 * f.err[VMR_LINE_SLOPE]);
+    assert_true(drifting <= 1);
+    assert_true(f.err[VMR_LINE_SLOPE] < 0.25);
+    assert_true(fabs(f.par[VMR_LINE_SLOPE] - 1.0) < 0.5);
     vmr_table_free(&t);
 }
 
 /* Under stress control the time-averaged stress equals the target: the
- * feedback integrates sigma0 - sigma, so the mean can differ from sigma0 only
- * by (gdot_end - gdot_start) / (B t), far below the statistical error. */
+ * feedback integrates sigma0 - sigma, so the time average over the run can
+ * differ from sigma0 only by (gdot_end - gdot_start) / (B t). The measured
+ * sigma is the mean of the recorded rows after the transient, which scatters
+ * about that by its sampling error: over seeds 1-20 (sigma - target) /
+ * sigma_err was -1.17..1.86 (noise 1) and -1.42..1.09 (noise 2), sd 0.7; we
+ * allow 3. sigma_err / target was 0.034-0.046 (bound 0.2). */
 static void test_stress_control_target(void **state)
 {
     char *d = vmr_test_tmpdir("fc_stress");
@@ -82,7 +94,7 @@ static void test_stress_control_target(void **state)
     double s = col(t, 0, "sigma"), se = col(t, 0, "sigma_err"), g = col(t, 0, "gdot");
     print_message("sigma %.6g +- %.2g (target %g), gdot %.4g +- %.2g\n", s, se, target, g, col(t, 0, "gdot_err"));
     assert_true(col(t, 0, "steady") == 1);
-    assert_true(fabs(s - target) <= 2 * se);
+    assert_true(fabs(s - target) <= 3 * se);
     assert_true(se < 0.2 * target);
     assert_true(g > 0 && col(t, 0, "gdot_err") > 0);
     vmr_table_free(&t);

@@ -13,7 +13,6 @@ static vmr_sim *hot_tissue(int N, double p0, uint64_t seed)
 {
     vmr_params p;
     vmr_params_default(&p);
-    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = N;
     p.p0 = p0;
     p.seed = seed;
@@ -26,13 +25,22 @@ static vmr_sim *hot_tissue(int N, double p0, uint64_t seed)
     return s;
 }
 
-/* N = 64, p0 = 3.88, seed 14: today's FIRE (no T1 budget) needs 565603
- * iterations (edges flip back and forth and every flip restarts the
- * inertia); with the per-edge budget it converges in 13259 (3 rounds). */
+/* A tissue whose minimisation cycles: N = 64, p0 = 3.88, seed 9 (noise
+ * version 2, the default): today's FIRE (no T1 budget) has not converged after
+ * 1e6 iterations (43842 T1s: edges flip back and forth and every flip restarts
+ * the inertia); with the per-edge budget it converges in 2660 (2053 flips
+ * refused). The seed is chosen for the cycling, which is a property of the
+ * tissue, not a threshold: over seeds 1-40 of this preparation, 5 (noise 1)
+ * and 3 (noise 2) tissues are still cycling (> 2000 T1s) after 50000
+ * iterations without the budget, 15 and 15 use the budget, and the budget
+ * converges in all 40 and in 39 (not seed 22: slow with few T1s, near 50000
+ * iterations under both versions, FIRE 2.0 too). Under noise
+ * version 1 the tissue of seed 14 cycled (565603 iterations unbudgeted, 13259
+ * budgeted); docs/validation.md "Unit-test thresholds under noise version 2". */
 static void test_t1_cycles_converge(void **state)
 {
     (void)state;
-    vmr_sim *s = hot_tissue(64, 3.88, 14);
+    vmr_sim *s = hot_tissue(64, 3.88, 9);
     vmr_sim *s0 = NULL;
     assert_int_equal(vmr_sim_copy(s, &s0), 0);
     vmr_minimize_opts o;
@@ -62,7 +70,7 @@ static void test_t1_cycles_converge(void **state)
 static void test_fire2_converges(void **state)
 {
     (void)state;
-    vmr_sim *s = hot_tissue(64, 3.88, 14);
+    vmr_sim *s = hot_tissue(64, 3.88, 9); /* the cycling tissue above: 3338 iterations */
     vmr_minimize_opts o;
     vmr_minimize_opts_default(&o);
     o.algorithm = VMR_MIN_FIRE2;
@@ -75,7 +83,9 @@ static void test_fire2_converges(void **state)
 }
 
 /* While no edge uses its budget the budgeted sweep is today's sweep: the
- * same bits (the default N = 100 preparation keeps its numbers). */
+ * same bits (the default N = 100 preparation keeps its numbers). Seed 1's
+ * tissue refuses no flip under either noise version (over seeds 1-40, 14 of
+ * 40 refuse none under noise 1, 15 under noise 2). */
 static void test_budget_unused_same_bits(void **state)
 {
     (void)state;

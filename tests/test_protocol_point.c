@@ -16,7 +16,6 @@ static vmr_sim *fluid(void)
 {
     vmr_params p;
     vmr_params_default(&p);
-    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = 36;
     p.p0 = 4.2;
     p.T = 2e-2;
@@ -49,10 +48,15 @@ static void test_stress_control(void **state)
     assert_int_equal(r.control, VMR_SHEAR_STRESS);
     assert_true(r.target == target);
     assert_int_equal(r.steps, 60000);
+    /* Over seeds 1-20 (docs/validation.md, "Unit-test thresholds under noise
+     * version 2"): sigma_err / target 0.074-0.112 under both noise versions,
+     * (sigma - target) / sigma_err -1.5..1.24 (noise 1) and -0.97..1.16 (noise
+     * 2), gdot / gdot_err 3.6-6.5 and 3.1-6.1. A sign error in the feedback
+     * gives gdot < 0 (about -0.008). */
     assert_true(r.sigma_err > 0 && r.sigma_err < 0.2 * target);
     assert_true(fabs(r.sigma - target) <= 2 * r.sigma_err);
     /* a positive stress shears a fluid forward */
-    assert_true(r.gdot > 0 && r.gdot > 3 * r.gdot_err);
+    assert_true(r.gdot > 0 && r.gdot > 2 * r.gdot_err);
     assert_true(r.strain > 0);
     assert_true(fabs(r.eta - r.sigma / r.gdot) <= 1e-12 * fabs(r.eta));
     vmr_sim_free(&s);
@@ -67,7 +71,6 @@ static void test_arrested(void **state)
     (void)state;
     vmr_params p;
     vmr_params_default(&p);
-    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = 36;
     p.p0 = 3.7;
     p.T = 0.0;
@@ -92,8 +95,13 @@ static void test_arrested(void **state)
     assert_int_equal(r.steady, 0);
     assert_int_equal(r.reason, VMR_STEADY_TOO_SHORT);
     assert_true(isfinite(r.sigma) && isfinite(r.gdot));
+    /* Over seeds 1-20 (both noise versions): |strain| <= 0.124, |sigma - 1e-3|
+     * <= 7e-5, |gdot| <= 1.7e-4 (noise 1) and 1.4e-4 (noise 2), with gdot_err
+     * 2e-5-6.6e-4: the mean rate is zero within its error. The old bound 1e-4
+     * was below that error (7 of the 40 tissues exceeded it). The fluid of
+     * test_stress_control flows at about 1.7e-3 under this stress. */
     assert_true(fabs(r.sigma - 1e-3) < 5e-4); /* the feedback holds the stress */
-    assert_true(fabs(r.gdot) < 1e-4);          /* and the solid does not flow */
+    assert_true(fabs(r.gdot) < 5e-4);          /* and the solid does not flow */
     char *d2 = vmr_test_tmpdir("pt_short_rate");
     o.control = VMR_SHEAR_RATE;
     o.value = 1e-3;
@@ -132,6 +140,8 @@ static void test_stop_on_precision(void **state)
     assert_int_equal(vmr_sim_copy(s, &s2), 0);
     char *d = vmr_test_tmpdir("pt_prec");
     vmr_point_result r, q;
+    /* over seeds 1-20 the point stopped at strain 1.0-41 (noise 1; seed 6 ran
+     * its 60 without stopping) and 0.7-41 (noise 2, all stopped) */
     assert_int_equal(vmr_point_run(&s, d, &o, 0, &r), 0);
     print_message("on precision: strain %.3g of 60, steps %ld, sigma %.5g +- %.2g (rel %.3g), stopped %d\n", r.strain,
                   r.steps, r.sigma, r.sigma_err, r.response_rel_err, r.stopped_on_precision);

@@ -18,7 +18,6 @@
 static vmr_sim *hexagonal(vmr_params *p)
 {
     vmr_params_default(p);
-    p->noise = 1; /* thresholds set on noise version 1's realisation */
     p->initial = VMR_INITIAL_HEXAGONAL;
     p->n_species = 1;
     p->A0[0] = 1.0;
@@ -35,7 +34,6 @@ static vmr_sim *disordered(double T, uint64_t seed, int N)
 {
     vmr_params p;
     vmr_params_default(&p);
-    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = N;
     p.p0 = 3.7;
     p.T = T;
@@ -156,14 +154,25 @@ static void test_startup_hexagonal(void **state)
     vmr_sim_free(&s);
 }
 
-/* The disordered solid at p0 = 3.7, T = 0, sheared at 0.1 from the quenched
- * state: the stress overshoots its steady value (peak more than 5 steady
- * errors above the late mean, at a strain of order 1), for two seeds. */
+/* The disordered solid at p0 = 3.7, T = 0, N = 400, sheared at 0.1 and 0.05 from the quenched
+ * state: the stress overshoots the stress the tissue flows at, at a strain of order 1, for two
+ * seeds. The flow stress sigma_f is measured on the same tissue after a long shear: sheared at
+ * 0.1 to strain 4, then a start-up of 4 more (its late mean, strain 6-8); the late mean of the
+ * fresh start-up (strain 2-4) is still above it. A start-up without an overshoot, that of the
+ * pre-sheared tissue, has peak / sigma_f = 1.07-1.32 per run (the fluctuations' maximum), and
+ * the mean over two seeds 1.10-1.28. Over seeds 1-30 (noise 1 and 2 alike) the fresh start-up's
+ * peak / sigma_f was 1.21-1.78 (noise 1) and 1.19-1.97 (noise 2) per run, mean 1.51 (sd 0.13),
+ * its mean over the 4 runs of two seeds 1.41-1.63 and 1.43-1.67, the peak strain 1.18-2.71: we
+ * require 1.1 per run, 1.33 for the mean, the peak strain in (0.5, 3). At N = 100 (this test
+ * before) the fluctuations hide the overshoot: the pre-sheared tissue's peak over its late mean
+ * is 1.13-1.84, as large as the fresh one's (docs/validation.md, "Unit-test thresholds under
+ * noise version 2"). */
 static void test_startup_overshoot(void **state)
 {
     (void)state;
+    double mean = 0;
     for (uint64_t seed = 1; seed <= 2; seed++) {
-        vmr_sim *s = disordered(0.0, seed, 100);
+        vmr_sim *s = disordered(0.0, seed, 400);
         vmr_startup_opts o;
         vmr_startup_opts_default(&o);
         o.rate = 0.1;
@@ -171,20 +180,38 @@ static void test_startup_overshoot(void **state)
         o.peak_window = 11;
         o.segment.output_every = 10;
         double rates[2] = {0.1, 0.05};
-        vmr_startup_result r[2];
+        vmr_startup_result r[2], f;
         char *d = vmr_test_tmpdir("rh_overshoot");
         assert_int_equal(vmr_startup_sweep(s, d, rates, 2, &o, 0, r), 0);
+        /* the flow stress: shear to strain 4 at 0.1, then a start-up of 4 more */
+        vmr_sim *c = NULL;
+        assert_int_equal(vmr_sim_copy(s, &c), 0);
+        vmr_params p = *vmr_sim_params(c);
+        p.shear_mode = VMR_SHEAR_RATE;
+        p.rate = 0.1;
+        assert_int_equal(vmr_sim_set_params(c, &p), 0);
+        assert_int_equal(vmr_sim_run(c, llround(4.0 / (p.rate * p.dt))), 0);
+        char *df = vmr_test_tmpdir("rh_overshoot_flow");
+        assert_int_equal(vmr_startup_run(c, df, &o, 0, &f), 0);
+        double sf = f.steady_stress;
+        print_message("seed %d: flow stress %.4g +- %.2g (pre-sheared start-up: peak / sigma_f %.3f)\n", (int)seed, sf,
+                      f.steady_stress_err, f.peak_stress / sf);
+        assert_true(sf > 0);
         for (int k = 0; k < 2; k++) {
-            print_message("seed %d rate %g: peak %.4g at strain %.3g, steady %.4g +- %.2g, overshoot %.3g\n",
+            print_message("seed %d rate %g: peak %.4g at strain %.3g, late mean %.4g +- %.2g, peak / sigma_f %.3f\n",
                           (int)seed, rates[k], r[k].peak_stress, r[k].peak_strain, r[k].steady_stress,
-                          r[k].steady_stress_err, r[k].overshoot);
-            assert_true(r[k].peak_stress > r[k].steady_stress + 5 * r[k].steady_stress_err);
-            assert_true(r[k].overshoot > 1.2);
+                          r[k].steady_stress_err, r[k].peak_stress / sf);
+            assert_true(r[k].peak_stress > 1.1 * sf);
             assert_true(r[k].peak_strain > 0.5 && r[k].peak_strain < 3);
+            mean += r[k].peak_stress / sf / 4;
             vmr_startup_result_free(&r[k]);
         }
+        vmr_startup_result_free(&f);
+        vmr_sim_free(&c);
         vmr_sim_free(&s);
     }
+    print_message("mean peak / sigma_f %.3f\n", mean);
+    assert_true(mean > 1.33);
 }
 
 /* Creep of the disordered solid at T = 2e-4: below the yield stress it
@@ -207,6 +234,8 @@ static void test_creep_bifurcation(void **state)
         print_message("sigma0 %g: J(t1) %.4g, rate %.3g +- %.2g, eta %.3g +- %.2g, flows %d, recovered %.3g\n", sig[k],
                       r[k].compliance, r[k].creep_rate, r[k].creep_rate_err, r[k].viscosity, r[k].viscosity_err,
                       r[k].flows, r[k].recovered_strain);
+    /* over seeds 1, 3, .., 19 (noise 1 and 2): |rate| / error at 0.08 was 0.02-0.31, the viscosity's
+     * relative error at 0.4 below 0.025, the recovered strain 0.54-0.83 */
     assert_int_equal(r[0].flows, 0);
     assert_true(fabs(r[0].creep_rate) < 3 * r[0].creep_rate_err);
     assert_int_equal(r[1].flows, 1);
@@ -216,8 +245,14 @@ static void test_creep_bifurcation(void **state)
     double lo, hi;
     vmr_creep_yield_bracket(r, 2, &lo, &hi);
     assert_true(lo == 0.08 && hi == 0.4);
-    /* the flowing creep is a point of the flow curve: rate control at its creep rate gives back
-     * sigma0 within three combined errors (measured 0.415 +- 0.008 against 0.4: 1.8 errors) */
+    /* The flowing creep is a point of the flow curve: rate control at its creep rate, continued
+     * from the creep's flowing end state (DIR/s001/creep/final.state), gives back sigma0. Over
+     * seeds 1-12 sigma / sigma0 - 1 was -3.7 %..+1.3 % (noise 1) and -1.6 %..+0.8 % (noise 2;
+     * seed 1: -0.8 %); we allow 6 %. The combined errors (0.002-0.01) are too small for a
+     * 3-error bound (3.2 errors at noise 2, seed 5). Started from the quenched solid instead (as
+     * this test did before), the rate-controlled tissue settles in 7 of 24 tissues, under both
+     * versions, into a state of 20-53 % higher stress at the same rate, for the whole strain
+     * (~450): docs/validation.md, "Unit-test thresholds under noise version 2". */
     vmr_point_opts po;
     vmr_point_opts_default(&po);
     po.control = VMR_SHEAR_RATE;
@@ -226,13 +261,19 @@ static void test_creep_bifurcation(void **state)
     po.segment.output_every = 100;
     vmr_point_result pr;
     vmr_sim *c = NULL;
-    assert_int_equal(vmr_sim_copy(s, &c), 0);
+    char cp[600];
+    snprintf(cp, sizeof cp, "%s/s001/creep/final.state", d);
+    assert_int_equal(vmr_sim_load(cp, &c), 0);
+    vmr_params cpar = *vmr_sim_params(c);
+    cpar.shear_mode = VMR_SHEAR_RATE;
+    cpar.rate = po.value;
+    assert_int_equal(vmr_sim_set_params(c, &cpar), 0);
     char *dp = vmr_test_tmpdir("rh_bif_point");
     assert_int_equal(vmr_point_run(&c, dp, &po, 0, &pr), 0);
     double err = hypot(pr.sigma_err, sig[1] * r[1].creep_rate_err / r[1].creep_rate);
-    print_message("rate control at the creep rate %.4g: sigma %.4g +- %.2g (sigma0 %g, %.2f errors)\n", po.value,
-                  pr.sigma, pr.sigma_err, sig[1], (pr.sigma - sig[1]) / err);
-    assert_true(fabs(pr.sigma - sig[1]) < 3 * err);
+    print_message("rate control at the creep rate %.4g: sigma %.4g +- %.2g (sigma0 %g, %+.1f %%, %.2f errors)\n",
+                  po.value, pr.sigma, pr.sigma_err, sig[1], 100 * (pr.sigma / sig[1] - 1), (pr.sigma - sig[1]) / err);
+    assert_true(fabs(pr.sigma / sig[1] - 1) < 0.06);
     vmr_sim_free(&c);
     char path[600];
     snprintf(path, sizeof path, "%s/creep_summary.csv", d);
@@ -265,6 +306,8 @@ static void test_reversal(void **state)
     print_message("reversal: forward %.4g +- %.2g, reverse %.4g +- %.2g, zero at %.3g, recovered at %.3g, start-up "
                   "%.3g, ratio %.3g\n", r.sigma_forward, r.sigma_forward_err, r.sigma_reverse, r.sigma_reverse_err,
                   r.strain_zero, r.strain_recover, r.strain_startup, r.bauschinger_ratio);
+    /* over seeds 1, 3, .., 19 (noise 1 and 2): forward 0.20-0.35, reverse -0.24..-0.17, zero at
+     * strain 0.76-1.11, recovered 0.94-1.82 after it */
     assert_true(r.sigma_forward > 0 && r.sigma_reverse < 0);
     assert_true(r.strain_zero > 0 && r.strain_recover > r.strain_zero);
     assert_true(isfinite(r.bauschinger_ratio));
@@ -373,7 +416,6 @@ static void sweep_opts_for(vmr_sweep_opts *so)
 {
     memset(so, 0, sizeof *so);
     vmr_params_default(&so->params);
-    so->params.noise = 1; /* thresholds set on noise version 1's realisation */
     so->params.N = 36;
     vmr_prepare_opts_default(&so->prepare);
 }

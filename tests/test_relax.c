@@ -12,13 +12,18 @@
  * share vertices); the exact factor is computed from the cell lists. The estimates
  * average N = 400 cells over about n_eff = (t_run - t)/t + 1 independent
  * windows: the standard error of Q is sqrt(Q(1-Q)/(N n_eff)) and that of the
- * MSD (|d|^2 is exponential) MSD/sqrt(N n_eff); we allow 4 of them (plus
- * 0.003 for Q). */
+ * MSD (|d|^2 is exponential) MSD/sqrt(N n_eff); we allow 4 of them for Q (plus
+ * 0.003) and 6 for the MSD: the N cell means are not independent (neighbours
+ * share vertices), and the worst of the ~35 lags is what is checked. Over
+ * seeds 1-40 the worst lag used 0.12-0.67 (noise 1) and 0.15-0.62 (noise 2) of
+ * the Q tolerance and reached 4.2 (noise 1) and 4.6 (noise 2) naive MSD errors
+ * (docs/validation.md, "Unit-test thresholds under noise version 2"). A
+ * diffusion constant off by 3 % fails the early lags (MSD tolerance 2 % at
+ * n_eff = 200). */
 static void test_free_diffusion(void **state)
 {
     vmr_params p;
     vmr_params_default(&p);
-    p.noise = 1; /* thresholds set on noise version 1's realisation */
     p.N = 400;
     p.KA = p.KP = 0;
     p.t1_threshold = 0;
@@ -73,12 +78,17 @@ static void test_free_diffusion(void **state)
         worst = e > worst ? e : worst;
         if (k % 8 == 0)
             print_message("t %g Q %.4f Qa %.4f msd %.4g ma %.4g\n", t[k], Q[k], qa, msd[k], ma);
-        assert_true(fabs(msd[k] / ma - 1) < 4 / sqrt(mm));
+        assert_true(fabs(msd[k] / ma - 1) < 6 / sqrt(mm));
     }
     print_message("free diffusion: worst |Q - Q_analytic| / tolerance = %.3f over %d lags (t up to %g)\n", worst,
                   n, t[n - 1]);
     assert_true(worst < 1);
-    /* the analytic curve crosses 1/3: tau matches its crossing */
+    /* the analytic curve crosses 1/3: tau matches its crossing. At the crossing
+     * (Q = 1/3, n_eff = 1.5) Q's standard error is sqrt(Q(1-Q)/(N n_eff)) = 0.019
+     * and |dQ/d ln t| = x e^-x = 0.27 (x = ln 3/2), so ln tau has an error of
+     * 0.07; over seeds 1-40 tau / analytic was 0.90-1.11 (sd 0.053, noise 1) and
+     * 0.87-1.11 (sd 0.066, noise 2). We allow 0.25 (about 4 sd): tau goes as
+     * 1/D, so a diffusion constant off by a third fails here too. */
     double tau = vmr_relax_tau(t, Q, n, 1.0 / 3.0);
     assert_true(isfinite(tau));
     double lo = 1, hi = t[n - 1];
@@ -93,7 +103,7 @@ static void test_free_diffusion(void **state)
             hi = m;
     }
     print_message("tau %.2f, analytic %.2f\n", tau, lo);
-    assert_true(fabs(tau / lo - 1) < 0.1);
+    assert_true(fabs(tau / lo - 1) < 0.25);
     free(nsides);
     vmr_relax_free(&r);
     vmr_sim_free(&s);
