@@ -247,12 +247,13 @@ static void test_creep_bifurcation(void **state)
     assert_true(lo == 0.08 && hi == 0.4);
     /* The flowing creep is a point of the flow curve: rate control at its creep rate, continued
      * from the creep's flowing end state (DIR/s001/creep/final.state), gives back sigma0. Over
-     * seeds 1-12 sigma / sigma0 - 1 was -3.7 %..+1.3 % (noise 1) and -1.6 %..+0.8 % (noise 2;
-     * seed 1: -0.8 %); we allow 6 %. The combined errors (0.002-0.01) are too small for a
-     * 3-error bound (3.2 errors at noise 2, seed 5). Started from the quenched solid instead (as
-     * this test did before), the rate-controlled tissue settles in 7 of 24 tissues, under both
-     * versions, into a state of 20-53 % higher stress at the same rate, for the whole strain
-     * (~450): docs/validation.md, "Unit-test thresholds under noise version 2". */
+     * seeds 1-10, 13, 15 (noise 1) and 1-12 (noise 2) sigma / sigma0 - 1 was -3.7 %..+1.3 % and
+     * -1.6 %..+0.8 % (seed 1: -0.8 %); we allow 6 %. The combined errors (0.002-0.01) are too
+     * small for a 3-error bound (3.2 errors at noise 2, seed 5). Started from the quenched solid
+     * instead (as this test did before), the rate-controlled tissue settles, under both
+     * versions (2 of seeds 1-10 with noise 1, 3 of seeds 1-12 with noise 2), into a state of
+     * 20-53 % higher stress at the same rate for the whole strain (~450): docs/validation.md,
+     * "Unit-test thresholds under noise version 2". */
     vmr_point_opts po;
     vmr_point_opts_default(&po);
     po.control = VMR_SHEAR_RATE;
