@@ -51,8 +51,8 @@ static void test_stress_control(void **state)
     /* Over seeds 1-20 (docs/validation.md, "Unit-test thresholds under noise
      * version 2"): sigma_err / target 0.074-0.112 under both noise versions,
      * (sigma - target) / sigma_err -1.5..1.24 (noise 1) and -0.97..1.16 (noise
-     * 2), gdot / gdot_err 3.6-6.5 and 3.1-6.1. A sign error in the feedback
-     * gives gdot < 0 (about -0.008). */
+     * 2), gdot / gdot_err 3.6-6.5 and 3.1-6.1. A stress of the wrong sign would
+     * shear the fluid backwards (gdot about -0.008). */
     assert_true(r.sigma_err > 0 && r.sigma_err < 0.2 * target);
     assert_true(fabs(r.sigma - target) <= 2 * r.sigma_err);
     /* a positive stress shears a fluid forward */
