@@ -556,6 +556,18 @@ static int write_manifest(const run_opts *o, const sweep_point *pts, const int *
 /* sweep.csv from every finished point, in point order (the protocol's table). */
 static int merge(const run_opts *o, int n, int *state)
 {
+    /* a point whose result.json is there but cannot be read is damaged, not
+     * pending: the table must not leave it out without saying so */
+    for (int i = 0; i < n; i++) {
+        char *d = point_dir(o->out, i), *p = d ? vmr_cli_path(d, "result.json") : NULL;
+        int damaged = p && vmr_cli_file_exists(p) && !point_done(o->out, i);
+        if (damaged)
+            vmr_cli_lib_error(p, VMR_ERR_FORMAT);
+        free(d);
+        free(p);
+        if (damaged)
+            return VMR_EXIT_FAIL;
+    }
     char *csv = vmr_cli_path(o->out, "sweep.csv");
     int st = csv ? proto->table(o, n, state, csv) : VMR_ERR_NOMEM;
     if (st)

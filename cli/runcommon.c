@@ -192,7 +192,7 @@ int vmr_cli_opts_parse(int argc, char **argv, run_opts *o, int allow, void (*hel
 
 int vmr_cli_write_json(const char *path, cJSON *root)
 {
-    char *txt = cJSON_Print(root);
+    char *txt = vmr_json_print_exact(root, 1);
     if (!txt)
         return VMR_ERR_NOMEM;
     int st = vmr_write_text_line_atomic(path, txt);

@@ -13,8 +13,8 @@ VMR_INTERNAL double vmr_wall_now(void);
  * (vmr_fail must not format its own buffer into itself); prefix alone when
  * there is no detail. */
 VMR_INTERNAL int vmr_fail_prefix(int status, const char *prefix);
-/* Write a JSON document atomically as cJSON_Print formats it, with a final
- * newline (0 or a vmr_status). */
+/* Write a JSON document atomically as cJSON_Print formats it, every number
+ * exact (vmr_json_print_exact), with a final newline (0 or a vmr_status). */
 VMR_INTERNAL int vmr_json_write(const char *path, const cJSON *root);
 /* Read a JSON document (the bounded reader of vmrheo/io.h): 0 and *out (free
  * with cJSON_Delete), or a status (VMR_ERR_FORMAT: not JSON). */

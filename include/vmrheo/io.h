@@ -46,6 +46,14 @@ VMR_API int vmr_mkdirs(const char *path);
 /* Write text and a final newline atomically (vmr_write_file_atomic): the form
  * of every JSON document vmrheo writes (0 or a vmr_status). */
 VMR_API int vmr_write_text_line_atomic(const char *path, const char *text);
+/* A cJSON document as text (formatted: cJSON_Print, else
+ * cJSON_PrintUnformatted) in which every finite number reads back as the
+ * same double: cJSON prints 15 significant digits whenever they come back
+ * within a relative DBL_EPSILON, which is one ulp off for about one double
+ * in ten; such numbers are printed with 17. NULL when out of memory; free
+ * the text with free(). The document itself is not changed. */
+struct cJSON;
+VMR_API char *vmr_json_print_exact(const struct cJSON *root, int formatted);
 
 #ifdef __cplusplus
 }
