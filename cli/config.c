@@ -123,6 +123,10 @@ static const vmr_param cli_table[] = {
       "the maximum (0: off). docs/steady.md \"Stopping on precision\""),
     D("flowcurve", "min_point_strain", fc_min_point_strain, 0, 0, 1e9, "strain",
       "with target_rel_err: the least strain of a point before it may stop early"),
+    D("flowcurve", "stop_confidence", fc_stop_confidence, 2.0, 0, 100, "-",
+      "with target_rel_err: k of the error bound SE (1 + k / sqrt(2 (blocks - 1))), the largest over the blocking "
+      "levels, that the stop is judged on and a stopped point reports as its error. docs/steady.md \"Stopping on "
+      "precision\""),
     CH("oscillate", "control", os_control, VMR_SHEAR_OSCILLATORY, osc_controls,
        "strain: gamma(t) = shear.amplitude sin(shear.frequency t); stress: the stress feedback towards "
        "shear.amplitude sin(shear.frequency t) (docs/protocols.md)"),

@@ -60,7 +60,7 @@ typedef struct vmr_cli_config {
     double fc_transient;
     int fc_min_blocks;
     double fc_drift;
-    double fc_target_rel_err, fc_min_point_strain;
+    double fc_target_rel_err, fc_min_point_strain, fc_stop_confidence;
     int fc_workers;
     /* [oscillate] (vmrheo oscillate; docs/protocols.md "Oscillatory shear") */
     int os_control;         /* VMR_SHEAR_OSCILLATORY (strain) or VMR_SHEAR_OSC_STRESS (stress) */

@@ -32,6 +32,7 @@ void vmr_cli_point_opts(const run_opts *o, double value, const char *meta, vmr_p
     po->steady.drift_threshold = c->fc_drift;
     po->target_rel_err = c->fc_target_rel_err;
     po->min_strain = c->fc_min_point_strain;
+    po->stop_confidence = c->fc_stop_confidence;
 }
 
 void vmr_cli_flowcurve_opts(const run_opts *o, const char *meta, vmr_flowcurve_opts *fo)

@@ -13,6 +13,7 @@ void vmr_point_opts_default(vmr_point_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->control = VMR_SHEAR_RATE;
+    o->stop_confidence = 2.0;
     vmr_segment_opts_default(&o->segment);
     vmr_steady_opts_default(&o->steady);
 }
@@ -46,8 +47,10 @@ const char *vmr_point_direction_name(enum vmr_point_direction d)
 }
 
 /* The early-stop criterion, from the series alone (so a resumed point stops
- * at the same row): the measured response steady, its error plateaued and
- * within the target, and the strain past min_strain. */
+ * at the same row): the measured response steady with a plateaued blocking
+ * error, the upper confidence bound of its error over all blocking levels
+ * (vmr_steady_bound) no longer rising and within the target, and the strain
+ * past min_strain (docs/steady.md "Stopping on precision"). */
 static int precise_enough(const vmr_segment_result *sr, void *user)
 {
     const vmr_point_opts *o = user;
@@ -55,7 +58,9 @@ static int precise_enough(const vmr_segment_result *sr, void *user)
         return 0;
     const double *x = o->control == VMR_SHEAR_STRESS ? sr->gdot : sr->sigma;
     vmr_steady_result q;
-    if (vmr_steady_estimate(sr->strain, x, sr->n, &o->steady, &q) != VMR_OK) {
+    double bound;
+    int rising;
+    if (vmr_steady_bound(sr->strain, x, sr->n, &o->steady, o->stop_confidence, &q, &bound, &rising) != VMR_OK) {
         vmr_clear_error();
         return 0;
     }
@@ -69,11 +74,8 @@ static int precise_enough(const vmr_segment_result *sr, void *user)
         if (!qs.steady)
             return 0;
     }
-    /* four times the blocks of a steady average: the error of the blocking
-     * error itself falls as 1/sqrt(2 (n_blocks - 1)), 27 % at 8 blocks, 13 %
-     * at 32, and a series cut at its first "good" moment picks the low side */
-    return q.steady && q.plateau && q.n_blocks >= 4 * o->steady.min_blocks && isfinite(q.err) && q.mean != 0 &&
-           q.err <= o->target_rel_err * fabs(q.mean);
+    return q.steady && q.plateau && !rising && isfinite(bound) && q.mean != 0 &&
+           bound <= o->target_rel_err * fabs(q.mean);
 }
 
 int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int resume, vmr_point_result *r)
@@ -94,9 +96,11 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     vmr_segment_result sr;
     vmr_segment_opts so_seg = o->segment;
     if (o->target_rel_err > 0) {
-        if (!(o->target_rel_err < 1) || !(o->min_strain >= 0))
+        if (!(o->target_rel_err < 1) || !(o->min_strain >= 0) ||
+            !(isfinite(o->stop_confidence) && o->stop_confidence >= 0))
             return vmr_fail(VMR_ERR_INVALID, "vmr_point_run: target_rel_err = %g must be in (0, 1), min_strain = %g "
-                            ">= 0", o->target_rel_err, o->min_strain);
+                            ">= 0, stop_confidence = %g finite and >= 0", o->target_rel_err, o->min_strain,
+                            o->stop_confidence);
         so_seg.done = precise_enough;
         so_seg.done_user = (void *)o;
     }
@@ -128,6 +132,16 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     vmr_steady_result rs, rg, rp, rq;
     vmr_steady_opts so = o->steady;
     int st = vmr_steady_estimate(sr.strain, sr.sigma, sr.n, &so, &rs);
+    /* a point stopped on precision reports the bound its stop was judged on
+     * (the plain blocking error at the first row where it looked small enough
+     * is biased low: docs/steady.md "Stopping on precision") */
+    double stop_bound = NAN;
+    if (!st && sr.done_early) {
+        vmr_steady_result qb;
+        int rising;
+        st = vmr_steady_bound(sr.strain, control ? sr.gdot : sr.sigma, sr.n, &so, o->stop_confidence, &qb,
+                              &stop_bound, &rising);
+    }
     if (!st && control && rs.n_used == 0 && sr.n > 0) {
         /* under stress control an arrested tissue (below its yield stress) may never
          * reach the transient strain: then the second half in time is averaged and the
@@ -190,6 +204,12 @@ int vmr_point_run(vmr_sim **s, const char *dir, const vmr_point_opts *o, int res
     if (arrested) {
         r->steady = 0;
         r->reason = VMR_STEADY_TOO_SHORT;
+    }
+    if (r->stopped_on_precision && isfinite(stop_bound)) {
+        if (control)
+            r->gdot_err = stop_bound;
+        else
+            r->sigma_err = stop_bound;
     }
     {
         double v = control ? r->gdot : r->sigma, e = control ? r->gdot_err : r->sigma_err;

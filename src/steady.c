@@ -254,3 +254,60 @@ int vmr_steady_estimate(const double *strain, const double *x, int n, const vmr_
     }
     return VMR_OK;
 }
+
+int vmr_steady_bound(const double *strain, const double *x, int n, const vmr_steady_opts *o, double confidence,
+                     vmr_steady_result *r, double *bound, int *rising)
+{
+    const char *what = "vmr_steady_bound";
+    if (!bound || !rising)
+        return vmr_fail(VMR_ERR_INVALID, "%s: NULL output", what);
+    if (!(isfinite(confidence) && confidence >= 0.0))
+        return vmr_fail(VMR_ERR_INVALID, "%s: confidence = %g must be finite and >= 0", what, confidence);
+    *bound = NAN;
+    *rising = 0;
+    int rc = vmr_steady_estimate(strain, x, n, o, r);
+    if (rc)
+        return rc;
+    vmr_steady_opts def;
+    if (!o) {
+        vmr_steady_opts_default(&def);
+        o = &def;
+    }
+    int m = r->n_used;
+    if (m < 4 * o->min_blocks)
+        return VMR_OK;
+    double *cur = malloc((size_t)(m / 2 + 1) * sizeof *cur);
+    if (!cur)
+        return vmr_fail(VMR_ERR_NOMEM, "%s: out of memory (%d samples)", what, m);
+    /* the levels of blocking() (pairs averaged, an odd last block dropped) */
+    const double *y = x + r->first_used;
+    double best = -INFINITY, prev = NAN, prev_d = NAN, last = NAN;
+    int L = 0;
+    while (m >= o->min_blocks && L < STEADY_MAX_LEVELS) {
+        const double *v = L == 0 ? y : cur;
+        double se = naive_se(v, m), d = se / sqrt(2.0 * (double)(m - 1));
+        if (!isfinite(se)) {
+            free(cur);
+            return vmr_fail(VMR_ERR_NUMERIC, "%s: non-finite error at level %d", what, L);
+        }
+        double u = se * (1.0 + confidence / sqrt(2.0 * (double)(m - 1)));
+        if (u > best)
+            best = u;
+        if (L > 0) {
+            prev = last;
+            *rising = se > prev + prev_d;
+        }
+        last = se;
+        prev_d = d;
+        L++;
+        int h = m / 2;
+        if (h < o->min_blocks)
+            break;
+        for (int i = 0; i < h; i++)
+            cur[i] = 0.5 * v[2 * i] + 0.5 * v[2 * i + 1];
+        m = h;
+    }
+    free(cur);
+    *bound = best;
+    return VMR_OK;
+}

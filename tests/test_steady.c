@@ -365,6 +365,86 @@ static void test_block_levels(void **state)
     assert_true(vmr_test_reldiff(err, sqrt(6.0), 1e-300) < 1e-14);
 }
 
+/* The early-stop rule of docs/steady.md "Stopping on precision" on a
+ * synthetic stress with two time scales, as at N = 100: white noise (sd 1,
+ * the thermal part) plus a slow AR(1) (phi = 0.99, innovations 0.03: the
+ * plastic part, which dominates the variance of the mean by 9 to 1), mean 1.
+ * R independent series of at most NMAX samples are checked at the rows of
+ * vmr_segment_run (every max(10, n / 50) rows) and end at the first check
+ * that passes; z = (stopped mean - 1) / reported error. Honest errors give
+ * rms z about 1 (a conservative bound below 1); with R = 200 the rms of
+ * honest z has a sampling spread of about 0.05-0.1 (heavier than Gaussian
+ * tails of the error's own uncertainty), so the new rule must give
+ * rms z in [0.5, 1.3]. The old rule (the plain blocking error with >= 32
+ * blocks at a plateau) picks the white-noise plateau of the first levels
+ * and its z rms must exceed 1.5 (so the check can fail). */
+static int stop_old(const double *g, const double *x, int n, const vmr_steady_opts *o, double e, double *m,
+                    double *err)
+{
+    vmr_steady_result q;
+    assert_int_equal(vmr_steady_estimate(g, x, n, o, &q), VMR_OK);
+    *m = q.mean;
+    *err = q.err;
+    return q.steady && q.plateau && q.n_blocks >= 4 * o->min_blocks && q.err <= e * fabs(q.mean);
+}
+
+static int stop_new(const double *g, const double *x, int n, const vmr_steady_opts *o, double e, double *m,
+                    double *err)
+{
+    vmr_steady_result q;
+    double b;
+    int rising;
+    assert_int_equal(vmr_steady_bound(g, x, n, o, 2.0, &q, &b, &rising), VMR_OK);
+    *m = q.mean;
+    *err = b;
+    return q.steady && q.plateau && !rising && isfinite(b) && b <= e * fabs(q.mean);
+}
+
+static void test_stop_rule_two_scales(void **state)
+{
+    (void)state;
+    enum { NMAX = 32768, R = 200 };
+    const double e = 0.05;
+    double *x = xalloc(NMAX), *g = strain_ramp(NMAX, 1.0 / 1024);
+    vmr_steady_opts o;
+    vmr_steady_opts_default(&o);
+    o.transient_strain = 0.0;
+    double z2[2] = {0, 0};
+    int stopped[2] = {0, 0};
+    long rows[2] = {0, 0};
+    for (int q = 0; q < R; q++) {
+        ar1(x, NMAX, 0.99, 0.03);
+        for (int i = 0; i < NMAX; i++)
+            x[i] += 1.0 + gsl_ran_gaussian(rng, 1.0);
+        for (int rule = 0; rule < 2; rule++) {
+            double m = NAN, err = NAN;
+            int n = NMAX;
+            for (int k = 2; k < NMAX; k++) {
+                if (k % (k / 50 > 10 ? k / 50 : 10) != 0)
+                    continue;
+                if (rule ? stop_new(g, x, k, &o, e, &m, &err) : stop_old(g, x, k, &o, e, &m, &err)) {
+                    n = k;
+                    break;
+                }
+            }
+            rows[rule] += n;
+            if (n < NMAX) {
+                stopped[rule]++;
+                z2[rule] += (m - 1.0) * (m - 1.0) / (err * err);
+            }
+        }
+    }
+    double zo = sqrt(z2[0] / stopped[0]), zn = sqrt(z2[1] / stopped[1]);
+    printf("  two time scales, target %.2f: old rule %d/%d stopped, mean length %.0f, z rms %.2f; new rule %d/%d "
+           "stopped, mean length %.0f, z rms %.2f (honest length about %.0f)\n",
+           e, stopped[0], R, (double)rows[0] / R, zo, stopped[1], R, (double)rows[1] / R, zn, 10.0 / (e * e));
+    assert_true(stopped[0] >= R / 2 && stopped[1] >= R / 2);
+    assert_true(zn >= 0.5 && zn <= 1.3);
+    assert_true(zo > 1.5);
+    free(x);
+    free(g);
+}
+
 static void test_bad_arguments(void **state)
 {
     (void)state;
@@ -434,6 +514,7 @@ int main(void)
         cmocka_unit_test(test_transient_cut),   cmocka_unit_test(test_drift),
         cmocka_unit_test(test_too_short),       cmocka_unit_test(test_block_levels),
         cmocka_unit_test(test_bad_arguments),
+        cmocka_unit_test(test_stop_rule_two_scales),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -41,11 +41,14 @@ typedef struct vmr_point_opts {
     /* early stop (docs/steady.md "Stopping on precision"): with target_rel_err
      * > 0 the point ends as soon as its measured response (the stress under
      * rate control, the rate under stress control) is steady, its blocking
-     * error has reached a plateau and is at most target_rel_err of its value,
-     * and |strain| >= min_strain; the segment's steps/strain stay the maximum.
-     * 0: off (the default) */
+     * error has reached a plateau, the upper bound of that error at
+     * stop_confidence (vmr_steady_bound) has stopped rising and is at most
+     * target_rel_err of its value, and |strain| >= min_strain; the segment's
+     * steps/strain stay the maximum, and a stopped point reports the bound as
+     * its response's error. 0: off (the default) */
     double target_rel_err;
     double min_strain;
+    double stop_confidence; /* k of the bound SE (1 + k / sqrt(2 (n_blocks - 1))), >= 0 (2) */
 } vmr_point_opts;
 
 /* The outcome of a point (result.json). */

@@ -62,6 +62,17 @@ VMR_API int vmr_steady_estimate(const double *strain, const double *x, int n,
 VMR_API int vmr_steady_block_error(const double *x, int n, int min_blocks, double *mean,
                                    double *err, int *n_blocks, int *block_size);
 
+/* The error bound of a stop on precision (docs/steady.md "Stopping on
+ * precision"): r as vmr_steady_estimate(strain, x, n, o, r); *bound the
+ * largest over the blocking levels k with n_k >= min_blocks blocks of
+ * SE_k (1 + confidence / sqrt(2 (n_k - 1))), an upper confidence bound of
+ * the standard error of the mean (NaN with fewer than 4 x min_blocks kept
+ * samples); *rising 1 if the coarsest level's SE exceeds the one before it
+ * by more than that one's own uncertainty (the error has not levelled off),
+ * else 0. confidence >= 0 and finite (else VMR_ERR_INVALID). */
+VMR_API int vmr_steady_bound(const double *strain, const double *x, int n, const vmr_steady_opts *o,
+                             double confidence, vmr_steady_result *r, double *bound, int *rising);
+
 /* Short, static description of an enum vmr_steady_reason value. */
 VMR_API const char *vmr_steady_reason(int reason);
 
