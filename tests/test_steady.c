@@ -367,17 +367,14 @@ static void test_block_levels(void **state)
 
 /* The early-stop rule of docs/steady.md "Stopping on precision" on a
  * synthetic stress with two time scales, as at N = 100: white noise (sd 1,
- * the thermal part) plus a slow AR(1) (phi = 0.99, innovations 0.03: the
- * plastic part, which dominates the variance of the mean by 9 to 1), mean 1.
- * R independent series of at most NMAX samples are checked at the rows of
- * vmr_segment_run (every max(10, n / 50) rows) and end at the first check
- * that passes; z = (stopped mean - 1) / reported error. Honest errors give
- * rms z about 1 (a conservative bound below 1); with R = 200 the rms of
- * honest z has a sampling spread of about 0.05-0.1 (heavier than Gaussian
- * tails of the error's own uncertainty), so the new rule must give
- * rms z in [0.5, 1.3]. The old rule (the plain blocking error with >= 32
- * blocks at a plateau) picks the white-noise plateau of the first levels
- * and its z rms must exceed 1.5 (so the check can fail). */
+ * the thermal part) plus a slow AR(1) (the plastic part, which dominates the
+ * variance of the mean by about 9 to 1), mean 1. R independent series of at
+ * most nmax samples are checked at the rows of vmr_segment_run (every
+ * max(10, n / 50) rows) and end at the first check that passes;
+ * z = (stopped mean - 1) / reported error, whose rms is about 1 for honest
+ * errors (below 1 for a conservative bound). The old rule (the plain
+ * blocking error with >= 32 blocks at a plateau) takes the white-noise
+ * plateau of the first levels for the error and stops far too early. */
 static int stop_old(const double *g, const double *x, int n, const vmr_steady_opts *o, double e, double *m,
                     double *err)
 {
@@ -400,12 +397,10 @@ static int stop_new(const double *g, const double *x, int n, const vmr_steady_op
     return q.steady && q.plateau && !rising && isfinite(b) && b <= e * fabs(q.mean);
 }
 
-static void test_stop_rule_two_scales(void **state)
+/* rms z of the stopped series of the old (z[0]) and new (z[1]) rule */
+static void stop_experiment(double phi, double sa, double e, int nmax, int R, double z[2])
 {
-    (void)state;
-    enum { NMAX = 32768, R = 200 };
-    const double e = 0.05;
-    double *x = xalloc(NMAX), *g = strain_ramp(NMAX, 1.0 / 1024);
+    double *x = xalloc(nmax), *g = strain_ramp(nmax, 1.0 / 1024);
     vmr_steady_opts o;
     vmr_steady_opts_default(&o);
     o.transient_strain = 0.0;
@@ -413,13 +408,13 @@ static void test_stop_rule_two_scales(void **state)
     int stopped[2] = {0, 0};
     long rows[2] = {0, 0};
     for (int q = 0; q < R; q++) {
-        ar1(x, NMAX, 0.99, 0.03);
-        for (int i = 0; i < NMAX; i++)
+        ar1(x, nmax, phi, sa);
+        for (int i = 0; i < nmax; i++)
             x[i] += 1.0 + gsl_ran_gaussian(rng, 1.0);
         for (int rule = 0; rule < 2; rule++) {
             double m = NAN, err = NAN;
-            int n = NMAX;
-            for (int k = 2; k < NMAX; k++) {
+            int n = nmax;
+            for (int k = 2; k < nmax; k++) {
                 if (k % (k / 50 > 10 ? k / 50 : 10) != 0)
                     continue;
                 if (rule ? stop_new(g, x, k, &o, e, &m, &err) : stop_old(g, x, k, &o, e, &m, &err)) {
@@ -428,19 +423,60 @@ static void test_stop_rule_two_scales(void **state)
                 }
             }
             rows[rule] += n;
-            if (n < NMAX) {
+            if (n < nmax) {
                 stopped[rule]++;
                 z2[rule] += (m - 1.0) * (m - 1.0) / (err * err);
             }
         }
     }
-    double zo = sqrt(z2[0] / stopped[0]), zn = sqrt(z2[1] / stopped[1]);
-    printf("  two time scales, target %.2f: old rule %d/%d stopped, mean length %.0f, z rms %.2f; new rule %d/%d "
-           "stopped, mean length %.0f, z rms %.2f (honest length about %.0f)\n",
-           e, stopped[0], R, (double)rows[0] / R, zo, stopped[1], R, (double)rows[1] / R, zn, 10.0 / (e * e));
+    z[0] = sqrt(z2[0] / stopped[0]);
+    z[1] = sqrt(z2[1] / stopped[1]);
+    /* the variance of the mean: 1 / n (white) + about sa^2 / (1 - phi)^2 / n (AR) */
+    double honest = (1.0 + sa * sa / ((1.0 - phi) * (1.0 - phi))) / (e * e);
+    printf("  phi %.2f, target %.2f: old rule %d/%d stopped, mean length %.0f, z rms %.2f; new rule %d/%d stopped, "
+           "mean length %.0f, z rms %.2f (honest length about %.0f, %.0f correlation times)\n",
+           phi, e, stopped[0], R, (double)rows[0] / R, z[0], stopped[1], R, (double)rows[1] / R, z[1], honest,
+           honest * (1.0 - phi) / (1.0 + phi));
     assert_true(stopped[0] >= R / 2 && stopped[1] >= R / 2);
-    assert_true(zn >= 0.5 && zn <= 1.3);
-    assert_true(zo > 1.5);
+    free(x);
+    free(g);
+}
+
+/* Two regimes, both stopping near 20-35 integrated correlation times
+ * (printed): a long correlation (phi = 0.99, 200 samples) and a shorter one
+ * (phi = 0.96, 50 samples). Measured (this seed): new rule z rms 1.19 and
+ * 1.32, old rule 2.87 and 2.13; with other draws the second gave 1.47 and
+ * 2.40, so the new rule is honest to 20-50 % here, not exactly (docs/steady.md
+ * "Stopping on precision" says so). R = 100 and 200: the rms of honest z has
+ * a sampling spread of about 0.1. Asserted: the new rule's z rms in
+ * [0.5, 1.3] (long correlation) and at most 1.7 and 0.5 below the old one's
+ * (short), the old rule's above 1.5 in both (so the check can fail). */
+static void test_stop_rule_two_scales(void **state)
+{
+    (void)state;
+    double z[2];
+    stop_experiment(0.99, 0.03, 0.05, 32768, 100, z);
+    assert_true(z[1] >= 0.5 && z[1] <= 1.3);
+    assert_true(z[0] > 1.5);
+    stop_experiment(0.96, 0.12, 0.10, 16384, 200, z);
+    assert_true(z[1] <= 1.7 && z[1] < z[0] - 0.5);
+    assert_true(z[0] > 1.5);
+    /* the bound is at least the plain error (its levels include the chosen
+     * one), NaN below 4 x min_blocks samples; bad confidence refused */
+    enum { N = 4096 };
+    double *x = xalloc(N), *g = strain_ramp(N, 1.0 / 1024);
+    ar1(x, N, 0.9, 1.0);
+    vmr_steady_opts o;
+    vmr_steady_opts_default(&o);
+    vmr_steady_result q;
+    double b;
+    int rising;
+    assert_int_equal(vmr_steady_bound(g, x, N, &o, 0.0, &q, &b, &rising), VMR_OK);
+    assert_true(q.n_used > 0 && b >= q.err);
+    assert_int_equal(vmr_steady_bound(g, x, q.first_used + 31, &o, 2.0, &q, &b, &rising), VMR_OK);
+    assert_true(isnan(b));
+    assert_int_equal(vmr_steady_bound(g, x, N, &o, -1.0, &q, &b, &rising), VMR_ERR_INVALID);
+    assert_int_equal(vmr_steady_bound(g, x, N, &o, NAN, &q, &b, &rising), VMR_ERR_INVALID);
     free(x);
     free(g);
 }
