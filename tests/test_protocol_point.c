@@ -139,6 +139,7 @@ static void test_stop_on_precision(void **state)
     assert_true(r.strain >= 0.5 && r.strain < 60.0);
     assert_true(r.response_rel_err <= 0.05 && r.steady && r.plateau);
     assert_true(fabs(r.response_rel_err - r.sigma_err / r.sigma) <= 1e-12);
+    assert_true(o.stop_confidence == 2.0); /* the default */
     vmr_point_result rr;
     char *rj = vmr_path_join(d, "result.json");
     assert_int_equal(vmr_point_write(rj, &r), 0);
@@ -169,6 +170,9 @@ static void test_stop_on_precision(void **state)
     assert_int_equal(q.stopped_on_precision, 0);
     assert_true(fabs(q.strain - 2.0) < 1e-6);
     of.target_rel_err = 1.5;
+    assert_int_equal(vmr_point_run(&s, d3, &of, 0, &q), VMR_ERR_INVALID);
+    of.target_rel_err = 0.05;
+    of.stop_confidence = -1.0;
     assert_int_equal(vmr_point_run(&s, d3, &of, 0, &q), VMR_ERR_INVALID);
     vmr_sim_free(&s);
 }
