@@ -164,6 +164,9 @@ target_link_libraries(vmr_bench PRIVATE vmrheo_core_static)
 # the core's effective clock (cycles per vertex-step without hardware counters)
 add_executable(vmr_clock bench/clock_ghz.c)
 target_compile_options(vmr_clock PRIVATE -O2)
+add_executable(vmr_core_latency bench/core_latency.c)
+target_compile_options(vmr_core_latency PRIVATE -O2)
+target_link_libraries(vmr_core_latency PRIVATE Threads::Threads)
 
 # Every examples/*.c is a program on the installed API (tests/cli_examples.sh
 # builds them again against an installed copy): vmr_example_NAME, linked with
