@@ -2,7 +2,7 @@
 /* Benchmark of the step pipeline: vertex-steps per second.
  *
  * usage: vmr_bench [--reps R] [--steps S] [--warmup W] [--T T] [--rate G] [--threads K]
- *                  [--state FILE] [--noise V] [--par-min V] [--no-tune] [N ...]
+ *                  [--state FILE] [--noise V] [--renumber K] [--par-min V] [--no-tune] [N ...]
  * For each N: build a tissue (p0 = 3.9), minimise it (FIRE, as the
  * preparation does), shear it W steps (default 2000) under the run's conditions, then
  * time S steps R times and print the median. One thread unless --threads K
@@ -10,7 +10,8 @@
  * minimised tissue is read from FILE if it exists, else written there (one N
  * only; saves the minimisation of large tissues across runs). --noise V: the
  * thermal noise's generator (dynamics.noise; default: the state's, or 2 for
- * a new tissue), so that old states time today's noise. --par-min V:
+ * a new tissue), so that old states time today's noise. --renumber K:
+ * dynamics.renumber_every = K (vertices and edges renumbered every K steps). --par-min V:
  * the size threshold of the threads in vertices (default 2048, src/parallel.h),
  * to measure where threads stop losing; --no-tune: the threads on every step
  * (without it the step times a few steps each way per 512 and keeps the
@@ -44,7 +45,7 @@ int main(int argc, char **argv)
 {
     int reps = 5, threads = 1, noise = 0;
     const char *state = NULL;
-    long steps = 0, warmup = 2000;
+    long steps = 0, warmup = 2000, renumber = -1;
     double T = 2e-4, rate = 1e-3;
     int Ns[16], nN = 0;
     for (int i = 1; i < argc; i++) {
@@ -64,6 +65,8 @@ int main(int argc, char **argv)
             state = argv[++i];
         else if (!strcmp(argv[i], "--noise") && i + 1 < argc)
             noise = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--renumber") && i + 1 < argc)
+            renumber = atol(argv[++i]);
         else if (!strcmp(argv[i], "--par-min") && i + 1 < argc)
             vmr_par_min_vertices = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--no-tune"))
@@ -95,9 +98,12 @@ int main(int argc, char **argv)
             fprintf(stderr, "create: %s\n", vmr_error_detail());
             return 1;
         }
-        if (noise > 0) {
+        if (noise > 0 || renumber >= 0) {
             vmr_params q = *vmr_sim_params(s);
-            q.noise = noise;
+            if (noise > 0)
+                q.noise = noise;
+            if (renumber >= 0)
+                q.renumber_every = renumber;
             if (vmr_sim_set_params(s, &q)) {
                 fprintf(stderr, "noise: %s\n", vmr_error_detail());
                 return 1;

@@ -80,6 +80,25 @@ void vmr_active_release(struct vmr_sim *s)
     a->cache_step = -1;
 }
 
+int vmr_active_renumber(struct vmr_sim *s, const int *vmap)
+{
+    vmr_active *a = &s->act;
+    a->cache_step = -1; /* the cached draws belong to the old numbers: drawn again (their keys are the new ones) */
+    if (a->model != VMR_ACTIVE_AOUP || !a->ex)
+        return VMR_OK;
+    int nv = s->m.nv;
+    double *t = malloc(2 * (size_t)nv * sizeof *t);
+    if (!t)
+        return vmr_fail(VMR_ERR_NOMEM, "renumbering the active state of %d vertices", nv);
+    for (int v = 0; v < nv; v++) {
+        t[vmap[v]] = a->ex[v];
+        t[nv + vmap[v]] = a->ey[v];
+    }
+    memcpy(a->ex, t, 2 * (size_t)nv * sizeof *t); /* ey is the second half of the same block */
+    free(t);
+    return VMR_OK;
+}
+
 int vmr_active_alloc(struct vmr_sim *s)
 {
     vmr_active_release(s);

@@ -138,6 +138,10 @@ VMR_INTERNAL int vmr_mesh_order_vertex(vmr_mesh *m, int v);
 VMR_INTERNAL void vmr_mesh_cell_sides(vmr_mesh *m, int c);
 VMR_INTERNAL int vmr_mesh_order_all(vmr_mesh *m);
 VMR_INTERNAL int vmr_mesh_renumber(vmr_mesh *m);
+/* the same, and vmap[old] = new vertex number (vmap of nv ints, or NULL);
+ * the cells keep their numbers; the decoded records are left to
+ * vmr_mesh_order_all */
+VMR_INTERNAL int vmr_mesh_renumber_map(vmr_mesh *m, int *vmap);
 
 static inline int vmr_he_start(const vmr_mesh *m, int h)
 {
@@ -385,5 +389,7 @@ VMR_INTERNAL void vmr_active_swim_stress(struct vmr_sim *s, double sw[3]);
 VMR_INTERNAL int vmr_active_alloc(struct vmr_sim *s);
 /* the extra white-noise temperature the integrator adds to dynamics.T: T_a of AOUP with tau_p = 0 */
 VMR_INTERNAL int vmr_active_white(const vmr_params *p);
+/* after the vertices were renumbered (vmap[old] = new): the per-vertex state follows them */
+VMR_INTERNAL int vmr_active_renumber(struct vmr_sim *s, const int *vmap);
 
 #endif

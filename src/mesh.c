@@ -109,7 +109,9 @@ int vmr_mesh_order_vertex(vmr_mesh *m, int v)
 /* Renumber vertices and edges in the order the cells first reach them, so
  * that data of neighbouring cells sit close in memory (the cells themselves
  * come in a space-filling-curve order from the tessellation). */
-int vmr_mesh_renumber(vmr_mesh *m)
+int vmr_mesh_renumber(vmr_mesh *m) { return vmr_mesh_renumber_map(m, NULL); }
+
+int vmr_mesh_renumber_map(vmr_mesh *m, int *vmap)
 {
     int nv = m->nv, ne = m->ne;
     int *vn = malloc((size_t)nv * sizeof *vn), *en = malloc((size_t)ne * sizeof *en);
@@ -160,6 +162,8 @@ int vmr_mesh_renumber(vmr_mesh *m)
     for (int c = 0; c < m->nc; c++) {
         t.cn[c] = m->cn[c];
         t.species[c] = m->species[c];
+        t.A0[c] = m->A0[c];
+        t.P0[c] = m->P0[c];
         for (int k = 0; k < m->cn[c]; k++) {
             int h = m->che[c * VMR_MS + k];
             t.che[c * VMR_MS + k] = 2 * en[h >> 1] + (h & 1);
@@ -170,6 +174,8 @@ int vmr_mesh_renumber(vmr_mesh *m)
     t.off = m->off;
     vmr_mesh_release(m);
     *m = t;
+    if (vmap)
+        memcpy(vmap, vn, (size_t)nv * sizeof *vmap);
     free(vn);
     free(en);
     return VMR_OK;

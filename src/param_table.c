@@ -594,6 +594,16 @@ static const vmr_param table[] = {
         "binary32 Box-Muller (about 2x cheaper; Gaussian up to |g| <= 6.66). A state or checkpoint keeps the "
         "version it was run with (one from before this key: 1)",
         "noise"),
+    /* memory order of the mesh: absent in a state file (one from before the key) and not written at the
+     * default, so such files keep their bytes */
+    NUM("dynamics", "renumber_every", VMR_PARAM_LONG, renumber_every, 0, 0, 1e15,
+        VMR_PARAM_REC_OPTIONAL | VMR_PARAM_REC_SPARSE, "steps",
+        "renumber the vertices and edges in the order the cells reach them before every step whose number is a "
+        "multiple of this (0: never), which keeps the data of neighbours close in memory after many T1s "
+        "(docs/performance.md). The physics is unchanged, but a vertex's noise is keyed by its number, so a run "
+        "with renumbering is another realisation than one without; resumes and thread counts still give the same "
+        "bits",
+        "renumber_every"),
     NUM("t1", "threshold", VMR_PARAM_DOUBLE, t1_threshold, 0.04, 0, INF, 0, "length",
         "edges shorter than this undergo a T1. 0 disables T1s. Must be below 0.3 sqrt(min A0) (typical edges are "
         "0.62 sqrt(A0)).",

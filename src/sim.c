@@ -250,8 +250,34 @@ int vmr_sim_step(vmr_sim *s)
     return st;
 }
 
+/* dynamics.renumber_every: vertices and edges in the order the cells reach
+ * them (vmr_mesh_renumber_map), the per-vertex active state with them; the
+ * cells, the geometry and the energy are unchanged, the scratch is
+ * recomputed. Deterministic in the state, so a resumed run renumbers at the
+ * same steps to the same numbers (and an already ordered mesh is left as it
+ * is). */
+static int sim_renumber(vmr_sim *s)
+{
+    int *vmap = malloc((size_t)s->m.nv * sizeof *vmap);
+    if (!vmap)
+        return vmr_fail(VMR_ERR_NOMEM, "renumbering %d vertices", s->m.nv);
+    int st = vmr_mesh_renumber_map(&s->m, vmap);
+    if (!st)
+        st = vmr_mesh_order_all(&s->m);
+    if (!st)
+        st = vmr_active_renumber(s, vmap);
+    free(vmap);
+    s->geom_fresh = 0;
+    return st;
+}
+
 static int sim_step(vmr_sim *s)
 {
+    if (s->p.renumber_every > 0 && s->step % s->p.renumber_every == 0) {
+        int rs = sim_renumber(s);
+        if (rs)
+            return rs;
+    }
     vmr_sim_compute_forces(s);
     if (s->p.shear_mode == VMR_SHEAR_OSCILLATORY) /* the rate of this step, from the step count */
         vmr_shear_osc_set_rate(s);

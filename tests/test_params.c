@@ -27,7 +27,7 @@ static const struct {
     F(t1_new_length), F(shear_mode), F(rate), F(stress), F(B), F(osc_amplitude), F(osc_frequency), F(stress_convention), F(force_param[0]),
     {"force_param[1..]", offsetof(vmr_params, force_param[1]), (VMR_MAX_FORCE_PARAMS - 1) * sizeof(double), 1},
     F(integrator), F(forces), F(active_model), F(active_distribution), F(active_v0), F(active_Dr), F(active_T),
-    F(active_tau), F(active_align), F(active_stress), F(initial), F(hex_nx), F(noise),
+    F(active_tau), F(active_align), F(active_stress), F(initial), F(hex_nx), F(noise), F(renumber_every),
 };
 #define NFIELDS (sizeof fields / sizeof fields[0])
 
@@ -425,7 +425,7 @@ static void test_state_round_trip(void **state)
         {"active.model", "abp"},      {"active.v0", "0.125"}, {"active.Dr", "0.75"},
         {"active.distribution", "length"}, {"active.T", "0.0005"}, {"active.tau", "2.5"},
         {"active.align", "0.5"},      {"active.stress", "swim"}, {"tissue.initial", "hexagonal"},
-        {"tissue.hex_nx", "6"},       {"dynamics.noise", "1"},
+        {"tissue.hex_nx", "6"},       {"dynamics.noise", "1"},      {"dynamics.renumber_every", "500"},
     };
     int n;
     const vmr_param *t = vmr_params_table(&n);

@@ -95,6 +95,7 @@ typedef struct vmr_params {
     int initial;                 /* enum vmr_initial_state: the tissue vmr_sim_create builds */
     int hex_nx;                  /* cells per row of the hexagonal lattice (0: derived from N) */
     int noise;                   /* thermal noise generator version (dynamics.noise; 1 or 2, docs/physics.md) */
+    long renumber_every;         /* renumber vertices and edges before every step that is a multiple (0: never) */
 } vmr_params;
 
 /* Fill p with the defaults of the paper (N = 100, p0 = 3.9, A0 = 0.8/1.2, ...),
