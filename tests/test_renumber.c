@@ -133,12 +133,10 @@ static void resume_and_threads(int aoup)
     assert_int_equal(vmr_mesh_check(&a->m), 0);
     assert_int_equal(vmr_sim_copy(s0, &b), 0);
     assert_int_equal(vmr_sim_run(b, 250), 0);
-    unsigned char *buf;
-    size_t len;
-    assert_int_equal(vmr_sim_serialize(b, &buf, &len), 0);
-    vmr_sim_free(&b);
-    assert_int_equal(vmr_sim_deserialize(buf, len, &b), 0);
-    free(buf);
+    vmr_sim *saved = b;
+    b = vmr_test_reload(saved);
+    assert_non_null(b);
+    vmr_sim_free(&saved);
     assert_int_equal(vmr_sim_params(b)->renumber_every, 100); /* the state keeps it */
     assert_int_equal(vmr_sim_run(b, 350), 0);
     assert_same(a, b);

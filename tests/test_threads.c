@@ -79,12 +79,8 @@ static void run_threads(int N, int min_vertices, long steps)
     assert_int_equal(vmr_sim_copy(s0, &a), 0);
     vmr_sim_set_threads(a, 2);
     assert_int_equal(vmr_sim_run(a, steps / 3), 0);
-    unsigned char *buf;
-    size_t len;
-    assert_int_equal(vmr_sim_serialize(a, &buf, &len), 0);
-    vmr_sim *b;
-    assert_int_equal(vmr_sim_deserialize(buf, len, &b), 0);
-    free(buf);
+    vmr_sim *b = vmr_test_reload(a);
+    assert_non_null(b);
     assert_int_equal(vmr_sim_threads(b), 1); /* not part of the state */
     vmr_sim_set_threads(b, 3);
     assert_int_equal(vmr_sim_run(b, steps - steps / 3), 0);

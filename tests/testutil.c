@@ -64,6 +64,19 @@ vmr_sim *vmr_test_sim(int N, double p0, uint64_t seed)
     return s;
 }
 
+vmr_sim *vmr_test_reload(vmr_sim *s)
+{
+    unsigned char *buf;
+    size_t len;
+    vmr_sim *r = NULL;
+    if (vmr_sim_serialize(s, &buf, &len) != 0)
+        return NULL;
+    if (vmr_sim_deserialize(buf, len, &r) != 0)
+        r = NULL;
+    free(buf);
+    return r;
+}
+
 vmr_sim *vmr_test_hex_tissue(double p0, int nx, int ny, double a)
 {
     vmr_params p;

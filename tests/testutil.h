@@ -24,5 +24,8 @@ vmr_sim *vmr_test_hex_tissue(double p0, int nx, int ny, double a);
 double vmr_test_force_fd_error(vmr_sim *s, double h);
 #endif
 
+/* The simulation through its state file's bytes (vmr_sim_serialize, then
+ * vmr_sim_deserialize): a new one as a resumed run would load it, or NULL. */
+vmr_sim *vmr_test_reload(vmr_sim *s);
 /* A disordered tissue of N cells with the paper's defaults, p0 and seed set. */
 vmr_sim *vmr_test_sim(int N, double p0, uint64_t seed);
