@@ -23,23 +23,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "bench_util.h"
 #include "vmrheo/sim.h"
 
 /* the threads' size threshold and tuner (src/parallel.h), internal: this tool links the static library */
 extern int vmr_par_min_vertices, vmr_par_tune;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 int main(int argc, char **argv)
 {
@@ -127,9 +115,9 @@ int main(int argc, char **argv)
         double *r = malloc(reps * sizeof *r);
         long t1a = vmr_sim_t1_count(s);
         for (int i = 0; i < reps; i++) {
-            double t0 = now();
+            double t0 = bench_now();
             st = vmr_sim_run(s, S);
-            double t1 = now();
+            double t1 = bench_now();
             if (st) {
                 fprintf(stderr, "run: %s\n", vmr_error_detail());
                 return 1;
@@ -137,7 +125,7 @@ int main(int argc, char **argv)
             r[i] = (double)nv * S / (t1 - t0);
         }
         double t1rate = (double)(vmr_sim_t1_count(s) - t1a) / (double)(S * reps);
-        qsort(r, reps, sizeof *r, cmp);
+        qsort(r, reps, sizeof *r, bench_cmp_double);
         printf("%d %d %ld %d %.4g %.4g %.4g %.3g\n", p.N, nv, S, reps, r[reps / 2], r[0], r[reps - 1], t1rate);
         fflush(stdout);
         free(r);

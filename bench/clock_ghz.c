@@ -7,19 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
+#include "bench_util.h"
 
 int main(void)
 {
@@ -27,18 +15,18 @@ int main(void)
     double g[7];
     for (int r = 0; r < 7; r++) {
         uint64_t a = (uint64_t)r;
-        double t0 = now();
+        double t0 = bench_now();
         for (long i = 0; i < n; i++) {
             __asm__ volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
                              "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0"
                              : "+r"(a));
         }
-        double t = now() - t0;
+        double t = bench_now() - t0;
         g[r] = 8.0 * (double)n / t / 1e9;
         if (a == 1) /* keep a alive */
             puts("");
     }
-    qsort(g, 7, sizeof g[0], cmp);
+    qsort(g, 7, sizeof g[0], bench_cmp_double);
     printf("%.3f GHz (median of 7; min %.3f max %.3f)\n", g[3], g[0], g[6]);
     return 0;
 }

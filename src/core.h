@@ -106,7 +106,7 @@ struct vmr_sim {
     const vmr_integrator *integrator;
     const vmr_force_term *terms[VMR_MAX_FORCE_TERMS]; /* active terms, summed in this order */
     int nterms;
-    double *gx, *gy;                    /* noise buffer */
+    double *gx, *gy;                    /* noise of the ABP polarities, one per cell (the thermal noise lives on the move's stack) */
     int (*stop_fn)(void *user);         /* polled by vmr_sim_run and FIRE: nonzero stops them */
     void *stop_user;
     int prep_status;                    /* VMR_PREP_*: how the last minimisation ended */

@@ -7,12 +7,12 @@
 
 int vmr_sim_alloc_buffers(struct vmr_sim *s)
 {
-    int nv = s->m.nv;
-    s->gx = malloc((size_t)nv * sizeof *s->gx);
-    s->gy = malloc((size_t)nv * sizeof *s->gy);
+    int nv = s->m.nv, nc = s->m.nc;
+    s->gx = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *s->gx);
+    s->gy = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *s->gy);
     s->wrap_group = calloc((size_t)nv / VMR_WRAP_GROUP + 1, 1);
     if (!s->gx || !s->gy || !s->wrap_group)
-        return vmr_fail(VMR_ERR_NOMEM, "noise buffers for %d vertices", nv);
+        return vmr_fail(VMR_ERR_NOMEM, "buffers for %d vertices", nv);
     s->integrator = &vmr_integrator_euler_maruyama;
     return VMR_OK;
 }
