@@ -167,6 +167,10 @@ target_compile_options(vmr_clock PRIVATE -O2)
 add_executable(vmr_core_latency bench/core_latency.c)
 target_compile_options(vmr_core_latency PRIVATE -O2)
 target_link_libraries(vmr_core_latency PRIVATE Threads::Threads)
+# the cost of the boundary data that two threads on one tissue share
+add_executable(vmr_boundary_share bench/boundary_share.c)
+target_compile_options(vmr_boundary_share PRIVATE -O2)
+target_link_libraries(vmr_boundary_share PRIVATE vmrheo_core_static Threads::Threads)
 
 # Every examples/*.c is a program on the installed API (tests/cli_examples.sh
 # builds them again against an installed copy): vmr_example_NAME, linked with
