@@ -167,6 +167,11 @@ target_compile_options(vmr_clock PRIVATE -O2)
 add_executable(vmr_core_latency bench/core_latency.c)
 target_compile_options(vmr_core_latency PRIVATE -O2)
 target_link_libraries(vmr_core_latency PRIVATE Threads::Threads)
+# the noise's cost per Gaussian against GSL's generators
+add_executable(vmr_gauss_bench bench/gauss_bench.c)
+target_include_directories(vmr_gauss_bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(vmr_gauss_bench PRIVATE ${VMR_FP_FLAGS} -O2)
+target_link_libraries(vmr_gauss_bench PRIVATE vmrheo_core_static PkgConfig::GSL)
 # the cost of the boundary data that two threads on one tissue share
 add_executable(vmr_boundary_share bench/boundary_share.c)
 target_compile_options(vmr_boundary_share PRIVATE -O2)
