@@ -21,6 +21,16 @@ out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 base() { one "$B"; }
 new() { one "$C"; }
+# the core's clock before and after, for cycles per vertex-step
+clk=$(ab_tool vmr_clock "$C")
+ghz() { if [ -n "$clk" ]; then pin "$clk" | awk '{print $1}'; fi; }
+g0=$(ghz)
 ab_rounds "$R" base new "$out"
 echo "N=$N rounds=$R cpu=$CPU"
 ab_summary "$out" "base" "new " "new/base"
+if [ -n "$clk" ]; then
+  g1=$(ghz)
+  cut -d' ' -f2 "$out" | med | awk -v a="$g0" -v b="$g1" \
+    '{printf "clock %s GHz before, %s after: new takes %.0f-%.0f cycles per vertex-step\n", a, b, \
+      (a < b ? a : b) * 1e9 / $1, (a < b ? b : a) * 1e9 / $1}'
+fi

@@ -18,3 +18,13 @@ ab_summary() {
   echo "$3 median $(cut -d' ' -f2 "$1" | med) vertex-steps/s"
   echo "ratio $4 median $(cut -d' ' -f3 "$1" | med) (quartiles $(cut -d' ' -f3 "$1" | q 0.25) $(cut -d' ' -f3 "$1" | q 0.75))"
 }
+# ab_tool NAME BENCH: the path of the benchmark tool NAME (vmr_clock,
+# vmr_core_latency) beside the binary BENCH, or in the build/ beside bench/,
+# or on PATH; empty when there is none
+ab_tool() {
+  local d
+  for d in "$(dirname "$2")" "$(dirname "${BASH_SOURCE[0]}")/../build"; do
+    if [ -x "$d/$1" ]; then echo "$d/$1"; return; fi
+  done
+  command -v "$1" || true
+}

@@ -20,6 +20,12 @@ trap 'rm -f "$out"' EXIT
 args=("$@")
 one_thread() { one 1 ${args[@]+"${args[@]}"}; }
 k_threads() { one "$K" ${args[@]+"${args[@]}"}; }
+# how far apart the host has put the CPUs decides what threads gain
+# (docs/performance.md): the round trip of a cache line, before and after
+lat=$(ab_tool vmr_core_latency "$B")
+latency() { if [ -n "$lat" ]; then "$lat" "${CPUS%%,*}" "${CPUS##*,}" | tail -1; fi; }
+l0=$(latency)
 ab_rounds "$R" one_thread k_threads "$out"
 echo "N=$N rounds=$R cpus=$CPUS threads=$K"
+[ -n "$lat" ] && echo "CPU placement: before: $l0; after: $(latency)"
 ab_summary "$out" "1 thread  " "$K threads" "$K/1"
