@@ -35,25 +35,20 @@ int main(int argc, char **argv)
     const gsl_rng_type *types[] = {gsl_rng_taus2, gsl_rng_mt19937};
     for (int k = 0; k < 2; k++) {
         gsl_rng *g = gsl_rng_alloc(types[k]);
-        double t0 = bench_now();
-        for (int r = 0; r < rounds; r++) {
-            for (int i = 0; i < NB; i++) {
-                gx[i] = gsl_ran_gaussian_ziggurat(g, 1.0);
-                gy[i] = gsl_ran_gaussian_ziggurat(g, 1.0);
+        double ns[2];
+        for (int f = 0; f < 2; f++) {
+            double (*draw)(const gsl_rng *, double) = f ? gsl_ran_gaussian : gsl_ran_gaussian_ziggurat;
+            double t0 = bench_now();
+            for (int r = 0; r < rounds; r++) {
+                for (int i = 0; i < NB; i++) {
+                    gx[i] = draw(g, 1.0);
+                    gy[i] = draw(g, 1.0);
+                }
+                acc += gx[r % NB];
             }
-            acc += gx[r % NB];
+            ns[f] = per * (bench_now() - t0);
         }
-        double t1 = bench_now();
-        for (int r = 0; r < rounds; r++) {
-            for (int i = 0; i < NB; i++) {
-                gx[i] = gsl_ran_gaussian(g, 1.0);
-                gy[i] = gsl_ran_gaussian(g, 1.0);
-            }
-            acc += gx[r % NB];
-        }
-        double t2 = bench_now();
-        printf("GSL %s: ziggurat %.2f ns, Box-Muller (polar) %.2f ns per Gaussian\n", gsl_rng_name(g),
-               per * (t1 - t0), per * (t2 - t1));
+        printf("GSL %s: ziggurat %.2f ns, Box-Muller (polar) %.2f ns per Gaussian\n", gsl_rng_name(g), ns[0], ns[1]);
         gsl_rng_free(g);
     }
     return acc == 12345.0; /* keeps the draws from being optimised away */
