@@ -169,11 +169,15 @@ int vmr_mesh_renumber_map(vmr_mesh *m, int *vmap)
             t.che[c * VMR_MS + k] = 2 * en[h >> 1] + (h & 1);
         }
     }
-    t.Lx = m->Lx;
-    t.Ly = m->Ly;
-    t.off = m->off;
-    vmr_mesh_release(m);
-    *m = t;
+    /* back into m's own arrays, so that pointers to them stay valid (the
+     * Python extension's zero-copy views of x and y, a caller's vmr_sim_x):
+     * dynamics.renumber_every renumbers a running simulation */
+    int nc = m->nc;
+#define CPY(f, n) memcpy(m->f, t.f, (size_t)(n) * sizeof *m->f);
+    VMR_FIELDS_D(CPY)
+    VMR_FIELDS_I(CPY)
+#undef CPY
+    vmr_mesh_release(&t);
     if (vmap)
         memcpy(vmap, vn, (size_t)nv * sizeof *vmap);
     free(vn);

@@ -111,6 +111,28 @@ static void test_active_state_follows(void **state)
     vmr_sim_free(&s);
 }
 
+/* The renumbering permutes the mesh in place: the arrays a caller holds
+ * (vmr_sim_x, vmr_sim_y; the Python extension's zero-copy "live views" of
+ * them) stay valid across the steps that renumber and show the new order. */
+static void test_arrays_stay_in_place(void **state)
+{
+    (void)state;
+    vmr_sim *s = sheared(100, 10, 0);
+    const double *x = vmr_sim_x(s), *y = vmr_sim_y(s);
+    vmr_geometry g0, g1;
+    vmr_sim_geometry(s, &g0);
+    assert_int_equal(vmr_sim_run(s, 25), 0); /* renumbered at steps 0, 10 and 20 */
+    assert_ptr_equal(vmr_sim_x(s), x);
+    assert_ptr_equal(vmr_sim_y(s), y);
+    vmr_sim_geometry(s, &g1);
+    assert_ptr_equal(g1.ea, g0.ea);
+    assert_ptr_equal(g1.cse, g0.cse);
+    assert_ptr_equal(g1.area, g0.area);
+    assert_ptr_equal(g1.fx, g0.fx);
+    assert_int_equal(vmr_mesh_check(&s->m), 0);
+    vmr_sim_free(&s);
+}
+
 static void assert_same(vmr_sim *a, vmr_sim *b)
 {
     int nv = vmr_sim_nverts(a);
@@ -176,6 +198,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_renumber_keeps_the_tissue),
         cmocka_unit_test(test_active_state_follows),
+        cmocka_unit_test(test_arrays_stay_in_place),
         cmocka_unit_test(test_resume_and_threads),
         cmocka_unit_test(test_resume_and_threads_aoup),
     };

@@ -201,6 +201,15 @@ def test_views_keep_the_simulation_alive():
     assert np.isfinite(x).all()  # still valid: the view holds its state
 
 
+def test_views_live_through_renumbering():
+    # dynamics.renumber_every permutes the vertices in place: a view taken
+    # before a renumbering step still shows the positions (in the new order)
+    s = vmrheo.Simulation({**SMALL, "dynamics.renumber_every": 10})
+    x, y = s.x, s.y
+    s.run(steps=25)  # renumbered at steps 0, 10 and 20
+    assert np.array_equal(x, s.x) and np.array_equal(y, s.y)
+
+
 def test_no_leak_under_repeated_create_free():
     def cycle():
         s = vmrheo.Simulation(SMALL)
