@@ -82,36 +82,44 @@ VMR_API int vmr_write_text_line_atomic(const char *path, const char *text)
     return st;
 }
 
-/* Turn each number below parent whose 15 digits do not read back exactly
- * into raw text of its 17 digits; -1 when out of memory. The decimal point is written as '.' whatever the locale, as
- * cJSON itself does. */
+/* Turn the number c, if its 15 digits do not read back exactly, into raw
+ * text of its 17 digits; -1 when out of memory. The decimal point is
+ * written as '.' whatever the locale, as cJSON itself does. */
+static int exact_number(cJSON *c)
+{
+    if (!cJSON_IsNumber(c))
+        return 0;
+    double d = c->valuedouble;
+    if (!isfinite(d) || d == (double)c->valueint) /* cJSON prints null or an exact int */
+        return 0;
+    char buf[40];
+    snprintf(buf, sizeof buf, "%1.15g", d);
+    if (strtod(buf, NULL) == d)
+        return 0;
+    snprintf(buf, sizeof buf, "%1.17g", d);
+    char dp = localeconv()->decimal_point[0];
+    for (char *q = buf; *q; q++)
+        if (*q == dp)
+            *q = '.';
+    /* the node becomes raw text in place, keeping its key (cJSON_Delete
+     * frees valuestring through cJSON's allocator) */
+    char *v = cJSON_malloc(strlen(buf) + 1);
+    if (!v)
+        return -1;
+    memcpy(v, buf, strlen(buf) + 1);
+    c->type = cJSON_Raw | (c->type & cJSON_StringIsConst);
+    c->valuestring = v;
+    return 0;
+}
+
+/* exact_number on every number below parent; -1 when out of memory. */
 static int exact_numbers(cJSON *parent)
 {
     for (cJSON *c = parent->child; c; c = c->next) {
         if (c->child && exact_numbers(c) != 0)
             return -1;
-        if (!cJSON_IsNumber(c))
-            continue;
-        double d = c->valuedouble;
-        if (!isfinite(d) || d == (double)c->valueint) /* cJSON prints null or an exact int */
-            continue;
-        char buf[40];
-        snprintf(buf, sizeof buf, "%1.15g", d);
-        if (strtod(buf, NULL) == d)
-            continue;
-        snprintf(buf, sizeof buf, "%1.17g", d);
-        char dp = localeconv()->decimal_point[0];
-        for (char *q = buf; *q; q++)
-            if (*q == dp)
-                *q = '.';
-        /* the node becomes raw text in place, keeping its key (cJSON_Delete
-         * frees valuestring through cJSON's allocator) */
-        char *v = cJSON_malloc(strlen(buf) + 1);
-        if (!v)
+        if (exact_number(c) != 0)
             return -1;
-        memcpy(v, buf, strlen(buf) + 1);
-        c->type = cJSON_Raw | (c->type & cJSON_StringIsConst);
-        c->valuestring = v;
     }
     return 0;
 }
@@ -124,7 +132,8 @@ VMR_API char *vmr_json_print_exact(const struct cJSON *root, int formatted)
     if (!copy)
         return NULL;
     char *txt = NULL;
-    if (exact_numbers(copy) == 0) {
+    /* the root too: a number alone is a JSON document */
+    if (exact_number(copy) == 0 && exact_numbers(copy) == 0) {
         char *t = formatted ? cJSON_Print(copy) : cJSON_PrintUnformatted(copy);
         /* the caller frees with free(): cJSON's default hooks are malloc/free,
          * but copy to be independent of them */

@@ -103,11 +103,30 @@ static void test_forms(void **state)
     assert_null(vmr_json_print_exact(NULL, 1));
 }
 
+/* A document that is a number alone (valid JSON) is exact too, and so is a
+ * number alone in an array. */
+static void test_scalar_document(void **state)
+{
+    (void)state;
+    const double x = 0.1 + 0.2;
+    cJSON *root = cJSON_CreateNumber(x);
+    char *txt = vmr_json_print_exact(root, 1);
+    assert_non_null(txt);
+    assert_string_equal(txt, "0.30000000000000004");
+    cJSON *back = cJSON_Parse(txt);
+    assert_true(cJSON_IsNumber(back) && same(back->valuedouble, x));
+    assert_true(cJSON_IsNumber(root)); /* the document given was not changed */
+    cJSON_Delete(back);
+    cJSON_Delete(root);
+    free(txt);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_round_trip),
         cmocka_unit_test(test_forms),
+        cmocka_unit_test(test_scalar_document),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
