@@ -602,7 +602,8 @@ static const vmr_param table[] = {
         "multiple of this (0: never), which keeps the data of neighbours close in memory after many T1s "
         "(docs/performance.md). The physics is unchanged, but a vertex's noise is keyed by its number, so a run "
         "with renumbering is another realisation than one without; resumes and thread counts still give the same "
-        "bits",
+        "bits. Vertex and edge numbers then change at each renumbering: outputs that list vertices (trajectory "
+        "frames, VTP snapshots) are consistent within each frame, not across renumberings",
         "renumber_every"),
     NUM("t1", "threshold", VMR_PARAM_DOUBLE, t1_threshold, 0.04, 0, INF, 0, "length",
         "edges shorter than this undergo a T1. 0 disables T1s. Must be below 0.3 sqrt(min A0) (typical edges are "
