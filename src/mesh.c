@@ -169,15 +169,22 @@ int vmr_mesh_renumber_map(vmr_mesh *m, int *vmap)
             t.che[c * VMR_MS + k] = 2 * en[h >> 1] + (h & 1);
         }
     }
-    /* back into m's own arrays, so that pointers to them stay valid (the
-     * Python extension's zero-copy views of x and y, a caller's vmr_sim_x):
-     * dynamics.renumber_every renumbers a running simulation */
-    int nc = m->nc;
-#define CPY(f, n) memcpy(m->f, t.f, (size_t)(n) * sizeof *m->f);
-    VMR_FIELDS_D(CPY)
-    VMR_FIELDS_I(CPY)
-#undef CPY
-    vmr_mesh_release(&t);
+    t.Lx = m->Lx;
+    t.Ly = m->Ly;
+    t.off = m->off;
+    /* the positions go back into m's own arrays, so that pointers to them
+     * stay valid (vmr_sim_x, vmr_sim_y: the Python extension's zero-copy
+     * views; dynamics.renumber_every renumbers a running simulation); the
+     * other arrays, which no public view exposes, are swapped, not copied */
+    memcpy(m->x, t.x, (size_t)nv * sizeof *m->x);
+    memcpy(m->y, t.y, (size_t)nv * sizeof *m->y);
+    double *tx = t.x, *ty = t.y;
+    t.x = m->x;
+    t.y = m->y;
+    m->x = tx;
+    m->y = ty;
+    vmr_mesh_release(m);
+    *m = t;
     if (vmap)
         memcpy(vmap, vn, (size_t)nv * sizeof *vmap);
     free(vn);

@@ -111,24 +111,23 @@ static void test_active_state_follows(void **state)
     vmr_sim_free(&s);
 }
 
-/* The renumbering permutes the mesh in place: the arrays a caller holds
- * (vmr_sim_x, vmr_sim_y; the Python extension's zero-copy "live views" of
- * them) stay valid across the steps that renumber and show the new order. */
+/* The renumbering keeps the positions' arrays in place: the pointers a
+ * caller holds (vmr_sim_x, vmr_sim_y; the Python extension's zero-copy "live
+ * views" of them) stay valid across the steps that renumber and show the
+ * new order. */
 static void test_arrays_stay_in_place(void **state)
 {
     (void)state;
     vmr_sim *s = sheared(100, 10, 0);
     const double *x = vmr_sim_x(s), *y = vmr_sim_y(s);
-    vmr_geometry g0, g1;
-    vmr_sim_geometry(s, &g0);
+    double x0 = x[7], y0 = y[7];
     assert_int_equal(vmr_sim_run(s, 25), 0); /* renumbered at steps 0, 10 and 20 */
+    /* the public views (vmr_sim_x, vmr_sim_y) stay where they were and show
+     * the current positions; the scratch of vmr_sim_geometry may move
+     * (include/vmrheo/force.h) */
     assert_ptr_equal(vmr_sim_x(s), x);
     assert_ptr_equal(vmr_sim_y(s), y);
-    vmr_sim_geometry(s, &g1);
-    assert_ptr_equal(g1.ea, g0.ea);
-    assert_ptr_equal(g1.cse, g0.cse);
-    assert_ptr_equal(g1.area, g0.area);
-    assert_ptr_equal(g1.fx, g0.fx);
+    assert_true(x[7] != x0 || y[7] != y0);
     assert_int_equal(vmr_mesh_check(&s->m), 0);
     vmr_sim_free(&s);
 }

@@ -31,7 +31,9 @@ extern "C" {
  * (+1: traversed ea->eb, -1: reversed). Vertex v has three outgoing
  * half-edges vhe[3v+k] with sign vhs[3v+k] (the outgoing vector is
  * vhs * (ex, ey)). fx, fy are the forces being summed: add_forces adds to
- * them. */
+ * them. The view is valid during the hook that took it: a step that
+ * renumbers the mesh (dynamics.renumber_every) moves these arrays (only
+ * vmr_sim_x and vmr_sim_y keep their place). */
 typedef struct vmr_geometry {
     int nv, ne, nc;
     double Lx, Ly, off;
