@@ -65,19 +65,31 @@ VMR_SIMD_KERNEL(int, polarity_sincos, (int n, const double *restrict th, double 
 
 int vmr_active_white(const vmr_params *p) { return p->active_model == VMR_ACTIVE_AOUP && p->active_tau == 0.0; }
 
+/* The model's arrays, but not the memory behind the public views (theta,
+ * ex, ey), which stays for the simulation's life: a view a caller took
+ * before the model changed keeps pointing at memory it may read. */
 void vmr_active_release(struct vmr_sim *s)
 {
     vmr_active *a = &s->act;
-    free(a->theta);
+    double *tb = a->theta_buf, *eb = a->eta_buf;
     free(a->nx);
     free(a->ny);
-    free(a->ex); /* ey is its second half */
     free(a->g1x);
     free(a->g1y);
     free(a->fx);
     free(a->fy);
     memset(a, 0, sizeof *a);
+    a->theta_buf = tb;
+    a->eta_buf = eb;
     a->cache_step = -1;
+}
+
+void vmr_active_free(struct vmr_sim *s)
+{
+    vmr_active_release(s);
+    free(s->act.theta_buf);
+    free(s->act.eta_buf);
+    s->act.theta_buf = s->act.eta_buf = NULL;
 }
 
 int vmr_active_renumber(struct vmr_sim *s, const int *vmap)
@@ -107,12 +119,20 @@ int vmr_active_alloc(struct vmr_sim *s)
     a->model = s->p.active_model;
     int bad = 0;
     if (a->model == VMR_ACTIVE_ABP) {
-        a->theta = calloc(nc, sizeof *a->theta);
+        if (!a->theta_buf)
+            a->theta_buf = calloc(nc, sizeof *a->theta_buf);
+        else
+            memset(a->theta_buf, 0, nc * sizeof *a->theta_buf);
+        a->theta = a->theta_buf;
         a->nx = calloc(nc, sizeof *a->nx);
         a->ny = calloc(nc, sizeof *a->ny);
         bad = !a->theta || !a->nx || !a->ny;
     } else if (a->model == VMR_ACTIVE_AOUP) {
-        a->ex = calloc(2 * nv, sizeof *a->ex);
+        if (!a->eta_buf)
+            a->eta_buf = calloc(2 * nv, sizeof *a->eta_buf);
+        else
+            memset(a->eta_buf, 0, 2 * nv * sizeof *a->eta_buf);
+        a->ex = a->eta_buf;
         a->ey = a->ex ? a->ex + nv : NULL;
         a->g1x = calloc(nv, sizeof *a->g1x);
         a->g1y = calloc(nv, sizeof *a->g1y);

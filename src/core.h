@@ -83,6 +83,11 @@ typedef struct vmr_active {
     /* AOUP: the draws of step cache_step (-1: none) and the force they give over it */
     double *g1x, *g1y, *fx, *fy;
     long cache_step;
+    /* the memory behind theta and ex, ey (vmr_sim_polarity,
+     * vmr_sim_active_eta: public views, the Python extension's zero-copy
+     * polarity), kept when the model changes so that a view taken before
+     * stays readable; freed with the simulation (vmr_active_free) */
+    double *theta_buf, *eta_buf;
 } vmr_active;
 
 struct vmr_sim {
@@ -383,6 +388,8 @@ VMR_INTERNAL int vmr_active_sync(struct vmr_sim *s);
 VMR_INTERNAL void vmr_active_advance(struct vmr_sim *s);
 VMR_INTERNAL int vmr_active_copy(struct vmr_sim *dst, const struct vmr_sim *src);
 VMR_INTERNAL void vmr_active_release(struct vmr_sim *s);
+/* vmr_active_release and the memory behind the public views: at vmr_sim_free. */
+VMR_INTERNAL void vmr_active_free(struct vmr_sim *s);
 /* the swim stress of active.stress = swim (xx, xy, yy), zero otherwise */
 VMR_INTERNAL void vmr_active_swim_stress(struct vmr_sim *s, double sw[3]);
 /* allocate the arrays of s->p.active_model without initialising them (the state file fills them) */

@@ -151,7 +151,7 @@ void vmr_sim_free(vmr_sim **sp)
         return;
     vmr_sim *s = *sp;
     vmr_mesh_release(&s->m);
-    vmr_active_release(s);
+    vmr_active_free(s);
     vmr_pool_free(s->pool);
     free(s->gx);
     free(s->gy);

@@ -392,6 +392,52 @@ static void resume_case(void (*set)(vmr_params *), const char *name)
     vmr_sim_free(&c);
 }
 
+/* The public views of the active state (vmr_sim_polarity, vmr_sim_active_eta;
+ * the Python extension's zero-copy polarity) stay readable when the model
+ * changes: a view taken under ABP still holds the last polarities after the
+ * model became AOUP (whose arrays are allocated then) and none, and ABP coming
+ * back uses the same memory. Before, the memory was freed (ASan: heap use
+ * after free; here its bytes had been reused). */
+static void test_views_survive_model_change(void **state)
+{
+    (void)state;
+    vmr_sim *s = vmr_test_hex_tissue(3.72, 6, 6, 1.0);
+    assert_non_null(s);
+    vmr_params p = *vmr_sim_params(s);
+    p.T = 0.0;
+    p.rate = 0.0;
+    p.active_model = VMR_ACTIVE_ABP;
+    p.active_v0 = 0.1;
+    p.active_Dr = 1.0;
+    assert_int_equal(vmr_sim_set_params(s, &p), 0);
+    assert_int_equal(vmr_sim_run(s, 5), 0);
+    int nc = vmr_sim_ncells(s), nv = vmr_sim_nverts(s);
+    const double *th = vmr_sim_polarity(s);
+    assert_non_null(th);
+    double *last = malloc(nc * sizeof *last);
+    memcpy(last, th, nc * sizeof *last);
+    p.active_model = VMR_ACTIVE_AOUP;
+    p.active_T = 1e-3;
+    p.active_tau = 1.0;
+    assert_int_equal(vmr_sim_set_params(s, &p), 0);
+    assert_null(vmr_sim_polarity(s));
+    const double *eta = vmr_sim_active_eta(s);
+    assert_non_null(eta);
+    assert_int_equal(vmr_sim_run(s, 3), 0);
+    assert_memory_equal(th, last, nc * sizeof *last);
+    double e0 = eta[0], e1 = eta[2 * nv - 1];
+    p.active_model = VMR_ACTIVE_NONE;
+    assert_int_equal(vmr_sim_set_params(s, &p), 0);
+    assert_null(vmr_sim_active_eta(s));
+    assert_true(eta[0] == e0 && eta[2 * nv - 1] == e1);
+    assert_memory_equal(th, last, nc * sizeof *last);
+    p.active_model = VMR_ACTIVE_ABP;
+    assert_int_equal(vmr_sim_set_params(s, &p), 0);
+    assert_ptr_equal(vmr_sim_polarity(s), th);
+    free(last);
+    vmr_sim_free(&s);
+}
+
 static void test_resume_bitwise(void **state)
 {
     (void)state;
@@ -651,6 +697,7 @@ int main(void)
         cmocka_unit_test(test_polarity_trig),
         cmocka_unit_test(test_passive_limits_bitwise),
         cmocka_unit_test(test_resume_bitwise),
+        cmocka_unit_test(test_views_survive_model_change),
         cmocka_unit_test(test_abp_free_msd),
         cmocka_unit_test(test_aoup_free_msd),
         cmocka_unit_test(test_tau0_steady_stress),

@@ -337,7 +337,9 @@ VMR_API void vmr_sim_set_stop_callback(vmr_sim *s, int (*fn)(void *user), void *
  * theta_c of the cells (ABP; vmr_sim_ncells values) and the active forces
  * eta_i of the vertices (AOUP; x components of every vertex, then y
  * components: 2 vmr_sim_nverts values); NULL when the model is not that one.
- * Saved with the state, kept by copies. */
+ * Saved with the state, kept by copies. A pointer taken earlier stays
+ * readable until vmr_sim_free, also after active.model changes (it then
+ * holds the last values of that model). */
 VMR_API const double *vmr_sim_polarity(const vmr_sim *s);
 VMR_API const double *vmr_sim_active_eta(const vmr_sim *s);
 

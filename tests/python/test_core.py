@@ -210,6 +210,20 @@ def test_views_live_through_renumbering():
     assert np.array_equal(x, s.x) and np.array_equal(y, s.y)
 
 
+def test_polarity_view_survives_model_change():
+    # the memory behind the zero-copy polarity stays when active.model changes:
+    # a view taken under ABP keeps the last polarities
+    s = vmrheo.Simulation({**SMALL, "active.model": "abp", "active.v0": 0.05})
+    s.run(steps=5)
+    th = s.polarity
+    last = th.copy()
+    s.set_params({"active.model": "aoup", "active.T": 1e-3, "active.tau": 2.0})
+    assert s.polarity is None
+    s.run(steps=3)
+    s.set_params({"active.model": "none"})
+    assert np.array_equal(th, last)
+
+
 def test_no_leak_under_repeated_create_free():
     def cycle():
         s = vmrheo.Simulation(SMALL)
