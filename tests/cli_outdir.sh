@@ -107,13 +107,15 @@ expect_status 2 "$V" flowcurve "$D/r.ini" --from "$D/link.state" --out "$D/f" --
 check "--force does not delete the --from state reached through a symbolic link" "[ -s '$D/f/final.state' ] && grep -q 'among the outputs that --force deletes' '$D/err'"
 
 # --- an interrupted run: its checkpoint is kept, --resume continues it
-setsid "$V" run "$D/r.ini" --out "$D/int" --quiet --set run.strain=0 --set run.steps=40000 --set run.checkpoint_every=100 2>/dev/null &
+# (400000 steps, about half a second: the shell, which polls every 10 ms, must
+# see the checkpoint before the run ends, also on a loaded machine)
+setsid "$V" run "$D/r.ini" --out "$D/int" --quiet --set run.strain=0 --set run.steps=400000 --set run.checkpoint_every=100 2>/dev/null &
 a=$!
 for i in $(seq 1 2000); do [ -e "$D/int/checkpoint.state" ] && break; kill -0 $a 2>/dev/null || break; sleep 0.01; done
 kill -TERM $a; wait $a; rt=$?
 check "interrupted run exits 130 (got $rt)" "[ $rt -eq 130 ]"
 sums "$D/int" > "$D/i1"
-expect_status 2 "$V" run "$D/r.ini" --out "$D/int" --quiet --set run.strain=0 --set run.steps=40000
+expect_status 2 "$V" run "$D/r.ini" --out "$D/int" --quiet --set run.strain=0 --set run.steps=400000
 check "the refusal of an interrupted run's directory points to --resume" "grep -q -- '--resume' '$D/err'"
 sums "$D/int" > "$D/i2"
 check "the interrupted run's checkpoint and outputs are untouched" "cmp -s '$D/i1' '$D/i2'"
