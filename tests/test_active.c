@@ -167,6 +167,19 @@ static void test_abp_free_msd(void **state)
     abp_case(0.1, 2.0, 1e-3, 2.0);
 }
 
+/* s's parameters with ABP cells of speed v0 and Dr = 1, no thermal noise,
+ * no shear. */
+static vmr_params still_abp(const vmr_sim *s, double v0)
+{
+    vmr_params p = *vmr_sim_params(s);
+    p.T = 0.0;
+    p.rate = 0.0;
+    p.active_model = VMR_ACTIVE_ABP;
+    p.active_v0 = v0;
+    p.active_Dr = 1.0;
+    return p;
+}
+
 /* The length distribution on regular hexagons: w_ci = 2l / (12 * 3l) = 1/18 for
  * every cell, so the active force is 1/6 of the cellGPU one (whose weights
  * are 1/3), vertex by vertex. */
@@ -176,13 +189,8 @@ static void test_abp_length_hexagons(void **state)
     vmr_sim *a = vmr_test_hex_tissue(3.72, 6, 6, 1.0), *b = vmr_test_hex_tissue(3.72, 6, 6, 1.0);
     assert_non_null(a);
     assert_non_null(b);
-    vmr_params p = *vmr_sim_params(a);
+    vmr_params p = still_abp(a, 0.3);
     p.KA = p.KP = 0.0;
-    p.T = 0.0;
-    p.rate = 0.0;
-    p.active_model = VMR_ACTIVE_ABP;
-    p.active_v0 = 0.3;
-    p.active_Dr = 1.0;
     assert_int_equal(vmr_sim_set_params(a, &p), 0);
     p.active_distribution = VMR_ACTIVE_LENGTH;
     assert_int_equal(vmr_sim_set_params(b, &p), 0);
@@ -403,12 +411,7 @@ static void test_views_survive_model_change(void **state)
     (void)state;
     vmr_sim *s = vmr_test_hex_tissue(3.72, 6, 6, 1.0);
     assert_non_null(s);
-    vmr_params p = *vmr_sim_params(s);
-    p.T = 0.0;
-    p.rate = 0.0;
-    p.active_model = VMR_ACTIVE_ABP;
-    p.active_v0 = 0.1;
-    p.active_Dr = 1.0;
+    vmr_params p = still_abp(s, 0.1);
     assert_int_equal(vmr_sim_set_params(s, &p), 0);
     assert_int_equal(vmr_sim_run(s, 5), 0);
     int nc = vmr_sim_ncells(s), nv = vmr_sim_nverts(s);
