@@ -121,12 +121,36 @@ static void test_scalar_document(void **state)
     free(txt);
 }
 
+/* -0.0 keeps its sign (it equals its int value 0, which cJSON may print as
+ * "0"), alone and inside an object. */
+static void test_negative_zero(void **state)
+{
+    (void)state;
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddNumberToObject(root, "z", -0.0);
+    char *txt = vmr_json_print_exact(root, 0);
+    assert_non_null(txt);
+    cJSON *back = cJSON_Parse(txt);
+    cJSON *z = cJSON_GetObjectItemCaseSensitive(back, "z");
+    assert_true(cJSON_IsNumber(z) && z->valuedouble == 0.0 && signbit(z->valuedouble));
+    cJSON_Delete(back);
+    free(txt);
+    cJSON_Delete(root);
+    root = cJSON_CreateNumber(-0.0);
+    txt = vmr_json_print_exact(root, 1);
+    assert_non_null(txt);
+    assert_true(signbit(strtod(txt, NULL)) && strtod(txt, NULL) == 0.0);
+    free(txt);
+    cJSON_Delete(root);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_round_trip),
         cmocka_unit_test(test_forms),
         cmocka_unit_test(test_scalar_document),
+        cmocka_unit_test(test_negative_zero),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
