@@ -83,7 +83,7 @@ VMR_API int vmr_write_text_line_atomic(const char *path, const char *text)
 }
 
 /* Turn the number c, if its 15 digits do not read back exactly, into raw
- * text of its 17 digits; -1 when out of memory. The decimal point is
+ * text of its 17 digits, and -0.0 into "-0.0"; -1 when out of memory. The decimal point is
  * written as '.' whatever the locale, as cJSON itself does. */
 static int exact_number(cJSON *c)
 {
