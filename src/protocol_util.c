@@ -94,19 +94,18 @@ static int exact_number(cJSON *c)
     if (d == 0.0 && signbit(d)) {
         /* -0.0 equals its int 0, which a cJSON may print without the sign */
         snprintf(buf, sizeof buf, "-0.0");
-        goto raw;
+    } else {
+        if (!isfinite(d) || d == (double)c->valueint) /* cJSON prints null or an exact int */
+            return 0;
+        snprintf(buf, sizeof buf, "%1.15g", d);
+        if (strtod(buf, NULL) == d)
+            return 0;
+        snprintf(buf, sizeof buf, "%1.17g", d);
+        char dp = localeconv()->decimal_point[0];
+        for (char *q = buf; *q; q++)
+            if (*q == dp)
+                *q = '.';
     }
-    if (!isfinite(d) || d == (double)c->valueint) /* cJSON prints null or an exact int */
-        return 0;
-    snprintf(buf, sizeof buf, "%1.15g", d);
-    if (strtod(buf, NULL) == d)
-        return 0;
-    snprintf(buf, sizeof buf, "%1.17g", d);
-    char dp = localeconv()->decimal_point[0];
-    for (char *q = buf; *q; q++)
-        if (*q == dp)
-            *q = '.';
-raw:;
     /* the node becomes raw text in place, keeping its key (cJSON_Delete
      * frees valuestring through cJSON's allocator) */
     char *v = cJSON_malloc(strlen(buf) + 1);

@@ -103,8 +103,7 @@ static void test_forms(void **state)
     assert_null(vmr_json_print_exact(NULL, 1));
 }
 
-/* A document that is a number alone (valid JSON) is exact too, and so is a
- * number alone in an array. */
+/* A document that is a number alone (valid JSON) is exact too. */
 static void test_scalar_document(void **state)
 {
     (void)state;

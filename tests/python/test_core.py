@@ -202,8 +202,8 @@ def test_views_keep_the_simulation_alive():
 
 
 def test_views_live_through_renumbering():
-    # dynamics.renumber_every permutes the vertices in place: a view taken
-    # before a renumbering step still shows the positions (in the new order)
+    # dynamics.renumber_every keeps the positions' arrays in place: a view
+    # taken before a renumbering step still shows the positions (in the new order)
     s = vmrheo.Simulation({**SMALL, "dynamics.renumber_every": 10})
     x, y = s.x, s.y
     s.run(steps=25)  # renumbered at steps 0, 10 and 20
