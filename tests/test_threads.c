@@ -2,11 +2,14 @@
  * on one tissue"): the step on 1, 2 and 3 threads gives the same bits, also
  * through a save/load split and in the child of a fork. */
 #define _POSIX_C_SOURCE 200809L
+#include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 #include "testutil.h"
 #include "core.h"
@@ -163,6 +166,59 @@ static void test_tuned(void **state)
     vmr_par_min_vertices = VMR_PAR_MIN_VERTICES;
 }
 
+/* A worker that falls behind (here: it sleeps in its first chunk, as if the
+ * system had descheduled it) does not hold up the loop: the main thread
+ * takes over the chunks of its share it has not claimed, and every chunk
+ * still runs exactly once. */
+typedef struct {
+    pthread_t main;
+    _Atomic int runs[VMR_PAR_MAX_CHUNKS];
+    _Atomic int by_main[VMR_PAR_MAX_CHUNKS];
+    _Atomic int slept;
+} takeover_job;
+
+static void takeover_part(void *ctx, int part, int lo, int hi)
+{
+    (void)lo;
+    (void)hi;
+    takeover_job *j = ctx;
+    int mine = pthread_equal(pthread_self(), j->main);
+    if (!mine && atomic_exchange(&j->slept, 1) == 0) {
+        struct timespec ts = {0, 50 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    atomic_fetch_add(&j->runs[part], 1);
+    atomic_fetch_add(&j->by_main[part], mine);
+}
+
+static void test_take_over(void **state)
+{
+    (void)state;
+    vmr_par_min_vertices = 0;
+    vmr_sim *s = vmr_test_sim(100, 3.9, 1);
+    vmr_sim_set_threads(s, 2);
+    int C = vmr_par_parts(s);
+    assert_int_equal(C, 2 * VMR_PAR_CHUNKS_PER_THREAD);
+    for (int round = 0; round < 3; round++) {
+        takeover_job j;
+        memset(&j, 0, sizeof j);
+        j.main = pthread_self();
+        vmr_par_for(s, 1000, 8, takeover_part, &j);
+        int main_took = 0;
+        for (int c = 0; c < C; c++) {
+            assert_int_equal(j.runs[c], 1);
+            if (c >= C / 2)
+                main_took += j.by_main[c];
+        }
+        if (s->pool) /* else the chunks ran in turn on this thread */
+            assert_true(main_took >= 1);
+        else
+            assert_int_equal(main_took, C / 2);
+    }
+    vmr_sim_free(&s);
+    vmr_par_min_vertices = VMR_PAR_MIN_VERTICES;
+}
+
 static void test_api(void **state)
 {
     (void)state;
@@ -195,6 +251,7 @@ int main(void)
         cmocka_unit_test(test_above_threshold),
         cmocka_unit_test(test_fork),
         cmocka_unit_test(test_tuned),
+        cmocka_unit_test(test_take_over),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
