@@ -31,7 +31,7 @@ typedef struct {
  * lines between the CPUs as it can (a line's round trip between two vCPUs
  * was 0.3-0.5 us on the project's VM, docs/performance.md): the main thread
  * writes the job and gen (one line, which each worker reads once per job);
- * worker t writes done[t] once per job; the claim of chunk c has its own
+ * worker t writes done[t] once per chunk it runs; the claim of chunk c has its own
  * line, which only the chunk's owner touches unless a thread falls behind. */
 struct vmr_pool {
     int nthreads;                 /* threads, the main thread included */
@@ -105,13 +105,20 @@ static void share(int t, int T, int C, int *first, int *end)
 }
 
 /* Thread t runs the chunks of its share of job g that it can claim (all of
- * them unless another thread took over); returns how many. */
+ * them unless another thread took over); returns how many. A worker counts
+ * each in done[t] as it finishes it, so that the main thread need not wait
+ * for a worker descheduled between two chunks. */
 static int run_share(vmr_pool *p, uint64_t g, int t, vmr_par_fn fn, void *ctx, int n, int align, int C)
 {
     int first, end, k = 0;
     share(t, p->nthreads, C, &first, &end);
     for (int c = first; c < end; c++)
-        k += run_chunk(p, g, c, fn, ctx, n, align, C);
+        if (run_chunk(p, g, c, fn, ctx, n, align, C)) {
+            k++;
+            if (t > 0) /* release: the chunk's results before the count */
+                atomic_store_explicit(&p->done[t].v, atomic_load_explicit(&p->done[t].v, memory_order_relaxed) + 1,
+                                      memory_order_release);
+        }
     return k;
 }
 
@@ -148,10 +155,7 @@ static void *worker(void *arg)
         int n = p->n, align = p->align, C = p->chunks;
         if (atomic_load(&p->gen) != g)
             continue;
-        int k = run_share(p, g, t, fn, ctx, n, align, C);
-        if (k) /* release: the chunks' results before the count */
-            atomic_store_explicit(&p->done[t].v, atomic_load_explicit(&p->done[t].v, memory_order_relaxed) + k,
-                                  memory_order_release);
+        run_share(p, g, t, fn, ctx, n, align, C);
     }
 }
 
