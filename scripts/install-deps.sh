@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages vmrheo needs, only those that are missing.
-# Usage: scripts/install-deps.sh [--fuzz] [--check]
+# Usage: scripts/install-deps.sh [--fuzz] [--bench] [--check]
 #   --fuzz   also the fuzzing tools (make fuzz): clang, the libFuzzer and
 #            sanitizer runtimes, llvm-symbolizer; the build and `make test`
 #            do not need them
+#   --bench  also llvm (llvm-mca, for bench/mca_estimate.py)
 #   --check  report what is missing, install nothing
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config zlib1g-dev
@@ -18,12 +19,14 @@ PKGS=(build-essential cmake pkg-config zlib1g-dev
       python3-setuptools python3-pip python3-h5py
       python3-nbconvert python3-nbformat python3-ipykernel)
 FUZZ_PKGS=(clang libclang-rt-14-dev llvm)
+BENCH_PKGS=(llvm)
 check=0
 for a in "$@"; do
   case $a in
     --fuzz) PKGS+=("${FUZZ_PKGS[@]}") ;;
+    --bench) PKGS+=("${BENCH_PKGS[@]}") ;;
     --check) check=1 ;;
-    *) sed -n '2,7p' "$0" >&2; exit 2 ;;
+    *) sed -n '2,8p' "$0" >&2; exit 2 ;;
   esac
 done
 missing=()
