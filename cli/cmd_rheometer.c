@@ -295,6 +295,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
                 if ((r = vmr_cli_point_check(&cc.p, VMR_SHEAR_STRESS, vals[i], "creep")) != 0)
                     return r;
             }
+        if ((r = vmr_cli_creep_length_check(c, &c->p, "creep")) != 0)
+            return r;
     } else if (kind == K_STARTUP) {
         n = c->su_rates.n ? c->su_rates.n : 1;
         for (int i = 0; i < n; i++)
@@ -303,7 +305,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             if (vals[i] == 0) {
                 vmr_cli_error("startup.rates (or shear.rate) must be nonzero");
                 return VMR_EXIT_USAGE;
-            } else if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[i], "startup")) != 0)
+            } else if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[i], "startup")) != 0 ||
+                       (r = vmr_cli_startup_length_check(c, &c->p, vals[i], "startup")) != 0)
                 return r;
         if (c->su_window % 2 == 0) {
             vmr_cli_error("startup.peak_window = %d must be odd (a centred moving average)", c->su_window);
@@ -315,13 +318,16 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             vmr_cli_error("step_strain.gamma0 must be nonzero");
             return VMR_EXIT_USAGE;
         }
+        if ((r = vmr_cli_step_strain_length_check(c, &c->p, "step-strain")) != 0)
+            return r;
     } else {
         vals[0] = c->rv_rate > 0 ? c->rv_rate : c->p.rate;
         if (!(vals[0] > 0)) {
             vmr_cli_error("reversal.rate = %g (0: shear.rate = %g) must be positive", c->rv_rate, c->p.rate);
             return VMR_EXIT_USAGE;
         }
-        if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[0], "reversal")) != 0)
+        if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[0], "reversal")) != 0 ||
+            (r = vmr_cli_reversal_length_check(c, &c->p, vals[0], "reversal")) != 0)
             return r;
     }
     if (o.force && o.from && vmr_cli_outdir_holds(o.out, o.from)) {

@@ -344,7 +344,8 @@ static int startup_check(const vmr_cli_config *c, const vmr_params *p, double va
         vmr_cli_error("startup.peak_window = %d must be odd (a centred moving average)", c->su_window);
         return VMR_EXIT_USAGE;
     }
-    return vmr_cli_point_check(p, VMR_SHEAR_RATE, value, "sweep");
+    int r = vmr_cli_point_check(p, VMR_SHEAR_RATE, value, "sweep");
+    return r ? r : vmr_cli_startup_length_check(c, p, value, "sweep");
 }
 
 static int creep_check(const vmr_cli_config *c, const vmr_params *p, double value)
@@ -357,19 +358,18 @@ static int creep_check(const vmr_cli_config *c, const vmr_params *p, double valu
     vmr_params q = *p;
     if (c->cr_B > 0)
         q.B = c->cr_B;
-    return vmr_cli_point_check(&q, VMR_SHEAR_STRESS, value, "sweep");
+    int r = vmr_cli_point_check(&q, VMR_SHEAR_STRESS, value, "sweep");
+    return r ? r : vmr_cli_creep_length_check(c, p, "sweep");
 }
 
 static int step_check(const vmr_cli_config *c, const vmr_params *p, double value)
 {
-    (void)c;
-    (void)p;
     if (!(value != 0 && fabs(value) <= 1)) {
         vmr_cli_error("sweep: a step strain gamma0 (sweep.values, or step_strain.gamma0) of %g: it must be nonzero "
                       "and at most 1 in magnitude; no point was run", value);
         return VMR_EXIT_USAGE;
     }
-    return VMR_EXIT_OK;
+    return vmr_cli_step_strain_length_check(c, p, "sweep");
 }
 
 static double startup_cost(const vmr_cli_config *c, const sweep_point *pt)
@@ -785,9 +785,10 @@ int vmr_cli_sweep(int argc, char **argv)
         r = nchk < 0 ? VMR_EXIT_FAIL : VMR_EXIT_OK;
         for (int i = 0; i < nchk && r == VMR_EXIT_OK; i++) {
             vmr_params p = c->p;
+            vmr_cli_config *kc = NULL;
             if (key_of) {
-                /* the point's parameters with its value of sweep.key (checked by the configuration) */
-                vmr_cli_config *kc = malloc(sizeof *kc);
+                /* the point's configuration with its value of sweep.key (checked by the configuration) */
+                kc = malloc(sizeof *kc);
                 char err[512];
                 if (!kc) {
                     r = VMR_EXIT_FAIL;
@@ -799,13 +800,15 @@ int vmr_cli_sweep(int argc, char **argv)
                     r = VMR_EXIT_USAGE;
                 }
                 p = kc->p;
-                free(kc);
-                if (r)
+                if (r) {
+                    free(kc);
                     break;
+                }
             }
             p.p0 = chk[i].p0;
             p.T = chk[i].T;
-            r = proto->check(c, &p, chk[i].value);
+            r = proto->check(kc ? kc : c, &p, chk[i].value);
+            free(kc);
         }
         free(chk);
         if (r) {

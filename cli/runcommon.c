@@ -548,3 +548,44 @@ void vmr_cli_step_strain_opts(const vmr_cli_config *c, const vmr_segment_opts *s
     so->late_fraction = c->ss_late;
     so->segment = *seg;
 }
+
+/* steps of a phase as vmr_*_run counts them (src/rheometer.c) */
+static int too_short(double phase_steps) { return !(llround(phase_steps) >= 1); }
+
+static int length_refused(const char *cmd, const char *key, double v, const char *what, const vmr_params *p)
+{
+    vmr_cli_error("%s: %s = %g %s is shorter than one step (dynamics.dt = %g); no test was run", cmd, key, v, what,
+                  p->dt);
+    return VMR_EXIT_USAGE;
+}
+
+int vmr_cli_creep_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd)
+{
+    return too_short(c->cr_time / p->dt) ? length_refused(cmd, "creep.time", c->cr_time, "(the creep)", p)
+                                         : VMR_EXIT_OK;
+}
+
+int vmr_cli_startup_length_check(const vmr_cli_config *c, const vmr_params *p, double rate, const char *cmd)
+{
+    char what[64];
+    snprintf(what, sizeof what, "at the rate %g", rate);
+    return too_short(c->su_strain / (fabs(rate) * p->dt)) ? length_refused(cmd, "startup.strain", c->su_strain, what, p)
+                                                          : VMR_EXIT_OK;
+}
+
+int vmr_cli_step_strain_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd)
+{
+    return too_short(c->ss_time / p->dt) ? length_refused(cmd, "step_strain.time", c->ss_time, "(the relaxation)", p)
+                                         : VMR_EXIT_OK;
+}
+
+int vmr_cli_reversal_length_check(const vmr_cli_config *c, const vmr_params *p, double rate, const char *cmd)
+{
+    char what[64];
+    snprintf(what, sizeof what, "at the rate %g", rate);
+    if (too_short(c->rv_forward / (rate * p->dt)))
+        return length_refused(cmd, "reversal.strain_forward", c->rv_forward, what, p);
+    if (too_short(c->rv_reverse / (rate * p->dt)))
+        return length_refused(cmd, "reversal.strain_reverse", c->rv_reverse, what, p);
+    return VMR_EXIT_OK;
+}

@@ -77,6 +77,14 @@ int vmr_cli_same_config(const char *path, const char *cfgtext, const char *comma
 void vmr_cli_startup_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_startup_opts *so);
 void vmr_cli_creep_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_creep_opts *co);
 void vmr_cli_step_strain_opts(const vmr_cli_config *c, const vmr_segment_opts *seg, vmr_step_strain_opts *so);
+/* Before any work: each phase of a test at value (start-up, reversal: the
+ * rate; creep, step strain: unused) lasts at least one step of p->dt, as the
+ * library counts them (vmr_*_run refuses it only after the preparation):
+ * VMR_EXIT_OK, or VMR_EXIT_USAGE after a message that names the key. */
+int vmr_cli_creep_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd);
+int vmr_cli_startup_length_check(const vmr_cli_config *c, const vmr_params *p, double rate, const char *cmd);
+int vmr_cli_step_strain_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd);
+int vmr_cli_reversal_length_check(const vmr_cli_config *c, const vmr_params *p, double rate, const char *cmd);
 cJSON *vmr_cli_json_header(const run_opts *o, const char *command);
 void vmr_cli_add_prep_json(cJSON *root, const prep_info *pi);
 /* Write a JSON document atomically (0 or a vmr_status). */

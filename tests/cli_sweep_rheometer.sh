@@ -167,7 +167,18 @@ grep -q "step strain gamma0" "$D/err" || fail "a step of 2: message"
 expect_status 2 "$V" sweep "${DIS[@]}" --set sweep.protocol=startup --set sweep.values=0.01 \
   --set startup.peak_window=4 --out "$D/bad4"
 grep -q "startup.peak_window" "$D/err" || fail "an even peak window: message"
-for b in bad1 bad2 bad3 bad4; do
+# a phase shorter than one step (dynamics.dt = 0.01), also as the value of sweep.key: refused before any work
+expect_status 2 "$V" sweep "${DIS[@]}" --set sweep.protocol=creep --set sweep.values=0.01 \
+  --set creep.time=0.004 --out "$D/bad5"
+grep -q "creep.time" "$D/err" || fail "a creep shorter than a step: message does not name creep.time"
+expect_status 2 "$V" sweep "${DIS[@]}" --set sweep.protocol=step_strain --set sweep.values=0.01 \
+  --set sweep.key=step_strain.time --set sweep.key_values=20,0.004 --out "$D/bad6"
+grep -q "step_strain.time" "$D/err" || fail "a relaxation shorter than a step: message does not name the key"
+expect_status 2 "$V" sweep "${DIS[@]}" --set sweep.protocol=startup --set sweep.values=0.1,1e-3 \
+  --set startup.strain=1e-4 --out "$D/bad7"
+grep -q "startup.strain" "$D/err" || fail "a start-up shorter than a step: message does not name startup.strain"
+for b in bad1 bad2 bad3 bad4 bad5 bad6 bad7; do
   [ -e "$D/$b/points" ] && fail "$b: a refused sweep ran points"
+  [ -e "$D/$b/prepared" ] && fail "$b: a refused sweep prepared a tissue"
 done
 echo "$NAME: ok"
