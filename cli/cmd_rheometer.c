@@ -534,6 +534,15 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
         rc = vmr_cli_segment_status(st, refused);
         if (rc == VMR_EXIT_INTERRUPTED)
             vmr_cli_note("interrupted; run the same command again to continue");
+        /* run.json must not go on saying "running" (the results of the tests done are in it) */
+        cJSON_ReplaceItemInObject(root, "status",
+                                  cJSON_CreateString(rc == VMR_EXIT_INTERRUPTED ? "interrupted" : "failed"));
+        if (rc == VMR_EXIT_INTERRUPTED)
+            cJSON_AddNullToObject(root, "reason");
+        else
+            cJSON_AddStringToObject(root, "reason", vmr_cli_first_error());
+        if ((r = vmr_cli_write_json(rj, root)) != 0)
+            vmr_cli_lib_error("writing run.json", r);
         cJSON_Delete(root);
         goto out;
     }

@@ -101,6 +101,16 @@ done
 [ "$killed" -ge 1 ] || fail "creep: no kill happened after a checkpoint"
 echo "creep: killed $killed times after a checkpoint, resumed bit for bit"
 
+# ---- a test that blows up (the feedback against sigma0 = 50): exit 1, run.json says failed with
+# the reason, no summary table; the test before it keeps its own outputs
+expect_status 1 "$V" creep "${DIS[@]}" --set creep.stress=0.01,50 --set creep.time=20 --set creep.recovery_time=5 \
+  --out "$D/blow"
+[ "$(status_of "$D/blow/run.json")" = failed ] || fail "a failed creep: run.json status is $(status_of "$D/blow/run.json")"
+python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['reason']; sys.exit(0 if 'blow-up' in r else 1)" \
+  "$D/blow/run.json" || fail "a failed creep: run.json has no reason naming the blow-up"
+[ ! -e "$D/blow/creep_summary.csv" ] || fail "a failed creep wrote its summary table"
+[ -s "$D/blow/points/p000/creep.csv" ] || fail "a failed creep: the finished test before it lost its series"
+
 # ---- bad input: exit 2, nothing run
 expect_status 2 "$V" creep "${DIS[@]}" --set creep.stress=0 --out "$D/bad1"
 grep -q "creep.stress" "$D/err" || fail "zero stress: message does not name creep.stress"
