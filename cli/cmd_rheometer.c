@@ -268,6 +268,21 @@ static int reversal_plots(const char *out, const vmr_reversal_result *r, const c
 
 /* ------------------------------------------------------------------ the driver */
 
+/* a continuation: the "prepare" record of the run.json it continues, into root */
+static void keep_prep_json(cJSON *root, const char *rj)
+{
+    unsigned char *buf;
+    size_t len;
+    if (vmr_read_file(rj, &buf, &len) != 0)
+        return;
+    cJSON *old = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    cJSON *p = old ? cJSON_DetachItemFromObjectCaseSensitive(old, "prepare") : NULL;
+    if (p)
+        cJSON_AddItemToObject(root, "prepare", p);
+    cJSON_Delete(old);
+}
+
 static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *command, void (*help)(void))
 {
     run_opts o;
@@ -365,12 +380,14 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
     cJSON_AddStringToObject(root, "status", "running");
     if (prepared)
         vmr_cli_add_prep_json(root, &pi);
+    else if (resume)
+        keep_prep_json(root, rj); /* the tissue was prepared by the run this one continues */
     double Gref = vmr_sim_params(base)->initial == VMR_INITIAL_HEXAGONAL
                       ? vmr_hexagonal_shear_modulus(vmr_sim_params(base), vmr_sim_params(base)->stress_convention)
                       : NAN;
     if (isfinite(Gref))
         cJSON_AddNumberToObject(root, "hexagonal_G", Gref);
-    if (!resume && (r = vmr_cli_write_json(rj, root)) != 0) {
+    if ((r = vmr_cli_write_json(rj, root)) != 0) {
         vmr_cli_lib_error("writing run.json", r);
         cJSON_Delete(root);
         rc = VMR_EXIT_FAIL;

@@ -97,6 +97,14 @@ for phase in creep recovery; do
   for f in creep_summary.csv points/p000/creep.csv points/p001/creep.csv points/p001/recovery/final.state; do
     cmp -s "$D/ref/$f" "$K/$f" || fail "creep killed in the $phase phase: $f differs from the uninterrupted run's"
   done
+  # the continuation's run.json keeps the record of the preparation (the tissue was prepared by the first run)
+  python3 - "$D/ref/run.json" "$K/run.json" <<'PY' || fail "creep killed in the $phase phase: run.json lost its prepare record"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert b["status"] == "done", b["status"]
+assert "prepare" in b, sorted(b)
+assert all(a["prepare"][k] == b["prepare"][k] for k in ("hot_steps", "fire_iterations", "converged", "energy"))
+PY
 done
 [ "$killed" -ge 1 ] || fail "creep: no kill happened after a checkpoint"
 echo "creep: killed $killed times after a checkpoint, resumed bit for bit"
