@@ -829,6 +829,13 @@ int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen)
             snprintf(err, errlen, "sweep.seeds: %g is not a non-negative integer", c->sw_seeds.v[i]);
             return -1;
         }
+    return 0;
+}
+
+/* The length of `vmrheo run` (run.steps, run.strain against the shear): the
+ * other commands set the lengths of their segments themselves. */
+int vmr_cli_config_validate_run_length(const vmr_cli_config *c, char *err, size_t errlen)
+{
     if (c->steps <= 0 && c->strain <= 0) {
         snprintf(err, errlen, "run.steps and run.strain are both 0: set one of them");
         return -1;

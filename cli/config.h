@@ -195,6 +195,9 @@ int vmr_cli_config_override(vmr_cli_config *c, const char *assignment, char *err
 
 /* Cross-key checks after all sources were applied (library checks included). */
 int vmr_cli_config_validate(const vmr_cli_config *c, char *err, size_t errlen);
+/* The checks of run.steps and run.strain, for `vmrheo run` only (the other
+ * commands set their segments' lengths): 0, or -1 with the message in err. */
+int vmr_cli_config_validate_run_length(const vmr_cli_config *c, char *err, size_t errlen);
 
 /* sweep.key: 0 when empty or a numeric key that the sweep may set, each of
  * sweep.key_values valid for it (with every check between keys); else -1

@@ -63,7 +63,9 @@ int vmr_cli_opts_resolve(run_opts *o)
             vmr_cli_error("%s", err);
             return VMR_EXIT_USAGE;
         }
-    if (vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0) {
+    if (vmr_cli_config_validate(&o->cfg, err, sizeof err) != 0 ||
+        (o->argc > 0 && strcmp(o->argv[0], "run") == 0 &&
+         vmr_cli_config_validate_run_length(&o->cfg, err, sizeof err) != 0)) {
         vmr_cli_error("%s", err);
         return VMR_EXIT_USAGE;
     }

@@ -72,6 +72,16 @@ expect_status 0 "$V" oscillate "${COMMON[@]}" --amplitudes 0.02,0.2 --set run.ch
 cmp -s "$D/ref/oscillate.csv" "$D/stop/oscillate.csv" || fail "the continued sweep differs from the straight one (stop status $st)"
 cmp -s "$D/ref/points/p001/lissajous.csv" "$D/stop/points/p001/lissajous.csv" || fail "continued Lissajous data differ"
 
+# a stress-controlled point from rest (shear.rate = 0 sets the feedback's initial rate; run.strain,
+# vmrheo run's length, is not this command's)
+expect_status 0 "$V" oscillate "${COMMON[@]}" --set oscillate.control=stress --set shear.amplitude=1e-3 \
+  --set shear.rate=0 --out "$D/rest"
+python3 - "$D/rest/points/p000/timeseries.csv" <<'EOF' || fail "rest: the stress-controlled point did not start at rate 0"
+import csv, sys
+r = next(csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if float(r["shear_rate"]) == 0.0 else 1)
+EOF
+
 # a frequency sweep (one point from a saved state)
 expect_status 0 "$V" oscillate "${COMMON[@]}" --from "$D/amp/prepared.state" --set shear.amplitude=0.05 \
   --frequencies=0.3 --out "$D/freq"

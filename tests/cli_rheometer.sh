@@ -119,6 +119,14 @@ python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['reason']; sys.exit(
 [ ! -e "$D/blow/creep_summary.csv" ] || fail "a failed creep wrote its summary table"
 [ -s "$D/blow/points/p000/creep.csv" ] || fail "a failed creep: the finished test before it lost its series"
 
+# ---- shear.rate = 0 (a tissue at rest before the test) is a configuration of these commands:
+# run.strain is vmrheo run's length and none of theirs
+expect_status 0 "$V" creep "${HEX[@]}" --set shear.rate=0 --set creep.stress=1e-4 --set creep.time=2 \
+  --set creep.recovery_time=1 --out "$D/rest_creep"
+expect_status 0 "$V" step-strain "${HEX[@]}" --set shear.rate=0 --set step_strain.time=1 --out "$D/rest_step"
+expect_status 2 "$V" run "${HEX[@]}" --set shear.rate=0 --out "$D/rest_run"
+grep -q "run.strain" "$D/err" || fail "vmrheo run at shear.rate = 0 without run.steps: message does not name run.strain"
+
 # ---- bad input: exit 2, nothing run
 expect_status 2 "$V" creep "${DIS[@]}" --set creep.stress=0 --out "$D/bad1"
 grep -q "creep.stress" "$D/err" || fail "zero stress: message does not name creep.stress"
