@@ -172,10 +172,11 @@ VMR_API int vmr_oscillate_sweep_point_run(const char *dir, const vmr_sweep_point
 /* 1 when the oscillation point index of a sweep in dir has a readable result (into r if not NULL). */
 VMR_API int vmr_oscillate_sweep_point_done(const char *dir, int index, vmr_oscillate_result *r);
 
-/* A CSV table of n points (oscillate.csv: gamma0, omega, G_storage,
- * G_storage_err, G_loss, G_loss_err, G_star, G_star_err, tan_delta,
- * tan_delta_err, delta, I3_I1, I3_I1_err, I5_I1, I5_I1_err, sigma_amp,
- * gamma_amp, cycles, control, p0, T, seed, steps, t1_events), atomically. */
+/* A CSV table of n points (oscillate.csv: point, control, amplitude,
+ * gamma0, omega, G_storage, G_storage_err, G_loss, G_loss_err, G_star,
+ * G_star_err, tan_delta, tan_delta_err, delta, I3_I1, I3_I1_err, I5_I1,
+ * I5_I1_err, sigma_amp, gamma_amp, sigma_mean, cycles, p0, T, seed, steps,
+ * t1_events; docs/formats.md), atomically. */
 VMR_API int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, int n);
 /* The same table with one more column at its end, named name, value[i] in
  * row i (a sweep over a configuration key); name NULL: vmr_oscillate_csv. */
