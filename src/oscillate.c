@@ -195,6 +195,11 @@ int vmr_oscillate_run(vmr_sim **s, const char *dir, const vmr_oscillate_opts *o,
         p.shear_mode = o->control;
         p.osc_amplitude = o->amplitude;
         p.osc_frequency = o->omega;
+        /* from rest, as the creep: the clock's reset sets the rate to shear.rate,
+         * which under stress control would be the feedback's initial rate (a
+         * kick by a key of rate control); the strain control sets each step's */
+        if (stress_control(o))
+            p.rate = 0.0;
         int st = vmr_sim_set_params(*s, &p);
         if (st)
             return vmr_fail_prefix(st, "oscillation parameters");

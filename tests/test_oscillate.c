@@ -13,6 +13,7 @@
 #include "vmrheo/io.h"
 #include "vmrheo/point.h"
 #include "vmrheo/prepare.h"
+#include "vmrheo/table.h"
 
 #define TWO_PI 6.283185307179586476925286766559
 
@@ -360,6 +361,56 @@ static void test_hex_oscillation(void **state)
     vmr_sim_free(&s);
 }
 
+/* A stress-controlled oscillation starts from rest, as the creep does: the
+ * feedback's initial rate is 0, not the rate-control key shear.rate of the
+ * state's parameters (0.1 here: a kick that rang through the kept cycles and
+ * moved G' of the hexagonal tissue by 2 % and G'' by 30 %). The run with
+ * shear.rate = 0.1 is the one with 0, bit for bit. */
+static void test_stress_from_rest(void **state)
+{
+    (void)state;
+    double G[2][2];
+    for (int k = 0; k < 2; k++) {
+        vmr_params p;
+        vmr_params_default(&p);
+        p.initial = VMR_INITIAL_HEXAGONAL;
+        p.N = 36;
+        p.n_species = 1;
+        p.A0[0] = 1.0;
+        p.p0 = 3.6;
+        p.T = 0;
+        p.rate = k ? 0.1 : 0.0;
+        vmr_sim *s = NULL;
+        assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
+        vmr_oscillate_opts o;
+        vmr_oscillate_opts_default(&o);
+        o.control = VMR_SHEAR_OSC_STRESS;
+        o.amplitude = 1e-3;
+        o.omega = 0.2;
+        o.cycles = 4;
+        o.transient_cycles = 2;
+        char *dir = vmr_test_tmpdir(k ? "osc_rest_kick" : "osc_rest");
+        vmr_oscillate_result r;
+        assert_int_equal(vmr_oscillate_run(&s, dir, &o, 0, &r), VMR_OK);
+        G[k][0] = r.h.G_storage;
+        G[k][1] = r.h.G_loss;
+        print_message("stress control, shear.rate = %g: G' %.9g +- %.2g, G'' %.6g +- %.2g\n", p.rate, r.h.G_storage,
+                      r.h.G_storage_err, r.h.G_loss, r.h.G_loss_err);
+        /* the first row: at rest */
+        char path[512];
+        snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+        vmr_table *t = NULL;
+        assert_int_equal(vmr_table_read(path, &t), VMR_OK);
+        double g0;
+        assert_int_equal(vmr_table_number(t, 0, vmr_table_column(t, "shear_rate"), 0, &g0), VMR_OK);
+        assert_true(g0 == 0.0);
+        vmr_table_free(&t);
+        vmr_harmonics_result_free(&r.h);
+        vmr_sim_free(&s);
+    }
+    assert_true(G[1][0] == G[0][0] && G[1][1] == G[0][1]);
+}
+
 /* ---- the disordered tissue: statistical tests ---- */
 
 /* prepared disordered tissue of 64 cells (hot run, quench, FIRE) at p0, then T */
@@ -510,6 +561,7 @@ int main(void)
         cmocka_unit_test(test_mode_resume),        cmocka_unit_test(test_hex_energy_modulus),
         cmocka_unit_test(test_hex_oscillation),    cmocka_unit_test(test_protocol_resume),
         cmocka_unit_test(test_linear_regime),      cmocka_unit_test(test_cox_merz),
+        cmocka_unit_test(test_stress_from_rest),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
