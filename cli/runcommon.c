@@ -563,8 +563,12 @@ static int length_refused(const char *cmd, const char *key, double v, const char
 
 int vmr_cli_creep_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd)
 {
-    return too_short(c->cr_time / p->dt) ? length_refused(cmd, "creep.time", c->cr_time, "(the creep)", p)
-                                         : VMR_EXIT_OK;
+    if (too_short(c->cr_time / p->dt))
+        return length_refused(cmd, "creep.time", c->cr_time, "(the creep)", p);
+    /* 0 is no recovery; a positive time of no step would drop it silently */
+    if (c->cr_recovery > 0 && too_short(c->cr_recovery / p->dt))
+        return length_refused(cmd, "creep.recovery_time", c->cr_recovery, "(the recovery; 0: none)", p);
+    return VMR_EXIT_OK;
 }
 
 int vmr_cli_startup_length_check(const vmr_cli_config *c, const vmr_params *p, double rate, const char *cmd)

@@ -330,6 +330,9 @@ int vmr_creep_run(const vmr_sim *start, const char *dir, const vmr_creep_opts *o
     n2 = steps_of(o->t_recovery, dt);
     if (n1 < 1)
         return vmr_fail(VMR_ERR_INVALID, "creep: t_creep = %g is shorter than a step (dt = %g)", o->t_creep, dt);
+    if (o->t_recovery > 0 && n2 < 1) /* 0 is no recovery; this one would be dropped silently */
+        return vmr_fail(VMR_ERR_INVALID, "creep: t_recovery = %g is shorter than a step (dt = %g; 0: no recovery)",
+                        o->t_recovery, dt);
     vmr_sim *s = NULL;
     if ((st = start_copy(start, &s)) != 0)
         return st;

@@ -47,7 +47,7 @@ VMR_API void vmr_rheo_series_free(vmr_rheo_series *s);
 typedef struct vmr_creep_opts {
     double sigma0;        /* the step stress (0.01) */
     double t_creep;       /* time at sigma0 (500) */
-    double t_recovery;    /* time at sigma = 0 after it (500; 0: no recovery) */
+    double t_recovery;    /* time at sigma = 0 after it (500; 0: no recovery; else at least one step) */
     double B;             /* feedback gain shear.B (> 0), or 0 to keep the simulation's (0) */
     double late_fraction; /* the creep rate is averaged over this last fraction of the creep (0.5) */
     /* flows: the late creep rate exceeds three standard errors and carries at
