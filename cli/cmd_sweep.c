@@ -263,9 +263,11 @@ static int osc_table(const run_opts *o, int n, int *state, const char *csv)
 {
     vmr_oscillate_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
     double *kv = calloc((size_t)(n > 0 ? n : 1), sizeof *kv);
-    if (!res || !kv) {
+    int *idx = calloc((size_t)(n > 0 ? n : 1), sizeof *idx);
+    if (!res || !kv || !idx) {
         free(res);
         free(kv);
+        free(idx);
         return VMR_ERR_NOMEM;
     }
     int k = 0;
@@ -273,11 +275,13 @@ static int osc_table(const run_opts *o, int n, int *state, const char *csv)
         if (vmr_oscillate_sweep_point_done(o->out, i, &res[k])) {
             state[i] = ST_DONE;
             kv[k] = key_of ? key_of[i] : 0;
+            idx[k] = i; /* the point column: the point's index, also when failed points are left out */
             k++;
         }
-    int st = vmr_oscillate_csv_column(csv, res, k, key_of ? o->cfg.sw_key : NULL, key_of ? kv : NULL);
+    int st = vmr_oscillate_csv_points(csv, res, idx, k, key_of ? o->cfg.sw_key : NULL, key_of ? kv : NULL);
     free(res);
     free(kv);
+    free(idx);
     return st;
 }
 

@@ -431,6 +431,12 @@ int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, int n)
 int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, int n, const char *name,
                              const double *value)
 {
+    return vmr_oscillate_csv_points(path, r, NULL, n, name, value);
+}
+
+int vmr_oscillate_csv_points(const char *path, const vmr_oscillate_result *r, const int *point, int n,
+                             const char *name, const double *value)
+{
     if (name && !value)
         return vmr_fail(VMR_ERR_INVALID, "vmr_oscillate_csv_column: a column name without values");
     char *buf = NULL;
@@ -450,7 +456,7 @@ int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, in
         fprintf(f,
                 "%d,%s,%.10g,%.10g,%.10g,%.10g,%.6g,%.10g,%.6g,%.10g,%.6g,%.10g,%.6g,%.10g,%.10g,%.6g,%.10g,%.6g,"
                 "%.10g,%.10g,%.10g,%d,%.10g,%.10g,%llu,%ld,%ld",
-                i, x->control == VMR_SHEAR_OSC_STRESS ? "stress" : "strain", x->amplitude,
+                point ? point[i] : i, x->control == VMR_SHEAR_OSC_STRESS ? "stress" : "strain", x->amplitude,
                 x->control == VMR_SHEAR_OSC_STRESS ? h->gamma_amp : x->amplitude, x->omega,
                 h->G_storage, h->G_storage_err, h->G_loss, h->G_loss_err, h->G_star, h->G_star_err, h->tan_delta,
                 h->tan_delta_err, h->delta, h->I3_I1, h->I3_I1_err, h->I5_I1, h->I5_I1_err, h->sigma_amp,

@@ -115,6 +115,21 @@ cmp -s "$D/sw.csv" "$D/sw/sweep.csv" || fail "a finished oscillation sweep run a
 expect_status 2 "$V" sweep "${COMMON[@]}" --set sweep.protocol=oscillate --set sweep.values=0.2,-1 --out "$D/swbad"
 grep -q "amplitude" "$D/err" || fail "sweep: a negative amplitude: message"
 
+# a sweep whose first points fail (T = 3 at dt = 0.045 blows up): sweep.csv has the finished points
+# under their own indices (points/ptNNNN, manifest.json), not renumbered from 0
+expect_status 1 "$V" sweep --set tissue.N=36 --set prepare.time_hot=2 --set dynamics.dt=0.045 --quiet \
+  --set shear.frequency=0.5 --set oscillate.cycles=2 --set oscillate.transient_cycles=0 \
+  --set sweep.protocol=oscillate --set sweep.T=3,1e-3 --set sweep.values=0.01,0.02 --set sweep.workers=1 --out "$D/swfail"
+python3 - "$D/swfail" <<'EOF' || fail "a sweep with failed points: sweep.csv numbers its points wrongly"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/sweep.csv")))
+m = json.load(open(sys.argv[1] + "/manifest.json"))
+done = [p["index"] for p in m["points"] if p["state"] == "done"]
+assert done == [2, 3], done
+assert [int(r["point"]) for r in rows] == done, [r["point"] for r in rows]
+assert [float(r["T"]) for r in rows] == [1e-3, 1e-3]
+EOF
+
 # bad input: exit 2 with a message naming the key
 expect_status 2 "$V" oscillate "${COMMON[@]}" --amplitudes 0.1 --frequencies 0.1 --out "$D/bad1"
 grep -q "oscillate.amplitudes and oscillate.frequencies" "$D/err" || fail "both lists: message"

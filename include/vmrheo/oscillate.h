@@ -182,6 +182,10 @@ VMR_API int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, i
  * row i (a sweep over a configuration key); name NULL: vmr_oscillate_csv. */
 VMR_API int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, int n, const char *name,
                                      const double *value);
+/* The same with point[i] in the point column of row i (the point's index in
+ * its sweep, e.g. when failed points are left out; NULL: the row numbers). */
+VMR_API int vmr_oscillate_csv_points(const char *path, const vmr_oscillate_result *r, const int *point, int n,
+                                     const char *name, const double *value);
 
 #ifdef __cplusplus
 }
