@@ -410,13 +410,21 @@ int vmr_oscillate_read(const char *path, vmr_oscillate_result *r)
         const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, fields[i].name);
         char *p = (char *)r + fields[i].off;
         double x = cJSON_IsNumber(v) ? v->valuedouble : NAN;
-        ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
-        if (fields[i].type == F_DBL)
+        if (fields[i].type == F_DBL) {
+            ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
             *(double *)p = x;
-        else if (fields[i].type == F_LONG)
-            *(long *)p = (long)x;
-        else
-            *(int *)p = (int)x;
+        } else {
+            /* a count: a whole number in range (the writer never nulls one; NaN or
+             * 1e300 to an integer would be undefined behaviour) */
+            double lim = fields[i].type == F_LONG ? 9007199254740992.0 : 2147483647.0;
+            ok = cJSON_IsNumber(v) && x == floor(x) && fabs(x) <= lim;
+            if (!ok)
+                break;
+            if (fields[i].type == F_LONG)
+                *(long *)p = (long)x;
+            else
+                *(int *)p = (int)x;
+        }
     }
     cJSON_Delete(o);
     return ok ? VMR_OK

@@ -411,6 +411,50 @@ static void test_stress_from_rest(void **state)
     assert_true(G[1][0] == G[0][0] && G[1][1] == G[0][1]);
 }
 
+/* result.json read back: a count (steps, cycles, ...) that is null or not a
+ * whole number is refused (VMR_ERR_FORMAT), not converted (NaN to an
+ * integer is undefined behaviour); a null modulus is NaN. */
+static void test_result_read_counts(void **state)
+{
+    (void)state;
+    vmr_oscillate_result r, back;
+    memset(&r, 0, sizeof r);
+    r.control = VMR_SHEAR_OSCILLATORY;
+    r.amplitude = 0.01;
+    r.omega = 0.02;
+    r.steps = 1000;
+    r.output_every = 10;
+    r.transient_cycles = 2;
+    r.h.cycles = 8;
+    r.h.G_storage = 0.1;
+    r.h.G_storage_err = NAN;
+    r.seed = 7;
+    char *dir = vmr_test_tmpdir("osc_read");
+    char path[512];
+    snprintf(path, sizeof path, "%s/result.json", dir);
+    assert_int_equal(vmr_oscillate_write(path, &r), VMR_OK);
+    assert_int_equal(vmr_oscillate_read(path, &back), VMR_OK);
+    assert_true(back.steps == 1000 && back.h.cycles == 8 && back.h.G_storage == 0.1 && isnan(back.h.G_storage_err));
+    static const char *bad[] = {"\"cycles\":\tnull", "\"steps\":\tnull", "\"cycles\":\t2.5", "\"steps\":\t1e300"};
+    static const char *good[] = {"\"cycles\":\t8", "\"steps\":\t1000", "\"cycles\":\t8", "\"steps\":\t1000"};
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(vmr_oscillate_write(path, &r), VMR_OK);
+        FILE *f = fopen(path, "r");
+        char txt[8192];
+        size_t len = fread(txt, 1, sizeof txt - 1, f);
+        fclose(f);
+        txt[len] = 0;
+        char *at = strstr(txt, good[k]);
+        assert_non_null(at);
+        char out[8192];
+        snprintf(out, sizeof out, "%.*s%s%s", (int)(at - txt), txt, bad[k], at + strlen(good[k]));
+        f = fopen(path, "w");
+        fputs(out, f);
+        fclose(f);
+        assert_int_equal(vmr_oscillate_read(path, &back), VMR_ERR_FORMAT);
+    }
+}
+
 /* ---- the disordered tissue: statistical tests ---- */
 
 /* prepared disordered tissue of 64 cells (hot run, quench, FIRE) at p0, then T */
@@ -562,6 +606,7 @@ int main(void)
         cmocka_unit_test(test_hex_oscillation),    cmocka_unit_test(test_protocol_resume),
         cmocka_unit_test(test_linear_regime),      cmocka_unit_test(test_cox_merz),
         cmocka_unit_test(test_stress_from_rest),
+        cmocka_unit_test(test_result_read_counts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
