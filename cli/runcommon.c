@@ -551,23 +551,30 @@ void vmr_cli_step_strain_opts(const vmr_cli_config *c, const vmr_segment_opts *s
     so->segment = *seg;
 }
 
-/* steps of a phase as vmr_*_run counts them (src/rheometer.c) */
-static int too_short(double phase_steps) { return !(llround(phase_steps) >= 1); }
+/* a phase of n steps (time / dt, strain / (|rate| dt)) as vmr_*_run counts
+ * them (src/rheometer.c): 0 when it runs, -1 shorter than one step, 1 more
+ * steps than the library takes */
+static int phase_length(double n) { return !(n < 4e15) ? 1 : llround(n) >= 1 ? 0 : -1; }
 
-static int length_refused(const char *cmd, const char *key, double v, const char *what, const vmr_params *p)
+static int length_refused(const char *cmd, const char *key, double v, const char *what, const vmr_params *p, int how)
 {
-    vmr_cli_error("%s: %s = %g %s is shorter than one step (dynamics.dt = %g); no test was run", cmd, key, v, what,
-                  p->dt);
+    if (how < 0)
+        vmr_cli_error("%s: %s = %g %s is shorter than one step (dynamics.dt = %g); no test was run", cmd, key, v,
+                      what, p->dt);
+    else
+        vmr_cli_error("%s: %s = %g %s needs more than 4e15 steps of dynamics.dt = %g; no test was run", cmd, key, v,
+                      what, p->dt);
     return VMR_EXIT_USAGE;
 }
 
 int vmr_cli_creep_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd)
 {
-    if (too_short(c->cr_time / p->dt))
-        return length_refused(cmd, "creep.time", c->cr_time, "(the creep)", p);
+    int h = phase_length(c->cr_time / p->dt);
+    if (h)
+        return length_refused(cmd, "creep.time", c->cr_time, "(the creep)", p, h);
     /* 0 is no recovery; a positive time of no step would drop it silently */
-    if (c->cr_recovery > 0 && too_short(c->cr_recovery / p->dt))
-        return length_refused(cmd, "creep.recovery_time", c->cr_recovery, "(the recovery; 0: none)", p);
+    if (c->cr_recovery > 0 && (h = phase_length(c->cr_recovery / p->dt)) != 0)
+        return length_refused(cmd, "creep.recovery_time", c->cr_recovery, "(the recovery; 0: none)", p, h);
     return VMR_EXIT_OK;
 }
 
@@ -575,23 +582,24 @@ int vmr_cli_startup_length_check(const vmr_cli_config *c, const vmr_params *p, d
 {
     char what[64];
     snprintf(what, sizeof what, "at the rate %g", rate);
-    return too_short(c->su_strain / (fabs(rate) * p->dt)) ? length_refused(cmd, "startup.strain", c->su_strain, what, p)
-                                                          : VMR_EXIT_OK;
+    int h = phase_length(c->su_strain / (fabs(rate) * p->dt));
+    return h ? length_refused(cmd, "startup.strain", c->su_strain, what, p, h) : VMR_EXIT_OK;
 }
 
 int vmr_cli_step_strain_length_check(const vmr_cli_config *c, const vmr_params *p, const char *cmd)
 {
-    return too_short(c->ss_time / p->dt) ? length_refused(cmd, "step_strain.time", c->ss_time, "(the relaxation)", p)
-                                         : VMR_EXIT_OK;
+    int h = phase_length(c->ss_time / p->dt);
+    return h ? length_refused(cmd, "step_strain.time", c->ss_time, "(the relaxation)", p, h) : VMR_EXIT_OK;
 }
 
 int vmr_cli_reversal_length_check(const vmr_cli_config *c, const vmr_params *p, double rate, const char *cmd)
 {
     char what[64];
     snprintf(what, sizeof what, "at the rate %g", rate);
-    if (too_short(c->rv_forward / (rate * p->dt)))
-        return length_refused(cmd, "reversal.strain_forward", c->rv_forward, what, p);
-    if (too_short(c->rv_reverse / (rate * p->dt)))
-        return length_refused(cmd, "reversal.strain_reverse", c->rv_reverse, what, p);
+    int h = phase_length(c->rv_forward / (rate * p->dt));
+    if (h)
+        return length_refused(cmd, "reversal.strain_forward", c->rv_forward, what, p, h);
+    if ((h = phase_length(c->rv_reverse / (rate * p->dt))) != 0)
+        return length_refused(cmd, "reversal.strain_reverse", c->rv_reverse, what, p, h);
     return VMR_EXIT_OK;
 }

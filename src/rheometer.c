@@ -191,7 +191,11 @@ static int start_copy(const vmr_sim *start, vmr_sim **s)
     return start ? vmr_sim_copy(start, s) : VMR_OK;
 }
 
-static long steps_of(double time, double dt) { return (long)llround(time / dt); }
+/* The steps of a phase of n = time / dt (or strain / (|rate| dt)) steps,
+ * rounded; -1 beyond VMR_PHASE_STEPS_MAX, where llround would be out of the
+ * range of a long (its value unspecified) and no run would end anyway. */
+#define VMR_PHASE_STEPS_MAX 4e15
+static long steps_of(double n) { return n < VMR_PHASE_STEPS_MAX ? (long)llround(n) : -1; }
 
 /* mean of x[i0 .. i1-1] and its blocking error (NAN with fewer than 8 rows) */
 static void late_mean(const double *x, int i0, int i1, double *mean, double *err)
@@ -326,8 +330,11 @@ int vmr_creep_run(const vmr_sim *start, const char *dir, const vmr_creep_opts *o
     }
     long n1, n2;
     shear_set c1 = {VMR_SHEAR_STRESS, 0, o->sigma0, o->B, 0}, c2 = {VMR_SHEAR_STRESS, 0, 0.0, o->B, 1};
-    n1 = steps_of(o->t_creep, dt);
-    n2 = steps_of(o->t_recovery, dt);
+    n1 = steps_of(o->t_creep / dt);
+    n2 = steps_of(o->t_recovery / dt);
+    if (n1 < 0 || n2 < 0)
+        return vmr_fail(VMR_ERR_INVALID, "creep: t_creep = %g and t_recovery = %g at dt = %g need more than %g steps",
+                        o->t_creep, o->t_recovery, dt, VMR_PHASE_STEPS_MAX);
     if (n1 < 1)
         return vmr_fail(VMR_ERR_INVALID, "creep: t_creep = %g is shorter than a step (dt = %g)", o->t_creep, dt);
     if (o->t_recovery > 0 && n2 < 1) /* 0 is no recovery; this one would be dropped silently */
@@ -489,7 +496,10 @@ int vmr_startup_run(const vmr_sim *start, const char *dir, const vmr_startup_opt
     double dt = phase_dt(start, dir, "startup");
     if (!(dt > 0))
         return vmr_fail(VMR_ERR_NOTFOUND, "start-up in %s: nothing to resume and no start state", dir);
-    long n = (long)llround(o->strain / (fabs(o->rate) * dt));
+    long n = steps_of(o->strain / (fabs(o->rate) * dt));
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "start-up: strain %g at rate %g needs more than %g steps", o->strain,
+                        o->rate, VMR_PHASE_STEPS_MAX);
     if (n < 1)
         return vmr_fail(VMR_ERR_INVALID, "start-up: strain %g at rate %g is shorter than a step", o->strain, o->rate);
     if (start) {
@@ -661,7 +671,10 @@ int vmr_step_strain_run(const vmr_sim *start, const char *dir, const vmr_step_st
     double dt = phase_dt(start, dir, "relax");
     if (!(dt > 0))
         return vmr_fail(VMR_ERR_NOTFOUND, "step strain in %s: nothing to resume and no start state", dir);
-    long n = steps_of(o->t_relax, dt);
+    long n = steps_of(o->t_relax / dt);
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "step strain: t_relax = %g needs more than %g steps", o->t_relax,
+                        VMR_PHASE_STEPS_MAX);
     if (n < 1)
         return vmr_fail(VMR_ERR_INVALID, "step strain: t_relax = %g is shorter than a step", o->t_relax);
     vmr_sim *s = NULL;
@@ -773,7 +786,10 @@ int vmr_reversal_run(const vmr_sim *start, const char *dir, const vmr_reversal_o
     double dt = phase_dt(start, dir, "forward");
     if (!(dt > 0))
         return vmr_fail(VMR_ERR_NOTFOUND, "reversal in %s: nothing to resume and no start state", dir);
-    long n1 = (long)llround(o->strain_forward / (o->rate * dt)), n2 = (long)llround(o->strain_reverse / (o->rate * dt));
+    long n1 = steps_of(o->strain_forward / (o->rate * dt)), n2 = steps_of(o->strain_reverse / (o->rate * dt));
+    if (n1 < 0 || n2 < 0)
+        return vmr_fail(VMR_ERR_INVALID, "reversal: strains %g and %g at rate %g need more than %g steps",
+                        o->strain_forward, o->strain_reverse, o->rate, VMR_PHASE_STEPS_MAX);
     if (n1 < 1 || n2 < 1)
         return vmr_fail(VMR_ERR_INVALID, "reversal: a phase shorter than a step");
     if (start) {

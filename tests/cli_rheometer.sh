@@ -144,13 +144,15 @@ expect_status 2 "$V" creep "${DIS[@]}" --set creep.time=0.004 --out "$D/bad9"
 grep -q "creep.time" "$D/err" || fail "creep shorter than a step: message does not name creep.time"
 expect_status 2 "$V" creep "${DIS[@]}" --set creep.recovery_time=0.004 --out "$D/bad13"
 grep -q "creep.recovery_time" "$D/err" || fail "recovery shorter than a step: message does not name the key"
+expect_status 2 "$V" step-strain "${DIS[@]}" --set step_strain.time=1e12 --set dynamics.dt=1e-6 --out "$D/bad14"
+grep -q "step_strain.time.*more than" "$D/err" || fail "a relaxation of 1e18 steps: message"
 expect_status 2 "$V" step-strain "${DIS[@]}" --set step_strain.time=0.004 --out "$D/bad10"
 grep -q "step_strain.time" "$D/err" || fail "relaxation shorter than a step: message does not name step_strain.time"
 expect_status 2 "$V" startup "${DIS[@]}" --set startup.rates=0.1,1e-3 --set startup.strain=1e-4 --out "$D/bad11"
 grep -q "startup.strain" "$D/err" || fail "start-up shorter than a step: message does not name startup.strain"
 expect_status 2 "$V" reversal "${DIS[@]}" --set reversal.rate=0.1 --set reversal.strain_reverse=1e-4 --out "$D/bad12"
 grep -q "reversal.strain_reverse" "$D/err" || fail "reversal shorter than a step: message does not name the key"
-for k in 1 2 3 4 5 6 7 8 9 10 11 12 13; do [ ! -e "$D/bad$k/prepared.state" ] || fail "bad input $k: work was done"; done
+for k in 1 2 3 4 5 6 7 8 9 10 11 12 13 14; do [ ! -e "$D/bad$k/prepared.state" ] || fail "bad input $k: work was done"; done
 # another configuration in a finished directory: refused, nothing changed
 cp "$D/ref/creep_summary.csv" "$D/sum.before"
 expect_status 2 "$V" creep "${CR[@]}" --set creep.time=41 --out "$D/ref"

@@ -400,6 +400,31 @@ static void test_refusals(void **state)
     ro.rate = -1;
     vmr_reversal_result rr;
     assert_int_equal(vmr_reversal_run(s, d, &ro, 0, &rr), VMR_ERR_INVALID);
+    /* a phase of more steps than a long counts (1e30 / dt): refused as too long, not as "shorter
+     * than a step" (llround out of range) */
+    vmr_creep_opts_default(&c);
+    c.t_creep = 1e30;
+    assert_int_equal(vmr_creep_run(s, d, &c, 0, &cr), VMR_ERR_INVALID);
+    assert_non_null(strstr(vmr_error_detail(), "steps"));
+    assert_null(strstr(vmr_error_detail(), "shorter"));
+    vmr_creep_opts_default(&c);
+    c.t_recovery = 1e30;
+    assert_int_equal(vmr_creep_run(s, d, &c, 0, &cr), VMR_ERR_INVALID);
+    assert_null(strstr(vmr_error_detail(), "shorter"));
+    vmr_startup_opts_default(&uo);
+    uo.strain = 1e30;
+    assert_int_equal(vmr_startup_run(s, d, &uo, 0, &ur), VMR_ERR_INVALID);
+    assert_null(strstr(vmr_error_detail(), "shorter"));
+    vmr_step_strain_opts_default(&so);
+    so.t_relax = 1e30;
+    assert_int_equal(vmr_step_strain_run(s, d, &so, 0, &sr), VMR_ERR_INVALID);
+    assert_null(strstr(vmr_error_detail(), "shorter"));
+    vmr_reversal_opts_default(&ro);
+    ro.strain_reverse = 1e30;
+    assert_int_equal(vmr_reversal_run(s, d, &ro, 0, &rr), VMR_ERR_INVALID);
+    assert_null(strstr(vmr_error_detail(), "shorter"));
+    vmr_step_strain_opts_default(&so);
+    so.gamma0 = 0;
     /* nothing to resume, no start */
     assert_int_equal(vmr_step_strain_run(NULL, d, &so, 1, &sr), VMR_ERR_INVALID);
     vmr_step_strain_opts_default(&so);
