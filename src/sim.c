@@ -493,7 +493,13 @@ void vmr_sim_reset_clock(vmr_sim *s)
     s->strain = 0.0;
     s->t1_count = 0;
     s->t1_refused = 0;
-    s->gdot = s->p.rate;
+    /* the rate a row at step 0 shows: under shear.mode = oscillatory that of
+     * the step before it, (gamma(0) - gamma(-dt)) / dt, as every later row
+     * shows the step that led to it (shear.rate is no rate of that mode); each
+     * step sets its own rate, so only that row sees this */
+    s->gdot = s->p.shear_mode == VMR_SHEAR_OSCILLATORY
+                  ? (vmr_shear_osc_strain(s, 0) - vmr_shear_osc_strain(s, -1)) / s->p.dt
+                  : s->p.rate;
     s->act.cache_step = -1;
 }
 

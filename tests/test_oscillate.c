@@ -411,6 +411,54 @@ static void test_stress_from_rest(void **state)
     assert_true(G[1][0] == G[0][0] && G[1][1] == G[0][1]);
 }
 
+/* Under strain control the first row's shear_rate is the rate of the step
+ * before it, gamma0 sin(omega dt) / dt, as every later row shows the step
+ * that led to it (docs/protocols.md); it was shear.rate, a key of rate
+ * control (0.1 here: 20 times the oscillation's largest rate, in
+ * lissajous.csv too with no transient cycle). */
+static void test_strain_first_row(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_params_default(&p);
+    p.initial = VMR_INITIAL_HEXAGONAL;
+    p.N = 36;
+    p.n_species = 1;
+    p.A0[0] = 1.0;
+    p.p0 = 3.6;
+    p.T = 0;
+    p.rate = 0.1;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
+    vmr_oscillate_opts o;
+    vmr_oscillate_opts_default(&o);
+    o.amplitude = 0.01;
+    o.omega = 0.5;
+    o.cycles = 2;
+    o.transient_cycles = 0;
+    char *dir = vmr_test_tmpdir("osc_first_row");
+    vmr_oscillate_result r;
+    assert_int_equal(vmr_oscillate_run(&s, dir, &o, 0, &r), VMR_OK);
+    double want = o.amplitude * sin(o.omega * p.dt) / p.dt;
+    const char *files[2] = {"timeseries.csv", "lissajous.csv"};
+    for (int k = 0; k < 2; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s", dir, files[k]);
+        vmr_table *t = NULL;
+        assert_int_equal(vmr_table_read(path, &t), VMR_OK);
+        double g0, g1;
+        int c = vmr_table_column(t, "shear_rate");
+        assert_int_equal(vmr_table_number(t, 0, c, 0, &g0), VMR_OK);
+        assert_int_equal(vmr_table_number(t, 1, c, 0, &g1), VMR_OK);
+        print_message("%s: first rows' shear_rate %.10g, %.10g (gamma0 sin(omega dt)/dt = %.10g)\n", files[k], g0, g1,
+                      want);
+        assert_true(fabs(g0 - want) <= 1e-9 * want);
+        vmr_table_free(&t);
+    }
+    vmr_harmonics_result_free(&r.h);
+    vmr_sim_free(&s);
+}
+
 /* result.json read back: a count (steps, cycles, ...) that is null or not a
  * whole number is refused (VMR_ERR_FORMAT), not converted (NaN to an
  * integer is undefined behaviour); a null modulus is NaN. */
@@ -607,6 +655,7 @@ int main(void)
         cmocka_unit_test(test_linear_regime),      cmocka_unit_test(test_cox_merz),
         cmocka_unit_test(test_stress_from_rest),
         cmocka_unit_test(test_result_read_counts),
+        cmocka_unit_test(test_strain_first_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -273,10 +273,13 @@ VMR_API double vmr_sim_cell_area(vmr_sim *s, int c);
 VMR_API double vmr_sim_cell_perimeter(vmr_sim *s, int c);
 VMR_API double vmr_sim_cell_A0(const vmr_sim *s, int c);
 
-/* Set the clock (step, time, strain, rate, T1 counters) to zero, e.g. after
- * preparation. The step is the counter of the thermal noise: a run continued
- * from a saved state must keep it (or change the noise stream or seed), else
- * it draws the same random numbers again. */
+/* Set the clock (step, time, strain, T1 counters) to zero, e.g. after
+ * preparation, and the shear rate to shear.rate (rate control; the initial
+ * rate of the feedback under stress control) or, under shear.mode =
+ * oscillatory, to the rate of the step before step 0. The step is the counter
+ * of the thermal noise: a run continued from a saved state must keep it (or
+ * change the noise stream or seed), else it draws the same random numbers
+ * again. */
 VMR_API void vmr_sim_reset_clock(vmr_sim *s);
 
 /* Save the state (geometry, topology, parameters, clock) atomically to path:
