@@ -158,13 +158,21 @@ static int result_read(const char *path, const rproto *P, vmr_sweep_point *pt, v
         const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, P->f[i].name);
         char *p = (char *)r + P->f[i].off;
         double x = cJSON_IsNumber(v) ? v->valuedouble : NAN;
-        ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
-        if (P->f[i].type == F_DBL)
+        if (P->f[i].type == F_DBL) {
+            ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
             *(double *)p = x;
-        else if (P->f[i].type == F_LONG)
-            *(long *)p = cJSON_IsNumber(v) ? (long)x : 0;
+            continue;
+        }
+        /* a count or flag (steps, flows): a whole number in range, never null
+         * (the writer has none; 0 would read as an arrested creep) */
+        double lim = P->f[i].type == F_LONG ? 9007199254740992.0 : 2147483647.0;
+        ok = cJSON_IsNumber(v) && x == floor(x) && fabs(x) <= lim;
+        if (!ok)
+            break;
+        if (P->f[i].type == F_LONG)
+            *(long *)p = (long)x;
         else
-            *(int *)p = cJSON_IsNumber(v) ? (int)x : 0;
+            *(int *)p = (int)x;
     }
     cJSON_Delete(o);
     return ok ? VMR_OK

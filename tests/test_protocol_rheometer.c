@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "testutil.h"
+#include "vmrheo/io.h"
 #include "vmrheo/point.h"
 #include "vmrheo/prepare.h"
 #include "vmrheo/rheometer.h"
@@ -432,6 +433,39 @@ static void test_refusals(void **state)
     vmr_sim_free(&s);
 }
 
+/* A sweep point's result.json whose count (steps, flows) is null, not whole
+ * or out of range is not a readable result (the point is not done), rather
+ * than read as 0 (flows 0: an arrested creep) or converted out of range. */
+static void test_point_result_counts(void **state)
+{
+    (void)state;
+    char *dir = vmr_test_tmpdir("rh_counts");
+    char pd[600], path[700];
+    snprintf(pd, sizeof pd, "%s/points/pt0000", dir);
+    assert_int_equal(vmr_mkdirs(pd), 0);
+    snprintf(path, sizeof path, "%s/result.json", pd);
+    static const char *head = "{\"protocol\": \"creep\", \"index\": 0, \"p0\": 3.7, \"T\": 0, \"seed\": \"1\", "
+                              "\"value\": 0.1, \"sigma0\": 0.1, \"strain_creep\": 1, \"compliance\": 10, "
+                              "\"compliance_late\": 10, \"creep_rate\": 0.01, \"creep_rate_err\": 0.001, "
+                              "\"viscosity\": 10, \"viscosity_err\": 1, \"strain_end\": 1, \"recovered_strain\": 0, "
+                              "\"recovered_fraction\": 0";
+    static const char *tails[] = {", \"flows\": 1, \"steps\": 1000}", ", \"flows\": null, \"steps\": 1000}",
+                                  ", \"flows\": 1, \"steps\": null}", ", \"flows\": 0.5, \"steps\": 1000}",
+                                  ", \"flows\": 1, \"steps\": 1e300}"};
+    for (int k = 0; k < 5; k++) {
+        FILE *f = fopen(path, "w");
+        assert_non_null(f);
+        fprintf(f, "%s%s\n", head, tails[k]);
+        fclose(f);
+        vmr_creep_result r;
+        vmr_sweep_point pt;
+        int done = vmr_creep_sweep_point_done(dir, 0, &pt, &r);
+        assert_int_equal(done, k == 0);
+        if (k == 0)
+            assert_true(r.flows == 1 && r.steps == 1000 && r.sigma0 == 0.1);
+    }
+}
+
 /* Points of `vmrheo sweep` (vmr_*_sweep_point_run): the result.json read
  * back is the run's summary bit for bit, with the point; two points of one
  * (p0, seed) share one prepared tissue (the same stress at the start) and
@@ -539,6 +573,7 @@ int main(void)
         cmocka_unit_test(test_creep_bifurcation),     cmocka_unit_test(test_reversal),
         cmocka_unit_test(test_resume_bitwise),        cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_sweep_points),
+        cmocka_unit_test(test_point_result_counts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
