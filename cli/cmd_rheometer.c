@@ -453,6 +453,10 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
                 add_num(j, "viscosity_err", x->viscosity_err);
                 cJSON_AddBoolToObject(j, "flows", x->flows);
                 add_num(j, "recovered_strain", x->recovered_strain);
+                if (!isfinite(x->creep_rate_err))
+                    vmr_cli_warn("creep at sigma0 %g: too few time-series rows in the late part of the creep for a "
+                                 "blocking error (a row every %ld steps): creep_rate_err is nan and flows is judged "
+                                 "on the late strain alone; lower run.output_every", x->sigma0, c->output_every);
                 if (!o.quiet)
                     vmr_cli_note("creep %d/%d (sigma0 %g): J(t1) = %.5g, creep rate %.4g +- %.2g, viscosity %.4g "
                                  "+- %.2g (%s), recovered strain %.4g", i + 1, n, x->sigma0, x->compliance,

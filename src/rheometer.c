@@ -377,7 +377,9 @@ int vmr_creep_run(const vmr_sim *start, const char *dir, const vmr_creep_opts *o
     r->viscosity = o->sigma0 / r->creep_rate;
     r->viscosity_err = fabs(r->viscosity) * r->creep_rate_err / fabs(r->creep_rate);
     double late_strain = i1 > i0 ? S->strain[i1 - 1] - S->strain[i0] : 0.0;
-    r->flows = isfinite(r->creep_rate_err) && fabs(r->creep_rate) > 3.0 * r->creep_rate_err &&
+    /* without a blocking error (too few late rows) the late strain alone
+     * decides: a creep that ran off by a strain of 100 did not arrest */
+    r->flows = (!isfinite(r->creep_rate_err) || fabs(r->creep_rate) > 3.0 * r->creep_rate_err) &&
                fabs(late_strain) >= o->flow_strain;
     r->strain_end = S->strain[S->n - 1];
     r->recovered_strain = r->strain_creep - r->strain_end;

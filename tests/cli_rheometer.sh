@@ -109,6 +109,17 @@ done
 [ "$killed" -ge 1 ] || fail "creep: no kill happened after a checkpoint"
 echo "creep: killed $killed times after a checkpoint, resumed bit for bit"
 
+# ---- a flowing creep with too few late rows for a blocking error (rows every 1000 steps): judged
+# on its late strain (it flowed by ~100), with a warning, not reported as arrested
+expect_status 0 "$V" creep "${DIS[@]}" --set creep.stress=0.5 --set creep.time=50 --set creep.recovery_time=1 \
+  --set run.output_every=1000 --out "$D/few"
+python3 - "$D/few/creep_summary.csv" <<'PY' || fail "a flowing creep with few rows was reported as arrested"
+import csv, sys
+r = next(csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if r["flows"] == "1" and r["creep_rate_err"] == "nan" else 1)
+PY
+grep -q "run.output_every" "$D/err" || fail "a creep without a blocking error: no warning naming run.output_every"
+
 # ---- a test that blows up (the feedback against sigma0 = 50): exit 1, run.json says failed with
 # the reason, no summary table; the test before it keeps its own outputs
 expect_status 1 "$V" creep "${DIS[@]}" --set creep.stress=0.01,50 --set creep.time=20 --set creep.recovery_time=5 \

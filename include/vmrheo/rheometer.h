@@ -50,8 +50,8 @@ typedef struct vmr_creep_opts {
     double t_recovery;    /* time at sigma = 0 after it (500; 0: no recovery; else at least one step) */
     double B;             /* feedback gain shear.B (> 0), or 0 to keep the simulation's (0) */
     double late_fraction; /* the creep rate is averaged over this last fraction of the creep (0.5) */
-    /* flows: the late creep rate exceeds three standard errors and carries at
-     * least this strain over the late part (0.02) */
+    /* flows: the late creep rate exceeds three standard errors (when it has
+     * one) and carries at least this strain over the late part (0.02) */
     double flow_strain;
     /* the segments' output, checkpoints, stop and progress (steps and strain
      * are set by the protocol) */
