@@ -268,6 +268,21 @@ static int reversal_plots(const char *out, const vmr_reversal_result *r, const c
 
 /* ------------------------------------------------------------------ the driver */
 
+/* a continuation: the "prepare" record of the run.json it continues, into root */
+static void keep_prep_json(cJSON *root, const char *rj)
+{
+    unsigned char *buf;
+    size_t len;
+    if (vmr_read_file(rj, &buf, &len) != 0)
+        return;
+    cJSON *old = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    cJSON *p = old ? cJSON_DetachItemFromObjectCaseSensitive(old, "prepare") : NULL;
+    if (p)
+        cJSON_AddItemToObject(root, "prepare", p);
+    cJSON_Delete(old);
+}
+
 static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *command, void (*help)(void))
 {
     run_opts o;
@@ -295,6 +310,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
                 if ((r = vmr_cli_point_check(&cc.p, VMR_SHEAR_STRESS, vals[i], "creep")) != 0)
                     return r;
             }
+        if ((r = vmr_cli_creep_length_check(c, &c->p, "creep")) != 0)
+            return r;
     } else if (kind == K_STARTUP) {
         n = c->su_rates.n ? c->su_rates.n : 1;
         for (int i = 0; i < n; i++)
@@ -303,7 +320,8 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             if (vals[i] == 0) {
                 vmr_cli_error("startup.rates (or shear.rate) must be nonzero");
                 return VMR_EXIT_USAGE;
-            } else if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[i], "startup")) != 0)
+            } else if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[i], "startup")) != 0 ||
+                       (r = vmr_cli_startup_length_check(c, &c->p, vals[i], "startup")) != 0)
                 return r;
         if (c->su_window % 2 == 0) {
             vmr_cli_error("startup.peak_window = %d must be odd (a centred moving average)", c->su_window);
@@ -315,13 +333,16 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
             vmr_cli_error("step_strain.gamma0 must be nonzero");
             return VMR_EXIT_USAGE;
         }
+        if ((r = vmr_cli_step_strain_length_check(c, &c->p, "step-strain")) != 0)
+            return r;
     } else {
         vals[0] = c->rv_rate > 0 ? c->rv_rate : c->p.rate;
         if (!(vals[0] > 0)) {
             vmr_cli_error("reversal.rate = %g (0: shear.rate = %g) must be positive", c->rv_rate, c->p.rate);
             return VMR_EXIT_USAGE;
         }
-        if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[0], "reversal")) != 0)
+        if ((r = vmr_cli_point_check(&c->p, VMR_SHEAR_RATE, vals[0], "reversal")) != 0 ||
+            (r = vmr_cli_reversal_length_check(c, &c->p, vals[0], "reversal")) != 0)
             return r;
     }
     if (o.force && o.from && vmr_cli_outdir_holds(o.out, o.from)) {
@@ -359,12 +380,14 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
     cJSON_AddStringToObject(root, "status", "running");
     if (prepared)
         vmr_cli_add_prep_json(root, &pi);
+    else if (resume)
+        keep_prep_json(root, rj); /* the tissue was prepared by the run this one continues */
     double Gref = vmr_sim_params(base)->initial == VMR_INITIAL_HEXAGONAL
                       ? vmr_hexagonal_shear_modulus(vmr_sim_params(base), vmr_sim_params(base)->stress_convention)
                       : NAN;
     if (isfinite(Gref))
         cJSON_AddNumberToObject(root, "hexagonal_G", Gref);
-    if (!resume && (r = vmr_cli_write_json(rj, root)) != 0) {
+    if ((r = vmr_cli_write_json(rj, root)) != 0) {
         vmr_cli_lib_error("writing run.json", r);
         cJSON_Delete(root);
         rc = VMR_EXIT_FAIL;
@@ -430,6 +453,10 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
                 add_num(j, "viscosity_err", x->viscosity_err);
                 cJSON_AddBoolToObject(j, "flows", x->flows);
                 add_num(j, "recovered_strain", x->recovered_strain);
+                if (!isfinite(x->creep_rate_err))
+                    vmr_cli_warn("creep at sigma0 %g: too few time-series rows in the late part of the creep for a "
+                                 "blocking error (a row every %ld steps): creep_rate_err is nan and flows is judged "
+                                 "on the late strain alone; lower run.output_every", x->sigma0, c->output_every);
                 if (!o.quiet)
                     vmr_cli_note("creep %d/%d (sigma0 %g): J(t1) = %.5g, creep rate %.4g +- %.2g, viscosity %.4g "
                                  "+- %.2g (%s), recovered strain %.4g", i + 1, n, x->sigma0, x->compliance,
@@ -528,6 +555,15 @@ static int rheo_main(int argc, char **argv, enum rheo_kind kind, const char *com
         rc = vmr_cli_segment_status(st, refused);
         if (rc == VMR_EXIT_INTERRUPTED)
             vmr_cli_note("interrupted; run the same command again to continue");
+        /* run.json must not go on saying "running" (the results of the tests done are in it) */
+        cJSON_ReplaceItemInObject(root, "status",
+                                  cJSON_CreateString(rc == VMR_EXIT_INTERRUPTED ? "interrupted" : "failed"));
+        if (rc == VMR_EXIT_INTERRUPTED)
+            cJSON_AddNullToObject(root, "reason");
+        else
+            cJSON_AddStringToObject(root, "reason", vmr_cli_first_error());
+        if ((r = vmr_cli_write_json(rj, root)) != 0)
+            vmr_cli_lib_error("writing run.json", r);
         cJSON_Delete(root);
         goto out;
     }

@@ -195,6 +195,11 @@ int vmr_oscillate_run(vmr_sim **s, const char *dir, const vmr_oscillate_opts *o,
         p.shear_mode = o->control;
         p.osc_amplitude = o->amplitude;
         p.osc_frequency = o->omega;
+        /* from rest, as the creep: the clock's reset sets the rate to shear.rate,
+         * which under stress control would be the feedback's initial rate (a
+         * kick by a key of rate control); the strain control sets each step's */
+        if (stress_control(o))
+            p.rate = 0.0;
         int st = vmr_sim_set_params(*s, &p);
         if (st)
             return vmr_fail_prefix(st, "oscillation parameters");
@@ -405,13 +410,21 @@ int vmr_oscillate_read(const char *path, vmr_oscillate_result *r)
         const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, fields[i].name);
         char *p = (char *)r + fields[i].off;
         double x = cJSON_IsNumber(v) ? v->valuedouble : NAN;
-        ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
-        if (fields[i].type == F_DBL)
+        if (fields[i].type == F_DBL) {
+            ok = cJSON_IsNumber(v) || cJSON_IsNull(v);
             *(double *)p = x;
-        else if (fields[i].type == F_LONG)
-            *(long *)p = (long)x;
-        else
-            *(int *)p = (int)x;
+        } else {
+            /* a count: a whole number in range (the writer never nulls one; NaN or
+             * 1e300 to an integer would be undefined behaviour) */
+            double lim = fields[i].type == F_LONG ? 9007199254740992.0 : 2147483647.0;
+            ok = cJSON_IsNumber(v) && x == floor(x) && fabs(x) <= lim;
+            if (!ok)
+                break;
+            if (fields[i].type == F_LONG)
+                *(long *)p = (long)x;
+            else
+                *(int *)p = (int)x;
+        }
     }
     cJSON_Delete(o);
     return ok ? VMR_OK
@@ -425,6 +438,12 @@ int vmr_oscillate_csv(const char *path, const vmr_oscillate_result *r, int n)
 
 int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, int n, const char *name,
                              const double *value)
+{
+    return vmr_oscillate_csv_points(path, r, NULL, n, name, value);
+}
+
+int vmr_oscillate_csv_points(const char *path, const vmr_oscillate_result *r, const int *point, int n,
+                             const char *name, const double *value)
 {
     if (name && !value)
         return vmr_fail(VMR_ERR_INVALID, "vmr_oscillate_csv_column: a column name without values");
@@ -445,7 +464,7 @@ int vmr_oscillate_csv_column(const char *path, const vmr_oscillate_result *r, in
         fprintf(f,
                 "%d,%s,%.10g,%.10g,%.10g,%.10g,%.6g,%.10g,%.6g,%.10g,%.6g,%.10g,%.6g,%.10g,%.10g,%.6g,%.10g,%.6g,"
                 "%.10g,%.10g,%.10g,%d,%.10g,%.10g,%llu,%ld,%ld",
-                i, x->control == VMR_SHEAR_OSC_STRESS ? "stress" : "strain", x->amplitude,
+                point ? point[i] : i, x->control == VMR_SHEAR_OSC_STRESS ? "stress" : "strain", x->amplitude,
                 x->control == VMR_SHEAR_OSC_STRESS ? h->gamma_amp : x->amplitude, x->omega,
                 h->G_storage, h->G_storage_err, h->G_loss, h->G_loss_err, h->G_star, h->G_star_err, h->tan_delta,
                 h->tan_delta_err, h->delta, h->I3_I1, h->I3_I1_err, h->I5_I1, h->I5_I1_err, h->sigma_amp,

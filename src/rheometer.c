@@ -191,7 +191,11 @@ static int start_copy(const vmr_sim *start, vmr_sim **s)
     return start ? vmr_sim_copy(start, s) : VMR_OK;
 }
 
-static long steps_of(double time, double dt) { return (long)llround(time / dt); }
+/* The steps of a phase of n = time / dt (or strain / (|rate| dt)) steps,
+ * rounded; -1 beyond VMR_PHASE_STEPS_MAX, where llround would be out of the
+ * range of a long (its value unspecified) and no run would end anyway. */
+#define VMR_PHASE_STEPS_MAX 4e15
+static long steps_of(double n) { return n < VMR_PHASE_STEPS_MAX ? (long)llround(n) : -1; }
 
 /* mean of x[i0 .. i1-1] and its blocking error (NAN with fewer than 8 rows) */
 static void late_mean(const double *x, int i0, int i1, double *mean, double *err)
@@ -326,10 +330,16 @@ int vmr_creep_run(const vmr_sim *start, const char *dir, const vmr_creep_opts *o
     }
     long n1, n2;
     shear_set c1 = {VMR_SHEAR_STRESS, 0, o->sigma0, o->B, 0}, c2 = {VMR_SHEAR_STRESS, 0, 0.0, o->B, 1};
-    n1 = steps_of(o->t_creep, dt);
-    n2 = steps_of(o->t_recovery, dt);
+    n1 = steps_of(o->t_creep / dt);
+    n2 = steps_of(o->t_recovery / dt);
+    if (n1 < 0 || n2 < 0)
+        return vmr_fail(VMR_ERR_INVALID, "creep: t_creep = %g and t_recovery = %g at dt = %g need more than %g steps",
+                        o->t_creep, o->t_recovery, dt, VMR_PHASE_STEPS_MAX);
     if (n1 < 1)
         return vmr_fail(VMR_ERR_INVALID, "creep: t_creep = %g is shorter than a step (dt = %g)", o->t_creep, dt);
+    if (o->t_recovery > 0 && n2 < 1) /* 0 is no recovery; this one would be dropped silently */
+        return vmr_fail(VMR_ERR_INVALID, "creep: t_recovery = %g is shorter than a step (dt = %g; 0: no recovery)",
+                        o->t_recovery, dt);
     vmr_sim *s = NULL;
     if ((st = start_copy(start, &s)) != 0)
         return st;
@@ -367,7 +377,9 @@ int vmr_creep_run(const vmr_sim *start, const char *dir, const vmr_creep_opts *o
     r->viscosity = o->sigma0 / r->creep_rate;
     r->viscosity_err = fabs(r->viscosity) * r->creep_rate_err / fabs(r->creep_rate);
     double late_strain = i1 > i0 ? S->strain[i1 - 1] - S->strain[i0] : 0.0;
-    r->flows = isfinite(r->creep_rate_err) && fabs(r->creep_rate) > 3.0 * r->creep_rate_err &&
+    /* without a blocking error (too few late rows) the late strain alone
+     * decides: a creep that ran off by a strain of 100 did not arrest */
+    r->flows = (!isfinite(r->creep_rate_err) || fabs(r->creep_rate) > 3.0 * r->creep_rate_err) &&
                fabs(late_strain) >= o->flow_strain;
     r->strain_end = S->strain[S->n - 1];
     r->recovered_strain = r->strain_creep - r->strain_end;
@@ -486,7 +498,10 @@ int vmr_startup_run(const vmr_sim *start, const char *dir, const vmr_startup_opt
     double dt = phase_dt(start, dir, "startup");
     if (!(dt > 0))
         return vmr_fail(VMR_ERR_NOTFOUND, "start-up in %s: nothing to resume and no start state", dir);
-    long n = (long)llround(o->strain / (fabs(o->rate) * dt));
+    long n = steps_of(o->strain / (fabs(o->rate) * dt));
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "start-up: strain %g at rate %g needs more than %g steps", o->strain,
+                        o->rate, VMR_PHASE_STEPS_MAX);
     if (n < 1)
         return vmr_fail(VMR_ERR_INVALID, "start-up: strain %g at rate %g is shorter than a step", o->strain, o->rate);
     if (start) {
@@ -658,7 +673,10 @@ int vmr_step_strain_run(const vmr_sim *start, const char *dir, const vmr_step_st
     double dt = phase_dt(start, dir, "relax");
     if (!(dt > 0))
         return vmr_fail(VMR_ERR_NOTFOUND, "step strain in %s: nothing to resume and no start state", dir);
-    long n = steps_of(o->t_relax, dt);
+    long n = steps_of(o->t_relax / dt);
+    if (n < 0)
+        return vmr_fail(VMR_ERR_INVALID, "step strain: t_relax = %g needs more than %g steps", o->t_relax,
+                        VMR_PHASE_STEPS_MAX);
     if (n < 1)
         return vmr_fail(VMR_ERR_INVALID, "step strain: t_relax = %g is shorter than a step", o->t_relax);
     vmr_sim *s = NULL;
@@ -770,7 +788,10 @@ int vmr_reversal_run(const vmr_sim *start, const char *dir, const vmr_reversal_o
     double dt = phase_dt(start, dir, "forward");
     if (!(dt > 0))
         return vmr_fail(VMR_ERR_NOTFOUND, "reversal in %s: nothing to resume and no start state", dir);
-    long n1 = (long)llround(o->strain_forward / (o->rate * dt)), n2 = (long)llround(o->strain_reverse / (o->rate * dt));
+    long n1 = steps_of(o->strain_forward / (o->rate * dt)), n2 = steps_of(o->strain_reverse / (o->rate * dt));
+    if (n1 < 0 || n2 < 0)
+        return vmr_fail(VMR_ERR_INVALID, "reversal: strains %g and %g at rate %g need more than %g steps",
+                        o->strain_forward, o->strain_reverse, o->rate, VMR_PHASE_STEPS_MAX);
     if (n1 < 1 || n2 < 1)
         return vmr_fail(VMR_ERR_INVALID, "reversal: a phase shorter than a step");
     if (start) {

@@ -72,6 +72,16 @@ expect_status 0 "$V" oscillate "${COMMON[@]}" --amplitudes 0.02,0.2 --set run.ch
 cmp -s "$D/ref/oscillate.csv" "$D/stop/oscillate.csv" || fail "the continued sweep differs from the straight one (stop status $st)"
 cmp -s "$D/ref/points/p001/lissajous.csv" "$D/stop/points/p001/lissajous.csv" || fail "continued Lissajous data differ"
 
+# a stress-controlled point from rest (shear.rate = 0 sets the feedback's initial rate; run.strain,
+# vmrheo run's length, is not this command's)
+expect_status 0 "$V" oscillate "${COMMON[@]}" --set oscillate.control=stress --set shear.amplitude=1e-3 \
+  --set shear.rate=0 --out "$D/rest"
+python3 - "$D/rest/points/p000/timeseries.csv" <<'EOF' || fail "rest: the stress-controlled point did not start at rate 0"
+import csv, sys
+r = next(csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if float(r["shear_rate"]) == 0.0 else 1)
+EOF
+
 # a frequency sweep (one point from a saved state)
 expect_status 0 "$V" oscillate "${COMMON[@]}" --from "$D/amp/prepared.state" --set shear.amplitude=0.05 \
   --frequencies=0.3 --out "$D/freq"
@@ -104,6 +114,21 @@ expect_status 0 "$V" sweep "${COMMON[@]}" --set sweep.protocol=oscillate --set s
 cmp -s "$D/sw.csv" "$D/sw/sweep.csv" || fail "a finished oscillation sweep run again changed its table"
 expect_status 2 "$V" sweep "${COMMON[@]}" --set sweep.protocol=oscillate --set sweep.values=0.2,-1 --out "$D/swbad"
 grep -q "amplitude" "$D/err" || fail "sweep: a negative amplitude: message"
+
+# a sweep whose first points fail (T = 3 at dt = 0.045 blows up): sweep.csv has the finished points
+# under their own indices (points/ptNNNN, manifest.json), not renumbered from 0
+expect_status 1 "$V" sweep --set tissue.N=36 --set prepare.time_hot=2 --set dynamics.dt=0.045 --quiet \
+  --set shear.frequency=0.5 --set oscillate.cycles=2 --set oscillate.transient_cycles=0 \
+  --set sweep.protocol=oscillate --set sweep.T=3,1e-3 --set sweep.values=0.01,0.02 --set sweep.workers=1 --out "$D/swfail"
+python3 - "$D/swfail" <<'EOF' || fail "a sweep with failed points: sweep.csv numbers its points wrongly"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/sweep.csv")))
+m = json.load(open(sys.argv[1] + "/manifest.json"))
+done = [p["index"] for p in m["points"] if p["state"] == "done"]
+assert done == [2, 3], done
+assert [int(r["point"]) for r in rows] == done, [r["point"] for r in rows]
+assert [float(r["T"]) for r in rows] == [1e-3, 1e-3]
+EOF
 
 # bad input: exit 2 with a message naming the key
 expect_status 2 "$V" oscillate "${COMMON[@]}" --amplitudes 0.1 --frequencies 0.1 --out "$D/bad1"

@@ -97,9 +97,46 @@ for phase in creep recovery; do
   for f in creep_summary.csv points/p000/creep.csv points/p001/creep.csv points/p001/recovery/final.state; do
     cmp -s "$D/ref/$f" "$K/$f" || fail "creep killed in the $phase phase: $f differs from the uninterrupted run's"
   done
+  # the continuation's run.json keeps the record of the preparation (the tissue was prepared by the first run)
+  python3 - "$D/ref/run.json" "$K/run.json" <<'PY' || fail "creep killed in the $phase phase: run.json lost its prepare record"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert b["status"] == "done", b["status"]
+assert "prepare" in b, sorted(b)
+assert all(a["prepare"][k] == b["prepare"][k] for k in ("hot_steps", "fire_iterations", "converged", "energy"))
+PY
 done
 [ "$killed" -ge 1 ] || fail "creep: no kill happened after a checkpoint"
 echo "creep: killed $killed times after a checkpoint, resumed bit for bit"
+
+# ---- a flowing creep with too few late rows for a blocking error (rows every 1000 steps): judged
+# on its late strain (it flowed by ~100), with a warning, not reported as arrested
+expect_status 0 "$V" creep "${DIS[@]}" --set creep.stress=0.5 --set creep.time=50 --set creep.recovery_time=1 \
+  --set run.output_every=1000 --out "$D/few"
+python3 - "$D/few/creep_summary.csv" <<'PY' || fail "a flowing creep with few rows was reported as arrested"
+import csv, sys
+r = next(csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if r["flows"] == "1" and r["creep_rate_err"] == "nan" else 1)
+PY
+grep -q "run.output_every" "$D/err" || fail "a creep without a blocking error: no warning naming run.output_every"
+
+# ---- a test that blows up (the feedback against sigma0 = 50): exit 1, run.json says failed with
+# the reason, no summary table; the test before it keeps its own outputs
+expect_status 1 "$V" creep "${DIS[@]}" --set creep.stress=0.01,50 --set creep.time=20 --set creep.recovery_time=5 \
+  --out "$D/blow"
+[ "$(status_of "$D/blow/run.json")" = failed ] || fail "a failed creep: run.json status is $(status_of "$D/blow/run.json")"
+python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['reason']; sys.exit(0 if 'blow-up' in r else 1)" \
+  "$D/blow/run.json" || fail "a failed creep: run.json has no reason naming the blow-up"
+[ ! -e "$D/blow/creep_summary.csv" ] || fail "a failed creep wrote its summary table"
+[ -s "$D/blow/points/p000/creep.csv" ] || fail "a failed creep: the finished test before it lost its series"
+
+# ---- shear.rate = 0 (a tissue at rest before the test) is a configuration of these commands:
+# run.strain is vmrheo run's length and none of theirs
+expect_status 0 "$V" creep "${HEX[@]}" --set shear.rate=0 --set creep.stress=1e-4 --set creep.time=2 \
+  --set creep.recovery_time=1 --out "$D/rest_creep"
+expect_status 0 "$V" step-strain "${HEX[@]}" --set shear.rate=0 --set step_strain.time=1 --out "$D/rest_step"
+expect_status 2 "$V" run "${HEX[@]}" --set shear.rate=0 --out "$D/rest_run"
+grep -q "run.strain" "$D/err" || fail "vmrheo run at shear.rate = 0 without run.steps: message does not name run.strain"
 
 # ---- bad input: exit 2, nothing run
 expect_status 2 "$V" creep "${DIS[@]}" --set creep.stress=0 --out "$D/bad1"
@@ -113,7 +150,20 @@ grep -q "step_strain.gamma0" "$D/err" || fail "gamma0 out of range: message does
 expect_status 2 "$V" reversal "${DIS[@]}" --set reversal.late_fraction=0 --out "$D/bad6"
 expect_status 2 "$V" reversal "${DIS[@]}" --set shear.rate=0 --out "$D/bad7"
 expect_status 2 "$V" creep "${DIS[@]}" --set creep.stress=0.01 --set shear.B=1e9 --out "$D/bad8"
-for k in 1 2 3 4 5 6 7 8; do [ ! -e "$D/bad$k/prepared.state" ] || fail "bad input $k: work was done"; done
+# a test phase shorter than one step (dynamics.dt = 0.01): refused before any work, naming its key
+expect_status 2 "$V" creep "${DIS[@]}" --set creep.time=0.004 --out "$D/bad9"
+grep -q "creep.time" "$D/err" || fail "creep shorter than a step: message does not name creep.time"
+expect_status 2 "$V" creep "${DIS[@]}" --set creep.recovery_time=0.004 --out "$D/bad13"
+grep -q "creep.recovery_time" "$D/err" || fail "recovery shorter than a step: message does not name the key"
+expect_status 2 "$V" step-strain "${DIS[@]}" --set step_strain.time=1e12 --set dynamics.dt=1e-6 --out "$D/bad14"
+grep -q "step_strain.time.*more than" "$D/err" || fail "a relaxation of 1e18 steps: message"
+expect_status 2 "$V" step-strain "${DIS[@]}" --set step_strain.time=0.004 --out "$D/bad10"
+grep -q "step_strain.time" "$D/err" || fail "relaxation shorter than a step: message does not name step_strain.time"
+expect_status 2 "$V" startup "${DIS[@]}" --set startup.rates=0.1,1e-3 --set startup.strain=1e-4 --out "$D/bad11"
+grep -q "startup.strain" "$D/err" || fail "start-up shorter than a step: message does not name startup.strain"
+expect_status 2 "$V" reversal "${DIS[@]}" --set reversal.rate=0.1 --set reversal.strain_reverse=1e-4 --out "$D/bad12"
+grep -q "reversal.strain_reverse" "$D/err" || fail "reversal shorter than a step: message does not name the key"
+for k in 1 2 3 4 5 6 7 8 9 10 11 12 13 14; do [ ! -e "$D/bad$k/prepared.state" ] || fail "bad input $k: work was done"; done
 # another configuration in a finished directory: refused, nothing changed
 cp "$D/ref/creep_summary.csv" "$D/sum.before"
 expect_status 2 "$V" creep "${CR[@]}" --set creep.time=41 --out "$D/ref"

@@ -13,6 +13,7 @@
 #include "vmrheo/io.h"
 #include "vmrheo/point.h"
 #include "vmrheo/prepare.h"
+#include "vmrheo/table.h"
 
 #define TWO_PI 6.283185307179586476925286766559
 
@@ -360,6 +361,148 @@ static void test_hex_oscillation(void **state)
     vmr_sim_free(&s);
 }
 
+/* A stress-controlled oscillation starts from rest, as the creep does: the
+ * feedback's initial rate is 0, not the rate-control key shear.rate of the
+ * state's parameters (0.1 here: a kick that rang through the kept cycles and
+ * moved G' of the hexagonal tissue by 2 % and G'' by 30 %). The run with
+ * shear.rate = 0.1 is the one with 0, bit for bit. */
+static void test_stress_from_rest(void **state)
+{
+    (void)state;
+    double G[2][2];
+    for (int k = 0; k < 2; k++) {
+        vmr_params p;
+        vmr_params_default(&p);
+        p.initial = VMR_INITIAL_HEXAGONAL;
+        p.N = 36;
+        p.n_species = 1;
+        p.A0[0] = 1.0;
+        p.p0 = 3.6;
+        p.T = 0;
+        p.rate = k ? 0.1 : 0.0;
+        vmr_sim *s = NULL;
+        assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
+        vmr_oscillate_opts o;
+        vmr_oscillate_opts_default(&o);
+        o.control = VMR_SHEAR_OSC_STRESS;
+        o.amplitude = 1e-3;
+        o.omega = 0.2;
+        o.cycles = 4;
+        o.transient_cycles = 2;
+        char *dir = vmr_test_tmpdir(k ? "osc_rest_kick" : "osc_rest");
+        vmr_oscillate_result r;
+        assert_int_equal(vmr_oscillate_run(&s, dir, &o, 0, &r), VMR_OK);
+        G[k][0] = r.h.G_storage;
+        G[k][1] = r.h.G_loss;
+        print_message("stress control, shear.rate = %g: G' %.9g +- %.2g, G'' %.6g +- %.2g\n", p.rate, r.h.G_storage,
+                      r.h.G_storage_err, r.h.G_loss, r.h.G_loss_err);
+        /* the first row: at rest */
+        char path[512];
+        snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+        vmr_table *t = NULL;
+        assert_int_equal(vmr_table_read(path, &t), VMR_OK);
+        double g0;
+        assert_int_equal(vmr_table_number(t, 0, vmr_table_column(t, "shear_rate"), 0, &g0), VMR_OK);
+        assert_true(g0 == 0.0);
+        vmr_table_free(&t);
+        vmr_harmonics_result_free(&r.h);
+        vmr_sim_free(&s);
+    }
+    assert_true(G[1][0] == G[0][0] && G[1][1] == G[0][1]);
+}
+
+/* Under strain control the first row's shear_rate is the rate of the step
+ * before it, gamma0 sin(omega dt) / dt, as every later row shows the step
+ * that led to it (docs/protocols.md); it was shear.rate, a key of rate
+ * control (0.1 here: 20 times the oscillation's largest rate, in
+ * lissajous.csv too with no transient cycle). */
+static void test_strain_first_row(void **state)
+{
+    (void)state;
+    vmr_params p;
+    vmr_params_default(&p);
+    p.initial = VMR_INITIAL_HEXAGONAL;
+    p.N = 36;
+    p.n_species = 1;
+    p.A0[0] = 1.0;
+    p.p0 = 3.6;
+    p.T = 0;
+    p.rate = 0.1;
+    vmr_sim *s = NULL;
+    assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
+    vmr_oscillate_opts o;
+    vmr_oscillate_opts_default(&o);
+    o.amplitude = 0.01;
+    o.omega = 0.5;
+    o.cycles = 2;
+    o.transient_cycles = 0;
+    char *dir = vmr_test_tmpdir("osc_first_row");
+    vmr_oscillate_result r;
+    assert_int_equal(vmr_oscillate_run(&s, dir, &o, 0, &r), VMR_OK);
+    double want = o.amplitude * sin(o.omega * p.dt) / p.dt;
+    const char *files[2] = {"timeseries.csv", "lissajous.csv"};
+    for (int k = 0; k < 2; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s", dir, files[k]);
+        vmr_table *t = NULL;
+        assert_int_equal(vmr_table_read(path, &t), VMR_OK);
+        double g0, g1;
+        int c = vmr_table_column(t, "shear_rate");
+        assert_int_equal(vmr_table_number(t, 0, c, 0, &g0), VMR_OK);
+        assert_int_equal(vmr_table_number(t, 1, c, 0, &g1), VMR_OK);
+        print_message("%s: first rows' shear_rate %.10g, %.10g (gamma0 sin(omega dt)/dt = %.10g)\n", files[k], g0, g1,
+                      want);
+        assert_true(fabs(g0 - want) <= 1e-9 * want);
+        vmr_table_free(&t);
+    }
+    vmr_harmonics_result_free(&r.h);
+    vmr_sim_free(&s);
+}
+
+/* result.json read back: a count (steps, cycles, ...) that is null or not a
+ * whole number is refused (VMR_ERR_FORMAT), not converted (NaN to an
+ * integer is undefined behaviour); a null modulus is NaN. */
+static void test_result_read_counts(void **state)
+{
+    (void)state;
+    vmr_oscillate_result r, back;
+    memset(&r, 0, sizeof r);
+    r.control = VMR_SHEAR_OSCILLATORY;
+    r.amplitude = 0.01;
+    r.omega = 0.02;
+    r.steps = 1000;
+    r.output_every = 10;
+    r.transient_cycles = 2;
+    r.h.cycles = 8;
+    r.h.G_storage = 0.1;
+    r.h.G_storage_err = NAN;
+    r.seed = 7;
+    char *dir = vmr_test_tmpdir("osc_read");
+    char path[512];
+    snprintf(path, sizeof path, "%s/result.json", dir);
+    assert_int_equal(vmr_oscillate_write(path, &r), VMR_OK);
+    assert_int_equal(vmr_oscillate_read(path, &back), VMR_OK);
+    assert_true(back.steps == 1000 && back.h.cycles == 8 && back.h.G_storage == 0.1 && isnan(back.h.G_storage_err));
+    static const char *bad[] = {"\"cycles\":\tnull", "\"steps\":\tnull", "\"cycles\":\t2.5", "\"steps\":\t1e300"};
+    static const char *good[] = {"\"cycles\":\t8", "\"steps\":\t1000", "\"cycles\":\t8", "\"steps\":\t1000"};
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(vmr_oscillate_write(path, &r), VMR_OK);
+        FILE *f = fopen(path, "r");
+        char txt[8192];
+        size_t len = fread(txt, 1, sizeof txt - 1, f);
+        fclose(f);
+        txt[len] = 0;
+        char *at = strstr(txt, good[k]);
+        assert_non_null(at);
+        char out[8192];
+        snprintf(out, sizeof out, "%.*s%s%s", (int)(at - txt), txt, bad[k], at + strlen(good[k]));
+        f = fopen(path, "w");
+        fputs(out, f);
+        fclose(f);
+        assert_int_equal(vmr_oscillate_read(path, &back), VMR_ERR_FORMAT);
+    }
+}
+
 /* ---- the disordered tissue: statistical tests ---- */
 
 /* prepared disordered tissue of 64 cells (hot run, quench, FIRE) at p0, then T */
@@ -510,6 +653,9 @@ int main(void)
         cmocka_unit_test(test_mode_resume),        cmocka_unit_test(test_hex_energy_modulus),
         cmocka_unit_test(test_hex_oscillation),    cmocka_unit_test(test_protocol_resume),
         cmocka_unit_test(test_linear_regime),      cmocka_unit_test(test_cox_merz),
+        cmocka_unit_test(test_stress_from_rest),
+        cmocka_unit_test(test_result_read_counts),
+        cmocka_unit_test(test_strain_first_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
