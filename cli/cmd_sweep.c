@@ -178,9 +178,11 @@ static int steady_table(const run_opts *o, int n, int *state, const char *csv)
 {
     vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
     double *kv = calloc((size_t)(n > 0 ? n : 1), sizeof *kv);
-    if (!res || !kv) {
+    int *idx = calloc((size_t)(n > 0 ? n : 1), sizeof *idx);
+    if (!res || !kv || !idx) {
         free(res);
         free(kv);
+        free(idx);
         return VMR_ERR_NOMEM;
     }
     int k = 0;
@@ -188,12 +190,14 @@ static int steady_table(const run_opts *o, int n, int *state, const char *csv)
         if (vmr_sweep_point_done(o->out, i, &res[k])) {
             state[i] = ST_DONE;
             kv[k] = key_of ? key_of[i] : 0;
+            idx[k] = i; /* the point's index, whatever points before it failed */
             k++;
         }
     /* a sweep over a key: its column, named by the key, at the end */
-    int st = key_of ? vmr_points_csv_column(csv, res, k, o->cfg.sw_key, kv) : vmr_points_csv(csv, res, k);
+    int st = vmr_points_csv_points(csv, res, idx, k, key_of ? o->cfg.sw_key : NULL, key_of ? kv : NULL);
     free(res);
     free(kv);
+    free(idx);
     return st;
 }
 

@@ -366,6 +366,12 @@ int vmr_points_csv(const char *path, const vmr_point_result *r, int n)
 
 int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, const char *name, const double *value)
 {
+    return vmr_points_csv_points(path, r, NULL, n, name, value);
+}
+
+int vmr_points_csv_points(const char *path, const vmr_point_result *r, const int *point, int n, const char *name,
+                          const double *value)
+{
     if (name && !value)
         return vmr_fail(VMR_ERR_INVALID, "vmr_points_csv_column: a column name without values");
     char *buf = NULL;
@@ -383,7 +389,7 @@ int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, co
         const vmr_point_result *x = r + i;
         const char *dn = vmr_point_direction_name(x->direction);
         fprintf(f, "%d,%s,%s,%.10g,%.10g,%.10g,%llu,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%ld,%d,%s,%d,%d,%.6g,%.6g,%.6g,%.3g,%.6g,%.3g,%d,%d,%ld",
-                i, x->control == VMR_SHEAR_STRESS ? "stress" : "rate", dn[0] ? dn : "-", x->target, x->p0, x->T,
+                point ? point[i] : i, x->control == VMR_SHEAR_STRESS ? "stress" : "rate", dn[0] ? dn : "-", x->target, x->p0, x->T,
                 (unsigned long long)x->seed, x->sigma, x->sigma_err, x->gdot, x->gdot_err, x->eta, x->eta_err,
                 x->strain, x->steps, x->steady, x->steady ? "ok" : (x->reason == 2 ? "drift" : "too_short"),
                 x->n_blocks, x->plateau, x->drift, x->t1_rate, x->fsolid_p, x->fsolid_p_err, x->fsolid_s,

@@ -164,6 +164,22 @@ check "key_values without a key refused" "[ $rc -eq 2 ] && grep -q 'sweep.key is
 "$V" sweep "$T/key.ini" --out "$T/keyu" --set sweep.key=active.distribution --quiet 2> "$T/keyu.err"; rc=$?
 check "a choice key refused (not numeric)" "[ $rc -eq 2 ] && grep -q 'not a numeric key' '$T/keyu.err'"
 
+# failed points are left out of sweep.csv, and the others keep their own
+# indices in its point column (points/ptNNNN, manifest.json): T = 3 blows up
+"$V" sweep --set tissue.N=36 --set prepare.time_hot=2 --set sweep.T=3,1e-3 --set sweep.values=0.01,0.02 \
+  --set flowcurve.point_strain=0.2 --set flowcurve.transient_strain=0.05 --set sweep.workers=1 --quiet \
+  --out "$T/fail" 2> "$T/fail.err"; rc=$?
+check "a sweep with failed points exits 1" "[ $rc -eq 1 ]"
+check "sweep.csv numbers the finished points by their indices" "python3 - '$T/fail' <<'EOF'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + '/sweep.csv')))
+m = json.load(open(sys.argv[1] + '/manifest.json'))
+done = [p['index'] for p in m['points'] if p['state'] == 'done']
+assert done == [2, 3], done
+assert [int(r['point']) for r in rows] == done, [r['point'] for r in rows]
+assert [float(r['T']) for r in rows] == [1e-3, 1e-3]
+EOF"
+
 rm -rf "$T"
 [ $fail -eq 0 ] && echo "cli_sweep: all passed" || echo "cli_sweep: FAILED"
 exit $fail

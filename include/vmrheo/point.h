@@ -120,6 +120,11 @@ VMR_API int vmr_points_csv(const char *path, const vmr_point_result *r, int n);
  * row i (a sweep over a configuration key); name NULL: vmr_points_csv. */
 VMR_API int vmr_points_csv_column(const char *path, const vmr_point_result *r, int n, const char *name,
                                   const double *value);
+/* The same with point[i] in the point column of row i (the point's index in
+ * its sweep, e.g. when failed or pending points are left out; NULL: the row
+ * numbers). */
+VMR_API int vmr_points_csv_points(const char *path, const vmr_point_result *r, const int *point, int n,
+                                  const char *name, const double *value);
 
 #ifdef __cplusplus
 }

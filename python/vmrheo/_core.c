@@ -2441,8 +2441,9 @@ static PyObject *py_sweep_merge(PyObject *mod, PyObject *args)
         return NULL;
     const char *dir = PyBytes_AS_STRING(pathobj);
     vmr_point_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    int *idx = calloc((size_t)(n > 0 ? n : 1), sizeof *idx);
     PyObject *done = PyList_New(0), *ret = NULL;
-    if (!res || !done) {
+    if (!res || !idx || !done) {
         PyErr_NoMemory();
         goto out;
     }
@@ -2455,17 +2456,18 @@ static PyObject *py_sweep_merge(PyObject *mod, PyObject *args)
                 goto out;
             }
             Py_DECREF(v);
-            k++;
+            idx[k++] = i; /* the point column: its index, whatever points before it failed */
         }
     char csv[4096];
     snprintf(csv, sizeof csv, "%s/sweep.csv", dir);
-    int st = vmr_points_csv(csv, res, k);
+    int st = vmr_points_csv_points(csv, res, idx, k, NULL, NULL);
     if (st)
         raise_status(st, "writing sweep.csv");
     else
         ret = Py_BuildValue("(NO)", PyUnicode_DecodeFSDefault(csv), done);
 out:
     free(res);
+    free(idx);
     Py_XDECREF(done);
     Py_DECREF(pathobj);
     return ret;
