@@ -12,9 +12,10 @@ usage: bench/mca_estimate.py BENCH [--cpu znver3] [--n 100] [--steps 5000]
 BENCH is a vmr_bench binary (not a wrapper script: the instruction addresses
 are read from it). It runs twice under callgrind, STEPS and 2 STEPS steps,
 and the difference per vertex-step drops the tissue's creation. For every
-innermost loop (a backward jump with no other inside it) the loop body goes
-to llvm-mca, and its cycles per iteration times the iterations per
-vertex-step is that loop's share; instructions outside innermost loops (the
+innermost loop (a backward jump with no other inside it; overlapping ones, a
+rotated loop's, as one region) the loop body goes to llvm-mca, and its
+cycles per instruction times the instructions it ran per vertex-step is that
+loop's share; instructions outside innermost loops (the
 loops' set-up, the step's serial code) are counted at --outer-ipc
 instructions per cycle (default 2). Prints one line per function, then the
 sum. It is a model: it knows neither cache misses, nor branch
@@ -120,8 +121,15 @@ def innermost_loops(ins):
         tgt = int(m.group(1), 16)
         if tgt < a and tgt in index and ins[index[tgt]][2] == fn:
             loops.append((index[tgt], i))
-    inner = [l for l in loops if not any(o != l and l[0] <= o[0] and o[1] < l[1] for o in loops)]
-    return inner
+    inner = sorted(l for l in loops if not any(o != l and l[0] <= o[0] and o[1] < l[1] for o in loops))
+    # a rotated loop has two backward jumps over overlapping ranges: one region
+    merged = []
+    for lo, hi in inner:
+        if merged and lo <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(hi, merged[-1][1]))
+        else:
+            merged.append((lo, hi))
+    return merged
 
 
 def mca_cycles(body, cpu):
@@ -169,19 +177,19 @@ def main():
     fn_out = collections.Counter()
     unmodelled = 0.0
     for lo, hi in innermost_loops(ins):
-        iters = per.get(ins[hi][0], 0.0)  # the closing jump runs once per iteration
-        if iters < 1e-3:
-            continue
         body = [t for _, t, _ in ins[lo:hi + 1]]
         fn = ins[lo][2]
         n_ins = sum(per.get(x[0], 0.0) for x in ins[lo:hi + 1])
-        if any(t.startswith("call") for t in body):
-            continue  # counted with the outer code
+        if n_ins < 1e-3 or any(t.startswith("call") for t in body):
+            continue  # not run, or counted with the outer code
         c = mca_cycles(body, a.cpu)
         if c is None:
             unmodelled += n_ins
             continue
-        fn_cyc[fn] += c * iters
+        # the body's cycles per instruction times the instructions it ran (for
+        # a simple loop: cycles per iteration times iterations; a region of
+        # paths runs them at the body's mean rate)
+        fn_cyc[fn] += c / len(body) * n_ins
         fn_ins[fn] += n_ins
         in_loop.update(x[0] for x in ins[lo:hi + 1])
     fn_of = {addr: fn for addr, _, fn in ins}
