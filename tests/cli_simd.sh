@@ -31,6 +31,15 @@ for mode in rate stress rate_noise1; do
   done
   echo "ok   $mode: $levels identical ($t1 T1s)"
 done
+# an odd N: nv = 2N is not a multiple of 4, so the vertex loop's 4-lane
+# kernel (src/force_area_perimeter.c) ends in its scalar tail
+"$V" prepare "${COMMON[@]}" --set tissue.N=99 --out "$D/prep99" || fail "prepare N=99"
+for lv in $levels; do
+  VMR_SIMD=$lv "$V" run "${COMMON[@]}" --set tissue.N=99 --set run.steps=2000 --from "$D/prep99/prepared.state" \
+    --out "$D/n99-$lv" || fail "N=99 run at $lv"
+  cmp -s "$D/n99-generic/final.state" "$D/n99-$lv/final.state" || fail "N=99: final state at $lv differs from generic"
+done
+echo "ok   N=99 (a vertex count not a multiple of 4): $levels identical"
 grep -q '"noise":[[:space:]]*1' "$D/rate_noise1-generic/run.json" || fail "run.json does not record dynamics.noise = 1"
 grep -q '"noise":[[:space:]]*2' "$D/rate-generic/run.json" || fail "run.json does not record the default dynamics.noise = 2"
 cmp -s "$D/rate-generic/final.state" "$D/rate_noise1-generic/final.state" && fail "noise versions 1 and 2 gave the same run"
