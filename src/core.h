@@ -196,7 +196,8 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
 #define VMR_HAVE_SIMD 1
 /* A kernel NAME##_body (VMR_ALWAYS_INLINE) compiled at each SIMD level, and
  * NAME calling the one this CPU runs. Loops over contiguous arrays
- * vectorise; gather loops stay scalar but gain from the VEX encoding. The
+ * vectorise; gather loops stay scalar but gain from the VEX encoding (the
+ * vertex forces have their own 4-lane kernel, src/force_area_perimeter.c). The
  * body must use only + - * / sqrt and no reordered sums, so that every
  * level gives the same bits (tests/cli_simd.sh). */
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
