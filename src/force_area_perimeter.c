@@ -48,7 +48,89 @@ VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m, int lo, int hi, int assign
     }
     return 0;
 }
+#ifdef VMR_HAVE_SIMD
+#include <immintrin.h>
+
+/* The same loop four vertices at a time in the lanes of AVX2 registers, run
+ * at the AVX2 and AVX-512 levels (tests/cli_simd.sh: the bits of the scalar
+ * loop). Each lane does vertex_force's operations in its order (no FMA, no
+ * reassociation: only the schedule differs). The edge and cell values are
+ * loaded one by one and assembled into vectors ("soft" gathers): the
+ * hardware gathers (VGATHERDPD, 4 or 8 lanes) were measured slower than the
+ * scalar loop on Zen 5 (docs/performance.md), and AMD's Zen gathers are
+ * microcoded. The stride-3 sign records are deinterleaved with blends. */
+
+/* 4 records of 3 doubles at p: their first, second and third doubles */
+__attribute__((target("avx2"))) static inline void split3_pd_x4(const double *p, __m256d *s0, __m256d *s1,
+                                                                 __m256d *s2)
+{
+    /* r0 = a0 b0 c0 a1, r1 = b1 c1 a2 b2, r2 = c2 a3 b3 c3 */
+    __m256d r0 = _mm256_loadu_pd(p), r1 = _mm256_loadu_pd(p + 4), r2 = _mm256_loadu_pd(p + 8);
+    __m256d a = _mm256_blend_pd(_mm256_blend_pd(r0, r1, 0x4), r2, 0x2); /* a0 a3 a2 a1 */
+    __m256d b = _mm256_blend_pd(_mm256_blend_pd(r1, r0, 0x2), r2, 0x4); /* b1 b0 b3 b2 */
+    __m256d c = _mm256_blend_pd(_mm256_blend_pd(r2, r1, 0x2), r0, 0x4); /* c2 c1 c0 c3 */
+    *s0 = _mm256_permute4x64_pd(a, _MM_SHUFFLE(1, 2, 3, 0));
+    *s1 = _mm256_permute_pd(b, 0x5);
+    *s2 = _mm256_permute4x64_pd(c, _MM_SHUFFLE(3, 0, 1, 2));
+}
+
+/* base[] at the k-th index of 4 records of 3 ints at P */
+#define VF_LOAD4(base, P, k) _mm256_setr_pd((base)[(P)[k]], (base)[(P)[(k) + 3]], (base)[(P)[(k) + 6]], (base)[(P)[(k) + 9]])
+
+__attribute__((target("avx2"))) static int vertex_forces_x4(vmr_mesh *m, int lo, int hi, int assign)
+{
+    const int *restrict vhe = m->vhe, *restrict vc = m->vc;
+    const double *restrict vhs = m->vhs;
+    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict eil = m->eil;
+    const double *restrict aA = m->aA, *restrict aP = m->aP;
+    double *restrict fx = m->fx, *restrict fy = m->fy;
+    const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_set1_pd(0.0);
+    int v = lo;
+    for (; v + 4 <= hi; v += 4) {
+        const int *E = vhe + 3 * v, *C = vc + 3 * v;
+        __m256d s0, s1, s2;
+        split3_pd_x4(vhs + 3 * v, &s0, &s1, &s2);
+        /* the cells' values first, then edge by edge its three values, used
+         * at once: few registers live, each index loaded where it is used */
+        __m256d a0 = VF_LOAD4(aA, C, 0), p0 = VF_LOAD4(aP, C, 0);
+        __m256d a1 = VF_LOAD4(aA, C, 1), p1 = VF_LOAD4(aP, C, 1);
+        __m256d a2 = VF_LOAD4(aA, C, 2), p2 = VF_LOAD4(aP, C, 2);
+        /* d_k = s_k (0.5 (a_k - a_{k-1})), and the tension sums of t_k */
+        __m256d d0 = _mm256_mul_pd(s0, _mm256_mul_pd(half, _mm256_sub_pd(a0, a2)));
+        __m256d d1 = _mm256_mul_pd(s1, _mm256_mul_pd(half, _mm256_sub_pd(a1, a0)));
+        __m256d d2 = _mm256_mul_pd(s2, _mm256_mul_pd(half, _mm256_sub_pd(a2, a1)));
+        __m256d q0 = _mm256_add_pd(p2, p0), q1 = _mm256_add_pd(p0, p1), q2 = _mm256_add_pd(p1, p2);
+        /* w_k = s_k t_k, t_k = q_k eil_k; the sums in vertex_force's order */
+        __m256d l = VF_LOAD4(eil, E, 0), x = VF_LOAD4(ex, E, 0), y = VF_LOAD4(ey, E, 0);
+        __m256d w = _mm256_mul_pd(s0, _mm256_mul_pd(q0, l));
+        __m256d wx = _mm256_mul_pd(w, x), dy = _mm256_mul_pd(d0, y);
+        __m256d wy = _mm256_mul_pd(w, y), dx = _mm256_mul_pd(d0, x);
+        l = VF_LOAD4(eil, E, 1), x = VF_LOAD4(ex, E, 1), y = VF_LOAD4(ey, E, 1);
+        w = _mm256_mul_pd(s1, _mm256_mul_pd(q1, l));
+        wx = _mm256_add_pd(wx, _mm256_mul_pd(w, x)), dy = _mm256_add_pd(dy, _mm256_mul_pd(d1, y));
+        wy = _mm256_add_pd(wy, _mm256_mul_pd(w, y)), dx = _mm256_add_pd(dx, _mm256_mul_pd(d1, x));
+        l = VF_LOAD4(eil, E, 2), x = VF_LOAD4(ex, E, 2), y = VF_LOAD4(ey, E, 2);
+        w = _mm256_mul_pd(s2, _mm256_mul_pd(q2, l));
+        wx = _mm256_add_pd(wx, _mm256_mul_pd(w, x)), dy = _mm256_add_pd(dy, _mm256_mul_pd(d2, y));
+        wy = _mm256_add_pd(wy, _mm256_mul_pd(w, y)), dx = _mm256_add_pd(dx, _mm256_mul_pd(d2, x));
+        __m256d gx = _mm256_sub_pd(wx, dy), gy = _mm256_add_pd(wy, dx);
+        __m256d bx = assign ? zero : _mm256_loadu_pd(fx + v), by = assign ? zero : _mm256_loadu_pd(fy + v);
+        _mm256_storeu_pd(fx + v, _mm256_add_pd(bx, gx));
+        _mm256_storeu_pd(fy + v, _mm256_add_pd(by, gy));
+    }
+    return vertex_forces_body(m, v, hi, assign); /* the last hi - v < 4 */
+}
+#undef VF_LOAD4
+
+static int vertex_forces(vmr_mesh *m, int lo, int hi, int assign)
+{
+    if (vmr_cpu_simd_level() >= VMR_SIMD_AVX2)
+        return vertex_forces_x4(m, lo, hi, assign);
+    return vertex_forces_body(m, lo, hi, assign);
+}
+#else
 VMR_SIMD_KERNEL(int, vertex_forces, (vmr_mesh * m, int lo, int hi, int assign), (m, lo, hi, assign))
+#endif
 
 /* H = sum_c KA (A_c - A0_c)^2 + KP (P_c - P0_c)^2.
  * Forces are gathered vertex by vertex (no scattered writes, so the loop
