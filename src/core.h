@@ -200,10 +200,18 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
  * vertex forces have their own 4-lane kernel, src/force_area_perimeter.c). The
  * body must use only + - * / sqrt and no reordered sums, so that every
  * level gives the same bits (tests/cli_simd.sh). */
+/* Each kernel starts on a 64-byte boundary, so that where its loops fall
+ * against the front end's fetch blocks depends on its own code only: the
+ * cell loop ran 25 % slower (5 % of the step) when unrelated code elsewhere
+ * shifted it (docs/performance.md, "instructions per vertex-step"). */
+#define VMR_KERNEL_ALIGN __attribute__((aligned(64)))
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
-    static RET NAME##_generic PARAMS { return NAME##_body ARGS; }                             \
-    __attribute__((target("avx2"))) static RET NAME##_avx2 PARAMS { return NAME##_body ARGS; } \
-    __attribute__((target("avx512f"))) static RET NAME##_avx512 PARAMS                        \
+    VMR_KERNEL_ALIGN static RET NAME##_generic PARAMS { return NAME##_body ARGS; }            \
+    VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static RET NAME##_avx2 PARAMS            \
+    {                                                                                         \
+        return NAME##_body ARGS;                                                              \
+    }                                                                                         \
+    VMR_KERNEL_ALIGN __attribute__((target("avx512f"))) static RET NAME##_avx512 PARAMS       \
     {                                                                                         \
         return NAME##_body ARGS;                                                              \
     }                                                                                         \
@@ -220,6 +228,7 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
     }
 #define VMR_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
+#define VMR_KERNEL_ALIGN
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
     static RET NAME PARAMS { return NAME##_body ARGS; }
 #define VMR_ALWAYS_INLINE static inline

@@ -77,7 +77,7 @@ __attribute__((target("avx2"))) static inline void split3_pd_x4(const double *p,
 /* base[] at the k-th index of 4 records of 3 ints at P */
 #define VF_LOAD4(base, P, k) _mm256_setr_pd((base)[(P)[k]], (base)[(P)[(k) + 3]], (base)[(P)[(k) + 6]], (base)[(P)[(k) + 9]])
 
-__attribute__((target("avx2"))) static int vertex_forces_x4(vmr_mesh *m, int lo, int hi, int assign)
+VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static int vertex_forces_x4(vmr_mesh *m, int lo, int hi, int assign)
 {
     const int *restrict vhe = m->vhe, *restrict vc = m->vc;
     const double *restrict vhs = m->vhs;

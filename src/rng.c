@@ -143,7 +143,7 @@ static inline void philox_block(int n, uint32_t i0, uint32_t c1, uint32_t c2, ui
 /* O3P: the parameter of the fourth output (or nothing), O3S(l, v): its
  * store, TAIL: the portable call for the last lanes (fewer than W). */
 #define VMR_PHILOX_SIMD(NAME, TGT, VT, W, UN, LOAD, SET1, MUL, SRL, XOR, STORE32, O3P, O3S, TAIL)    \
-    __attribute__((target(TGT))) static void NAME(int n, uint32_t i0, uint32_t c1, uint32_t c2,     \
+    VMR_KERNEL_ALIGN __attribute__((target(TGT))) static void NAME(int n, uint32_t i0, uint32_t c1, uint32_t c2,     \
                                                   uint32_t c3, uint32_t k0, uint32_t k1,          \
                                                   uint32_t *restrict o0, uint32_t *restrict o1,   \
                                                   uint32_t *restrict o2 O3P)                      \
@@ -233,14 +233,14 @@ static void gauss_pairs_generic(uint64_t seed, uint32_t stream, uint64_t step, i
 }
 
 #ifdef VMR_HAVE_SIMD
-__attribute__((target("avx512f"))) static void gauss_pairs_avx512(uint64_t seed, uint32_t stream,
+VMR_KERNEL_ALIGN __attribute__((target("avx512f"))) static void gauss_pairs_avx512(uint64_t seed, uint32_t stream,
                                                                    uint64_t step, int lo, int n,
                                                                    double *gx, double *gy)
 {
     VMR_GAUSS_BODY(philox_block_avx512)
 }
 
-__attribute__((target("avx2"))) static void gauss_pairs_avx2(uint64_t seed, uint32_t stream, uint64_t step,
+VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static void gauss_pairs_avx2(uint64_t seed, uint32_t stream, uint64_t step,
                                                               int lo, int n, double *gx, double *gy)
 {
     VMR_GAUSS_BODY(philox_block_avx2)
@@ -429,13 +429,13 @@ static void gauss2_generic(uint64_t seed, uint32_t stream, uint64_t step, int lo
 }
 
 #ifdef VMR_HAVE_SIMD
-__attribute__((target("avx512f"))) static void gauss2_avx512(uint64_t seed, uint32_t stream, uint64_t step,
+VMR_KERNEL_ALIGN __attribute__((target("avx512f"))) static void gauss2_avx512(uint64_t seed, uint32_t stream, uint64_t step,
                                                               int lo, int n, double *gx, double *gy)
 {
     VMR_GAUSS2_BODY(philox_block4_avx512)
 }
 
-__attribute__((target("avx2"))) static void gauss2_avx2(uint64_t seed, uint32_t stream, uint64_t step, int lo,
+VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static void gauss2_avx2(uint64_t seed, uint32_t stream, uint64_t step, int lo,
                                                          int n, double *gx, double *gy)
 {
     VMR_GAUSS2_BODY(philox_block4_avx2)
