@@ -18,41 +18,24 @@
 /* Spins of the main thread waiting for the workers before it yields. */
 #define SPIN_MAIN (1 << 12)
 
-/* Bytes between counters that different threads write: two cache lines,
- * because the L2 prefetchers fetch lines in pairs. */
-#define PAD 128
-
-/* A counter alone on its lines. */
-typedef struct {
-    _Alignas(PAD) _Atomic uint64_t v;
-} padded_counter;
-
-/* Which thread writes what, so that a loop's hand-over moves as few cache
- * lines between the CPUs as it can (a line's round trip between two vCPUs
- * was 0.3-0.5 us on the project's VM, docs/performance.md): the main thread
- * writes the job and gen (one line, which each worker reads once per job);
- * worker t writes done[t] once per chunk it runs; the claim of chunk c has its own
- * line, which only the chunk's owner touches unless a thread falls behind. */
 struct vmr_pool {
     int nthreads;                 /* threads, the main thread included */
     unsigned fork_gen;            /* fork generation that started the threads */
     pthread_t th[VMR_MAX_THREADS];
     int started;                  /* worker threads running (nthreads - 1 when complete) */
-    uint64_t workers_done;        /* main thread only: the sum of done[] after the last job */
-    pthread_mutex_t mu;
-    pthread_cond_t cv;
     /* the job: written by the main thread before gen is bumped */
-    _Alignas(PAD) vmr_par_fn fn;
+    vmr_par_fn fn;
     void *ctx;
     int n, align, chunks;
     int quit;
     _Atomic uint64_t gen;         /* the number of the current job, bumped once per job */
+    _Atomic int done;             /* chunks of the current job finished */
     _Atomic int sleepers;         /* workers waiting on cv */
     /* claimed[c]: the last job that chunk c was claimed in (only grows), so a
      * worker that still looks at an older, finished job claims nothing */
-    padded_counter claimed[VMR_PAR_MAX_CHUNKS];
-    /* done[t]: the chunks worker t has finished, over the pool's life */
-    padded_counter done[VMR_MAX_THREADS];
+    _Atomic uint64_t claimed[VMR_PAR_MAX_CHUNKS];
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
 };
 
 typedef struct {
@@ -83,43 +66,26 @@ void vmr_par_range(int n, int align, int parts, int k, int *lo, int *hi)
     *hi = (int)(b < n ? b : n);
 }
 
-/* Claim chunk c for job g and run it; returns whether it was claimed here. */
-static int run_chunk(vmr_pool *p, uint64_t g, int c, vmr_par_fn fn, void *ctx, int n, int align, int C)
+/* Thread t runs the chunks of job g it can claim: first its own share (the
+ * chunks [t C / T, (t + 1) C / T), so that a thread keeps to the same data
+ * from loop to loop), then any other still unclaimed (a thread the system
+ * has descheduled does not hold up the others). Which thread runs a chunk
+ * does not change what the chunk computes. */
+static void run_chunks(vmr_pool *p, uint64_t g, int t, vmr_par_fn fn, void *ctx, int n, int align, int C)
 {
-    uint64_t v = atomic_load_explicit(&p->claimed[c].v, memory_order_relaxed);
-    if (v >= g || !atomic_compare_exchange_strong(&p->claimed[c].v, &v, g))
-        return 0;
-    int lo, hi;
-    vmr_par_range(n, align, C, c, &lo, &hi);
-    if (lo < hi)
-        fn(ctx, c, lo, hi);
-    return 1;
-}
-
-/* Thread t's share of the chunks, [t C / T, (t + 1) C / T): the same from
- * loop to loop, so that a thread keeps to the same data. */
-static void share(int t, int T, int C, int *first, int *end)
-{
-    *first = (int)((long)t * C / T);
-    *end = (int)((long)(t + 1) * C / T);
-}
-
-/* Thread t runs the chunks of its share of job g that it can claim (all of
- * them unless another thread took over); returns how many. A worker counts
- * each in done[t] as it finishes it, so that the main thread need not wait
- * for a worker descheduled between two chunks. */
-static int run_share(vmr_pool *p, uint64_t g, int t, vmr_par_fn fn, void *ctx, int n, int align, int C)
-{
-    int first, end, k = 0;
-    share(t, p->nthreads, C, &first, &end);
-    for (int c = first; c < end; c++)
-        if (run_chunk(p, g, c, fn, ctx, n, align, C)) {
-            k++;
-            if (t > 0) /* release: the chunk's results before the count */
-                atomic_store_explicit(&p->done[t].v, atomic_load_explicit(&p->done[t].v, memory_order_relaxed) + 1,
-                                      memory_order_release);
-        }
-    return k;
+    int T = p->nthreads;
+    int first = (int)((long)t * C / T);
+    for (int i = 0; i < C; i++) {
+        int c = (first + i) % C;
+        uint64_t v = atomic_load_explicit(&p->claimed[c], memory_order_relaxed);
+        if (v >= g || !atomic_compare_exchange_strong(&p->claimed[c], &v, g))
+            continue;
+        int lo, hi;
+        vmr_par_range(n, align, C, c, &lo, &hi);
+        if (lo < hi)
+            fn(ctx, c, lo, hi);
+        atomic_fetch_add_explicit(&p->done, 1, memory_order_release);
+    }
 }
 
 static void *worker(void *arg)
@@ -155,7 +121,7 @@ static void *worker(void *arg)
         int n = p->n, align = p->align, C = p->chunks;
         if (atomic_load(&p->gen) != g)
             continue;
-        run_share(p, g, t, fn, ctx, n, align, C);
+        run_chunks(p, g, t, fn, ctx, n, align, C);
     }
 }
 
@@ -188,10 +154,9 @@ static void pin_threads(vmr_pool *p)
 static vmr_pool *pool_new(int nthreads)
 {
     pthread_once(&atfork_once, install_atfork);
-    vmr_pool *p = aligned_alloc(PAD, (sizeof *p + PAD - 1) / PAD * PAD);
+    vmr_pool *p = calloc(1, sizeof *p);
     if (!p)
         return NULL;
-    memset(p, 0, sizeof *p);
     p->nthreads = nthreads;
     p->fork_gen = atomic_load(&fork_generation);
     pthread_mutex_init(&p->mu, NULL);
@@ -219,6 +184,7 @@ static vmr_pool *pool_new(int nthreads)
 /* Wake the workers for the job already written into p; returns its number. */
 static uint64_t publish(vmr_pool *p)
 {
+    atomic_store_explicit(&p->done, 0, memory_order_relaxed);
     uint64_t g = atomic_fetch_add(&p->gen, 1) + 1; /* seq_cst: the job before, the sleepers load after */
     if (atomic_load(&p->sleepers) > 0) {
         pthread_mutex_lock(&p->mu);
@@ -246,13 +212,6 @@ void vmr_pool_free(vmr_pool *p)
     pthread_cond_destroy(&p->cv);
     pthread_mutex_destroy(&p->mu);
     free(p);
-}
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 int vmr_par_cpus(void)
@@ -317,30 +276,9 @@ void vmr_par_for(struct vmr_sim *s, int n, int align, vmr_par_fn fn, void *ctx)
     p->align = align;
     p->chunks = C;
     uint64_t g = publish(p);
-    double t0 = now();
-    int mine = run_share(p, g, 0, fn, ctx, n, align, C);
-    /* wait for the workers' counts; a worker that takes more than twice the
-     * main thread's time (descheduled, or asleep when the job came) has its
-     * unclaimed chunks taken over, so it does not hold up the step */
-    uint64_t want = p->workers_done + (uint64_t)(C - mine);
-    double own = now() - t0;
-    int spins = 0, took_over = 0;
-    for (;;) {
-        uint64_t got = 0;
-        for (int t = 1; t < p->nthreads; t++)
-            got += atomic_load_explicit(&p->done[t].v, memory_order_acquire);
-        if (got == want) {
-            p->workers_done = got;
-            return;
-        }
-        if (!took_over && (spins & 63) == 63 && now() - t0 > 2.0 * own + 2e-6) {
-            int k = 0;
-            for (int c = 0; c < C; c++)
-                k += run_chunk(p, g, c, fn, ctx, n, align, C);
-            want -= (uint64_t)k;
-            took_over = 1;
-            continue;
-        }
+    run_chunks(p, g, 0, fn, ctx, n, align, C);
+    int spins = 0;
+    while (atomic_load_explicit(&p->done, memory_order_acquire) < C) {
         if (++spins < SPIN_MAIN) {
             cpu_relax();
         } else {
@@ -351,6 +289,13 @@ void vmr_par_for(struct vmr_sim *s, int n, int align, vmr_par_fn fn, void *ctx)
 }
 
 int vmr_par_tune = 1;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int tuned(const struct vmr_sim *s)
 {

@@ -3,9 +3,8 @@
  *
  * A loop over n elements is cut into a fixed number of chunks (ranges of
  * equal length, rounded up to a multiple of `align`, the last one shorter);
- * each thread runs its own share of the chunks, and the calling thread takes
- * over the still unclaimed chunks of a thread that falls far behind (more
- * than twice its own time). Each element is computed by the same operations whatever the
+ * each thread runs its own share of the chunks and then takes over any still
+ * unclaimed. Each element is computed by the same operations whatever the
  * cut and whichever thread runs it, and the reductions of the step are
  * either flags (OR, order-free) or stay serial,
  * so the results do not depend on the thread count (docs/performance.md

@@ -169,7 +169,9 @@ static void test_tuned(void **state)
 /* A worker that falls behind (here: it sleeps in its first chunk, as if the
  * system had descheduled it) does not hold up the loop: the main thread
  * takes over the chunks of its share it has not claimed, and every chunk
- * still runs exactly once. */
+ * still runs exactly once. (The pool's hand-over is measured in
+ * docs/performance.md; a version with per-thread counters on their own
+ * cache lines and no stealing by workers measured no faster.) */
 typedef struct {
     pthread_t main;
     _Atomic int runs[VMR_PAR_MAX_CHUNKS];
