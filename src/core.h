@@ -203,7 +203,7 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
 /* Each kernel starts on a 64-byte boundary, so that where its loops fall
  * against the front end's fetch blocks depends on its own code only: the
  * cell loop ran 25 % slower (5 % of the step) when unrelated code elsewhere
- * shifted it (docs/performance.md, "instructions per vertex-step"). */
+ * shifted it (docs/performance.md, "Kernels aligned"). */
 #define VMR_KERNEL_ALIGN __attribute__((aligned(64)))
 #define VMR_SIMD_KERNEL(RET, NAME, PARAMS, ARGS)                                              \
     VMR_KERNEL_ALIGN static RET NAME##_generic PARAMS { return NAME##_body ARGS; }            \

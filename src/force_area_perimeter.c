@@ -57,8 +57,8 @@ VMR_ALWAYS_INLINE int vertex_forces_body(vmr_mesh *m, int lo, int hi, int assign
  * reassociation: only the schedule differs). The edge and cell values are
  * loaded one by one and assembled into vectors ("soft" gathers): the
  * hardware gathers (VGATHERDPD, 4 or 8 lanes) were measured slower than the
- * scalar loop on Zen 5 (docs/performance.md), and AMD's Zen gathers are
- * microcoded. The stride-3 sign records are deinterleaved with blends. */
+ * scalar loop on Zen 5 (docs/performance.md, "The vertex loop in SIMD
+ * lanes"), and AMD's Zen gathers are microcoded. The stride-3 sign records are deinterleaved with blends. */
 
 /* 4 records of 3 doubles at p: their first, second and third doubles */
 __attribute__((target("avx2"))) static inline void split3_pd_x4(const double *p, __m256d *s0, __m256d *s1,
