@@ -253,6 +253,20 @@ static vmr_sim *hex(double p0)
     return s;
 }
 
+/* The parameters of 6 x 6 regular hexagons of unit area built by the
+ * library (tissue.initial = hexagonal), at T = 0 and the given shear.rate. */
+static void hex_params(vmr_params *p, double p0, double rate)
+{
+    vmr_params_default(p);
+    p->initial = VMR_INITIAL_HEXAGONAL;
+    p->N = 36;
+    p->n_species = 1;
+    p->A0[0] = 1.0;
+    p->p0 = p0;
+    p->T = 0;
+    p->rate = rate;
+}
+
 /* The model's energy of the sheared lattice: E(gamma) of the affinely
  * sheared lattice with its vertices relaxed (FIRE) at fixed box. The
  * virial-convention modulus is E''(0) / (N A); the honeycomb's two vertex
@@ -301,14 +315,7 @@ static void test_hex_oscillation(void **state)
     (void)state;
     double p0 = 3.6, want = P6 * (P6 - p0) / 2;
     vmr_params p;
-    vmr_params_default(&p);
-    p.initial = VMR_INITIAL_HEXAGONAL;
-    p.N = 36;
-    p.n_species = 1;
-    p.A0[0] = 1.0;
-    p.p0 = p0;
-    p.T = 0;
-    p.rate = 0;
+    hex_params(&p, p0, 0);
     p.stress_convention = VMR_STRESS_VIRIAL;
     vmr_sim *s = NULL;
     assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
@@ -372,14 +379,7 @@ static void test_stress_from_rest(void **state)
     double G[2][2];
     for (int k = 0; k < 2; k++) {
         vmr_params p;
-        vmr_params_default(&p);
-        p.initial = VMR_INITIAL_HEXAGONAL;
-        p.N = 36;
-        p.n_species = 1;
-        p.A0[0] = 1.0;
-        p.p0 = 3.6;
-        p.T = 0;
-        p.rate = k ? 0.1 : 0.0;
+        hex_params(&p, 3.6, k ? 0.1 : 0.0);
         vmr_sim *s = NULL;
         assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
         vmr_oscillate_opts o;
@@ -420,14 +420,7 @@ static void test_strain_first_row(void **state)
 {
     (void)state;
     vmr_params p;
-    vmr_params_default(&p);
-    p.initial = VMR_INITIAL_HEXAGONAL;
-    p.N = 36;
-    p.n_species = 1;
-    p.A0[0] = 1.0;
-    p.p0 = 3.6;
-    p.T = 0;
-    p.rate = 0.1;
+    hex_params(&p, 3.6, 0.1);
     vmr_sim *s = NULL;
     assert_int_equal(vmr_sim_create(&p, &s), VMR_OK);
     vmr_oscillate_opts o;
