@@ -95,7 +95,72 @@ VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m, int lo, int hi)
         cell_geometry(m, c);
     return 0;
 }
+#ifdef VMR_HAVE_SIMD
+#include <immintrin.h>
+
+/* The same loop four cells at a time in the lanes of AVX2 registers, run at
+ * the AVX2 and AVX-512 levels (tests/cli_simd.sh: the bits of the scalar
+ * loop, which the local update after T1s still calls). Each lane does
+ * cell_geometry's operations in its order (no FMA, no reassociation); the
+ * edge values are loaded one by one and assembled into vectors, as in
+ * vertex_forces_x4 (src/force_area_perimeter.c). The four run to the longest
+ * cell's count: a side beyond a lane's own count adds +0.0 to its area and
+ * perimeter sums, which leaves them as they are because a sum that starts
+ * at +0.0 is never -0.0 (x + y is -0.0 only if both are); its running
+ * vector is no output. A group with a cell of more than VMR_CELL_SLOTS sides,
+ * and the last hi - lo mod 4 cells, take the scalar loop. The compact lists'
+ * slots beyond a cell's count hold edge 0 (vmr_mesh_cell_sides), so every
+ * load stays in the arrays. */
+VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static int cells_x4(vmr_mesh *m, int lo, int hi)
+{
+    const int *restrict cn = m->cn, *restrict kse = m->kse;
+    const double *restrict kss = m->kss;
+    const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
+    double *restrict area = m->area, *restrict perim = m->perim;
+    const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    int c = lo;
+    for (; c + 4 <= hi; c += 4) {
+        int n0 = cn[c], n1 = cn[c + 1], n2 = cn[c + 2], n3 = cn[c + 3];
+        int n01 = n0 > n1 ? n0 : n1, n23 = n2 > n3 ? n2 : n3, n = n01 > n23 ? n01 : n23;
+        if (n > VMR_CELL_SLOTS) {
+            cells_body(m, c, c + 4);
+            continue;
+        }
+        const __m256d nd = _mm256_setr_pd(n0, n1, n2, n3);
+        const int *restrict se = kse + c * VMR_CELL_SLOTS;
+        const double *restrict ss = kss + c * VMR_CELL_SLOTS;
+        __m256d rx = zero, ry = zero, a2 = zero, p = zero, kd = zero;
+        for (int k = 0; k < n; k++) {
+            enum { S = VMR_CELL_SLOTS };
+            __m256d live = _mm256_cmp_pd(kd, nd, _CMP_LT_OQ);
+            int e0 = se[k], e1 = se[k + S], e2 = se[k + 2 * S], e3 = se[k + 3 * S];
+            __m256d s = _mm256_setr_pd(ss[k], ss[k + S], ss[k + 2 * S], ss[k + 3 * S]);
+            __m256d dx = _mm256_mul_pd(s, _mm256_setr_pd(ex[e0], ex[e1], ex[e2], ex[e3]));
+            __m256d dy = _mm256_mul_pd(s, _mm256_setr_pd(ey[e0], ey[e1], ey[e2], ey[e3]));
+            __m256d t = _mm256_sub_pd(_mm256_mul_pd(rx, dy), _mm256_mul_pd(ry, dx));
+            a2 = _mm256_add_pd(a2, _mm256_and_pd(live, t));
+            rx = _mm256_add_pd(rx, dx);
+            ry = _mm256_add_pd(ry, dy);
+            p = _mm256_add_pd(p, _mm256_and_pd(live, _mm256_setr_pd(el[e0], el[e1], el[e2], el[e3])));
+            kd = _mm256_add_pd(kd, one);
+        }
+        _mm256_storeu_pd(area + c, _mm256_mul_pd(half, a2));
+        _mm256_storeu_pd(perim + c, p);
+    }
+    return cells_body(m, c, hi);
+}
+
+VMR_KERNEL_ALIGN static int cells_generic(vmr_mesh *m, int lo, int hi) { return cells_body(m, lo, hi); }
+
+static int cells(vmr_mesh *m, int lo, int hi)
+{
+    if (vmr_cpu_simd_level() >= VMR_SIMD_AVX2)
+        return cells_x4(m, lo, hi);
+    return cells_generic(m, lo, hi);
+}
+#else
 VMR_SIMD_KERNEL(int, cells, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
+#endif
 
 /* The edge part of the pass on edges [lo, hi): vectors, then lengths. */
 typedef struct {

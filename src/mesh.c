@@ -76,6 +76,11 @@ void vmr_mesh_cell_sides(vmr_mesh *m, int c)
             m->kss[c * VMR_CELL_SLOTS + k] = he_sign(h);
         }
     }
+    /* the empty compact slots: edge 0, sign 0 (the 4-lane cell loop loads them, src/geometry.c) */
+    for (int k = m->cn[c]; k < VMR_CELL_SLOTS; k++) {
+        m->kse[c * VMR_CELL_SLOTS + k] = 0;
+        m->kss[c * VMR_CELL_SLOTS + k] = 0.0;
+    }
 }
 
 /* Order the outgoing half-edges of v counter-clockwise: the cell to the left
@@ -325,5 +330,9 @@ int vmr_mesh_check(const vmr_mesh *m)
                 (m->kse[c * VMR_CELL_SLOTS + k] != h >> 1 || m->kss[c * VMR_CELL_SLOTS + k] != he_sign(h)))
                 return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: compact side %d is stale", c, k);
         }
+    for (int c = 0; c < m->nc; c++)
+        for (int k = m->cn[c]; k < VMR_CELL_SLOTS; k++)
+            if (m->kse[c * VMR_CELL_SLOTS + k] != 0 || m->kss[c * VMR_CELL_SLOTS + k] != 0.0)
+                return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: empty compact slot %d is not cleared", c, k);
     return VMR_OK;
 }
