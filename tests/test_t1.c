@@ -383,6 +383,55 @@ static void test_driver_budget(void **state)
     vmr_sim_free(&s);
 }
 
+/* The geometry pass's cell areas and perimeters (the 4-lane kernel at the
+ * AVX2 level and above, src/geometry.c) are those of the scalar loop bit for
+ * bit, in a tissue whose groups of four cells mix side counts, some cells
+ * of more than VMR_CELL_SLOTS sides (the padded side lists) among them:
+ * cells are grown one side at a time by flipping the edges that leave their
+ * corners, then the geometry is compared with the loop written out here. */
+static void test_cells_many_sides(void **state)
+{
+    vmr_sim *s = vmr_test_sim(100, 3.9, 8);
+    vmr_mesh *m = &s->m;
+    int grown = 0, big = 0;
+    for (int c = 1; c < m->nc; c += 9) {
+        int target = 7 + c % 5; /* 7 to 11 sides */
+        for (int tries = 0; m->cn[c] < target && tries < 40; tries++) {
+            int k = tries % m->cn[c], v = vmr_he_start(m, m->che[c * VMR_MS + k]), flipped = 0;
+            for (int j = 0; j < 3 && !flipped; j++) {
+                int e = m->ve[3 * v + j];
+                if (m->ecl[e] != c && m->ecr[e] != c)
+                    flipped = vmr_mesh_t1_flip(m, e, 0.05, NULL, NULL) == 0;
+            }
+        }
+        grown += m->cn[c] >= target;
+        big += m->cn[c] > VMR_CELL_SLOTS;
+    }
+    assert_int_equal(vmr_mesh_check(m), 0);
+    int hist[VMR_MS + 1] = {0};
+    for (int c = 0; c < m->nc; c++)
+        hist[m->cn[c]]++;
+    print_message("%d cells grown, %d of more than %d sides; %d of 4, %d of 9 sides\n", grown, big,
+                  VMR_CELL_SLOTS, hist[4], hist[9]);
+    assert_true(big >= 3);
+    vmr_energy_geometry(s);
+    for (int c = 0; c < m->nc; c++) {
+        double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
+        for (int k = 0; k < m->cn[c]; k++) {
+            int e = m->cse[c * VMR_MS + k];
+            double sg = m->css[c * VMR_MS + k], dx = sg * m->ex[e], dy = sg * m->ey[e];
+            a2 += rx * dy - ry * dx;
+            rx += dx;
+            ry += dy;
+            p += m->el[e];
+        }
+        double a = 0.5 * a2;
+        assert_memory_equal(&a, &m->area[c], sizeof a);
+        assert_memory_equal(&p, &m->perim[c], sizeof p);
+    }
+    vmr_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -392,6 +441,7 @@ int main(void)
         cmocka_unit_test(test_refused_counted),
         cmocka_unit_test(test_sheared_invariants),
         cmocka_unit_test(test_local_geometry_update),
+        cmocka_unit_test(test_cells_many_sides),
         cmocka_unit_test(test_self_intersecting),
         cmocka_unit_test(test_driver_comparisons),
         cmocka_unit_test(test_driver_budget),
