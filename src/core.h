@@ -23,6 +23,16 @@
 #define VMR_WRAP_GROUP 64
 /* Sides of a cell in the compact copy of its side list (kse, kss). */
 #define VMR_CELL_SLOTS 8
+/* The compact lists hold the cells in groups of VMR_CELL_LANES side by
+ * side: slot k of cell c at vmr_cell_slot(c, k), so that slot k of a
+ * group's cells is one vector of the 4-lane cell loop (src/geometry.c); the
+ * lists are allocated for nc rounded up to whole groups. */
+#define VMR_CELL_LANES 4
+static inline int vmr_cell_slot(int c, int k)
+{
+    return (c / VMR_CELL_LANES) * (VMR_CELL_LANES * VMR_CELL_SLOTS) + k * VMR_CELL_LANES + c % VMR_CELL_LANES;
+}
+#define VMR_CELL_GROUPED(nc) (((nc) + VMR_CELL_LANES - 1) / VMR_CELL_LANES * VMR_CELL_LANES * VMR_CELL_SLOTS)
 /* Most box lengths a coordinate or the shear offset may lie from the box: the
  * wrap converts multiples of the box to int, so beyond this a value is left
  * as it is for the invariant check to report. */

@@ -26,15 +26,17 @@ static inline void edge_geometry(vmr_mesh *restrict m, int e)
  * and eight cells in AVX-512 lanes with gathers, measured no faster.) */
 VMR_ALWAYS_INLINE void cell_geometry(vmr_mesh *restrict m, int c)
 {
-    int n = m->cn[c];
-    /* the compact side list (src/core.h), the padded one for a cell of more sides */
-    const int *restrict se = n <= VMR_CELL_SLOTS ? m->kse + c * VMR_CELL_SLOTS : m->cse + c * VMR_MS;
-    const double *restrict ss = n <= VMR_CELL_SLOTS ? m->kss + c * VMR_CELL_SLOTS : m->css + c * VMR_MS;
+    int n = m->cn[c], compact = n <= VMR_CELL_SLOTS;
+    /* the compact side list (src/core.h: slots VMR_CELL_LANES apart), the
+     * padded one for a cell of more sides */
+    const int *restrict se = compact ? m->kse + vmr_cell_slot(c, 0) : m->cse + c * VMR_MS;
+    const double *restrict ss = compact ? m->kss + vmr_cell_slot(c, 0) : m->css + c * VMR_MS;
+    const int st = compact ? VMR_CELL_LANES : 1;
     const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
     double rx = 0.0, ry = 0.0, a2 = 0.0, p = 0.0;
     for (int k = 0; k < n; k++) {
-        int e = se[k];
-        double dx = ss[k] * ex[e], dy = ss[k] * ey[e];
+        int e = se[k * st];
+        double dx = ss[k * st] * ex[e], dy = ss[k * st] * ey[e];
         a2 += rx * dy - ry * dx;
         rx += dx;
         ry += dy;
@@ -107,34 +109,37 @@ VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m, int lo, int hi)
  * cell's count: a side beyond a lane's own count adds +0.0 to its area and
  * perimeter sums, which leaves them as they are because a sum that starts
  * at +0.0 is never -0.0 (x + y is -0.0 only if both are); its running
- * vector is no output. A group with a cell of more than VMR_CELL_SLOTS sides,
- * and the last hi - lo mod 4 cells, take the scalar loop. The compact lists'
- * slots beyond a cell's count hold edge 0 (vmr_mesh_cell_sides), so every
- * load stays in the arrays. */
+ * vector is no output. The compact lists hold each group's slot k side by
+ * side (src/core.h), so its four signs are one load; the slots beyond a
+ * cell's count hold edge 0 and sign 0 (vmr_mesh_cell_sides), which marks the
+ * lane done and keeps every load in the arrays. A group with a cell of more
+ * than VMR_CELL_SLOTS sides, and the cells before the first whole group and
+ * after the last, take the scalar loop. */
 VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static int cells_x4(vmr_mesh *m, int lo, int hi)
 {
+    enum { L = VMR_CELL_LANES };
     const int *restrict cn = m->cn, *restrict kse = m->kse;
     const double *restrict kss = m->kss;
     const double *restrict ex = m->ex, *restrict ey = m->ey, *restrict el = m->el;
     double *restrict area = m->area, *restrict perim = m->perim;
-    const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
     int c = lo;
-    for (; c + 4 <= hi; c += 4) {
+    for (; c < hi && c % L; c++) /* up to the first whole group */
+        cell_geometry(m, c);
+    for (; c + L <= hi; c += L) {
         int n0 = cn[c], n1 = cn[c + 1], n2 = cn[c + 2], n3 = cn[c + 3];
         int n01 = n0 > n1 ? n0 : n1, n23 = n2 > n3 ? n2 : n3, n = n01 > n23 ? n01 : n23;
         if (n > VMR_CELL_SLOTS) {
-            cells_body(m, c, c + 4);
+            cells_body(m, c, c + L);
             continue;
         }
-        const __m256d nd = _mm256_setr_pd(n0, n1, n2, n3);
-        const int *restrict se = kse + c * VMR_CELL_SLOTS;
-        const double *restrict ss = kss + c * VMR_CELL_SLOTS;
-        __m256d rx = zero, ry = zero, a2 = zero, p = zero, kd = zero;
-        for (int k = 0; k < n; k++) {
-            enum { S = VMR_CELL_SLOTS };
-            __m256d live = _mm256_cmp_pd(kd, nd, _CMP_LT_OQ);
-            int e0 = se[k], e1 = se[k + S], e2 = se[k + 2 * S], e3 = se[k + 3 * S];
-            __m256d s = _mm256_setr_pd(ss[k], ss[k + S], ss[k + 2 * S], ss[k + 3 * S]);
+        const int *restrict se = kse + vmr_cell_slot(c, 0);
+        const double *restrict ss = kss + vmr_cell_slot(c, 0);
+        __m256d rx = zero, ry = zero, a2 = zero, p = zero;
+        for (int k = 0; k < n; k++, se += L, ss += L) {
+            /* the four signs at once; an empty slot's 0 marks a lane done */
+            __m256d s = _mm256_loadu_pd(ss), live = _mm256_cmp_pd(s, zero, _CMP_NEQ_OQ);
+            int e0 = se[0], e1 = se[1], e2 = se[2], e3 = se[3];
             __m256d dx = _mm256_mul_pd(s, _mm256_setr_pd(ex[e0], ex[e1], ex[e2], ex[e3]));
             __m256d dy = _mm256_mul_pd(s, _mm256_setr_pd(ey[e0], ey[e1], ey[e2], ey[e3]));
             __m256d t = _mm256_sub_pd(_mm256_mul_pd(rx, dy), _mm256_mul_pd(ry, dx));
@@ -142,7 +147,6 @@ VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static int cells_x4(vmr_mesh *m
             rx = _mm256_add_pd(rx, dx);
             ry = _mm256_add_pd(ry, dy);
             p = _mm256_add_pd(p, _mm256_and_pd(live, _mm256_setr_pd(el[e0], el[e1], el[e2], el[e3])));
-            kd = _mm256_add_pd(kd, one);
         }
         _mm256_storeu_pd(area + c, _mm256_mul_pd(half, a2));
         _mm256_storeu_pd(perim + c, p);

@@ -6,10 +6,10 @@
 
 #define VMR_FIELDS_D(X) X(x, nv) X(y, nv) X(fx, nv) X(fy, nv) X(ex, ne) X(ey, ne) X(el, ne) \
     X(eil, ne) X(A0, nc) X(P0, nc) X(area, nc) X(perim, nc) X(aA, nc) X(aP, nc) \
-    X(css, VMR_MS * nc) X(vhs, 3 * nv) X(kss, VMR_CELL_SLOTS * nc)
+    X(css, VMR_MS * nc) X(vhs, 3 * nv) X(kss, VMR_CELL_GROUPED(nc))
 #define VMR_FIELDS_I(X) X(ea, ne) X(eb, ne) X(esx, ne) X(esy, ne) X(ecl, ne) X(ecr, ne) \
     X(ve, 3 * nv) X(vh, 3 * nv) X(vc, 3 * nv) X(cn, nc) X(che, VMR_MS * nc) X(species, nc) \
-    X(cse, VMR_MS * nc) X(vhe, 3 * nv) X(kse, VMR_CELL_SLOTS * nc)
+    X(cse, VMR_MS * nc) X(vhe, 3 * nv) X(kse, VMR_CELL_GROUPED(nc))
 
 int vmr_mesh_alloc(vmr_mesh *m, int nv, int ne, int nc)
 {
@@ -72,14 +72,14 @@ void vmr_mesh_cell_sides(vmr_mesh *m, int c)
         m->cse[c * VMR_MS + k] = h >> 1;
         m->css[c * VMR_MS + k] = he_sign(h);
         if (k < VMR_CELL_SLOTS) {
-            m->kse[c * VMR_CELL_SLOTS + k] = h >> 1;
-            m->kss[c * VMR_CELL_SLOTS + k] = he_sign(h);
+            m->kse[vmr_cell_slot(c, k)] = h >> 1;
+            m->kss[vmr_cell_slot(c, k)] = he_sign(h);
         }
     }
     /* the empty compact slots: edge 0, sign 0 (the 4-lane cell loop loads them, src/geometry.c) */
     for (int k = m->cn[c]; k < VMR_CELL_SLOTS; k++) {
-        m->kse[c * VMR_CELL_SLOTS + k] = 0;
-        m->kss[c * VMR_CELL_SLOTS + k] = 0.0;
+        m->kse[vmr_cell_slot(c, k)] = 0;
+        m->kss[vmr_cell_slot(c, k)] = 0.0;
     }
 }
 
@@ -327,12 +327,12 @@ int vmr_mesh_check(const vmr_mesh *m)
             if (m->cse[c * VMR_MS + k] != h >> 1 || m->css[c * VMR_MS + k] != he_sign(h))
                 return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: decoded side %d is stale", c, k);
             if (k < VMR_CELL_SLOTS &&
-                (m->kse[c * VMR_CELL_SLOTS + k] != h >> 1 || m->kss[c * VMR_CELL_SLOTS + k] != he_sign(h)))
+                (m->kse[vmr_cell_slot(c, k)] != h >> 1 || m->kss[vmr_cell_slot(c, k)] != he_sign(h)))
                 return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: compact side %d is stale", c, k);
         }
     for (int c = 0; c < m->nc; c++)
         for (int k = m->cn[c]; k < VMR_CELL_SLOTS; k++)
-            if (m->kse[c * VMR_CELL_SLOTS + k] != 0 || m->kss[c * VMR_CELL_SLOTS + k] != 0.0)
+            if (m->kse[vmr_cell_slot(c, k)] != 0 || m->kss[vmr_cell_slot(c, k)] != 0.0)
                 return vmr_fail(VMR_ERR_TOPOLOGY, "cell %d: empty compact slot %d is not cleared", c, k);
     return VMR_OK;
 }
