@@ -62,8 +62,9 @@ typedef struct vmr_mesh {
     int *cse, *vhe;
     double *css, *vhs;
     /* the first VMR_CELL_SLOTS sides of each cell decoded again, without the
-     * padding to VMR_MS (kept with cse, css by vmr_mesh_cell_sides): the
-     * geometry loop reads these, a cell with more sides the padded lists.
+     * padding to VMR_MS (kept with cse, css by vmr_mesh_cell_sides), in
+     * groups of VMR_CELL_LANES cells (vmr_cell_slot), empty slots edge 0 and
+     * sign 0: the geometry loop reads these, a cell with more sides the padded lists.
      * A large tissue's padded lists do not fit in the caches, and their
      * empty slots cost memory traffic (docs/performance.md) */
     int *kse;

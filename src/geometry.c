@@ -23,7 +23,8 @@ static inline void edge_geometry(vmr_mesh *restrict m, int e)
  * that straddles the box edge needs no unwrapping) and perimeter. The sides
  * come decoded (edge, sign): multiplying by +-1 is exact, and cheaper than
  * unpacking the half-edge code. (A fixed-length loop over padded side lists,
- * and eight cells in AVX-512 lanes with gathers, measured no faster.) */
+ * and eight cells in AVX-512 lanes with gathers, measured no faster; four
+ * cells in AVX2 lanes without gathers, cells_x4 below, are faster.) */
 VMR_ALWAYS_INLINE void cell_geometry(vmr_mesh *restrict m, int c)
 {
     int n = m->cn[c], compact = n <= VMR_CELL_SLOTS;
@@ -114,7 +115,9 @@ VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m, int lo, int hi)
  * cell's count hold edge 0 and sign 0 (vmr_mesh_cell_sides), which marks the
  * lane done and keeps every load in the arrays. A group with a cell of more
  * than VMR_CELL_SLOTS sides, and the cells before the first whole group and
- * after the last, take the scalar loop. */
+ * after the last, take the scalar loop. Measured 1.03 of the step at AVX2
+ * and N = 100 on Zen 5; a fixed 8 or 7 sides per group instead of the
+ * longest cell's count was slower (docs/performance.md). */
 VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static int cells_x4(vmr_mesh *m, int lo, int hi)
 {
     enum { L = VMR_CELL_LANES };
