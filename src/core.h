@@ -208,7 +208,8 @@ VMR_INTERNAL const char *vmr_cpu_simd_name(int level);
 /* A kernel NAME##_body (VMR_ALWAYS_INLINE) compiled at each SIMD level, and
  * NAME calling the one this CPU runs. Loops over contiguous arrays
  * vectorise; gather loops stay scalar but gain from the VEX encoding (the
- * vertex forces have their own 4-lane kernel, src/force_area_perimeter.c). The
+ * edge vectors, the cells and the vertex forces have their own 4-lane
+ * kernels at AVX2 and above, src/geometry.c, src/force_area_perimeter.c). The
  * body must use only + - * / sqrt and no reordered sums, so that every
  * level gives the same bits (tests/cli_simd.sh). */
 /* Each kernel starts on a 64-byte boundary, so that where its loops fall

@@ -79,7 +79,7 @@ VMR_SIMD_KERNEL(long, edge_lengths,
  * edge_geometry) without the lengths, which edge_lengths computes on
  * contiguous arrays at the CPU's SIMD width. The gathers keep the compiler
  * from vectorising this loop (AVX2 and AVX-512 hardware gathers measured no
- * faster), but the AVX2 encoding of the scalar code is still quicker. */
+ * faster); the portable level runs it, and the others edge_vectors_x4. */
 VMR_ALWAYS_INLINE int edge_vectors_body(vmr_mesh *m, int lo, int hi)
 {
     const double Lx = m->Lx, Ly = m->Ly, off = m->off;
@@ -90,7 +90,45 @@ VMR_ALWAYS_INLINE int edge_vectors_body(vmr_mesh *m, int lo, int hi)
         vmr_edge_vector_of(x, y, ea[e], eb[e], esx[e], esy[e], Lx, Ly, off, &ex[e], &ey[e]);
     return 0;
 }
+#ifdef VMR_HAVE_SIMD
+#include <immintrin.h>
+
+/* The same four edges at a time in AVX2 lanes (AVX2 and AVX-512 levels):
+ * the end points' coordinates loaded one by one into the lanes, the image
+ * counts converted exactly, and each lane doing vmr_edge_vector_of's
+ * operations in its order ((x_b - x_a) + sx Lx) + sy off, (y_b - y_a) + sy Ly. */
+VMR_KERNEL_ALIGN __attribute__((target("avx2"))) static int edge_vectors_x4(vmr_mesh *m, int lo, int hi)
+{
+    const double *restrict x = m->x, *restrict y = m->y;
+    const int *restrict ea = m->ea, *restrict eb = m->eb, *restrict esx = m->esx, *restrict esy = m->esy;
+    double *restrict ex = m->ex, *restrict ey = m->ey;
+    const __m256d Lx = _mm256_set1_pd(m->Lx), Ly = _mm256_set1_pd(m->Ly), off = _mm256_set1_pd(m->off);
+    int e = lo;
+    for (; e + 4 <= hi; e += 4) {
+        const int *A = ea + e, *B = eb + e;
+        __m256d xa = _mm256_setr_pd(x[A[0]], x[A[1]], x[A[2]], x[A[3]]);
+        __m256d xb = _mm256_setr_pd(x[B[0]], x[B[1]], x[B[2]], x[B[3]]);
+        __m256d ya = _mm256_setr_pd(y[A[0]], y[A[1]], y[A[2]], y[A[3]]);
+        __m256d yb = _mm256_setr_pd(y[B[0]], y[B[1]], y[B[2]], y[B[3]]);
+        __m256d sx = _mm256_cvtepi32_pd(_mm_loadu_si128((const __m128i *)(const void *)(esx + e)));
+        __m256d sy = _mm256_cvtepi32_pd(_mm_loadu_si128((const __m128i *)(const void *)(esy + e)));
+        __m256d dx = _mm256_add_pd(_mm256_add_pd(_mm256_sub_pd(xb, xa), _mm256_mul_pd(sx, Lx)), _mm256_mul_pd(sy, off));
+        __m256d dy = _mm256_add_pd(_mm256_sub_pd(yb, ya), _mm256_mul_pd(sy, Ly));
+        _mm256_storeu_pd(ex + e, dx);
+        _mm256_storeu_pd(ey + e, dy);
+    }
+    return edge_vectors_body(m, e, hi); /* the last hi - e < 4 */
+}
+
+static int edge_vectors(vmr_mesh *m, int lo, int hi)
+{
+    if (vmr_cpu_simd_level() >= VMR_SIMD_AVX2)
+        return edge_vectors_x4(m, lo, hi);
+    return edge_vectors_body(m, lo, hi);
+}
+#else
 VMR_SIMD_KERNEL(int, edge_vectors, (vmr_mesh * m, int lo, int hi), (m, lo, hi))
+#endif
 
 VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m, int lo, int hi)
 {
@@ -99,7 +137,6 @@ VMR_ALWAYS_INLINE int cells_body(vmr_mesh *m, int lo, int hi)
     return 0;
 }
 #ifdef VMR_HAVE_SIMD
-#include <immintrin.h>
 
 /* The same loop four cells at a time in the lanes of AVX2 registers, run at
  * the AVX2 and AVX-512 levels (tests/cli_simd.sh: the bits of the scalar
