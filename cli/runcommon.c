@@ -552,9 +552,13 @@ void vmr_cli_step_strain_opts(const vmr_cli_config *c, const vmr_segment_opts *s
 }
 
 /* a phase of n steps (time / dt, strain / (|rate| dt)) as vmr_*_run counts
- * them (src/rheometer.c): 0 when it runs, -1 shorter than one step, 1 more
- * steps than the library takes */
-static int phase_length(double n) { return !(n < 4e15) ? 1 : llround(n) >= 1 ? 0 : -1; }
+ * them (vmr_rheometer_phase_steps): 0 when it runs, -1 shorter than one
+ * step, 1 more steps than the library takes */
+static int phase_length(double n)
+{
+    long k = vmr_rheometer_phase_steps(n);
+    return k < 0 ? 1 : k >= 1 ? 0 : -1;
+}
 
 static int length_refused(const char *cmd, const char *key, double v, const char *what, const vmr_params *p, int how)
 {

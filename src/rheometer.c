@@ -191,11 +191,11 @@ static int start_copy(const vmr_sim *start, vmr_sim **s)
     return start ? vmr_sim_copy(start, s) : VMR_OK;
 }
 
-/* The steps of a phase of n = time / dt (or strain / (|rate| dt)) steps,
- * rounded; -1 beyond VMR_PHASE_STEPS_MAX, where llround would be out of the
- * range of a long (its value unspecified) and no run would end anyway. */
+/* -1 beyond VMR_PHASE_STEPS_MAX, where llround would be out of the range of
+ * a long (its value unspecified) and no run would end anyway. */
 #define VMR_PHASE_STEPS_MAX 4e15
-static long steps_of(double n) { return n < VMR_PHASE_STEPS_MAX ? (long)llround(n) : -1; }
+long vmr_rheometer_phase_steps(double n) { return n < VMR_PHASE_STEPS_MAX ? (long)llround(n) : -1; }
+#define steps_of vmr_rheometer_phase_steps
 
 /* mean of x[i0 .. i1-1] and its blocking error (NAN with fewer than 8 rows) */
 static void late_mean(const double *x, int i0, int i1, double *mean, double *err)

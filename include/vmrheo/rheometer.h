@@ -41,6 +41,12 @@ typedef struct vmr_rheo_series {
 /* Free the arrays of a series (the struct is the caller's). */
 VMR_API void vmr_rheo_series_free(vmr_rheo_series *s);
 
+/* The steps of a test's phase of n = time / dt (or strain / (|rate| dt))
+ * steps, as the tests below count them: n rounded, or -1 when n is not below
+ * 4e15 (or not a number), where no run would end; a phase of 0 steps is
+ * refused by the tests (callers check before any work with this). */
+VMR_API long vmr_rheometer_phase_steps(double n);
+
 /* ------------------------------------------------------------------ creep and recovery */
 
 /* Options of a creep-and-recovery test; vmr_creep_opts_default sets the defaults. */
